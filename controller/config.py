@@ -1,0 +1,292 @@
+"""Configuration: the shipped default (TOML), a user's TOML, or a user's ``.fis``.
+
+A configuration file has three tables, documented in the shipped default
+``controller/default.toml``:
+
+``[tracking]``  d_s, nu_R, nu_T, K_omega, b, T
+``[robot]``     r_w, l, wheel_speed_max
+``[fuzzy]``     name, angle_unit, the five methods, ``inputs.d``, ``inputs.phi``,
+                ``output.dtheta`` (each a ``range`` and its ``terms``), or instead
+                ``fis = "path/to/model.fis"`` (relative to the TOML file).
+
+The rule base of a TOML configuration is the paper's Table 1 (with its mirror
+image), so the term names must be the paper's.  A ``.fis`` file brings its own
+rules.  Every key is checked: a missing, misspelt or ill-typed key raises
+:class:`~controller.errors.ConfigError` naming the file, the key and the reason.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import asdict, dataclass, fields, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from controller.engine import Mamdani
+from controller.errors import ConfigError, FisError
+from controller.fis import format_fis, read_fis
+from controller.paper import paper_rules
+from controller.tracking import ANGLE_UNITS, TrackingController, TrackingParams
+from controller.variable import Term, Variable
+
+DEFAULT_CONFIG = "default.toml"
+
+_TRACKING_KEYS = ("d_s", "nu_R", "nu_T", "K_omega", "b", "T")
+_ROBOT_KEYS = ("r_w", "l", "wheel_speed_max")
+_METHOD_KEYS = ("and_method", "or_method", "imp_method", "agg_method", "defuzz_method")
+_FUZZY_KEYS = ("name", "angle_unit", *_METHOD_KEYS, "inputs", "output", "fis")
+_POSITIVE = ("d_s", "nu_R", "K_omega", "b", "T", "r_w", "l", "wheel_speed_max")
+
+
+@dataclass(frozen=True)
+class Config:
+    """A resolved configuration.
+
+    Attributes
+    ----------
+    controller : TrackingController
+        The fuzzy system and the tracking law.
+    source : str
+        Where it came from (file path, or ``"default"``).
+    """
+
+    controller: TrackingController
+    source: str
+
+    @property
+    def params(self) -> TrackingParams:
+        return self.controller.params
+
+    @property
+    def fis(self) -> Mamdani:
+        return self.controller.fis
+
+    def describe(self) -> dict[str, Any]:
+        """Every parameter as plain data (JSON-ready), the fuzzy system as ``.fis`` text."""
+        params = {k: _json_number(v) for k, v in asdict(self.params).items()}
+        return {
+            "source": self.source,
+            "params": params,
+            "angle_unit": self.controller.angle_unit,
+            "fis": format_fis(self.fis),
+        }
+
+    def hash(self) -> str:
+        """SHA-256 of :meth:`describe` without the source: equal systems, equal hashes."""
+        data = {k: v for k, v in self.describe().items() if k != "source"}
+        text = json.dumps(data, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    def with_params(self, **changes: float) -> Config:
+        """A copy with some tracking parameters replaced (validated)."""
+        unknown = sorted(set(changes) - {f.name for f in fields(TrackingParams)})
+        if unknown:
+            raise ConfigError(f"unknown tracking parameter(s) {unknown}")
+        params = replace(self.params, **{k: float(v) for k, v in changes.items()})
+        _check_params(params, "parameter override")
+        controller = replace(self.controller, params=params)
+        return Config(controller, self.source)
+
+
+def _json_number(value: float) -> float | str:
+    return value if math.isfinite(value) else str(value)
+
+
+def _suggest(key: str, allowed: tuple[str, ...]) -> str:
+    close = difflib.get_close_matches(key, allowed, n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _table(data: dict[str, Any], key: str, where: str, path: str) -> dict[str, Any]:
+    if key not in data:
+        raise ConfigError(f"{path}: missing table [{where}{key}]")
+    value = data[key]
+    if not isinstance(value, dict):
+        raise ConfigError(f"{path}: {where}{key} must be a table, got {type(value).__name__}")
+    return value
+
+
+def _check_keys(table: dict[str, Any], allowed: tuple[str, ...], where: str, path: str) -> None:
+    for key in table:
+        if key not in allowed:
+            raise ConfigError(
+                f"{path}: unknown key {where}.{key}{_suggest(key, allowed)}; "
+                f"allowed: {', '.join(allowed)}"
+            )
+
+
+def _float(table: dict[str, Any], key: str, where: str, path: str) -> float:
+    if key not in table:
+        raise ConfigError(f"{path}: missing key {where}.{key}")
+    value = table[key]
+    if isinstance(value, str) and value.strip().lower() in ("inf", "+inf"):
+        return math.inf
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(f"{path}: {where}.{key} must be a number, got {value!r}")
+    value = float(value)
+    if math.isnan(value):
+        raise ConfigError(f"{path}: {where}.{key} must be a number, got nan")
+    return value
+
+
+def _check_params(params: TrackingParams, path: str) -> None:
+    for key in _POSITIVE:
+        value = getattr(params, key)
+        if not value > 0:
+            raise ConfigError(f"{path}: {key} = {value} must be positive")
+    if not (params.nu_T >= 0 and math.isfinite(params.nu_T)):
+        raise ConfigError(f"{path}: nu_T = {params.nu_T} must be finite and non-negative")
+    for key in ("d_s", "nu_R", "K_omega", "b", "T", "r_w", "l"):
+        if not math.isfinite(getattr(params, key)):
+            raise ConfigError(f"{path}: {key} = {getattr(params, key)} must be finite")
+
+
+def _variable(table: dict[str, Any], name: str, where: str, path: str) -> Variable:
+    _check_keys(table, ("range", "terms"), where, path)
+    bounds = table.get("range")
+    if (
+        not isinstance(bounds, list)
+        or len(bounds) != 2
+        or not all(isinstance(b, int | float) and not isinstance(b, bool) for b in bounds)
+    ):
+        raise ConfigError(f"{path}: {where}.range must be [lo, hi], got {bounds!r}")
+    terms_table = _table(table, "terms", f"{where}.", path)
+    terms = []
+    for label, spec in terms_table.items():
+        here = f"{where}.terms.{label}"
+        if not isinstance(spec, dict):
+            raise ConfigError(f"{path}: {here} must be {{ mf = ..., params = [...] }}")
+        _check_keys(spec, ("mf", "params"), here, path)
+        if "mf" not in spec or "params" not in spec:
+            raise ConfigError(f"{path}: {here} needs both 'mf' and 'params'")
+        params = spec["params"]
+        if not isinstance(params, list) or not all(
+            isinstance(p, int | float) and not isinstance(p, bool) for p in params
+        ):
+            raise ConfigError(f"{path}: {here}.params must be a list of numbers, got {params!r}")
+        try:
+            terms.append(Term(label, str(spec["mf"]), tuple(params)))
+        except FisError as exc:
+            raise ConfigError(f"{path}: {here}: {exc}") from None
+    try:
+        return Variable(name, bounds[0], bounds[1], tuple(terms))
+    except FisError as exc:
+        raise ConfigError(f"{path}: {where}: {exc}") from None
+
+
+def _single(table: dict[str, Any], where: str, path: str) -> tuple[str, dict[str, Any]]:
+    if len(table) != 1:
+        raise ConfigError(f"{path}: [{where}] must hold exactly one variable, got {list(table)}")
+    (name, body), = table.items()
+    if not isinstance(body, dict):
+        raise ConfigError(f"{path}: {where}.{name} must be a table")
+    return name, body
+
+
+def _fuzzy(table: dict[str, Any], path: str, base_dir: Path) -> tuple[Mamdani, str]:
+    _check_keys(table, _FUZZY_KEYS, "fuzzy", path)
+    unit = table.get("angle_unit", "deg")
+    if unit not in ANGLE_UNITS:
+        raise ConfigError(f"{path}: fuzzy.angle_unit must be one of {ANGLE_UNITS}, got {unit!r}")
+    if "fis" in table:
+        extra = sorted(set(table) - {"fis", "angle_unit"})
+        if extra:
+            raise ConfigError(f"{path}: fuzzy.fis is given, so fuzzy.{extra[0]} must not be")
+        fis_path = base_dir / str(table["fis"])
+        return _two_input_fis(read_fis(fis_path), str(fis_path)), unit
+    inputs_table = _table(table, "inputs", "fuzzy.", path)
+    if list(inputs_table) != ["d", "phi"]:
+        raise ConfigError(
+            f"{path}: [fuzzy.inputs] must define d and then phi, got {list(inputs_table)}"
+        )
+    inputs = tuple(
+        _variable(body, name, f"fuzzy.inputs.{name}", path) for name, body in inputs_table.items()
+    )
+    out_name, out_body = _single(_table(table, "output", "fuzzy.", path), "fuzzy.output", path)
+    output = _variable(out_body, out_name, f"fuzzy.output.{out_name}", path)
+    methods = {}
+    for key in _METHOD_KEYS:
+        if key not in table:
+            raise ConfigError(f"{path}: missing key fuzzy.{key}")
+        methods[key] = str(table[key])
+    try:
+        rules = tuple(paper_rules(inputs, (output,)))
+        fis = Mamdani(inputs, (output,), rules, name=str(table.get("name", "fis")), **methods)
+    except FisError as exc:
+        raise ConfigError(f"{path}: [fuzzy]: {exc}") from None
+    return fis, unit
+
+
+def _two_input_fis(fis: Mamdani, path: str) -> Mamdani:
+    if len(fis.inputs) != 2 or len(fis.outputs) != 1:
+        raise ConfigError(
+            f"{path}: a tracking controller needs 2 inputs (distance, angle) and 1 output "
+            f"(steering), this system has {len(fis.inputs)} inputs and {len(fis.outputs)} outputs"
+        )
+    return fis
+
+
+def parse_config(data: dict[str, Any], path: str, base_dir: Path | None = None) -> Config:
+    """Build a :class:`Config` from parsed TOML ``data`` (``path`` names it in errors)."""
+    _check_keys(data, ("tracking", "robot", "fuzzy"), "", path)
+    tracking = _table(data, "tracking", "", path)
+    robot = _table(data, "robot", "", path)
+    _check_keys(tracking, _TRACKING_KEYS, "tracking", path)
+    _check_keys(robot, _ROBOT_KEYS, "robot", path)
+    values = {k: _float(tracking, k, "tracking", path) for k in _TRACKING_KEYS}
+    values |= {k: _float(robot, k, "robot", path) for k in _ROBOT_KEYS}
+    params = TrackingParams(**values)
+    _check_params(params, path)
+    fis, unit = _fuzzy(_table(data, "fuzzy", "", path), path, base_dir or Path("."))
+    return Config(TrackingController(fis, params, unit), path)
+
+
+def _read_toml(text: str, path: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+
+
+def default_config() -> Config:
+    """The shipped default: the paper's controller (``controller/default.toml``)."""
+    text = resources.files("controller").joinpath(DEFAULT_CONFIG).read_text(encoding="utf-8")
+    return parse_config(_read_toml(text, "default"), "default")
+
+
+def load_config(path: str | Path) -> Config:
+    """Load a user's TOML configuration (same layout as the shipped default)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"{p}: cannot read: {exc.strerror}") from None
+    return parse_config(_read_toml(text, str(p)), str(p), p.parent)
+
+
+def load_fis_config(fis_path: str | Path, base: Config | None = None) -> Config:
+    """A user's two-input ``.fis`` as the fuzzy part, with the default (or ``base``) tracking law.
+
+    The ``.fis`` inputs are taken as (distance [m], angle [deg]) and its output as a
+    steering correction [deg], as in the paper.
+    """
+    base = base or default_config()
+    fis = _two_input_fis(read_fis(fis_path), str(fis_path))
+    controller = TrackingController(fis, base.params, "deg")
+    return Config(controller, str(fis_path))
+
+
+def resolve_config(config: str | None = None, fis: str | None = None) -> Config:
+    """The configuration a command was asked for: ``--config FILE``, ``--fis FILE`` or default."""
+    if config and fis:
+        raise ConfigError("give --config or --fis, not both")
+    if config:
+        return load_config(config)
+    if fis:
+        return load_fis_config(fis)
+    return default_config()

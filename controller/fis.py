@@ -1,0 +1,354 @@
+"""MATLAB ``.fis`` files (Mamdani): read and write.
+
+The format is MATLAB's classic text format, as FuzzyLite also writes it::
+
+    [System]
+    Name='tipper'
+    Type='mamdani'
+    NumInputs=2
+    ...
+    [Input1]
+    Name='service'
+    Range=[0 10]
+    NumMFs=3
+    MF1='poor':'gaussmf',[1.5 0]
+    ...
+    [Rules]
+    1 1, 1 (1) : 2
+
+A rule line lists the term index of each input (0 = don't care, negative =
+NOT), a comma, the term index of each output, the weight in parentheses, and
+after the colon the connective (1 = AND, 2 = OR).
+
+Every problem is reported as :class:`~controller.errors.FisError` naming the
+file, the line and what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from controller.engine import Mamdani
+from controller.errors import FisError
+from controller.rules import Rule
+from controller.variable import Term, Variable
+
+_SECTION = re.compile(r"^\[(\w+?)(\d*)\]$")
+_KEYVAL = re.compile(r"^(\w+)\s*=\s*(.*)$")
+_MF = re.compile(r"^'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[([^\]]*)\]$")
+_RULE = re.compile(r"^([-\d.\s]+?)\s*,\s*([-\d.\s]+?)\s*\(\s*([-+\d.eE]+)\s*\)\s*:\s*(\d+)$")
+
+_SYSTEM_DEFAULTS = {
+    "AndMethod": "min",
+    "OrMethod": "max",
+    "ImpMethod": "min",
+    "AggMethod": "max",
+    "DefuzzMethod": "centroid",
+}
+
+
+@dataclass
+class _Section:
+    kind: str
+    number: int
+    line: int
+    values: dict[str, tuple[str, int]] = field(default_factory=dict)
+    mfs: dict[int, tuple[str, int]] = field(default_factory=dict)
+    rules: list[tuple[str, int]] = field(default_factory=list)
+
+
+def _strip_comment(text: str) -> str:
+    """Drop a trailing ``#`` or ``%`` comment that is not inside quotes."""
+    quoted = False
+    for i, ch in enumerate(text):
+        if ch == "'":
+            quoted = not quoted
+        elif ch in "#%" and not quoted:
+            return text[:i]
+    return text
+
+
+def _sections(text: str, path: str) -> list[_Section]:
+    sections: list[_Section] = []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = _strip_comment(raw).strip()
+        if not line:
+            continue
+        head = _SECTION.match(line)
+        if head:
+            kind, index = head.group(1), head.group(2)
+            if kind not in ("System", "Input", "Output", "Rules"):
+                raise FisError(
+                    f"unknown section [{kind}{index}] (expected [System], [InputN], "
+                    "[OutputN] or [Rules])",
+                    path,
+                    number,
+                )
+            sections.append(_Section(kind, int(index) if index else 0, number))
+            continue
+        if not sections:
+            raise FisError(f"expected a section header such as [System], got {line!r}", path, number)
+        current = sections[-1]
+        if current.kind == "Rules":
+            current.rules.append((line, number))
+            continue
+        kv = _KEYVAL.match(line)
+        if not kv:
+            raise FisError(f"expected 'Key=value', got {line!r}", path, number)
+        key, value = kv.group(1), kv.group(2).strip()
+        mf = re.fullmatch(r"MF(\d+)", key)
+        if mf:
+            current.mfs[int(mf.group(1))] = (value, number)
+        else:
+            current.values[key] = (value, number)
+    return sections
+
+
+def _string(value: str, line: int, key: str, path: str) -> str:
+    if len(value) >= 2 and value[0] == value[-1] == "'":
+        return value[1:-1]
+    raise FisError(f"{key} must be a quoted string like {key}='...', got {value!r}", path, line)
+
+
+def _number(value: str, line: int, key: str, path: str) -> float:
+    try:
+        return float(value)
+    except ValueError:
+        raise FisError(f"{key} must be a number, got {value!r}", path, line) from None
+
+
+def _count(value: str, line: int, key: str, path: str) -> int:
+    number = _number(value, line, key, path)
+    if number != int(number) or number < 0:
+        raise FisError(f"{key} must be a non-negative whole number, got {value!r}", path, line)
+    return int(number)
+
+
+def _vector(value: str, line: int, key: str, path: str) -> list[float]:
+    body = value.strip()
+    if not (body.startswith("[") and body.endswith("]")):
+        raise FisError(f"{key} must be a bracketed list like [0 1], got {value!r}", path, line)
+    parts = body[1:-1].replace(",", " ").split()
+    return [_number(p, line, key, path) for p in parts]
+
+
+def _require(section: _Section, key: str, path: str) -> tuple[str, int]:
+    if key not in section.values:
+        label = f"[{section.kind}{section.number or ''}]"
+        raise FisError(f"section {label} has no {key}= line", path, section.line)
+    return section.values[key]
+
+
+def _variable(section: _Section, path: str) -> Variable:
+    label = f"{section.kind.lower()} {section.number}"
+    name = _string(*_require(section, "Name", path), "Name", path)
+    range_value, range_line = _require(section, "Range", path)
+    bounds = _vector(range_value, range_line, "Range", path)
+    if len(bounds) != 2:
+        raise FisError(f"Range of {label} needs two numbers [lo hi], got {bounds}", path, range_line)
+    num_value, num_line = _require(section, "NumMFs", path)
+    num_mfs = _count(num_value, num_line, "NumMFs", path)
+    if sorted(section.mfs) != list(range(1, num_mfs + 1)):
+        raise FisError(
+            f"{label} ({name!r}) declares NumMFs={num_mfs} but defines "
+            f"MF{sorted(section.mfs) or '(none)'}",
+            path,
+            num_line,
+        )
+    terms = []
+    for k in range(1, num_mfs + 1):
+        text, line = section.mfs[k]
+        mf = _MF.match(text)
+        if not mf:
+            raise FisError(
+                f"MF{k} must look like 'name':'trimf',[a b c], got {text!r}", path, line
+            )
+        params = [_number(p, line, f"MF{k}", path) for p in mf.group(3).replace(",", " ").split()]
+        try:
+            terms.append(Term(mf.group(1), mf.group(2), tuple(params)))
+        except FisError as exc:
+            raise FisError(f"{label} ({name!r}), MF{k}: {exc}", path, line) from None
+    try:
+        return Variable(name, bounds[0], bounds[1], tuple(terms))
+    except FisError as exc:
+        raise FisError(str(exc), path, range_line) from None
+
+
+def _rule(text: str, line: int, n_in: int, n_out: int, path: str) -> Rule:
+    match = _RULE.match(text)
+    if not match:
+        raise FisError(
+            "a rule must look like '1 2, 1 (1) : 1' (input terms, output terms, "
+            f"(weight), connective), got {text!r}",
+            path,
+            line,
+        )
+    ins = [_number(v, line, "rule", path) for v in match.group(1).split()]
+    outs = [_number(v, line, "rule", path) for v in match.group(2).split()]
+    if len(ins) != n_in or len(outs) != n_out:
+        raise FisError(
+            f"rule has {len(ins)} input and {len(outs)} output entries, the system has "
+            f"{n_in} inputs and {n_out} outputs",
+            path,
+            line,
+        )
+    if any(v != int(v) for v in ins + outs):
+        raise FisError(f"rule term indices must be whole numbers, got {text!r}", path, line)
+    connective = {"1": "and", "2": "or"}.get(match.group(4))
+    if connective is None:
+        raise FisError(
+            f"rule connective must be 1 (AND) or 2 (OR), got {match.group(4)!r}", path, line
+        )
+    weight = _number(match.group(3), line, "rule weight", path)
+    try:
+        return Rule(tuple(int(v) for v in ins), tuple(int(v) for v in outs), weight, connective)
+    except FisError as exc:
+        raise FisError(str(exc), path, line) from None
+
+
+def parse_fis(text: str, path: str = "<string>") -> Mamdani:
+    """Parse the text of a MATLAB ``.fis`` file into a :class:`~controller.engine.Mamdani`.
+
+    Parameters
+    ----------
+    text : str
+        The file's content.
+    path : str
+        Name used in error messages.
+
+    Raises
+    ------
+    FisError
+        Naming the file, the line and what was expected.
+    """
+    sections = _sections(text, path)
+    systems = [s for s in sections if s.kind == "System"]
+    if len(systems) != 1:
+        raise FisError(f"expected exactly one [System] section, found {len(systems)}", path, 1)
+    system = systems[0]
+    kind_value, kind_line = system.values.get("Type", ("'mamdani'", system.line))
+    kind = _string(kind_value, kind_line, "Type", path).lower()
+    if kind != "mamdani":
+        raise FisError(f"only Type='mamdani' systems are supported, got {kind!r}", path, kind_line)
+    n_in = _count(*_require(system, "NumInputs", path), "NumInputs", path)
+    n_out = _count(*_require(system, "NumOutputs", path), "NumOutputs", path)
+    n_rules_value, n_rules_line = _require(system, "NumRules", path)
+    n_rules = _count(n_rules_value, n_rules_line, "NumRules", path)
+
+    def variables(kind: str, count: int) -> tuple[Variable, ...]:
+        found = {s.number: s for s in sections if s.kind == kind}
+        if sorted(found) != list(range(1, count + 1)):
+            raise FisError(
+                f"NumInputs/NumOutputs declares {count} {kind.lower()}s but the file has "
+                f"sections {[f'[{kind}{k}]' for k in sorted(found)]}",
+                path,
+                system.line,
+            )
+        return tuple(_variable(found[k], path) for k in range(1, count + 1))
+
+    inputs = variables("Input", n_in)
+    outputs = variables("Output", n_out)
+    rule_sections = [s for s in sections if s.kind == "Rules"]
+    if len(rule_sections) != 1:
+        raise FisError(f"expected one [Rules] section, found {len(rule_sections)}", path, 1)
+    rule_lines = rule_sections[0].rules
+    if len(rule_lines) != n_rules:
+        raise FisError(
+            f"NumRules={n_rules} but the [Rules] section has {len(rule_lines)} rules",
+            path,
+            n_rules_line,
+        )
+    rules = tuple(_rule(text, line, n_in, n_out, path) for text, line in rule_lines)
+    methods = {}
+    for key, default in _SYSTEM_DEFAULTS.items():
+        value, line = system.values.get(key, (f"'{default}'", system.line))
+        methods[key] = (_string(value, line, key, path), line)
+    name = _string(*system.values.get("Name", ("'fis'", system.line)), "Name", path)
+    try:
+        return Mamdani(
+            inputs=inputs,
+            outputs=outputs,
+            rules=rules,
+            and_method=methods["AndMethod"][0],
+            or_method=methods["OrMethod"][0],
+            imp_method=methods["ImpMethod"][0],
+            agg_method=methods["AggMethod"][0],
+            defuzz_method=methods["DefuzzMethod"][0],
+            name=name,
+        )
+    except FisError as exc:
+        line = next((ln for key, (v, ln) in methods.items() if v in str(exc)), system.line)
+        raise FisError(str(exc), path, line) from None
+
+
+def read_fis(path: str | Path) -> Mamdani:
+    """Read a MATLAB ``.fis`` file.
+
+    Raises
+    ------
+    FisError
+        If the file cannot be read or is malformed (naming the file and line).
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise FisError(f"cannot read: {exc.strerror}", str(path)) from None
+    return parse_fis(text, str(path))
+
+
+def _fmt(value: float) -> str:
+    """Shortest text that reads back as the same float."""
+    if math.isfinite(value) and value == int(value) and abs(value) < 1e15:
+        return str(int(value))
+    return repr(value)
+
+
+def _variable_lines(kind: str, number: int, var: Variable) -> list[str]:
+    lines = [
+        f"[{kind}{number}]",
+        f"Name='{var.name}'",
+        f"Range=[{_fmt(var.lo)} {_fmt(var.hi)}]",
+        f"NumMFs={len(var.terms)}",
+    ]
+    for k, term in enumerate(var.terms, start=1):
+        params = " ".join(_fmt(p) for p in term.params)
+        lines.append(f"MF{k}='{term.name}':'{term.shape}',[{params}]")
+    return [*lines, ""]
+
+
+def format_fis(fis: Mamdani) -> str:
+    """The MATLAB ``.fis`` text of a system; :func:`parse_fis` reads it back to an equal one."""
+    lines = [
+        "[System]",
+        f"Name='{fis.name}'",
+        "Type='mamdani'",
+        "Version=2.0",
+        f"NumInputs={len(fis.inputs)}",
+        f"NumOutputs={len(fis.outputs)}",
+        f"NumRules={len(fis.rules)}",
+        f"AndMethod='{fis.and_method}'",
+        f"OrMethod='{fis.or_method}'",
+        f"ImpMethod='{fis.imp_method}'",
+        f"AggMethod='{fis.agg_method}'",
+        f"DefuzzMethod='{fis.defuzz_method}'",
+        "",
+    ]
+    for k, var in enumerate(fis.inputs, start=1):
+        lines += _variable_lines("Input", k, var)
+    for k, var in enumerate(fis.outputs, start=1):
+        lines += _variable_lines("Output", k, var)
+    lines.append("[Rules]")
+    for rule in fis.rules:
+        ins = " ".join(str(a) for a in rule.antecedent)
+        outs = " ".join(str(c) for c in rule.consequent)
+        connective = 1 if rule.connective == "and" else 2
+        lines.append(f"{ins}, {outs} ({_fmt(rule.weight)}) : {connective}")
+    return "\n".join(lines) + "\n"
+
+
+def write_fis(fis: Mamdani, path: str | Path) -> None:
+    """Write a system as a MATLAB ``.fis`` file."""
+    Path(path).write_text(format_fis(fis), encoding="utf-8")

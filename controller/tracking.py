@@ -1,0 +1,187 @@
+"""The tracking law around the fuzzy system: Omega, V and the wheel speeds.
+
+The fuzzy system maps the measured distance ``d`` [m] and line-of-sight angle
+``phi`` (in the system's angle unit, degrees for the paper) to a steering
+correction ``dtheta`` (same unit).  Around it:
+
+* angular velocity  ``Omega = K_omega * dtheta``           [rad/s], dtheta in rad;
+* linear velocity   ``V = nu_R * sat((d - d_s) / b)``      [m/s], reverse allowed,
+  so the robot backs off when the target comes closer than the safe distance;
+* wheel speeds by (1)-(2), under DESIGN.md's convention (theta counter-clockwise):
+  ``V = r_w / 2 (omega_L + omega_R)`` and ``Omega = r_w / l (omega_R - omega_L)``.
+
+  The paper's (2) prints ``Omega = r_w / l (omega_L - omega_R)``: with theta
+  counter-clockwise that would turn the robot right when the left wheel is
+  faster, which is backwards; the sign here is the one that matches (4)
+  (the proofs module checks it).
+
+Degrees appear only at the fuzzy system's boundary (:meth:`TrackingController.steering`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from controller.engine import Mamdani
+
+Array = NDArray[np.float64]
+
+ANGLE_UNITS = ("deg", "rad")
+
+
+@dataclass(frozen=True)
+class TrackingParams:
+    """Parameters of the tracking law and the robot (all SI).
+
+    Attributes
+    ----------
+    d_s : float
+        Safe tracking distance [m].
+    nu_R : float
+        Robot's maximum linear speed [m/s].
+    nu_T : float
+        Bound on the target's speed [m/s], (7); used by scenarios and analysis.
+    K_omega : float
+        Steering gain [1/s]: ``Omega = K_omega * dtheta``.
+    b : float
+        Velocity band [m]: ``V = nu_R * sat((d - d_s) / b)``.
+    T : float
+        Sampling period of the discrete loop (20) [s].
+    r_w : float
+        Wheel radius [m].
+    l : float
+        Track width [m].
+    wheel_speed_max : float
+        Wheel angular-speed limit [rad/s]; ``inf`` disables saturation.
+    """
+
+    d_s: float = 2.0
+    nu_R: float = 1.0
+    nu_T: float = 0.5
+    K_omega: float = 2.0
+    b: float = 1.0
+    T: float = 0.05
+    r_w: float = 0.10
+    l: float = 0.80
+    wheel_speed_max: float = float("inf")
+
+
+def sat(u: ArrayLike) -> Array:
+    """Unit saturation ``clip(u, -1, 1)``."""
+    return np.clip(np.asarray(u, dtype=float), -1.0, 1.0)
+
+
+def velocity_rule(d: ArrayLike, d_s: float, nu_R: float, b: float) -> Array:
+    """Linear velocity ``V = nu_R * sat((d - d_s) / b)`` [m/s].
+
+    Parameters
+    ----------
+    d : array_like
+        Distance to the target [m].
+    d_s, nu_R, b : float
+        Safe distance [m], maximum speed [m/s], band [m].
+    """
+    return nu_R * sat((np.asarray(d, dtype=float) - d_s) / b)
+
+
+def wheel_speeds(V: ArrayLike, Omega: ArrayLike, r_w: float, l: float) -> tuple[Array, Array]:
+    """Wheel angular speeds ``(omega_L, omega_R)`` [rad/s] from (1)-(2), theta CCW.
+
+    Inverts ``V = r_w/2 (omega_L + omega_R)``, ``Omega = r_w/l (omega_R - omega_L)``.
+    """
+    V = np.asarray(V, dtype=float)
+    Omega = np.asarray(Omega, dtype=float)
+    omega_L = (V - Omega * l / 2.0) / r_w
+    omega_R = (V + Omega * l / 2.0) / r_w
+    return omega_L, omega_R
+
+
+def body_speeds(
+    omega_L: ArrayLike, omega_R: ArrayLike, r_w: float, l: float
+) -> tuple[Array, Array]:
+    """Body speeds ``(V, Omega)`` [m/s, rad/s] from wheel speeds, (1)-(2) with theta CCW."""
+    omega_L = np.asarray(omega_L, dtype=float)
+    omega_R = np.asarray(omega_R, dtype=float)
+    return r_w / 2.0 * (omega_L + omega_R), r_w / l * (omega_R - omega_L)
+
+
+def saturate_wheels(
+    V: ArrayLike, Omega: ArrayLike, r_w: float, l: float, wheel_speed_max: float
+) -> tuple[Array, Array, NDArray[np.bool_]]:
+    """Limit both wheel speeds to ``wheel_speed_max``, keeping the path's curvature.
+
+    When the faster wheel would exceed the limit, both wheel speeds are scaled by
+    the same factor, so ``Omega / V`` (the curvature) is unchanged.
+
+    Returns
+    -------
+    V, Omega : ndarray
+        The commands after saturation.
+    saturated : ndarray of bool
+        Where the limit was active.
+    """
+    V = np.asarray(V, dtype=float)
+    Omega = np.asarray(Omega, dtype=float)
+    omega_L, omega_R = wheel_speeds(V, Omega, r_w, l)
+    peak = np.maximum(np.abs(omega_L), np.abs(omega_R))
+    saturated = peak > wheel_speed_max
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(saturated, wheel_speed_max / peak, 1.0)
+    return V * scale, Omega * scale, saturated
+
+
+@dataclass(frozen=True)
+class TrackingController:
+    """The paper's controller: a fuzzy steering law and the distance rule for V.
+
+    Parameters
+    ----------
+    fis : Mamdani
+        Two inputs (distance [m], angle [``angle_unit``]) and one output
+        (steering correction [``angle_unit``]).
+    params : TrackingParams
+    angle_unit : {"deg", "rad"}
+        Unit of the fuzzy system's angle input and steering output.
+    """
+
+    fis: Mamdani
+    params: TrackingParams
+    angle_unit: str = "deg"
+
+    def steering(self, d: ArrayLike, phi: ArrayLike) -> Array:
+        """Fuzzy steering correction ``dtheta`` [rad] (NaN where no rule fires).
+
+        Parameters
+        ----------
+        d, phi : array_like, same shape
+            Distance [m] and line-of-sight angle [rad].
+        """
+        d = np.asarray(d, dtype=float)
+        phi = np.asarray(phi, dtype=float)
+        d, phi = np.broadcast_arrays(d, phi)
+        to_fis = np.degrees if self.angle_unit == "deg" else np.asarray
+        x = np.stack([d.ravel(), to_fis(phi).ravel()], axis=1)
+        out = self.fis.evaluate(x)[:, 0]
+        from_fis = np.radians if self.angle_unit == "deg" else np.asarray
+        return from_fis(out).reshape(d.shape)
+
+    def omega(self, d: ArrayLike, phi: ArrayLike) -> Array:
+        """Fuzzy angular velocity ``Omega_F = K_omega * dtheta`` [rad/s], before saturation."""
+        return self.params.K_omega * self.steering(d, phi)
+
+    def velocity(self, d: ArrayLike, phi: ArrayLike) -> Array:
+        """Linear velocity from the distance rule [m/s] (independent of ``phi``)."""
+        d, _ = np.broadcast_arrays(np.asarray(d, dtype=float), np.asarray(phi, dtype=float))
+        p = self.params
+        return velocity_rule(d, p.d_s, p.nu_R, p.b)
+
+    def command(self, d: ArrayLike, phi: ArrayLike) -> tuple[Array, Array]:
+        """Commands ``(V, Omega)`` [m/s, rad/s] after wheel-speed saturation."""
+        p = self.params
+        V, Omega, _ = saturate_wheels(
+            self.velocity(d, phi), self.omega(d, phi), p.r_w, p.l, p.wheel_speed_max
+        )
+        return V, Omega

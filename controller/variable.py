@@ -1,0 +1,108 @@
+"""Linguistic terms and variables (FuzzyLite's ``Term`` and ``Variable``).
+
+A :class:`Term` is a named membership function; a :class:`Variable` is a named
+universe ``[lo, hi]`` with its terms.  Both validate themselves on construction,
+so an invalid system cannot be built.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from controller.errors import FisError
+from controller.membership import SHAPES, validate_shape
+
+
+@dataclass(frozen=True)
+class Term:
+    """A linguistic term: a name and a MATLAB membership function.
+
+    Parameters
+    ----------
+    name : str
+        The label (``"near"``).
+    shape : str
+        MATLAB membership-function name, a key of :data:`controller.membership.SHAPES`.
+    params : tuple of float
+        Parameters in MATLAB order, in the units of the variable's universe.
+    """
+
+    name: str
+    shape: str
+    params: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "params", tuple(float(p) for p in self.params))
+        validate_shape(self.shape, self.params, f"term {self.name!r}")
+
+    def membership(self, x: ArrayLike) -> NDArray[np.float64]:
+        """Membership degree of ``x`` (any shape) in this term, in [0, 1]."""
+        return SHAPES[self.shape].function(x, *self.params)
+
+    @property
+    def is_piecewise_linear(self) -> bool:
+        """True for ``trimf`` and ``trapmf``, whose aggregate the engine integrates exactly."""
+        return SHAPES[self.shape].knots is not None
+
+    def knots(self) -> tuple[list[float], list[float]]:
+        """Breakpoints ``(xs, ys)`` of a piecewise-linear term (0 outside ``[xs[0], xs[-1]]``)."""
+        knots = SHAPES[self.shape].knots
+        if knots is None:
+            raise FisError(f"term {self.name!r}: {self.shape} is not piecewise linear")
+        return knots(*self.params)
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A linguistic variable: a universe ``[lo, hi]`` and its terms.
+
+    Parameters
+    ----------
+    name : str
+        Variable name (``"d"``).
+    lo, hi : float
+        The universe of discourse, ``lo < hi``, finite.
+    terms : tuple of Term
+        At least one term; names must be unique.
+    """
+
+    name: str
+    lo: float
+    hi: float
+    terms: tuple[Term, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "terms", tuple(self.terms))
+        lo, hi = float(self.lo), float(self.hi)
+        object.__setattr__(self, "lo", lo)
+        object.__setattr__(self, "hi", hi)
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            raise FisError(f"variable {self.name!r}: range [{lo}, {hi}] must be finite")
+        if not lo < hi:
+            raise FisError(
+                f"variable {self.name!r}: range [{lo}, {hi}] is empty or inverted "
+                "(need lo < hi)"
+            )
+        if not self.terms:
+            raise FisError(f"variable {self.name!r}: has no terms")
+        names = [t.name for t in self.terms]
+        dupes = sorted({n for n in names if names.count(n) > 1})
+        if dupes:
+            raise FisError(f"variable {self.name!r}: duplicate term names {dupes}")
+
+    def term_index(self, name: str) -> int:
+        """0-based index of the term called ``name``.
+
+        Raises
+        ------
+        FisError
+            If the variable has no such term.
+        """
+        for i, term in enumerate(self.terms):
+            if term.name == name:
+                return i
+        known = ", ".join(t.name for t in self.terms)
+        raise FisError(f"variable {self.name!r} has no term {name!r} (terms: {known})")

@@ -1,0 +1,60 @@
+"""The ``fuzzytrack`` command-line interface.
+
+Each subcommand lives in its own module ``reports/cmd_<name>.py`` exposing
+``register(subparsers)``, which adds its parser and sets ``func`` to a function
+``run(args) -> int``.  Modules import their heavy dependencies inside ``run`` so
+that ``fuzzytrack --help`` stays fast.
+
+Conventions every subcommand follows:
+
+* ``--json`` prints exactly one JSON document to stdout and nothing else there;
+  progress and messages go to stderr.
+* A :class:`controller.errors.FuzzyTrackError` is printed as
+  ``fuzzytrack <cmd>: error: <message>`` without a traceback, exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from controller.errors import FuzzyTrackError
+
+#: Subcommand modules, in the order ``--help`` lists them.
+COMMAND_MODULES = (
+    "reports.cmd_surface",
+    "reports.cmd_fis_eval",
+    "reports.cmd_bench",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every available subcommand registered."""
+    parser = argparse.ArgumentParser(
+        prog="fuzzytrack",
+        description="Stability analysis of Mamdani fuzzy tracking controllers.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``fuzzytrack`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except FuzzyTrackError as exc:
+        print(f"fuzzytrack {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"fuzzytrack {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
