@@ -144,3 +144,58 @@ class AicardiController:
             Omega = self.k * phi + V * np.sin(phi) / d
         V, Omega, _ = saturate_wheels(V, Omega, p.r_w, p.l, p.wheel_speed_max)
         return V, Omega
+
+
+#: Controller names understood by :func:`make_controllers` (and ``fuzzytrack simulate``).
+CONTROLLERS = ("fuzzy", "proportional", "aicardi")
+
+
+def make_controllers(
+    fuzzy: TrackingController,
+    names: tuple[str, ...] = CONTROLLERS,
+    k: float | None = None,
+    lookup: bool = False,
+) -> dict:
+    """The controllers ``names`` built around one fuzzy controller, for a comparison.
+
+    Parameters
+    ----------
+    fuzzy : TrackingController
+        The paper's controller; its ``params`` are shared by the baselines.
+    names : tuple of str
+        A selection of :data:`CONTROLLERS`.
+    k : float, optional
+        Gain of both baselines [1/s]; default :func:`fitted_gain` of ``fuzzy``.
+    lookup : bool
+        Replace the exact fuzzy engine by :class:`analysis.lookup.SampledSurface`.
+
+    Returns
+    -------
+    dict
+        ``name -> controller``, in the order of ``names``.
+
+    Raises
+    ------
+    ConfigError
+        If a name is unknown.
+    """
+    unknown = [n for n in names if n not in CONTROLLERS]
+    if unknown:
+        raise ConfigError(
+            f"controller {unknown[0]!r} is unknown (choose from {', '.join(CONTROLLERS)})"
+        )
+    gain = fitted_gain(fuzzy) if k is None and set(names) - {"fuzzy"} else k
+    built = {}
+    for name in names:
+        if name == "fuzzy":
+            if lookup:
+                from analysis.lookup import SampledSurface
+
+                built[name] = SampledSurface.build(fuzzy)
+            else:
+                built[name] = fuzzy
+        elif name == "proportional":
+            built[name] = ProportionalController(fuzzy.params, gain)
+        else:
+            built[name] = AicardiController(fuzzy.params, gain)
+    return built

@@ -76,9 +76,10 @@ def run_generators(seed: Seed, n_runs: int) -> list[np.random.Generator]:
     Parameters
     ----------
     seed : int, SeedSequence, Generator, sequence of int, or None
-        A single seed is spawned into ``n_runs`` children (child ``i`` does not
-        depend on ``n_runs``); a sequence gives run ``i`` the seed ``seed[i]``.
-        ``None`` draws fresh entropy (not reproducible).
+        An int or SeedSequence gives run ``i`` the ``i``-th child of that seed
+        sequence (independent of ``n_runs``, and the same on every call); a
+        Generator is spawned (advancing it); a sequence gives run ``i`` the
+        seed ``seed[i]``.  ``None`` draws fresh entropy (not reproducible).
     n_runs : int
 
     Raises
@@ -93,7 +94,16 @@ def run_generators(seed: Seed, n_runs: int) -> list[np.random.Generator]:
             raise ConfigError(f"seed: {len(seed)} per-run seeds given for {n_runs} runs")
         return [np.random.default_rng(s) for s in seed]
     root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-    return [np.random.default_rng(child) for child in root.spawn(n_runs)]
+    # The children root.spawn() would make, built without advancing root's counter,
+    # so the same root gives the same streams on every call.
+    return [
+        np.random.default_rng(
+            np.random.SeedSequence(
+                root.entropy, spawn_key=(*root.spawn_key, i), pool_size=root.pool_size
+            )
+        )
+        for i in range(n_runs)
+    ]
 
 
 @dataclass(frozen=True)

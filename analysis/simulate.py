@@ -151,9 +151,17 @@ class Trajectories:
         """The sub-batch of the runs ``index`` (an int, a slice or indices)."""
         sel = np.atleast_1d(np.arange(self.n_runs)[index])
         per_run = (
-            "state", "d", "phi", "d_measured", "phi_measured",
-            "V", "Omega", "omega_L", "omega_R", "saturated",
-        )  # fmt: skip
+            "state",
+            "d",
+            "phi",
+            "d_measured",
+            "phi_measured",
+            "V",
+            "Omega",
+            "omega_L",
+            "omega_R",
+            "saturated",
+        )
         changes = {name: getattr(self, name)[:, sel] for name in per_run}
         return Trajectories(**{**self.__dict__, **changes})
 
@@ -293,7 +301,6 @@ def simulate(
     n_steps = horizon(duration, T)
     t = np.arange(n_steps + 1) * T
     target_xy = target.position(t)
-    target_v = target.velocity(t)
     d0, _ = relative_measurement(x, target_xy[0])
     if (d0 == 0.0).any():
         run = int(np.flatnonzero(d0 == 0.0)[0])
@@ -307,19 +314,32 @@ def simulate(
     noisy = noise is not None and not noise.is_zero
     unit = noise.unit_noise(n_steps, n_runs, seed) if noisy else None
 
-    states = np.empty((n_steps + 1, n_runs, 3))
-    d = np.empty((n_steps + 1, n_runs))
-    phi = np.empty((n_steps + 1, n_runs))
-    per_step = {name: np.empty((n_steps, n_runs)) for name in ("dm", "pm", "V", "W", "wL", "wR")}
-    saturated = np.empty((n_steps, n_runs), dtype=bool)
-    states[0] = x
-    bar = (
-        _Progress(n_steps, sys.stderr) if _show_progress(progress, n_steps * n_runs) else None
+    samples = np.empty((n_steps + 1, n_runs))
+    periods = np.empty((n_steps, n_runs))
+    rec = Trajectories(
+        t=t,
+        state=np.empty((n_steps + 1, n_runs, 3)),
+        target=target_xy,
+        target_velocity=target.velocity(t),
+        d=samples,
+        phi=samples.copy(),
+        d_measured=periods,
+        phi_measured=periods.copy(),
+        V=periods.copy(),
+        Omega=periods.copy(),
+        omega_L=periods.copy(),
+        omega_R=periods.copy(),
+        saturated=np.empty((n_steps, n_runs), dtype=bool),
+        params=params,
+        method=method,
+        warnings=tuple(failed),
     )
+    rec.state[0] = x
+    bar = _Progress(n_steps, sys.stderr) if _show_progress(progress, n_steps * n_runs) else None
     limit = params.wheel_speed_max * (1.0 - 1e-12)
     for k in range(n_steps):
-        d[k], phi[k] = relative_measurement(x, target_xy[k])
-        d_meas, phi_meas = noise.corrupt(d[k], phi[k], unit[k]) if noisy else (d[k], phi[k])
+        d, phi = relative_measurement(x, target_xy[k])
+        d_meas, phi_meas = noise.corrupt(d, phi, unit[k]) if noisy else (d, phi)
         V, Omega = controller.command(d_meas, phi_meas)
         bad = ~(np.isfinite(V) & np.isfinite(Omega))
         if bad.any():
@@ -329,33 +349,14 @@ def simulate(
                 int(bad.sum()),
             )  # fmt: skip
         omega_L, omega_R = wheel_speeds(V, Omega, params.r_w, params.l)
-        saturated[k] = np.maximum(np.abs(omega_L), np.abs(omega_R)) >= limit
-        for name, value in zip(
-            ("dm", "pm", "V", "W", "wL", "wR"),
-            (d_meas, phi_meas, V, Omega, omega_L, omega_R),
-            strict=True,
-        ):
-            per_step[name][k] = value
+        rec.d[k], rec.phi[k] = d, phi
+        rec.d_measured[k], rec.phi_measured[k] = d_meas, phi_meas
+        rec.V[k], rec.Omega[k] = V, Omega
+        rec.omega_L[k], rec.omega_R[k] = omega_L, omega_R
+        rec.saturated[k] = np.maximum(np.abs(omega_L), np.abs(omega_R)) >= limit
         x = step(x, V, Omega, T)
-        states[k + 1] = x
+        rec.state[k + 1] = x
         if bar is not None:
             bar.update(k + 1)
-    d[n_steps], phi[n_steps] = relative_measurement(x, target_xy[n_steps])
-    return Trajectories(
-        t=t,
-        state=states,
-        target=target_xy,
-        target_velocity=target_v,
-        d=d,
-        phi=phi,
-        d_measured=per_step["dm"],
-        phi_measured=per_step["pm"],
-        V=per_step["V"],
-        Omega=per_step["W"],
-        omega_L=per_step["wL"],
-        omega_R=per_step["wR"],
-        saturated=saturated,
-        params=params,
-        method=method,
-        warnings=tuple(failed),
-    )
+    rec.d[n_steps], rec.phi[n_steps] = relative_measurement(x, target_xy[n_steps])
+    return rec

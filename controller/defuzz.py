@@ -54,6 +54,11 @@ class Segments:
         return self.xm - 0.5 * self.w
 
     @property
+    def x1(self) -> Array:
+        """Right end of each segment (``xm + w / 2``: the mirror image of :attr:`x0`)."""
+        return self.xm + 0.5 * self.w
+
+    @property
     def f0(self) -> Array:
         """Right-limit value at the left end of each segment."""
         return self.fm - 0.5 * self.s * self.w
@@ -129,7 +134,7 @@ def _maxima_exact(seg: Segments) -> tuple[Array, Array, Array]:
     tol = MAX_TOLERANCE * np.maximum(fmax, 1.0)
     at0 = (f0 >= (fmax - tol)[:, None]) & (seg.w > 0)
     at1 = (f1 >= (fmax - tol)[:, None]) & (seg.w > 0)
-    x1 = seg.x0 + seg.w
+    x1 = seg.x1
     small = np.minimum(
         np.where(at0, seg.x0, np.inf).min(axis=-1), np.where(at1, x1, np.inf).min(axis=-1)
     )

@@ -46,8 +46,10 @@ is the variable's ``default`` (NaN unless configured, FuzzyLite's behaviour);
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from itertools import combinations
+from functools import cached_property
+from itertools import combinations, pairwise
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -250,28 +252,59 @@ class Mamdani:
             fired[:, o] = (alpha > 0).any(axis=1) if alpha.size else False
             value, area = self._defuzzify(o, units, alpha, resolution, quadrature_points)
             no_output = ~(area > 0) | ~np.isfinite(value)
+            # A defuzzified value lies in the range; clipping only removes rounding
+            # (an endpoint computed as xm + w/2 can land one ulp outside).
+            var = self.outputs[o]
+            value = np.minimum(np.maximum(value, var.lo), var.hi)
             outputs[:, o] = np.where(no_output, self.defaults[o], value)
             areas[:, o] = area
         return Inference(outputs, firing, fired, areas)
 
     def firing(self, x: Array) -> Array:
         """Firing strength of every rule, ``(N, n_rules)``, for prepared inputs ``x``."""
-        antecedent, _, weight, is_or = rule_matrices(self.rules)
-        and_norm = TNORMS[self.and_method]
-        or_norm = SNORMS[self.or_method]
-        n, r = x.shape[0], len(self.rules)
-        degrees = np.empty((n, r, len(self.inputs)))
+        antecedent, _, weight, is_or = self._rule_arrays
+        # degrees[i, :, r]: membership of input i in rule r's term (1 - mu for NOT; for
+        # "don't care" 1 under AND, 0 under OR).  The norms then reduce the leading axis:
+        # the same operations in the same order as over a trailing axis, but numpy is
+        # much faster at it than at reducing a short last axis.
+        degrees = np.empty((len(self.inputs), x.shape[0], len(self.rules)))
         for i, var in enumerate(self.inputs):
             mu = np.stack([t.membership(x[:, i]) for t in var.terms], axis=1)
             codes = antecedent[:, i]
-            picked = mu[:, np.maximum(np.abs(codes) - 1, 0)]
-            picked = np.where(codes < 0, 1.0 - picked, picked)
-            dont_care = np.where(is_or, 0.0, 1.0)
-            degrees[:, :, i] = np.where(codes == 0, dont_care, picked)
-        strength = np.where(
-            is_or, or_norm.reduce(degrees, axis=2), and_norm.reduce(degrees, axis=2)
-        )
+            degrees[i] = mu[:, np.maximum(np.abs(codes) - 1, 0)]
+            negated = codes < 0
+            if negated.any():
+                degrees[i][:, negated] = 1.0 - degrees[i][:, negated]
+            dont_care = codes == 0
+            if dont_care.any():
+                degrees[i][:, dont_care] = np.where(is_or[dont_care], 0.0, 1.0)
+        if not is_or.any():
+            strength = TNORMS[self.and_method].reduce(degrees, axis=0)
+        elif is_or.all():
+            strength = SNORMS[self.or_method].reduce(degrees, axis=0)
+        else:
+            strength = np.where(
+                is_or,
+                SNORMS[self.or_method].reduce(degrees, axis=0),
+                TNORMS[self.and_method].reduce(degrees, axis=0),
+            )
         return strength * weight
+
+    @cached_property
+    def _rule_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:func:`~controller.rules.rule_matrices` of the rules, computed once."""
+        return rule_matrices(self.rules)
+
+    @cached_property
+    def _exact_plans(self) -> tuple[_ExactPlan | None, ...]:
+        """The static layout of the exact aggregate of each output (None if not exact)."""
+        no_firing = np.zeros((1, len(self.rules)))
+        return tuple(
+            _exact_plan(var, self._units(o, no_firing)[0], self.imp_method, self.agg_method)
+            if self.is_exact(o)
+            else None
+            for o, var in enumerate(self.outputs)
+        )
 
     # --- internals ---------------------------------------------------------------------
 
@@ -328,7 +361,9 @@ class Mamdani:
                     int(r) for r in np.flatnonzero((np.abs(codes) - 1 == term) & ((codes < 0) == negated) & (codes != 0))
                 )
                 units.append(_Unit(term, negated, rules))
-            alpha = np.stack([firing[:, list(u.rules)].max(axis=1) for u in units], axis=1)
+            alpha = np.zeros((firing.shape[0], 0))
+            if units:  # no rule may speak about this output: then nothing fires for it
+                alpha = np.stack([firing[:, list(u.rules)].max(axis=1) for u in units], axis=1)
         else:
             for r in np.flatnonzero(codes != 0):
                 units.append(_Unit(abs(int(codes[r])) - 1, bool(codes[r] < 0), (int(r),)))
@@ -363,8 +398,10 @@ class Mamdani:
         defuzzifier = DEFUZZIFIERS[self.defuzz_method]
         n = alpha.shape[0]
         if resolution is None and self.is_exact(o):
-            segments = self._segments(o, units, alpha)
-            return defuzzifier.exact(segments)
+            plan = self._exact_plans[o]
+            return _planned_defuzzify(
+                plan, alpha, self.imp_method, self.agg_method, defuzzifier.exact
+            )
         points = resolution if resolution is not None else quadrature_points
         dx = (var.hi - var.lo) / points
         grid = var.lo + (np.arange(points) + 0.5) * dx
@@ -409,7 +446,12 @@ class Mamdani:
         return a0 < b1 and b0 < a1
 
     def _segments(self, o: int, units: list[_Unit], alpha: Array) -> Segments:
-        """Cut the range of output ``o`` into segments on which the aggregate is linear."""
+        """Cut the range of output ``o`` into segments on which the aggregate is linear.
+
+        The generic reference: every unit is evaluated at every candidate knot.
+        :meth:`_defuzzify` uses the faster planned path (:func:`_planned_segments`),
+        which gives the same aggregate; tests compare the two.
+        """
         var = self.outputs[o]
         n = alpha.shape[0]
         unit_knots = [self._unit_knots(o, u, alpha[:, k]) for k, u in enumerate(units)]
@@ -460,3 +502,299 @@ def _crossings(diff: Segments, placeholder: float) -> Array:
     with np.errstate(invalid="ignore", divide="ignore"):
         root = (xa * qb - xb * qa) / (qb - qa)
     return np.where(crosses, root, placeholder)
+
+
+# --- exact piecewise-linear integration, planned once per system --------------------
+#
+# The generic path above finds breakpoints by evaluating every unit everywhere.
+# The planned path below uses what is static: the output range is cut once at
+# *static knots* (every term knot and, for max-min inference, every crossing of
+# two term lines), so that on each static interval every unit is one line
+# ``L(x) = ym + sl (x - xc)``.  Per row, the only extra breakpoints are then
+# known in closed form on each interval:
+#
+# * min implication: where a line meets its own cut level (``L_u = a_u``) and,
+#   for max aggregation, where the lower of two lines meets the upper one's
+#   cut level (``L_v = a_u`` when ``L_u >= L_v`` on the interval; ``L_u = a_v``
+#   can never be where the maximum switches then);
+# * prod implication with max aggregation: where two scaled lines cross.
+#
+# Every formula is written around the interval centre ``xc`` so that a mirrored
+# system gives exactly negated knots, and the segments then feed the same
+# mirror-symmetric defuzzifiers (see controller/defuzz.py).
+
+
+@dataclass(frozen=True)
+class _ExactPlan:
+    """Static layout of the exact aggregate of one output (see the comment above).
+
+    ``K`` is the most units any static interval holds (``slot_*`` are padded with
+    zero lines), ``C`` the number of per-row candidate breakpoints and ``M`` the
+    number of segments.
+    """
+
+    n_knots: int
+    static_pos: NDArray[np.intp]  # (S,) column of each static knot in the knot array
+    static_x: Array  # (S,)
+    level_unit: NDArray[np.intp]  # (C1,) level (cut) candidates: alpha column of the level
+    level_ym: Array  # (C1,) the line that meets the level, and its interval
+    level_sl: Array
+    level_xc: Array
+    pair_u: NDArray[np.intp]  # (C2,) prod: crossings of a_u L_u and a_v L_v
+    pair_v: NDArray[np.intp]
+    pair_ym_u: Array
+    pair_sl_u: Array
+    pair_ym_v: Array
+    pair_sl_v: Array
+    pair_xc: Array
+    cand_lo: Array  # (C,) interval of each candidate (level candidates first)
+    cand_hi: Array
+    groups: tuple[tuple[NDArray[np.intp], NDArray[np.intp]], ...]  # (columns, positions)
+    slot_unit: NDArray[np.intp]  # (K, M)
+    slot_ym: Array  # (K, M)
+    slot_sl: Array  # (K, M)
+    seg_xc: Array  # (M,) centre of the static interval of each segment
+
+
+def _line_on(xs: list[float], ys: list[float], negated: bool, x0: float, x1: float):
+    """Values ``(y0, y1)`` at the ends of ``[x0, x1]`` of the piecewise-linear term
+    ``(xs, ys)`` (0 outside its support), from inside the interval, which lies in
+    one piece.  Interpolation is written so that a mirrored term gives the same
+    values at the mirrored points."""
+    y0 = y1 = 0.0
+    for k in range(len(xs) - 1):
+        a, b = xs[k], xs[k + 1]
+        if a < b and a <= x0 and x1 <= b:
+            ya, yb = ys[k], ys[k + 1]
+            y0 = (ya * (b - x0) + yb * (x0 - a)) / (b - a)
+            y1 = (ya * (b - x1) + yb * (x1 - a)) / (b - a)
+            break
+    if negated:
+        y0, y1 = 1.0 - y0, 1.0 - y1
+    return y0, y1
+
+
+def _centred(x0: float, x1: float, y0: float, y1: float) -> tuple[float, float, float]:
+    """``(ym, sl, xc)`` of the line through ``(x0, y0)`` and ``(x1, y1)``."""
+    return 0.5 * (y0 + y1), (y1 - y0) / (x1 - x0), 0.5 * (x0 + x1)
+
+
+def _exact_plan(var: Variable, units: list[_Unit], imp_method: str, agg_method: str) -> _ExactPlan:
+    """Build the :class:`_ExactPlan` of an output ``var`` with ``units`` (piecewise linear)."""
+    lo, hi = var.lo, var.hi
+    shapes = [(*var.terms[u.term].knots(), u.negated) for u in units]
+    static = {lo, hi} | {x for xs, _, _ in shapes for x in xs if lo < x < hi}
+    knots = sorted(static)
+
+    def lines(x0: float, x1: float) -> list[tuple[int, float, float]]:
+        """Units non-zero on [x0, x1]: (unit, y0, y1)."""
+        out = []
+        for k, (xs, ys, neg) in enumerate(shapes):
+            y0, y1 = _line_on(xs, ys, neg, x0, x1)
+            if y0 != 0.0 or y1 != 0.0:
+                out.append((k, y0, y1))
+        return out
+
+    if imp_method == "min" and agg_method == "max":
+        crossings = set()
+        for x0, x1 in pairwise(knots):
+            active = lines(x0, x1)
+            for (_, u0, u1), (_, v0, v1) in combinations(active, 2):
+                if (u0 - v0) * (u1 - v1) < 0:
+                    ym_u, sl_u, xc = _centred(x0, x1, u0, u1)
+                    ym_v, sl_v, _ = _centred(x0, x1, v0, v1)
+                    root = xc + (ym_v - ym_u) / (sl_u - sl_v)
+                    if x0 < root < x1:
+                        crossings.add(root)
+        knots = sorted(static | crossings)
+
+    level: list[tuple[int, float, float, float, float, float]] = []  # unit, ym, sl, xc, lo, hi
+    pair: list[tuple[int, int, float, float, float, float, float, float, float]] = []
+    per_interval: list[tuple[list[int], list[int]]] = []  # candidate indices (level, pair)
+    slots: list[list[tuple[int, float, float]]] = []
+    for x0, x1 in pairwise(knots):
+        active = lines(x0, x1)
+        cl, cp = [], []
+        centred = [(k, *_centred(x0, x1, y0, y1), y0, y1) for k, y0, y1 in active]
+        if imp_method == "min":
+            for k, ym, sl, xc, _, _ in centred:
+                if sl != 0.0:
+                    cl.append(len(level))
+                    level.append((k, ym, sl, xc, x0, x1))
+            if agg_method == "max":
+                for (ku, ymu, slu, xc, u0, u1), (kv, ymv, slv, _, v0, v1) in combinations(
+                    centred, 2
+                ):
+                    e0, e1 = u0 - v0, u1 - v1
+                    if e0 >= 0.0 and e1 >= 0.0:
+                        pairs = [(kv, ymv, slv, ku)]  # L_v meets a_u
+                    elif e0 <= 0.0 and e1 <= 0.0:
+                        pairs = [(ku, ymu, slu, kv)]
+                    else:  # only by rounding: keep both
+                        pairs = [(kv, ymv, slv, ku), (ku, ymu, slu, kv)]
+                    for _, ym, sl, k_level in pairs:
+                        if sl != 0.0:
+                            cl.append(len(level))
+                            level.append((k_level, ym, sl, xc, x0, x1))
+        elif agg_method == "max":
+            for (ku, ymu, slu, xc, _, _), (kv, ymv, slv, _, _, _) in combinations(centred, 2):
+                if slu != 0.0 or slv != 0.0:
+                    cp.append(len(pair))
+                    pair.append((ku, kv, ymu, slu, ymv, slv, xc, x0, x1))
+        per_interval.append((cl, cp))
+        slots.append([(k, ym, sl) for k, ym, sl, _, _, _ in centred])
+
+    n_level = len(level)
+    # Knot array layout: each interval's left end, then its candidates (sorted per row).
+    static_pos, by_count = [], {}
+    pos = 0
+    seg_xc = []
+    for i, (cl, cp) in enumerate(per_interval):
+        static_pos.append(pos)
+        cols = cl + [n_level + c for c in cp]
+        if cols:
+            by_count.setdefault(len(cols), ([], []))
+            by_count[len(cols)][0].append(cols)
+            by_count[len(cols)][1].append(list(range(pos + 1, pos + 1 + len(cols))))
+        seg_xc += [0.5 * (knots[i] + knots[i + 1])] * (len(cols) + 1)
+        pos += 1 + len(cols)
+    static_pos.append(pos)
+    n_knots = pos + 1
+
+    k_max = max((len(s) for s in slots), default=0)
+    m = n_knots - 1
+    slot_unit = np.zeros((k_max, m), dtype=np.intp)
+    slot_ym = np.zeros((k_max, m))
+    slot_sl = np.zeros((k_max, m))
+    col = 0
+    for (cl, cp), s in zip(per_interval, slots, strict=True):
+        width = len(cl) + len(cp) + 1
+        for j, (k, ym, sl) in enumerate(s):
+            slot_unit[j, col : col + width] = k
+            slot_ym[j, col : col + width] = ym
+            slot_sl[j, col : col + width] = sl
+        col += width
+
+    def arr(rows, i, dtype=float):
+        return np.array([r[i] for r in rows], dtype=dtype)
+
+    return _ExactPlan(
+        n_knots=n_knots,
+        static_pos=np.array(static_pos, dtype=np.intp),
+        static_x=np.array(knots, dtype=float),
+        level_unit=arr(level, 0, np.intp),
+        level_ym=arr(level, 1),
+        level_sl=arr(level, 2),
+        level_xc=arr(level, 3),
+        pair_u=arr(pair, 0, np.intp),
+        pair_v=arr(pair, 1, np.intp),
+        pair_ym_u=arr(pair, 2),
+        pair_sl_u=arr(pair, 3),
+        pair_ym_v=arr(pair, 4),
+        pair_sl_v=arr(pair, 5),
+        pair_xc=arr(pair, 6),
+        cand_lo=np.concatenate([arr(level, 4), arr(pair, 7)]),
+        cand_hi=np.concatenate([arr(level, 5), arr(pair, 8)]),
+        groups=tuple(
+            (np.array(cols, dtype=np.intp), np.array(p, dtype=np.intp))
+            for cols, p in by_count.values()
+        ),
+        slot_unit=slot_unit,
+        slot_ym=slot_ym,
+        slot_sl=slot_sl,
+        seg_xc=np.array(seg_xc, dtype=float),
+    )
+
+
+def _sort_columns(cols: list[Array]) -> list[Array]:
+    """Sort ``(N, G)`` arrays element-wise across the list (a small sorting network)."""
+    c = list(cols)
+    if len(c) > 4:
+        return list(np.moveaxis(np.sort(np.stack(c, axis=-1), axis=-1), -1, 0))
+    network = {
+        2: [(0, 1)],
+        3: [(0, 1), (1, 2), (0, 1)],
+        4: [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)],
+    }
+    for i, j in network.get(len(c), []):
+        c[i], c[j] = np.minimum(c[i], c[j]), np.maximum(c[i], c[j])
+    return c
+
+
+def _planned_segments(
+    plan: _ExactPlan, alpha: Array, imp_method: str, agg_method: str
+) -> Segments:
+    """Segments of the aggregate for cut levels ``alpha`` ``(N, n_units)`` (see the plan)."""
+    n = alpha.shape[0]
+    knots = np.empty((n, plan.n_knots))
+    knots[:, plan.static_pos] = plan.static_x
+    cands = []
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        if plan.level_unit.size:
+            a = alpha[:, plan.level_unit]
+            cands.append(plan.level_xc + (a - plan.level_ym) / plan.level_sl)
+        if plan.pair_u.size:
+            au, av = alpha[:, plan.pair_u], alpha[:, plan.pair_v]
+            num = av * plan.pair_ym_v - au * plan.pair_ym_u
+            den = au * plan.pair_sl_u - av * plan.pair_sl_v
+            t = np.where(den != 0.0, num / den, 0.0)
+            cands.append(plan.pair_xc + np.where(np.isfinite(t), t, 0.0))
+    if cands:
+        c = cands[0] if len(cands) == 1 else np.concatenate(cands, axis=1)
+        c = np.minimum(np.maximum(c, plan.cand_lo), plan.cand_hi)
+        for cols, positions in plan.groups:
+            ordered = _sort_columns([c[:, cols[:, k]] for k in range(cols.shape[1])])
+            for k, column in enumerate(ordered):
+                knots[:, positions[:, k]] = column
+    x0, x1 = knots[:, :-1], knots[:, 1:]
+    xm = 0.5 * (x0 + x1)
+    w = x1 - x0
+    qw = 0.25 * w
+    t = xm - plan.seg_xc
+    t1, t3 = t - qw, t + qw  # quarter points, relative to the interval centre
+    f1 = f3 = None
+    for j in range(plan.slot_unit.shape[0]):
+        a = alpha[:, plan.slot_unit[j]]
+        ym, sl = plan.slot_ym[j], plan.slot_sl[j]
+        l1, l3 = ym + sl * t1, ym + sl * t3
+        if imp_method == "min":
+            p1, p3 = np.minimum(l1, a), np.minimum(l3, a)
+        else:
+            p1, p3 = l1 * a, l3 * a
+        if f1 is None:
+            f1, f3 = p1, p3
+        elif agg_method == "max":
+            f1, f3 = np.maximum(f1, p1), np.maximum(f3, p3)
+        else:
+            f1, f3 = f1 + p1, f3 + p3
+    if f1 is None:  # no rule speaks about this output
+        f1 = f3 = np.zeros_like(w)
+    f1, f3 = np.maximum(f1, 0.0), np.maximum(f3, 0.0)
+    # f1 == f3 exactly on a zero-width segment, so its slope comes out 0.
+    s = (f3 - f1) / np.maximum(0.5 * w, _TINY)
+    return Segments(xm=xm, w=w, fm=0.5 * (f1 + f3), s=s)
+
+
+#: Rows per block of the planned path: small blocks stay in the CPU cache.
+_EXACT_BLOCK = 256
+_TINY = float(np.finfo(float).tiny)
+
+
+def _planned_defuzzify(
+    plan: _ExactPlan,
+    alpha: Array,
+    imp_method: str,
+    agg_method: str,
+    exact: Callable[[Segments], tuple[Array, Array]],
+) -> tuple[Array, Array]:
+    """``exact(segments)`` for cut levels ``alpha``, in blocks of rows (rows are independent)."""
+    n = alpha.shape[0]
+    if n <= _EXACT_BLOCK:
+        return exact(_planned_segments(plan, alpha, imp_method, agg_method))
+    value, area = np.empty(n), np.empty(n)
+    for start in range(0, n, _EXACT_BLOCK):
+        rows = slice(start, start + _EXACT_BLOCK)
+        value[rows], area[rows] = exact(
+            _planned_segments(plan, alpha[rows], imp_method, agg_method)
+        )
+    return value, area

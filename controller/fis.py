@@ -33,7 +33,7 @@ from pathlib import Path
 
 from controller.engine import Mamdani
 from controller.errors import FisError
-from controller.rules import Rule
+from controller.rules import Rule, check_rules
 from controller.variable import Term, Variable
 
 _SECTION = re.compile(r"^\[(\w+?)(\d*)\]$")
@@ -122,7 +122,7 @@ def _number(value: str, line: int, key: str, path: str) -> float:
 
 def _count(value: str, line: int, key: str, path: str) -> int:
     number = _number(value, line, key, path)
-    if number != int(number) or number < 0:
+    if not math.isfinite(number) or number != int(number) or number < 0:
         raise FisError(f"{key} must be a non-negative whole number, got {value!r}", path, line)
     return int(number)
 
@@ -151,7 +151,7 @@ def _variable(section: _Section, path: str) -> Variable:
         raise FisError(f"Range of {label} needs two numbers [lo hi], got {bounds}", path, range_line)
     num_value, num_line = _require(section, "NumMFs", path)
     num_mfs = _count(num_value, num_line, "NumMFs", path)
-    if sorted(section.mfs) != list(range(1, num_mfs + 1)):
+    if len(section.mfs) != num_mfs or sorted(section.mfs) != list(range(1, num_mfs + 1)):
         raise FisError(
             f"{label} ({name!r}) declares NumMFs={num_mfs} but defines "
             f"MF{sorted(section.mfs) or '(none)'}",
@@ -239,8 +239,13 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
     n_rules = _count(n_rules_value, n_rules_line, "NumRules", path)
 
     def variables(kind: str, count: int) -> tuple[Variable, ...]:
-        found = {s.number: s for s in sections if s.kind == kind}
-        if sorted(found) != list(range(1, count + 1)):
+        found: dict[int, _Section] = {}
+        for s in sections:
+            if s.kind == kind and s.number in found:
+                raise FisError(f"section [{kind}{s.number}] appears twice", path, s.line)
+            if s.kind == kind:
+                found[s.number] = s
+        if len(found) != count or sorted(found) != list(range(1, count + 1)):
             raise FisError(
                 f"NumInputs/NumOutputs declares {count} {kind.lower()}s but the file has "
                 f"sections {[f'[{kind}{k}]' for k in sorted(found)]}",
@@ -262,6 +267,11 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
             n_rules_line,
         )
     rules = tuple(_rule(text, line, n_in, n_out, path) for text, line in rule_lines)
+    for number, (rule, (_, line)) in enumerate(zip(rules, rule_lines, strict=True), start=1):
+        try:
+            check_rules([rule], inputs, outputs, start=number)
+        except FisError as exc:
+            raise FisError(str(exc), path, line) from None
     methods = {}
     for key, default in _SYSTEM_DEFAULTS.items():
         value, line = system.values.get(key, (f"'{default}'", system.line))
@@ -280,7 +290,10 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
             name=name,
         )
     except FisError as exc:
-        line = next((ln for key, (v, ln) in methods.items() if v in str(exc)), system.line)
+        line = next(
+            (ln for key, (_, ln) in methods.items() if str(exc).startswith(f"{key} ")),
+            system.line,
+        )
         raise FisError(str(exc), path, line) from None
 
 

@@ -26,15 +26,15 @@ FloatArray = NDArray[np.float64]
 
 def _ramp_up(x: FloatArray, a: float, b: float) -> FloatArray:
     """Linear rise from 0 at ``a`` to 1 at ``b`` (a step at ``a`` when a == b)."""
-    if b > a:
-        return np.clip((x - a) / (b - a), 0.0, 1.0)
+    if b > a:  # x clipped first: no overflow however narrow the ramp
+        return (np.clip(x, a, b) - a) / (b - a)
     return (x >= a).astype(float)
 
 
 def _ramp_down(x: FloatArray, c: float, d: float) -> FloatArray:
     """Linear fall from 1 at ``c`` to 0 at ``d`` (a step at ``d`` when c == d)."""
-    if d > c:
-        return np.clip((d - x) / (d - c), 0.0, 1.0)
+    if d > c:  # x clipped first: no overflow however narrow the ramp
+        return (d - np.clip(x, c, d)) / (d - c)
     return (x <= d).astype(float)
 
 
@@ -96,8 +96,9 @@ def smf(x: ArrayLike, a: float, b: float) -> FloatArray:
     if a >= b:
         return (x >= (a + b) / 2.0).astype(float)
     mid = (a + b) / 2.0
-    t_lo = 2.0 * ((x - a) / (b - a)) ** 2
-    t_hi = 1.0 - 2.0 * ((x - b) / (b - a)) ** 2
+    xc = np.clip(x, a, b)  # the formulas only apply on [a, b]; no overflow outside it
+    t_lo = 2.0 * ((xc - a) / (b - a)) ** 2
+    t_hi = 1.0 - 2.0 * ((xc - b) / (b - a)) ** 2
     return np.where(x <= a, 0.0, np.where(x >= b, 1.0, np.where(x <= mid, t_lo, t_hi)))
 
 
@@ -107,8 +108,9 @@ def zmf(x: ArrayLike, a: float, b: float) -> FloatArray:
     if a >= b:
         return (x <= (a + b) / 2.0).astype(float)
     mid = (a + b) / 2.0
-    t_lo = 1.0 - 2.0 * ((x - a) / (b - a)) ** 2
-    t_hi = 2.0 * ((x - b) / (b - a)) ** 2
+    xc = np.clip(x, a, b)  # the formulas only apply on [a, b]; no overflow outside it
+    t_lo = 1.0 - 2.0 * ((xc - a) / (b - a)) ** 2
+    t_hi = 2.0 * ((xc - b) / (b - a)) ** 2
     return np.where(x <= a, 1.0, np.where(x >= b, 0.0, np.where(x <= mid, t_lo, t_hi)))
 
 
@@ -140,12 +142,22 @@ def _no_check(params: tuple[float, ...]) -> str | None:
     return None
 
 
+#: Ramps narrower than this (subnormal widths) have no representable slope (1 / width
+#: overflows); their knots are merged into a vertical flank, which is what they are.
+_NARROWEST_RAMP = float(np.finfo(float).tiny)
+
+
+def _flank(foot: float, top: float) -> float:
+    """The foot of a ramp, moved onto its top when the ramp is too narrow for a slope."""
+    return top if abs(top - foot) < _NARROWEST_RAMP else foot
+
+
 def _trimf_knots(a: float, b: float, c: float) -> tuple[list[float], list[float]]:
-    return [a, b, c], [0.0, 1.0, 0.0]
+    return [_flank(a, b), b, _flank(c, b)], [0.0, 1.0, 0.0]
 
 
 def _trapmf_knots(a: float, b: float, c: float, d: float) -> tuple[list[float], list[float]]:
-    return [a, b, c, d], [0.0, 1.0, 1.0, 0.0]
+    return [_flank(a, b), b, c, _flank(d, c)], [0.0, 1.0, 1.0, 0.0]
 
 
 @dataclass(frozen=True)

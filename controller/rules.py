@@ -54,16 +54,26 @@ class Rule:
 
 
 def check_rules(
-    rules: Sequence[Rule], inputs: Sequence[Variable], outputs: Sequence[Variable]
+    rules: Sequence[Rule],
+    inputs: Sequence[Variable],
+    outputs: Sequence[Variable],
+    start: int = 1,
 ) -> None:
     """Check that every rule fits the variables (counts and term indices).
+
+    Parameters
+    ----------
+    rules : sequence of Rule
+    inputs, outputs : sequence of Variable
+    start : int
+        Number of the first rule in error messages.
 
     Raises
     ------
     FisError
         Naming the rule (1-based) and what does not fit.
     """
-    for number, rule in enumerate(rules, start=1):
+    for number, rule in enumerate(rules, start=start):
         for kind, idx, variables in (
             ("input", rule.antecedent, inputs),
             ("output", rule.consequent, outputs),

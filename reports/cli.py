@@ -23,9 +23,15 @@ from controller.errors import FuzzyTrackError
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMAND_MODULES = (
+    "reports.cmd_report",
     "reports.cmd_surface",
+    "reports.cmd_check_gains",
     "reports.cmd_fis_eval",
     "reports.cmd_bench",
+    "reports.cmd_simulate",
+    "reports.cmd_sweep",
+    "reports.cmd_verify",
+    "reports.cmd_region",
 )
 
 

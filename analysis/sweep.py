@@ -1,0 +1,252 @@
+"""Running a sweep: every pending point as a task on one concurrent.futures Executor.
+
+There is one code path.  :func:`open_executor` gives either a local
+``ProcessPoolExecutor(max_workers=N)`` (the default, no setup) or, for
+``scheduler="tcp://HOST:PORT"``, the executor of a ``distributed.Client``
+connected to an existing Dask cluster; :func:`run_sweep` submits
+:func:`analysis.sweep_tasks.evaluate_point` for every point that has no row
+yet, and writes each row as it arrives (:mod:`analysis.sweep_store`).
+
+Failures are of two kinds:
+
+* a *point* fails (its configuration is invalid, the simulation hits a NaN,
+  ...): the task returns a row with ``status = "error"``; it is kept, counted
+  as failed, and not recomputed on a re-run (the same point fails the same way);
+* the *executor* fails to run a point (a worker died, the cluster went away,
+  the task could not be unpickled): no row is written, the point is counted
+  as lost and the next run of the same command computes it.
+
+Progress over points, with the rate and an ETA, goes to stderr.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, TextIO
+
+from analysis.sweep_spec import Point, SweepSpec, canonical
+from analysis.sweep_store import ROWS_FILE, RowWriter, SweepError, load_rows, write_table
+from analysis.sweep_tasks import evaluate_point
+
+Evaluate = Callable[[SweepSpec, Point], dict[str, Any]]
+#: Lost points whose executor error is kept in the summary.
+MAX_LOST_ERRORS = 5
+
+
+def default_workers() -> int:
+    """Local worker processes by default: the CPUs this process may use."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
+@contextmanager
+def open_executor(scheduler: str | None = None, workers: int | None = None) -> Iterator[Executor]:
+    """The executor a sweep runs on, closed on exit.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        Address of a running Dask scheduler (``tcp://HOST:PORT``); default: local
+        processes.
+    workers : int, optional
+        Local worker processes (default :func:`default_workers`); not allowed with
+        ``scheduler`` (a cluster's workers are set when it is started).
+
+    Raises
+    ------
+    SweepError
+        Bad ``workers``, ``distributed`` not installed, or no scheduler at ``scheduler``.
+    """
+    if scheduler is None:
+        n = default_workers() if workers is None else workers
+        if n < 1:
+            raise SweepError(f"--workers must be >= 1, got {n}")
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=n, mp_context=context) as executor:
+            yield executor
+        return
+    if workers is not None:
+        raise SweepError(
+            "--workers applies to local processes; a Dask cluster's workers are set when "
+            "the cluster is started"
+        )
+    try:
+        from distributed import Client
+    except ImportError:
+        raise SweepError(
+            "--scheduler needs dask.distributed: pip install 'fuzzytrack[sweep]'"
+        ) from None
+    try:
+        client = Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SweepError(f"cannot connect to the Dask scheduler at {scheduler}: {exc}") from None
+    try:
+        executor = client.get_executor()
+        yield executor
+        executor.shutdown(wait=True)
+    finally:
+        client.close()
+
+
+class Progress:
+    """Progress over points on a text stream: done/total, failed, rate, ETA.
+
+    On a terminal the line is rewritten in place; otherwise a line is written at
+    most every ``interval`` seconds (and at the end).
+
+    Parameters
+    ----------
+    total : int
+        Points of the grid.
+    done : int
+        Points that already had a row.
+    stream : text stream, optional
+        Default: no output.
+    interval : float
+        Seconds between lines when ``stream`` is not a terminal.
+    """
+
+    def __init__(self, total: int, done: int, stream: TextIO | None, interval: float = 2.0):
+        self.total, self.done, self.skipped = total, done, done
+        self.failed = self.lost = 0
+        self.stream, self.interval = stream, interval
+        self.tty = bool(stream is not None and stream.isatty())
+        self.start = self.last = time.monotonic()
+        self.written: tuple[int, int, int] | None = None
+
+    def line(self) -> str:
+        """The current progress line (without newline)."""
+        ran = self.done - self.skipped + self.lost
+        elapsed = time.monotonic() - self.start
+        rate = ran / elapsed if ran and elapsed > 0 else 0.0
+        left = self.total - self.done - self.lost
+        eta = _clock(left / rate) if rate > 0 else "?"
+        percent = 100 * self.done // self.total if self.total else 100
+        extra = f", {self.failed} failed" if self.failed else ""
+        extra += f", {self.lost} lost" if self.lost else ""
+        return (
+            f"sweep: {self.done}/{self.total} points ({percent} %){extra}, "
+            f"{rate:.3g} points/s, ETA {eta}"
+        )
+
+    def update(self, *, failed: bool = False, lost: bool = False) -> None:
+        """Count one finished point (``failed``: an error row; ``lost``: no row)."""
+        self.done += not lost
+        self.failed += failed
+        self.lost += lost
+        self.show()
+
+    def show(self, final: bool = False) -> None:
+        if self.stream is None:
+            return
+        now, counts = time.monotonic(), (self.done, self.failed, self.lost)
+        if self.tty:
+            self.stream.write("\r" + self.line() + ("\n" if final else ""))
+        elif (final and counts != self.written) or now - self.last >= self.interval:
+            self.stream.write(self.line() + "\n")
+        else:
+            return
+        self.last, self.written = now, counts
+        self.stream.flush()
+
+
+def _clock(seconds: float) -> str:
+    s = round(seconds)
+    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
+
+
+def run_sweep(
+    spec: SweepSpec,
+    out: Path,
+    executor: Executor,
+    *,
+    evaluate: Evaluate = evaluate_point,
+    progress: TextIO | bool = True,
+) -> dict[str, Any]:
+    """Compute every point of ``spec`` that ``out`` has no row for, on ``executor``.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    out : Path
+        Output folder (``rows.jsonl`` and ``table.csv``; created).
+    executor : concurrent.futures.Executor
+        From :func:`open_executor`.
+    evaluate : callable, optional
+        ``evaluate(spec, point) -> row``, a picklable module-level function;
+        default :func:`analysis.sweep_tasks.evaluate_point`.
+    progress : text stream or bool
+        Where progress goes: True (default) for ``sys.stderr``, False for nowhere.
+
+    Returns
+    -------
+    dict
+        The run's summary: ``points``, ``computed`` (this run), ``skipped`` (rows
+        already there), ``failed`` (error rows in the table), ``lost`` and
+        ``lost_errors`` (executor failures, computed by the next run),
+        ``complete``, ``elapsed_s``, ``points_per_second`` (this run),
+        ``rows_jsonl``, ``table_csv``.
+
+    Raises
+    ------
+    SweepError
+        If ``out`` holds a damaged ``rows.jsonl``.
+    KeyboardInterrupt
+        Passed on after cancelling the pending points; the table is written first.
+    """
+    out = Path(out)
+    rows = load_rows(out)
+    points = spec.points()
+    pending = [p for p in points if p.point_id not in rows]
+    stream = sys.stderr if progress is True else (progress or None)
+    bar = Progress(len(points), len(points) - len(pending), stream)
+    bar.show()
+    started = time.perf_counter()
+    lost: list[dict[str, Any]] = []
+    futures: dict[Future, Point] = {}
+    try:
+        with RowWriter(out) as writer:
+            futures = {executor.submit(evaluate, spec, p): p for p in pending}
+            for future in as_completed(futures):
+                point = futures.pop(future)
+                try:
+                    row = future.result()
+                except Exception as exc:
+                    lost.append({"point_id": point.point_id, "params": point.params,
+                                 "error": f"{type(exc).__name__}: {exc}"})  # fmt: skip
+                    bar.update(lost=True)
+                    continue
+                row = json.loads(canonical(row))  # as a re-run will read it back
+                writer.write(row)
+                rows.setdefault(row["point_id"], row)
+                bar.update(failed=row["status"] != "ok")
+    finally:
+        for future in futures:
+            future.cancel()
+        table = write_table(out, spec.names, points, rows)
+        bar.show(final=True)
+    elapsed = time.perf_counter() - started
+    computed = len(pending) - len(lost)
+    present = [rows[p.point_id] for p in points if p.point_id in rows]
+    return {
+        "points": len(points),
+        "computed": computed,
+        "skipped": len(points) - len(pending),
+        "failed": sum(r["status"] != "ok" for r in present),
+        "lost": len(lost),
+        "lost_errors": lost[:MAX_LOST_ERRORS],
+        "complete": len(present) == len(points),
+        "elapsed_s": elapsed,
+        "points_per_second": computed / elapsed if computed and elapsed > 0 else None,
+        "rows_jsonl": str(out / ROWS_FILE),
+        "table_csv": str(table),
+    }

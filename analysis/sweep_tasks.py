@@ -1,0 +1,300 @@
+"""What a sweep computes at one point: one row, from the spec and the point alone.
+
+:func:`evaluate_point` is the function every executor runs (local processes
+or Dask workers).  It is deterministic: the same spec and point give the same
+row, bit for bit, wherever and whenever it runs.  It never raises for a
+failing point: the row's ``status`` is ``"error"`` and ``error`` says which
+task failed and why; results of the tasks before it are kept.
+
+A row (JSON-ready)::
+
+    {"point_id": "9c1e...", "params": {"nu_T_ratio": 0.5, "noise": 0.3},
+     "seed": 4711..., "status": "ok", "error": null, "warnings": [],
+     "config": {"d_s": 2.0, "nu_R": 1.0, "nu_T": 0.5, "K_omega": 2.0, "b": 1.0, "T": 0.05},
+     "simulate": {"n_runs": 16, "safe_distance_violated": {"fraction": 0.0}, ...},
+     "gains": {...}, "region": {...}}
+
+``config`` holds the point's resolved tracking parameters (SI units).  The
+task blocks hold what the issue-3, -5 and -6 functions return:
+
+``simulate``
+    :func:`analysis.metrics.aggregate` over the runs of
+    :func:`analysis.scenarios.run_scenario` (``starts * seeds`` runs; noise from
+    the point's seed, starts from the sweep's seed so they are the same at
+    every point).
+``gains``
+    The gain check of ``fuzzytrack check-gains`` (:func:`gains_point`): ``k``,
+    the sector condition, the paper's and the corrected gain conditions and the
+    corrected statement's sampled ultimate bound.
+
+Surfaces (the lookup table, the gain grid) depend only on the fuzzy system and
+``K_omega``; each process keeps the last few, so a sweep over speeds, noise or
+``lambda`` samples the surface once per worker.  The gain check's modules
+(scipy, sympy through :mod:`proofs.callables`) are imported on its first use,
+so a simulation-only sweep does not pay for them in every worker.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import warnings
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from analysis.baselines import make_controllers
+from analysis.lookup import SampledSurface
+from analysis.metrics import MetricOptions, aggregate
+from analysis.scenarios import build_scenario, run_scenario
+from analysis.sensing import NoiseModel
+from analysis.simulate import Controller, TrackingConditionWarning
+from analysis.sweep_spec import (
+    TRACKING_PARAMETERS,
+    GainsTask,
+    Point,
+    SimulateTask,
+    SweepSpec,
+    point_config,
+)
+from controller.config import Config
+from controller.fis import format_fis
+from controller.tracking import TrackingController
+
+#: Surfaces kept per process, keyed by what they depend on (:func:`surface_key`).
+_SURFACES: dict[str, Any] = {}
+_SURFACES_MAX = 8
+
+
+def surface_key(controller: TrackingController, *extra: object) -> str:
+    """What ``Omega_F(d, phi)`` depends on: the fuzzy system, ``K_omega``, the angle unit."""
+    parts = (format_fis(controller.fis), repr(controller.params.K_omega), controller.angle_unit)
+    text = "|".join((*parts, *map(repr, extra)))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _cached(key: str, build: Callable[[], Any]) -> Any:
+    if key not in _SURFACES:
+        if len(_SURFACES) >= _SURFACES_MAX:
+            _SURFACES.clear()
+        _SURFACES[key] = build()
+    return _SURFACES[key]
+
+
+def sampled_surface(controller: TrackingController) -> SampledSurface:
+    """:meth:`SampledSurface.build` of ``controller``, cached in this process.
+
+    The table depends only on :func:`surface_key`, so points that differ in
+    other parameters (``nu_T``, ``d_s``, noise, ...) share one table; the
+    returned surface carries ``controller``'s parameters.
+    """
+    key = surface_key(controller, "lookup")
+    surface = _cached(key, lambda: SampledSurface.build(controller))
+    return replace(surface, exact=controller)
+
+
+def gain_grid_of(controller: TrackingController, grid: tuple[int, int]):
+    """The sampled surface, its ``phi -> 0`` slopes and ``k(d, phi)``, cached in this process.
+
+    :func:`analysis.surface.sample_surface` on :func:`analysis.surface.default_grid`,
+    :func:`analysis.gain.zero_slope` and :func:`analysis.gain.gain_grid`, as
+    ``fuzzytrack check-gains`` computes them.
+
+    Returns
+    -------
+    surface : Surface
+    slope : ZeroSlope
+    k : ndarray, shape (nd, nphi)
+        [1/s]
+    """
+
+    from analysis.gain import gain_grid, zero_slope
+    from analysis.surface import default_grid, sample_surface
+
+    def build():
+        d, phi = default_grid(controller, *grid)
+        surface = sample_surface(controller, d, phi)
+        slope = zero_slope(controller, surface.d)
+        return surface, slope, gain_grid(surface, slope)
+
+    return _cached(surface_key(controller, "gains", grid), build)
+
+
+def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
+    """The gain check of one point (issue 5), as ``fuzzytrack check-gains`` reports it.
+
+    Parameters
+    ----------
+    task : GainsTask
+    config : Config
+        The point's configuration (``nu_R``, ``nu_T``, ``d_s``, ``b`` from it).
+    lam : float
+        lambda of the candidates.
+
+    Returns
+    -------
+    dict
+        ``lambda``; ``k_min``, ``k_max`` [1/s], ``k_positive_everywhere``,
+        ``sector_violation_fraction`` (area where ``k <= 0``); for
+        ``paper_condition`` and ``corrected_condition``: ``fraction``,
+        ``fraction_in_scope``, ``holds_everywhere``, ``n_failing_boxes``; and
+        the corrected statement's ``annulus`` (:func:`analysis.gain_bounds.sampled_annulus`:
+        ``found``, ``c_in``, ``c_max``, ``phi_bound`` [rad], ``d_bound`` [m]).
+        Non-finite numbers are the strings ``"inf"``, ``"-inf"``, ``"nan"``.
+
+    Raises
+    ------
+    ConfigError
+        ``nu_T >= nu_R`` or ``lambda <= 0`` (:func:`analysis.gain_bounds.check_speeds`).
+    """
+    from analysis.gain_bounds import (
+        check_speeds,
+        corrected_condition,
+        paper_condition,
+        sampled_annulus,
+    )
+    from analysis.sector import sector_check
+
+    p = config.params
+    check_speeds(p.nu_R, p.nu_T, lam)
+    surface, slope, k = gain_grid_of(config.controller, task.grid)
+    sector = sector_check(surface, k, slope, 0.0)
+    keep = surface.d > 0
+    d, phi, k_pos = surface.d[keep], surface.phi, k[keep]
+    paper = paper_condition(k_pos, d, phi, p.nu_R, p.nu_T, lam)
+    corrected = corrected_condition(k_pos, d, phi, p.d_s, p.b, p.nu_R, p.nu_T, lam,
+                                    task.disturbance)  # fmt: skip
+
+    def condition(c) -> dict[str, Any]:
+        full = c.as_dict()
+        return {
+            key: full[key] for key in ("fraction", "fraction_in_scope", "holds_everywhere")
+        } | {"n_failing_boxes": len(full["failing_boxes"])}
+
+    annulus = sampled_annulus(corrected, p.d_s, p.b, p.nu_R, p.nu_T, lam)
+    return json_ready(
+        {
+            "lambda": lam,
+            "k_min": sector.k_min,
+            "k_max": sector.k_max,
+            "k_positive_everywhere": sector.holds_everywhere,
+            "sector_violation_fraction": sector.fraction,
+            "paper_condition": condition(paper),
+            "corrected_condition": condition(corrected) | {"annulus": annulus},
+        }
+    )
+
+
+def json_ready(value: Any) -> Any:
+    """JSON-ready data: numpy scalars to Python, non-finite floats to "inf", "-inf", "nan"."""
+    if isinstance(value, dict):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_ready(v) for v in value]
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, int | np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        return float(value) if math.isfinite(value) else str(float(value))
+    return value
+
+
+def simulation_controller(task: SimulateTask, controller: TrackingController) -> Controller:
+    """The controller the simulation task runs: fuzzy (exact or lookup) or a baseline."""
+    if task.engine == "lookup":
+        return sampled_surface(controller)
+    return make_controllers(controller, (task.controller,))[task.controller]
+
+
+def simulate_point(task: SimulateTask, config: Config, noise: float, seed: int, starts_seed: int):
+    """Aggregated simulation metrics of one point.
+
+    Parameters
+    ----------
+    task : SimulateTask
+    config : Config
+        The point's configuration.
+    noise : float
+        Noise fraction of ``d`` and ``phi``.
+    seed : int
+        The point's seed (noise streams, one per run).
+    starts_seed : int
+        Seed of the scenario's random starts (the sweep's seed).
+
+    Returns
+    -------
+    metrics : dict
+        :func:`analysis.metrics.aggregate` of the ``starts * seeds`` runs.
+    failed : tuple of str
+        The paper's conditions that failed (e.g. ``nu_T >= nu_R``).
+    """
+    params = config.params
+    scenario = build_scenario(task.scenario, params, task.starts, starts_seed, task.duration)
+    if task.seeds > 1:
+        scenario = replace(
+            scenario,
+            starts=np.tile(scenario.starts, (task.seeds, 1)),
+            labels=scenario.labels * task.seeds,
+        )
+    options = MetricOptions(
+        window=scenario.window, settle_tol=task.settle_tol, violation_tol=task.violation_tol
+    )
+    controllers = {task.controller: simulation_controller(task, config.controller)}
+    runs = run_scenario(
+        scenario, controllers, noise=NoiseModel.relative(noise, task.noise_distribution),
+        seed=seed, method=task.integrator, progress=False, options=options,
+    )  # fmt: skip
+    run = runs[task.controller]
+    return aggregate(run.metrics), run.result.warnings
+
+
+def _number(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def evaluate_point(spec: SweepSpec, point: Point) -> dict[str, Any]:
+    """The row of ``point`` (see the module docstring); never raises for a failing point.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    point : Point
+
+    Returns
+    -------
+    dict
+        JSON-ready row.
+    """
+    row: dict[str, Any] = {
+        "point_id": point.point_id,
+        "params": dict(point.params),
+        "seed": point.seed,
+        "status": "ok",
+        "error": None,
+        "warnings": [],
+    }
+    step = "config"
+    try:
+        config = point_config(spec, point.params)
+        row["config"] = {k: _number(getattr(config.params, k)) for k in TRACKING_PARAMETERS}
+        if spec.simulate is not None:
+            step = "simulate"
+            noise = point.params.get("noise", spec.simulate.noise)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", TrackingConditionWarning)
+                row["simulate"], failed = simulate_point(
+                    spec.simulate, config, noise, point.seed, spec.seed
+                )
+            row["warnings"].extend(failed)
+        if spec.gains is not None:
+            step = "gains"
+            row["gains"] = gains_point(
+                spec.gains, config, point.params.get("lambda", spec.gains.lam)
+            )
+    except Exception as exc:  # a failing point is a result: record it, go on
+        row["status"] = "error"
+        row["error"] = f"{step}: {type(exc).__name__}: {exc}"
+    return row

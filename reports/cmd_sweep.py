@@ -1,0 +1,119 @@
+"""``fuzzytrack sweep``: a parameter sweep, locally or on a Dask cluster.
+
+Reads a sweep specification (:mod:`analysis.sweep_spec`), computes every point
+that ``--out`` (default ``out/sweep``) has no row for, on local processes or,
+with ``--scheduler tcp://HOST:PORT``, on a running Dask cluster (one code path,
+:mod:`analysis.sweep`), and writes to ``--out``:
+
+* ``rows.jsonl``: one JSON row per point, appended as points finish (resume state);
+* ``table.csv``: the tidy table, one row per point, in grid order;
+* ``figures/*.png``: heat maps, the violation rate against noise, the answer;
+* ``summary.json``: the document ``--json`` prints (counts, timing, the answer
+  of the spec's ``[question]``, the paths).
+
+Exit status 0 when every point has a row (failed points included: their
+errors are results), 1 when the executor lost points (run the command again
+to compute them), 2 on a bad spec or option.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+SUMMARY_FILE = "summary.json"
+FIGURES = "figures"
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "sweep",
+        help="run a parameter sweep (local processes or a Dask cluster)",
+        description=(
+            "Run the sweep SPEC.toml: every point of its parameter grid as an independent, "
+            "deterministic task, on local processes or an existing Dask cluster. Results are "
+            "written as they arrive; a re-run skips the points already computed."
+        ),
+    )
+    parser.add_argument(
+        "spec", metavar="SPEC.toml",
+        help="the sweep specification: a file, or the name of a shipped one (speed_noise)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--out", metavar="DIR", default="out/sweep", help="output folder (default: out/sweep)"
+    )
+    parser.add_argument(
+        "--scheduler", metavar="ADDRESS",
+        help="a running Dask scheduler, tcp://HOST:PORT (default: local processes)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--workers", type=int, metavar="N",
+        help="local worker processes (default: the number of CPUs)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--json", action="store_true", help="print the summary as one JSON document"
+    )
+    parser.set_defaults(func=run)
+
+
+def _executor_name(args: argparse.Namespace) -> str:
+    from analysis.sweep import default_workers
+
+    if args.scheduler:
+        return f"dask scheduler {args.scheduler}"
+    return f"local processes ({args.workers or default_workers()})"
+
+
+def run(args: argparse.Namespace) -> int:
+    import json
+
+    from analysis.sweep import open_executor, run_sweep
+    from analysis.sweep_question import answer
+    from analysis.sweep_spec import load_spec
+    from analysis.sweep_store import load_rows
+    from reports.plots_sweep import sweep_figures
+
+    spec = load_spec(args.spec)
+    out = Path(args.out)
+    with open_executor(args.scheduler, args.workers) as executor:
+        summary = run_sweep(spec, out, executor)
+    points = spec.points()
+    rows = load_rows(out)
+    reply = None if spec.question is None else answer(spec.question, points, rows)
+    figures = sweep_figures(spec, points, rows, reply, out / FIGURES)
+    document = {
+        "spec": str(args.spec),
+        "name": spec.name,
+        "title": spec.title,
+        "executor": _executor_name(args),
+        "parameters": {p.name: list(p.values) for p in spec.parameters},
+        "work_hash": spec.work_hash(),
+        **summary,
+        "answer": reply,
+        "figures": [str(f) for f in figures],
+        "summary_json": str(out / SUMMARY_FILE),
+    }
+    text = json.dumps(document, indent=2)
+    (out / SUMMARY_FILE).write_text(text + "\n", encoding="utf-8")
+    if args.json:
+        print(text)
+    else:
+        print(
+            f"{spec.title}: {summary['points']} points, {summary['computed']} computed now, "
+            f"{summary['skipped']} already there, {summary['failed']} failed, "
+            f"{summary['lost']} lost"
+        )
+        if reply is not None:
+            print(f"answer: {reply['statement']}")
+        for f in [summary["table_csv"], summary["rows_jsonl"], *document["figures"]]:
+            print(f"  {f}")
+    if summary["lost"]:
+        first = summary["lost_errors"][0]["error"]
+        print(
+            f"fuzzytrack sweep: {summary['lost']} points were not computed (executor failure, "
+            f"first: {first}); run the same command again to compute them",
+            file=sys.stderr,
+        )
+        return 1
+    return 0

@@ -1,0 +1,206 @@
+"""A small document model rendered to Markdown and to self-contained HTML.
+
+A report is a list of :class:`Section` objects, each a title, a one-paragraph
+verdict and a list of blocks (:class:`Paragraph`, :class:`Table`,
+:class:`Figure`, :class:`Code`, :class:`Math`).  The same blocks render to
+Markdown (figures linked from ``figures/``) and to HTML (figures embedded as
+base64 data, so the file opens offline).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class Paragraph:
+    """Plain text; ``**bold**`` and ``code`` spans are kept as in Markdown."""
+
+    text: str
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table with a header row; cells are strings."""
+
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    caption: str = ""
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A PNG under the report's ``figures/`` folder, with a caption."""
+
+    filename: str
+    caption: str
+
+
+@dataclass(frozen=True)
+class Code:
+    """Preformatted text (for example a ``.fis`` file)."""
+
+    text: str
+
+
+@dataclass(frozen=True)
+class Math:
+    """A displayed LaTeX formula."""
+
+    latex: str
+
+
+Block = Paragraph | Table | Figure | Code | Math
+
+
+@dataclass(frozen=True)
+class Section:
+    """One report section: its verdict comes first, the evidence after.
+
+    Attributes
+    ----------
+    key : str
+        Identifier used for the HTML anchor and in ``report.json``.
+    title : str
+    verdict : str
+        One paragraph, generated from computed results.
+    status : {"pass", "fail", "mixed", "info"}
+        Shown as a badge beside the verdict.
+    blocks : list of Block
+    """
+
+    key: str
+    title: str
+    verdict: str
+    status: str = "info"
+    blocks: list[Block] = field(default_factory=list)
+
+
+# --- Markdown ---------------------------------------------------------------------------
+
+
+def _md_cell(text: str) -> str:
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def _md_block(block: Block) -> str:
+    if isinstance(block, Paragraph):
+        return block.text
+    if isinstance(block, Table):
+        lines = [
+            "| " + " | ".join(_md_cell(h) for h in block.header) + " |",
+            "|" + "|".join("---" for _ in block.header) + "|",
+        ]
+        lines += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in block.rows]
+        text = "\n".join(lines)
+        return f"{text}\n\n*{block.caption}*" if block.caption else text
+    if isinstance(block, Figure):
+        return f"![{block.caption}](figures/{block.filename})\n\n*{block.caption}*"
+    if isinstance(block, Code):
+        return f"```\n{block.text.rstrip()}\n```"
+    if isinstance(block, Math):
+        return f"$$\n{block.latex}\n$$"
+    raise TypeError(f"unknown block {block!r}")
+
+
+_BADGE = {"pass": "PASS", "fail": "FAIL", "mixed": "MIXED", "info": "INFO"}
+
+
+def render_markdown(title: str, preamble: str, sections: list[Section]) -> str:
+    """The report as Markdown text."""
+    parts = [f"# {title}", preamble, "## Contents"]
+    parts.append("\n".join(f"{i}. [{s.title}](#{s.key})" for i, s in enumerate(sections, 1)))
+    for i, s in enumerate(sections, 1):
+        parts.append(f'<a id="{s.key}"></a>\n\n## {i}. {s.title}')
+        parts.append(f"**Verdict [{_BADGE[s.status]}].** {s.verdict}")
+        parts += [_md_block(b) for b in s.blocks]
+    return "\n\n".join(parts) + "\n"
+
+
+# --- HTML -------------------------------------------------------------------------------
+
+_CSS = """
+body { font-family: -apple-system, "Segoe UI", Helvetica, Arial, sans-serif; max-width: 70em;
+       margin: 2em auto; padding: 0 1.5em; color: #1a1a1a; line-height: 1.5; }
+h1 { border-bottom: 2px solid #333; padding-bottom: .3em; }
+h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2.2em; }
+.verdict { padding: .8em 1em; border-left: 6px solid #888; background: #f6f6f6; margin: 1em 0; }
+.verdict.pass { border-color: #2e7d32; background: #eef7ee; }
+.verdict.fail { border-color: #c62828; background: #fbeeee; }
+.verdict.mixed { border-color: #ef6c00; background: #fdf3e8; }
+.badge { font-weight: bold; font-size: .85em; padding: .1em .5em; border-radius: .3em;
+         color: white; background: #888; margin-right: .5em; }
+.pass .badge { background: #2e7d32; } .fail .badge { background: #c62828; }
+.mixed .badge { background: #ef6c00; }
+table { border-collapse: collapse; margin: 1em 0; font-size: .92em; }
+th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: left; vertical-align: top; }
+th { background: #eee; }
+figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption, .caption { font-style: italic; color: #444; font-size: .92em; }
+pre { background: #f4f4f4; padding: .8em; overflow-x: auto; font-size: .85em; }
+code { background: #f4f4f4; padding: 0 .2em; }
+.math { font-family: "Latin Modern Math", "STIX Two Math", serif; overflow-x: auto;
+        background: #fafafa; padding: .4em .8em; }
+nav ol { columns: 2; }
+"""
+
+
+def _inline(text: str) -> str:
+    """Escape text and turn ``**bold**`` and ```code``` spans into HTML."""
+    out = []
+    for i, chunk in enumerate(html.escape(text).split("`")):
+        if i % 2:
+            out.append(f"<code>{chunk}</code>")
+            continue
+        pieces = chunk.split("**")
+        out.append(
+            "".join(f"<strong>{p}</strong>" if j % 2 else p for j, p in enumerate(pieces))
+        )
+    return "".join(out)
+
+
+def _html_block(block: Block, figures: Path) -> str:
+    if isinstance(block, Paragraph):
+        return f"<p>{_inline(block.text)}</p>"
+    if isinstance(block, Table):
+        head = "".join(f"<th>{_inline(h)}</th>" for h in block.header)
+        body = "".join(
+            "<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>" for row in block.rows
+        )
+        caption = f"<caption class='caption'>{_inline(block.caption)}</caption>"
+        return f"<table>{caption if block.caption else ''}<tr>{head}</tr>{body}</table>"
+    if isinstance(block, Figure):
+        data = base64.b64encode((figures / block.filename).read_bytes()).decode("ascii")
+        alt = html.escape(block.caption, quote=True)
+        return (
+            f"<figure><img alt=\"{alt}\" src=\"data:image/png;base64,{data}\">"
+            f"<figcaption>{_inline(block.caption)}</figcaption></figure>"
+        )
+    if isinstance(block, Code):
+        return f"<pre>{html.escape(block.text.rstrip())}</pre>"
+    if isinstance(block, Math):
+        return f"<div class='math'>{html.escape(block.latex)}</div>"
+    raise TypeError(f"unknown block {block!r}")
+
+
+def render_html(title: str, preamble: str, sections: list[Section], figures: Path) -> str:
+    """The report as one self-contained HTML page (figures embedded)."""
+    nav = "".join(f"<li><a href='#{s.key}'>{html.escape(s.title)}</a></li>" for s in sections)
+    body = []
+    for i, s in enumerate(sections, 1):
+        blocks = "\n".join(_html_block(b, figures) for b in s.blocks)
+        body.append(
+            f"<section id='{s.key}'><h2>{i}. {html.escape(s.title)}</h2>"
+            f"<div class='verdict {s.status}' data-verdict='{s.key}'>"
+            f"<span class='badge'>{_BADGE[s.status]}</span>{_inline(s.verdict)}</div>"
+            f"{blocks}</section>"
+        )
+    return (
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+        f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
+        f"<h1>{html.escape(title)}</h1><p>{_inline(preamble)}</p>"
+        f"<nav><h2>Contents</h2><ol>{nav}</ol></nav>{''.join(body)}</body></html>\n"
+    )

@@ -1,0 +1,203 @@
+"""The stability report: steps, progress, atomic output.
+
+:func:`build_report` runs each section builder in turn (printing progress and
+timings on stderr), collects every computed number in ``report.json``, and
+renders ``report.md`` and a self-contained ``report.html``.  Everything is
+written to a temporary folder beside the destination and moved into place at
+the end: a failed or interrupted run leaves the previous report untouched and
+names the step that failed.
+
+``report.json`` is reproducible: the same configuration and seed give the same
+file, except the ``run`` field, which alone holds the timestamp and timings.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from controller.config import Config
+from controller.errors import FuzzyTrackError
+from reports.document import Section, render_html, render_markdown
+
+REPORT_TITLE = "fuzzytrack stability report"
+
+
+class ReportError(FuzzyTrackError):
+    """A report step failed; the previous report (if any) is left in place."""
+
+
+@dataclass
+class ReportContext:
+    """What every section builder sees.
+
+    Attributes
+    ----------
+    config : Config
+        The system analysed.
+    quick : bool
+        Coarser grids and fewer starts, for a fast look.
+    seed : int
+        Seed of every random choice in the report.
+    figures : Path
+        Folder where builders write their PNGs (inside the temporary report folder).
+    results : dict
+        JSON-ready results of the sections built so far, by section key.
+    """
+
+    config: Config
+    quick: bool
+    seed: int
+    figures: Path
+    results: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Step:
+    """One section of the report: ``build(ctx) -> (section, json_data)``."""
+
+    key: str
+    title: str
+    build: Callable[[ReportContext], tuple[Section, dict[str, Any]]]
+
+
+def to_json_ready(value: Any) -> Any:
+    """Convert numpy scalars/arrays and non-finite floats to plain JSON values.
+
+    Non-finite floats become the strings ``"inf"``, ``"-inf"``, ``"nan"`` so the
+    file stays strict JSON.
+    """
+    if isinstance(value, dict):
+        return {str(k): to_json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [to_json_ready(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return to_json_ready(value.tolist())
+    if isinstance(value, np.bool_ | bool):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating | float):
+        v = float(value)
+        return v if math.isfinite(v) else str(v)
+    return value
+
+
+def _progress(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _replace_dir(new: Path, target: Path) -> None:
+    """Move ``new`` to ``target``, replacing an existing report as atomically as a folder allows."""
+    backup = target.with_name(f".{target.name}.old-{os.getpid()}")
+    if target.exists():
+        os.replace(target, backup)
+    try:
+        os.replace(new, target)
+    except OSError:
+        if backup.exists():
+            os.replace(backup, target)
+        raise
+    if backup.exists():
+        shutil.rmtree(backup, ignore_errors=True)
+
+
+def build_report(
+    config: Config,
+    out: Path,
+    steps: Sequence[Step],
+    *,
+    quick: bool = False,
+    seed: int = 0,
+) -> Path:
+    """Build the report into ``out`` (``report.md``, ``report.html``, ``report.json``, figures).
+
+    Parameters
+    ----------
+    config : Config
+        The system to analyse.
+    out : Path
+        Destination folder; replaced only when every step succeeded.
+    steps : sequence of Step
+        The section builders, in order.
+    quick : bool
+        Coarser settings for a fast look.
+    seed : int
+        Seed for every stochastic step.
+
+    Raises
+    ------
+    ReportError
+        Naming the step that failed; ``out`` is left as it was.
+    """
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    (tmp / "figures").mkdir(parents=True)
+    ctx = ReportContext(config=config, quick=quick, seed=seed, figures=tmp / "figures")
+    sections: list[Section] = []
+    timings: dict[str, float] = {}
+    started = time.perf_counter()
+    try:
+        for number, step in enumerate(steps, 1):
+            _progress(f"[{number}/{len(steps)}] {step.title} ...")
+            t0 = time.perf_counter()
+            try:
+                section, data = step.build(ctx)
+            except Exception as exc:
+                raise ReportError(
+                    f"step {number}/{len(steps)} '{step.title}' failed: "
+                    f"{type(exc).__name__}: {exc}"
+                ) from exc
+            ctx.results[step.key] = to_json_ready(data)
+            sections.append(section)
+            timings[step.key] = round(time.perf_counter() - t0, 3)
+            _progress(f"[{number}/{len(steps)}] {step.title}: done in {timings[step.key]:.1f} s")
+        preamble = (
+            f"Configuration `{config.source}` (hash `{config.hash()[:16]}`), seed {seed}, "
+            f"{'quick' if quick else 'full'} analysis. Every number and verdict below is "
+            "computed; `report.json` holds them all. Evidence is labelled by tier: "
+            "**sampled** (a grid: evidence, not proof), **optimised** (a local numerical "
+            "search), **certified** (interval branch-and-bound: a proof)."
+        )
+        document = {
+            "title": REPORT_TITLE,
+            "config_source": config.source,
+            "config_hash": config.hash(),
+            "seed": seed,
+            "quick": quick,
+            "sections": ctx.results,
+            "run": {
+                "timestamp": datetime.now(UTC).isoformat(timespec="seconds"),
+                "timings_s": timings,
+                "total_s": round(time.perf_counter() - started, 3),
+            },
+        }
+        (tmp / "report.json").write_text(
+            json.dumps(document, indent=2, sort_keys=True, allow_nan=False) + "\n",
+            encoding="utf-8",
+        )
+        (tmp / "report.md").write_text(
+            render_markdown(REPORT_TITLE, preamble, sections), encoding="utf-8"
+        )
+        (tmp / "report.html").write_text(
+            render_html(REPORT_TITLE, preamble, sections, tmp / "figures"), encoding="utf-8"
+        )
+        _replace_dir(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    _progress(f"report written to {out} in {time.perf_counter() - started:.1f} s")
+    return out

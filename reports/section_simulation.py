@@ -1,0 +1,261 @@
+"""Report sections: closed-loop simulation of the paper's scenarios, and noise robustness.
+
+Every scenario of the paper (stationary target, circle, sudden heading changes,
+spiral) is run from the same starts with the three controllers of
+:mod:`analysis.baselines` (the fuzzy controller, the reference law of Remark 3,
+Aicardi et al.'s polar law), with the exact fuzzy engine and the paper's Euler
+map (20).  The noise study repeats the spiral with distance-dependent noise up
+to 50 % of the true values (the paper's scenario 3).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from analysis.baselines import make_controllers
+from analysis.metrics import MetricOptions, records
+from analysis.scenarios import SCENARIOS, ScenarioRun, build_scenario, run_scenario
+from analysis.sensing import NoiseModel
+from reports import plots_simulation as plots
+from reports.cmd_simulate import COMPARE_COLUMNS, compare_rows
+from reports.document import Figure, Paragraph, Section, Table
+from reports.report import ReportContext
+
+#: Starts per scenario: the four named ones, plus random ones in the full report.
+STARTS = {True: 4, False: 12}
+#: Noise fractions of the robustness study (quick, full).
+NOISE_LEVELS = {True: (0.0, 0.25, 0.5), False: (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)}
+
+
+def _aggregate(sr: ScenarioRun) -> dict[str, Any]:
+    from reports.cmd_simulate import _aggregate as aggregate_with_outside
+
+    return aggregate_with_outside(sr.metrics)
+
+
+def _table_rows(rows: list[dict], scenario: str) -> list[tuple[str, ...]]:
+    out = []
+    for row in rows:
+        cells = [scenario, row["controller"]]
+        for metric, stat, _, scale in COMPARE_COLUMNS:
+            value = row[f"{stat}_{metric}"]
+            cell = "-" if value is None else f"{scale * value:.3g}"
+            if metric.startswith("settling"):
+                cell += f" ({row[f'n_finite_{metric}']}/{row['n_runs']})"
+            cells.append(cell)
+        out.append(tuple(cells))
+    return out
+
+
+def run_all(ctx: ReportContext) -> dict[str, Any]:
+    """Simulate every scenario with the three controllers: ``name -> (scenario, runs)``."""
+    params = ctx.config.params
+    controllers = make_controllers(ctx.config.controller)
+    runs = {}
+    for name in SCENARIOS:
+        scenario = build_scenario(name, params, STARTS[ctx.quick], ctx.seed)
+        runs[name] = (
+            scenario,
+            run_scenario(
+                scenario,
+                controllers,
+                seed=ctx.seed,
+                options=MetricOptions(window=scenario.window),
+                progress=False,
+            ),
+        )
+    return runs
+
+
+def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """The simulation section: one metrics table for all scenarios, the paper's plots."""
+    runs = run_all(ctx)
+    data: dict[str, Any] = {"scenarios": {}}
+    table_rows: list[tuple[str, ...]] = []
+    blocks: list = []
+    for name, (scenario, by_controller) in runs.items():
+        aggregates = {c: _aggregate(sr) for c, sr in by_controller.items()}
+        rows = compare_rows(aggregates)
+        table_rows += _table_rows(rows, name)
+        data["scenarios"][name] = {
+            "title": scenario.title,
+            "paper": scenario.paper,
+            "duration_s": scenario.duration,
+            "window_s": scenario.window,
+            "starts": scenario.starts,
+            "labels": list(scenario.labels),
+            "aggregates": aggregates,
+            "runs": {c: records(sr.metrics) for c, sr in by_controller.items()},
+        }
+        fuzzy = by_controller["fuzzy"].result
+        xy = f"sim_{name}_xy.png"
+        plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - fuzzy", ctx.figures / xy)
+        compare = f"sim_{name}_compare.png"
+        plots.plot_compare(
+            {c: sr.result for c, sr in by_controller.items()},
+            scenario.labels,
+            f"{scenario.title}: the three controllers on the same starts",
+            ctx.figures / compare,
+        )
+        blocks += [
+            Figure(xy, f"{scenario.title} ({scenario.paper}): fuzzy controller, named starts."),
+            Figure(compare, f"{scenario.title}: d and phi of each controller, same starts."),
+        ]
+        if name == "circle":
+            hist = "sim_circle_time.png"
+            plots.plot_time_histories(
+                fuzzy, scenario.labels, f"{scenario.title} - fuzzy", ctx.figures / hist
+            )
+            blocks.append(Figure(hist, "Circle: d, phi, V and Omega against time (Figure 8)."))
+    header = ("scenario", "controller", *(h for _, _, h, _ in COMPARE_COLUMNS))
+    blocks.insert(
+        0,
+        Table(
+            header,
+            tuple(table_rows),
+            "Metrics per scenario and controller; steady state = second half of each run.",
+        ),
+    )
+    verdict, status = _verdict(data)
+    data["verdict"] = verdict
+    return Section("simulation", "Closed-loop simulation", verdict, status, blocks), data
+
+
+def _verdict(data: dict[str, Any]) -> tuple[str, str]:
+    parts = []
+    worst = "pass"
+    for name, sc in data["scenarios"].items():
+        agg = sc["aggregates"]["fuzzy"]
+        settled = agg["settling_time_steady"]["n_finite"]
+        offset = agg["mean_distance_offset"].get("mean")
+        violated = agg["safe_distance_violated"]["fraction"]
+        parts.append(
+            f"{name}: {settled}/{agg['n_runs']} runs settled, mean offset "
+            f"d - d_s = {offset:.2f} m, safe distance violated in {100 * violated:.0f} % of runs"
+        )
+        if violated > 0 or settled < agg["n_runs"]:
+            worst = "mixed"
+    text = (
+        "The paper's fuzzy controller against the reference law and Aicardi's law on the "
+        "same starts (exact engine, Euler map (20)): " + "; ".join(parts) + "."
+    )
+    return text, worst
+
+
+def build_noise(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """The noise section: the spiral with noise of growing amplitude, fuzzy vs baselines."""
+    params = ctx.config.params
+    controllers = make_controllers(ctx.config.controller)
+    scenario = build_scenario("spiral", params, STARTS[ctx.quick], ctx.seed)
+    levels = NOISE_LEVELS[ctx.quick]
+    results: dict[str, dict[str, Any]] = {c: {} for c in controllers}
+    last = None
+    for level in levels:
+        runs = run_scenario(
+            scenario,
+            controllers,
+            noise=NoiseModel.relative(level),
+            seed=ctx.seed,
+            options=MetricOptions(window=scenario.window),
+            progress=False,
+        )
+        for c, sr in runs.items():
+            results[c][f"{level:g}"] = _aggregate(sr)
+        last = runs
+    figure = "noise_spiral_inputs.png"
+    plots.plot_noise(
+        last["fuzzy"].result,
+        0,
+        scenario.labels[0],
+        f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
+        ctx.figures / figure,
+    )
+    xy = "noise_spiral_xy.png"
+    plots.plot_xy(
+        last["fuzzy"].result,
+        scenario.labels,
+        f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
+        ctx.figures / xy,
+    )
+    metric_plot = "noise_metrics.png"
+    plots_noise_metrics(results, levels, ctx.figures / metric_plot)
+    rows = []
+    for c, by_level in results.items():
+        for level in levels:
+            agg = by_level[f"{level:g}"]
+            rows.append(
+                (
+                    c,
+                    f"{100 * level:.0f}",
+                    f"{agg['rms_distance_error'].get('mean', float('nan')):.3f}",
+                    f"{agg['mean_distance_offset'].get('mean', float('nan')):.3f}",
+                    f"{agg['min_distance'].get('min_outside') or float('nan'):.2f}",
+                    f"{100 * agg['safe_distance_violated']['fraction']:.0f}",
+                    f"{np.degrees(agg['steady_state_abs_phi'].get('mean', float('nan'))):.1f}",
+                    f"{agg['effort_omega'].get('mean', float('nan')):.2f}",
+                )
+            )
+    fuzzy = results["fuzzy"]
+    clean, noisy = fuzzy[f"{levels[0]:g}"], fuzzy[f"{levels[-1]:g}"]
+    verdict = (
+        f"On the spiral, noise of {100 * levels[-1]:.0f} % raises the fuzzy controller's RMS "
+        f"distance error from {clean['rms_distance_error']['mean']:.3f} m to "
+        f"{noisy['rms_distance_error']['mean']:.3f} m, and the share of runs that violate the "
+        f"safe distance from {100 * clean['safe_distance_violated']['fraction']:.0f} % to "
+        f"{100 * noisy['safe_distance_violated']['fraction']:.0f} % "
+        f"(smallest distance {noisy['min_distance'].get('min_outside') or float('nan'):.2f} m "
+        f"against d_s = {params.d_s:g} m)."
+    )
+    status = "pass" if noisy["safe_distance_violated"]["fraction"] == 0 else "mixed"
+    blocks = [
+        Table(
+            (
+                "controller",
+                "noise [%]",
+                "RMS abs(d-d_s) [m]",
+                "offset [m]",
+                "min d [m]",
+                "violated [%]",
+                "steady abs(phi) [deg]",
+                "int abs(Omega) [rad]",
+            ),
+            tuple(rows),
+            "Spiral target with distance-dependent additive noise (uniform, amplitude = "
+            "fraction of the true d and |phi|), same starts and noise for every controller.",
+        ),
+        Figure(metric_plot, "Metrics against the noise amplitude."),
+        Figure(figure, "True and measured inputs at the largest noise (Figure 13)."),
+        Figure(xy, "Trajectories at the largest noise (Figure 14)."),
+        Paragraph(
+            "The noise model is fuzzytrack's reading of the paper's 'distance-dependent "
+            "additive noise': the paper gives no distribution."
+        ),
+    ]
+    data = {"levels": list(levels), "aggregates": results, "verdict": verdict}
+    return Section("noise", "Noise robustness", verdict, status, blocks), data
+
+
+def plots_noise_metrics(results: dict[str, dict[str, Any]], levels, path) -> None:
+    """RMS distance error and violation rate against the noise amplitude, per controller."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    pct = 100 * np.asarray(levels)
+    for c, by_level in results.items():
+        rms = [by_level[f"{lv:g}"]["rms_distance_error"].get("mean", np.nan) for lv in levels]
+        viol = [100 * by_level[f"{lv:g}"]["safe_distance_violated"]["fraction"] for lv in levels]
+        color = plots.CONTROLLER_COLORS.get(c)
+        axes[0].plot(pct, rms, "o-", color=color, label=c)
+        axes[1].plot(pct, viol, "o-", color=color, label=c)
+    axes[0].set_ylabel("mean RMS |d - d_s| [m]")
+    axes[1].set_ylabel("runs violating d_s [%]")
+    for ax in axes:
+        ax.set_xlabel("noise amplitude [% of true value]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Spiral target: robustness to measurement noise")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

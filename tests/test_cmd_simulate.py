@@ -1,0 +1,183 @@
+"""Tests of reports.cmd_simulate: ``fuzzytrack simulate``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from importlib import resources
+
+import pytest
+
+from analysis.baselines import CONTROLLERS
+from analysis.scenarios import SCENARIOS
+from controller.errors import ConfigError
+from reports import cli, cmd_simulate
+
+RUN_KEYS = {
+    "final_distance_error",
+    "rms_distance_error",
+    "min_distance",
+    "settling_time",
+    "safe_distance_violated",
+}
+
+
+def parse(*argv: str) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="fuzzytrack")
+    cmd_simulate.register(parser.add_subparsers(dest="command"))
+    return parser.parse_args(["simulate", *argv])
+
+
+def simulate_json(capsys, *argv: str) -> dict:
+    args = parse(*argv, "--json")
+    assert cmd_simulate.run(args) == 0
+    out = capsys.readouterr().out
+    return json.loads(out)
+
+
+def test_registered_and_choices_match_the_library():
+    assert "reports.cmd_simulate" in cli.COMMAND_MODULES
+    assert cmd_simulate.SCENARIO_CHOICES == SCENARIOS
+    assert cmd_simulate.CONTROLLER_CHOICES == CONTROLLERS
+
+
+def test_importing_the_command_stays_light():
+    code = (
+        "import sys, reports.cmd_simulate; "
+        "print('numpy' in sys.modules, 'matplotlib' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]
+
+
+def test_json_document_compares_all_three_controllers(capsys, tmp_path):
+    doc = simulate_json(
+        capsys,
+        "--scenario",
+        "circle",
+        "--controller",
+        "all",
+        "--starts",
+        "2",
+        "--duration",
+        "1.5",
+        "--out",
+        str(tmp_path),
+    )
+    assert doc["scenario"] == "circle" and doc["controller"] == "all"
+    assert doc["controllers"] == list(CONTROLLERS)
+    assert len(doc["runs"]) == 6
+    for run in doc["runs"]:
+        assert RUN_KEYS <= set(run)
+        assert run["controller"] in CONTROLLERS and run["label"] in ("far", "near")
+    assert set(doc["aggregates"]) == set(CONTROLLERS)
+    assert [row["controller"] for row in doc["compare"]] == list(CONTROLLERS)
+    assert doc["nu_T_ge_nu_R"] is False and doc["warnings"] == []
+    assert doc["baseline_gains"]["proportional"]["k"] > 0
+    for name in CONTROLLERS:
+        assert (tmp_path / f"circle_{name}_xy.png").stat().st_size > 10_000
+        assert (tmp_path / f"circle_{name}_time.png").exists()
+    assert (tmp_path / "circle_compare.png").exists()
+    table = (tmp_path / "circle_compare.md").read_text()
+    assert "| proportional |" in table and "| aicardi |" in table
+    assert json.loads((tmp_path / "circle.json").read_text()) == doc
+
+
+def test_noise_plot_and_gif(capsys, tmp_path):
+    doc = simulate_json(
+        capsys,
+        "--scenario",
+        "spiral",
+        "--controller",
+        "proportional",
+        "--noise",
+        "0.5",
+        "--starts",
+        "1",
+        "--duration",
+        "0.5",
+        "--animate",
+        "--out",
+        str(tmp_path),
+    )
+    assert doc["noise"] == 0.5 and len(doc["runs"]) == 1
+    assert (tmp_path / "spiral_noise50_proportional_noise.png").exists()
+    assert (tmp_path / "spiral_noise50_proportional.gif").read_bytes()[:3] == b"GIF"
+    assert not list(tmp_path.glob("*compare*"))
+
+
+def test_text_output_is_the_table(capsys, tmp_path):
+    args = parse(
+        "--scenario",
+        "stationary",
+        "--controller",
+        "aicardi",
+        "--starts",
+        "1",
+        "--duration",
+        "0.5",
+        "--out",
+        str(tmp_path),
+    )
+    assert cmd_simulate.run(args) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("Stationary target") and "| aicardi |" in out
+
+
+def _config_with(tmp_path, **changes) -> str:
+    text = resources.files("controller").joinpath("default.toml").read_text()
+    lines = []
+    for line in text.splitlines():
+        key = line.split("=")[0].strip()
+        lines.append(f"{key} = {changes[key]}" if key in changes else line)
+    path = tmp_path / "custom.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+def test_nu_T_at_least_nu_R_runs_warns_loudly_and_is_recorded(capsys, tmp_path):
+    config = _config_with(tmp_path, nu_T=1.2)
+    args = parse(
+        "--scenario",
+        "circle",
+        "--controller",
+        "proportional",
+        "--starts",
+        "1",
+        "--duration",
+        "1",
+        "--config",
+        config,
+        "--out",
+        str(tmp_path),
+        "--json",
+    )
+    assert cmd_simulate.run(args) == 0
+    captured = capsys.readouterr()
+    doc = json.loads(captured.out)
+    assert doc["nu_T_ge_nu_R"] is True
+    assert any("nu_T = 1.2 m/s >= nu_R = 1.0 m/s" in w for w in doc["warnings"])
+    assert "WARNING" in captured.err and "!!!!" in captured.err
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (("--starts", "0"), "number of starts"),
+        (("--noise", "-0.1"), "fraction_d"),
+        (("--duration", "0"), "duration"),
+        (("--gain", "-1", "--controller", "proportional"), "gain k"),
+    ],
+)
+def test_bad_arguments_raise_config_errors(argv, match, tmp_path):
+    with pytest.raises(ConfigError, match=match):
+        cmd_simulate.run(parse("--scenario", "circle", "--out", str(tmp_path), *argv))
+
+
+@pytest.mark.parametrize(("key", "value", "match"), [("T", 0.0, "T"), ("nu_R", -1.0, "nu_R")])
+def test_bad_config_values_raise_config_errors(tmp_path, key, value, match):
+    config = _config_with(tmp_path, **{key: value})
+    with pytest.raises(ConfigError, match=match):
+        cmd_simulate.run(parse("--scenario", "circle", "--config", config, "--out", str(tmp_path)))

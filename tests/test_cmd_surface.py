@@ -1,0 +1,97 @@
+"""Tests of ``fuzzytrack surface``."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from analysis.surface import default_grid, sample_surface
+from controller.config import default_config
+from reports.cli import main
+
+TWO_INPUT_FIS = """[System]
+Name='tiny'
+Type='mamdani'
+NumInputs=2
+NumOutputs=1
+NumRules=2
+AndMethod='min'
+OrMethod='max'
+ImpMethod='min'
+AggMethod='max'
+DefuzzMethod='centroid'
+
+[Input1]
+Name='d'
+Range=[1 10]
+NumMFs=1
+MF1='any':'trapmf',[1 1 10 10]
+
+[Input2]
+Name='phi'
+Range=[-180 180]
+NumMFs=2
+MF1='R':'trimf',[-180 -180 180]
+MF2='L':'trimf',[-180 180 180]
+
+[Output1]
+Name='steer'
+Range=[-45 45]
+NumMFs=2
+MF1='r':'trimf',[-30 -15 0]
+MF2='l':'trimf',[0 15 30]
+
+[Rules]
+1 1, 1 (1) : 1
+1 2, 2 (1) : 1
+"""
+
+
+def test_surface_json_files_and_grid(tmp_path, capsys):
+    out = tmp_path / "s"
+    assert main(["surface", "--out", str(out), "--grid", "11", "13", "--json"]) == 0
+    captured = capsys.readouterr()
+    doc = json.loads(captured.out)  # stdout is exactly one JSON document
+    assert "sampling" in captured.err
+    assert doc["grid"]["nd"] == 11 and doc["grid"]["nphi"] == 13
+    for key in ("surface_3d", "surface_map", "grid", "json"):
+        assert (tmp_path / "s" / doc["files"][key].split("/")[-1]).exists()
+    data = np.load(out / "surface.npz")
+    ctl = default_config().controller
+    s = sample_surface(ctl, *default_grid(ctl, 11, 13))
+    np.testing.assert_array_equal(data["omega"], s.omega)
+    np.testing.assert_array_equal(data["phi"], s.phi)
+    assert str(data["config_hash"]) == default_config().hash() == doc["config_hash"]
+    assert doc["omega_max"] == float(s.omega.max())
+    assert json.loads((out / "surface.json").read_text()) == doc
+
+
+def test_surface_of_a_user_fis_and_text_output(tmp_path, capsys):
+    fis = tmp_path / "tiny.fis"
+    fis.write_text(TWO_INPUT_FIS)
+    assert main(["surface", "--fis", str(fis), "--out", str(tmp_path), "--grid", "5", "9"]) == 0
+    text = capsys.readouterr().out
+    assert "Omega_F of 'tiny' on 5 x 9 nodes" in text
+    assert np.load(tmp_path / "surface.npz")["d"][0] == 1.0  # the .fis's range
+
+
+def test_bad_grid_and_bad_fis_are_clear_errors(tmp_path, capsys):
+    assert main(["surface", "--grid", "1", "9", "--out", str(tmp_path)]) == 2
+    assert "--grid 1 9: ND and NPHI must both be at least 2" in capsys.readouterr().err
+    fis = tmp_path / "one.fis"
+    fis.write_text(
+        TWO_INPUT_FIS.replace("NumInputs=2", "NumInputs=1").replace(
+            "[Input2]\nName='phi'", "[Unused]\nName='phi'"
+        )
+    )
+    assert main(["surface", "--fis", str(fis), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "error:" in err and "Traceback" not in err
+
+
+def test_unwritable_out_is_a_clear_error(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert main(["surface", "--out", str(blocker / "sub"), "--grid", "3", "3"]) == 2
+    assert "--out" in capsys.readouterr().err

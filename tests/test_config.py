@@ -1,0 +1,314 @@
+"""Tests of controller.config: the shipped default, a user's TOML, a user's .fis."""
+
+from __future__ import annotations
+
+import math
+import re
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from controller.config import default_config, load_config, load_fis_config, resolve_config
+from controller.errors import ConfigError, FisError
+from controller.fis import format_fis, write_fis
+
+DEFAULT_TEXT = resources.files("controller").joinpath("default.toml").read_text(encoding="utf-8")
+
+
+def write(tmp_path: Path, text: str, name: str = "user.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def edited(old: str, new: str) -> str:
+    assert DEFAULT_TEXT.count(old) == 1, old
+    return DEFAULT_TEXT.replace(old, new)
+
+
+def test_default_loads_with_the_documented_values() -> None:
+    cfg = default_config()
+    p = cfg.params
+    assert (p.d_s, p.nu_R, p.nu_T, p.K_omega, p.b, p.T) == (2.0, 1.0, 0.5, 2.0, 1.0, 0.05)
+    assert (p.r_w, p.l, p.wheel_speed_max) == (0.10, 0.80, 20.0)
+    fis = cfg.fis
+    d, phi = fis.inputs
+    (steer,) = fis.outputs
+    assert (d.name, d.lo, d.hi, [t.name for t in d.terms]) == (
+        "d",
+        0,
+        20,
+        ["near", "middle", "far"],
+    )
+    assert (phi.lo, phi.hi) == (-180, 180)
+    assert [t.name for t in phi.terms] == ["rb", "r", "rf", "f", "lf", "l", "lb"]
+    assert (steer.lo, steer.hi, [t.name for t in steer.terms]) == (
+        -45,
+        45,
+        ["vr", "r", "z", "l", "vl"],
+    )
+    assert (fis.and_method, fis.or_method, fis.imp_method, fis.agg_method, fis.defuzz_method) == (
+        "min", "max", "min", "max", "centroid",
+    )  # fmt: skip
+    assert len(fis.rules) == 21
+    middle = d.terms[1]
+    assert middle.shape == "trimf" and middle.params[1] == p.d_s  # middle centred on d_s
+    assert cfg.controller.angle_unit == "deg"
+
+
+def test_user_toml_identical_to_default_loads_equal(tmp_path: Path) -> None:
+    cfg = load_config(write(tmp_path, DEFAULT_TEXT))
+    assert cfg.hash() == default_config().hash()
+    assert cfg.source == str(tmp_path / "user.toml")
+    changed = load_config(write(tmp_path, edited("d_s = 2.0 ", "d_s = 3.0 ")))
+    assert changed.params.d_s == 3.0
+    assert changed.hash() != cfg.hash()
+
+
+BAD_TOML = [
+    ("missing key", ("T = 0.05 ", "# T removed "), r"missing key tracking\.T"),
+    (
+        "misspelt key",
+        ("K_omega = 2.0 ", "K_omgea = 2.0 "),
+        r"unknown key tracking\.K_omgea \(did you mean 'K_omega'\?\)",
+    ),
+    (
+        "misspelt wheel key",
+        ("wheel_speed_max = ", "wheel_speed_mx = "),
+        r"unknown key robot\.wheel_speed_mx \(did you mean 'wheel_speed_max'\?\)",
+    ),
+    (
+        "misspelt robot key",
+        ("r_w = 0.10", "rw = 0.10"),
+        r"unknown key robot\.rw \(did you mean 'r_w'\?\)",
+    ),
+    (
+        "misspelt method",
+        ("agg_method = ", "agg_metod = "),
+        r"unknown key fuzzy\.agg_metod \(did you mean 'agg_method'\?\)",
+    ),
+    ("wrong type", ("d_s = 2.0 ", 'd_s = "two" '), r"tracking\.d_s must be a number, got 'two'"),
+    ("bool is not a number", ("b = 1.0 ", "b = true "), r"tracking\.b must be a number, got True"),
+    ("non-positive", ("b = 1.0 ", "b = 0.0 "), r"b = 0\.0 must be positive"),
+    ("negative", ("l = 0.80", "l = -0.80"), r"l = -0\.8 must be positive"),
+    (
+        "negative target speed",
+        ("nu_T = 0.5 ", "nu_T = -0.5 "),
+        r"nu_T = -0\.5 must be finite and non-negative",
+    ),
+    ("infinite gain", ("K_omega = 2.0 ", 'K_omega = "inf" '), r"K_omega = inf must be finite"),
+    (
+        "bad MF name",
+        ('middle = { mf = "trimf"', 'middle = { mf = "trimff"'),
+        r"fuzzy\.inputs\.d\.terms\.middle: term 'middle': unknown membership function 'trimff'",
+    ),
+    (
+        "bad MF params",
+        ("params = [0.5, 2.0, 3.5]", "params = [3.5, 2.0, 0.5]"),
+        r"fuzzy\.inputs\.d\.terms\.middle: .*\[3\.5, 2\.0, 0\.5\] must be non-decreasing",
+    ),
+    (
+        "bad MF count",
+        ("params = [0.5, 2.0, 3.5]", "params = [0.5, 2.0]"),
+        r"terms\.middle: .*trimf takes 3 parameters",
+    ),
+    (
+        "MF params not numbers",
+        ("params = [0.5, 2.0, 3.5]", 'params = [0.5, "x", 3.5]'),
+        r"terms\.middle\.params must be a list of numbers",
+    ),
+    (
+        "misspelt term key",
+        ('middle = { mf = "trimf",  params', 'middle = { mf = "trimf",  param'),
+        r"unknown key fuzzy\.inputs\.d\.terms\.middle\.param \(did you mean 'params'\?\)",
+    ),
+    ("renamed term", ("near   = {", "close  = {"), r"variable 'd' has no term 'near'"),
+    (
+        "inverted range",
+        ("range = [0.0, 20.0]", "range = [20.0, 0.0]"),
+        r"fuzzy\.inputs\.d: variable 'd': range \[20\.0, 0\.0\] is empty or inverted",
+    ),
+    (
+        "range not a pair",
+        ("range = [0.0, 20.0]", "range = [0.0]"),
+        r"fuzzy\.inputs\.d\.range must be \[lo, hi\], got \[0\.0\]",
+    ),
+    (
+        "angle unit",
+        ('angle_unit = "deg"', 'angle_unit = "grad"'),
+        r"fuzzy\.angle_unit must be one of \('deg', 'rad'\), got 'grad'",
+    ),
+    (
+        "unknown method",
+        ('imp_method = "min"', 'imp_method = "max"'),
+        r"ImpMethod 'max' is not supported",
+    ),
+    ("not TOML", ("d_s = 2.0 ", "d_s = = 2.0 "), r"not valid TOML"),
+]
+
+#: Cases that fail because of known problems in controller/config.py (reported, not
+#: fixed here: config.py belongs to the lead).  strict: they flip to a failure when fixed.
+KNOWN_BAD = [
+    pytest.param(
+        ("nu_R = 1.0 ", "nu_r = 1.0 "),
+        r"unknown key tracking\.nu_r \(did you mean 'nu_R'\?\)",
+        id="misspelt case",
+        marks=pytest.mark.xfail(
+            strict=True, reason="config._suggest is case-sensitive: 'nu_r' suggests 'nu_T'"
+        ),
+    ),
+    pytest.param(
+        ("[robot]", "[robots]"),
+        r"unknown key robots \(did you mean 'robot'\?\)",
+        id="misspelt table",
+        marks=pytest.mark.xfail(
+            strict=True, reason="config._check_keys prints top-level keys as '.robots'"
+        ),
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    ("edit", "reason"),
+    [pytest.param(*b[1:], id=b[0]) for b in BAD_TOML] + KNOWN_BAD,
+)
+def test_bad_toml_names_file_field_and_reason(
+    tmp_path: Path, edit: tuple[str, str], reason: str
+) -> None:
+    path = write(tmp_path, edited(*edit))
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    message = str(info.value)
+    assert message.startswith(f"{path}: "), message
+    assert re.search(reason, message), message
+
+
+def test_missing_table_and_unreadable_file(tmp_path: Path) -> None:
+    start = DEFAULT_TEXT.index("[robot]")
+    end = DEFAULT_TEXT.index("[fuzzy]")
+    path = write(tmp_path, DEFAULT_TEXT[:start] + DEFAULT_TEXT[end:])
+    with pytest.raises(ConfigError, match=r"missing table \[robot\]"):
+        load_config(path)
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_config(tmp_path / "absent.toml")
+
+
+def test_wheel_limit_may_be_infinite(tmp_path: Path) -> None:
+    cfg = load_config(write(tmp_path, edited("wheel_speed_max = 20.0", 'wheel_speed_max = "inf"')))
+    assert cfg.params.wheel_speed_max == math.inf
+    assert cfg.describe()["params"]["wheel_speed_max"] == "inf"
+
+
+# --- a user's .fis as the fuzzy part -------------------------------------------------
+
+TWO_INPUT = """\
+[System]
+Name='mine'
+Type='mamdani'
+NumInputs=2
+NumOutputs=1
+NumRules=3
+AndMethod='prod'
+OrMethod='max'
+ImpMethod='prod'
+AggMethod='max'
+DefuzzMethod='centroid'
+
+[Input1]
+Name='dist'
+Range=[0 10]
+NumMFs=1
+MF1='any':'trapmf',[-1 0 10 11]
+
+[Input2]
+Name='bearing'
+Range=[-180 180]
+NumMFs=3
+MF1='right':'trimf',[-360 -180 0]
+MF2='ahead':'trimf',[-90 0 90]
+MF3='left':'trimf',[0 180 360]
+
+[Output1]
+Name='turn'
+Range=[-30 30]
+NumMFs=3
+MF1='cw':'trimf',[-60 -30 0]
+MF2='none':'trimf',[-30 0 30]
+MF3='ccw':'trimf',[0 30 60]
+
+[Rules]
+1 1, 1 (1) : 1
+1 2, 2 (1) : 1
+1 3, 3 (1) : 1
+"""
+
+
+def test_user_two_input_fis_works(tmp_path: Path) -> None:
+    path = write(tmp_path, TWO_INPUT, "mine.fis")
+    cfg = load_fis_config(path)
+    assert cfg.fis.name == "mine" and cfg.source == str(path)
+    assert cfg.params == default_config().params
+    # bearing 90 deg: left = 1/2 and ahead = 0 -> 'ccw' scaled by 1/2 on [0, 30] of the
+    # triangle (0, 30, 60): a right triangle, centroid 2/3 * 30 = 20 deg.
+    steer = cfg.controller.steering(np.array([5.0]), np.array([math.pi / 2]))
+    assert steer[0] == pytest.approx(math.radians(20.0), abs=1e-12)
+    assert resolve_config(fis=str(path)).fis == cfg.fis
+
+
+def test_three_input_fis_is_rejected(tmp_path: Path) -> None:
+    three = (
+        TWO_INPUT.replace("NumInputs=2", "NumInputs=3")
+        .replace(
+            "[Output1]",
+            "[Input3]\nName='extra'\nRange=[0 1]\nNumMFs=1\n"
+            "MF1='x':'trimf',[0 0.5 1]\n\n[Output1]",
+        )
+        .replace("1 1, 1 (1)", "1 1 0, 1 (1)")
+        .replace("1 2, 2 (1)", "1 2 0, 2 (1)")
+        .replace("1 3, 3 (1)", "1 3 1, 3 (1)")
+    )
+    path = write(tmp_path, three, "three.fis")
+    with pytest.raises(
+        ConfigError,
+        match=r"three\.fis: a tracking controller needs 2 inputs .* has 3 inputs and 1 outputs",
+    ):
+        load_fis_config(path)
+
+
+def test_toml_may_point_at_a_fis(tmp_path: Path) -> None:
+    write(tmp_path, TWO_INPUT, "mine.fis")
+    start = DEFAULT_TEXT.index("[fuzzy]")
+    text = DEFAULT_TEXT[:start] + '[fuzzy]\nfis = "mine.fis"\nangle_unit = "deg"\n'
+    cfg = load_config(write(tmp_path, text))
+    assert cfg.fis.name == "mine"
+    with pytest.raises(ConfigError, match=r"fuzzy\.fis is given, so fuzzy\.name must not be"):
+        load_config(write(tmp_path, text + 'name = "x"\n', "both.toml"))
+    bad = write(tmp_path, TWO_INPUT.replace("'trimf',[0 30 60]", "'trimf',[60 30 0]"), "bad.fis")
+    with pytest.raises(FisError, match=r"bad\.fis:\d+: .*must be non-decreasing"):
+        load_fis_config(bad)
+
+
+def test_resolve_config(tmp_path: Path) -> None:
+    assert resolve_config().source == "default"
+    path = write(tmp_path, DEFAULT_TEXT)
+    assert resolve_config(config=str(path)).source == str(path)
+    with pytest.raises(ConfigError, match="give --config or --fis, not both"):
+        resolve_config(config=str(path), fis="x.fis")
+
+
+def test_describe_hash_and_overrides(tmp_path: Path) -> None:
+    cfg = default_config()
+    described = cfg.describe()
+    assert described["params"]["d_s"] == 2.0
+    assert described["fis"] == format_fis(cfg.fis)
+    # The same system from a written .fis hashes equal; a changed parameter does not.
+    write_fis(cfg.fis, tmp_path / "paper.fis")
+    assert load_fis_config(tmp_path / "paper.fis").hash() == cfg.hash()
+    faster = cfg.with_params(nu_R=2.0)
+    assert faster.params.nu_R == 2.0 and faster.hash() != cfg.hash()
+    with pytest.raises(ConfigError, match=r"unknown tracking parameter\(s\) \['speed'\]"):
+        cfg.with_params(speed=1.0)
+    with pytest.raises(ConfigError, match=r"T = -1\.0 must be positive"):
+        cfg.with_params(T=-1.0)

@@ -1,0 +1,111 @@
+"""Tests of reports.cmd_verify: the ``fuzzytrack verify-derivation`` command."""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import subprocess
+import sys
+from contextlib import redirect_stdout
+from pathlib import Path
+
+import pytest
+
+from controller.errors import ConfigError
+from controller.paper import TABLE_1
+from proofs import verdicts as Vd
+from reports import cli, cmd_verify
+
+VERDICTS = {"holds", "fails", "convention", "undecided"}
+
+
+def _run(argv: list[str]) -> tuple[int, str]:
+    parser = argparse.ArgumentParser(prog="fuzzytrack")
+    cmd_verify.register(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(argv)
+    buf = io.StringIO()
+    with redirect_stdout(buf):
+        rc = args.func(args)
+    return rc, buf.getvalue()
+
+
+@pytest.fixture(scope="module")
+def json_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("verify")
+    rc, stdout = _run(["verify-derivation", "--json", "--out", str(out)])
+    return rc, stdout, out
+
+
+def test_json_document_has_the_keys_of_the_issue(json_run):
+    rc, stdout, _ = json_run
+    assert rc == 0
+    doc = json.loads(stdout)  # one document and nothing else
+    assert set(doc) == {"equations", "relations", "theorem1", "corrected"}
+    assert list(doc["equations"]) == [f"({i})" for i in range(1, 21)]
+    for entry in [*doc["equations"].values(), *doc["relations"].values()]:
+        assert set(entry) == {"verdict", "printed", "derived", "note"}
+        assert entry["verdict"] in VERDICTS and entry["printed"] and entry["note"]
+    t1 = doc["theorem1"]
+    assert set(t1) == {"hypotheses", "steps", "conclusion"}
+    assert set(t1["conclusion"]) == {"verdict", "note"}
+    assert all(step["verdict"] in VERDICTS for step in t1["hypotheses"] + t1["steps"])
+    assert doc["corrected"]["verdict"] in VERDICTS
+
+
+def test_json_is_the_library_result(json_run):
+    doc = json.loads(json_run[1])
+    for v in Vd.equations(tuple(TABLE_1)):
+        assert doc["equations"][v.key] == v.as_dict()
+
+
+def test_markdown_appendix(json_run):
+    out = json_run[2]
+    text = (out / cmd_verify.MARKDOWN_NAME).read_text(encoding="utf-8")
+    assert text.startswith("# Appendix")
+    for i in range(1, 21):
+        assert f"### ({i}) — `" in text
+    assert text.count("$$") % 2 == 0 and text.count("$$") > 80
+    assert "## 4. A corrected statement" in text
+    assert not list(out.glob(".*.tmp"))  # the temporary file was renamed
+
+
+def test_table_mode(tmp_path):
+    rc, stdout = _run(["verify-derivation", "--out", str(tmp_path)])
+    assert rc == 0
+    assert "EQUATIONS (1)-(20)" in stdout and "THEOREM 1: PROOF STEPS" in stdout
+    for i in (1, 12, 18, 20):
+        assert f"\n({i}) " in stdout
+    assert (tmp_path / cmd_verify.MARKDOWN_NAME).exists()
+
+
+def test_out_must_be_a_directory(tmp_path):
+    not_a_dir = tmp_path / "file"
+    not_a_dir.write_text("x")
+    with pytest.raises(ConfigError, match="not a directory"):
+        _run(["verify-derivation", "--out", str(not_a_dir)])
+
+
+def test_write_atomic_leaves_no_partial_file(tmp_path, monkeypatch):
+    target = tmp_path / "a" / "b.md"
+    cmd_verify.write_atomic(target, "one")
+    cmd_verify.write_atomic(target, "two")
+    assert target.read_text() == "two"
+
+    def broken(*args):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(cmd_verify.os, "replace", broken)
+    with pytest.raises(ConfigError, match="cannot write"):
+        cmd_verify.write_atomic(target, "three")
+    assert target.read_text() == "two" and not list(target.parent.glob(".*.tmp"))
+
+
+def test_registered_and_light_to_import():
+    assert "reports.cmd_verify" in cli.COMMAND_MODULES
+    code = "import sys, reports.cmd_verify; print('sympy' in sys.modules)"
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True,
+        cwd=Path(__file__).resolve().parents[1],
+    )  # fmt: skip
+    assert result.stdout.strip() == "False"

@@ -1,0 +1,117 @@
+"""Tests of the report framework: atomic output, reproducibility, self-contained HTML."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+
+from controller.config import default_config
+from reports.document import Figure, Paragraph, Section, Table
+from reports.report import ReportError, Step, build_report, to_json_ready
+
+
+def _figure_step(ctx):
+    fig, ax = plt.subplots()
+    rng = np.random.default_rng(ctx.seed)
+    values = rng.normal(size=5)
+    ax.plot(values)
+    fig.savefig(ctx.figures / "line.png")
+    plt.close(fig)
+    section = Section(
+        "demo",
+        "Demo",
+        f"Five normal draws with mean {values.mean():.3f}.",
+        "pass",
+        [Paragraph("A **bold** claim with `code`."), Figure("line.png", "A line.")],
+    )
+    return section, {"values": values, "mean": values.mean()}
+
+
+def _table_step(ctx):
+    previous = ctx.results["demo"]["mean"]
+    return Section("table", "Table", "A table.", "info", [Table(("a", "b"), (("1", "x|y"),))]), {
+        "previous_mean": previous
+    }
+
+
+def _failing_step(ctx):
+    raise RuntimeError("boom")
+
+
+STEPS = [Step("demo", "Demo", _figure_step), Step("table", "Table", _table_step)]
+
+
+@pytest.fixture(scope="module")
+def config():
+    return default_config()
+
+
+def test_writes_all_files_and_later_steps_see_earlier_results(tmp_path, config):
+    out = build_report(config, tmp_path / "r", STEPS, seed=3)
+    for name in ("report.md", "report.html", "report.json", "figures/line.png"):
+        assert (out / name).is_file(), name
+    doc = json.loads((out / "report.json").read_text())
+    assert doc["sections"]["table"]["previous_mean"] == doc["sections"]["demo"]["mean"]
+    assert doc["seed"] == 3
+    assert doc["config_hash"] == config.hash()
+    assert set(doc["run"]["timings_s"]) == {"demo", "table"}
+
+
+def test_json_is_reproducible_apart_from_the_run_field(tmp_path, config):
+    a = json.loads((build_report(config, tmp_path / "a", STEPS) / "report.json").read_text())
+    b = json.loads((build_report(config, tmp_path / "b", STEPS) / "report.json").read_text())
+    a.pop("run")
+    b.pop("run")
+    assert a == b
+    c = json.loads(
+        (build_report(config, tmp_path / "c", STEPS, seed=1) / "report.json").read_text()
+    )
+    assert c["sections"]["demo"]["values"] != a["sections"]["demo"]["values"]
+
+
+def test_failed_step_leaves_previous_report_and_names_the_step(tmp_path, config):
+    out = build_report(config, tmp_path / "r", STEPS)
+    before = (out / "report.json").read_bytes()
+    with pytest.raises(ReportError, match=r"step 2/2 'Broken' failed: RuntimeError: boom"):
+        build_report(config, out, [STEPS[0], Step("broken", "Broken", _failing_step)])
+    assert (out / "report.json").read_bytes() == before
+    leftovers = [p.name for p in tmp_path.iterdir() if p.name != "r"]
+    assert leftovers == []
+
+
+def test_failed_first_report_leaves_nothing(tmp_path, config):
+    with pytest.raises(ReportError):
+        build_report(config, tmp_path / "r", [Step("broken", "Broken", _failing_step)])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_html_is_self_contained(tmp_path, config):
+    html = (build_report(config, tmp_path / "r", STEPS) / "report.html").read_text()
+    sources = re.findall(r'src="([^"]+)"', html)
+    assert sources and all(s.startswith("data:image/png;base64,") for s in sources)
+    assert "href='http" not in html and 'href="http' not in html
+    assert "<strong>bold</strong>" in html and "<code>code</code>" in html
+    assert "data-verdict='demo'" in html
+
+
+def test_markdown_escapes_table_pipes_and_links_figures(tmp_path, config):
+    md = (build_report(config, tmp_path / "r", STEPS) / "report.md").read_text()
+    assert "x\\|y" in md
+    assert "](figures/line.png)" in md
+    assert "**Verdict [PASS].**" in md
+
+
+def test_to_json_ready_converts_numpy_and_non_finite():
+    data = to_json_ready(
+        {"a": np.float64(1.5), "b": np.array([1, 2]), "c": float("inf"), "d": np.bool_(True)}
+    )
+    assert data == {"a": 1.5, "b": [1, 2], "c": "inf", "d": True}
+    json.dumps(data, allow_nan=False)

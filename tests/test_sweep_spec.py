@@ -1,0 +1,245 @@
+"""Tests of the sweep specification: ranges, grid, ids and seeds, dotted keys, validation."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis.sweep_spec import (
+    get_dotted,
+    load_spec,
+    parse_dotted,
+    parse_spec,
+    point_config,
+    set_dotted,
+)
+from controller.config import default_config
+from controller.errors import ConfigError
+
+BASE = """
+[sweep]
+seed = 11
+[parameters]
+nu_T_ratio = [0.2, 0.5]
+noise = { linspace = [0.0, 0.4, 3] }
+[simulate]
+scenario = "circle"
+starts = 2
+"""
+
+
+def spec_of(text: str, name: str = "spec.toml"):
+    return parse_spec(tomllib.loads(text), name)
+
+
+def default_data() -> dict:
+    text = (Path(__file__).parents[1] / "controller" / "default.toml").read_text()
+    return tomllib.loads(text)
+
+
+def test_example_spec_answers_the_issue_question():
+    spec = load_spec("speed_noise")  # the shipped copy, by name
+    assert spec.names == ("nu_T_ratio", "noise")
+    assert spec.n_points == 18 * 6 == len(spec.points())
+    ratios = dict(zip(spec.names, (p.values for p in spec.parameters), strict=True))
+    assert ratios["nu_T_ratio"][0] == pytest.approx(0.1)
+    assert ratios["nu_T_ratio"][-1] == pytest.approx(0.95)
+    assert 0.3 in ratios["noise"]
+    q = spec.question
+    assert (q.along, q.where, q.at_most) == ("nu_T_ratio", {"noise": 0.3}, 0.0)
+    assert q.metric == "simulate.safe_distance_violated.fraction"
+    assert spec.simulate.scenario == "spiral"
+    file_spec = load_spec(Path(__file__).parents[1] / "analysis" / "sweeps" / "speed_noise.toml")
+    assert file_spec.work_hash() == spec.work_hash()
+
+
+def test_ranges_give_the_documented_values():
+    spec = spec_of("""
+[parameters]
+nu_T_ratio = 0.5
+K_omega = { logspace = [0.5, 8.0, 5] }
+d_s = { list = [1.5, 2.5] }
+b = { linspace = [0.5, 1.5, 3] }
+[simulate]
+scenario = "circle"
+""")
+    values = {p.name: p.values for p in spec.parameters}
+    assert values["nu_T_ratio"] == (0.5,)
+    np.testing.assert_allclose(values["K_omega"], [0.5, 1.0, 2.0, 4.0, 8.0])
+    assert values["d_s"] == (1.5, 2.5)
+    np.testing.assert_allclose(values["b"], [0.5, 1.0, 1.5])
+    assert spec.swept == ("K_omega", "d_s", "b")
+    assert spec.n_points == 1 * 5 * 2 * 3 == len(spec.points())
+
+
+def test_grid_is_the_cartesian_product_first_parameter_slowest():
+    points = spec_of(BASE).points()
+    assert [p.index for p in points] == list(range(6))
+    assert [tuple(p.params.values()) for p in points] == [
+        (0.2, 0.0), (0.2, 0.2), (0.2, 0.4), (0.5, 0.0), (0.5, 0.2), (0.5, 0.4),
+    ]  # fmt: skip
+
+
+def test_ids_and_seeds_are_stable_distinct_and_depend_on_the_right_things():
+    a = spec_of(BASE).points()
+    assert [(p.point_id, p.seed) for p in a] == [
+        (p.point_id, p.seed) for p in spec_of(BASE).points()
+    ]
+    assert len({p.point_id for p in a}) == len({p.seed for p in a}) == len(a)
+    # Another task: new ids (no stale rows reused), same seeds (from seed + parameters).
+    other_task = spec_of(BASE.replace("starts = 2", "starts = 3")).points()
+    assert {p.point_id for p in other_task}.isdisjoint(p.point_id for p in a)
+    assert [p.seed for p in other_task] == [p.seed for p in a]
+    # Another spec seed: new seeds and ids.
+    reseeded = spec_of(BASE.replace("seed = 11", "seed = 12")).points()
+    assert all(p.seed != q.seed for p, q in zip(a, reseeded, strict=True))
+    # An extended grid keeps the ids of the points it already had.
+    extended = spec_of(BASE.replace("[0.2, 0.5]", "[0.2, 0.5, 0.8]")).points()
+    assert {p.point_id for p in a} <= {p.point_id for p in extended}
+
+
+def test_dotted_keys_read_and_replace_one_number_in_a_copy():
+    data = default_data()
+    key = "fuzzy.inputs.d.terms.middle.params[1]"
+    assert parse_dotted(key) == ["fuzzy", "inputs", "d", "terms", "middle", "params", 1]
+    assert get_dotted(data, key) == 2.0
+    changed = set_dotted(data, key, 2.5)
+    assert get_dotted(changed, key) == 2.5
+    assert get_dotted(data, key) == 2.0  # the original is untouched
+    with pytest.raises(ConfigError, match=r"did you mean 'middle'"):
+        get_dotted(data, "fuzzy.inputs.d.terms.midle.params[1]")
+    with pytest.raises(ConfigError, match=r"has 3 entries, \[5\] is out of range"):
+        get_dotted(data, "fuzzy.inputs.d.terms.middle.params[5]")
+    with pytest.raises(ConfigError, match="not a number"):
+        set_dotted(data, "fuzzy.name", 1.0)
+
+
+def test_point_config_applies_dotted_keys_tracking_parameters_and_the_speed_ratio():
+    spec = spec_of("""
+[parameters]
+"fuzzy.inputs.d.terms.middle.params[1]" = [1.8, 2.2]
+nu_R = [1.0, 2.0]
+nu_T_ratio = 0.4
+d_s = 2.5
+[simulate]
+scenario = "stationary"
+""")
+    point = spec.points()[-1]
+    config = point_config(spec, point.params)
+    middle = next(t for t in config.fis.inputs[0].terms if t.name == "middle")
+    assert middle.params == (0.5, 2.2, 3.5)
+    assert config.params.nu_R == 2.0
+    assert config.params.nu_T == pytest.approx(0.8)  # 0.4 * the point's nu_R
+    assert config.params.d_s == 2.5
+    assert config.params.K_omega == default_config().params.K_omega
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (("[sweep]", "[sweeep]"), r"spec.toml: sweeep: unknown key \(did you mean 'sweep'\?\)"),
+        (
+            ("nu_T_ratio =", "nu_T_ration ="),
+            r"parameters.nu_T_ration: unknown parameter "
+            r"\(did you mean 'nu_T_ratio'\?\)",
+        ),
+        (
+            ('scenario = "circle"', 'scenaro = "circle"'),
+            r"simulate.scenaro: unknown key \(did you mean 'scenario'\?\)",
+        ),
+        (
+            ('"circle"', '"circel"'),
+            r"simulate.scenario: 'circel' is unknown "
+            r"\(did you mean 'circle'\?\)",
+        ),
+        (("starts = 2", "starts = 0"), r"simulate.starts: must be an integer >= 1"),
+        (("starts = 2", "starts = 2.5"), r"simulate.starts: must be an integer >= 1"),
+        (("[0.2, 0.5]", "[0.2, 0.2]"), r"parameters.nu_T_ratio: values must be distinct"),
+        (("[0.2, 0.5]", "[0.2, -0.5]"), r"parameters.nu_T_ratio: value -0.5 .* must be >= 0"),
+        (("[0.2, 0.5]", '[0.2, "fast"]'), r"parameters.nu_T_ratio\[1\]: must be a number"),
+        (
+            ("[0.2, 0.5]", "{ linspace = [0.2, 0.5] }"),
+            r"parameters.nu_T_ratio.linspace: must be \[start, stop, num\]",
+        ),
+        (
+            ("[0.2, 0.5]", "{ logspace = [0.0, 0.5, 3] }"),
+            r"parameters.nu_T_ratio.logspace: start and stop must be > 0",
+        ),
+        (("[0.2, 0.5]", "{ linspce = [0.2, 0.5, 3] }"), r"did you mean 'linspace'\?"),
+        (
+            ("nu_T_ratio = [0.2, 0.5]", "nu_T_ratio = [0.2]\nnu_T = [0.3]"),
+            r"give nu_T or nu_T_ratio, not both",
+        ),
+        (("nu_T_ratio = [0.2, 0.5]", "fuzzy.inputs.d.range = [1.0, 2.0]"), r"must be quoted"),
+        (
+            ("nu_T_ratio = [0.2, 0.5]", '"fuzzy.inputs.d.terms.midle.params[1]" = [1.0, 2.0]'),
+            r"parameters.fuzzy.inputs.d.terms.midle.params\[1\]: .*did you mean 'middle'",
+        ),
+        (
+            ("nu_T_ratio = [0.2, 0.5]", '"tracking.d_s" = [1.0, 2.0]'),
+            r"write the tracking parameter by name: 'd_s'",
+        ),
+        (("seed = 11", "seed = -1"), r"sweep.seed: must be an integer >= 0"),
+        (("seed = 11", 'seed = 11\nconfig = "missing.toml"'), r"sweep.config: cannot read"),
+    ],
+)
+def test_spec_errors_name_the_file_the_key_and_the_reason(change, message):
+    with pytest.raises(ConfigError, match=message):
+        spec_of(BASE.replace(*change))
+
+
+def test_spec_errors_on_tasks_and_question():
+    no_task = BASE.split("[simulate]")[0]
+    with pytest.raises(ConfigError, match=r"nothing to compute"):
+        spec_of(no_task.replace("noise = { linspace = [0.0, 0.4, 3] }", ""))
+    with pytest.raises(ConfigError, match=r"parameters.noise: .*only by a \[simulate\] task"):
+        spec_of(no_task + '[region]\ntier = "sampled"\n')
+    question = """
+[question]
+along = "nu_T_ratio"
+metric = "simulate.safe_distance_violated.fraction"
+at_most = 0.0
+"""
+    with pytest.raises(ConfigError, match=r"question.where: missing"):
+        spec_of(BASE + question)
+    with pytest.raises(ConfigError, match=r"question.where: must fix every other .*noise"):
+        spec_of(BASE + question + "where = {}\n")
+    with pytest.raises(ConfigError, match=r"question.where.noise: 0.3 is not one of its values"):
+        spec_of(BASE + question + "where = { noise = 0.3 }\n")
+    assert spec_of(BASE + question + "where = { noise = 0.2 }\n").question.where == {"noise": 0.2}
+
+
+def test_load_spec_reports_unreadable_and_invalid_files(tmp_path):
+    with pytest.raises(ConfigError, match=r"no such file \(shipped specs: .*speed_noise"):
+        load_spec(tmp_path / "absent.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[sweep\n")
+    with pytest.raises(ConfigError, match=r"bad.toml: not valid TOML"):
+        load_spec(bad)
+
+
+def test_config_relative_to_the_spec_file(tmp_path):
+    text = (Path(__file__).parents[1] / "controller" / "default.toml").read_text()
+    (tmp_path / "mine.toml").write_text(text.replace("d_s = 2.0", "d_s = 3.0"))
+    spec_file = tmp_path / "s.toml"
+    spec_file.write_text(BASE.replace("seed = 11", 'seed = 11\nconfig = "mine.toml"'))
+    spec = load_spec(spec_file)
+    assert point_config(spec, spec.points()[0].params).params.d_s == 3.0
+    assert spec.work_hash() != spec_of(BASE).work_hash()
+
+
+def test_a_value_given_twice_and_a_question_about_a_missing_task_are_refused():
+    with pytest.raises(ConfigError, match=r"simulate.noise: noise is a swept parameter"):
+        spec_of(BASE + "noise = 0.1\n")
+    question = """
+[question]
+along = "nu_T_ratio"
+where = { noise = 0.2 }
+metric = "gains.k_min"
+at_most = 0.0
+"""
+    with pytest.raises(ConfigError, match=r"question.metric: 'gains.k_min' must name .* simulate"):
+        spec_of(BASE + question)
