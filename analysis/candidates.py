@@ -222,7 +222,13 @@ class Candidate:
             sq = d_ * self.lam
         return Interval(down(0.5 * down(a.lo * a.lo) + sq.lo), up(0.5 * up(a.hi * a.hi) + sq.hi))
 
-    def vdot_range(self, d_: Interval, phi_: Interval, omega: Interval) -> Interval:
+    def vdot_range(
+        self,
+        d_: Interval,
+        phi_: Interval,
+        omega: Interval,
+        measured_d: Interval | None = None,
+    ) -> Interval:
         """Enclosure of the worst-case derivative over boxes, for ``omega`` enclosing ``Omega_F``.
 
         Parameters
@@ -233,10 +239,13 @@ class Candidate:
             Angle boxes [rad].
         omega : Interval, shape (N,)
             Enclosure of the turn rate over each box [rad/s].
+        measured_d : Interval, optional
+            The distances the velocity rule sees [m] (noisy measurements); default ``d_``.
         """
         p = self.params
         e = Interval(down(d_.lo - p.d_s), up(d_.hi - p.d_s))
-        s = clip(e / p.b, -1.0, 1.0)
+        seen = e if measured_d is None else measured_d - p.d_s
+        s = clip(seen / p.b, -1.0, 1.0)
         f = _interval_function(self.name, self.disturbance)
         out = f(d_, e, s, phi_, omega, *self._param_values())
         return out if isinstance(out, Interval) else Interval.point(np.broadcast_to(out, d_.shape))

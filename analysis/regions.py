@@ -27,7 +27,9 @@ reported with its size, never dropped (the certificate is for the
 continuous-time loop; the simulation is sampled-data).
 
 :func:`gain_curve` is the ISS-style gain: ``b*`` and the distance band as
-functions of the target speed bound ``nu_T`` (each with its best lambda).
+functions of the target speed bound ``nu_T`` (each with its best lambda);
+:func:`noise_gain_curve` the same against the amplitude of bounded relative
+measurement noise.
 """
 
 from __future__ import annotations
@@ -41,6 +43,8 @@ from numpy.typing import NDArray
 
 from analysis.candidates import Candidate
 from analysis.certify import Certificate, certify
+from analysis.enclosure import enclose_omega
+from analysis.interval import Interval
 from analysis.levels import (
     Domain,
     Levels,
@@ -76,6 +80,9 @@ TIER_LABELS = {
     "optimised": "optimised (CasADi/IPOPT on a surrogate, local: evidence, not proof)",
     "certified": "certified (interval branch and bound on the actual controller: proof)",
 }
+#: Grid (d [m], phi [rad]) and lambdas of :func:`noise_gain_curve`.
+NOISE_GRID = (0.05, math.radians(2.0))
+NOISE_LAMBDAS = tuple(float(x) for x in np.geomspace(0.05, 5.0, 13))
 #: lambda of the paper's V_L in the counterexample search (any lambda > 0 fails, see docs).
 PAPER_LAMBDA = 1.0
 
@@ -200,12 +207,10 @@ def _excluded(candidate: Candidate, domain: Domain, D: Array, P: Array) -> NDArr
     return (D >= d0) & (D <= d1) & (P >= p0) & (P <= p1)
 
 
-def _cell_levels(candidate: Candidate, surface: Surface) -> tuple[Array, Array]:
-    """Range of the candidate over each node's cell, ``(nd, nphi)`` each."""
-    from analysis.interval import Interval
-
-    dl, dh = node_cells(surface.d)
-    pl, ph = node_cells(surface.phi)
+def _cell_levels(candidate: Candidate, d: Array, phi: Array) -> tuple[Array, Array]:
+    """Range of the candidate over each node's cell of the grid ``d x phi``, ``(nd, nphi)``."""
+    dl, dh = node_cells(d)
+    pl, ph = node_cells(phi)
     DL, PL = np.meshgrid(dl, pl, indexing="ij")
     DH, PH = np.meshgrid(dh, ph, indexing="ij")
     r = candidate.value_range(Interval(DL, DH), Interval(PL, PH))
@@ -231,7 +236,7 @@ def sampled_levels(
     """
     D, P, vdot = _grid_vdot(candidate, surface)
     bad = ~(vdot < 0.0) & ~_excluded(candidate, domain, D, P)
-    lo, hi = _cell_levels(candidate, surface) if cells is None else cells
+    lo, hi = _cell_levels(candidate, surface.d, surface.phi) if cells is None else cells
     levels = level_gap(
         lo[bad], hi[bad], exclusion_floor(candidate, domain), level_cap(candidate, domain)
     )
@@ -260,7 +265,7 @@ def sampled_lambda_search(
     for lam in lambdas:
         c = candidate.with_lam(lam)
         if lam not in cells:
-            cells[lam] = _cell_levels(c, surface)
+            cells[lam] = _cell_levels(c, surface.d, surface.phi)
         levels, _ = sampled_levels(c, domain, surface, cells[lam])
         if levels.exists:
             dist = band(c, levels.ultimate_bound)["distance_error"]
@@ -588,7 +593,7 @@ def simulation_check(
     return out
 
 
-# --- gain curve ---------------------------------------------------------------------------------
+# --- gain curves ---------------------------------------------------------------------------
 
 
 def gain_curve(
@@ -624,6 +629,110 @@ def gain_curve(
         rows["distance_band"].append(bnd["distance_error"])
         rows["phi_band"].append(bnd["phi"][1])
     return {"tier": "sampled", "tier_label": TIER_LABELS["sampled"], **rows}
+
+
+def noisy_omega(
+    controller: TrackingController, d: Array, phi: Array, fraction: float
+) -> tuple[Interval, Interval]:
+    """Enclosures of what the controller can command under bounded relative noise.
+
+    The sensing model of scenario 3 (:class:`analysis.sensing.NoiseModel`, uniform):
+    ``d_m = max(d (1 + f u_d), 0)`` and ``phi_m = wrap(phi + f |phi| u_phi)`` with
+    ``|u| <= 1``.  Returns the enclosure of ``Omega_F(d_m, phi_m)`` (both pieces of a
+    wrapped angle range) and the range of ``d_m`` (for the velocity rule), at each point.
+    """
+    dm = Interval(np.maximum(d * (1.0 - fraction), 0.0), d * (1.0 + fraction))
+    dm = Interval(np.maximum(dm.lo - 1e-12, 0.0), dm.hi + 1e-12)
+    lo, hi = phi - fraction * np.abs(phi), phi + fraction * np.abs(phi)
+    main = Interval(np.maximum(lo, -math.pi), np.minimum(hi, math.pi))
+    omega = enclose_omega(controller, dm, main).output
+    for over, piece in (
+        (
+            hi > math.pi,
+            Interval(np.full_like(hi, -math.pi), np.maximum(hi - 2 * math.pi, -math.pi)),
+        ),
+        (
+            lo < -math.pi,
+            Interval(np.minimum(lo + 2 * math.pi, math.pi), np.full_like(lo, math.pi)),
+        ),
+    ):
+        if over.any():
+            extra = enclose_omega(controller, dm[over], piece[over]).output
+            omega = Interval(omega.lo.copy(), omega.hi.copy())
+            omega.lo[over] = np.minimum(omega.lo[over], extra.lo)
+            omega.hi[over] = np.maximum(omega.hi[over], extra.hi)
+    return omega, dm
+
+
+def noise_gain_curve(
+    controller: TrackingController,
+    candidate: Candidate,
+    domain: Domain,
+    fractions: Array,
+    spacing: tuple[float, float] = NOISE_GRID,
+    lambdas=NOISE_LAMBDAS,
+) -> dict:
+    """``b*`` and the distance band against the relative noise amplitude (best lambda each).
+
+    At every node of a grid over ``d <= 2 d_s`` (where every admissible sublevel
+    set lies) the derivative is bounded over *all* admissible measurement errors
+    (uniform noise of amplitude ``fraction``, see :func:`noisy_omega`) with the
+    enclosure of the fuzzy output: rigorous in the noise, sampled in the state,
+    so the tier is ``sampled``.  Gaussian noise is unbounded and has no such curve.
+
+    Parameters
+    ----------
+    fractions : ndarray
+        Noise amplitudes, fractions of the true values.
+    spacing : (float, float)
+        Grid spacing (d [m], phi [rad]).
+    lambdas : sequence of float
+    """
+    d_hi = min(domain.d[1], 2.0 * candidate.params.d_s)
+    d = np.linspace(domain.d[0], d_hi, max(2, math.ceil((d_hi - domain.d[0]) / spacing[0])) + 1)
+    phi = np.linspace(*domain.phi, max(2, math.ceil(2 * math.pi / spacing[1])) + 1)
+    D, P = np.meshgrid(d, phi, indexing="ij")
+    excluded = _excluded(candidate, domain, D, P)
+    rows = {
+        "fraction": [],
+        "lambda": [],
+        "ultimate_bound": [],
+        "distance_band": [],
+        "phi_band": [],
+    }
+    cells = {lam: _cell_levels(candidate.with_lam(lam), d, phi) for lam in lambdas}
+    for fraction in fractions:
+        omega, dm = noisy_omega(controller, D.ravel(), P.ravel(), float(fraction))
+        best = None
+        for lam in lambdas:
+            c = candidate.with_lam(lam)
+            bound = c.vdot_range(
+                Interval.point(D.ravel()), Interval.point(P.ravel()), omega, measured_d=dm
+            ).hi.reshape(D.shape)
+            bad = ~(bound < 0.0) & ~excluded
+            lo, hi = cells[lam]
+            lv = level_gap(lo[bad], hi[bad], exclusion_floor(c, domain), level_cap(c, domain))
+            if lv.exists:
+                dist = band(c, lv.ultimate_bound)["distance_error"]
+                if best is None or dist < best[1]:
+                    best = (lam, dist, lv, c)
+        rows["fraction"].append(float(fraction))
+        if best is None:
+            for key in ("lambda", "ultimate_bound", "distance_band", "phi_band"):
+                rows[key].append(None)
+            continue
+        lam, dist, lv, c = best
+        rows["lambda"].append(lam)
+        rows["ultimate_bound"].append(lv.ultimate_bound)
+        rows["distance_band"].append(dist)
+        rows["phi_band"].append(band(c, lv.ultimate_bound)["phi"][1])
+    return {
+        "tier": "sampled",
+        "tier_label": TIER_LABELS["sampled"],
+        "noise": "uniform, relative (analysis.sensing.NoiseModel)",
+        "grid": [float(spacing[0]), float(spacing[1])],
+        **rows,
+    }
 
 
 def search(

@@ -27,6 +27,11 @@ A sweep is a TOML file (example: ``analysis/sweeps/speed_noise.toml``)::
     grid = [201, 361]            # nodes along d and phi
     disturbance = "box"          # or "disc"
 
+    [region]                     # a task: region and ultimate bound of `region` (RegionTask)
+    tier = "sampled"             # sampled, optimised or certified (labelled in every row)
+    # lambda (else searched), lambdas = [lo, hi, num], grid = [d m, phi deg],
+    # min_width = [d m, phi rad], disturbance: see RegionTask
+
     [question]                   # optional: the question the sweep answers
     along = "nu_T_ratio"
     where = { noise = 0.3 }
@@ -115,6 +120,9 @@ _SIMULATE_KEYS = (
     "integrator", "engine", "controller", "settle_tol", "violation_tol",
 )  # fmt: skip
 _GAINS_KEYS = ("lambda", "grid", "disturbance")
+_REGION_KEYS = ("tier", "lambda", "lambdas", "grid", "min_width", "disturbance")
+#: Tiers of the region task (kept equal to analysis.regions.TIERS; a test checks).
+TIERS = ("sampled", "optimised", "certified")
 _QUESTION_KEYS = ("along", "where", "metric", "at_most")
 _PLOTS_KEYS = ("heatmaps",)
 _SEGMENT = re.compile(r"([A-Za-z_][A-Za-z0-9_-]*)((?:\[\d+\])*)$")
@@ -302,6 +310,39 @@ class GainsTask:
 
 
 @dataclass(frozen=True)
+class RegionTask:
+    """The region and ultimate bound of issue 6 at every point (:mod:`analysis.regions`).
+
+    For the corrected candidate ``W = phi^2/2 + lambda/2 (d - d_s)^2``, as
+    ``fuzzytrack region`` computes it (without its counterexample search,
+    simulation check and gain curve).
+
+    Attributes
+    ----------
+    tier : str
+        ``"sampled"``, ``"optimised"`` or ``"certified"``: every row says which.
+    lam : float or None
+        lambda, when it is not a swept parameter; None: the tier's lambda search
+        picks the one with the smallest guaranteed band (the row says which won).
+    lambdas : (float, float, int) or None
+        The search's lambdas, geometric ``[lo, hi, num]``; None: the module's default.
+    grid : (float, float) or None
+        Node spacing of the sampled surface ``(d [m], phi [deg])``; None: the default.
+    min_width : (float, float) or None
+        Smallest boxes of the certified tier ``(d [m], phi [rad])``; None: the default.
+    disturbance : str
+        ``"box"`` or ``"disc"`` target-motion set.
+    """
+
+    tier: str = "sampled"
+    lam: float | None = None
+    lambdas: tuple[float, float, int] | None = None
+    grid: tuple[float, float] | None = None
+    min_width: tuple[float, float] | None = None
+    disturbance: str = "box"
+
+
+@dataclass(frozen=True)
 class Question:
     """A yes/no criterion along one parameter: up to which value does it hold?
 
@@ -364,8 +405,7 @@ class SweepSpec:
     parameters : tuple of Parameter
     simulate : SimulateTask or None
     gains : GainsTask or None
-    region : dict or None
-        Options of the region task.
+    region : RegionTask or None
     question : Question or None
     heatmaps : tuple of (str, str, str)
         ``(x, y, metric)`` heat maps asked for (empty: the defaults).
@@ -381,7 +421,7 @@ class SweepSpec:
     parameters: tuple[Parameter, ...]
     simulate: SimulateTask | None = None
     gains: GainsTask | None = None
-    region: dict[str, Any] | None = None
+    region: RegionTask | None = None
     question: Question | None = None
     heatmaps: tuple[tuple[str, str, str], ...] = ()
 
@@ -407,7 +447,7 @@ class SweepSpec:
             "config": self.config_data,
             "simulate": asdict(self.simulate) if self.simulate else None,
             "gains": asdict(self.gains) if self.gains else None,
-            "region": self.region,
+            "region": asdict(self.region) if self.region else None,
         }
 
     def work_hash(self) -> str:
@@ -679,8 +719,32 @@ def _gains(r: _Reader, table: dict[str, Any]) -> GainsTask:
     return GainsTask(**opts)
 
 
-def _region(r: _Reader, table: dict[str, Any]) -> dict[str, Any]:
-    raise r.fail("region", "TODO")
+def _pair(r: _Reader, value: Any, where: str) -> tuple[float, float]:
+    if not (isinstance(value, list) and len(value) == 2):
+        raise r.fail(where, f"must be two numbers [a, b], got {value!r}")
+    return (r.positive(value[0], f"{where}[0]"), r.positive(value[1], f"{where}[1]"))
+
+
+def _region(r: _Reader, table: dict[str, Any]) -> RegionTask:
+    r.keys(table, _REGION_KEYS, "region")
+    w = "region."
+    opts: dict[str, Any] = {}
+    if "tier" in table:
+        opts["tier"] = r.choice(table["tier"], w + "tier", TIERS)
+    if "lambda" in table:
+        opts["lam"] = r.positive(table["lambda"], w + "lambda")
+    if "lambdas" in table:
+        args = table["lambdas"]
+        if not (isinstance(args, list) and len(args) == 3):
+            raise r.fail(w + "lambdas", f"must be [lo, hi, num] (geometric), got {args!r}")
+        lo, hi = r.positive(args[0], w + "lambdas[0]"), r.positive(args[1], w + "lambdas[1]")
+        opts["lambdas"] = (lo, hi, r.integer(args[2], w + "lambdas[2]", 1))
+    for key in ("grid", "min_width"):
+        if key in table:
+            opts[key] = _pair(r, table[key], w + key)
+    if "disturbance" in table:
+        opts["disturbance"] = r.choice(table["disturbance"], w + "disturbance", ("box", "disc"))
+    return RegionTask(**opts)
 
 
 def _base_config(r: _Reader, value: Any, spec_dir: Path) -> tuple[str, dict[str, Any], str]:
@@ -801,7 +865,9 @@ def parse_spec(data: dict[str, Any], path: str, base_dir: Path | None = None) ->
         raise r.fail("parameters.noise", "the noise fraction is used only by a [simulate] task")
     if "lambda" in names and tasks["gains"] is None and tasks["region"] is None:
         raise r.fail("parameters.lambda", "lambda is used only by a [gains] or [region] task")
-    for name, task, key in (("noise", "simulate", "noise"), ("lambda", "gains", "lambda")):
+    repeated = (("noise", "simulate", "noise"), ("lambda", "gains", "lambda"),
+                ("lambda", "region", "lambda"))  # fmt: skip
+    for name, task, key in repeated:
         if name in names and key in (tasks[task] or {}):
             raise r.fail(f"{task}.{key}", f"{name} is a swept parameter: give it in one place")
     present = tuple(key for key, table in tasks.items() if table is not None)

@@ -26,6 +26,10 @@ task blocks hold what the issue-3, -5 and -6 functions return:
     The gain check of ``fuzzytrack check-gains`` (:func:`gains_point`): ``k``,
     the sector condition, the paper's and the corrected gain conditions and the
     corrected statement's sampled ultimate bound.
+``region``
+    The region of ``fuzzytrack region`` at the task's tier (:func:`region_point`):
+    lambda (given or searched), ``c*``, ``b*``, the guaranteed bands, the tier
+    label (nothing is a proof unless the tier is ``certified``).
 
 Surfaces (the lookup table, the gain grid) depend only on the fuzzy system and
 ``K_omega``; each process keeps the last few, so a sweep over speeds, noise or
@@ -55,10 +59,13 @@ from analysis.sweep_spec import (
     TRACKING_PARAMETERS,
     GainsTask,
     Point,
+    RegionTask,
     SimulateTask,
     SweepSpec,
+    canonical,
     point_config,
 )
+from analysis.sweep_store import ROW_KEYS
 from controller.config import Config
 from controller.fis import format_fis
 from controller.tracking import TrackingController
@@ -187,6 +194,103 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
     )
 
 
+def region_surfaces(controller: TrackingController, domain, spacing, surrogate: bool):
+    """The region tier's sampled surface (and surrogate), cached in this process.
+
+    :func:`analysis.surface.sample_surface` on :func:`analysis.surrogate.region_grid`
+    and, for the optimised and certified tiers, :func:`analysis.surrogate.build_surrogate`,
+    as ``fuzzytrack region`` builds them.  The grid depends on ``d_s`` through the domain.
+    """
+    from analysis.surface import sample_surface
+    from analysis.surrogate import build_surrogate, region_grid
+
+    def build():
+        surface = sample_surface(controller, *region_grid(controller, domain, spacing))
+        return surface, (build_surrogate(controller, surface) if surrogate else None)
+
+    key = surface_key(controller, "region", domain.as_dict(), spacing, surrogate)
+    return _cached(key, build)
+
+
+def region_point(task: RegionTask, config: Config, lam: float | None, seed: int) -> dict[str, Any]:
+    """The region of the corrected candidate at one point, at the task's tier (issue 6).
+
+    Parameters
+    ----------
+    task : RegionTask
+    config : Config
+        The point's configuration.
+    lam : float or None
+        lambda; None: the tier's lambda search picks the smallest guaranteed band.
+    seed : int
+        Seed of the optimised tier's multi-start search (the point's seed).
+
+    Returns
+    -------
+    dict
+        ``tier``, ``tier_label``, ``is_proof``, ``lambda``, ``lambda_choice``;
+        ``roa_level`` (``c*``) and ``ultimate_bound`` (``b*``), None when no annulus
+        of decrease exists; ``distance_band`` [m] and ``phi_band`` [rad] (the
+        guaranteed ``|d - d_s|`` and ``|phi|`` at ``b*``), ``roa_distance`` [m] and
+        ``roa_phi`` [rad] (at ``c*``), ``roa_area``, ``n_limiting_points`` and
+        ``n_undecided_boxes``.
+    """
+    from analysis import regions
+    from analysis.candidates import Candidate
+    from analysis.certify import DEFAULT_MIN_WIDTH
+    from analysis.enclosure import check_enclosable
+    from analysis.levels import default_domain
+    from analysis.surrogate import DEFAULT_SPACING
+    from analysis.worst_case import DEFAULT_LAMBDAS
+
+    controller = config.controller
+    if task.tier == "certified":
+        check_enclosable(controller.fis)
+    domain = default_domain(controller)
+    spacing = DEFAULT_SPACING if task.grid is None else (task.grid[0], math.radians(task.grid[1]))
+    surface, surrogate = region_surfaces(controller, domain, spacing, task.tier != "sampled")
+    base = Candidate("corrected", 1.0, config.params, task.disturbance)
+    choice = "given"
+    if lam is None:
+        lambdas = DEFAULT_LAMBDAS if task.lambdas is None else tuple(np.geomspace(*task.lambdas))
+        found = regions.search(task.tier, base, domain, surface, surrogate, lambdas).best_bound
+        lam, choice = (
+            (found, "smallest guaranteed distance band of the lambda search")
+            if found is not None
+            else (1.0, "no lambda of the search gave a region; lambda = 1 shown")
+        )
+    candidate = base.with_lam(lam)
+    if task.tier == "sampled":
+        result = regions.sampled_region(candidate, domain, surface)
+    else:
+        result = regions.optimised_region(controller, surrogate, candidate, domain, seed=seed)
+        if task.tier == "certified":
+            width = DEFAULT_MIN_WIDTH if task.min_width is None else task.min_width
+            result, _ = regions.certified_region(
+                controller, candidate, domain, hint=result.levels, min_width=width
+            )
+    full = result.as_dict()
+    ultimate, roa = full["distance_band"], full["roa_band"]
+    return json_ready(
+        {
+            "tier": full["tier"],
+            "tier_label": full["tier_label"],
+            "is_proof": full["is_proof"],
+            "lambda": lam,
+            "lambda_choice": choice,
+            "roa_level": full["roa_level"],
+            "ultimate_bound": full["ultimate_bound"],
+            "distance_band": None if ultimate is None else ultimate["distance_error"],
+            "phi_band": None if ultimate is None else ultimate["phi"][1],
+            "roa_distance": None if roa is None else roa["distance_error"],
+            "roa_phi": None if roa is None else roa["phi"][1],
+            "roa_area": full["roa_area"],
+            "n_limiting_points": len(full["limiting_points"]),
+            "n_undecided_boxes": len(full["undecided_boxes"]),
+        }
+    )
+
+
 def json_ready(value: Any) -> Any:
     """JSON-ready data: numpy scalars to Python, non-finite floats to "inf", "-inf", "nan"."""
     if isinstance(value, dict):
@@ -294,7 +398,15 @@ def evaluate_point(spec: SweepSpec, point: Point) -> dict[str, Any]:
             row["gains"] = gains_point(
                 spec.gains, config, point.params.get("lambda", spec.gains.lam)
             )
+        if spec.region is not None:
+            step = "region"
+            lam = point.params.get("lambda", spec.region.lam)
+            row["region"] = region_point(spec.region, config, lam, point.seed)
+        step = "row"
+        canonical(row)  # JSON-ready, or a ValueError (NaN) / TypeError names the problem
     except Exception as exc:  # a failing point is a result: record it, go on
+        if step == "row":  # drop the results that cannot be written
+            row = {k: row[k] for k in ROW_KEYS}
         row["status"] = "error"
         row["error"] = f"{step}: {type(exc).__name__}: {exc}"
     return row

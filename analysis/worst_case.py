@@ -60,6 +60,8 @@ IPOPT_OPTIONS = {
     "ipopt.tol": 1e-9,
     "ipopt.hessian_approximation": "limited-memory",
 }
+#: IPOPT iterations per start of the level NLPs of :func:`polish_levels`.
+POLISH_ITERATIONS = 30
 DEFAULT_LAMBDAS = tuple(float(x) for x in np.geomspace(0.02, 20.0, 25))
 
 
@@ -77,6 +79,12 @@ def _casadi_g(surrogate: Surrogate, candidate: Candidate):
     vdot = candidate.casadi_vdot()(x[0], x[1], omega)
     margin = surrogate.error_function(x[0], x[1]) * ca.fabs(x[1])
     return x, vdot + margin, candidate.casadi_value()(x[0], x[1])
+
+
+def _inside(x, lbx, ubx) -> tuple[float, float]:
+    """IPOPT's solution clipped to the bounds (IPOPT relaxes them by about 1e-8)."""
+    d, phi = np.clip(np.asarray(x, dtype=float).ravel(), lbx, ubx)
+    return float(d), float(phi)
 
 
 def _rectangles(domain: Domain, candidate: Candidate) -> list[tuple[tuple[float, float], ...]]:
@@ -170,7 +178,7 @@ def max_vdot(
     for d0, p0, r in [*map(tuple, best), *random]:
         (dl, dh), (pl, ph) = rects[int(r)]
         sol = solver(x0=[d0, p0], lbx=[dl, pl], ubx=[dh, ph])
-        xd, xp = (float(v) for v in np.asarray(sol["x"]).ravel())
+        xd, xp = _inside(sol["x"], [dl, pl], [dh, ph])
         value = float(conservative_vdot(surrogate, candidate, xd, xp))
         if value > top[0]:
             top = (value, xd, xp)
@@ -261,7 +269,7 @@ def polish_levels(
     profile: Profile,
     levels: Levels,
     *,
-    starts: int = 4,
+    starts: int = 3,
     seed: int = 0,
 ) -> tuple[Levels, dict]:
     """Refine the profile's ``(b*, c*)`` with the two NLPs of the module docstring.
@@ -300,7 +308,9 @@ def polish_levels(
         points["roa_level"] = tuple(profile.at[above[0]])
     nlp = {"x": x, "g": ca.vertcat(g, w)}
     bounds = {"lbx": [domain.d[0], domain.phi[0]], "ubx": [domain.d[1], domain.phi[1]]}
-    options = {**IPOPT_OPTIONS, "ipopt.max_iter": 100}
+    # The active constraint g = 0 is non-smooth (|phi|, sat): IPOPT creeps near the optimum,
+    # so the iterate after POLISH_ITERATIONS is taken if it is a bad point.
+    options = {**IPOPT_OPTIONS, "ipopt.max_iter": POLISH_ITERATIONS}
     for which, sense, idx, w_lo, w_hi in (
         ("ultimate_bound", -1.0, below[::-1][:starts], 0.0, c_mid),
         ("roa_level", 1.0, above[:starts], c_mid, levels.cap),
@@ -312,7 +322,7 @@ def polish_levels(
         jitter = x0 + rng.normal(scale=[0.02, 0.02], size=x0.shape)
         for d_init, p_init in np.concatenate([x0, jitter]):
             sol = solver(x0=[d_init, p_init], lbg=[0.0, w_lo], ubg=[ca.inf, w_hi], **bounds)
-            xd, xp = (float(v) for v in np.asarray(sol["x"]).ravel())
+            xd, xp = _inside(sol["x"], bounds["lbx"], bounds["ubx"])
             if conservative_vdot(surrogate, candidate, xd, xp) < -1e-9:
                 continue  # IPOPT did not reach a bad point
             value = float(candidate.value(xd, xp))

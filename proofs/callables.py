@@ -163,13 +163,15 @@ def _numpy(name: str) -> Callable[..., tuple[Array, ...]]:
     return evaluate
 
 
-def _positive(name: str, value: ArrayLike) -> None:
+def _positive(
+    name: str, value: ArrayLike, why: str = "the error dynamics are singular at d = 0"
+) -> None:
+    """Raise :class:`InputError` unless every entry of ``value`` is > 0 (NaN fails too)."""
     a = np.asarray(value, dtype=float)
     if not np.all(a > 0):
         bad = a[~(a > 0)] if a.ndim else a
         raise InputError(
-            f"{name} must be > 0 everywhere (the error dynamics are singular at d = 0); "
-            f"got {np.ravel(bad)[:3].tolist()}"
+            f"{name} must be > 0 everywhere ({why}); got {np.ravel(bad)[:3].tolist()}"
         )
 
 
@@ -258,7 +260,7 @@ def velocity_rule(d: ArrayLike, *, d_s: float, nu_R: float, b: float) -> Array:
     b : float
         Velocity band [m], > 0.
     """
-    _positive("b", b)
+    _positive("b", b, "the velocity band divides d - d_s")
     return _numpy("velocity_rule")(d, d_s, nu_R, b)[0]
 
 

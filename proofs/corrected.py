@@ -129,7 +129,12 @@ def k_required(model: str = "box") -> sp.Expr:
     for ``phi != 0`` it is negative iff ``k > A / phi^2``.  At ``phi = 0`` no gain
     matters: the result is ``-oo`` where ``A(d, 0) < 0`` and ``+oo`` otherwise.
     """
-    worst = sp.expand(wdot_worst(model).subs(Omega, k * phi))
+    return _threshold(wdot_worst(model))
+
+
+def _threshold(worst: sp.Expr) -> sp.Expr:
+    """``k_required`` for a worst-case derivative ``worst`` (a function of ``Omega``)."""
+    worst = sp.expand(worst.subs(Omega, k * phi))
     A = worst.subs(k, 0)
     if sp.expand(worst - (A - k * phi**2)) != 0:
         raise ValueError("worst-case dW/dt is not A - k phi^2")
@@ -232,6 +237,11 @@ class Statement:
         return {name: getattr(self, name) for name in self.__dataclass_fields__}
 
 
+def _readable(expr: sp.Expr) -> sp.Expr:
+    """``expr`` collected in the speed ``V`` (shown with ``V`` = the velocity rule)."""
+    return sp.collect(sp.expand(expr), [V, Omega])
+
+
 @cache
 def statement() -> Statement:
     """The corrected statement, with every quantity derived above."""
@@ -240,12 +250,15 @@ def statement() -> Statement:
     growth = obstruction()
     return Statement(
         candidate=f"W = {to_latex(lyapunov())}",
-        velocity_rule=f"V = {to_latex(velocity_rule())}",
-        wdot=r"\dot{W} = " + to_latex(wdot()),
-        wdot_worst_box=r"\sup_{|w_r|, |w_t| \leq \nu_T} \dot{W} = " + to_latex(wdot_worst("box")),
+        velocity_rule=f"V = {to_latex(velocity_rule())}"
+        + r" \quad \text{(}V\text{ below stands for this rule)}",
+        wdot=r"\dot{W} = " + to_latex(_readable(wdot_any_speed())),
+        wdot_worst_box=r"\sup_{|w_r|, |w_t| \leq \nu_T} \dot{W} = "
+        + to_latex(_readable(_worst_any_speed("box"))),
         wdot_worst_disc=r"\sup_{w_r^2 + w_t^2 \leq \nu_T^2} \dot{W} = "
-        + to_latex(wdot_worst("disc")),
-        k_required=r"k_{req}(d, \varphi) = " + to_latex(k_required("box")),
+        + to_latex(_readable(_worst_any_speed("disc"))),
+        k_required=r"k_{req}(d, \varphi) = "
+        + to_latex(_threshold(_readable(_worst_any_speed("box")))),
         distance_band=r"|d - d_s| \leq " + to_latex(band.half_width),
         level_min=r"c_{min} = " + to_latex(c_min),
         level_max=r"c_{max} = " + to_latex(c_max),

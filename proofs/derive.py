@@ -111,13 +111,18 @@ def wheel_kinematics() -> WheelKinematics:
     left = p_dot + ell / 2 * de_l - r_w * Omega_L * e_f
     right = p_dot - ell / 2 * de_l - r_w * Omega_R * e_f
     (sol,) = sp.solve(list(left) + list(right), [u, v, omega], dict=True)
-    velocity = sp.simplify(sp.Matrix([sol[u], sol[v]]))
+    velocity = sp.Matrix([sp.factor(sol[u]), sp.factor(sol[v])])
     return WheelKinematics(
-        V=sp.factor(sp.simplify(velocity.dot(e_f))),
+        V=sp.factor(_pythagoras(velocity.dot(e_f), theta)),
         Omega=sp.factor(sol[omega]),
         velocity=velocity,
-        lateral=sp.simplify(velocity.dot(e_l)),
+        lateral=sp.factor(_pythagoras(velocity.dot(e_l), theta)),
     )
+
+
+def _pythagoras(expr: sp.Expr, angle: sp.Symbol) -> sp.Expr:
+    """``expr`` expanded with ``sin(angle)^2`` replaced by ``1 - cos(angle)^2``."""
+    return sp.expand(sp.expand(expr).subs(sp.sin(angle) ** 2, 1 - sp.cos(angle) ** 2))
 
 
 def unicycle() -> sp.Matrix:
@@ -188,7 +193,7 @@ def cartesian_rates() -> CartesianRates:
     relative = {xT_: x_ + Delta_x, yT_: y_ + Delta_y}
 
     def to_relative(expr: sp.Expr) -> sp.Expr:
-        return sp.simplify(expr.subs(rates).subs(relative).subs(th_, theta))
+        return sp.together(sp.expand(expr.subs(rates).subs(relative).subs(th_, theta)))
 
     return CartesianRates(ddot=to_relative(dist.diff(t)), phidot=to_relative(angle.diff(t)))
 
@@ -225,6 +230,7 @@ def los_components() -> tuple[sp.Expr, sp.Expr]:
     )
 
 
+@cache
 def disturbance_norm() -> sp.Expr:
     """``w_r^2 + w_t^2 - (nu_x^2 + nu_y^2)`` with ``(w_r, w_t)`` from :func:`los_components`.
 
@@ -232,7 +238,7 @@ def disturbance_norm() -> sp.Expr:
     its velocity, so (7) bounds each by ``nu_T``.
     """
     wr_, wt_ = los_components()
-    return sp.simplify(wr_**2 + wt_**2 - (nu_x**2 + nu_y**2))
+    return _pythagoras(wr_**2 + wt_**2 - (nu_x**2 + nu_y**2), psi)
 
 
 @dataclass(frozen=True)

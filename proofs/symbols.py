@@ -77,8 +77,6 @@ Vdot_L = sp.Symbol("Vdot_L", real=True)  #: its derivative
 d_s = sp.Symbol("d_s", positive=True)  #: safe distance [m]
 b = sp.Symbol("b", positive=True)  #: velocity band of V = nu_R sat((d - d_s)/b) [m]
 Omega_max = sp.Symbol("Omega_max", positive=True)  #: bound on |Omega_F| [rad/s]
-W = sp.Symbol("W", real=True)  #: the corrected Lyapunov candidate
-Wdot = sp.Symbol("Wdot", real=True)  #: its derivative
 
 # --- discrete time (20) --------------------------------------------------------------
 x_k, y_k, theta_k = sp.symbols("x_k y_k theta_k", real=True)  #: state at step k
@@ -96,6 +94,9 @@ class _Latex(LatexPrinter):
     def _print_Function(self, expr: sp.Function, exp: str | None = None) -> str:
         if expr.func.__name__ == "atan2":
             return self._print_atan2(expr)
+        if expr.func.__name__ == "phi":  # phi(t)
+            args = ", ".join(self._print(arg) for arg in expr.args)
+            return rf"\varphi\left({args}\right)"
         return super()._print_Function(expr, exp)
 
 

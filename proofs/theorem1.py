@@ -11,7 +11,7 @@ principle.  Every step is checked here against the correct dynamics of
 The hypotheses are checked too, including the sign of (19) against Table 1.
 Table 1 itself lives in :mod:`controller.paper`; the functions that need it take
 the rows as an argument (``(distance, angle set, steering set)`` labels), so that
-this package depends on sympy only.
+the derivation does not depend on the controller package.
 
 Notation: ``V_L`` is the paper's candidate ``V(d, phi)`` (``V`` is the speed);
 ``(w_r, w_t)`` are the target's radial and tangential velocity, so the paper's
@@ -48,6 +48,7 @@ from proofs.symbols import (
     nuhat_T,
     phi,
     phidot,
+    to_latex,
     to_text,
     w_r,
     w_t,
@@ -92,6 +93,10 @@ class Finding:
 
 def _eq(lhs: sp.Basic, rhs: sp.Basic, rel: str = "=") -> Shown:
     return shown_rows([lhs], [rhs], rel)
+
+
+def _kmin_shown(expr: sp.Expr) -> Shown:
+    return Shown(f"k_{{min}}(d) = {to_latex(expr)}", f"k_min(d) = {to_text(expr)}")
 
 
 def _verdict(equal: bool | None) -> str:
@@ -199,7 +204,7 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
             "a uniform k_min > 0",
             "fails",
             Shown(r"k(d, \varphi) \geq k_{min} > 0", "k(d, phi) >= k_min > 0"),
-            _eq(sp.Symbol("k_min(d)"), kmin_paper()),
+            _kmin_shown(kmin_paper()),
             "The theorem's hypotheses do not mention k_min; the proof needs k(d, phi) >= "
             "k_min(d), and the required k_min(d) grows like 1/d^2 as d -> 0 (see 'choice of "
             "lambda and k_min'). A Mamdani output is bounded (|dtheta| <= 45 deg), so "
@@ -290,17 +295,20 @@ def kmin_paper(phi_max: sp.Expr = sp.oo) -> sp.Expr:
         A function of ``d, lambda, nu_R, nu_T`` (requires ``nu_R > nu_T``).
     """
     u = sp.Symbol("u", positive=True)
-    bound = bound_printed().subs(sp.Abs(phi), u).subs(phi, u)
-    (g,) = sp.solve(sp.Eq(bound, 0), k_min)
-    (u_star,) = sp.solve(sp.diff(g, u), u)
+    bound = sp.expand(bound_printed().subs(sp.Abs(phi), u).subs(phi, u))
+    slope = bound.coeff(k_min)  # the bound is affine in k_min with slope -u^2 < 0
+    if slope != -(u**2):
+        raise ValueError(f"bound {bound} is not affine in k_min with slope -u^2")
+    g = sp.expand((bound - slope * k_min) / u**2)  # bound < 0  <=>  k_min > g(u)
+    (u_star,) = sp.solve(sp.numer(sp.together(sp.diff(g, u))), u)
     margin = sp.Symbol("delta", positive=True)  # nu_R = nu_T + delta
-    curvature = sp.diff(g, u, 2).subs(u, u_star).subs(nu_R, nu_T + margin)
-    if not sp.simplify(curvature).is_negative:
+    curvature = sp.factor(sp.cancel(sp.diff(g, u, 2).subs(u, u_star).subs(nu_R, nu_T + margin)))
+    if not curvature.is_negative:
         raise ValueError(f"critical point {u_star} of {g} is not a maximum")
-    peak = sp.apart(sp.simplify(g.subs(u, u_star)), d)
+    peak = sp.apart(sp.cancel(g.subs(u, u_star)), d)
     if phi_max == sp.oo:
         return peak
-    edge = sp.apart(sp.simplify(g.subs(u, phi_max)), d)
+    edge = sp.apart(sp.cancel(g.subs(u, phi_max)), d)
     return sp.Piecewise((peak, u_star <= phi_max), (edge, True))
 
 
@@ -392,7 +400,7 @@ def _choice_step() -> Finding:
         "choice of lambda and k_min",
         "fails",
         Shown(r"\text{choose } \lambda, k_{min} \text{ large}", "choose lambda, k_min large"),
-        _eq(sp.Symbol("k_min(d)"), kmin_all),
+        _kmin_shown(kmin_all),
         "Derived: the bound is negative for every phi iff k_min > k_min(d) = "
         f"{to_text(kmin_all)}. On the stated range |phi| <= pi/2 the threshold is the same "
         f"where {to_text(near)} (in particular near d = 0) and {to_text(edge)} beyond. "

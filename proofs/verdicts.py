@@ -143,6 +143,12 @@ def _counterexample(
         return _values(printed, derived, c.witness), c.witness
 
 
+def _in_beta(expr: sp.Expr) -> sp.Expr:
+    """``expr`` with ``Delta = d (cos beta, sin beta)``, then ``cos^2 + sin^2 = 1``."""
+    expr = sp.together(expr.subs({Delta_x: d * sp.cos(beta), Delta_y: d * sp.sin(beta)}))
+    return sp.cancel(sp.expand(expr).subs(sp.cos(beta) ** 2, 1 - sp.sin(beta) ** 2))
+
+
 def _difference(c: Comparison) -> str:
     rows = [to_text(sp.factor(diff)) for diff in c.difference]
     return rows[0] if len(rows) == 1 else "(" + ", ".join(rows) + ")"
@@ -265,7 +271,10 @@ def eq7() -> Verdict:
         "(7)",
         "holds",
         P.EQ7.shown(),
-        shown_rows([sp.Symbol("|rdot|")], [sp.sqrt(nu_x**2 + nu_y**2)], "="),
+        Shown(
+            r"\|\dot{r}\| = \sqrt{\nu_x^2 + \nu_y^2} \leq \nu_T \text{ (an input)}",
+            "|rdot| = sqrt(nu_x^2 + nu_y^2) <= nu_T (an input)",
+        ),
         "(7) is the target model and an input of the derivation (decided by inspection). "
         "The text's 'nu_x and nu_y are both bounded' follows: |nu_x|, |nu_y| <= "
         "sqrt(nu_x^2 + nu_y^2) <= nu_T. Note that nu_T is an upper bound on the target's "
@@ -390,7 +399,7 @@ def eq13() -> Verdict:
         P.EQ13.shown(),
         shown_rows([ddot], [-V * sp.cos(phi) + nu_T], "<="),
         f"With nu = V, right side - ddot = {to_text(gap)} >= 0, because w_r^2 + w_t^2 equals "
-        "the squared target speed (the difference simplifies to "
+        "the squared target speed (w_r^2 + w_t^2 - nu_x^2 - nu_y^2 simplifies to "
         f"{to_text(norm)}), so |w_r| <= nu_T by (7).",
     )
 
@@ -428,21 +437,14 @@ def eq15() -> Verdict:
     """(15) = (14) with Delta = d (cos beta, sin beta)."""
     rates = D.cartesian_rates()
     target_speed = {nu_x: nu_T * sp.cos(theta_T), nu_y: nu_T * sp.sin(theta_T)}
-    polar_beta = {Delta_x: d * sp.cos(beta), Delta_y: d * sp.sin(beta)}
-
-    def in_beta(expr: sp.Expr) -> sp.Expr:
-        """Substitute and use cos^2 + sin^2 = 1 (a rational rewrite afterwards)."""
-        expr = sp.together(expr.subs(polar_beta))
-        return sp.cancel(sp.expand(expr).subs(sp.cos(beta) ** 2, 1 - sp.sin(beta) ** 2))
-
-    derived = in_beta(rates.phidot.subs(target_speed))
+    derived = _in_beta(rates.phidot.subs(target_speed))
     printed = P.EQ15.rows[0].rhs
     c = compare(printed, derived)
     at_top_speed = compare(printed.subs(nu_R, V), derived)
     point = {d: 1, beta: sp.pi / 2, theta: 0, V: sp.Rational(1, 2), nu_R: 1, nu_T: 0}
     point |= {Omega: 0, theta_T: 0}
     text, point = _counterexample(printed, derived, c, point)
-    corrected = in_beta(rates.phidot)
+    corrected = _in_beta(rates.phidot)
     return Verdict(
         "(15)",
         _verdict(c),
@@ -559,7 +561,10 @@ def eq19(table: Sequence[tuple[str, str, str]]) -> Verdict:
         + (
             "So (19) with k > 0 holds only if Omega is the clockwise rate, the convention of "
             "the printed (2) and of the +Omega in (18); under (4) and (11) the pursuit law "
-            "is Omega_F = +k phi, and (19) as printed steers away from the target."
+            "is Omega_F = +k phi, and (19) as printed steers away from the target. "
+            "Counterexample: a target to the right front, phi = -pi/4 (set rf), gets steering "
+            "r (a right turn, Omega < 0) from Table 1, while (19) gives Omega_F = k pi/4 > 0 "
+            "(a left turn)."
             if sign > 0
             else ""
         ),
@@ -682,7 +687,10 @@ def rel_delta_polar() -> Verdict:
         for name, b_ in readings.items()
     }
     holds = [name for name, c in results.items() if c.equal]
-    first = next(iter(readings))
+    first, oriented, _ = readings
+    point = {x: 0, y: 0, x_T: 1, y_T: 0}  # target straight ahead along x
+    beta9 = at(readings[oriented], point)
+    printed_at = at(printed.subs(beta, beta9).subs(cartesian), point)
     return Verdict(
         P.REL_DELTA_POLAR.key,
         "convention" if holds == [first] else ("holds" if len(holds) == 3 else "fails"),
@@ -697,14 +705,16 @@ def rel_delta_polar() -> Verdict:
         + ". It fails for "
         + "; ".join(f"{name}" for name, c in results.items() if not c.equal)
         + ": (9) defines beta from d_x = x - x_T, d_y = y - y_T, for which "
-        "Delta = -d (cos beta, sin beta). The convention needed is the opposite of (9)'s.",
+        "Delta = -d (cos beta, sin beta). The convention needed is the opposite of (9)'s. "
+        f"Counterexample with (9)'s beta: at {format_point(point)}, beta = {to_text(beta9)} "
+        f"and d (cos beta, sin beta) = {to_text(printed_at)}, while Delta = (1, 0).",
+        point,
     )
 
 
 def rel_14_to_15() -> Verdict:
     """(15) is (14) with Delta = d (cos beta, sin beta)."""
-    substituted = P.EQ14.rows[0].rhs.subs({Delta_x: d * sp.cos(beta), Delta_y: d * sp.sin(beta)})
-    c = compare(substituted, P.EQ15.rows[0].rhs)
+    c = compare(_in_beta(P.EQ14.rows[0].rhs), P.EQ15.rows[0].rhs)
     return Verdict(
         P.REL_14_TO_15.key,
         _verdict(c),
@@ -753,6 +763,8 @@ def rel_geometry() -> Verdict:
     both = sp.simplify(
         (d * sp.cos(beta)).subs(beta, theta + phi - sp.pi) + d * sp.cos(theta + phi)
     )
+    point = {x: 0, y: 0, x_T: 1, y_T: 0, theta: 0}  # target straight ahead
+    lhs_at = at(residual.subs(beta, readings[needed]) + row.rhs, point)
     return Verdict(
         P.REL_GEOMETRY.key,
         verdict,
@@ -772,7 +784,10 @@ def rel_geometry() -> Verdict:
         + ". The paper uses it together with Delta = d (cos beta, sin beta), which needs "
         "the other beta: with beta = theta + phi - pi, d cos(beta) = -d cos(theta + phi) "
         f"(sum simplifies to {to_text(both)}), i.e. Delta = -Delta, so the two relations "
-        "hold together only at d = 0.",
+        "hold together only at d = 0. Counterexample with the robot -> target beta: at "
+        f"{format_point(point)} (phi = 0, beta = 0), theta + phi - beta = {to_text(lhs_at)}, "
+        "not pi.",
+        point,
     )
 
 
@@ -828,6 +843,8 @@ def rel_18_collects() -> Verdict:
     printed = sp.Matrix(P.EQ18.rhs())
     collected = sp.Matrix([P.EQ12.rows[0].rhs, P.EQ16.rows[0].rhs]).subs(nu, nu_R)
     c = compare(printed, collected)
+    point = {d: 2, phi: sp.pi / 6, nu_R: 1, Omega: sp.Rational(1, 2), nuhat_T: 0, Omega_T: 0}
+    text, point = _counterexample(printed, collected, c, point)
     return Verdict(
         P.REL_18_COLLECTS.key,
         _verdict(c),
@@ -835,7 +852,9 @@ def rel_18_collects() -> Verdict:
         shown_rows(_lhs(P.EQ18), list(collected)),
         "With nu written nu_R, (18) - [(12), (16)] = "
         f"{_difference(c)}: row 1 agrees, row 2 has the robot's part of (16) with its sign "
-        "reversed (+Omega - (nu_R/d) sin(phi)). (18) is not (12) and (16) collected.",
+        "reversed (+Omega - (nu_R/d) sin(phi)). (18) is not (12) and (16) collected: "
+        f"{text.replace('derived', '[(12), (16)]')}.",
+        point,
     )
 
 

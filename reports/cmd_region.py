@@ -34,8 +34,29 @@ TIER_CHOICES = ("sampled", "optimised", "certified")  #: kept equal to analysis.
 DISTURBANCE_CHOICES = ("box", "disc")  #: kept equal to analysis.candidates.DISTURBANCES
 #: Gain-curve speeds as fractions of nu_R.
 GAIN_CURVE_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.99)
-#: Minimum box widths (d [m], phi [rad]) of the paper's-claim branch and bound.
-PAPER_MIN_WIDTH = (1.0 / 32.0, 1.0 / 32.0)
+
+#: Analysis settings: the default, and ``--quick`` (coarse, for a first look and tests).
+#: grid: node spacing (d [m], phi [deg]); lambdas: (lo, hi, n) geometric; min_width and
+#: paper_min_width: branch-and-bound boxes (d [m], phi [rad]) for the corrected candidate
+#: and for the paper's claim; sim: simulation starts and horizon [s].
+SETTINGS = {
+    "default": {
+        "grid": (0.025, 1.0),
+        "lambdas": (0.02, 20.0, 25),
+        "min_width": (1.0 / 256.0, 1.0 / 256.0),
+        "paper_min_width": (1.0 / 32.0, 1.0 / 32.0),
+        "sim": {"n_starts": 8, "duration": 40.0},
+        "gain_fractions": GAIN_CURVE_FRACTIONS,
+    },
+    "quick": {
+        "grid": (0.1, 3.0),
+        "lambdas": (0.05, 5.0, 9),
+        "min_width": (1.0 / 64.0, 1.0 / 64.0),
+        "paper_min_width": (1.0 / 8.0, 1.0 / 8.0),
+        "sim": {"n_starts": 3, "duration": 15.0},
+        "gain_fractions": (0.0, 0.25, 0.5, 0.75),
+    },
+}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -68,6 +89,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the multi-start search (0)")
     parser.add_argument("--out", metavar="DIR", default="out/region", help="output folder")
     parser.add_argument("--json", action="store_true", help="print the results as one JSON")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="coarse settings (grid, lambda search, boxes, simulation) for a first look",
+    )
     parser.set_defaults(func=run)
 
 
@@ -103,12 +129,17 @@ def wheel_saturation(controller) -> dict:
     }
 
 
+def _check_lambda(args: argparse.Namespace) -> None:
+    import math
+
+    from controller.errors import ConfigError
+
+    if args.lam is not None and not (math.isfinite(args.lam) and args.lam > 0):
+        raise ConfigError(f"--lambda must be a positive number, got {args.lam}")
+
+
 def _lam_choice(args, search) -> tuple[float, str]:
     if args.lam is not None:
-        if not args.lam > 0:
-            from controller.errors import ConfigError
-
-            raise ConfigError(f"--lambda must be positive, got {args.lam}")
         return float(args.lam), "given (--lambda)"
     if search.best_bound is not None:
         return search.best_bound, "smallest guaranteed distance band of the lambda search"
@@ -123,7 +154,6 @@ def run(args: argparse.Namespace) -> int:
 
     from analysis import regions as R
     from analysis.candidates import Candidate
-    from analysis.certify import DEFAULT_MIN_WIDTH
     from analysis.enclosure import check_enclosable
     from analysis.levels import Levels, default_domain
     from analysis.surface import sample_surface
@@ -132,12 +162,14 @@ def run(args: argparse.Namespace) -> int:
 
     started = time.perf_counter()
     timings: dict[str, float] = {}
+    settings = SETTINGS["quick" if args.quick else "default"]
 
     def lap(name: str, since: float) -> float:
         now = time.perf_counter()
         timings[name] = now - since
         return now
 
+    _check_lambda(args)
     config = _config(args)
     controller = config.controller
     params = config.params
@@ -152,7 +184,8 @@ def run(args: argparse.Namespace) -> int:
     base.vdot(np.array([params.d_s]), 0.1, 0.0)
     t = lap("derivation", t)
     _say("sampling the fuzzy surface with the exact engine ...")
-    surface = sample_surface(controller, *region_grid(controller, domain))
+    spacing = (settings["grid"][0], math.radians(settings["grid"][1]))
+    surface = sample_surface(controller, *region_grid(controller, domain, spacing))
     t = lap("surface", t)
     surrogate = None
     if args.tier != "sampled":
@@ -160,7 +193,8 @@ def run(args: argparse.Namespace) -> int:
         surrogate = build_surrogate(controller, surface)
         t = lap("surrogate", t)
     _say("searching lambda ...")
-    search = R.search(args.tier, base, domain, surface, surrogate)
+    lambdas = tuple(float(x) for x in np.geomspace(*settings["lambdas"]))
+    search = R.search(args.tier, base, domain, surface, surrogate, lambdas)
     lam, why = _lam_choice(args, search)
     cand = base.with_lam(lam)
     t = lap("lambda_search", t)
@@ -176,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
             _say("interval branch and bound (corrected candidate) ...")
             optimised = result
             result, cert = R.certified_region(
-                controller, cand, domain, hint=optimised.levels, min_width=DEFAULT_MIN_WIDTH
+                controller, cand, domain, hint=optimised.levels, min_width=settings["min_width"]
             )
             result.details["optimised_hint"] = {
                 "ultimate_bound": optimised.levels.ultimate_bound,
@@ -192,15 +226,15 @@ def run(args: argparse.Namespace) -> int:
         surface=surface,
         surrogate=surrogate,
         disturbance=args.disturbance,
-        certify_options={"min_width": PAPER_MIN_WIDTH},
+        certify_options={"min_width": settings["paper_min_width"]},
     )
     t = lap("paper_claim", t)
     _say("simulating from inside and just outside the region ...")
-    sim = R.simulation_check(controller, result, seed=args.seed)
+    sim = R.simulation_check(controller, result, seed=args.seed, **settings["sim"])
     t = lap("simulation", t)
     _say("gain curve against nu_T ...")
-    speeds = [f * params.nu_R for f in GAIN_CURVE_FRACTIONS]
-    curve = R.gain_curve(base, domain, surface, np.array(speeds))
+    speeds = [f * params.nu_R for f in settings["gain_fractions"]]
+    curve = R.gain_curve(base, domain, surface, np.array(speeds), lambdas)
     t = lap("gain_curve", t)
 
     out = Path(args.out)
@@ -282,6 +316,7 @@ def run(args: argparse.Namespace) -> int:
         "config_source": config.source,
         "params": config.describe()["params"],
         "disturbance": args.disturbance,
+        "settings": "quick" if args.quick else "default",
         "domain": domain.as_dict(),
         "lambda": lam,
         "lambda_choice": why,

@@ -7,7 +7,9 @@ with ``--scheduler tcp://HOST:PORT``, on a running Dask cluster (one code path,
 
 * ``rows.jsonl``: one JSON row per point, appended as points finish (resume state);
 * ``table.csv``: the tidy table, one row per point, in grid order;
-* ``figures/*.png``: heat maps, the violation rate against noise, the answer;
+* ``figures/*.png``: heat maps over two parameters, the safe-distance
+  violation rate against noise, the ultimate bound against ``nu_T`` (region or
+  gain task), and ``question.png``, the answer (:func:`reports.plots_sweep.sweep_figures`);
 * ``summary.json``: the document ``--json`` prints (counts, timing, the answer
   of the spec's ``[question]``, the paths).
 

@@ -221,12 +221,20 @@ def _first_sentence(note: str) -> str:
     return head.rstrip(".") + "."
 
 
-def _md_item(it: Item, level: str = "###") -> list[str]:
+def _md_item(it: Item, level: str = "###", computed: bool = False) -> list[str]:
+    """One item: heading with verdict, both sides in display math, the note.
+
+    ``computed`` labels the second side "Computed" (proof steps and hypotheses)
+    rather than "Derived" / "Corrected (derived)" (equations and relations).
+    """
     out = [f"{level} {it.key} — `{it.verdict}`", ""]
     if it.printed is not None:
         out += ["As printed:", "", "$$", it.printed.latex, "$$", ""]
     if it.derived is not None:
-        label = "Corrected (derived):" if it.verdict == "fails" else "Derived:"
+        if computed:
+            label = "Computed:"
+        else:
+            label = "Corrected (derived):" if it.verdict == "fails" else "Derived:"
         out += [label, "", "$$", it.derived.latex, "$$", ""]
     out += [it.note, ""]
     return out
@@ -269,10 +277,10 @@ def render_markdown(report: Report) -> str:
         lines += _md_item(it)
     lines += ["## 3. Theorem 1", "", "### 3.1 Hypotheses", ""]
     for it in report.hypotheses:
-        lines += _md_item(it, "####")
+        lines += _md_item(it, "####", computed=True)
     lines += ["### 3.2 The proof, step by step", ""]
     for it in report.steps:
-        lines += _md_item(it, "####")
+        lines += _md_item(it, "####", computed=True)
     lines += ["### 3.3 Conclusion", "", f"Verdict: `{report.conclusion.verdict}`.", ""]
     lines += ["$$", report.conclusion.printed.latex, "$$", "", report.conclusion.note, ""]
     c = report.corrected

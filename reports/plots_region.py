@@ -178,7 +178,8 @@ def plot_sign_map(
     mesh = ax.pcolormesh(
         d[keep], np.degrees(phi), np.clip(v, lo, hi).T, cmap="RdBu_r", norm=norm, shading="nearest"
     )
-    bar = fig.colorbar(mesh, ax=ax, pad=0.02)
+    bar = fig.colorbar(mesh, ax=ax, pad=0.02, ticks=[lo, lo / 2, 0.0, hi / 2, hi])
+    bar.ax.set_yticklabels([f"{t:.2g}" for t in (lo, lo / 2, 0.0, hi / 2, hi)])
     bar.set_label("worst-case dV/dt [1/s] (red: V increases for some target motion)")
     ax.contour(d[keep], np.degrees(phi), v.T, levels=[0.0], colors="#555555", linewidths=0.6)
     handles = [Line2D([], [], color="#555555", linewidth=0.6, label="dV/dt = 0 (grid)")]

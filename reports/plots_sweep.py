@@ -78,6 +78,14 @@ GAINS_LABELS = {
         "ultimate bound on |phi|, corrected candidate, sampled [rad]"
     ),
 }
+#: Labels of region columns (:func:`analysis.sweep_tasks.region_point`).
+REGION_LABELS = {
+    "region.ultimate_bound": "ultimate bound b* (level of W) [rad^2]",
+    "region.roa_level": "region-of-attraction level c* of W [rad^2]",
+    "region.distance_band": "guaranteed |d - d_s| in {W <= b*} [m]",
+    "region.phi_band": "guaranteed |phi| in {W <= b*} [rad]",
+    "region.lambda": "lambda of the region [1/m^2]",
+}
 #: Parameters shown in per cent.
 PERCENT_PARAMETERS = ("noise",)
 #: Cells annotated with their value when the heat map has at most this many.
@@ -103,8 +111,8 @@ def parameter_label(name: str) -> str:
 def metric_label(column: str) -> str:
     """Label of a result column with its unit, e.g. ``violation_depth (max) [m]``."""
     parts = column.split(".")
-    if column in GAINS_LABELS:
-        return GAINS_LABELS[column]
+    if column in GAINS_LABELS or column in REGION_LABELS:
+        return {**GAINS_LABELS, **REGION_LABELS}[column]
     if is_fraction(column) and parts[0] == "simulate":
         return f"{parts[-2].replace('_', ' ')} [% of runs]"
     if len(parts) >= 3 and parts[0] == "simulate":
@@ -296,6 +304,12 @@ def plot_against(
     if lines is None:
         xs, _, z = pivot([{**r, "_": 0.0} for r in rows], x, "_", metric)
         ax.plot(xs * sx, z[0] * sy, "o-", color="tab:blue")
+        missing = np.isnan(z[0])
+        if missing.any():
+            ax.plot(xs[missing] * sx, np.zeros(missing.sum()), "x", color="tab:red", ms=8,
+                    transform=ax.get_xaxis_transform(), clip_on=False,
+                    label="no value (no result, or the point failed)")  # fmt: skip
+            ax.legend(loc="best", fontsize=9)
     else:
         xs, vs, z = pivot(rows, x, lines, metric)
         norm = Normalize(vs.min(), vs.max() if vs.max() > vs.min() else vs.min() + 1.0)
@@ -369,17 +383,29 @@ DEFAULT_METRICS = {
         "gains.corrected_condition.fraction",
         "gains.corrected_condition.annulus.d_bound",
     ),
+    "region": ("region.ultimate_bound", "region.distance_band", "region.roa_level"),
 }
 #: The violation rate of the simulation task.
 VIOLATION = "simulate.safe_distance_violated.fraction"
 #: Ultimate-bound columns drawn against nu_T, per task.
-BOUNDS = {"gains": "gains.corrected_condition.annulus.d_bound"}
+BOUNDS = {
+    "gains": ("gains.corrected_condition.annulus.d_bound",),
+    "region": ("region.ultimate_bound", "region.distance_band"),
+}
 #: Parameters that set the target speed nu_T.
 SPEED_PARAMETERS = ("nu_T_ratio", "nu_T", "nu_R")
 
 
 def _slug(text: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in text).strip("_")
+
+
+def _title(spec, flat: list[dict], column: str) -> str:
+    """The spec's title, with the tier's label for a region column (never unlabelled)."""
+    if not column.startswith("region."):
+        return spec.title
+    labels = {r["region.tier_label"] for r in flat if r.get("region.tier_label")}
+    return f"{spec.title}\n[{' / '.join(sorted(labels)) or spec.region.tier + ' tier'}]"
 
 
 def _others(swept: Sequence[str], *shown: str | None) -> list[str]:
@@ -402,8 +428,9 @@ def sweep_figures(spec, points, rows: dict, reply: dict | None, folder: Path) ->
       parameter if there is only one);
     * the safe-distance violation rate against noise, when noise is swept
       (one line per target speed);
-    * the ultimate bound against ``nu_T`` [m/s], when the gain check runs and a
-      speed is swept;
+    * the ultimate bound (and the guaranteed distance band) against ``nu_T``
+      [m/s], when the region task or the gain check runs and a speed is swept
+      (region figures carry the tier in their title);
     * the answer of ``[question]``, its cell outlined on the heat maps.
 
     Parameters
@@ -435,13 +462,12 @@ def sweep_figures(spec, points, rows: dict, reply: dict | None, folder: Path) ->
     for x, y, metric in maps:
         name = folder / f"heatmap_{_slug(metric)}__{_slug(x)}__{_slug(y)}.png"
         mark = _mark(spec.question, reply, x, y, metric)
-        files.append(
-            plot_heatmap(flat, x, y, metric, spec.title, name, _others(swept, x, y), mark)
-        )
+        title = _title(spec, flat, metric)
+        files.append(plot_heatmap(flat, x, y, metric, title, name, _others(swept, x, y), mark))
     if len(swept) == 1:
         for metric in metrics:
             name = folder / f"{_slug(metric)}__{_slug(swept[0])}.png"
-            files.append(plot_against(flat, swept[0], metric, spec.title, name))
+            files.append(plot_against(flat, swept[0], metric, _title(spec, flat, metric), name))
     if spec.simulate is not None and "noise" in swept:
         others = _others(swept, "noise")
         lines = next((n for n in SPEED_PARAMETERS if n in others), others[0] if others else None)
@@ -456,10 +482,13 @@ def sweep_figures(spec, points, rows: dict, reply: dict | None, folder: Path) ->
         reference = (
             (nu_R.pop(), "nu_T = nu_R (Theorem 1 needs nu_T < nu_R)") if len(nu_R) == 1 else None
         )
-        for task, column in BOUNDS.items():
-            if getattr(spec, task) is not None:
-                name = folder / f"bound_vs_speed_{task}.png"
-                files.append(plot_against(flat, "config.nu_T", column, spec.title, name, lines,
+        for task, columns in BOUNDS.items():
+            if getattr(spec, task) is None:
+                continue
+            for column in columns:
+                title = _title(spec, flat, column)
+                name = folder / f"{_slug(column.split('.', 1)[1])}_vs_speed_{task}.png"
+                files.append(plot_against(flat, "config.nu_T", column, title, name, lines,
                                           _others(others, lines), reference))  # fmt: skip
     if reply is not None:
         runs = ""

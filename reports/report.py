@@ -54,6 +54,8 @@ class ReportContext:
         Folder where builders write their PNGs (inside the temporary report folder).
     results : dict
         JSON-ready results of the sections built so far, by section key.
+    cache : dict
+        Intermediate Python objects shared between sections (not written out).
     """
 
     config: Config
@@ -61,6 +63,7 @@ class ReportContext:
     seed: int
     figures: Path
     results: dict[str, Any] = field(default_factory=dict)
+    cache: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

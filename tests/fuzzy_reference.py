@@ -13,7 +13,6 @@ The module also locates the shared conformance data (``../shared``).
 
 from __future__ import annotations
 
-import math
 import os
 from pathlib import Path
 
@@ -191,28 +190,20 @@ def clip_inputs(fis, x: np.ndarray) -> np.ndarray:
     return x
 
 
-def ref_evaluate(fis, x: np.ndarray, points: int) -> np.ndarray:
-    """Outputs ``(N, n_outputs)`` by sampling every output range at ``points`` midpoints."""
-    xc = clip_inputs(fis, x)
-    firing = ref_firing(fis, xc)
-    out = np.empty((xc.shape[0], len(fis.outputs)))
-    for o, var in enumerate(fis.outputs):
-        grid = midpoints(var.lo, var.hi, points)
-        y = ref_aggregate(fis, o, firing, grid)
-        out[:, o] = ref_defuzz(fis.defuzz_method, grid, y)
-    return out
-
-
 # --- error bounds of the dense midpoint reference --------------------------------------
 
 
 def slope_variation(y: np.ndarray, h: float) -> np.ndarray:
-    """Estimate of the total variation of ``f'`` per row: ``2 sum |second difference| / h``.
+    """Estimate of the total variation of ``f'`` per row from samples ``y`` (spacing ``h``).
 
-    Doubled for safety (a kink spreads its slope change over neighbouring second
-    differences).
+    ``2 sum |second difference| / h`` (doubled for safety: a kink spreads its slope
+    change over neighbouring second differences), plus ``4 max |slope|`` for up to
+    two kinks in the end half-cells, which no second difference sees.  Valid when
+    every ramp inside the range is wider than a couple of cells.
     """
-    return 2.0 * np.abs(np.diff(y, n=2, axis=1)).sum(axis=1) / h
+    inner = 2.0 * np.abs(np.diff(y, n=2, axis=1)).sum(axis=1) / h
+    ends = 4.0 * np.abs(np.diff(y, axis=1)).max(axis=1) / h
+    return inner + ends
 
 
 def area_error_bound(tv: np.ndarray, h: float) -> np.ndarray:
@@ -275,8 +266,11 @@ def terms(draw, lo: float, hi: float, name: str, linear_only: bool) -> Term:
 
 
 @st.composite
-def systems(draw) -> Mamdani:
-    """A random valid Mamdani system: 1-3 inputs, 1-2 outputs, 1-6 rules, any methods."""
+def systems(draw, linear: bool | None = None) -> Mamdani:
+    """A random valid Mamdani system: 1-3 inputs, 1-2 outputs, 1-6 rules, any methods.
+
+    ``linear=True`` draws trimf/trapmf outputs only (``None``: either, at random).
+    """
 
     def variable(name: str, linear_only: bool) -> Variable:
         lo = draw(st.floats(-100, 100))
@@ -286,7 +280,7 @@ def systems(draw) -> Mamdani:
             name, lo, hi, tuple(draw(terms(lo, hi, f"{name}t{k}", linear_only)) for k in range(n))
         )
 
-    linear = draw(st.booleans())
+    linear = draw(st.booleans()) if linear is None else linear
     inputs = tuple(variable(f"in{i}", False) for i in range(draw(st.integers(1, 3))))
     outputs = tuple(variable(f"out{i}", linear) for i in range(draw(st.integers(1, 2))))
     code = lambda var: st.integers(-len(var.terms), len(var.terms))  # noqa: E731
@@ -325,10 +319,3 @@ def read_fld(path: Path) -> tuple[list[str], np.ndarray]:
     """Header and values of a FuzzyLite ``.fld`` file (``nan`` allowed)."""
     lines = [ln.split() for ln in path.read_text().splitlines() if ln.strip()]
     return lines[0], np.array([[float(v) for v in row] for row in lines[1:]])
-
-
-def is_close_rel(a: float, b: float, rel: float) -> bool:
-    """``math.isclose`` with NaN == NaN."""
-    if math.isnan(a) or math.isnan(b):
-        return math.isnan(a) and math.isnan(b)
-    return math.isclose(a, b, rel_tol=0.0, abs_tol=rel)

@@ -7,6 +7,10 @@ inputs with its default resolution of 200 midpoints.  Required (issue 2, item 4)
 * the default exact/quadrature mode: within ``1e-3`` of the output range;
 * rows without output (``nan``) must be ``nan`` here too, and only those.
 
+Beyond that: the ``.fld`` inputs are printed with 9 decimals, but FuzzyLite used
+the unrounded grid; evaluated there, ``resolution=200`` reproduces every printed
+digit of every output.
+
 The shared folder sits beside the clone (``<clone>/../shared``) or at
 ``$FUZZYTRACK_SHARED``; without it these tests skip.
 """

@@ -18,6 +18,7 @@ bisector, maxima and quadrature the bounds are derived beside each check.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import warnings
@@ -35,7 +36,7 @@ from fuzzy_reference import (
     slope_variation,
     systems,
 )
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from controller.engine import DEFAULT_QUADRATURE_POINTS, FUZZYLITE_EPSILON, Mamdani
@@ -502,6 +503,41 @@ def test_invalid_systems(kwargs: dict, reason: str) -> None:
 
 
 # --- property: outputs stay inside the output range -----------------------------------
+
+
+def _steep_flank_inside(var: Variable, h: float) -> bool:
+    """True if a trimf/trapmf ramp of ``var`` is narrower than ``2 h`` and reaches into the
+    range: the aggregate then (nearly) jumps, outside the premise of the error bound."""
+    for term in var.terms:
+        p = term.params
+        pairs = [(0, 1), (1, 2)] if term.shape == "trimf" else [(0, 1), (2, 3)]
+        if any(p[j] - p[i] < 2 * h and p[i] < var.hi and p[j] > var.lo for i, j in pairs):
+            return True
+    return False
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(systems(linear=True), st.sampled_from(["max", "sum"]), st.data())
+def test_exact_centroid_of_random_systems_matches_dense_reference(fis, agg, data) -> None:
+    """Random piecewise-linear outputs, max or sum aggregation: exact == dense to its bound."""
+    fis = dataclasses.replace(fis, agg_method=agg, defuzz_method="centroid")
+    points = 20_000
+    assume(not any(_steep_flank_inside(v, (v.hi - v.lo) / points) for v in fis.outputs))
+    x = np.array([[data.draw(st.floats(v.lo, v.hi)) for v in fis.inputs] for _ in range(4)])
+    got = fis.evaluate(x)
+    firing = ref_firing(fis, x)
+    for o, var in enumerate(fis.outputs):
+        assert fis.is_exact(o)
+        span = var.hi - var.lo
+        h = span / points
+        grid = midpoints(var.lo, var.hi, points)
+        y = ref_aggregate(fis, o, firing, grid)
+        ref = ref_defuzz("centroid", grid, y)
+        # Rows whose aggregate the samples barely see are compared for NaN only.
+        seen = y.sum(axis=1) * h > 1e-6 * span
+        np.testing.assert_array_equal(np.isnan(got[seen, o]), np.isnan(ref[seen]))
+        tol = centroid_error_bound(y[seen], h, span, slope_variation(y[seen], h))
+        assert np.all(np.abs(got[seen, o] - ref[seen]) <= tol), (got[seen, o], ref[seen], tol)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])

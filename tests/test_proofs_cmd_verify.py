@@ -105,7 +105,10 @@ def test_registered_and_light_to_import():
     assert "reports.cmd_verify" in cli.COMMAND_MODULES
     code = "import sys, reports.cmd_verify; print('sympy' in sys.modules)"
     result = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, check=True,
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
         cwd=Path(__file__).resolve().parents[1],
-    )  # fmt: skip
+    )
     assert result.stdout.strip() == "False"

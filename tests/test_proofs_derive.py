@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -42,6 +44,7 @@ def sampled():
     return samples(scenarios())
 
 
+@cache
 def _f(expr, *symbols):
     return sp.lambdify(symbols, expr, "numpy")
 
@@ -161,8 +164,8 @@ def test_left_side_phi_is_positive():
 def test_euler_step_against_an_integrator():
     step = D.euler_step()
     args = (x_k, y_k, theta_k, V_k, Omega_k, T)
-    exact = _f(step.exact, *args)
-    first = _f(step.first_order, *args)
+    exact = _f(sp.ImmutableMatrix(step.exact), *args)
+    first = _f(sp.ImmutableMatrix(step.first_order), *args)
     state, V_, Om_ = np.array([0.3, -0.2, 0.8]), 0.9, 0.6
     for T_ in (0.05, 0.2):
         sol = solve_ivp(
@@ -176,7 +179,7 @@ def test_euler_step_against_an_integrator():
         euler = state + T_ * np.array([V_ * np.cos(state[2]), V_ * np.sin(state[2]), Om_])
         assert np.allclose(np.ravel(first(*state, V_, Om_, T_)), euler, atol=1e-14)
     # local error / T^2 tends to the remainder coefficients
-    remainder = _f(step.remainder, *args)
+    remainder = _f(sp.ImmutableMatrix(step.remainder), *args)
     T_ = 1e-3
     err = (np.ravel(exact(*state, V_, Om_, T_)) - np.ravel(first(*state, V_, Om_, T_))) / T_**2
     assert np.allclose(err, np.ravel(remainder(*state, V_, Om_, T_)), atol=1e-3)

@@ -7,6 +7,8 @@ checked by brute force, and the claimed conclusion by simulation.
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -28,6 +30,7 @@ def finding():
     return {f.name: f for f in items}
 
 
+@cache
 def _f(expr, *symbols):
     return sp.lambdify(symbols, expr, "numpy")
 

@@ -9,6 +9,7 @@ are evaluated as transcribed, with the identification the verdict's note states.
 from __future__ import annotations
 
 import math
+from functools import cache
 
 import numpy as np
 import pytest
@@ -76,6 +77,7 @@ def sampled():
     return samples(scenarios())
 
 
+@cache
 def _f(expr, *symbols):
     return sp.lambdify(symbols, expr, "numpy")
 
@@ -128,7 +130,7 @@ def test_eq4_eq6_against_two_rolling_wheels(verdict):
 @given(st.floats(-4, 4), st.floats(-2, 2), st.floats(-2, 2))
 def test_eq5_matrix_form_numerically(th, V_, Om):
     G = np.array([[np.cos(th), 0], [np.sin(th), 0], [0, 1]])
-    product = _f(P.EQ5.rows[0].rhs.doit(), theta, V, Omega)(th, V_, Om)
+    product = _f(sp.ImmutableMatrix(P.EQ5.rows[0].rhs.doit()), theta, V, Omega)(th, V_, Om)
     assert np.allclose(np.ravel(product), G @ [V_, Om])
     assert np.allclose(G @ [V_, Om], [V_ * np.cos(th), V_ * np.sin(th), Om])
 
@@ -308,7 +310,15 @@ def test_eq19_sign_by_closed_loop_simulation(verdict):
 
 
 def test_eq20_is_euler_forward(verdict):
-    rhs = _f(sp.Matrix(P.EQ20.rhs()), x_k, y_k, theta_k, V_k, sp.Symbol("Omega_k", real=True), T)
+    rhs = _f(
+        sp.ImmutableMatrix(P.EQ20.rhs()),
+        x_k,
+        y_k,
+        theta_k,
+        V_k,
+        sp.Symbol("Omega_k", real=True),
+        T,
+    )
     q0, V_, Om = np.array([0.5, -1.0, 0.4]), 0.8, 0.7
 
     def exact(T_):
@@ -382,6 +392,14 @@ def test_beta_conventions(verdict, sampled):
         assert np.isclose(np.cos(s["theta"] + s["phi"] - bearing), 1.0)
     assert verdict["Delta = d (cos beta, sin beta)"].verdict == "convention"
     assert verdict["theta + phi - beta = pi"].verdict == "convention"
+    # the witnesses: (9)'s beta breaks Delta = d (cos, sin) beta; the bearing breaks the other
+    w = {k_.name: float(v) for k_, v in verdict["Delta = d (cos beta, sin beta)"].witness.items()}
+    delta = np.array([w["x_T"] - w["x"], w["y_T"] - w["y"]])
+    beta9 = math.atan2(w["y"] - w["y_T"], w["x"] - w["x_T"])
+    assert not np.allclose(delta, np.hypot(*delta) * np.array([np.cos(beta9), np.sin(beta9)]))
+    w = {k_.name: float(v) for k_, v in verdict["theta + phi - beta = pi"].witness.items()}
+    _, phi_, psi_ = los(np.array([w["x"], w["y"], w["theta"]]), np.array([w["x_T"], w["y_T"]]))
+    assert not np.isclose(np.cos(w["theta"] + phi_ - psi_), -1.0)
 
 
 @settings(max_examples=30, deadline=None)
@@ -413,3 +431,6 @@ def test_18_is_not_12_and_16_collected(verdict):
     eq16 = _f(P.EQ16.rows[0].rhs, nu, d, phi, Omega, Omega_T)
     assert abs(row2(0.3, 1.0, 2.0, 0.5, 0.0) - eq16(1.0, 2.0, 0.5, 0.3, 0.0)) > MISMATCH
     assert verdict["(18) collects (12) and (16)"].verdict == "fails"
+    w = {k_.name: float(v) for k_, v in verdict["(18) collects (12) and (16)"].witness.items()}
+    args = (w["Omega"], w["nu_R"], w["d"], w["phi"], w["Omega_T"])
+    assert abs(row2(*args) - eq16(w["nu_R"], w["d"], w["phi"], w["Omega"], w["Omega_T"])) > 0.1

@@ -15,6 +15,7 @@ from analysis.sweep_spec import (
     parse_spec,
     point_config,
     set_dotted,
+    shipped_specs,
 )
 from controller.config import default_config
 from controller.errors import ConfigError
@@ -243,3 +244,33 @@ at_most = 0.0
 """
     with pytest.raises(ConfigError, match=r"question.metric: 'gains.k_min' must name .* simulate"):
         spec_of(BASE + question)
+
+
+def test_region_and_gains_options_are_checked():
+    base = BASE.split("[simulate]")[0].replace("noise = { linspace = [0.0, 0.4, 3] }", "")
+    spec = spec_of(base + '[region]\ntier = "certified"\nlambdas = [0.1, 10.0, 5]\n')
+    assert (spec.region.tier, spec.region.lambdas, spec.region.lam) == (
+        "certified",
+        (0.1, 10.0, 5),
+        None,
+    )
+    with pytest.raises(
+        ConfigError, match=r"region.tier: 'certifed' is unknown \(did you mean 'certified'\?\)"
+    ):
+        spec_of(base + '[region]\ntier = "certifed"\n')
+    with pytest.raises(ConfigError, match=r"region.grid: must be two numbers"):
+        spec_of(base + "[region]\ngrid = [0.1]\n")
+    with pytest.raises(ConfigError, match=r"gains.grid\[0\]: must be an integer >= 2"):
+        spec_of(base + "[gains]\ngrid = [1, 5]\n")
+    with pytest.raises(
+        ConfigError, match=r"gains.disturbance: 'disk' is unknown \(did you mean 'disc'\?\)"
+    ):
+        spec_of(base + '[gains]\ndisturbance = "disk"\n')
+
+
+def test_every_shipped_spec_is_valid():
+    names = shipped_specs()
+    assert {"speed_noise", "speed_bound"} <= set(names)
+    for name in names:
+        spec = load_spec(name)
+        assert spec.n_points == len(spec.points()) > 1

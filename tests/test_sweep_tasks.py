@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import tomllib
 
+import numpy as np
 import pytest
 
 import analysis.sweep_tasks as tasks
@@ -132,3 +133,40 @@ grid = [41, 73]
     assert refused["error"].startswith(
         "gains: ConfigError: nu_T (--nu-t) = 1.0 must be below nu_R"
     )
+
+
+def test_the_region_task_labels_its_tier_and_says_which_lambda_won():
+    from analysis.regions import TIERS
+    from analysis.sweep_spec import TIERS as SPEC_TIERS
+
+    assert SPEC_TIERS == TIERS
+    spec = parse_spec(tomllib.loads("""
+[parameters]
+nu_T_ratio = [0.2, 0.95]
+[region]
+tier = "sampled"
+grid = [0.25, 6.0]
+lambdas = [0.5, 5.0, 3]
+"""), "region.toml")  # fmt: skip
+    slow, fast = (evaluate_point(spec, p) for p in spec.points())
+    r = slow["region"]
+    assert slow["status"] == "ok"
+    assert (r["tier"], r["is_proof"]) == ("sampled", False)
+    assert "not proof" in r["tier_label"]
+    assert min(abs(r["lambda"] - lam) for lam in np.geomspace(0.5, 5.0, 3)) < 1e-12
+    assert r["lambda_choice"] == "smallest guaranteed distance band of the lambda search"
+    assert 0 < r["ultimate_bound"] < r["roa_level"]
+    assert r["distance_band"] == pytest.approx(np.sqrt(2 * r["ultimate_bound"] / r["lambda"]))
+    # Near nu_T = nu_R no annulus of decrease exists: nothing is claimed.
+    assert fast["region"]["ultimate_bound"] is None and fast["region"]["distance_band"] is None
+    assert fast["region"]["lambda_choice"].startswith("no lambda of the search gave a region")
+
+
+def test_a_row_that_cannot_be_written_as_json_is_an_error_row(spec, monkeypatch):
+    point = find(spec, nu_T_ratio=0.4, noise=0.0, **{"fuzzy.inputs.d.terms.middle.params[1]": 2.0})
+    monkeypatch.setattr(
+        tasks, "simulate_point", lambda *args: ({"rms": {"mean": float("nan")}}, ())
+    )
+    row = evaluate_point(spec, point)
+    assert row["status"] == "error" and row["error"].startswith("row: ValueError: ")
+    assert "simulate" not in row and json.loads(canonical(row)) == row

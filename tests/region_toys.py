@@ -1,0 +1,70 @@
+"""Small tracking controllers with known behaviour, for the region-analysis tests.
+
+* :func:`zero_controller`: one rule, a symmetric output set: ``Omega_F = 0``
+  exactly, so the Lyapunov derivatives are known in closed form.
+* :func:`step_gain_controller`: the gain ``k = Omega_F / phi`` drops by a factor
+  of about 20 within 5 cm at ``d = 5 m``: a cubic spline through a coarse grid
+  of ``k`` overshoots below zero there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from controller.config import default_config
+from controller.engine import Mamdani
+from controller.rules import Rule
+from controller.tracking import TrackingController
+from controller.variable import Term, Variable
+
+
+def _system(d_terms, phi_terms, out_terms, rules) -> Mamdani:
+    inputs = (
+        Variable("d", 0.0, 20.0, tuple(d_terms)),
+        Variable("phi", -180.0, 180.0, tuple(phi_terms)),
+    )
+    output = Variable("dtheta", -45.0, 45.0, tuple(out_terms))
+    return Mamdani(inputs, (output,), tuple(rules), name="toy")
+
+
+def zero_controller(**params) -> TrackingController:
+    """``Omega_F = 0`` everywhere; tracking parameters of the default, with ``params``."""
+    fis = _system(
+        [Term("all", "trapmf", (0.0, 0.0, 20.0, 20.0))],
+        [Term("all", "trapmf", (-180.0, -180.0, 180.0, 180.0))],
+        [Term("z", "trimf", (-15.0, 0.0, 15.0))],
+        [Rule((1, 1), (1,))],
+    )
+    base = default_config().params
+    return TrackingController(fis, replace(base, **params), "deg")
+
+
+def step_gain_controller() -> TrackingController:
+    """A pursuit law whose gain jumps down at ``d = 5 m`` (see the module docstring)."""
+    fis = _system(
+        [
+            Term("near", "trapmf", (0.0, 0.0, 5.0, 5.05)),
+            Term("far", "trapmf", (5.0, 5.05, 20.0, 20.0)),
+        ],
+        [
+            Term("n", "trapmf", (-180.0, -180.0, -180.0, 0.0)),
+            Term("z", "trimf", (-180.0, 0.0, 180.0)),
+            Term("p", "trapmf", (0.0, 180.0, 180.0, 180.0)),
+        ],
+        [
+            Term("R", "trimf", (-45.0, -40.0, -30.0)),
+            Term("r", "trimf", (-4.0, -2.0, 0.0)),
+            Term("z", "trimf", (-2.0, 0.0, 2.0)),
+            Term("l", "trimf", (0.0, 2.0, 4.0)),
+            Term("L", "trimf", (30.0, 40.0, 45.0)),
+        ],
+        [
+            Rule((1, 3), (5,)),
+            Rule((1, 1), (1,)),
+            Rule((2, 3), (4,)),
+            Rule((2, 1), (2,)),
+            Rule((1, 2), (3,)),
+            Rule((2, 2), (3,)),
+        ],
+    )
+    return TrackingController(fis, default_config().params, "deg")

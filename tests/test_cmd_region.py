@@ -1,0 +1,52 @@
+"""``fuzzytrack region``: the JSON document, its tier label, the files, bad input."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from analysis.candidates import DISTURBANCES
+from analysis.regions import TIERS
+from reports import cmd_region
+from reports.cli import main
+
+
+def test_choices_match_the_analysis() -> None:
+    assert cmd_region.TIER_CHOICES == TIERS
+    assert cmd_region.DISTURBANCE_CHOICES == DISTURBANCES
+
+
+def test_certified_quick_run_prints_one_json_document(tmp_path, capsys) -> None:
+    argv = ["region", "--tier", "certified", "--quick", "--disturbance", "disc", "--json"]
+    code = main([*argv, "--out", str(tmp_path)])
+    captured = capsys.readouterr()
+    assert code == 0
+    doc = json.loads(captured.out)  # stdout holds the JSON only
+    assert "fuzzytrack region:" in captured.err  # progress goes to stderr
+    for key in (
+        "roa_level",
+        "ultimate_bound",
+        "distance_band",
+        "lambda",
+        "tier",
+        "counterexamples",
+        "undecided_boxes",
+    ):
+        assert key in doc
+    assert doc["tier"] == "certified" and doc["is_proof"] is True
+    assert "proof" in doc["tier_label"]
+    assert 0 < doc["ultimate_bound"] < doc["roa_level"]
+    assert doc["distance_band"]["distance_error"] > 0
+    assert doc["counterexamples"] and all(c["vdot"] >= 0 for c in doc["counterexamples"])
+    assert doc["paper_claim"]["tier"] == "certified"
+    assert doc["wheel_saturation"]["never_saturates"] is True
+    for f in doc["files"]:
+        assert (tmp_path / f.split("/")[-1]).exists()
+    assert json.loads((tmp_path / "region_certified.json").read_text()) == doc
+
+
+@pytest.mark.parametrize("bad", ["-1", "nan", "0"])
+def test_a_bad_lambda_is_a_clear_error(bad, capsys) -> None:
+    assert main(["region", "--tier", "sampled", "--lambda", bad, "--out", "/nonexistent"]) == 2
+    assert "--lambda must be a positive number" in capsys.readouterr().err

@@ -1,0 +1,90 @@
+"""The optimised tier: IPOPT finds a known maximum; profiles, polishing, the lambda search."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from region_toys import zero_controller
+from scipy.optimize import minimize_scalar
+
+from analysis.candidates import Candidate
+from analysis.levels import Domain
+from analysis.surface import sample_surface
+from analysis.surrogate import build_surrogate, region_grid
+from analysis.worst_case import (
+    Profile,
+    candidate_profile,
+    max_vdot,
+    polish_levels,
+    profile_levels,
+    search_lambda,
+)
+from controller.config import default_config
+
+CONFIG = default_config()
+
+
+def test_multistart_ipopt_finds_the_known_maximum() -> None:
+    # Omega_F = 0, still target, V = nu_R on d >= 3: the derivative is
+    # nu_R (phi sin(phi)/d - (d - 2) cos(phi)); on [3.5, 6] x [-pi, pi] it is largest at
+    # d = 6 (it grows with d where cos(phi) < 0), at the 1-D maximiser in phi below.
+    toy = zero_controller(nu_T=0.0)
+    nu_R = toy.params.nu_R
+    best = minimize_scalar(
+        lambda p: -nu_R * (p * np.sin(p) / 6.0 - 4.0 * np.cos(p)),
+        bounds=(math.pi / 2, math.pi),
+        method="bounded",
+        options={"xatol": 1e-12},
+    )
+    dom = Domain((3.5, 6.0), exclusion=(0.0, 0.0))
+    surf = sample_surface(toy, *region_grid(toy, dom, (0.25, math.radians(10.0))))
+    s = build_surrogate(toy, surf)
+    cand = Candidate("corrected", 1.0, toy.params)
+    worst = max_vdot(toy, s, cand, dom, starts=4, seed=3)
+    assert worst.value == pytest.approx(-best.fun, rel=1e-8)
+    assert worst.d == pytest.approx(6.0, abs=1e-6)
+    assert abs(worst.phi) == pytest.approx(best.x, abs=1e-4)
+    assert worst.exact_vdot == pytest.approx(worst.value, rel=1e-8)
+
+
+def test_profile_levels_bracket_the_gap() -> None:
+    levels = np.array([0.1, 0.2, 0.3, 0.4, 0.5])
+    worst = np.array([0.3, 0.1, -0.2, -0.1, 0.2])
+    prof = Profile(levels, worst, np.zeros((5, 2)))
+    g = profile_levels(prof, floor=0.05, cap=1.0)
+    assert (g.ultimate_bound, g.roa_level) == (0.2, 0.4)  # c = 0.5 covers [0.4, 0.5]
+
+
+@pytest.fixture(scope="module")
+def setting():
+    c = CONFIG.controller
+    dom = Domain((0.2, 8.0))
+    surf = sample_surface(c, *region_grid(c, dom, (0.1, math.radians(3.0))))
+    return c, dom, build_surrogate(c, surf), Candidate("corrected", 0.5, CONFIG.params, "disc")
+
+
+def test_polishing_only_narrows_the_gap_with_bad_points(setting) -> None:
+    _, dom, s, cand = setting
+    profile, rough = candidate_profile(s, cand, dom, n_levels=32)
+    assert rough.exists
+    polished, points = polish_levels(s, cand, dom, profile, rough, seed=1)
+    assert polished.ultimate_bound >= rough.ultimate_bound
+    assert polished.roa_level <= polished.cap
+    for key in ("ultimate_bound", "roa_level"):
+        if points[key] is not None:
+            d, phi = points[key]
+            g = cand.vdot(d, phi, s.omega(d, phi)) + s.margin(d, phi)
+            assert g >= -1e-9
+
+
+def test_lambda_search_names_its_winners(setting) -> None:
+    _, dom, s, cand = setting
+    grid = (0.1, 0.3, 1.0, 3.0)
+    found = search_lambda(s, cand, dom, grid)
+    ok = [r for r in found.results if r.levels.exists]
+    assert ok, "the disc model has a region at some lambda"
+    assert found.best_bound == min(ok, key=lambda r: r.distance_band).lam
+    assert found.best_region == max(ok, key=lambda r: r.roa_area).lam
+    assert set(found.as_dict()) == {"best_bound", "best_region", "grid"}
