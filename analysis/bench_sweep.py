@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import tempfile
 import time
 from concurrent.futures import Executor
@@ -100,8 +101,11 @@ def time_sweep(spec: SweepSpec, workers: int) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``workers``, ``points``, ``elapsed_s`` and ``points_per_second``.
+        ``workers``, ``points``, ``elapsed_s``, ``points_per_second`` and the
+        machine's 1-minute load average before and after (other processes
+        compete for the cores: read the speed-up with it).
     """
+    load = os.getloadavg()[0]
     start = time.perf_counter()
     with open_executor(None, workers) as executor:
         _run(spec, executor, evaluate_point)
@@ -111,6 +115,7 @@ def time_sweep(spec: SweepSpec, workers: int) -> dict[str, Any]:
         "points": spec.n_points,
         "elapsed_s": elapsed,
         "points_per_second": spec.n_points / elapsed,
+        "load_average_1min": [load, os.getloadavg()[0]],
     }
 
 

@@ -429,6 +429,7 @@ def paper_counterexamples(
     surrogate: Surrogate | None = None,
     disturbance: str = "box",
     limit: int = 10,
+    limit_boxes: int = 200,
     certify_options: dict | None = None,
 ) -> dict:
     """Counterexamples to Theorem 1's ``dV_L/dt < 0`` (``V_L = phi^2/2 + lambda d``).
@@ -442,7 +443,8 @@ def paper_counterexamples(
     dict
         ``tier``, ``lambda``, ``claim``, ``counterexamples`` (each re-evaluated with
         the exact engine: ``d``, ``phi``, ``vdot``, ``value``), ``count`` and, for
-        the certified tier, the area fractions and undecided boxes.
+        the certified tier, the area fractions and the undecided boxes (their
+        ``undecided_count`` and the first ``limit_boxes`` of them).
     """
     cand = Candidate("paper", PAPER_LAMBDA, params, disturbance)
     out = {
@@ -471,7 +473,9 @@ def paper_counterexamples(
         pts = [(c["d"], c["phi"]) for c in cert.counterexamples(limit)]
         out["count"] = int(cert.mask("counterexample").sum())
         out["area_fractions"] = cert.area_fractions()
-        out["undecided_boxes"] = cert.undecided_boxes()
+        undecided = cert.undecided_boxes()
+        out["undecided_count"] = len(undecided)
+        out["undecided_boxes"] = undecided[:limit_boxes]
         out["certificate"] = cert.stats
     d_s = params.d_s
     pts.append((0.5 * d_s, 0.0))  # the family at phi = 0, d < d_s (any lambda)

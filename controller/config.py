@@ -98,8 +98,10 @@ def _json_number(value: float) -> float | str:
 
 
 def _suggest(key: str, allowed: tuple[str, ...]) -> str:
-    close = difflib.get_close_matches(key, allowed, n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    """A "did you mean" hint, comparing case-insensitively (``nu_r`` -> ``nu_R``)."""
+    lowered = {a.lower(): a for a in allowed}
+    close = difflib.get_close_matches(key.lower(), list(lowered), n=1)
+    return f" (did you mean {lowered[close[0]]!r}?)" if close else ""
 
 
 def _table(data: dict[str, Any], key: str, where: str, path: str) -> dict[str, Any]:
@@ -114,8 +116,9 @@ def _table(data: dict[str, Any], key: str, where: str, path: str) -> dict[str, A
 def _check_keys(table: dict[str, Any], allowed: tuple[str, ...], where: str, path: str) -> None:
     for key in table:
         if key not in allowed:
+            name = f"{where}.{key}" if where else key
             raise ConfigError(
-                f"{path}: unknown key {where}.{key}{_suggest(key, allowed)}; "
+                f"{path}: unknown key {name}{_suggest(key, allowed)}; "
                 f"allowed: {', '.join(allowed)}"
             )
 

@@ -344,29 +344,42 @@ class Mamdani:
             xs = np.clip(xs, lo, hi)
         return xs
 
-    def _units(self, o: int, firing: Array) -> tuple[list[_Unit], Array]:
-        """The implied sets of output ``o`` and their cut levels ``(N, n_units)``.
+    @cached_property
+    def _unit_layout(self) -> tuple[tuple[_Unit, ...], ...]:
+        """The implied sets of each output; static, they depend on the rules only.
 
         Under max aggregation, rules with the same consequent term merge into one
         unit (max of their strengths): ``max_r imp(mu, a_r) = imp(mu, max_r a_r)``
-        for both min and prod implication.
+        for both min and prod implication.  Otherwise each rule is its own unit.
         """
-        _, consequent, _, _ = rule_matrices(self.rules)
-        codes = consequent[:, o]
-        units: list[_Unit] = []
-        if self.agg_method == "max":
-            keys = sorted({(abs(c) - 1, c < 0) for c in codes if c != 0})
-            for term, negated in keys:
-                rules = tuple(
-                    int(r) for r in np.flatnonzero((np.abs(codes) - 1 == term) & ((codes < 0) == negated) & (codes != 0))
+        consequent = self._rule_arrays[1]
+        layout = []
+        for o in range(len(self.outputs)):
+            codes = consequent[:, o]
+            if self.agg_method == "max":
+                keys = sorted({(abs(int(c)) - 1, bool(c < 0)) for c in codes if c != 0})
+                units = tuple(
+                    _Unit(term, negated, tuple(int(r) for r in np.flatnonzero(
+                        (codes != 0) & (np.abs(codes) - 1 == term) & ((codes < 0) == negated)
+                    )))
+                    for term, negated in keys
+                )  # fmt: skip
+            else:
+                units = tuple(
+                    _Unit(abs(int(codes[r])) - 1, bool(codes[r] < 0), (int(r),))
+                    for r in np.flatnonzero(codes != 0)
                 )
-                units.append(_Unit(term, negated, rules))
-            alpha = np.zeros((firing.shape[0], 0))
-            if units:  # no rule may speak about this output: then nothing fires for it
-                alpha = np.stack([firing[:, list(u.rules)].max(axis=1) for u in units], axis=1)
+            layout.append(units)
+        return tuple(layout)
+
+    def _units(self, o: int, firing: Array) -> tuple[list[_Unit], Array]:
+        """The implied sets of output ``o`` and their cut levels ``(N, n_units)``."""
+        units = list(self._unit_layout[o])
+        if not units:  # no rule speaks about this output: nothing fires for it
+            return units, np.zeros((firing.shape[0], 0))
+        if self.agg_method == "max":
+            alpha = np.stack([firing[:, list(u.rules)].max(axis=1) for u in units], axis=1)
         else:
-            for r in np.flatnonzero(codes != 0):
-                units.append(_Unit(abs(int(codes[r])) - 1, bool(codes[r] < 0), (int(r),)))
             alpha = firing[:, [u.rules[0] for u in units]]
         return units, alpha
 

@@ -10,14 +10,15 @@ fuzzy controller, the actual velocity rule, the worst target motion with speed
 * the counterexamples to the paper's Theorem 1 (its ``V_L`` does not decrease),
   each re-evaluated with the exact engine;
 * the simulation check from inside and just outside the region;
-* the ISS-style gain curve (``b*`` and the band against ``nu_T``; sampled tier).
+* the ISS-style gain curves (``b*`` and the band against ``nu_T``, and against the
+  amplitude of bounded relative measurement noise; sampled tier).
 
 Writes to ``--out`` (default ``out/region``): ``region_<tier>.json`` (what
 ``--json`` prints), ``region_<tier>_signmap.png`` (the corrected derivative's
 sign with the regions and simulated trajectories), ``region_<tier>_paper.png``
 (the paper's derivative with its counterexamples), ``region_<tier>_lambda.png``,
 ``region_<tier>_levels.png`` (W along the simulated runs),
-``region_gain_curve.png`` and, for the certified tier,
+``region_gain_curve.png``, ``region_noise_curve.png`` and, for the certified tier,
 ``region_certified_boxes.png`` (the branch-and-bound boxes by status).
 """
 
@@ -47,6 +48,7 @@ SETTINGS = {
         "paper_min_width": (1.0 / 32.0, 1.0 / 32.0),
         "sim": {"n_starts": 8, "duration": 40.0},
         "gain_fractions": GAIN_CURVE_FRACTIONS,
+        "noise_fractions": (0.0, 0.02, 0.05, 0.1, 0.2, 0.5),
     },
     "quick": {
         "grid": (0.1, 3.0),
@@ -55,6 +57,7 @@ SETTINGS = {
         "paper_min_width": (1.0 / 8.0, 1.0 / 8.0),
         "sim": {"n_starts": 3, "duration": 15.0},
         "gain_fractions": (0.0, 0.25, 0.5, 0.75),
+        "noise_fractions": (0.0, 0.05),
     },
 }
 
@@ -154,7 +157,7 @@ def run(args: argparse.Namespace) -> int:
 
     from analysis import regions as R
     from analysis.candidates import Candidate
-    from analysis.enclosure import check_enclosable
+    from analysis.enclosure import UnsupportedSystemError, check_enclosable
     from analysis.levels import Levels, default_domain
     from analysis.surface import sample_surface
     from analysis.surrogate import build_surrogate, region_grid
@@ -236,6 +239,15 @@ def run(args: argparse.Namespace) -> int:
     speeds = [f * params.nu_R for f in settings["gain_fractions"]]
     curve = R.gain_curve(base, domain, surface, np.array(speeds), lambdas)
     t = lap("gain_curve", t)
+    _say("gain curve against bounded measurement noise ...")
+    try:
+        check_enclosable(controller.fis)
+        noise_curve = R.noise_gain_curve(
+            controller, base, domain, np.array(settings["noise_fractions"])
+        )
+    except UnsupportedSystemError as exc:
+        noise_curve = {"skipped": str(exc)}
+    t = lap("noise_gain_curve", t)
 
     out = Path(args.out)
     label = R.TIER_LABELS[args.tier]
@@ -291,12 +303,23 @@ def run(args: argparse.Namespace) -> int:
     files.append(
         plots.plot_gain_curve(
             curve,
-            params.nu_R,
             "ISS-style gain: guaranteed band vs target speed (best lambda per speed)\n"
             f"[{R.TIER_LABELS['sampled']}]",
             out / "region_gain_curve.png",
+            limit=(params.nu_R, f"nu_R = {params.nu_R:g} m/s"),
         )
     )
+    if "skipped" not in noise_curve:
+        files.append(
+            plots.plot_gain_curve(
+                noise_curve,
+                f"Guaranteed band vs bounded relative noise on d and phi (nu_T = {params.nu_T:g} "
+                f"m/s)\n[{R.TIER_LABELS['sampled']}; rigorous in the noise at each node]",
+                out / "region_noise_curve.png",
+                x="fraction",
+                x_label="noise amplitude (fraction of the true d and |phi|, uniform)",
+            )
+        )
     if cert is not None:
         files.append(
             plots.plot_certificate(
@@ -332,6 +355,7 @@ def run(args: argparse.Namespace) -> int:
         "lambda_search": search.as_dict(),
         "simulation": {k: v for k, v in sim.items() if k != "trajectories"},
         "gain_curve": curve,
+        "noise_gain_curve": noise_curve,
         "wheel_saturation": wheel_saturation(controller),
         "timings": timings,
         "elapsed_seconds": time.perf_counter() - started,

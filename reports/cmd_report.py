@@ -8,18 +8,42 @@ from pathlib import Path
 
 def report_steps() -> list:
     """The report's sections, in reading order."""
-    from reports import section_analysis, section_proofs, section_simulation, section_system
+    from reports import (
+        section_analysis,
+        section_proofs,
+        section_simulation,
+        section_system,
+        section_verdicts,
+    )
     from reports.report import Step
 
     return [
         Step("system", "The system analysed", section_system.build),
-        Step("derivation", "The derivation check", section_proofs.build_derivation),
+        Step(
+            "derivation",
+            "The derivation check",
+            section_proofs.build_derivation,
+            section_proofs.prepare,
+        ),
         Step("surface", "Control surface and k(d, phi)", section_analysis.build_surface),
         Step("proof", "The proof of Theorem 1", section_proofs.build_proof),
         Step("gains", "Gain bounds of the proof", section_analysis.build_gains),
+        Step("lyapunov", "Lyapunov-derivative maps", section_analysis.build_lyapunov),
         Step("local", "Local and sampled-time analysis", section_analysis.build_local),
-        Step("simulation", "Closed-loop simulation", section_simulation.build),
-        Step("noise", "Noise robustness", section_simulation.build_noise),
+        Step(
+            "simulation",
+            "Closed-loop simulation",
+            section_simulation.build,
+            section_simulation.prepare,
+        ),
+        Step("prediction", "Prediction versus simulation", section_verdicts.build_prediction),
+        Step(
+            "noise",
+            "Noise robustness",
+            section_simulation.build_noise,
+            section_simulation.prepare_noise,
+        ),
+        Step("summary", "Summary", section_verdicts.build_summary),
     ]
 
 

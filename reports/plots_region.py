@@ -125,8 +125,16 @@ def _finish_map(ax, d_range, title: str, handles: list) -> None:
     ax.set_xlabel("distance d [m]")
     ax.set_ylabel("line-of-sight angle phi [deg]")
     ax.set_title(title, fontsize=9)
-    if handles:
-        ax.legend(handles=handles, loc="upper right", fontsize=7, framealpha=0.9)
+    if handles:  # below the map, so that it hides nothing
+        ax.legend(
+            handles=handles,
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.12),
+            ncol=2,
+            fontsize=7,
+            frameon=False,
+        )
+    ax.figure.tight_layout()
 
 
 def _colour_limits(v: Array) -> tuple[float, float]:
@@ -170,7 +178,7 @@ def plot_sign_map(
         Points ``{"d", "phi", ...}`` to mark (counterexamples).
     """
     d_range = zoom_range(candidate, domain, levels) if candidate.name == "corrected" else domain.d
-    fig, ax = plt.subplots(figsize=(8.2, 5.6))
+    fig, ax = plt.subplots(figsize=(8.2, 7.0))
     keep = (d >= d_range[0]) & (d <= d_range[1])
     v = vdot[keep]
     lo, hi = _colour_limits(v)
@@ -208,7 +216,7 @@ def plot_certificate(
     """The branch-and-bound boxes coloured by status, with the region and trajectories."""
     cand = cert.candidate
     d_range = zoom_range(cand, cert.domain, levels) if cand.name == "corrected" else cert.domain.d
-    fig, ax = plt.subplots(figsize=(8.2, 5.6))
+    fig, ax = plt.subplots(figsize=(8.2, 7.0))
     b = cert.boxes
     visible = (b.d.hi >= d_range[0]) & (b.d.lo <= d_range[1])
     handles = []
@@ -276,23 +284,44 @@ def plot_lambda_search(search: dict, title: str, path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def plot_gain_curve(curve: dict, nu_R: float, title: str, path: Path) -> Path:
-    """ISS-style gain: ultimate bound and distance band against the target speed bound."""
-    nu = np.array(curve["nu_T"])
-    dist = np.array([np.nan if x is None else x for x in curve["distance_band"]])
-    phi = np.array([np.nan if x is None else math.degrees(x) for x in curve["phi_band"]])
+def plot_gain_curve(
+    curve: dict,
+    title: str,
+    path: Path,
+    x: str = "nu_T",
+    x_label: str = "target speed bound nu_T [m/s]",
+    limit: tuple[float, str] | None = None,
+) -> Path:
+    """ISS-style gain: the guaranteed distance and angle bands against ``curve[x]``.
+
+    Parameters
+    ----------
+    curve : dict
+        :func:`analysis.regions.gain_curve` or :func:`analysis.regions.noise_gain_curve`.
+    x, x_label : str
+        The key of the abscissa and its axis label.
+    limit : (float, str), optional
+        A vertical line and its label (``nu_R`` for the speed curve).
+    """
+    xs = np.array(curve[x])
+    dist = np.array([np.nan if v is None else v for v in curve["distance_band"]])
+    phi = np.array([np.nan if v is None else math.degrees(v) for v in curve["phi_band"]])
     fig, ax = plt.subplots(figsize=(7.0, 4.2))
-    ax.plot(nu, dist, "o-", color="#377eb8", label="distance band |d - d_s| <= r [m]")
-    ax.set_xlabel("target speed bound nu_T [m/s]")
+    ax.plot(xs, dist, "o-", color="#377eb8", label="distance band |d - d_s| <= r [m]")
+    ax.set_xlabel(x_label)
     ax.set_ylabel("guaranteed distance band r [m]", color="#377eb8")
     ax2 = ax.twinx()
-    ax2.plot(nu, phi, "s--", color="#4daf4a", label="angle band |phi| <= a [deg]")
+    ax2.plot(xs, phi, "s--", color="#4daf4a", label="angle band |phi| <= a [deg]")
     ax2.set_ylabel("guaranteed angle band a [deg]", color="#4daf4a")
-    ax.axvline(nu_R, color="#e41a1c", linestyle=":", label=f"nu_R = {nu_R:g} m/s")
+    right = float(np.max(xs)) if xs.size else 1.0
+    if limit is not None:
+        ax.axvline(limit[0], color="#e41a1c", linestyle=":", label=limit[1])
+        right = max(right, limit[0])
     missing = ~np.isfinite(dist)
     if missing.any():
-        ax.plot(nu[missing], np.zeros(missing.sum()), "x", color="#e41a1c", label="no region")
-    ax.set_xlim(0, 1.05 * nu_R)
+        ax.plot(xs[missing], np.zeros(missing.sum()), "x", color="#e41a1c", label="no region")
+    span = right if right > 0 else 1.0
+    ax.set_xlim(-0.03 * span, 1.05 * span)
     lines = ax.get_legend_handles_labels()
     lines2 = ax2.get_legend_handles_labels()
     ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], fontsize=7, loc="upper left")

@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import json
 import math
+import multiprocessing
 import os
 import shutil
 import sys
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -68,11 +70,32 @@ class ReportContext:
 
 @dataclass(frozen=True)
 class Step:
-    """One section of the report: ``build(ctx) -> (section, json_data)``."""
+    """One section of the report: ``build(ctx) -> (section, json_data)``.
+
+    ``prepare(ctx)``, if given, runs before any section is built; a step uses it
+    to start its heavy work in a worker process (:func:`submit`) and collects
+    the result in ``build``, so independent steps use both cores.
+    """
 
     key: str
     title: str
     build: Callable[[ReportContext], tuple[Section, dict[str, Any]]]
+    prepare: Callable[[ReportContext], None] | None = None
+
+
+#: Worker processes for the steps' background work (the machine has two cores).
+WORKERS = 2
+
+
+def submit(ctx: ReportContext, fn: Callable[..., Any], *args: Any) -> Future:
+    """Run ``fn(*args)`` in the report's worker pool (forked: nothing is re-imported)."""
+    pool = ctx.cache.get("pool")
+    if pool is None:
+        methods = multiprocessing.get_all_start_methods()
+        context = multiprocessing.get_context("fork" if "fork" in methods else None)
+        pool = ProcessPoolExecutor(max_workers=WORKERS, mp_context=context)
+        ctx.cache["pool"] = pool
+    return pool.submit(fn, *args)
 
 
 def to_json_ready(value: Any) -> Any:
@@ -95,6 +118,13 @@ def to_json_ready(value: Any) -> Any:
         v = float(value)
         return v if math.isfinite(v) else str(v)
     return value
+
+
+def _shutdown(ctx: ReportContext) -> None:
+    """Stop the worker pool (pending work is cancelled, running work awaited)."""
+    pool = ctx.cache.pop("pool", None)
+    if pool is not None:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _progress(message: str) -> None:
@@ -155,6 +185,15 @@ def build_report(
     started = time.perf_counter()
     try:
         for number, step in enumerate(steps, 1):
+            if step.prepare is not None:
+                try:
+                    step.prepare(ctx)
+                except Exception as exc:
+                    raise ReportError(
+                        f"step {number}/{len(steps)} '{step.title}' failed to start: "
+                        f"{type(exc).__name__}: {exc}"
+                    ) from exc
+        for number, step in enumerate(steps, 1):
             _progress(f"[{number}/{len(steps)}] {step.title} ...")
             t0 = time.perf_counter()
             try:
@@ -200,7 +239,9 @@ def build_report(
         )
         _replace_dir(tmp, out)
     except BaseException:
+        _shutdown(ctx)
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+    _shutdown(ctx)
     _progress(f"report written to {out} in {time.perf_counter() - started:.1f} s")
     return out

@@ -182,3 +182,25 @@ def build_local(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     blocks = [Table(("quantity", "value"), rows, "Linearisation at the rest point.")]
     status = "pass" if local["verdict"] == "asymptotically stable" else "fail"
     return Section("local", "Local and sampled-time analysis", verdict, status, blocks), local
+
+
+def build_lyapunov(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """Lyapunov-derivative maps (tier: sampled) of the paper's V and the corrected W."""
+    maps = ctx.results["surface"]["lyapunov"]
+    paper, corrected = maps["paper"], maps["corrected"]
+    verdict = (
+        "Tier **sampled** (grid: evidence, not proof). With the worst-case target motion, "
+        f"the paper's V = phi^2/2 + lambda d fails to decrease at nodes covering "
+        f"{100 * paper['fractions']['nonnegative']:.1f} % of the domain, the corrected "
+        f"W = phi^2/2 + lambda (d - d_s)^2/2 at {100 * corrected['fractions']['nonnegative']:.1f}"
+        " % (a candidate must decrease only outside a set around the rest point)."
+    )
+    blocks: list = [
+        Figure("vdot_paper.png", "Sign of the paper's worst-case V-dot (tier: sampled)."),
+        Paragraph(paper["statement"]),
+        Figure("vdot_corrected.png", "Sign of the corrected worst-case W-dot (tier: sampled)."),
+        Paragraph(corrected["statement"]),
+    ]
+    data = {"tier": "sampled", "paper": paper, "corrected": corrected}
+    status = "fail" if paper["fractions"]["nonnegative"] > 0 else "pass"
+    return Section("lyapunov", "Lyapunov-derivative maps", verdict, status, blocks), data

@@ -11,7 +11,7 @@ from typing import Any
 
 from reports.cmd_verify import build_report
 from reports.document import Math, Paragraph, Section, Table
-from reports.report import ReportContext
+from reports.report import ReportContext, submit
 
 
 def _first_sentence(note: str, limit: int = 260) -> str:
@@ -31,11 +31,21 @@ def _count_text(counts: dict[str, int]) -> str:
     return ", ".join(f"{counts[v]} {v}" for v in order if counts.get(v))
 
 
+def verification_document() -> dict[str, Any]:
+    """The proofs document of ``fuzzytrack verify-derivation`` (JSON-ready)."""
+    return build_report().json
+
+
+def prepare(ctx: ReportContext) -> None:
+    """Start the symbolic checks in a worker process."""
+    ctx.cache["verification"] = submit(ctx, verification_document)
+
+
 def verification(ctx: ReportContext) -> dict[str, Any]:
-    """The proofs document (computed once per report)."""
+    """The proofs document, from the worker :func:`prepare` started (or computed here)."""
     if "verification" not in ctx.cache:
-        ctx.cache["verification"] = build_report().json
-    return ctx.cache["verification"]
+        return verification_document()
+    return ctx.cache["verification"].result()
 
 
 def build_derivation(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:

@@ -10,18 +10,21 @@ to 50 % of the true values (the paper's scenario 3).
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from analysis.baselines import make_controllers
+from analysis.lookup import interpolation_error
 from analysis.metrics import MetricOptions, records
 from analysis.scenarios import SCENARIOS, ScenarioRun, build_scenario, run_scenario
 from analysis.sensing import NoiseModel
+from controller.config import Config
 from reports import plots_simulation as plots
 from reports.cmd_simulate import COMPARE_COLUMNS, compare_rows
 from reports.document import Figure, Paragraph, Section, Table
-from reports.report import ReportContext
+from reports.report import ReportContext, submit
 
 #: Starts per scenario: the four named ones, plus random ones in the full report.
 STARTS = {True: 4, False: 12}
@@ -49,19 +52,43 @@ def _table_rows(rows: list[dict], scenario: str) -> list[tuple[str, ...]]:
     return out
 
 
-def run_all(ctx: ReportContext) -> dict[str, Any]:
-    """Simulate every scenario with the three controllers: ``name -> (scenario, runs)``."""
-    params = ctx.config.params
-    controllers = make_controllers(ctx.config.controller)
+def controllers_for(config: Config, quick: bool) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The three controllers, and how the fuzzy one is evaluated.
+
+    The full report uses the exact engine; ``quick`` uses the sampled-surface fast
+    path (:class:`analysis.lookup.SampledSurface`) and states its measured error.
+    """
+    controllers = make_controllers(config.controller, lookup=quick)
+    if not quick:
+        return controllers, {"engine": "exact"}
+    error = interpolation_error(controllers["fuzzy"])
+    return controllers, {"engine": "lookup (bilinear, 0.1 m x 1 deg)", "error": error}
+
+
+def _engine_note(engine: dict[str, Any]) -> Paragraph:
+    if engine["engine"] == "exact":
+        return Paragraph("The fuzzy controller is evaluated with the exact engine.")
+    err = engine["error"]
+    return Paragraph(
+        f"Quick report: the fuzzy controller is evaluated by bilinear interpolation of its "
+        f"sampled surface ({engine['engine']}), whose error against the exact engine is at "
+        f"most {err['max_abs']:.3g} rad/s ({100 * err['max_rel']:.2g} % of the largest "
+        f"|Omega_F|, RMS {err['rms']:.2g} rad/s) on 20,000 random inputs; the full report "
+        "uses the exact engine."
+    )
+
+
+def run_all(config: Config, quick: bool, seed: int, controllers: dict) -> dict[str, Any]:
+    """Simulate every scenario with the controllers: ``name -> (scenario, runs)``."""
     runs = {}
     for name in SCENARIOS:
-        scenario = build_scenario(name, params, STARTS[ctx.quick], ctx.seed)
+        scenario = build_scenario(name, config.params, STARTS[quick], seed)
         runs[name] = (
             scenario,
             run_scenario(
                 scenario,
                 controllers,
-                seed=ctx.seed,
+                seed=seed,
                 options=MetricOptions(window=scenario.window),
                 progress=False,
             ),
@@ -69,12 +96,27 @@ def run_all(ctx: ReportContext) -> dict[str, Any]:
     return runs
 
 
+def prepare(ctx: ReportContext) -> None:
+    """Start the scenario simulations (and their plots) in a worker process."""
+    ctx.cache["simulation"] = submit(
+        ctx, simulation_section, ctx.config, ctx.quick, ctx.seed, ctx.figures
+    )
+
+
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """The simulation section: one metrics table for all scenarios, the paper's plots."""
-    runs = run_all(ctx)
-    data: dict[str, Any] = {"scenarios": {}}
+    """The simulation section, computed by the worker :func:`prepare` started."""
+    return ctx.cache["simulation"].result()
+
+
+def simulation_section(
+    config: Config, quick: bool, seed: int, figures: Path
+) -> tuple[Section, dict[str, Any]]:
+    """One metrics table for all scenarios and controllers, and the paper's plots."""
+    controllers, engine = controllers_for(config, quick)
+    runs = run_all(config, quick, seed, controllers)
+    data: dict[str, Any] = {"scenarios": {}, "fuzzy_engine": engine}
     table_rows: list[tuple[str, ...]] = []
-    blocks: list = []
+    blocks: list = [_engine_note(engine)]
     for name, (scenario, by_controller) in runs.items():
         aggregates = {c: _aggregate(sr) for c, sr in by_controller.items()}
         rows = compare_rows(aggregates)
@@ -91,13 +133,13 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         }
         fuzzy = by_controller["fuzzy"].result
         xy = f"sim_{name}_xy.png"
-        plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - fuzzy", ctx.figures / xy)
+        plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - fuzzy", figures / xy)
         compare = f"sim_{name}_compare.png"
         plots.plot_compare(
             {c: sr.result for c, sr in by_controller.items()},
             scenario.labels,
             f"{scenario.title}: the three controllers on the same starts",
-            ctx.figures / compare,
+            figures / compare,
         )
         blocks += [
             Figure(xy, f"{scenario.title} ({scenario.paper}): fuzzy controller, named starts."),
@@ -106,12 +148,12 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         if name == "circle":
             hist = "sim_circle_time.png"
             plots.plot_time_histories(
-                fuzzy, scenario.labels, f"{scenario.title} - fuzzy", ctx.figures / hist
+                fuzzy, scenario.labels, f"{scenario.title} - fuzzy", figures / hist
             )
             blocks.append(Figure(hist, "Circle: d, phi, V and Omega against time (Figure 8)."))
     header = ("scenario", "controller", *(h for _, _, h, _ in COMPARE_COLUMNS))
     blocks.insert(
-        0,
+        1,
         Table(
             header,
             tuple(table_rows),
@@ -144,12 +186,24 @@ def _verdict(data: dict[str, Any]) -> tuple[str, str]:
     return text, worst
 
 
+def prepare_noise(ctx: ReportContext) -> None:
+    """Start the noise study in a worker process."""
+    ctx.cache["noise"] = submit(ctx, noise_section, ctx.config, ctx.quick, ctx.seed, ctx.figures)
+
+
 def build_noise(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """The noise section: the spiral with noise of growing amplitude, fuzzy vs baselines."""
-    params = ctx.config.params
-    controllers = make_controllers(ctx.config.controller)
-    scenario = build_scenario("spiral", params, STARTS[ctx.quick], ctx.seed)
-    levels = NOISE_LEVELS[ctx.quick]
+    """The noise section, computed by the worker :func:`prepare_noise` started."""
+    return ctx.cache["noise"].result()
+
+
+def noise_section(
+    config: Config, quick: bool, seed: int, figures: Path
+) -> tuple[Section, dict[str, Any]]:
+    """The spiral with noise of growing amplitude, fuzzy against the baselines."""
+    params = config.params
+    controllers, engine = controllers_for(config, quick)
+    scenario = build_scenario("spiral", params, STARTS[quick], seed)
+    levels = NOISE_LEVELS[quick]
     results: dict[str, dict[str, Any]] = {c: {} for c in controllers}
     last = None
     for level in levels:
@@ -157,7 +211,7 @@ def build_noise(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             scenario,
             controllers,
             noise=NoiseModel.relative(level),
-            seed=ctx.seed,
+            seed=seed,
             options=MetricOptions(window=scenario.window),
             progress=False,
         )
@@ -170,17 +224,17 @@ def build_noise(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         0,
         scenario.labels[0],
         f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
-        ctx.figures / figure,
+        figures / figure,
     )
     xy = "noise_spiral_xy.png"
     plots.plot_xy(
         last["fuzzy"].result,
         scenario.labels,
         f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
-        ctx.figures / xy,
+        figures / xy,
     )
     metric_plot = "noise_metrics.png"
-    plots_noise_metrics(results, levels, ctx.figures / metric_plot)
+    plots_noise_metrics(results, levels, figures / metric_plot)
     rows = []
     for c, by_level in results.items():
         for level in levels:
@@ -228,12 +282,18 @@ def build_noise(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         Figure(metric_plot, "Metrics against the noise amplitude."),
         Figure(figure, "True and measured inputs at the largest noise (Figure 13)."),
         Figure(xy, "Trajectories at the largest noise (Figure 14)."),
+        _engine_note(engine),
         Paragraph(
             "The noise model is fuzzytrack's reading of the paper's 'distance-dependent "
             "additive noise': the paper gives no distribution."
         ),
     ]
-    data = {"levels": list(levels), "aggregates": results, "verdict": verdict}
+    data = {
+        "levels": list(levels),
+        "aggregates": results,
+        "verdict": verdict,
+        "fuzzy_engine": engine,
+    }
     return Section("noise", "Noise robustness", verdict, status, blocks), data
 
 

@@ -148,31 +148,24 @@ BAD_TOML = [
     ("not TOML", ("d_s = 2.0 ", "d_s = = 2.0 "), r"not valid TOML"),
 ]
 
-#: Cases that fail because of known problems in controller/config.py (reported, not
-#: fixed here: config.py belongs to the lead).  strict: they flip to a failure when fixed.
-KNOWN_BAD = [
+#: Misspellings whose hint must survive a change of case or a top-level table name.
+SPELLING = [
     pytest.param(
         ("nu_R = 1.0 ", "nu_r = 1.0 "),
         r"unknown key tracking\.nu_r \(did you mean 'nu_R'\?\)",
         id="misspelt case",
-        marks=pytest.mark.xfail(
-            strict=True, reason="config._suggest is case-sensitive: 'nu_r' suggests 'nu_T'"
-        ),
     ),
     pytest.param(
         ("[robot]", "[robots]"),
         r"unknown key robots \(did you mean 'robot'\?\)",
         id="misspelt table",
-        marks=pytest.mark.xfail(
-            strict=True, reason="config._check_keys prints top-level keys as '.robots'"
-        ),
     ),
 ]
 
 
 @pytest.mark.parametrize(
     ("edit", "reason"),
-    [pytest.param(*b[1:], id=b[0]) for b in BAD_TOML] + KNOWN_BAD,
+    [pytest.param(*b[1:], id=b[0]) for b in BAD_TOML] + SPELLING,
 )
 def test_bad_toml_names_file_field_and_reason(
     tmp_path: Path, edit: tuple[str, str], reason: str

@@ -66,7 +66,11 @@ def test_certificate_lambda_gain_and_level_figures(tmp_path) -> None:
         "distance_band": [0.05, 0.9, None],
         "phi_band": [0.2, 0.6, None],
     }
-    assert _png(plots.plot_gain_curve(curve, 1.0, "gain [sampled]", tmp_path / "g.png"))
+    assert _png(
+        plots.plot_gain_curve(curve, "gain [sampled]", tmp_path / "g.png", limit=(1.0, "nu_R"))
+    )
+    noise = {"fraction": [0.0, 0.1], "distance_band": [0.5, None], "phi_band": [0.4, None]}
+    assert _png(plots.plot_gain_curve(noise, "noise [sampled]", tmp_path / "n.png", x="fraction"))
     assert _png(plots.plot_level_traces(_sim(), CAND, LEVELS, "W [sampled]", tmp_path / "w.png"))
 
 

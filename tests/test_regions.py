@@ -98,3 +98,21 @@ def test_gain_curve_grows_with_the_target_speed(surface) -> None:
     bands = curve["distance_band"]
     assert None not in bands
     assert bands[0] < bands[1] < bands[2]
+
+
+def test_noise_gain_curve_is_rigorous_in_the_noise_and_shrinks_the_region() -> None:
+    rng = np.random.default_rng(4)
+    d, phi = rng.uniform(0.5, 4.0, 40), rng.uniform(-3.0, 3.0, 40)
+    omega, dm = R.noisy_omega(CONTROLLER, d, phi, 0.1)
+    for u in rng.uniform(-1, 1, (20, 2)):
+        dd = d * (1 + 0.1 * u[0])
+        pp = phi + 0.1 * np.abs(phi) * u[1]
+        pp = (pp + np.pi) % (2 * np.pi) - np.pi
+        assert np.all(omega.contains(CONTROLLER.omega(dd, pp)))
+        assert np.all(dm.contains(dd))
+    curve = R.noise_gain_curve(
+        CONTROLLER, CAND, DOMAIN, np.array([0.0, 0.05]), (0.1, math.radians(4.0)), (0.3, 1.0)
+    )
+    assert curve["tier"] == "sampled" and curve["fraction"] == [0.0, 0.05]
+    bands = curve["distance_band"]
+    assert bands[0] is not None and (bands[1] is None or bands[1] >= bands[0])
