@@ -24,6 +24,7 @@ import argparse
 import json
 import math
 import os
+import resource
 import tempfile
 import time
 from concurrent.futures import Executor
@@ -101,20 +102,28 @@ def time_sweep(spec: SweepSpec, workers: int) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``workers``, ``points``, ``elapsed_s``, ``points_per_second`` and the
-        machine's 1-minute load average before and after (other processes
-        compete for the cores: read the speed-up with it).
+        ``workers``, ``points``, ``elapsed_s``, ``points_per_second``;
+        ``worker_cpu_s``, the CPU time the workers got, and ``cpu_share``, that
+        over ``elapsed_s * workers`` (1: every worker had a core to itself); and
+        the machine's 1-minute load average before and after.  On a shared
+        machine (other processes, or a hypervisor's steal time) the speed-up is
+        bounded by the CPU the workers get: read it with ``cpu_share``.
     """
     load = os.getloadavg()[0]
+    cpu = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     with open_executor(None, workers) as executor:
         _run(spec, executor, evaluate_point)
     elapsed = time.perf_counter() - start
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
+    worker_cpu = (used.ru_utime - cpu.ru_utime) + (used.ru_stime - cpu.ru_stime)
     return {
         "workers": workers,
         "points": spec.n_points,
         "elapsed_s": elapsed,
         "points_per_second": spec.n_points / elapsed,
+        "worker_cpu_s": worker_cpu,
+        "cpu_share": worker_cpu / (elapsed * workers),
         "load_average_1min": [load, os.getloadavg()[0]],
     }
 

@@ -185,7 +185,7 @@ def _variable(table: dict[str, Any], name: str, where: str, path: str) -> Variab
 def _single(table: dict[str, Any], where: str, path: str) -> tuple[str, dict[str, Any]]:
     if len(table) != 1:
         raise ConfigError(f"{path}: [{where}] must hold exactly one variable, got {list(table)}")
-    (name, body), = table.items()
+    ((name, body),) = table.items()
     if not isinstance(body, dict):
         raise ConfigError(f"{path}: {where}.{name} must be a table")
     return name, body

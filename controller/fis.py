@@ -90,7 +90,9 @@ def _sections(text: str, path: str) -> list[_Section]:
             sections.append(_Section(kind, int(index) if index else 0, number))
             continue
         if not sections:
-            raise FisError(f"expected a section header such as [System], got {line!r}", path, number)
+            raise FisError(
+                f"expected a section header such as [System], got {line!r}", path, number
+            )
         current = sections[-1]
         if current.kind == "Rules":
             current.rules.append((line, number))
@@ -148,7 +150,9 @@ def _variable(section: _Section, path: str) -> Variable:
     range_value, range_line = _require(section, "Range", path)
     bounds = _vector(range_value, range_line, "Range", path)
     if len(bounds) != 2:
-        raise FisError(f"Range of {label} needs two numbers [lo hi], got {bounds}", path, range_line)
+        raise FisError(
+            f"Range of {label} needs two numbers [lo hi], got {bounds}", path, range_line
+        )
     num_value, num_line = _require(section, "NumMFs", path)
     num_mfs = _count(num_value, num_line, "NumMFs", path)
     if len(section.mfs) != num_mfs or sorted(section.mfs) != list(range(1, num_mfs + 1)):

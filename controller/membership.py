@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -120,7 +121,7 @@ def pimf(x: ArrayLike, a: float, b: float, c: float, d: float) -> FloatArray:
 
 
 def _ordered(params: tuple[float, ...]) -> str | None:
-    if any(p > q for p, q in zip(params, params[1:], strict=False)):
+    if any(p > q for p, q in pairwise(params)):
         return "must be non-decreasing"
     return None
 

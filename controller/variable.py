@@ -83,8 +83,7 @@ class Variable:
             raise FisError(f"variable {self.name!r}: range [{lo}, {hi}] must be finite")
         if not lo < hi:
             raise FisError(
-                f"variable {self.name!r}: range [{lo}, {hi}] is empty or inverted "
-                "(need lo < hi)"
+                f"variable {self.name!r}: range [{lo}, {hi}] is empty or inverted (need lo < hi)"
             )
         if not self.terms:
             raise FisError(f"variable {self.name!r}: has no terms")

@@ -107,14 +107,84 @@ def _simulation_table(result: dict) -> str:
     return "\n".join(lines)
 
 
+def _check_gains(args: argparse.Namespace, config) -> dict:
+    from analysis.bench_analysis import bench_check_gains
+
+    return bench_check_gains(config)
+
+
+def _check_gains_table(result: dict) -> str:
+    from analysis.bench_analysis import format_bench
+
+    return format_bench(result)
+
+
+def _regions(args: argparse.Namespace, config) -> dict:
+    from analysis.bench_regions import bench_regions
+
+    return bench_regions(config.controller)
+
+
+def _regions_table(result: dict) -> str:
+    from analysis.bench_regions import format_regions_table
+
+    return format_regions_table(result)
+
+
+def _report(args: argparse.Namespace, config) -> dict:
+    from reports.bench_report import bench_report
+
+    return bench_report()
+
+
+def _report_table(result: dict) -> str:
+    from reports.bench_report import format_report_table
+
+    return format_report_table(result)
+
+
+def _sweep(args: argparse.Namespace, config) -> dict:
+    from analysis.bench_sweep import bench_sweep
+
+    return bench_sweep()
+
+
+def _sweep_table(result: dict) -> str:
+    lines = [
+        f"sweep benchmark: {result['sweep']['points']} points x {result['sweep']['starts']} "
+        f"starts ({result['sweep']['scenario']}, {result['sweep']['engine']} engine); "
+        f"work per point {result['work_per_point_s']:.3f} s",
+        "",
+        f"{'workers':>7} {'points/s':>10} {'speed-up':>9}",
+    ]
+    for run in result["runs"]:
+        lines.append(
+            f"{run['workers']:>7} {run['points_per_second']:>10.3g} {run['speedup']:>9.2f}"
+        )
+    over = result["overhead"]
+    lines.append(
+        f"overhead per point {over['per_point_s'] * 1e3:.2f} ms = "
+        f"{100 * over['per_point_fraction_of_work']:.2g} % of a point's work"
+    )
+    return "\n".join(lines)
+
+
 #: The sections, in the order they run and print.
 SECTIONS: dict[str, Section] = {
     s.name: s
     for s in (
         Section("engine", "the fuzzy engine against its peers", _engine, _engine_table),
         Section("simulation", "the batch simulator", _simulation, _simulation_table),
+        Section(
+            "check-gains", "fuzzytrack check-gains, 201 x 361", _check_gains, _check_gains_table
+        ),
+        Section("regions", "optimised and certified tiers", _regions, _regions_table),
+        Section("report", "fuzzytrack report, quick and full, cold", _report, _report_table),
+        Section("sweep", "a 100-point sweep, 1 and 2 workers (minutes)", _sweep, _sweep_table),
     )
 }
+#: Sections run when --only is not given (the sweep takes minutes: ask for it).
+DEFAULT_SECTIONS = ("engine", "simulation", "check-gains", "regions", "report")
 
 
 def _sections(text: str) -> list[str]:
@@ -160,8 +230,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--only",
         type=_sections,
         metavar="SECTION[,SECTION]",
-        default=list(SECTIONS),
-        help=f"run only these sections ({', '.join(SECTIONS)}; default all)",
+        default=list(DEFAULT_SECTIONS),
+        help=f"run only these sections ({', '.join(SECTIONS)}; default all but sweep)",
     )
     parser.add_argument(
         "--repeats", type=_positive_int, default=5, help="best of this many runs (5)"

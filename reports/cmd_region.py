@@ -107,6 +107,8 @@ def _say(message: str) -> None:
 def _config(args: argparse.Namespace):
     from controller.config import resolve_config
 
+    if getattr(args, "config_object", None) is not None:
+        return args.config_object
     if args.config and args.config.lower().endswith(".fis"):
         return resolve_config(None, args.config)
     return resolve_config(args.config, args.fis)
@@ -149,7 +151,12 @@ def _lam_choice(args, search) -> tuple[float, str]:
     return 1.0, "no lambda of the search gave a region; lambda = 1 shown"
 
 
-def run(args: argparse.Namespace) -> int:
+def region_document(args: argparse.Namespace) -> dict:
+    """Run the analysis the arguments ask for, write its figures and JSON to ``args.out``.
+
+    Returns the JSON document (also what ``--json`` prints); :func:`run` and the
+    stability report both call it.
+    """
     import json
     import math
 
@@ -364,9 +371,20 @@ def run(args: argparse.Namespace) -> int:
     text = json.dumps(document, indent=2, default=_plain)
     out.mkdir(parents=True, exist_ok=True)
     (out / f"{tag}.json").write_text(text + "\n", encoding="utf-8")
+    document["text"] = text
+    return document
+
+
+def run(args: argparse.Namespace) -> int:
+    import math
+
+    from analysis import regions as R
+
+    document = region_document(args)
     if args.json:
-        print(text)
+        print(document["text"])
         return 0
+    region, paper, sim = document["region"], document["paper_claim"], document["simulation"]
     print(region["statement"])
     if paper["counterexamples"]:
         worst = max(paper["counterexamples"], key=lambda c: c["vdot"])

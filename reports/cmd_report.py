@@ -11,6 +11,7 @@ def report_steps() -> list:
     from reports import (
         section_analysis,
         section_proofs,
+        section_regions,
         section_simulation,
         section_system,
         section_verdicts,
@@ -29,6 +30,13 @@ def report_steps() -> list:
         Step("proof", "The proof of Theorem 1", section_proofs.build_proof),
         Step("gains", "Gain bounds of the proof", section_analysis.build_gains),
         Step("lyapunov", "Lyapunov-derivative maps", section_analysis.build_lyapunov),
+        Step(
+            "regions",
+            "Regions and bounds",
+            section_regions.build,
+            section_regions.prepare,
+            priority=1,
+        ),
         Step("local", "Local and sampled-time analysis", section_analysis.build_local),
         Step(
             "simulation",

@@ -156,9 +156,7 @@ def _inline(text: str) -> str:
             out.append(f"<code>{chunk}</code>")
             continue
         pieces = chunk.split("**")
-        out.append(
-            "".join(f"<strong>{p}</strong>" if j % 2 else p for j, p in enumerate(pieces))
-        )
+        out.append("".join(f"<strong>{p}</strong>" if j % 2 else p for j, p in enumerate(pieces)))
     return "".join(out)
 
 
@@ -176,7 +174,7 @@ def _html_block(block: Block, figures: Path) -> str:
         data = base64.b64encode((figures / block.filename).read_bytes()).decode("ascii")
         alt = html.escape(block.caption, quote=True)
         return (
-            f"<figure><img alt=\"{alt}\" src=\"data:image/png;base64,{data}\">"
+            f'<figure><img alt="{alt}" src="data:image/png;base64,{data}">'
             f"<figcaption>{_inline(block.caption)}</figcaption></figure>"
         )
     if isinstance(block, Code):

@@ -7,11 +7,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from controller.engine import Mamdani  # noqa: E402
-from controller.variable import Variable  # noqa: E402
+from controller.engine import Mamdani
+from controller.variable import Variable
 
 
 def _plot_variable(ax: plt.Axes, var: Variable, unit: str, role: str) -> None:
@@ -22,8 +22,16 @@ def _plot_variable(ax: plt.Axes, var: Variable, unit: str, role: str) -> None:
         top = x[mu >= mu.max() - 1e-9]
         ax.annotate(
             term.name,
-            (float(np.clip((top[0] + top[-1]) / 2, var.lo + 0.03 * (var.hi - var.lo),
-                           var.hi - 0.03 * (var.hi - var.lo))), mu.max() + 0.02),
+            (
+                float(
+                    np.clip(
+                        (top[0] + top[-1]) / 2,
+                        var.lo + 0.03 * (var.hi - var.lo),
+                        var.hi - 0.03 * (var.hi - var.lo),
+                    )
+                ),
+                mu.max() + 0.02,
+            ),
             ha="center",
             va="bottom",
             color=line.get_color(),

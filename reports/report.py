@@ -74,13 +74,15 @@ class Step:
 
     ``prepare(ctx)``, if given, runs before any section is built; a step uses it
     to start its heavy work in a worker process (:func:`submit`) and collects
-    the result in ``build``, so independent steps use both cores.
+    the result in ``build``, so independent steps use both cores.  Steps with a
+    higher ``priority`` are prepared first (the longest work should start first).
     """
 
     key: str
     title: str
     build: Callable[[ReportContext], tuple[Section, dict[str, Any]]]
     prepare: Callable[[ReportContext], None] | None = None
+    priority: int = 0
 
 
 #: Worker processes for the steps' background work (the machine has two cores).
@@ -132,7 +134,7 @@ def _progress(message: str) -> None:
 
 
 def _replace_dir(new: Path, target: Path) -> None:
-    """Move ``new`` to ``target``, replacing an existing report as atomically as a folder allows."""
+    """Move ``new`` to ``target``, replacing an old report as atomically as a folder allows."""
     backup = target.with_name(f".{target.name}.old-{os.getpid()}")
     if target.exists():
         os.replace(target, backup)
@@ -184,7 +186,8 @@ def build_report(
     timings: dict[str, float] = {}
     started = time.perf_counter()
     try:
-        for number, step in enumerate(steps, 1):
+        ranked = sorted(enumerate(steps, 1), key=lambda item: -item[1].priority)
+        for number, step in ranked:
             if step.prepare is not None:
                 try:
                     step.prepare(ctx)

@@ -28,9 +28,9 @@ def _deg(rad: float) -> str:
 
 
 def _boxes_table(boxes: list[dict], caption: str, limit: int = 8) -> Table:
-    ordered = sorted(
-        boxes, key=lambda b: -(b["d"][1] - b["d"][0]) * (b["phi"][1] - b["phi"][0])
-    )[:limit]
+    ordered = sorted(boxes, key=lambda b: -(b["d"][1] - b["d"][0]) * (b["phi"][1] - b["phi"][0]))[
+        :limit
+    ]
     rows = tuple(
         (f"[{b['d'][0]:.3g}, {b['d'][1]:.3g}]", f"[{_deg(b['phi'][0])}, {_deg(b['phi'][1])}]")
         for b in ordered
@@ -47,7 +47,9 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     surface = sample_surface(config.controller, *default_grid(config.controller, 61, 121))
     name = config.fis.name
     plot_surface_3d(
-        surface, ctx.figures / "surface_3d.png", f"Control surface $\\Omega_F(d, \\varphi)$ of '{name}'"
+        surface,
+        ctx.figures / "surface_3d.png",
+        f"Control surface $\\Omega_F(d, \\varphi)$ of '{name}'",
     )
     plot_surface_map(
         surface,
@@ -85,28 +87,47 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         Table(
             ("quantity", "value"),
             (
-                ("k_min [1/s]", f"{float(doc['k_min']):.4g} at d = {doc['k_min_at'][0]:.3g} m, "
-                 f"phi = {_deg(doc['k_min_at'][1])} deg"),
-                ("k_max [1/s]", f"{float(doc['k_max']):.4g} at d = {doc['k_max_at'][0]:.3g} m, "
-                 f"phi = {_deg(doc['k_max_at'][1])} deg"),
-                ("k(d, 0) = dOmega_F/dphi at phi = 0 [1/s]",
-                 f"[{float(doc['k_zero_limit']['k0_min']):.4g}, "
-                 f"{float(doc['k_zero_limit']['k0_max']):.4g}] (one-sided slopes of the engine)"),
-                ("fraction of the domain with k <= 0",
-                 f"{100 * doc['sector_violation_fraction']:.2f} %"),
-                ("epsilon of Remark 3 [rad/s]",
-                 f"{fit['epsilon']:.4g} (RMS {fit['epsilon_rms']:.3g}), {fit['n_holdout']} "
-                 "held-out nodes" if fit["epsilon"] is not None else str(fit["note"])),
+                (
+                    "k_min [1/s]",
+                    f"{float(doc['k_min']):.4g} at d = {doc['k_min_at'][0]:.3g} m, "
+                    f"phi = {_deg(doc['k_min_at'][1])} deg",
+                ),
+                (
+                    "k_max [1/s]",
+                    f"{float(doc['k_max']):.4g} at d = {doc['k_max_at'][0]:.3g} m, "
+                    f"phi = {_deg(doc['k_max_at'][1])} deg",
+                ),
+                (
+                    "k(d, 0) = dOmega_F/dphi at phi = 0 [1/s]",
+                    f"[{float(doc['k_zero_limit']['k0_min']):.4g}, "
+                    f"{float(doc['k_zero_limit']['k0_max']):.4g}] "
+                    "(one-sided slopes of the engine)",
+                ),
+                (
+                    "fraction of the domain with k <= 0",
+                    f"{100 * doc['sector_violation_fraction']:.2f} %",
+                ),
+                (
+                    "epsilon of Remark 3 [rad/s]",
+                    f"{fit['epsilon']:.4g} (RMS {fit['epsilon_rms']:.3g}), {fit['n_holdout']} "
+                    "held-out nodes"
+                    if fit["epsilon"] is not None
+                    else str(fit["note"]),
+                ),
                 ("model of k", str(fit["model"])),
-                ("largest |Omega_F| [rad/s]",
-                 f"{doc['output_range']['max_abs_omega']:.4g} = "
-                 f"{100 * doc['output_range']['ratio']:.0f} % of K_omega x the output range"),
-                ("Lipschitz estimates [rad/s per m, per rad]",
-                 f"{cont['lipschitz_d']:.3g}, {cont['lipschitz_phi']:.3g}"),
+                (
+                    "largest |Omega_F| [rad/s]",
+                    f"{doc['output_range']['max_abs_omega']:.4g} = "
+                    f"{100 * doc['output_range']['ratio']:.0f} % of K_omega x the output range",
+                ),
+                (
+                    "Lipschitz estimates [rad/s per m, per rad]",
+                    f"{cont['lipschitz_d']:.3g}, {cont['lipschitz_phi']:.3g}",
+                ),
                 ("jump at phi = +-180 deg [rad/s]", f"{cont['wrap_jump']:.3g} (the wrap of phi)"),
             ),
             "Sampled evidence on the analysis grid.",
-        ),  # fmt: skip
+        ),
     ]
     if doc["sector_violations"]:
         blocks.append(_boxes_table(doc["sector_violations"], "Boxes where k <= 0."))

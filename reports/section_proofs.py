@@ -65,7 +65,11 @@ def build_derivation(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         for key, item in list(equations.items()) + list(relations.items())
     )
     blocks: list = [
-        Table(("equation / relation", "verdict", "why"), rows, "Verdicts (full notes in report.json).")
+        Table(
+            ("equation / relation", "verdict", "why"),
+            rows,
+            "Verdicts (full notes in report.json).",
+        )
     ]
     for key in failing:
         item = equations[key]
@@ -89,8 +93,9 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     failed_steps = [s["name"] for s in steps if s["verdict"] == "fails"]
     actual = []
     if surface:
+        positive = "holds" if surface["k_positive_everywhere"] else "FAILS"
         actual.append(
-            f"on the actual controller k > 0 {'holds' if surface['k_positive_everywhere'] else 'FAILS'}"
+            f"on the actual controller k > 0 {positive}"
             f" (k <= 0 on {100 * surface['sector_violation_fraction']:.1f} % of the domain)"
         )
         actual.append(

@@ -151,9 +151,11 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         Paragraph("The fuzzy system exactly as analysed, in MATLAB .fis format:"),
         Code(config.describe()["fis"]),
     ]
-    exact = "exactly (closed form on the piecewise-linear aggregate)" if data["fis"][
-        "exact_defuzzification"
-    ] else "by quadrature"
+    exact = (
+        "exactly (closed form on the piecewise-linear aggregate)"
+        if data["fis"]["exact_defuzzification"]
+        else "by quadrature"
+    )
     verdict = (
         f"A {len(fis.inputs)}-input, {len(fis.outputs)}-output Mamdani system "
         f"'{fis.name}' with {len(fis.rules)} rules "

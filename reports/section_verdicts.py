@@ -223,6 +223,22 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             f"met on {100 * surface['paper_condition']['fraction']:.1f} % of the domain",
         ),
     ]
+    regions = r.get("regions")
+    if regions is not None:
+        band = regions.get("distance_band")
+        claims.append(
+            (
+                "corrected: ultimate boundedness about (d_s, 0) under bounded target motion",
+                "holds" if regions.get("ultimate_bound") is not None else "fails",
+                f"tier {regions['tier']}"
+                + (
+                    f": |d - d_s| <= {band['distance_error']:.3g} m eventually, from W < "
+                    f"{regions['roa_level']:.3g}"
+                    if band
+                    else ": no region found"
+                ),
+            )
+        )
     held = len(derivation) - len(failing) - len(convention)
     claims.insert(
         1,
@@ -269,7 +285,11 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         f"not. A designer should: " + ("; ".join(changes) if changes else "nothing") + "."
     )
     blocks = [
-        Table(("claim", "verdict", "evidence"), tuple(claims), "The paper's claims."),
+        Table(
+            ("claim", "verdict", "evidence"),
+            tuple(claims),
+            "Claims checked: the paper's, and fuzzytrack's corrected statement.",
+        ),
         Paragraph("Changes the evidence points to: " + ("; ".join(changes) or "none") + "."),
     ]
     status = "pass" if len(holds) == len(claims) else "fail"

@@ -516,6 +516,30 @@ def _steep_flank_inside(var: Variable, h: float) -> bool:
     return False
 
 
+def _close_cut_kinks(fis: Mamdani, o: int, firing: np.ndarray, h: float) -> np.ndarray:
+    """Rows where a min-implication cut lies within ``2 h`` of a knot of its flank.
+
+    Cutting a flank of width ``w`` at level ``a`` puts a kink ``a w`` from its foot and
+    ``(1 - a) w`` from its top: when that is below two sample cells, two kinks share
+    a cell and the samples cannot see the aggregate's shape, outside the premise of
+    the error bound (such rows are compared for NaN only, like unseen rows).
+    """
+    close = np.zeros(firing.shape[0], dtype=bool)
+    if fis.imp_method != "min":
+        return close
+    var = fis.outputs[o]
+    for r, rule in enumerate(fis.rules):
+        code = rule.consequent[o]
+        if code == 0:
+            continue
+        xs, _ = var.terms[abs(code) - 1].knots()
+        widths = [b - a for a, b in itertools.pairwise(xs) if b > a]
+        a = firing[:, r]
+        for w in widths:
+            close |= (a > 0) & (np.minimum(a, 1 - a) * w < 2 * h) & (a < 1)
+    return close
+
+
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(systems(linear=True), st.sampled_from(["max", "sum"]), st.data())
 def test_exact_centroid_of_random_systems_matches_dense_reference(fis, agg, data) -> None:
@@ -534,8 +558,9 @@ def test_exact_centroid_of_random_systems_matches_dense_reference(fis, agg, data
         y = ref_aggregate(fis, o, firing, grid)
         ref = ref_defuzz("centroid", grid, y)
         # Rows whose aggregate the samples barely see are compared for NaN only.
-        seen = y.sum(axis=1) * h > 1e-6 * span
-        np.testing.assert_array_equal(np.isnan(got[seen, o]), np.isnan(ref[seen]))
+        visible = y.sum(axis=1) * h > 1e-6 * span
+        np.testing.assert_array_equal(np.isnan(got[visible, o]), np.isnan(ref[visible]))
+        seen = visible & ~_close_cut_kinks(fis, o, firing, h)
         tol = centroid_error_bound(y[seen], h, span, slope_variation(y[seen], h))
         assert np.all(np.abs(got[seen, o] - ref[seen]) <= tol), (got[seen, o], ref[seen], tol)
 

@@ -1,7 +1,7 @@
 """Tests of the engine's planned exact path (the fast one :meth:`Mamdani.evaluate` uses).
 
 The planned path (:func:`controller.engine._planned_segments`) must give the
-aggregate of the generic reference path (:meth:`Mamdani._segments`, which
+aggregate of the generic reference path (:func:`engine_reference.generic_segments`, which
 evaluates every unit at every candidate knot), keep the paper controller
 exactly antisymmetric, and not depend on how the rows are split into blocks.
 """
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from engine_reference import generic_segments
 
 from controller.config import default_config
 from controller.defuzz import DEFUZZIFIERS
@@ -22,7 +23,7 @@ def reference(fis: Mamdani, x: np.ndarray, method: str) -> tuple[np.ndarray, np.
     """(value, area) of output 0 by the generic path."""
     firing = fis.firing(fis._prepare(x, "clip"))
     units, alpha = fis._units(0, firing)
-    return DEFUZZIFIERS[method].exact(fis._segments(0, units, alpha))
+    return DEFUZZIFIERS[method].exact(generic_segments(fis, 0, units, alpha))
 
 
 def random_system(rng: np.random.Generator, imp: str, agg: str) -> Mamdani:

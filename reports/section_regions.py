@@ -1,0 +1,158 @@
+"""Report section: certified regions, the ultimate bound and the guaranteed band.
+
+Runs the analysis of ``fuzzytrack region`` (:func:`reports.cmd_region.region_document`)
+in a worker process: the full report at the **certified** tier (interval
+branch-and-bound, a proof), ``--quick`` at the **optimised** tier (CasADi, local).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+from controller.config import Config
+from reports.cmd_region import region_document
+from reports.document import Figure, Paragraph, Section, Table
+from reports.report import ReportContext, submit
+
+#: Tier of the region analysis: (quick, full).
+TIER = {True: "optimised", False: "certified"}
+
+
+def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> dict[str, Any]:
+    """The document of ``fuzzytrack region`` for the report's tier, figures in ``figures``."""
+    args = argparse.Namespace(
+        config=None,
+        fis=None,
+        config_object=config,
+        tier=TIER[quick],
+        disturbance="box",
+        lam=None,
+        seed=seed,
+        out=str(figures),
+        json=False,
+        quick=quick,
+    )
+    document = region_document(args)
+    document.pop("text", None)
+    document.pop("timings", None)
+    document.pop("elapsed_seconds", None)
+    document["files"] = [Path(f).name for f in document["files"]]
+    return document
+
+
+def prepare(ctx: ReportContext) -> None:
+    """Start the region analysis in a worker process.
+
+    The symbolic derivatives of both candidates are built here first, so the
+    forked workers (and the later surface step) inherit them instead of each
+    re-deriving them with sympy.
+    """
+    import numpy as np
+
+    from analysis.candidates import Candidate
+
+    params = ctx.config.params
+    for name in ("corrected", "paper"):
+        Candidate(name, 1.0, params, "box").vdot(np.array([params.d_s]), 0.1, 0.0)
+    ctx.cache["regions"] = submit(
+        ctx, region_analysis, ctx.config, ctx.quick, ctx.seed, ctx.figures
+    )
+
+
+def _band_text(band: dict | None) -> str:
+    if not band:
+        return "none"
+    return (
+        f"d in [{band['d'][0]:.3g}, {band['d'][1]:.3g}] m (|d - d_s| <= "
+        f"{band['distance_error']:.3g} m), |phi| <= {math.degrees(band['phi'][1]):.3g} deg"
+    )
+
+
+def region_predictions(doc: dict[str, Any]) -> list[dict[str, Any]]:
+    """The region's predictions with the simulated evidence (for the prediction section)."""
+    sim = doc["simulation"]
+    if not sim.get("checked"):
+        return []
+    rows = [
+        {
+            "statement": f"runs started in the ROA estimate stay in it and enter the ultimate "
+            f"bound [{doc['tier_label']}]",
+            "source": f"region analysis, tier {doc['tier']}",
+            "prediction": f"W <= c* = {doc['roa_level']} along the run; W -> W <= b* = "
+            f"{doc['ultimate_bound']}",
+            "simulation": f"targets {', '.join(map(str, sim.get('targets', [])))}; violations: "
+            + ("; ".join(sim["violations"]) if sim["violations"] else "none"),
+            "agrees": not sim["violations"],
+        }
+    ]
+    return rows
+
+
+def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """The regions section: tier-labelled region, bound, band, counterexamples, plots."""
+    doc = ctx.cache["regions"].result()
+    ctx.cache["region_predictions"] = region_predictions(doc)
+    paper = doc["paper_claim"]
+    worst = max(paper["counterexamples"], key=lambda c: c["vdot"], default=None)
+    proof = "a proof" if doc["is_proof"] else "not a proof"
+    verdict = f"Tier **{doc['tier']}** ({proof}): {doc['statement']} " + (
+        f"The paper's V_L = phi^2/2 + lambda d does not decrease everywhere: "
+        f"{paper['count']} counterexample(s), the worst dV_L/dt = {worst['vdot']:.3g} at "
+        f"d = {worst['d']:.3g} m, phi = {math.degrees(worst['phi']):.3g} deg (re-evaluated "
+        "with the exact engine)."
+        if worst
+        else ""
+    )
+    files = set(doc["files"])
+    blocks: list = [
+        Table(
+            ("quantity", "value"),
+            (
+                ("tier", doc["tier_label"]),
+                ("lambda", f"{doc['lambda']:.4g} ({doc['lambda_choice']})"),
+                ("ROA level c*", str(doc["roa_level"])),
+                ("ultimate bound b*", str(doc["ultimate_bound"])),
+                ("guaranteed band", _band_text(doc["distance_band"])),
+                ("ROA band", _band_text(doc.get("roa_band"))),
+                ("undecided boxes", str(len(doc["undecided_boxes"] or []))),
+                ("disturbance model", doc["disturbance"]),
+            ),
+            "The corrected candidate W = phi^2/2 + lambda (d - d_s)^2/2.",
+        )
+    ]
+    captions = {
+        f"region_{doc['tier']}_signmap.png": "Regions over the sign of the worst-case dW/dt, "
+        "with simulated trajectories.",
+        f"region_{doc['tier']}_paper.png": "The paper's V_L: its counterexamples.",
+        f"region_{doc['tier']}_levels.png": "W along simulated runs from inside and just "
+        "outside the region.",
+        "region_certified_boxes.png": "Branch-and-bound boxes by status.",
+        f"region_{doc['tier']}_lambda.png": "The lambda search.",
+        "region_gain_curve.png": "Guaranteed band against the target speed (sampled).",
+        "region_noise_curve.png": "Guaranteed band against bounded measurement noise (sampled).",
+    }
+    blocks += [Figure(name, text) for name, text in captions.items() if name in files]
+    wheel = doc.get("wheel_saturation")
+    if wheel:
+        blocks.append(
+            Paragraph(
+                "The analysis ignores wheel saturation; "
+                + (
+                    "that is exact here: the wheel speeds are bounded by "
+                    f"{wheel['wheel_speed_bound']:.3g} rad/s < the limit "
+                    f"{wheel['wheel_speed_max']:.3g} rad/s."
+                    if wheel["never_saturates"]
+                    else f"the wheel speeds can reach {wheel['wheel_speed_bound']:.3g} rad/s, "
+                    f"above the limit {wheel['wheel_speed_max']:.3g} rad/s: where the limit "
+                    "acts the analysis does not apply."
+                )
+            )
+        )
+    status = "pass" if doc["ultimate_bound"] is not None else "fail"
+    data = {k: v for k, v in doc.items() if k != "undecided_boxes"} | {
+        "n_undecided_boxes": len(doc["undecided_boxes"] or []),
+    }
+    return Section("regions", "Regions and bounds", verdict, status, blocks), data
