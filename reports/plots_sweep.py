@@ -465,7 +465,10 @@ def sweep_figures(spec, points, rows: dict, reply: dict | None, folder: Path) ->
         title = _title(spec, flat, metric)
         files.append(plot_heatmap(flat, x, y, metric, title, name, _others(swept, x, y), mark))
     if len(swept) == 1:
+        against_speed = {c for t in tasks for c in BOUNDS.get(t, ())}
         for metric in metrics:
+            if swept[0] in SPEED_PARAMETERS and metric in against_speed:
+                continue  # drawn against nu_T [m/s] below
             name = folder / f"{_slug(metric)}__{_slug(swept[0])}.png"
             files.append(plot_against(flat, swept[0], metric, _title(spec, flat, metric), name))
     if spec.simulate is not None and "noise" in swept:

@@ -28,6 +28,8 @@ from reports.report import ReportContext, submit
 
 #: Starts per scenario: the four named ones, plus random ones in the full report.
 STARTS = {True: 4, False: 12}
+#: Scenarios whose three-controller comparison is plotted in the quick report (all in full).
+QUICK_COMPARE = ("circle",)
 #: Noise fractions of the robustness study (quick, full).
 NOISE_LEVELS = {True: (0.0, 0.25, 0.5), False: (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)}
 
@@ -134,17 +136,20 @@ def simulation_section(
         fuzzy = by_controller["fuzzy"].result
         xy = f"sim_{name}_xy.png"
         plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - fuzzy", figures / xy)
-        compare = f"sim_{name}_compare.png"
-        plots.plot_compare(
-            {c: sr.result for c, sr in by_controller.items()},
-            scenario.labels,
-            f"{scenario.title}: the three controllers on the same starts",
-            figures / compare,
+        blocks.append(
+            Figure(xy, f"{scenario.title} ({scenario.paper}): fuzzy controller, named starts.")
         )
-        blocks += [
-            Figure(xy, f"{scenario.title} ({scenario.paper}): fuzzy controller, named starts."),
-            Figure(compare, f"{scenario.title}: d and phi of each controller, same starts."),
-        ]
+        if not quick or name in QUICK_COMPARE:
+            compare = f"sim_{name}_compare.png"
+            plots.plot_compare(
+                {c: sr.result for c, sr in by_controller.items()},
+                scenario.labels,
+                f"{scenario.title}: the three controllers on the same starts",
+                figures / compare,
+            )
+            blocks.append(
+                Figure(compare, f"{scenario.title}: d and phi of each controller, same starts.")
+            )
         if name == "circle":
             hist = "sim_circle_time.png"
             plots.plot_time_histories(
