@@ -129,7 +129,7 @@ class Progress:
         elapsed = time.monotonic() - self.start
         rate = ran / elapsed if ran and elapsed > 0 else 0.0
         left = self.total - self.done - self.lost
-        eta = _clock(left / rate) if rate > 0 else "?"
+        eta = _clock(left / rate) if rate > 0 else ("?" if left else _clock(0.0))
         percent = 100 * self.done // self.total if self.total else 100
         extra = f", {self.failed} failed" if self.failed else ""
         extra += f", {self.lost} lost" if self.lost else ""

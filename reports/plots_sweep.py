@@ -367,7 +367,8 @@ def plot_question(answer: dict[str, Any], title: str, path: Path) -> Path:
     where = ", ".join(f"{k} = {v * _scale(k):g}{' %' if k in PERCENT_PARAMETERS else ''}"
                       for k, v in answer["where"].items())  # fmt: skip
     wrapped = textwrap.fill(answer["statement"], 100)
-    ax.set_title(f"{title}" + (f" at {where}" if where else "") + f"\n{wrapped}", fontsize=9.5)
+    head = textwrap.fill(title + (f", at {where}" if where else ""), 100)
+    ax.set_title(f"{head}\n{wrapped}", fontsize=9.5)
     return _save(fig, path)
 
 
