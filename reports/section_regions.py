@@ -35,12 +35,23 @@ def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> di
         json=False,
         quick=quick,
     )
-    document = region_document(args)
+    document = _without_timings(region_document(args))
     document.pop("text", None)
-    document.pop("timings", None)
-    document.pop("elapsed_seconds", None)
     document["files"] = [Path(f).name for f in document["files"]]
     return document
+
+
+#: Keys that hold wall-clock times; the report keeps timings only in its ``run`` field.
+TIMING_KEYS = ("timings", "elapsed_seconds", "seconds")
+
+
+def _without_timings(value: Any) -> Any:
+    """``value`` with every timing key removed, at any depth (report.json is reproducible)."""
+    if isinstance(value, dict):
+        return {k: _without_timings(v) for k, v in value.items() if k not in TIMING_KEYS}
+    if isinstance(value, list):
+        return [_without_timings(v) for v in value]
+    return value
 
 
 def prepare(ctx: ReportContext) -> None:
