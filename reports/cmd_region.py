@@ -107,8 +107,6 @@ def _say(message: str) -> None:
 def _config(args: argparse.Namespace):
     from controller.config import resolve_config
 
-    if getattr(args, "config_object", None) is not None:
-        return args.config_object
     if args.config and args.config.lower().endswith(".fis"):
         return resolve_config(None, args.config)
     return resolve_config(args.config, args.fis)
@@ -151,8 +149,8 @@ def _lam_choice(args, search) -> tuple[float, str]:
     return 1.0, "no lambda of the search gave a region; lambda = 1 shown"
 
 
-def region_document(args: argparse.Namespace) -> dict:
-    """Run the analysis the arguments ask for, write its figures and JSON to ``args.out``.
+def region_document(args: argparse.Namespace, config) -> dict:
+    """Run the analysis the arguments ask for on ``config``; figures and JSON to ``args.out``.
 
     Returns the JSON document (also what ``--json`` prints); :func:`run` and the
     stability report both call it.
@@ -179,8 +177,6 @@ def region_document(args: argparse.Namespace) -> dict:
         timings[name] = now - since
         return now
 
-    _check_lambda(args)
-    config = _config(args)
     controller = config.controller
     params = config.params
     if args.tier == "certified":
@@ -380,7 +376,8 @@ def run(args: argparse.Namespace) -> int:
 
     from analysis import regions as R
 
-    document = region_document(args)
+    _check_lambda(args)
+    document = region_document(args, _config(args))
     if args.json:
         print(document["text"])
         return 0

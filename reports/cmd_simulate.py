@@ -140,23 +140,28 @@ def compare_rows(aggregates: dict) -> list[dict]:
     return rows
 
 
+def compare_cells(row: dict) -> list[str]:
+    """The cells of one comparison row, in :data:`COMPARE_COLUMNS` order (``-`` if missing)."""
+    cells = []
+    for metric, stat, _, scale in COMPARE_COLUMNS:
+        value = row[f"{stat}_{metric}"]
+        cell = "-" if value is None else f"{scale * value:.3g}"
+        if metric.startswith("settling"):
+            cell += f" ({row[f'n_finite_{metric}']}/{row['n_runs']})"
+        cells.append(cell)
+    return cells
+
+
 def compare_markdown(rows: list[dict], caption: str) -> str:
     """The comparison as a Markdown table (``-`` for a value that does not exist)."""
     header = ["controller", *[h for _, _, h, _ in COMPARE_COLUMNS]]
     lines = [caption, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for row in rows:
-        cells = [row["controller"]]
-        for metric, stat, _, scale in COMPARE_COLUMNS:
-            value = row[f"{stat}_{metric}"]
-            cell = "-" if value is None else f"{scale * value:.3g}"
-            if metric.startswith("settling"):
-                cell += f" ({row[f'n_finite_{metric}']}/{row['n_runs']})"
-            cells.append(cell)
-        lines.append("| " + " | ".join(cells) + " |")
+        lines.append("| " + " | ".join([row["controller"], *compare_cells(row)]) + " |")
     return "\n".join(lines) + "\n"
 
 
-def _aggregate(metrics: dict) -> dict:
+def aggregate_runs(metrics: dict) -> dict:
     """:func:`analysis.metrics.aggregate` plus the smallest distance of the runs that
     started outside the safe distance (``min_outside``; None if none did)."""
     from analysis.metrics import aggregate
@@ -241,7 +246,7 @@ def run(args: argparse.Namespace) -> int:
             x0, y0, theta0 = scenario.starts[i]
             start = {"start": i, "label": scenario.labels[i], "x0": x0, "y0": y0, "theta0": theta0}
             run_records.append({"controller": name, **start, **rec})
-    aggregates = {name: _aggregate(sr.metrics) for name, sr in runs.items()}
+    aggregates = {name: aggregate_runs(sr.metrics) for name, sr in runs.items()}
     rows = compare_rows(aggregates)
     caption = (
         f"{scenario.title} ({scenario.paper}), {scenario.starts.shape[0]} starts, "

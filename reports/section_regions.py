@@ -24,9 +24,6 @@ TIER = {True: "optimised", False: "certified"}
 def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> dict[str, Any]:
     """The document of ``fuzzytrack region`` for the report's tier, figures in ``figures``."""
     args = argparse.Namespace(
-        config=None,
-        fis=None,
-        config_object=config,
         tier=TIER[quick],
         disturbance="box",
         lam=None,
@@ -35,7 +32,7 @@ def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> di
         json=False,
         quick=quick,
     )
-    document = _without_timings(region_document(args))
+    document = _without_timings(region_document(args, config))
     document.pop("text", None)
     document["files"] = [Path(f).name for f in document["files"]]
     return document

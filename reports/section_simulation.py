@@ -22,7 +22,7 @@ from analysis.scenarios import SCENARIOS, ScenarioRun, build_scenario, run_scena
 from analysis.sensing import NoiseModel
 from controller.config import Config
 from reports import plots_simulation as plots
-from reports.cmd_simulate import COMPARE_COLUMNS, compare_rows
+from reports.cmd_simulate import COMPARE_COLUMNS, aggregate_runs, compare_cells, compare_rows
 from reports.document import Figure, Paragraph, Section, Table
 from reports.report import ReportContext, submit
 
@@ -35,23 +35,11 @@ NOISE_LEVELS = {True: (0.0, 0.25, 0.5), False: (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)}
 
 
 def _aggregate(sr: ScenarioRun) -> dict[str, Any]:
-    from reports.cmd_simulate import _aggregate as aggregate_with_outside
-
-    return aggregate_with_outside(sr.metrics)
+    return aggregate_runs(sr.metrics)
 
 
 def _table_rows(rows: list[dict], scenario: str) -> list[tuple[str, ...]]:
-    out = []
-    for row in rows:
-        cells = [scenario, row["controller"]]
-        for metric, stat, _, scale in COMPARE_COLUMNS:
-            value = row[f"{stat}_{metric}"]
-            cell = "-" if value is None else f"{scale * value:.3g}"
-            if metric.startswith("settling"):
-                cell += f" ({row[f'n_finite_{metric}']}/{row['n_runs']})"
-            cells.append(cell)
-        out.append(tuple(cells))
-    return out
+    return [(scenario, row["controller"], *compare_cells(row)) for row in rows]
 
 
 def controllers_for(config: Config, quick: bool) -> tuple[dict[str, Any], dict[str, Any]]:

@@ -40,22 +40,22 @@ def package_versions() -> dict[str, str]:
     return versions
 
 
-def _antecedent_text(fis: Mamdani, rule: Rule) -> str:
+def clause_text(variables, codes, joiner: str) -> str:
+    """``"d is near and phi is not rb"``: the named terms of one side of a rule."""
     parts = []
-    for var, code in zip(fis.inputs, rule.antecedent, strict=True):
+    for var, code in zip(variables, codes, strict=True):
         if code:
             negation = "not " if code < 0 else ""
             parts.append(f"{var.name} is {negation}{var.terms[abs(code) - 1].name}")
-    return f" {rule.connective} ".join(parts)
+    return joiner.join(parts)
 
 
-def _consequent_text(fis: Mamdani, rule: Rule) -> str:
-    parts = []
-    for var, code in zip(fis.outputs, rule.consequent, strict=True):
-        if code:
-            negation = "not " if code < 0 else ""
-            parts.append(f"{var.name} is {negation}{var.terms[abs(code) - 1].name}")
-    return ", ".join(parts)
+def rule_text(fis: Mamdani, rule: Rule) -> tuple[str, str]:
+    """The ``if`` and ``then`` parts of a rule, in words."""
+    return (
+        clause_text(fis.inputs, rule.antecedent, f" {rule.connective} "),
+        clause_text(fis.outputs, rule.consequent, ", "),
+    )
 
 
 def rule_grid(fis: Mamdani) -> Table | None:
@@ -136,7 +136,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             Table(
                 ("#", "if", "then", "weight"),
                 tuple(
-                    (str(k), _antecedent_text(fis, r), _consequent_text(fis, r), f"{r.weight:g}")
+                    (str(k), *rule_text(fis, r), f"{r.weight:g}")
                     for k, r in enumerate(fis.rules, 1)
                 ),
                 "Rule base.",

@@ -10,9 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from analysis.surface import default_grid
 from reports.document import Paragraph, Section, Table
 from reports.report import ReportContext
+from reports.section_system import rule_text
 
 MOVING = ("circle", "sudden", "spiral")
 
@@ -169,21 +169,11 @@ def dead_zone_rules(ctx: ReportContext) -> list[dict[str, Any]]:
     for index in np.argsort(firing)[::-1][:4]:
         if firing[index] <= 0:
             break
-        rule = fis.rules[index]
-        names = [
-            f"{v.name} is {v.terms[abs(c) - 1].name}"
-            for v, c in zip(fis.inputs, rule.antecedent, strict=True)
-            if c
-        ]
-        then = [
-            f"{v.name} is {v.terms[abs(c) - 1].name}"
-            for v, c in zip(fis.outputs, rule.consequent, strict=True)
-            if c
-        ]
+        when, then = rule_text(fis, fis.rules[index])
         out.append(
             {
                 "rule": int(index) + 1,
-                "text": f"if {' and '.join(names)} then {', '.join(then)}",
+                "text": f"if {when} then {then}",
                 "mean_firing": float(firing[index]),
             }
         )
@@ -295,6 +285,3 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     status = "pass" if len(holds) == len(claims) else "fail"
     data = {"claims": claims, "changes": changes, "dead_zone_rules": rules}
     return Section("summary", "Summary", verdict, status, blocks), data
-
-
-__all__ = ["build_prediction", "build_summary", "default_grid"]
