@@ -30,8 +30,8 @@ from controller.errors import ConfigError
 from controller.tracking import (
     TrackingController,
     TrackingParams,
+    apply_wheel_limit,
     sat,
-    saturate_wheels,
     velocity_rule,
 )
 
@@ -43,6 +43,18 @@ def _gain(name: str, value: float) -> float:
     if not (np.isfinite(value) and value > 0.0):
         raise ConfigError(f"{name} = {value} must be a finite number > 0 [1/s]")
     return value
+
+
+def divide_quietly(num: Array, den: Array) -> Array:
+    """``num / den`` with IEEE ``inf`` or NaN where ``den == 0``, without a warning there.
+
+    ``np.errstate`` is entered only when some ``den`` is zero: on a small batch it
+    costs more than the division.
+    """
+    if np.count_nonzero(den) == den.size:
+        return num / den
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return num / den
 
 
 def fitted_gain(controller: TrackingController, n_d: int = 41, n_phi: int = 73) -> float:
@@ -88,8 +100,7 @@ class ProportionalController:
         p = self.params
         V = velocity_rule(d, p.d_s, p.nu_R, p.b)
         Omega = self.k * np.asarray(phi, dtype=float)
-        V, Omega, _ = saturate_wheels(V, Omega, p.r_w, p.l, p.wheel_speed_max)
-        return V, Omega
+        return apply_wheel_limit(V, Omega, p)
 
 
 @dataclass(frozen=True)
@@ -140,10 +151,8 @@ class AicardiController:
         d = np.asarray(d, dtype=float)
         phi = np.asarray(phi, dtype=float)
         V = p.nu_R * sat(self.gamma * (d - p.d_s) * np.cos(phi) / p.nu_R)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            Omega = self.k * phi + V * np.sin(phi) / d
-        V, Omega, _ = saturate_wheels(V, Omega, p.r_w, p.l, p.wheel_speed_max)
-        return V, Omega
+        Omega = self.k * phi + divide_quietly(V * np.sin(phi), d)
+        return apply_wheel_limit(V, Omega, p)
 
 
 #: Controller names understood by :func:`make_controllers` (and ``fuzzytrack simulate``).

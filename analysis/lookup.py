@@ -24,13 +24,19 @@ the simulator reports it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from analysis.sensing import wrap_angle
 from controller.errors import ConfigError
-from controller.tracking import TrackingController, TrackingParams, saturate_wheels
+from controller.tracking import (
+    TrackingController,
+    TrackingParams,
+    apply_wheel_limit,
+    broadcast_pair,
+)
 
 Array = NDArray[np.float64]
 
@@ -103,31 +109,71 @@ class SampledSurface:
     def params(self) -> TrackingParams:
         return self.exact.params
 
+    @cached_property
+    def corners(self) -> Array:
+        """The table at the four corners of every grid cell, shape ``(M-1, P-1, 4)``.
+
+        ``corners[i, j]`` is ``table[i, j], table[i, j+1], table[i+1, j], table[i+1, j+1]``,
+        so that a query gathers its cell's values at once.
+        """
+        t = self.table
+        return np.stack([t[:-1, :-1], t[:-1, 1:], t[1:, :-1], t[1:, 1:]], axis=-1)
+
     def omega(self, d: ArrayLike, phi: ArrayLike) -> Array:
         """Bilinear interpolation of ``Omega_F`` [rad/s]; ``d`` [m], ``phi`` [rad], one shape."""
-        d, phi = np.broadcast_arrays(np.asarray(d, float), np.asarray(phi, float))
+        d, phi = broadcast_pair(d, phi)
         gd, gp = self.d_grid, self.phi_grid
-        u = (np.clip(d, gd[0], gd[-1]) - gd[0]) / (gd[1] - gd[0])
-        v = (wrap_angle(phi) - gp[0]) / (gp[1] - gp[0])
+        d_lo, phi_lo = float(gd[0]), float(gp[0])  # (Python floats: cheaper operands)
+        u = (d.clip(d_lo, float(gd[-1])) - d_lo) / float(gd[1] - gd[0])
+        v = (wrap_angle(phi) - phi_lo) / float(gp[1] - gp[0])
         i = np.minimum(u.astype(np.intp), len(gd) - 2)
         j = np.minimum(v.astype(np.intp), len(gp) - 2)
         fu, fv = u - i, v - j
-        tab = self.table
-        return (1.0 - fu) * ((1.0 - fv) * tab[i, j] + fv * tab[i, j + 1]) + fu * (
-            (1.0 - fv) * tab[i + 1, j] + fv * tab[i + 1, j + 1]
-        )
+        cell = self.corners[i, j]
+        t00, t01, t10, t11 = cell[..., 0], cell[..., 1], cell[..., 2], cell[..., 3]
+        gv = 1.0 - fv
+        return (1.0 - fu) * (gv * t00 + fv * t01) + fu * (gv * t10 + fv * t11)
 
     def velocity(self, d: ArrayLike, phi: ArrayLike) -> Array:
         """The exact controller's velocity rule [m/s]."""
         return self.exact.velocity(d, phi)
 
+    @cached_property
+    def below_wheel_limit(self) -> bool:
+        """Whether no command of this controller can reach the wheel-speed limit.
+
+        ``|V| <= nu_R`` by the velocity rule, and :meth:`omega` is a weighted sum
+        of its cell's four table values whose weights have absolute values summing
+        to 1 (up to the rounding of the cell coordinates, accounted for below),
+        so ``|Omega_F| <= max |table|``.  The faster wheel then turns at most at
+        ``(nu_R + max |table| l / 2) / r_w`` (:func:`~controller.tracking.peak_wheel_speed`);
+        when that is below the limit, with a margin for rounding, the limit is
+        never active and :meth:`command` skips its check.
+        """
+        p = self.params
+        gd, gp = self.d_grid, self.phi_grid
+        d_step, phi_step = float(gd[1] - gd[0]), float(gp[1] - gp[0])
+        if not (d_step > 0.0 and phi_step > 0.0 and p.r_w > 0.0 and gp[0] <= -np.pi):
+            return False  # not a surface that build() makes: no bound
+        # The largest cell coordinates omega() can compute (wrap_angle is at most pi).
+        u_max = (float(gd[-1]) - float(gd[0])) / d_step
+        v_max = (np.pi - float(gp[0])) / phi_step
+        # At the far end of an axis the position within the last cell may exceed 1
+        # by a rounding error; the weights' absolute values then sum to 1 + 2 * excess.
+        excess_u = max(u_max - (len(gd) - 1), 0.0)
+        excess_v = max(v_max - (len(gp) - 1), 0.0)
+        # NaN cells give NaN commands, which never saturate.
+        table_max = float(np.abs(self.table[~np.isnan(self.table)]).max(initial=0.0))
+        omega_max = (1 + 2 * excess_u) * (1 + 2 * excess_v) * table_max
+        peak = (abs(p.nu_R) + omega_max * abs(p.l) / 2.0) / p.r_w
+        return peak * (1.0 + 1e-9) < p.wheel_speed_max
+
     def command(self, d: ArrayLike, phi: ArrayLike) -> tuple[Array, Array]:
         """Commands ``(V, Omega)`` [m/s, rad/s] after wheel-speed saturation."""
-        p = self.params
-        V, Omega, _ = saturate_wheels(
-            self.velocity(d, phi), self.omega(d, phi), p.r_w, p.l, p.wheel_speed_max
-        )
-        return V, Omega
+        V, Omega = self.velocity(d, phi), self.omega(d, phi)
+        if self.below_wheel_limit:
+            return V, Omega
+        return apply_wheel_limit(V, Omega, self.params)
 
 
 def interpolation_error(surface: SampledSurface, n: int = 20_000, seed: int = 0) -> dict:

@@ -17,7 +17,7 @@ The heading is not wrapped: (20) adds ``Omega * T`` to it, and every consumer
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -68,10 +68,14 @@ def unicycle_rhs(state: Array, V: Array, Omega: Array) -> Array:
         ``[V cos(theta), V sin(theta), Omega]``.
     """
     theta = state[:, 2]
-    return np.stack([V * np.cos(theta), V * np.sin(theta), Omega], axis=1)
+    rate = np.empty(state.shape)
+    rate[:, 0] = V * np.cos(theta)
+    rate[:, 1] = V * np.sin(theta)
+    rate[:, 2] = Omega
+    return rate
 
 
-def euler_step(state: Array, V: Array, Omega: Array, T: float) -> Array:
+def euler_step(state: Array, V: Array, Omega: Array, T: float, out: Array | None = None) -> Array:
     """One step of the paper's forward-Euler map (20).
 
     ``x(k+1) = x(k) + V(k) cos(theta(k)) T``,
@@ -84,18 +88,23 @@ def euler_step(state: Array, V: Array, Omega: Array, T: float) -> Array:
     V, Omega : ndarray, shape (N,)
     T : float
         Sampling period [s].
+    out : ndarray, shape (N, 3), optional
+        Where to write the new states (not ``state`` itself); default a new array.
 
     Returns
     -------
     ndarray, shape (N, 3)
+        ``out`` if given.
     """
     x, y, theta = state[:, 0], state[:, 1], state[:, 2]
-    return np.stack(
-        [x + V * np.cos(theta) * T, y + V * np.sin(theta) * T, theta + Omega * T], axis=1
-    )
+    new = np.empty(state.shape) if out is None else out
+    np.add(x, V * np.cos(theta) * T, out=new[:, 0])
+    np.add(y, V * np.sin(theta) * T, out=new[:, 1])
+    np.add(theta, Omega * T, out=new[:, 2])
+    return new
 
 
-def rk4_step(state: Array, V: Array, Omega: Array, T: float) -> Array:
+def rk4_step(state: Array, V: Array, Omega: Array, T: float, out: Array | None = None) -> Array:
     """One classical Runge-Kutta step of (4) with ``V``, ``Omega`` held over ``[0, T]``.
 
     Parameters and return value are those of :func:`euler_step`.  The local
@@ -106,16 +115,24 @@ def rk4_step(state: Array, V: Array, Omega: Array, T: float) -> Array:
     k2 = unicycle_rhs(state + 0.5 * T * k1, V, Omega)
     k3 = unicycle_rhs(state + 0.5 * T * k2, V, Omega)
     k4 = unicycle_rhs(state + T * k3, V, Omega)
-    return state + (T / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return np.add(state, (T / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4), out=out)
 
 
-_STEPS: dict[str, Callable[[Array, Array, Array, float], Array]] = {
+class Step(Protocol):
+    """The signature of :func:`euler_step` and :func:`rk4_step`."""
+
+    def __call__(
+        self, state: Array, V: Array, Omega: Array, T: float, out: Array | None = None
+    ) -> Array: ...
+
+
+_STEPS: dict[str, Step] = {
     "euler": euler_step,
     "rk4": rk4_step,
 }
 
 
-def stepper(method: str) -> Callable[[Array, Array, Array, float], Array]:
+def stepper(method: str) -> Step:
     """The one-step map called ``method`` (one of :data:`INTEGRATORS`).
 
     Raises

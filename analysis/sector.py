@@ -108,6 +108,15 @@ def line_boxes(mask: NDArray[np.bool_], d: Array, phi0: float = 0.0) -> list[Box
     ]
 
 
+def largest_boxes(found: list[Box], limit: int | None = None) -> list[Box]:
+    """``found`` by decreasing area (m x rad), at most ``limit`` of them.
+
+    Reports list the largest boxes first: they say most about where a condition fails.
+    """
+    ordered = sorted(found, key=lambda b: -(b["d"][1] - b["d"][0]) * (b["phi"][1] - b["phi"][0]))
+    return ordered if limit is None else ordered[:limit]
+
+
 def fraction(mask: NDArray[np.bool_], d: Array, phi: Array) -> float:
     """Area fraction of the grid's rectangle covered by the cells of the flagged nodes."""
     d_lo, d_hi = node_cells(d)

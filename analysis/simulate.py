@@ -11,8 +11,11 @@ starts is one call of :func:`simulate`.  One period ``k`` of the loop (Figure 3)
 3. the commands ``(V, Omega) = controller.command(d_meas, phi_meas)``; a
    non-finite command (Omega is NaN where no fuzzy rule fires) stops the
    simulation with a :class:`SimulationError` naming the time and the state;
-4. the wheel speeds (1)-(2) and whether the wheel limit is active;
-5. the plant step, (20) or RK4 (:mod:`analysis.plant`).
+4. the plant step, (20) or RK4 (:mod:`analysis.plant`).
+
+The wheel speeds (1)-(2) of the applied commands, and whether the wheel limit
+was active, do not feed back into the loop: they are computed for all periods
+at once after it.
 
 Conditions of the paper that fail do not stop a run but are warned about
 (:class:`TrackingConditionWarning`) and recorded in
@@ -314,49 +317,55 @@ def simulate(
     noisy = noise is not None and not noise.is_zero
     unit = noise.unit_noise(n_steps, n_runs, seed) if noisy else None
 
-    samples = np.empty((n_steps + 1, n_runs))
-    periods = np.empty((n_steps, n_runs))
-    rec = Trajectories(
+    state = np.empty((n_steps + 1, n_runs, 3))
+    d, phi = np.empty((n_steps + 1, n_runs)), np.empty((n_steps + 1, n_runs))
+    # Without noise the controller is given the rows of the true (d, phi) themselves.
+    d_meas, phi_meas = (
+        (np.empty((n_steps, n_runs)), np.empty((n_steps, n_runs))) if noisy else (d, phi)
+    )
+    # commands[k] holds (V, Omega) of period k, so that one isfinite call checks both.
+    commands = np.empty((n_steps, 2, n_runs))
+    state[0] = x
+    bar = _Progress(n_steps, sys.stderr) if _show_progress(progress, n_steps * n_runs) else None
+    for k in range(n_steps):
+        d[k], phi[k] = relative_measurement(x, target_xy[k])
+        if noisy:
+            d_meas[k], phi_meas[k] = noise.corrupt(d[k], phi[k], unit[k])
+        command = commands[k]
+        command[0], command[1] = controller.command(d_meas[k], phi_meas[k])
+        finite = np.isfinite(command)
+        if np.count_nonzero(finite) < finite.size:  # (cheaper than finite.all() on small batches)
+            bad = ~finite.all(axis=0)
+            run = int(np.flatnonzero(bad)[0])
+            raise SimulationError(
+                float(t[k]), k, run, x[run].copy(), float(d_meas[k, run]),
+                float(phi_meas[k, run]), int(bad.sum()),
+            )  # fmt: skip
+        x = step(x, command[0], command[1], T, out=state[k + 1])
+        if bar is not None:
+            bar.update(k + 1)
+    d[n_steps], phi[n_steps] = relative_measurement(x, target_xy[n_steps])
+    if not noisy:
+        d_meas, phi_meas = d[:-1].copy(), phi[:-1].copy()
+    V, Omega = commands[:, 0].copy(), commands[:, 1].copy()
+    # The wheel speeds do not feed back: computed once for the whole record.
+    omega_L, omega_R = wheel_speeds(V, Omega, params.r_w, params.l)
+    limit = params.wheel_speed_max * (1.0 - 1e-12)
+    return Trajectories(
         t=t,
-        state=np.empty((n_steps + 1, n_runs, 3)),
+        state=state,
         target=target_xy,
         target_velocity=target.velocity(t),
-        d=samples,
-        phi=samples.copy(),
-        d_measured=periods,
-        phi_measured=periods.copy(),
-        V=periods.copy(),
-        Omega=periods.copy(),
-        omega_L=periods.copy(),
-        omega_R=periods.copy(),
-        saturated=np.empty((n_steps, n_runs), dtype=bool),
+        d=d,
+        phi=phi,
+        d_measured=d_meas,
+        phi_measured=phi_meas,
+        V=V,
+        Omega=Omega,
+        omega_L=omega_L,
+        omega_R=omega_R,
+        saturated=np.maximum(np.abs(omega_L), np.abs(omega_R)) >= limit,
         params=params,
         method=method,
         warnings=tuple(failed),
     )
-    rec.state[0] = x
-    bar = _Progress(n_steps, sys.stderr) if _show_progress(progress, n_steps * n_runs) else None
-    limit = params.wheel_speed_max * (1.0 - 1e-12)
-    for k in range(n_steps):
-        d, phi = relative_measurement(x, target_xy[k])
-        d_meas, phi_meas = noise.corrupt(d, phi, unit[k]) if noisy else (d, phi)
-        V, Omega = controller.command(d_meas, phi_meas)
-        bad = ~(np.isfinite(V) & np.isfinite(Omega))
-        if bad.any():
-            run = int(np.flatnonzero(bad)[0])
-            raise SimulationError(
-                float(t[k]), k, run, x[run].copy(), float(d_meas[run]), float(phi_meas[run]),
-                int(bad.sum()),
-            )  # fmt: skip
-        omega_L, omega_R = wheel_speeds(V, Omega, params.r_w, params.l)
-        rec.d[k], rec.phi[k] = d, phi
-        rec.d_measured[k], rec.phi_measured[k] = d_meas, phi_meas
-        rec.V[k], rec.Omega[k] = V, Omega
-        rec.omega_L[k], rec.omega_R[k] = omega_L, omega_R
-        rec.saturated[k] = np.maximum(np.abs(omega_L), np.abs(omega_R)) >= limit
-        x = step(x, V, Omega, T)
-        rec.state[k + 1] = x
-        if bar is not None:
-            bar.update(k + 1)
-    rec.d[n_steps], rec.phi[n_steps] = relative_measurement(x, target_xy[n_steps])
-    return rec

@@ -69,9 +69,23 @@ class TrackingParams:
     wheel_speed_max: float = float("inf")
 
 
+def broadcast_pair(a: ArrayLike, b: ArrayLike) -> tuple[Array, Array]:
+    """Two inputs as float arrays of one shape, ``np.broadcast_arrays`` if they differ.
+
+    Inputs of one shape (the simulator's case) are returned as they are:
+    broadcasting them would cost more than a small batch's arithmetic.
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    if a.shape == b.shape:
+        return a, b
+    a, b = np.broadcast_arrays(a, b)
+    return a, b
+
+
 def sat(u: ArrayLike) -> Array:
     """Unit saturation ``clip(u, -1, 1)``."""
-    return np.clip(np.asarray(u, dtype=float), -1.0, 1.0)
+    return np.asarray(u, dtype=float).clip(-1.0, 1.0)
 
 
 def velocity_rule(d: ArrayLike, d_s: float, nu_R: float, b: float) -> Array:
@@ -90,13 +104,25 @@ def velocity_rule(d: ArrayLike, d_s: float, nu_R: float, b: float) -> Array:
 def wheel_speeds(V: ArrayLike, Omega: ArrayLike, r_w: float, l: float) -> tuple[Array, Array]:
     """Wheel angular speeds ``(omega_L, omega_R)`` [rad/s] from (1)-(2), theta CCW.
 
-    Inverts ``V = r_w/2 (omega_L + omega_R)``, ``Omega = r_w/l (omega_R - omega_L)``.
+    Inverts ``V = r_w/2 (omega_L + omega_R)``, ``Omega = r_w/l (omega_R - omega_L)``:
+    ``omega_L = (V - Omega l / 2) / r_w`` and ``omega_R = (V + Omega l / 2) / r_w``.
     """
     V = np.asarray(V, dtype=float)
-    Omega = np.asarray(Omega, dtype=float)
-    omega_L = (V - Omega * l / 2.0) / r_w
-    omega_R = (V + Omega * l / 2.0) / r_w
-    return omega_L, omega_R
+    turn = np.asarray(Omega, dtype=float) * l / 2.0  # ground speed of a wheel from Omega [m/s]
+    return (V - turn) / r_w, (V + turn) / r_w
+
+
+def peak_wheel_speed(V: ArrayLike, Omega: ArrayLike, r_w: float, l: float) -> Array:
+    """Speed of the faster wheel, ``(|V| + |Omega| l / 2) / r_w`` [rad/s], from (1)-(2).
+
+    This is ``max(|omega_L|, |omega_R|)`` of :func:`wheel_speeds` bit for bit
+    whenever ``V`` is finite: rounding is monotone and symmetric in sign, so the
+    larger of ``|V - Omega l / 2|`` and ``|V + Omega l / 2|`` rounds exactly like
+    ``|V| + |Omega l / 2|``.  (Only for ``V`` and ``Omega`` both infinite is it
+    ``inf`` where the two wheel speeds would give NaN.)
+    """
+    turn = np.asarray(Omega, dtype=float) * l / 2.0
+    return (np.abs(V) + np.abs(turn)) / r_w
 
 
 def body_speeds(
@@ -123,14 +149,29 @@ def saturate_wheels(
     saturated : ndarray of bool
         Where the limit was active.
     """
-    V = np.asarray(V, dtype=float)
-    Omega = np.asarray(Omega, dtype=float)
-    omega_L, omega_R = wheel_speeds(V, Omega, r_w, l)
-    peak = np.maximum(np.abs(omega_L), np.abs(omega_R))
+    V, Omega = broadcast_pair(V, Omega)
+    peak = peak_wheel_speed(V, Omega, r_w, l)
     saturated = peak > wheel_speed_max
-    with np.errstate(invalid="ignore", divide="ignore"):
-        scale = np.where(saturated, wheel_speed_max / peak, 1.0)
+    scale = 1.0
+    if np.count_nonzero(saturated):
+        # There the limit is finite and below the peak, so the quotient is in [0, 1).
+        scale = np.divide(wheel_speed_max, peak, out=np.ones(peak.shape), where=saturated)
     return V * scale, Omega * scale, saturated
+
+
+def apply_wheel_limit(V: Array, Omega: Array, params: TrackingParams) -> tuple[Array, Array]:
+    """A controller's commands ``(V, Omega)`` after :func:`saturate_wheels` with ``params``.
+
+    For the ``command`` methods, which own the arrays ``V`` and ``Omega`` they
+    computed: where no wheel saturates (the common case) they are returned as
+    they are, without the copies :func:`saturate_wheels` makes.
+    """
+    p = params
+    limit_active = peak_wheel_speed(V, Omega, p.r_w, p.l) > p.wheel_speed_max
+    if np.shape(V) == np.shape(Omega) and not np.count_nonzero(limit_active):
+        return V, Omega
+    V, Omega, _ = saturate_wheels(V, Omega, p.r_w, p.l, p.wheel_speed_max)
+    return V, Omega
 
 
 @dataclass(frozen=True)
@@ -159,9 +200,7 @@ class TrackingController:
         d, phi : array_like, same shape
             Distance [m] and line-of-sight angle [rad].
         """
-        d = np.asarray(d, dtype=float)
-        phi = np.asarray(phi, dtype=float)
-        d, phi = np.broadcast_arrays(d, phi)
+        d, phi = broadcast_pair(d, phi)
         to_fis = np.degrees if self.angle_unit == "deg" else np.asarray
         x = np.stack([d.ravel(), to_fis(phi).ravel()], axis=1)
         out = self.fis.evaluate(x)[:, 0]
@@ -174,14 +213,10 @@ class TrackingController:
 
     def velocity(self, d: ArrayLike, phi: ArrayLike) -> Array:
         """Linear velocity from the distance rule [m/s] (independent of ``phi``)."""
-        d, _ = np.broadcast_arrays(np.asarray(d, dtype=float), np.asarray(phi, dtype=float))
+        d, _ = broadcast_pair(d, phi)
         p = self.params
         return velocity_rule(d, p.d_s, p.nu_R, p.b)
 
     def command(self, d: ArrayLike, phi: ArrayLike) -> tuple[Array, Array]:
         """Commands ``(V, Omega)`` [m/s, rad/s] after wheel-speed saturation."""
-        p = self.params
-        V, Omega, _ = saturate_wheels(
-            self.velocity(d, phi), self.omega(d, phi), p.r_w, p.l, p.wheel_speed_max
-        )
-        return V, Omega
+        return apply_wheel_limit(self.velocity(d, phi), self.omega(d, phi), self.params)

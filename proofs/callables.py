@@ -163,6 +163,16 @@ def _numpy(name: str) -> Callable[..., tuple[Array, ...]]:
     return evaluate
 
 
+def build_all() -> None:
+    """Build every numpy callable now (the sympy derivations behind them included).
+
+    They are otherwise built on first use; building them up front (about 2 s) lets
+    processes forked afterwards inherit them instead of each deriving its own.
+    """
+    for name in _SPECS:
+        _numpy(name)
+
+
 def _positive(
     name: str, value: ArrayLike, why: str = "the error dynamics are singular at d = 0"
 ) -> None:

@@ -134,7 +134,7 @@ def _regions_table(result: dict) -> str:
 def _report(args: argparse.Namespace, config) -> dict:
     from reports.bench_report import bench_report
 
-    return bench_report()
+    return bench_report(quick_repeats=args.repeats)
 
 
 def _report_table(result: dict) -> str:

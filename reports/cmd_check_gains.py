@@ -29,6 +29,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from reports.background import Background
 from reports.cmd_surface import add_source_arguments, check_grid_argument, prepare_out
 
 DEFAULT_GRID = (201, 361)
@@ -221,64 +222,6 @@ def proofs_stage(config, grid: tuple[int, int], lam: float) -> dict:
         "paper": gb.paper_required(dpos, p.nu_R, p.nu_T, lam),
         "corrected": gb.corrected_required(dpos, phi, p.d_s, p.b, p.nu_R, p.nu_T, lam),
     }
-
-
-class Background:
-    """``fn(*args)`` computed in a forked child process (inline where fork is unavailable).
-
-    :meth:`result` returns its value or re-raises its exception; :meth:`cancel` stops it.
-    """
-
-    def __init__(self, fn, *args) -> None:
-        import multiprocessing as mp
-
-        self._proc = None
-        if "fork" not in mp.get_all_start_methods():
-            try:
-                self._value = (True, fn(*args))
-            except Exception as exc:  # re-raised by result(), as from the child
-                self._value = (False, exc)
-            return
-        ctx = mp.get_context("fork")
-        sys.stdout.flush()  # a forked child must not repeat buffered output
-        sys.stderr.flush()
-        self._recv, send = ctx.Pipe(duplex=False)
-        self._proc = ctx.Process(target=_child, args=(send, fn, args), daemon=True)
-        self._proc.start()
-        send.close()
-
-    def result(self):
-        if self._proc is not None:
-            try:
-                self._value = self._recv.recv()
-            except EOFError:
-                raise RuntimeError(
-                    f"background process exited with {self._proc.exitcode}"
-                ) from None
-            finally:
-                self._proc.join()
-                self._proc = None
-        ok, value = self._value
-        if not ok:
-            raise value
-        return value
-
-    def cancel(self) -> None:
-        if self._proc is not None:
-            self._proc.terminate()
-            self._proc.join()
-            self._proc = None
-
-
-def _child(send, fn, args) -> None:
-    try:
-        send.send((True, fn(*args)))
-    except KeyboardInterrupt:  # the parent reports the interruption
-        pass
-    except Exception as exc:
-        send.send((False, exc))
-    finally:
-        send.close()
 
 
 def _document(
@@ -499,12 +442,13 @@ def _deg(x: float) -> str:
 
 
 def _box_lines(bxs: list[dict], indent: str = "    ") -> list[str]:
-    """The largest boxes first (by area in m x deg), at most ``BOXES_SHOWN``."""
-    bxs = sorted(bxs, key=lambda b: -(b["d"][1] - b["d"][0]) * (b["phi"][1] - b["phi"][0]))
+    """The largest boxes first (by area), at most ``BOXES_SHOWN``."""
+    from analysis.sector import largest_boxes
+
     lines = [
         f"{indent}d in [{b['d'][0]:.4g}, {b['d'][1]:.4g}] m, phi in "
         f"[{math.degrees(b['phi'][0]):.4g}, {math.degrees(b['phi'][1]):.4g}] deg"
-        for b in bxs[:BOXES_SHOWN]
+        for b in largest_boxes(bxs, BOXES_SHOWN)
     ]
     if len(bxs) > BOXES_SHOWN:
         lines.append(f"{indent}... and {len(bxs) - BOXES_SHOWN} more boxes (see the JSON)")
@@ -624,7 +568,7 @@ def verdict_text(doc: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     import json
 
-    from reports.plots_surface import atomic_write
+    from reports.figures import atomic_write
 
     start = time.perf_counter()
     config = _configure(args)

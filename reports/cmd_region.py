@@ -39,7 +39,8 @@ GAIN_CURVE_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.99)
 #: Analysis settings: the default, and ``--quick`` (coarse, for a first look and tests).
 #: grid: node spacing (d [m], phi [deg]); lambdas: (lo, hi, n) geometric; min_width and
 #: paper_min_width: branch-and-bound boxes (d [m], phi [rad]) for the corrected candidate
-#: and for the paper's claim; sim: simulation starts and horizon [s].
+#: and for the paper's claim; sim: simulation starts and horizon [s]; noise_grid: node
+#: spacing of the noise gain curve (d [m], phi [deg]).
 SETTINGS = {
     "default": {
         "grid": (0.025, 1.0),
@@ -49,6 +50,7 @@ SETTINGS = {
         "sim": {"n_starts": 8, "duration": 40.0},
         "gain_fractions": GAIN_CURVE_FRACTIONS,
         "noise_fractions": (0.0, 0.02, 0.05, 0.1, 0.2, 0.5),
+        "noise_grid": (0.05, 2.0),
     },
     "quick": {
         "grid": (0.1, 3.0),
@@ -58,6 +60,7 @@ SETTINGS = {
         "sim": {"n_starts": 3, "duration": 15.0},
         "gain_fractions": (0.0, 0.25, 0.5, 0.75),
         "noise_fractions": (0.0, 0.05),
+        "noise_grid": (0.1, 4.0),
     },
 }
 
@@ -149,11 +152,13 @@ def _lam_choice(args, search) -> tuple[float, str]:
     return 1.0, "no lambda of the search gave a region; lambda = 1 shown"
 
 
-def region_document(args: argparse.Namespace, config) -> dict:
+def region_document(args: argparse.Namespace, config, *, all_figures: bool = True) -> dict:
     """Run the analysis the arguments ask for on ``config``; figures and JSON to ``args.out``.
 
     Returns the JSON document (also what ``--json`` prints); :func:`run` and the
-    stability report both call it.
+    stability report both call it.  With ``all_figures=False`` (the quick report)
+    the lambda search and the noise gain curve are not plotted; their numbers stay
+    in the document.
     """
     import json
     import math
@@ -246,7 +251,11 @@ def region_document(args: argparse.Namespace, config) -> dict:
     try:
         check_enclosable(controller.fis)
         noise_curve = R.noise_gain_curve(
-            controller, base, domain, np.array(settings["noise_fractions"])
+            controller,
+            base,
+            domain,
+            np.array(settings["noise_fractions"]),
+            spacing=(settings["noise_grid"][0], math.radians(settings["noise_grid"][1])),
         )
     except UnsupportedSystemError as exc:
         noise_curve = {"skipped": str(exc)}
@@ -288,11 +297,12 @@ def region_document(args: argparse.Namespace, config) -> dict:
             points=paper["counterexamples"],
         )
     )
-    files.append(
-        plots.plot_lambda_search(
-            search.as_dict(), f"Lambda search\n[{label}]", out / f"{tag}_lambda.png"
+    if all_figures:
+        files.append(
+            plots.plot_lambda_search(
+                search.as_dict(), f"Lambda search\n[{label}]", out / f"{tag}_lambda.png"
+            )
         )
-    )
     if sim.get("checked"):
         files.append(
             plots.plot_level_traces(
@@ -312,7 +322,7 @@ def region_document(args: argparse.Namespace, config) -> dict:
             limit=(params.nu_R, f"nu_R = {params.nu_R:g} m/s"),
         )
     )
-    if "skipped" not in noise_curve:
+    if all_figures and "skipped" not in noise_curve:
         files.append(
             plots.plot_gain_curve(
                 noise_curve,

@@ -3,55 +3,79 @@
 from __future__ import annotations
 
 import argparse
+import importlib
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
+
+
+def _lazy(module: str, name: str) -> Callable:
+    """``module.name``, imported on the first call.
+
+    The report's steps import their modules only when they run, so the work
+    started first (the simulations, which need little) is forked before the rest
+    of the toolkit (sympy, CasADi, scipy.interpolate) has been imported.
+    """
+
+    def call(*args: Any) -> Any:
+        return getattr(importlib.import_module(module), name)(*args)
+
+    call.__qualname__ = call.__name__ = f"{module}.{name}"
+    return call
 
 
 def report_steps() -> list:
     """The report's sections, in reading order."""
-    from reports import (
-        section_analysis,
-        section_proofs,
-        section_regions,
-        section_simulation,
-        section_system,
-        section_verdicts,
-    )
     from reports.report import Step
 
+    system = "reports.section_system"
+    proofs = "reports.section_proofs"
+    analysis = "reports.section_analysis"
+    regions = "reports.section_regions"
+    simulation = "reports.section_simulation"
+    verdicts = "reports.section_verdicts"
     return [
-        Step("system", "The system analysed", section_system.build),
+        Step("system", "The system analysed", _lazy(system, "build")),
         Step(
             "derivation",
             "The derivation check",
-            section_proofs.build_derivation,
-            section_proofs.prepare,
+            _lazy(proofs, "build_derivation"),
+            _lazy(proofs, "prepare"),
         ),
-        Step("surface", "Control surface and k(d, phi)", section_analysis.build_surface),
-        Step("proof", "The proof of Theorem 1", section_proofs.build_proof),
-        Step("gains", "Gain bounds of the proof", section_analysis.build_gains),
-        Step("lyapunov", "Lyapunov-derivative maps", section_analysis.build_lyapunov),
+        Step(
+            "surface",
+            "Control surface and k(d, phi)",
+            _lazy(analysis, "build_surface"),
+            _lazy(analysis, "prepare_surface"),
+            priority=-1,
+        ),
+        Step("proof", "The proof of Theorem 1", _lazy(proofs, "build_proof")),
+        Step("gains", "Gain bounds of the proof", _lazy(analysis, "build_gains")),
+        Step("lyapunov", "Lyapunov-derivative maps", _lazy(analysis, "build_lyapunov")),
         Step(
             "regions",
             "Regions and bounds",
-            section_regions.build,
-            section_regions.prepare,
+            _lazy(regions, "build"),
+            _lazy(regions, "prepare"),
             priority=1,
         ),
-        Step("local", "Local and sampled-time analysis", section_analysis.build_local),
+        Step("local", "Local and sampled-time analysis", _lazy(analysis, "build_local")),
         Step(
             "simulation",
             "Closed-loop simulation",
-            section_simulation.build,
-            section_simulation.prepare,
+            _lazy(simulation, "build"),
+            _lazy(simulation, "prepare"),
+            priority=2,
         ),
-        Step("prediction", "Prediction versus simulation", section_verdicts.build_prediction),
+        Step("prediction", "Prediction versus simulation", _lazy(verdicts, "build_prediction")),
         Step(
             "noise",
             "Noise robustness",
-            section_simulation.build_noise,
-            section_simulation.prepare_noise,
+            _lazy(simulation, "build_noise"),
+            _lazy(simulation, "prepare_noise"),
+            priority=2,
         ),
-        Step("summary", "Summary", section_verdicts.build_summary),
+        Step("summary", "Summary", _lazy(verdicts, "build_summary")),
     ]
 
 

@@ -129,7 +129,8 @@ def run(args: argparse.Namespace) -> int:
 
     from analysis.surface import default_grid, sample_surface
     from controller.config import resolve_config
-    from reports.plots_surface import atomic_write, plot_surface_3d, plot_surface_map
+    from reports.figures import atomic_write
+    from reports.plots_surface import plot_surface_3d, plot_surface_map
 
     config = resolve_config(args.config, args.fis)
     nd, nphi = check_grid_argument(args.grid)

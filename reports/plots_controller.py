@@ -12,6 +12,7 @@ import numpy as np
 
 from controller.engine import Mamdani
 from controller.variable import Variable
+from reports.figures import save_figure
 
 
 def _plot_variable(ax: plt.Axes, var: Variable, unit: str, role: str) -> None:
@@ -62,6 +63,4 @@ def plot_membership(fis: Mamdani, units: dict[str, str], path: Path) -> Path:
         _plot_variable(ax, var, units.get(var.name, ""), role)
     fig.suptitle(f"Membership functions of '{fis.name}'", fontsize=12)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

@@ -7,7 +7,7 @@ radians).  The regions are drawn as level curves of the corrected candidate
 level ``W = c*`` (solid); the excluded neighbourhood of the target set is
 hatched.  Every title carries the tier label (``sampled``, ``optimised``,
 ``certified``).  Figures are written atomically
-(:func:`reports.plots_surface.save_figure`).
+(:func:`reports.figures.save_figure`).
 """
 
 from __future__ import annotations
@@ -24,12 +24,14 @@ from matplotlib.collections import PolyCollection
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
+from matplotlib.ticker import FuncFormatter, NullLocator
 from numpy.typing import NDArray
 
 from analysis.candidates import Candidate
 from analysis.certify import COUNTEREXAMPLE, PROVEN, UNDECIDED, UNREFINED, Certificate
 from analysis.levels import Domain, Levels
-from reports.plots_surface import PHI_TICKS, save_figure
+from reports.figures import save_figure
+from reports.plots_surface import PHI_TICKS
 
 Array = NDArray[np.float64]
 
@@ -351,7 +353,11 @@ def plot_level_traces(
         ax.axhline(levels.ultimate_bound, color="k", linestyle="--", lw=1.2, label="b* (bound)")
         ax.set_title(f"target: {name}", fontsize=9)
         ax.set_xlabel("time t [s]")
-        ax.grid(True, which="both", alpha=0.3)
+        # decades only, labelled in plain numbers: minor ticks over eight decades and
+        # mathtext labels would cost more than the rest of the figure
+        ax.yaxis.set_minor_locator(NullLocator())
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.grid(True, alpha=0.3)
     axes[0][0].set_ylabel("W(d(t), phi(t))")
     axes[0][0].legend(
         handles=[

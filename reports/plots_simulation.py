@@ -20,6 +20,7 @@ import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
 
 from analysis.simulate import Trajectories
+from reports.figures import save_figure
 
 #: Runs drawn individually; the rest of a batch is summarised.
 MAX_LINES = 8
@@ -40,13 +41,6 @@ def _colors(n: int) -> list:
 
 def _instants(result: Trajectories, count: int = N_INSTANTS) -> np.ndarray:
     return np.linspace(0, len(result.t) - 1, count).round().astype(int)
-
-
-def _save(fig, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return path
 
 
 def plot_xy(result: Trajectories, labels: Sequence[str], title: str, path: Path) -> Path:
@@ -107,7 +101,7 @@ def plot_xy(result: Trajectories, labels: Sequence[str], title: str, path: Path)
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
-    return _save(fig, path)
+    return save_figure(fig, path, crop=True)
 
 
 def _band(ax, t: np.ndarray, values: np.ndarray, legend: bool) -> None:
@@ -151,7 +145,7 @@ def plot_time_histories(
     axes[-1].set_xlabel("time t [s]")
     fig.suptitle(title)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_noise(result: Trajectories, run: int, label: str, title: str, path: Path) -> Path:
@@ -172,7 +166,7 @@ def plot_noise(result: Trajectories, run: int, label: str, title: str, path: Pat
     axes[-1].set_xlabel("time t [s]")
     fig.suptitle(f"{title}\nrun: {label}")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_compare(
@@ -199,7 +193,7 @@ def plot_compare(
     axes[-1, 1].set_xlabel("time t [s]")
     fig.suptitle(title)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def animate(

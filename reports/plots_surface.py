@@ -3,13 +3,11 @@
 Every figure has ``d`` [m] on the horizontal axis and, where it is a map, the
 line-of-sight angle ``phi`` on the vertical axis **in degrees** (the analysis
 itself is in radians; degrees read better on a plot).  Figures are written
-atomically (:func:`save_figure`): a PNG either appears complete or not at all.
+atomically (:func:`reports.figures.save_figure`): a PNG either appears complete or not at all.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -24,45 +22,11 @@ from numpy.typing import NDArray
 
 from analysis.sector import fraction
 from analysis.surface import Surface
+from reports.figures import save_figure
 
 Array = NDArray[np.float64]
 
-DPI = 130
 PHI_TICKS = np.arange(-180, 181, 45)
-
-
-def atomic_write(path: Path, write) -> Path:
-    """Call ``write(tmp_path)`` on a temporary file beside ``path``, then rename it over.
-
-    Parameters
-    ----------
-    path : Path
-        Destination.
-    write : callable
-        ``write(tmp: Path) -> None`` writes the whole content to ``tmp``.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
-def save_figure(fig: plt.Figure, path: Path) -> Path:
-    """Write ``fig`` as PNG atomically and close it."""
-    try:
-        return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=DPI, format="png"))
-    finally:
-        plt.close(fig)
 
 
 def _phi_axis(ax: plt.Axes, phi_deg: Array) -> None:

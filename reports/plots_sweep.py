@@ -31,6 +31,8 @@ from matplotlib.colors import Normalize
 from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
 from numpy.typing import NDArray
 
+from reports.figures import save_figure
+
 Array = NDArray[np.float64]
 
 #: Axis labels of the named parameters (SI units).
@@ -191,13 +193,6 @@ def _log_axis(ax: plt.Axes, axis, values: Array) -> None:
     axis.set_minor_locator(NullLocator())
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return path
-
-
 def _averaged(names: Sequence[str]) -> str:
     return f" (mean over {', '.join(names)})" if names else ""
 
@@ -267,7 +262,7 @@ def plot_heatmap(
     missing = int(np.isnan(z).sum())
     note = f"; hatched: {missing} cells failed or missing" if missing else ""
     ax.set_title(f"{title}\n{metric_label(metric)}{_averaged(averaged)}{note}", fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path, crop=True)
 
 
 def plot_against(
@@ -327,7 +322,7 @@ def plot_against(
     ax.set_ylabel(metric_label(metric))
     ax.grid(alpha=0.3)
     ax.set_title(f"{title}\n{metric_label(metric)}{_averaged(averaged)}", fontsize=10)
-    return _save(fig, path)
+    return save_figure(fig, path, crop=True)
 
 
 def plot_question(answer: dict[str, Any], title: str, path: Path) -> Path:
@@ -369,7 +364,7 @@ def plot_question(answer: dict[str, Any], title: str, path: Path) -> Path:
     wrapped = textwrap.fill(answer["statement"], 100)
     head = textwrap.fill(title + (f", at {where}" if where else ""), 100)
     ax.set_title(f"{head}\n{wrapped}", fontsize=9.5)
-    return _save(fig, path)
+    return save_figure(fig, path, crop=True)
 
 
 #: Heat-map metrics drawn by default, per task present in the spec.

@@ -15,13 +15,11 @@ from __future__ import annotations
 
 import json
 import math
-import multiprocessing
 import os
 import shutil
 import sys
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -31,7 +29,9 @@ import numpy as np
 
 from controller.config import Config
 from controller.errors import FuzzyTrackError
+from reports.background import Background
 from reports.document import Section, render_html, render_markdown
+from reports.figures import quick_resolution
 
 REPORT_TITLE = "fuzzytrack stability report"
 
@@ -58,6 +58,10 @@ class ReportContext:
         JSON-ready results of the sections built so far, by section key.
     cache : dict
         Intermediate Python objects shared between sections (not written out).
+    work : dict
+        Work running in worker processes, by key (:func:`submit`).
+    worker_seconds : dict
+        Time each collected piece of work took in its worker [s].
     """
 
     config: Config
@@ -66,6 +70,8 @@ class ReportContext:
     figures: Path
     results: dict[str, Any] = field(default_factory=dict)
     cache: dict[str, Any] = field(default_factory=dict)
+    work: dict[str, Background] = field(default_factory=dict)
+    worker_seconds: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -75,7 +81,9 @@ class Step:
     ``prepare(ctx)``, if given, runs before any section is built; a step uses it
     to start its heavy work in a worker process (:func:`submit`) and collects
     the result in ``build``, so independent steps use both cores.  Steps with a
-    higher ``priority`` are prepared first (the longest work should start first).
+    higher ``priority`` are prepared first: work that needs nothing shared starts
+    at once, and a prepare that builds shared state (sympy derivations) runs before
+    the work forked later, which inherits it.
     """
 
     key: str
@@ -85,19 +93,21 @@ class Step:
     priority: int = 0
 
 
-#: Worker processes for the steps' background work (the machine has two cores).
-WORKERS = 2
+def submit(ctx: ReportContext, key: str, fn: Callable[..., Any], *args: Any) -> None:
+    """Start ``fn(*args)`` now in a forked worker process; :func:`collect` gets its value.
+
+    Each piece of work gets its own child, forked at this call, so it inherits what
+    the report has computed so far (prepare steps may warm shared caches first).
+    """
+    ctx.work[key] = Background(fn, *args)
 
 
-def submit(ctx: ReportContext, fn: Callable[..., Any], *args: Any) -> Future:
-    """Run ``fn(*args)`` in the report's worker pool (forked: nothing is re-imported)."""
-    pool = ctx.cache.get("pool")
-    if pool is None:
-        methods = multiprocessing.get_all_start_methods()
-        context = multiprocessing.get_context("fork" if "fork" in methods else None)
-        pool = ProcessPoolExecutor(max_workers=WORKERS, mp_context=context)
-        ctx.cache["pool"] = pool
-    return pool.submit(fn, *args)
+def collect(ctx: ReportContext, key: str) -> Any:
+    """The value of the work :func:`submit` started under ``key`` (waits for it)."""
+    work = ctx.work[key]
+    value = work.result()
+    ctx.worker_seconds[key] = round(work.seconds, 3)
+    return value
 
 
 def to_json_ready(value: Any) -> Any:
@@ -123,10 +133,17 @@ def to_json_ready(value: Any) -> Any:
 
 
 def _shutdown(ctx: ReportContext) -> None:
-    """Stop the worker pool (pending work is cancelled, running work awaited)."""
-    pool = ctx.cache.pop("pool", None)
-    if pool is not None:
-        pool.shutdown(wait=True, cancel_futures=True)
+    """Stop every worker process still running (after a failure or an interruption)."""
+    for work in ctx.work.values():
+        work.cancel()
+
+
+def _done(ctx: ReportContext, step: Step, timings: dict[str, float]) -> str:
+    """``done in X s``, and the time its work took in a worker process, if any."""
+    text = f"done in {timings[step.key]:.1f} s"
+    if step.key in ctx.worker_seconds:
+        text += f" (its work: {ctx.worker_seconds[step.key]:.1f} s in a worker process)"
+    return text
 
 
 def _progress(message: str) -> None:
@@ -146,6 +163,42 @@ def _replace_dir(new: Path, target: Path) -> None:
         raise
     if backup.exists():
         shutil.rmtree(backup, ignore_errors=True)
+
+
+def _build_sections(
+    ctx: ReportContext, steps: Sequence[Step], sections: list[Section], timings: dict[str, float]
+) -> None:
+    """Prepare every step (highest priority first), then build each in order, with progress."""
+    ranked = sorted(enumerate(steps, 1), key=lambda item: -item[1].priority)
+    for number, step in ranked:
+        if step.prepare is not None:
+            _progress(f"[{number}/{len(steps)}] {step.title}: starting ...")
+            t0 = time.perf_counter()
+            try:
+                step.prepare(ctx)
+            except Exception as exc:
+                raise ReportError(
+                    f"step {number}/{len(steps)} '{step.title}' failed to start: "
+                    f"{type(exc).__name__}: {exc}"
+                ) from exc
+            timings[f"{step.key}.prepare"] = round(time.perf_counter() - t0, 3)
+            _progress(
+                f"[{number}/{len(steps)}] {step.title}: started in "
+                f"{timings[f'{step.key}.prepare']:.1f} s"
+            )
+    for number, step in enumerate(steps, 1):
+        _progress(f"[{number}/{len(steps)}] {step.title} ...")
+        t0 = time.perf_counter()
+        try:
+            section, data = step.build(ctx)
+        except Exception as exc:
+            raise ReportError(
+                f"step {number}/{len(steps)} '{step.title}' failed: {type(exc).__name__}: {exc}"
+            ) from exc
+        ctx.results[step.key] = to_json_ready(data)
+        sections.append(section)
+        timings[step.key] = round(time.perf_counter() - t0, 3)
+        _progress(f"[{number}/{len(steps)}] {step.title}: {_done(ctx, step, timings)}")
 
 
 def build_report(
@@ -186,33 +239,17 @@ def build_report(
     timings: dict[str, float] = {}
     started = time.perf_counter()
     try:
-        ranked = sorted(enumerate(steps, 1), key=lambda item: -item[1].priority)
-        for number, step in ranked:
-            if step.prepare is not None:
-                try:
-                    step.prepare(ctx)
-                except Exception as exc:
-                    raise ReportError(
-                        f"step {number}/{len(steps)} '{step.title}' failed to start: "
-                        f"{type(exc).__name__}: {exc}"
-                    ) from exc
-        for number, step in enumerate(steps, 1):
-            _progress(f"[{number}/{len(steps)}] {step.title} ...")
-            t0 = time.perf_counter()
-            try:
-                section, data = step.build(ctx)
-            except Exception as exc:
-                raise ReportError(
-                    f"step {number}/{len(steps)} '{step.title}' failed: "
-                    f"{type(exc).__name__}: {exc}"
-                ) from exc
-            ctx.results[step.key] = to_json_ready(data)
-            sections.append(section)
-            timings[step.key] = round(time.perf_counter() - t0, 3)
-            _progress(f"[{number}/{len(steps)}] {step.title}: done in {timings[step.key]:.1f} s")
+        with quick_resolution(quick):
+            _build_sections(ctx, steps, sections, timings)
         preamble = (
             f"Configuration `{config.source}` (hash `{config.hash()[:16]}`), seed {seed}, "
-            f"{'quick' if quick else 'full'} analysis. Every number and verdict below is "
+            + (
+                "quick analysis (coarser grids, fewer starts, the key figures only; run "
+                "without `--quick` for the full analysis). "
+                if quick
+                else "full analysis. "
+            )
+            + "Every number and verdict below is "
             "computed; `report.json` holds them all. Evidence is labelled by tier: "
             "**sampled** (a grid: evidence, not proof), **optimised** (a local numerical "
             "search), **certified** (interval branch-and-bound: a proof)."
@@ -227,6 +264,7 @@ def build_report(
             "run": {
                 "timestamp": datetime.now(UTC).isoformat(timespec="seconds"),
                 "timings_s": timings,
+                "worker_s": ctx.worker_seconds,
                 "total_s": round(time.perf_counter() - started, 3),
             },
         }

@@ -9,13 +9,16 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 from typing import Any
 
+from analysis.sector import largest_boxes
 from analysis.surface import default_grid, sample_surface
+from controller.config import Config
 from reports.cmd_check_gains import analyse
 from reports.document import Figure, Paragraph, Section, Table
 from reports.plots_surface import plot_surface_3d, plot_surface_map
-from reports.report import ReportContext
+from reports.report import ReportContext, collect, submit
 
 #: Sampling grid (n_d, n_phi) of the surface analysis: (quick, full).
 GRID = {True: (101, 181), False: (201, 361)}
@@ -28,35 +31,47 @@ def _deg(rad: float) -> str:
 
 
 def _boxes_table(boxes: list[dict], caption: str, limit: int = 8) -> Table:
-    ordered = sorted(boxes, key=lambda b: -(b["d"][1] - b["d"][0]) * (b["phi"][1] - b["phi"][0]))[
-        :limit
-    ]
     rows = tuple(
         (f"[{b['d'][0]:.3g}, {b['d'][1]:.3g}]", f"[{_deg(b['phi'][0])}, {_deg(b['phi'][1])}]")
-        for b in ordered
+        for b in largest_boxes(boxes, limit)
     )
     more = f" ({len(boxes) - limit} smaller boxes in report.json)" if len(boxes) > limit else ""
     return Table(("d [m]", "phi [deg]"), rows, caption + more)
 
 
-def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """The surface section: Omega_F, k(d, phi), k <= 0, epsilon, Lemma 1."""
-    config = ctx.config
-    grid = GRID[ctx.quick]
-    doc, _ = analyse(config, LAMBDA, grid, 0.0, ctx.figures, time.perf_counter())
+def prepare_surface(ctx: ReportContext) -> None:
+    """Start the surface analysis in a worker process.
+
+    It is prepared last, so that the worker inherits the proofs' callables built
+    for the region analysis (:func:`reports.section_regions.prepare`).
+    """
+    submit(ctx, "surface", surface_analysis, ctx.config, ctx.quick, ctx.figures)
+
+
+def surface_analysis(config: Config, quick: bool, figures: Path) -> dict[str, Any]:
+    """The document of ``fuzzytrack check-gains`` on the report's grid, and the surface plots."""
+    doc, _ = analyse(config, LAMBDA, GRID[quick], 0.0, figures, time.perf_counter())
     surface = sample_surface(config.controller, *default_grid(config.controller, 61, 121))
     name = config.fis.name
-    plot_surface_3d(
-        surface,
-        ctx.figures / "surface_3d.png",
-        f"Control surface $\\Omega_F(d, \\varphi)$ of '{name}'",
-    )
+    if not quick:
+        plot_surface_3d(
+            surface,
+            figures / "surface_3d.png",
+            f"Control surface $\\Omega_F(d, \\varphi)$ of '{name}'",
+        )
     plot_surface_map(
         surface,
-        ctx.figures / "surface_map.png",
+        figures / "surface_map.png",
         f"Control surface $\\Omega_F(d, \\varphi)$ of '{name}' [rad/s]",
         config.params.d_s,
     )
+    return doc
+
+
+def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """The surface section: Omega_F, k(d, phi), k <= 0, epsilon, Lemma 1."""
+    doc = collect(ctx, "surface")
+    grid = GRID[ctx.quick]
     fit, lemma = doc["fit"], doc["lemma1"]
     positive = doc["k_positive_everywhere"]
     verdict = (
@@ -81,7 +96,7 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     )
     cont = lemma["continuity"]
     blocks: list = [
-        Figure("surface_3d.png", "The control surface Omega_F(d, phi)."),
+        *([] if ctx.quick else [Figure("surface_3d.png", "The control surface Omega_F(d, phi).")]),
         Figure("surface_map.png", "The control surface as a heat map."),
         Figure("gain_map.png", "k(d, phi) = Omega_F / phi with the set k <= 0 outlined."),
         Table(

@@ -11,7 +11,7 @@ from typing import Any
 
 from reports.cmd_verify import build_report
 from reports.document import Math, Paragraph, Section, Table
-from reports.report import ReportContext, submit
+from reports.report import ReportContext, collect, submit
 
 
 def _first_sentence(note: str, limit: int = 260) -> str:
@@ -38,14 +38,14 @@ def verification_document() -> dict[str, Any]:
 
 def prepare(ctx: ReportContext) -> None:
     """Start the symbolic checks in a worker process."""
-    ctx.cache["verification"] = submit(ctx, verification_document)
+    submit(ctx, "derivation", verification_document)
 
 
 def verification(ctx: ReportContext) -> dict[str, Any]:
     """The proofs document, from the worker :func:`prepare` started (or computed here)."""
-    if "verification" not in ctx.cache:
+    if "derivation" not in ctx.work:
         return verification_document()
-    return ctx.cache["verification"].result()
+    return collect(ctx, "derivation")
 
 
 def build_derivation(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:

@@ -15,7 +15,7 @@ from typing import Any
 from controller.config import Config
 from reports.cmd_region import region_document
 from reports.document import Figure, Paragraph, Section, Table
-from reports.report import ReportContext, submit
+from reports.report import ReportContext, collect, submit
 
 #: Tier of the region analysis: (quick, full).
 TIER = {True: "optimised", False: "certified"}
@@ -32,7 +32,7 @@ def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> di
         json=False,
         quick=quick,
     )
-    document = _without_timings(region_document(args, config))
+    document = _without_timings(region_document(args, config, all_figures=not quick))
     document.pop("text", None)
     document["files"] = [Path(f).name for f in document["files"]]
     return document
@@ -54,20 +54,24 @@ def _without_timings(value: Any) -> Any:
 def prepare(ctx: ReportContext) -> None:
     """Start the region analysis in a worker process.
 
-    The symbolic derivatives of both candidates are built here first, so the
-    forked workers (and the later surface step) inherit them instead of each
-    re-deriving them with sympy.
+    What it shares with the other steps is built here first: the modules it
+    imports, the proofs' numerical callables and both candidates' symbolic
+    derivatives.  The region worker, the derivation worker (forked after it) and
+    the surface step in this process then use them instead of each re-deriving
+    them with sympy.
     """
     import numpy as np
 
+    from analysis import regions  # noqa: F401  (imported before the fork, for the worker)
     from analysis.candidates import Candidate
+    from proofs.callables import build_all
+    from reports import plots_region  # noqa: F401  (imported before the fork, for the worker)
 
+    build_all()
     params = ctx.config.params
     for name in ("corrected", "paper"):
         Candidate(name, 1.0, params, "box").vdot(np.array([params.d_s]), 0.1, 0.0)
-    ctx.cache["regions"] = submit(
-        ctx, region_analysis, ctx.config, ctx.quick, ctx.seed, ctx.figures
-    )
+    submit(ctx, "regions", region_analysis, ctx.config, ctx.quick, ctx.seed, ctx.figures)
 
 
 def _band_text(band: dict | None) -> str:
@@ -101,7 +105,7 @@ def region_predictions(doc: dict[str, Any]) -> list[dict[str, Any]]:
 
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """The regions section: tier-labelled region, bound, band, counterexamples, plots."""
-    doc = ctx.cache["regions"].result()
+    doc = collect(ctx, "regions")
     ctx.cache["region_predictions"] = region_predictions(doc)
     paper = doc["paper_claim"]
     worst = max(paper["counterexamples"], key=lambda c: c["vdot"], default=None)

@@ -24,12 +24,13 @@ from controller.config import Config
 from reports import plots_simulation as plots
 from reports.cmd_simulate import COMPARE_COLUMNS, aggregate_runs, compare_cells, compare_rows
 from reports.document import Figure, Paragraph, Section, Table
-from reports.report import ReportContext, submit
+from reports.figures import save_figure
+from reports.report import ReportContext, collect, submit
 
 #: Starts per scenario: the four named ones, plus random ones in the full report.
 STARTS = {True: 4, False: 12}
-#: Scenarios whose three-controller comparison is plotted in the quick report (all in full).
-QUICK_COMPARE = ("circle",)
+#: Scenarios plotted in the quick report (every scenario in the full report).
+QUICK_PLOTTED = ("circle",)
 #: Noise fractions of the robustness study (quick, full).
 NOISE_LEVELS = {True: (0.0, 0.25, 0.5), False: (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)}
 
@@ -88,14 +89,12 @@ def run_all(config: Config, quick: bool, seed: int, controllers: dict) -> dict[s
 
 def prepare(ctx: ReportContext) -> None:
     """Start the scenario simulations (and their plots) in a worker process."""
-    ctx.cache["simulation"] = submit(
-        ctx, simulation_section, ctx.config, ctx.quick, ctx.seed, ctx.figures
-    )
+    submit(ctx, "simulation", simulation_section, ctx.config, ctx.quick, ctx.seed, ctx.figures)
 
 
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """The simulation section, computed by the worker :func:`prepare` started."""
-    return ctx.cache["simulation"].result()
+    return collect(ctx, "simulation")
 
 
 def simulation_section(
@@ -121,23 +120,24 @@ def simulation_section(
             "aggregates": aggregates,
             "runs": {c: records(sr.metrics) for c, sr in by_controller.items()},
         }
+        if quick and name not in QUICK_PLOTTED:
+            continue
         fuzzy = by_controller["fuzzy"].result
         xy = f"sim_{name}_xy.png"
         plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - fuzzy", figures / xy)
         blocks.append(
             Figure(xy, f"{scenario.title} ({scenario.paper}): fuzzy controller, named starts.")
         )
-        if not quick or name in QUICK_COMPARE:
-            compare = f"sim_{name}_compare.png"
-            plots.plot_compare(
-                {c: sr.result for c, sr in by_controller.items()},
-                scenario.labels,
-                f"{scenario.title}: the three controllers on the same starts",
-                figures / compare,
-            )
-            blocks.append(
-                Figure(compare, f"{scenario.title}: d and phi of each controller, same starts.")
-            )
+        compare = f"sim_{name}_compare.png"
+        plots.plot_compare(
+            {c: sr.result for c, sr in by_controller.items()},
+            scenario.labels,
+            f"{scenario.title}: the three controllers on the same starts",
+            figures / compare,
+        )
+        blocks.append(
+            Figure(compare, f"{scenario.title}: d and phi of each controller, same starts.")
+        )
         if name == "circle":
             hist = "sim_circle_time.png"
             plots.plot_time_histories(
@@ -181,12 +181,12 @@ def _verdict(data: dict[str, Any]) -> tuple[str, str]:
 
 def prepare_noise(ctx: ReportContext) -> None:
     """Start the noise study in a worker process."""
-    ctx.cache["noise"] = submit(ctx, noise_section, ctx.config, ctx.quick, ctx.seed, ctx.figures)
+    submit(ctx, "noise", noise_section, ctx.config, ctx.quick, ctx.seed, ctx.figures)
 
 
 def build_noise(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """The noise section, computed by the worker :func:`prepare_noise` started."""
-    return ctx.cache["noise"].result()
+    return collect(ctx, "noise")
 
 
 def noise_section(
@@ -220,12 +220,13 @@ def noise_section(
         figures / figure,
     )
     xy = "noise_spiral_xy.png"
-    plots.plot_xy(
-        last["fuzzy"].result,
-        scenario.labels,
-        f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
-        figures / xy,
-    )
+    if not quick:
+        plots.plot_xy(
+            last["fuzzy"].result,
+            scenario.labels,
+            f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
+            figures / xy,
+        )
     metric_plot = "noise_metrics.png"
     plots_noise_metrics(results, levels, figures / metric_plot)
     rows = []
@@ -274,7 +275,7 @@ def noise_section(
         ),
         Figure(metric_plot, "Metrics against the noise amplitude."),
         Figure(figure, "True and measured inputs at the largest noise (Figure 13)."),
-        Figure(xy, "Trajectories at the largest noise (Figure 14)."),
+        *([] if quick else [Figure(xy, "Trajectories at the largest noise (Figure 14).")]),
         _engine_note(engine),
         Paragraph(
             "The noise model is fuzzytrack's reading of the paper's 'distance-dependent "
@@ -310,5 +311,4 @@ def plots_noise_metrics(results: dict[str, dict[str, Any]], levels, path) -> Non
         ax.legend(fontsize=8)
     fig.suptitle("Spiral target: robustness to measurement noise")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

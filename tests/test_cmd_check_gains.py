@@ -15,8 +15,9 @@ from analysis.local import linearise, sampled_analysis
 from analysis.sector import sector_check
 from analysis.surface import default_grid, sample_surface
 from controller.config import default_config
+from reports.background import Background
 from reports.cli import main
-from reports.cmd_check_gains import Background, json_ready
+from reports.cmd_check_gains import json_ready
 
 GRID = ("21", "37")
 
@@ -222,7 +223,10 @@ def test_fis_with_three_inputs_is_refused(tmp_path, capsys):
 
 
 def test_background_returns_values_and_raises_errors():
-    assert Background(sum, [1, 2, 3]).result() == 6
+    work = Background(sum, [1, 2, 3])
+    assert work.seconds is None
+    assert work.result() == 6
+    assert work.seconds is not None and work.seconds >= 0.0
     with pytest.raises(ZeroDivisionError):
         Background(divmod, 1, 0).result()
 

@@ -12,6 +12,7 @@ from analysis.simulate import SimulationError, simulate
 from analysis.targets import Circle
 from controller.config import default_config
 from controller.errors import ConfigError
+from controller.tracking import peak_wheel_speed, saturate_wheels
 
 
 @pytest.fixture(scope="module")
@@ -66,6 +67,22 @@ def test_commands_keep_the_exact_velocity_rule_and_saturation(fuzzy, coarse):
     r = simulate(coarse, Circle(), [[-6.0, 0.0, 0.3]], 5.0)
     exact = simulate(fuzzy, Circle(), [[-6.0, 0.0, 0.3]], 5.0)
     assert np.abs(r.d - exact.d).max() < 0.05
+
+
+def test_the_wheel_limit_check_is_skipped_only_where_it_cannot_bind(fuzzy, coarse):
+    rng = np.random.default_rng(5)
+    d, phi = rng.uniform(-1.0, 25.0, 5000), rng.uniform(-4.0, 4.0, 5000)
+    p = coarse.params
+    assert coarse.below_wheel_limit  # (1 m/s + max |Omega_F| 0.4 m) / 0.1 m < 20 rad/s
+    V, Omega = coarse.command(d, phi)
+    assert peak_wheel_speed(V, Omega, p.r_w, p.l).max() < p.wheel_speed_max
+    tight = replace(coarse, exact=replace(fuzzy, params=replace(p, wheel_speed_max=5.0)))
+    assert not tight.below_wheel_limit
+    V, Omega = tight.command(d, phi)
+    Vs, Oms, sat = saturate_wheels(tight.velocity(d, phi), tight.omega(d, phi), p.r_w, p.l, 5.0)
+    assert sat.any()
+    np.testing.assert_array_equal(V, Vs)
+    np.testing.assert_array_equal(Omega, Oms)
 
 
 def test_nan_cells_surface_as_simulation_errors(fuzzy, coarse):

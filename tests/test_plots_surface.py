@@ -11,6 +11,7 @@ import pytest
 from analysis.surface import default_grid, sample_surface
 from controller.config import default_config
 from reports import plots_surface as ps
+from reports.figures import atomic_write
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -54,8 +55,8 @@ def test_atomic_write_keeps_nothing_on_failure(tmp_path):
         raise RuntimeError("disk full")
 
     with pytest.raises(RuntimeError):
-        ps.atomic_write(target, fail)
+        atomic_write(target, fail)
     assert not target.exists() and os.listdir(target.parent) == []
-    ps.atomic_write(target, lambda tmp: tmp.write_bytes(b"whole"))
+    atomic_write(target, lambda tmp: tmp.write_bytes(b"whole"))
     assert target.read_bytes() == b"whole"
     assert stat.S_IMODE(target.stat().st_mode) & 0o044  # readable by others, not mkstemp's 600

@@ -13,6 +13,7 @@ from analysis.sector import (
     centroid_denominator,
     continuity,
     fraction,
+    largest_boxes,
     lemma1_structure,
     node_cells,
     output_range,
@@ -172,3 +173,12 @@ def test_output_range_of_the_paper_controller(controller, analysed):
     assert r["max_abs_omega"] == pytest.approx(2 * math.radians(100 / 3), rel=1e-12)
     assert r["range_limit"] == pytest.approx(2 * math.radians(45), rel=1e-12)
     assert r["ratio"] == pytest.approx(100 / 3 / 45, rel=1e-12)
+
+
+def test_largest_boxes_orders_by_area_and_limits():
+    small = {"d": [0.0, 1.0], "phi": [0.0, 0.1]}
+    large = {"d": [0.0, 2.0], "phi": [0.0, 0.5]}
+    line = {"d": [0.0, 5.0], "phi": [0.2, 0.2]}
+    assert largest_boxes([small, line, large]) == [large, small, line]
+    assert largest_boxes([small, line, large], 1) == [large]
+    assert largest_boxes([], 3) == []

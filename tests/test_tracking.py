@@ -19,7 +19,9 @@ from controller.engine import Mamdani
 from controller.tracking import (
     TrackingController,
     TrackingParams,
+    apply_wheel_limit,
     body_speeds,
+    peak_wheel_speed,
     saturate_wheels,
     velocity_rule,
     wheel_speeds,
@@ -184,6 +186,33 @@ def test_saturation_keeps_curvature() -> None:
     np.testing.assert_array_equal(Vi, V)
     np.testing.assert_array_equal(Oi, Om)
     assert not si.any()
+
+
+def test_peak_wheel_speed_is_the_faster_wheel_bit_for_bit() -> None:
+    """(|V| + |Omega| l / 2) / r_w rounds exactly like max(|omega_L|, |omega_R|)."""
+    rng = np.random.default_rng(3)
+    n = 20_000
+    scale = 10.0 ** rng.integers(-310, 300, n)  # subnormal to overflowing
+    V = rng.standard_normal(n) * scale
+    Om = rng.standard_normal(n) * rng.permutation(scale)
+    V[:20], Om[20:40], V[40:60], Om[60:80], V[80:100] = 0.0, -0.0, np.nan, np.inf, -np.inf
+    for r_w, track in ((0.1, 0.8), (0.05, 0.33), (0.3, 1.7)):
+        peak = np.maximum(*map(np.abs, wheel_speeds(V, Om, r_w, track)))
+        np.testing.assert_array_equal(peak_wheel_speed(V, Om, r_w, track), peak)
+
+
+def test_apply_wheel_limit_is_saturate_wheels() -> None:
+    rng = np.random.default_rng(4)
+    params = TrackingParams(wheel_speed_max=12.0)
+    V, Om = rng.uniform(-2, 2, 200), rng.uniform(-4, 4, 200)
+    Vs, Oms, sat = saturate_wheels(V, Om, params.r_w, params.l, params.wheel_speed_max)
+    assert sat.any() and not sat.all()
+    for got, want in zip(apply_wheel_limit(V, Om, params), (Vs, Oms), strict=True):
+        np.testing.assert_array_equal(got, want)
+    # Below the limit the controller's own arrays come back as they are.
+    V_free, Om_free = V[~sat], Om[~sat]
+    got_V, got_Om = apply_wheel_limit(V_free, Om_free, params)
+    assert got_V is V_free and got_Om is Om_free
 
 
 def test_command_applies_saturation() -> None:

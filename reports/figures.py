@@ -1,0 +1,92 @@
+"""Writing figures: one atomic PNG writer for every plot, at one resolution policy.
+
+Every figure of fuzzytrack goes through :func:`save_figure`: it is written to a
+temporary file beside its destination and renamed over it, so a PNG either
+appears complete or not at all, and drawn once at :func:`resolution` dots per
+inch.  The quick report lowers the resolution with :func:`quick_resolution`
+(rendering and PNG encoding scale with the pixel count).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+#: Resolution of every PNG [dots per inch]: full output, and the quick report's.
+DPI = 120
+QUICK_DPI = 72
+
+_resolution = DPI
+
+
+def resolution() -> int:
+    """The resolution figures are written at now [dots per inch]."""
+    return _resolution
+
+
+@contextmanager
+def quick_resolution(quick: bool = True) -> Iterator[int]:
+    """Write figures at :data:`QUICK_DPI` inside the block (when ``quick``)."""
+    global _resolution
+    previous = _resolution
+    _resolution = QUICK_DPI if quick else previous
+    try:
+        yield _resolution
+    finally:
+        _resolution = previous
+
+
+def atomic_write(path: Path, write: Callable[[Path], None]) -> Path:
+    """Call ``write(tmp_path)`` on a temporary file beside ``path``, then rename it over.
+
+    Parameters
+    ----------
+    path : Path
+        Destination.
+    write : callable
+        ``write(tmp: Path) -> None`` writes the whole content to ``tmp``.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def save_figure(fig: plt.Figure, path: Path, *, crop: bool = False) -> Path:
+    """Write ``fig`` as PNG atomically at :func:`resolution` and close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : Path
+        Destination PNG.
+    crop : bool
+        Crop to the drawn artists (``bbox_inches="tight"``), for figures with a
+        legend outside the axes.  It costs a layout pass, so figures laid out with
+        ``tight_layout`` leave it off.
+    """
+    options = {"bbox_inches": "tight"} if crop else {}
+    try:
+        return atomic_write(
+            path, lambda tmp: fig.savefig(tmp, dpi=_resolution, format="png", **options)
+        )
+    finally:
+        plt.close(fig)
