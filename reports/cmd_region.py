@@ -39,8 +39,9 @@ GAIN_CURVE_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.99)
 #: Analysis settings: the default, and ``--quick`` (coarse, for a first look and tests).
 #: grid: node spacing (d [m], phi [deg]); lambdas: (lo, hi, n) geometric; min_width and
 #: paper_min_width: branch-and-bound boxes (d [m], phi [rad]) for the corrected candidate
-#: and for the paper's claim; sim: simulation starts and horizon [s]; noise_grid: node
-#: spacing of the noise gain curve (d [m], phi [deg]).
+#: and for the paper's claim; sim: simulation starts and horizon [s]; noise_fractions and
+#: noise_grid: amplitudes and node spacing (d [m], phi [deg]) of the noise gain curve
+#: (none with --quick).
 SETTINGS = {
     "default": {
         "grid": (0.025, 1.0),
@@ -59,8 +60,8 @@ SETTINGS = {
         "paper_min_width": (1.0 / 8.0, 1.0 / 8.0),
         "sim": {"n_starts": 3, "duration": 15.0},
         "gain_fractions": (0.0, 0.25, 0.5, 0.75),
-        "noise_fractions": (0.0, 0.05),
-        "noise_grid": (0.1, 4.0),
+        "noise_fractions": (),
+        "noise_grid": None,
     },
 }
 
@@ -247,18 +248,20 @@ def region_document(args: argparse.Namespace, config, *, all_figures: bool = Tru
     speeds = [f * params.nu_R for f in settings["gain_fractions"]]
     curve = R.gain_curve(base, domain, surface, np.array(speeds), lambdas)
     t = lap("gain_curve", t)
-    _say("gain curve against bounded measurement noise ...")
-    try:
-        check_enclosable(controller.fis)
-        noise_curve = R.noise_gain_curve(
-            controller,
-            base,
-            domain,
-            np.array(settings["noise_fractions"]),
-            spacing=(settings["noise_grid"][0], math.radians(settings["noise_grid"][1])),
-        )
-    except UnsupportedSystemError as exc:
-        noise_curve = {"skipped": str(exc)}
+    noise_curve = {"skipped": "not computed with --quick (run without it)"}
+    if settings["noise_fractions"]:
+        _say("gain curve against bounded measurement noise ...")
+        try:
+            check_enclosable(controller.fis)
+            noise_curve = R.noise_gain_curve(
+                controller,
+                base,
+                domain,
+                np.array(settings["noise_fractions"]),
+                spacing=(settings["noise_grid"][0], math.radians(settings["noise_grid"][1])),
+            )
+        except UnsupportedSystemError as exc:
+            noise_curve = {"skipped": str(exc)}
     t = lap("noise_gain_curve", t)
 
     out = Path(args.out)
