@@ -234,7 +234,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         help=f"run only these sections ({', '.join(SECTIONS)}; default all but sweep)",
     )
     parser.add_argument(
-        "--repeats", type=_positive_int, default=5, help="best of this many runs (5)"
+        "--repeats",
+        type=_positive_int,
+        default=5,
+        help="runs per measurement (5): the engine takes the best, the quick report the median",
     )
     engine = parser.add_argument_group("engine section")
     engine.add_argument(
