@@ -39,9 +39,8 @@ GAIN_CURVE_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.99)
 #: Analysis settings: the default, and ``--quick`` (coarse, for a first look and tests).
 #: grid: node spacing (d [m], phi [deg]); lambdas: (lo, hi, n) geometric; min_width and
 #: paper_min_width: branch-and-bound boxes (d [m], phi [rad]) for the corrected candidate
-#: and for the paper's claim; sim: simulation starts and horizon [s]; noise_fractions and
-#: noise_grid: amplitudes and node spacing (d [m], phi [deg]) of the noise gain curve
-#: (none with --quick).
+#: and for the paper's claim; sim: simulation starts and horizon [s]; noise_fractions:
+#: amplitudes of the noise gain curve (none with --quick).
 SETTINGS = {
     "default": {
         "grid": (0.025, 1.0),
@@ -51,7 +50,6 @@ SETTINGS = {
         "sim": {"n_starts": 8, "duration": 40.0},
         "gain_fractions": GAIN_CURVE_FRACTIONS,
         "noise_fractions": (0.0, 0.02, 0.05, 0.1, 0.2, 0.5),
-        "noise_grid": (0.05, 2.0),
     },
     "quick": {
         "grid": (0.1, 3.0),
@@ -61,7 +59,6 @@ SETTINGS = {
         "sim": {"n_starts": 3, "duration": 15.0},
         "gain_fractions": (0.0, 0.25, 0.5, 0.75),
         "noise_fractions": (),
-        "noise_grid": None,
     },
 }
 
@@ -254,11 +251,7 @@ def region_document(args: argparse.Namespace, config, *, all_figures: bool = Tru
         try:
             check_enclosable(controller.fis)
             noise_curve = R.noise_gain_curve(
-                controller,
-                base,
-                domain,
-                np.array(settings["noise_fractions"]),
-                spacing=(settings["noise_grid"][0], math.radians(settings["noise_grid"][1])),
+                controller, base, domain, np.array(settings["noise_fractions"])
             )
         except UnsupportedSystemError as exc:
             noise_curve = {"skipped": str(exc)}

@@ -56,9 +56,8 @@ def prepare(ctx: ReportContext) -> None:
 
     What it shares with the other steps is built here first: the modules it
     imports, the proofs' numerical callables and both candidates' symbolic
-    derivatives.  The region worker, the derivation worker (forked after it) and
-    the surface step in this process then use them instead of each re-deriving
-    them with sympy.
+    derivatives.  The region worker and the derivation and surface workers
+    (forked after it) inherit them instead of each re-deriving them with sympy.
     """
     import numpy as np
 
