@@ -21,7 +21,12 @@ NOT), a comma, the term index of each output, the weight in parentheses, and
 after the colon the connective (1 = AND, 2 = OR).
 
 Every problem is reported as :class:`~controller.errors.FisError` naming the
-file, the line and what was expected.
+file, the line and what was expected, quoting at most a short excerpt of the
+line.  A key given twice in one section (two ``Range=`` lines, two ``MF1=``)
+is an error, as is a section given twice.  Limits: a file is at most
+:data:`MAX_FIS_BYTES` bytes (a larger one, or one that is not a regular file,
+is refused before it is read); section and ``MFk`` numbers have at most
+:data:`MAX_NUMBER_DIGITS` digits.  Reading is linear in the file's length.
 """
 
 from __future__ import annotations
@@ -33,13 +38,20 @@ from pathlib import Path
 
 from controller.engine import Mamdani
 from controller.errors import FisError
-from controller.rules import Rule, check_rules
+from controller.rules import Rule
+from controller.textfile import excerpt, read_limited
 from controller.variable import Term, Variable
 
-_SECTION = re.compile(r"^\[(\w+?)(\d*)\]$")
-_KEYVAL = re.compile(r"^(\w+)\s*=\s*(.*)$")
-_MF = re.compile(r"^'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[([^\]]*)\]$")
-_RULE = re.compile(r"^([-\d.\s]+?)\s*,\s*([-\d.\s]+?)\s*\(\s*([-+\d.eE]+)\s*\)\s*:\s*(\d+)$")
+_WORD = re.compile(r"\w+")
+_MF = re.compile(r"'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[([^\]]*)\]")
+_RULE_ENTRIES = re.compile(r"[-\d.\s]+")
+_RULE_WEIGHT = re.compile(r"[-+\d.eE]+")
+_DIGITS = "0123456789"
+
+#: Largest ``.fis`` file read [bytes]; a larger one is refused before it is read.
+MAX_FIS_BYTES = 10_000_000
+#: Most digits of a section or ``MFk`` number (no file has a billion variables or terms).
+MAX_NUMBER_DIGITS = 9
 
 _SYSTEM_DEFAULTS = {
     "AndMethod": "min",
@@ -59,6 +71,10 @@ class _Section:
     mfs: dict[int, tuple[str, int]] = field(default_factory=dict)
     rules: list[tuple[str, int]] = field(default_factory=list)
 
+    @property
+    def label(self) -> str:
+        return f"[{self.kind}{self.number or ''}]"
+
 
 def _strip_comment(text: str) -> str:
     """Drop a trailing ``#`` or ``%`` comment that is not inside quotes."""
@@ -71,76 +87,117 @@ def _strip_comment(text: str) -> str:
     return text
 
 
+def _small_number(digits: str, what: str, path: str, line: int) -> int:
+    """The value of a string of ASCII digits of at most :data:`MAX_NUMBER_DIGITS`."""
+    if len(digits) > MAX_NUMBER_DIGITS:
+        raise FisError(
+            f"{what} number {excerpt(digits, 20, quote=False)} is too large "
+            f"(at most {MAX_NUMBER_DIGITS} digits)",
+            path,
+            line,
+        )
+    return int(digits)
+
+
+def _header(line: str, path: str, number: int) -> _Section | None:
+    """The section that ``line`` opens (``[System]``, ``[Input2]``, ...), or None."""
+    if not (line.startswith("[") and line.endswith("]")):
+        return None
+    inner = line[1:-1]
+    kind = inner.rstrip(_DIGITS) or inner[:1]
+    index = inner[len(kind) :]
+    if not _WORD.fullmatch(kind) or index.strip(_DIGITS):
+        return None
+    if kind not in ("System", "Input", "Output", "Rules"):
+        raise FisError(
+            f"unknown section {excerpt(line, quote=False)} "
+            "(expected [System], [InputN], [OutputN] or [Rules])",
+            path,
+            number,
+        )
+    return _Section(kind, _small_number(index, "section", path, number) if index else 0, number)
+
+
+def _store(section: _Section, key: str, value: str, path: str, number: int) -> None:
+    """Record ``key=value`` in its section; a key given twice is an error."""
+    if key.startswith("MF") and len(key) > 2 and not key[2:].strip(_DIGITS):
+        table: dict = section.mfs
+        slot: str | int = _small_number(key[2:], "MF", path, number)
+    else:
+        table, slot = section.values, key
+    if slot in table:
+        raise FisError(
+            f"{excerpt(key, quote=False)}= is given twice in {section.label} "
+            f"(lines {table[slot][1]} and {number})",
+            path,
+            number,
+        )
+    table[slot] = (value, number)
+
+
 def _sections(text: str, path: str) -> list[_Section]:
     sections: list[_Section] = []
     for number, raw in enumerate(text.splitlines(), start=1):
         line = _strip_comment(raw).strip()
         if not line:
             continue
-        head = _SECTION.match(line)
-        if head:
-            kind, index = head.group(1), head.group(2)
-            if kind not in ("System", "Input", "Output", "Rules"):
-                raise FisError(
-                    f"unknown section [{kind}{index}] (expected [System], [InputN], "
-                    "[OutputN] or [Rules])",
-                    path,
-                    number,
-                )
-            sections.append(_Section(kind, int(index) if index else 0, number))
+        head = _header(line, path, number)
+        if head is not None:
+            sections.append(head)
             continue
         if not sections:
             raise FisError(
-                f"expected a section header such as [System], got {line!r}", path, number
+                f"expected a section header such as [System], got {excerpt(line)}", path, number
             )
         current = sections[-1]
         if current.kind == "Rules":
             current.rules.append((line, number))
             continue
-        kv = _KEYVAL.match(line)
-        if not kv:
-            raise FisError(f"expected 'Key=value', got {line!r}", path, number)
-        key, value = kv.group(1), kv.group(2).strip()
-        mf = re.fullmatch(r"MF(\d+)", key)
-        if mf:
-            current.mfs[int(mf.group(1))] = (value, number)
-        else:
-            current.values[key] = (value, number)
+        key, equals, value = line.partition("=")
+        key = key.rstrip()
+        if not equals or not _WORD.fullmatch(key):
+            raise FisError(f"expected 'Key=value', got {excerpt(line)}", path, number)
+        _store(current, key, value.strip(), path, number)
     return sections
 
 
 def _string(value: str, line: int, key: str, path: str) -> str:
     if len(value) >= 2 and value[0] == value[-1] == "'":
         return value[1:-1]
-    raise FisError(f"{key} must be a quoted string like {key}='...', got {value!r}", path, line)
+    raise FisError(
+        f"{key} must be a quoted string like {key}='...', got {excerpt(value)}", path, line
+    )
 
 
 def _number(value: str, line: int, key: str, path: str) -> float:
     try:
         return float(value)
     except ValueError:
-        raise FisError(f"{key} must be a number, got {value!r}", path, line) from None
+        raise FisError(f"{key} must be a number, got {excerpt(value)}", path, line) from None
 
 
 def _count(value: str, line: int, key: str, path: str) -> int:
     number = _number(value, line, key, path)
     if not math.isfinite(number) or number != int(number) or number < 0:
-        raise FisError(f"{key} must be a non-negative whole number, got {value!r}", path, line)
+        raise FisError(
+            f"{key} must be a non-negative whole number, got {excerpt(value)}", path, line
+        )
     return int(number)
 
 
 def _vector(value: str, line: int, key: str, path: str) -> list[float]:
     body = value.strip()
     if not (body.startswith("[") and body.endswith("]")):
-        raise FisError(f"{key} must be a bracketed list like [0 1], got {value!r}", path, line)
+        raise FisError(
+            f"{key} must be a bracketed list like [0 1], got {excerpt(value)}", path, line
+        )
     parts = body[1:-1].replace(",", " ").split()
     return [_number(p, line, key, path) for p in parts]
 
 
 def _require(section: _Section, key: str, path: str) -> tuple[str, int]:
     if key not in section.values:
-        label = f"[{section.kind}{section.number or ''}]"
-        raise FisError(f"section {label} has no {key}= line", path, section.line)
+        raise FisError(f"section {section.label} has no {key}= line", path, section.line)
     return section.values[key]
 
 
@@ -151,64 +208,123 @@ def _variable(section: _Section, path: str) -> Variable:
     bounds = _vector(range_value, range_line, "Range", path)
     if len(bounds) != 2:
         raise FisError(
-            f"Range of {label} needs two numbers [lo hi], got {bounds}", path, range_line
+            f"Range of {label} needs two numbers [lo hi], got {excerpt(str(bounds), quote=False)}",
+            path,
+            range_line,
         )
     num_value, num_line = _require(section, "NumMFs", path)
     num_mfs = _count(num_value, num_line, "NumMFs", path)
     if len(section.mfs) != num_mfs or sorted(section.mfs) != list(range(1, num_mfs + 1)):
+        defined = excerpt(str(sorted(section.mfs)), quote=False) if section.mfs else "(none)"
         raise FisError(
-            f"{label} ({name!r}) declares NumMFs={num_mfs} but defines "
-            f"MF{sorted(section.mfs) or '(none)'}",
+            f"{label} ({excerpt(name)}) declares NumMFs={num_mfs} but defines MF{defined}",
             path,
             num_line,
         )
     terms = []
     for k in range(1, num_mfs + 1):
         text, line = section.mfs[k]
-        mf = _MF.match(text)
+        mf = _MF.fullmatch(text)
         if not mf:
             raise FisError(
-                f"MF{k} must look like 'name':'trimf',[a b c], got {text!r}", path, line
+                f"MF{k} must look like 'name':'trimf',[a b c], got {excerpt(text)}", path, line
             )
         params = [_number(p, line, f"MF{k}", path) for p in mf.group(3).replace(",", " ").split()]
         try:
             terms.append(Term(mf.group(1), mf.group(2), tuple(params)))
         except FisError as exc:
-            raise FisError(f"{label} ({name!r}), MF{k}: {exc}", path, line) from None
+            raise FisError(f"{label} ({excerpt(name)}), MF{k}: {exc}", path, line) from None
     try:
         return Variable(name, bounds[0], bounds[1], tuple(terms))
     except FisError as exc:
         raise FisError(str(exc), path, range_line) from None
 
 
-def _rule(text: str, line: int, n_in: int, n_out: int, path: str) -> Rule:
-    match = _RULE.match(text)
-    if not match:
+def _split_rule(text: str) -> tuple[str, str, str, str] | None:
+    """``(inputs, outputs, weight, connective)`` of ``"1 2, 1 (1) : 1"``, or None.
+
+    Split on the separators (no backtracking: linear in the line's length).
+    """
+    head, colon, connective = text.partition(":")
+    head, connective = head.strip(), connective.strip()
+    if not (colon and head.endswith(")") and connective.isascii() and connective.isdigit()):
+        return None
+    terms, paren, weight = head[:-1].partition("(")
+    ins, comma, outs = terms.partition(",")
+    ins, outs, weight = ins.strip(), outs.strip(), weight.strip()
+    if not (paren and comma and ins and outs and weight):
+        return None
+    if not (
+        _RULE_ENTRIES.fullmatch(ins)
+        and _RULE_ENTRIES.fullmatch(outs)
+        and _RULE_WEIGHT.fullmatch(weight)
+    ):
+        return None
+    return ins, outs, weight, connective
+
+
+def _index(token: str, line: int, where: str, variable: Variable, path: str) -> int:
+    """A rule's term index: a whole number, at most the variable's term count in size."""
+    value = _number(token, line, "rule", path)
+    whole = math.isfinite(value) and value == int(value)
+    if whole and abs(value) <= len(variable.terms):
+        return int(value)
+    if whole or token.lstrip("-").isdigit():
+        term = str(abs(int(value))) if whole else excerpt(token.lstrip("-"), 20, quote=False)
+        raise FisError(
+            f"{where} ({excerpt(variable.name)}) names term {term}, "
+            f"but it has only {len(variable.terms)} terms",
+            path,
+            line,
+        )
+    raise FisError(f"rule term indices must be whole numbers, got {excerpt(token)}", path, line)
+
+
+def _rule(
+    text: str,
+    line: int,
+    number: int,
+    inputs: tuple[Variable, ...],
+    outputs: tuple[Variable, ...],
+    path: str,
+) -> Rule:
+    parts = _split_rule(text)
+    if parts is None:
         raise FisError(
             "a rule must look like '1 2, 1 (1) : 1' (input terms, output terms, "
-            f"(weight), connective), got {text!r}",
+            f"(weight), connective), got {excerpt(text)}",
             path,
             line,
         )
-    ins = [_number(v, line, "rule", path) for v in match.group(1).split()]
-    outs = [_number(v, line, "rule", path) for v in match.group(2).split()]
-    if len(ins) != n_in or len(outs) != n_out:
+    ins, outs, weight_text, connective_text = parts
+    ins_tokens, outs_tokens = ins.split(), outs.split()
+    if len(ins_tokens) != len(inputs) or len(outs_tokens) != len(outputs):
         raise FisError(
-            f"rule has {len(ins)} input and {len(outs)} output entries, the system has "
-            f"{n_in} inputs and {n_out} outputs",
+            f"rule has {len(ins_tokens)} input and {len(outs_tokens)} output entries, "
+            f"the system has {len(inputs)} inputs and {len(outputs)} outputs",
             path,
             line,
         )
-    if any(v != int(v) for v in ins + outs):
-        raise FisError(f"rule term indices must be whole numbers, got {text!r}", path, line)
-    connective = {"1": "and", "2": "or"}.get(match.group(4))
+    antecedent, consequent = (
+        tuple(
+            _index(token, line, f"rule {number}: {kind} {k}", var, path)
+            for k, (token, var) in enumerate(zip(tokens, variables, strict=True), start=1)
+        )
+        for kind, tokens, variables in (
+            ("input", ins_tokens, inputs),
+            ("output", outs_tokens, outputs),
+        )
+    )
+    connective = {"1": "and", "2": "or"}.get(connective_text)
     if connective is None:
         raise FisError(
-            f"rule connective must be 1 (AND) or 2 (OR), got {match.group(4)!r}", path, line
+            f"rule connective must be 1 (AND) or 2 (OR), got {excerpt(connective_text)}",
+            path,
+            line,
         )
-    weight = _number(match.group(3), line, "rule weight", path)
+    weight = _number(weight_text, line, "rule weight", path)
     try:
-        return Rule(tuple(int(v) for v in ins), tuple(int(v) for v in outs), weight, connective)
+        return Rule(antecedent, consequent, weight, connective)
     except FisError as exc:
         raise FisError(str(exc), path, line) from None
 
@@ -236,7 +352,9 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
     kind_value, kind_line = system.values.get("Type", ("'mamdani'", system.line))
     kind = _string(kind_value, kind_line, "Type", path).lower()
     if kind != "mamdani":
-        raise FisError(f"only Type='mamdani' systems are supported, got {kind!r}", path, kind_line)
+        raise FisError(
+            f"only Type='mamdani' systems are supported, got {excerpt(kind)}", path, kind_line
+        )
     n_in = _count(*_require(system, "NumInputs", path), "NumInputs", path)
     n_out = _count(*_require(system, "NumOutputs", path), "NumOutputs", path)
     n_rules_value, n_rules_line = _require(system, "NumRules", path)
@@ -270,12 +388,10 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
             path,
             n_rules_line,
         )
-    rules = tuple(_rule(text, line, n_in, n_out, path) for text, line in rule_lines)
-    for number, (rule, (_, line)) in enumerate(zip(rules, rule_lines, strict=True), start=1):
-        try:
-            check_rules([rule], inputs, outputs, start=number)
-        except FisError as exc:
-            raise FisError(str(exc), path, line) from None
+    rules = tuple(
+        _rule(text, line, number, inputs, outputs, path)
+        for number, (text, line) in enumerate(rule_lines, start=1)
+    )
     methods = {}
     for key, default in _SYSTEM_DEFAULTS.items():
         value, line = system.values.get(key, (f"'{default}'", system.line))
@@ -302,18 +418,17 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
 
 
 def read_fis(path: str | Path) -> Mamdani:
-    """Read a MATLAB ``.fis`` file.
+    """Read a MATLAB ``.fis`` file (UTF-8; an undecodable byte reads as U+FFFD).
 
     Raises
     ------
     FisError
-        If the file cannot be read or is malformed (naming the file and line).
+        If the file cannot be read, is not a regular file, is larger than
+        :data:`MAX_FIS_BYTES` (checked before reading), or is malformed
+        (naming the file and line).
     """
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise FisError(f"cannot read: {exc.strerror}", str(path)) from None
-    return parse_fis(text, str(path))
+    data = read_limited(path, MAX_FIS_BYTES, lambda reason: FisError(reason, str(path)))
+    return parse_fis(data.decode("utf-8", errors="replace"), str(path))
 
 
 def _fmt(value: float) -> str:

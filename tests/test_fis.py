@@ -9,6 +9,7 @@ raise nothing but :class:`FisError`, and engine -> .fis -> engine is the identit
 from __future__ import annotations
 
 import re
+import time
 
 import numpy as np
 import pytest
@@ -502,3 +503,156 @@ def test_mutated_files_raise_only_fis_error_or_round_trip(text: str) -> None:
     fis = _parse_or_fis_error(text)
     if fis is not None:
         assert parse_fis(format_fis(fis)) == fis
+
+
+# --- linear time, bounded numbers, short quotes ------------------------------------------
+
+#: Size of the pathological inputs [characters]; the reader used to be quadratic in it.
+HUGE = 1_000_000
+#: Generous bound for a linear reader on HUGE characters [s] (it used to take hours).
+LINEAR_SECONDS = 5.0
+
+
+def _parse_timed(text: str) -> tuple[FisError, float]:
+    start = time.perf_counter()
+    with pytest.raises(FisError) as info:
+        parse_fis(text, "bad.fis")
+    return info.value, time.perf_counter() - start
+
+
+@pytest.mark.parametrize(
+    ("text", "reason"),
+    [
+        pytest.param("[Input" + "1" * HUGE + "x", r"expected a section header", id="open header"),
+        pytest.param(
+            VALID.replace("2 0, -1 (1) : 2", "1" + " " * HUGE + "x"),
+            r"a rule must look like",
+            id="rule with spaces",
+        ),
+        pytest.param(
+            VALID.replace("2 0, -1 (1) : 2", "1" + " " * HUGE + ", 1 (1) : 1 x"),
+            r"a rule must look like",
+            id="rule with spaces and a comma",
+        ),
+        pytest.param(
+            VALID.replace("MF1='slow':'trapmf',[0 0 2 6]", "MF1='slow'" + " " * HUGE + ":x"),
+            r"MF1 must look like",
+            id="open MF name",
+        ),
+    ],
+)
+def test_pathological_lines_are_read_in_linear_time(text: str, reason: str) -> None:
+    err, seconds = _parse_timed(text)
+    assert seconds < LINEAR_SECONDS, f"{seconds:.1f} s for {len(text)} characters"
+    assert re.search(reason, str(err)), str(err)[:300]
+    assert len(str(err)) < 400, "the message must quote a short excerpt, not the whole line"
+    assert "..." in str(err)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "needle", "reason"),
+    [
+        pytest.param(
+            "2 0, -1 (1) : 2",
+            "2 " + "9" * 400 + ", -1 (1) : 2",
+            "999",
+            r"input 2 .*names term 9{5}.*, but it has only 2 terms",
+            id="400-digit rule index",
+        ),
+        pytest.param(
+            "2 0, -1 (1) : 2",
+            "2 0, -" + "9" * 5000 + " (1) : 2",
+            "999",
+            r"output 1 .*names term",
+            id="5000-digit rule index",
+        ),
+        pytest.param(
+            "2 0, -1 (1) : 2",
+            "2 " + "9" * 330 + ".5, -1 (1) : 2",
+            "999",
+            r"term indices must be whole numbers",
+            id="rule index overflowing a float",
+        ),
+        pytest.param(
+            "MF2='fast'",
+            "MF" + "2" * 5000 + "='fast'",
+            "MF222",
+            r"MF number 2{20}.*is too large",
+            id="5000-digit MF number",
+        ),
+        pytest.param(
+            "[Input2]",
+            "[Input" + "2" * 5000 + "]",
+            "[Input222",
+            r"section number 2{5}.* is too large",
+            id="5000-digit section number",
+        ),
+        pytest.param(
+            "NumRules=2",
+            "NumRules=" + "9" * 5000,
+            "NumRules=",
+            r"NumRules must be a non-negative whole number, got '9{20}9*'\.\.\. \(5000 char",
+            id="5000-digit count",
+        ),
+        pytest.param(
+            "(0.5)",
+            "(" + "1" * 400 + ")",
+            "111",
+            r"rule weight inf must lie in \[0, 1\]",
+            id="400-digit weight",
+        ),
+    ],
+)
+def test_huge_numbers_raise_fis_error(old: str, new: str, needle: str, reason: str) -> None:
+    text = VALID.replace(old, new, 1)
+    with pytest.raises(FisError) as info:
+        parse_fis(text, "bad.fis")
+    err = info.value
+    assert err.line == line_of(text, needle), str(err)[:300]
+    assert re.search(reason, str(err)), str(err)[:300]
+    assert len(str(err)) < 400, str(err)[:300]
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "key"),
+    [
+        pytest.param("Range=[0 10]", "Range=[0 10]\nRange=[0 5]", "Range", id="Range"),
+        pytest.param(
+            "MF1='neg':'gaussmf',[0.4 -1]",
+            "MF1='neg':'gaussmf',[0.4 -1]\nMF1='pos':'gaussmf',[0.4 1]",
+            "MF1",
+            id="MF1",
+        ),
+        pytest.param("NumRules=2", "NumRules=2\nNumRules=2", "NumRules", id="NumRules same"),
+        pytest.param("Name='demo'", "Name='demo'\nName='other'", "Name", id="system Name"),
+    ],
+)
+def test_duplicate_keys_in_a_section_are_rejected(old: str, new: str, key: str) -> None:
+    text = VALID.replace(old, new, 1)
+    first = line_of(text, new.split("\n")[0])
+    second = first + 1
+    with pytest.raises(FisError) as info:
+        parse_fis(text, "bad.fis")
+    err = info.value
+    assert err.line == second, str(err)
+    assert f"{key}= is given twice in" in str(err), str(err)
+    assert f"lines {first} and {second}" in str(err), str(err)
+
+
+def test_same_key_in_different_sections_is_fine() -> None:
+    fis = parse_fis(VALID, "demo.fis")
+    assert [v.name for v in fis.inputs] == ["speed", "angle"]
+
+
+def test_oversized_and_special_files_are_refused_before_reading(tmp_path, monkeypatch) -> None:
+    import controller.fis as fis_module
+
+    big = tmp_path / "big.fis"
+    big.write_text(VALID + "%" * 100)
+    monkeypatch.setattr(fis_module, "MAX_FIS_BYTES", len(VALID))
+    with pytest.raises(
+        FisError, match=rf"big\.fis: .*larger than the limit of {len(VALID)} bytes"
+    ):
+        read_fis(big)
+    with pytest.raises(FisError, match=r"^/dev/zero: cannot read: not a regular file$"):
+        read_fis("/dev/zero")

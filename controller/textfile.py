@@ -1,0 +1,69 @@
+"""Reading a user's file within a size limit, and quoting a bad line briefly.
+
+Every file a user names (a ``.fis``, a TOML configuration, a sweep
+specification) is checked before it is read: it must be a regular file (not a
+directory, a device such as ``/dev/zero`` or a pipe) no larger than the
+reader's limit, and at most that many bytes (plus one) are ever read.  Error
+messages quote at most :data:`EXCERPT` characters of a line.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+from collections.abc import Callable
+from pathlib import Path
+
+from controller.errors import FuzzyTrackError
+
+#: Characters of a user's text that an error message quotes.
+EXCERPT = 60
+
+
+def excerpt(text: str, width: int = EXCERPT, *, quote: bool = True) -> str:
+    """``text`` quoted (``repr``), cut to ``width`` characters and ``...`` if longer.
+
+    A cut text is followed by its length: ``'[Input1111'... (1000006 characters)``.
+    With ``quote=False`` the text is shown as it is.
+    """
+    show = repr if quote else str
+    if len(text) <= width:
+        return show(text)
+    return f"{show(text[:width])}... ({len(text)} characters)"
+
+
+def read_limited(
+    path: str | Path, max_bytes: int, error: Callable[[str], FuzzyTrackError]
+) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes`` bytes.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    max_bytes : int
+        The largest size accepted [bytes].
+    error : callable
+        Makes the error to raise from a reason (the caller names the file).
+
+    Raises
+    ------
+    FuzzyTrackError
+        ``error(reason)`` if the file cannot be opened, is not a regular file,
+        or is larger than ``max_bytes`` (checked before reading, and again
+        while reading, reading at most ``max_bytes + 1`` bytes).
+    """
+    too_large = f"larger than the limit of {max_bytes} bytes"
+    try:
+        if not stat.S_ISREG(os.stat(path).st_mode):  # before open: a pipe would block it
+            raise error("cannot read: not a regular file")
+        with open(path, "rb") as file:
+            size = os.fstat(file.fileno()).st_size
+            if size > max_bytes:
+                raise error(f"{too_large} ({size} bytes)")
+            data = file.read(max_bytes + 1)
+    except OSError as exc:
+        raise error(f"cannot read: {exc.strerror or exc}") from None
+    if len(data) > max_bytes:
+        raise error(too_large)
+    return data
