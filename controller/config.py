@@ -13,6 +13,14 @@ The rule base of a TOML configuration is the paper's Table 1 (with its mirror
 image), so the term names must be the paper's.  A ``.fis`` file brings its own
 rules.  Every key is checked: a missing, misspelt or ill-typed key raises
 :class:`~controller.errors.ConfigError` naming the file, the key and the reason.
+
+Limits: a TOML file (configuration or sweep specification, :func:`read_toml`)
+is UTF-8 text of at most :data:`MAX_TOML_BYTES` bytes, and a ``.fis`` at most
+:data:`controller.fis.MAX_FIS_BYTES`; a larger file, or one that is not a
+regular file (a directory, ``/dev/zero``), is refused before it is read.  A
+number must be representable as a float (``|x| < 1.8e308``): a longer integer
+or a float literal that overflows (``1e400``) is refused, not read as
+infinity; write ``"inf"`` where infinity is meant (``wheel_speed_max``).
 """
 
 from __future__ import annotations
@@ -21,6 +29,7 @@ import difflib
 import hashlib
 import json
 import math
+import sys
 import tomllib
 from dataclasses import asdict, dataclass, fields, replace
 from importlib import resources
@@ -31,10 +40,13 @@ from controller.engine import Mamdani
 from controller.errors import ConfigError, FisError
 from controller.fis import format_fis, read_fis
 from controller.paper import paper_rules
+from controller.textfile import excerpt, read_limited
 from controller.tracking import ANGLE_UNITS, TrackingController, TrackingParams
 from controller.variable import Term, Variable
 
 DEFAULT_CONFIG = "default.toml"
+#: Largest TOML file read (configuration or sweep specification) [bytes].
+MAX_TOML_BYTES = 2_000_000
 
 _TRACKING_KEYS = ("d_s", "nu_R", "nu_T", "K_omega", "b", "T")
 _ROBOT_KEYS = ("r_w", "l", "wheel_speed_max")
@@ -97,6 +109,11 @@ def _json_number(value: float) -> float | str:
     return value if math.isfinite(value) else str(value)
 
 
+def _shown(value: Any) -> str:
+    """``repr(value)``, cut short (:func:`controller.textfile.excerpt`)."""
+    return excerpt(repr(value), quote=False)
+
+
 def _suggest(key: str, allowed: tuple[str, ...]) -> str:
     """A "did you mean" hint, comparing case-insensitively (``nu_r`` -> ``nu_R``)."""
     lowered = {a.lower(): a for a in allowed}
@@ -116,7 +133,7 @@ def _table(data: dict[str, Any], key: str, where: str, path: str) -> dict[str, A
 def _check_keys(table: dict[str, Any], allowed: tuple[str, ...], where: str, path: str) -> None:
     for key in table:
         if key not in allowed:
-            name = f"{where}.{key}" if where else key
+            name = excerpt(f"{where}.{key}" if where else key, quote=False)
             raise ConfigError(
                 f"{path}: unknown key {name}{_suggest(key, allowed)}; "
                 f"allowed: {', '.join(allowed)}"
@@ -129,12 +146,28 @@ def _float(table: dict[str, Any], key: str, where: str, path: str) -> float:
     value = table[key]
     if isinstance(value, str) and value.strip().lower() in ("inf", "+inf"):
         return math.inf
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(f"{path}: {where}.{key} must be a number, got {value!r}")
-    value = float(value)
-    if math.isnan(value):
+    if not is_number(value):
+        raise ConfigError(f"{path}: {where}.{key} must be a number, got {_shown(value)}")
+    number = as_float(value, f"{where}.{key}", path)
+    if math.isnan(number):
         raise ConfigError(f"{path}: {where}.{key} must be a number, got nan")
-    return value
+    return number
+
+
+def is_number(value: Any) -> bool:
+    """Whether a TOML value is a number (an int or a float, not a bool)."""
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def as_float(value: int | float, where: str, path: str) -> float:
+    """A TOML number as a float; an integer beyond the float range is a :class:`ConfigError`."""
+    if isinstance(value, int) and abs(value) > sys.float_info.max:
+        digits = len(str(abs(value)))
+        raise ConfigError(
+            f"{path}: {where} = an integer of {digits} digits is too large "
+            f"(a number must be below {sys.float_info.max:.3g} in size)"
+        )
+    return float(value)
 
 
 def _check_params(params: TrackingParams, path: str) -> None:
@@ -152,12 +185,9 @@ def _check_params(params: TrackingParams, path: str) -> None:
 def _variable(table: dict[str, Any], name: str, where: str, path: str) -> Variable:
     _check_keys(table, ("range", "terms"), where, path)
     bounds = table.get("range")
-    if (
-        not isinstance(bounds, list)
-        or len(bounds) != 2
-        or not all(isinstance(b, int | float) and not isinstance(b, bool) for b in bounds)
-    ):
-        raise ConfigError(f"{path}: {where}.range must be [lo, hi], got {bounds!r}")
+    if not isinstance(bounds, list) or len(bounds) != 2 or not all(map(is_number, bounds)):
+        raise ConfigError(f"{path}: {where}.range must be [lo, hi], got {_shown(bounds)}")
+    lo, hi = (as_float(b, f"{where}.range[{i}]", path) for i, b in enumerate(bounds))
     terms_table = _table(table, "terms", f"{where}.", path)
     terms = []
     for label, spec in terms_table.items():
@@ -168,16 +198,17 @@ def _variable(table: dict[str, Any], name: str, where: str, path: str) -> Variab
         if "mf" not in spec or "params" not in spec:
             raise ConfigError(f"{path}: {here} needs both 'mf' and 'params'")
         params = spec["params"]
-        if not isinstance(params, list) or not all(
-            isinstance(p, int | float) and not isinstance(p, bool) for p in params
-        ):
-            raise ConfigError(f"{path}: {here}.params must be a list of numbers, got {params!r}")
+        if not isinstance(params, list) or not all(map(is_number, params)):
+            raise ConfigError(
+                f"{path}: {here}.params must be a list of numbers, got {_shown(params)}"
+            )
+        numbers = tuple(as_float(p, f"{here}.params[{i}]", path) for i, p in enumerate(params))
         try:
-            terms.append(Term(label, str(spec["mf"]), tuple(params)))
+            terms.append(Term(label, str(spec["mf"]), numbers))
         except FisError as exc:
             raise ConfigError(f"{path}: {here}: {exc}") from None
     try:
-        return Variable(name, bounds[0], bounds[1], tuple(terms))
+        return Variable(name, lo, hi, tuple(terms))
     except FisError as exc:
         raise ConfigError(f"{path}: {where}: {exc}") from None
 
@@ -195,7 +226,9 @@ def _fuzzy(table: dict[str, Any], path: str, base_dir: Path) -> tuple[Mamdani, s
     _check_keys(table, _FUZZY_KEYS, "fuzzy", path)
     unit = table.get("angle_unit", "deg")
     if unit not in ANGLE_UNITS:
-        raise ConfigError(f"{path}: fuzzy.angle_unit must be one of {ANGLE_UNITS}, got {unit!r}")
+        raise ConfigError(
+            f"{path}: fuzzy.angle_unit must be one of {ANGLE_UNITS}, got {_shown(unit)}"
+        )
     if "fis" in table:
         extra = sorted(set(table) - {"fis", "angle_unit"})
         if extra:
@@ -249,27 +282,72 @@ def parse_config(data: dict[str, Any], path: str, base_dir: Path | None = None) 
     return Config(TrackingController(fis, params, unit), path)
 
 
-def _read_toml(text: str, path: str) -> dict[str, Any]:
+class _FloatOverflow(Exception):
+    """A TOML float literal beyond the float range (``1e400``), which Python reads as inf."""
+
+
+def _parse_float(text: str) -> float:
+    value = float(text)
+    if math.isinf(value) and "inf" not in text:
+        raise _FloatOverflow(text)
+    return value
+
+
+def parse_toml(text: str, path: str) -> dict[str, Any]:
+    """Parse TOML ``text`` (``path`` names it in errors).
+
+    Raises
+    ------
+    ConfigError
+        If it is not valid TOML, or holds a float literal beyond the float
+        range or an integer of more digits than Python converts (4300).
+    """
     try:
-        return tomllib.loads(text)
+        return tomllib.loads(text, parse_float=_parse_float)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    except _FloatOverflow as exc:
+        raise ConfigError(
+            f"{path}: the number {excerpt(str(exc), quote=False)} is too large "
+            f"(a number must be below {sys.float_info.max:.3g} in size)"
+        ) from None
+    except ValueError as exc:  # int() of more than sys.get_int_max_str_digits() digits
+        reason = str(exc).split(";")[0]
+        raise ConfigError(f"{path}: not valid TOML: a number is too long ({reason})") from None
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Read and parse a TOML file: UTF-8, at most :data:`MAX_TOML_BYTES` bytes.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file: it cannot be read, is not a regular file, is too
+        large (checked before reading), is not UTF-8 (naming the byte offset
+        and line) or not valid TOML (:func:`parse_toml`).
+    """
+    data = read_limited(path, MAX_TOML_BYTES, lambda reason: ConfigError(f"{path}: {reason}"))
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ConfigError(
+            f"{path}: not UTF-8 text: byte 0x{data[exc.start]:02x} at offset {exc.start} "
+            f"(line {line})"
+        ) from None
+    return parse_toml(text, str(path))
 
 
 def default_config() -> Config:
     """The shipped default: the paper's controller (``controller/default.toml``)."""
     text = resources.files("controller").joinpath(DEFAULT_CONFIG).read_text(encoding="utf-8")
-    return parse_config(_read_toml(text, "default"), "default")
+    return parse_config(parse_toml(text, "default"), "default")
 
 
 def load_config(path: str | Path) -> Config:
     """Load a user's TOML configuration (same layout as the shipped default)."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"{p}: cannot read: {exc.strerror}") from None
-    return parse_config(_read_toml(text, str(p)), str(p), p.parent)
+    return parse_config(read_toml(p), str(p), p.parent)
 
 
 def load_fis_config(fis_path: str | Path, base: Config | None = None) -> Config:

@@ -14,6 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from controller.errors import FisError
 from controller.membership import SHAPES, validate_shape
+from controller.textfile import excerpt
 
 
 @dataclass(frozen=True)
@@ -36,7 +37,7 @@ class Term:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "params", tuple(float(p) for p in self.params))
-        validate_shape(self.shape, self.params, f"term {self.name!r}")
+        validate_shape(self.shape, self.params, f"term {excerpt(self.name)}")
 
     def membership(self, x: ArrayLike) -> NDArray[np.float64]:
         """Membership degree of ``x`` (any shape) in this term, in [0, 1]."""
@@ -51,7 +52,7 @@ class Term:
         """Breakpoints ``(xs, ys)`` of a piecewise-linear term (0 outside ``[xs[0], xs[-1]]``)."""
         knots = SHAPES[self.shape].knots
         if knots is None:
-            raise FisError(f"term {self.name!r}: {self.shape} is not piecewise linear")
+            raise FisError(f"term {excerpt(self.name)}: {self.shape} is not piecewise linear")
         return knots(*self.params)
 
 
@@ -80,17 +81,21 @@ class Variable:
         object.__setattr__(self, "lo", lo)
         object.__setattr__(self, "hi", hi)
         if not (np.isfinite(lo) and np.isfinite(hi)):
-            raise FisError(f"variable {self.name!r}: range [{lo}, {hi}] must be finite")
+            raise FisError(f"variable {excerpt(self.name)}: range [{lo}, {hi}] must be finite")
         if not lo < hi:
             raise FisError(
-                f"variable {self.name!r}: range [{lo}, {hi}] is empty or inverted (need lo < hi)"
+                f"variable {excerpt(self.name)}: range [{lo}, {hi}] is empty or inverted "
+                "(need lo < hi)"
             )
         if not self.terms:
-            raise FisError(f"variable {self.name!r}: has no terms")
-        names = [t.name for t in self.terms]
-        dupes = sorted({n for n in names if names.count(n) > 1})
-        if dupes:
-            raise FisError(f"variable {self.name!r}: duplicate term names {dupes}")
+            raise FisError(f"variable {excerpt(self.name)}: has no terms")
+        seen: set[str] = set()
+        repeated: set[str] = set()
+        for term in self.terms:
+            (repeated if term.name in seen else seen).add(term.name)
+        if repeated:
+            shown = excerpt(str(sorted(repeated)), quote=False)
+            raise FisError(f"variable {excerpt(self.name)}: duplicate term names {shown}")
 
     def term_index(self, name: str) -> int:
         """0-based index of the term called ``name``.
@@ -103,5 +108,7 @@ class Variable:
         for i, term in enumerate(self.terms):
             if term.name == name:
                 return i
-        known = ", ".join(t.name for t in self.terms)
-        raise FisError(f"variable {self.name!r} has no term {name!r} (terms: {known})")
+        known = excerpt(", ".join(t.name for t in self.terms), quote=False)
+        raise FisError(
+            f"variable {excerpt(self.name)} has no term {excerpt(name)} (terms: {known})"
+        )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+import time
 from importlib import resources
 from pathlib import Path
 
@@ -305,3 +306,112 @@ def test_describe_hash_and_overrides(tmp_path: Path) -> None:
         cfg.with_params(speed=1.0)
     with pytest.raises(ConfigError, match=r"T = -1\.0 must be positive"):
         cfg.with_params(T=-1.0)
+
+
+# --- numbers beyond a float, bytes that are not UTF-8, files that are not files ---------
+
+HUGE_INT = "1" + "0" * 400  # 1e400 written as an integer: beyond any float
+
+
+@pytest.mark.parametrize(
+    ("edit", "reason"),
+    [
+        pytest.param(
+            ("d_s = 2.0 ", f"d_s = {HUGE_INT} "),
+            r"tracking\.d_s = an integer of 401 digits is too large",
+            id="tracking key",
+        ),
+        pytest.param(
+            ("range = [0.0, 20.0]", f"range = [0.0, {HUGE_INT}]"),
+            r"fuzzy\.inputs\.d\.range\[1\] = an integer of 401 digits is too large",
+            id="range",
+        ),
+        pytest.param(
+            ("params = [0.5, 2.0, 3.5]", f"params = [0.5, 2.0, {HUGE_INT}]"),
+            r"fuzzy\.inputs\.d\.terms\.middle\.params\[2\] = an integer of 401 digits",
+            id="MF parameter",
+        ),
+        pytest.param(
+            ("d_s = 2.0 ", "d_s = 1" + "0" * 5000 + " "),
+            r"not valid TOML: a number is too long \(.*4300 digits",
+            id="beyond int() digits",
+        ),
+        pytest.param(
+            ("d_s = 2.0 ", "d_s = 1e400 "),
+            r"the number 1e400 is too large",
+            id="float literal overflow",
+        ),
+        pytest.param(
+            ("wheel_speed_max = 20.0", "wheel_speed_max = 1e400"),
+            r"the number 1e400 is too large",
+            id="overflow is not infinity",
+        ),
+    ],
+)
+def test_numbers_beyond_a_float_are_refused(
+    tmp_path: Path, edit: tuple[str, str], reason: str
+) -> None:
+    path = write(tmp_path, edited(*edit))
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    message = str(info.value)
+    assert message.startswith(f"{path}: "), message[:300]
+    assert re.search(reason, message), message[:300]
+    assert len(message) < 300, message[:300]
+
+
+def test_non_utf8_config_names_the_byte_offset_and_line(tmp_path: Path) -> None:
+    data = DEFAULT_TEXT.encode("utf-8")
+    offset = data.index(b"d_s = 2.0")
+    path = tmp_path / "latin.toml"
+    path.write_bytes(data[:offset] + b"\xe9" + data[offset:])
+    line = DEFAULT_TEXT[: DEFAULT_TEXT.index("d_s = 2.0")].count("\n") + 1
+    with pytest.raises(
+        ConfigError,
+        match=rf"latin\.toml: not UTF-8 text: byte 0xe9 at offset {offset} \(line {line}\)",
+    ):
+        load_config(path)
+
+
+def test_special_and_oversized_files_are_refused_before_reading(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import controller.config as config_module
+
+    start = DEFAULT_TEXT.index("[fuzzy]")
+    zero = write(tmp_path, DEFAULT_TEXT[:start] + '[fuzzy]\nfis = "/dev/zero"\n')
+    with pytest.raises(FisError, match=r"^/dev/zero: cannot read: not a regular file$"):
+        load_config(zero)
+    with pytest.raises(FisError, match=r"^/dev/zero: cannot read: not a regular file$"):
+        load_fis_config("/dev/zero")
+    with pytest.raises(ConfigError, match=r"^/dev/zero: cannot read: not a regular file$"):
+        load_config("/dev/zero")
+    with pytest.raises(ConfigError, match=r"cannot read: not a regular file"):
+        load_config(tmp_path)  # a directory
+    path = write(tmp_path, DEFAULT_TEXT)
+    monkeypatch.setattr(config_module, "MAX_TOML_BYTES", len(DEFAULT_TEXT) - 1)
+    with pytest.raises(
+        ConfigError, match=rf"user\.toml: larger than the limit of {len(DEFAULT_TEXT) - 1} bytes"
+    ):
+        load_config(path)
+
+
+#: Terms of the "huge variable" tests; the name check used to be quadratic in it (16 s).
+MANY_TERMS = 20_000
+
+
+def test_a_variable_of_many_terms_loads_and_is_quoted_briefly(tmp_path: Path) -> None:
+    extra = "".join(
+        f'x{i} = {{ mf = "trimf", params = [0.5, 2.0, 3.5] }}\n' for i in range(MANY_TERMS)
+    )
+    anchor = DEFAULT_TEXT.index("near   = {")
+    text = DEFAULT_TEXT[:anchor] + extra + DEFAULT_TEXT[anchor:]
+    start = time.perf_counter()
+    cfg = load_config(write(tmp_path, text))
+    seconds = time.perf_counter() - start
+    assert len(cfg.fis.inputs[0].terms) == MANY_TERMS + 3
+    assert seconds < 20.0, f"{seconds:.1f} s"
+    renamed = text.replace("near   = {", "close  = {")
+    with pytest.raises(ConfigError, match=r"variable 'd' has no term 'near'") as info:
+        load_config(write(tmp_path, renamed, "renamed.toml"))
+    assert len(str(info.value)) < 400, str(info.value)[:400]

@@ -656,3 +656,15 @@ def test_oversized_and_special_files_are_refused_before_reading(tmp_path, monkey
         read_fis(big)
     with pytest.raises(FisError, match=r"^/dev/zero: cannot read: not a regular file$"):
         read_fis("/dev/zero")
+
+
+def test_a_variable_of_many_terms_with_a_repeated_name() -> None:
+    many = 20_000  # the name check used to be quadratic in it (16 s)
+    mfs = "".join(f"MF{k}='t{k}':'trimf',[0 0.5 1]\n" for k in range(1, many))
+    body = f"NumMFs={many}\n{mfs}MF{many}='t7':'trimf',[0 0.5 1]\n"
+    text = VALID.replace(
+        "NumMFs=2\nMF1='low':'trimf',[0 0.25 0.5]\nMF2='high':'trimf',[0.5 0.75 1]\n", body
+    )
+    err, seconds = _parse_timed(text)
+    assert seconds < LINEAR_SECONDS, f"{seconds:.1f} s"
+    assert re.search(r"variable 'power': duplicate term names \['t7'\]$", str(err)), str(err)[:300]
