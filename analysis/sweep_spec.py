@@ -60,7 +60,18 @@ dotted keys
 
 Every key is checked when the file is read: a missing, misspelt or ill-typed
 key raises :class:`~controller.errors.ConfigError` naming the file, the key
-and the reason (with the closest allowed key).  Whether a *point* is a valid
+and the reason (with the closest allowed key).
+
+Limits, checked when the file is read, before anything is allocated: the file
+(and a ``config``) is UTF-8 TOML of at most
+:data:`controller.config.MAX_TOML_BYTES` bytes whose numbers fit a float;
+the grid has at most :data:`MAX_POINTS` points (the product of the
+parameters' sizes, each ``num`` at most that too); a simulation point at most
+:data:`MAX_ROBOT_STEPS` robot-steps (``starts * seeds * ceil(duration / T)``
+with the smallest ``T`` of the sweep); a gain grid, or a region's sampled
+grid (estimated on the base configuration's distance universe), at most
+:data:`MAX_GRID_NODES` nodes; a lambda search at most :data:`MAX_LAMBDAS`
+lambdas.  Whether a *point* is a valid
 controller (e.g. breakpoints out of order) is found when it runs: its row
 records the error and the sweep goes on.
 
@@ -79,8 +90,8 @@ import hashlib
 import json
 import math
 import re
-import tomllib
-from dataclasses import asdict, dataclass
+import sys
+from dataclasses import asdict, dataclass, replace
 from importlib import resources
 from itertools import product
 from pathlib import Path
@@ -90,10 +101,11 @@ import numpy as np
 
 from analysis.baselines import CONTROLLERS
 from analysis.plant import INTEGRATORS
-from analysis.scenarios import SCENARIOS
+from analysis.scenarios import SCENARIOS, build_scenario
 from analysis.sensing import DISTRIBUTIONS
-from controller.config import DEFAULT_CONFIG, Config, parse_config
+from controller.config import DEFAULT_CONFIG, Config, parse_config, parse_toml, read_toml
 from controller.errors import ConfigError
+from controller.textfile import excerpt
 
 #: Tracking parameters a sweep may set by name (Config.with_params).
 TRACKING_PARAMETERS = ("d_s", "nu_R", "nu_T", "K_omega", "b", "T")
@@ -111,6 +123,17 @@ SHIPPED = "sweeps"
 
 #: Fuzzy engines of the simulation task: the exact one, or the sampled surface.
 ENGINES = ("exact", "lookup")
+
+#: Most points of a grid (the product of the parameters' sizes).  Listing the
+#: points alone takes about 0.1-0.5 ms each.
+MAX_POINTS = 100_000
+#: Most robot-steps of one simulation point, ``starts * seeds * ceil(duration / T)``
+#: (about 100 bytes each while it runs: 1 GB).
+MAX_ROBOT_STEPS = 10_000_000
+#: Most nodes of a gain grid (``nd * nphi``) or of a region's sampled grid.
+MAX_GRID_NODES = 4_000_000
+#: Most lambdas of a region's lambda search (each is a region computation).
+MAX_LAMBDAS = 1_000
 
 _TOP_KEYS = ("sweep", "parameters", "simulate", "gains", "region", "question", "plots")
 _TASK_KEYS = ("simulate", "gains", "region")
@@ -134,6 +157,11 @@ def suggest(key: str, allowed: tuple[str, ...] | list[str]) -> str:
     return f" (did you mean {close[0]!r}?)" if close else ""
 
 
+def shown(value: Any) -> str:
+    """``repr(value)``, cut short for a message (:func:`controller.textfile.excerpt`)."""
+    return excerpt(repr(value), quote=False)
+
+
 # ---------------------------------------------------------------- dotted keys
 
 
@@ -149,7 +177,7 @@ def parse_dotted(key: str) -> list[str | int]:
     for segment in key.split("."):
         match = _SEGMENT.match(segment)
         if not match:
-            raise ConfigError(f"{key!r} is not a dotted key like 'fuzzy.inputs.d.range[1]'")
+            raise ConfigError(f"{shown(key)} is not a dotted key like 'fuzzy.inputs.d.range[1]'")
         path.append(match.group(1))
         path.extend(int(i) for i in re.findall(r"\[(\d+)\]", match.group(2)))
     return path
@@ -158,16 +186,18 @@ def parse_dotted(key: str) -> list[str | int]:
 def _step(node: Any, part: str | int, done: str, key: str) -> Any:
     if isinstance(part, int):
         if not isinstance(node, list):
-            raise ConfigError(f"{key!r}: {done} is not a list, it cannot take [{part}]")
+            raise ConfigError(f"{shown(key)}: {done} is not a list, it cannot take [{part}]")
         if part >= len(node):
-            raise ConfigError(f"{key!r}: {done} has {len(node)} entries, [{part}] is out of range")
+            raise ConfigError(
+                f"{shown(key)}: {done} has {len(node)} entries, [{part}] is out of range"
+            )
         return node[part]
     if not isinstance(node, dict):
-        raise ConfigError(f"{key!r}: {done} is not a table, it has no key {part!r}")
+        raise ConfigError(f"{shown(key)}: {done} is not a table, it has no key {shown(part)}")
     if part not in node:
         where = f"{done}." if done else ""
         raise ConfigError(
-            f"{key!r}: there is no key {where}{part}{suggest(part, list(node))}; "
+            f"{shown(key)}: there is no key {where}{part}{suggest(part, list(node))}; "
             f"{done or 'the configuration'} has: {', '.join(node)}"
         )
     return node[part]
@@ -214,7 +244,9 @@ def set_dotted(data: dict[str, Any], key: str, value: float) -> dict[str, Any]:
     """
     current = get_dotted(data, key)
     if isinstance(current, bool) or not isinstance(current, int | float):
-        raise ConfigError(f"{key!r} holds {current!r}, not a number: only numbers can be swept")
+        raise ConfigError(
+            f"{shown(key)} holds {shown(current)}, not a number: only numbers can be swept"
+        )
     out = copy.deepcopy(data)
     *parents, last = parse_dotted(key)
     node: Any = out
@@ -540,38 +572,48 @@ class _Reader:
         if key not in data:
             return None
         if not isinstance(data[key], dict):
-            raise self.fail(key, f"must be a table [{key}], got {data[key]!r}")
+            raise self.fail(key, f"must be a table [{key}], got {shown(data[key])}")
         return data[key]
 
     def number(self, value: Any, where: str) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.fail(where, f"must be a number, got {value!r}")
+            raise self.fail(where, f"must be a number, got {shown(value)}")
+        if isinstance(value, int) and abs(value) > sys.float_info.max:
+            raise self.fail(
+                where,
+                f"an integer of {len(str(abs(value)))} digits is too large "
+                f"(a number must be below {sys.float_info.max:.3g} in size)",
+            )
         if not math.isfinite(value):
-            raise self.fail(where, f"must be finite, got {value!r}")
+            raise self.fail(where, f"must be finite, got {shown(value)}")
         return float(value)
 
     def positive(self, value: Any, where: str, *, allow_zero: bool = False) -> float:
         x = self.number(value, where)
         if not (x >= 0 if allow_zero else x > 0):
-            raise self.fail(where, f"must be {'>= 0' if allow_zero else '> 0'}, got {value!r}")
+            raise self.fail(
+                where, f"must be {'>= 0' if allow_zero else '> 0'}, got {shown(value)}"
+            )
         return x
 
-    def integer(self, value: Any, where: str, lo: int) -> int:
+    def integer(self, value: Any, where: str, lo: int, hi: int | None = None) -> int:
         if isinstance(value, bool) or not isinstance(value, int) or value < lo:
-            raise self.fail(where, f"must be an integer >= {lo}, got {value!r}")
+            raise self.fail(where, f"must be an integer >= {lo}, got {shown(value)}")
+        if hi is not None and value > hi:
+            raise self.fail(where, f"must be at most {hi}, got {shown(value)}")
         return value
 
     def choice(self, value: Any, where: str, allowed: tuple[str, ...]) -> str:
         if value not in allowed:
             hint = suggest(str(value), allowed)
             raise self.fail(
-                where, f"{value!r} is unknown{hint}; choose one of {', '.join(allowed)}"
+                where, f"{shown(value)} is unknown{hint}; choose one of {', '.join(allowed)}"
             )
         return value
 
     def string(self, value: Any, where: str) -> str:
         if not isinstance(value, str) or not value:
-            raise self.fail(where, f"must be a non-empty string, got {value!r}")
+            raise self.fail(where, f"must be a non-empty string, got {shown(value)}")
         return value
 
 
@@ -595,12 +637,12 @@ def _range_values(r: _Reader, value: Any, where: str) -> tuple[float, ...]:
         if kind == "list":
             return _list_values(r, args, where)
         if not isinstance(args, list) or len(args) != 3:
-            raise r.fail(where, f"must be [start, stop, num], got {args!r}")
+            raise r.fail(where, f"must be [start, stop, num], got {shown(args)}")
         start, stop = r.number(args[0], f"{where}[0]"), r.number(args[1], f"{where}[1]")
-        num = r.integer(args[2], f"{where}[2]", 1)
+        num = r.integer(args[2], f"{where}[2]", 1, MAX_POINTS)
         if kind == "logspace":
             if not (start > 0 and stop > 0):
-                raise r.fail(where, f"start and stop must be > 0 (geometric), got {args!r}")
+                raise r.fail(where, f"start and stop must be > 0 (geometric), got {shown(args)}")
             values = np.geomspace(start, stop, num)
         else:
             values = np.linspace(start, stop, num)
@@ -612,13 +654,17 @@ def _range_values(r: _Reader, value: Any, where: str) -> tuple[float, ...]:
 
 def _list_values(r: _Reader, values: Any, where: str) -> tuple[float, ...]:
     if not isinstance(values, list) or not values:
-        raise r.fail(where, f"must be a non-empty list of numbers, got {values!r}")
+        raise r.fail(where, f"must be a non-empty list of numbers, got {shown(values)}")
     return _distinct(r, tuple(r.number(v, f"{where}[{i}]") for i, v in enumerate(values)), where)
 
 
 def _distinct(r: _Reader, values: tuple[float, ...], where: str) -> tuple[float, ...]:
     if len(set(values)) != len(values):
-        raise r.fail(where, f"values must be distinct (a repeat is the same point): {values}")
+        raise r.fail(
+            where,
+            "values must be distinct (a repeat is the same point): "
+            f"{excerpt(str(values), quote=False)}",
+        )
     return values
 
 
@@ -627,7 +673,7 @@ def _parameter_name(r: _Reader, name: str, config_data: dict[str, Any]) -> None:
     if is_dotted(name):
         if name.startswith("tracking."):
             short = name.removeprefix("tracking.")
-            raise r.fail(where, f"write the tracking parameter by name: {short!r}")
+            raise r.fail(where, f"write the tracking parameter by name: {shown(short)}")
         try:
             get_dotted(config_data, name)
             set_dotted(config_data, name, 0.0)
@@ -667,6 +713,14 @@ def _parameters(
     names = [p.name for p in out]
     if "nu_T" in names and "nu_T_ratio" in names:
         raise r.fail("parameters", "give nu_T or nu_T_ratio, not both")
+    sizes = [len(p.values) for p in out]
+    if math.prod(sizes) > MAX_POINTS:
+        product_text = " x ".join(f"{n} ({p.name})" for n, p in zip(sizes, out, strict=True))
+        raise r.fail(
+            "parameters",
+            f"the grid has {product_text} = {math.prod(sizes)} points, more than the "
+            f"limit of {MAX_POINTS}: sweep fewer values, or split the sweep",
+        )
     return tuple(out)
 
 
@@ -678,7 +732,7 @@ def _simulate(r: _Reader, table: dict[str, Any]) -> SimulateTask:
     opts: dict[str, Any] = {"scenario": r.choice(table["scenario"], w + "scenario", SCENARIOS)}
     for key in ("starts", "seeds"):
         if key in table:
-            opts[key] = r.integer(table[key], w + key, 1)
+            opts[key] = r.integer(table[key], w + key, 1, MAX_ROBOT_STEPS)
     for key in ("duration", "settle_tol", "violation_tol"):
         if key in table:
             opts[key] = r.positive(table[key], w + key)
@@ -705,11 +759,17 @@ def _gains(r: _Reader, table: dict[str, Any]) -> GainsTask:
     if "grid" in table:
         grid = table["grid"]
         if not (isinstance(grid, list) and len(grid) == 2):
-            raise r.fail("gains.grid", f"must be [nd, nphi], got {grid!r}")
+            raise r.fail("gains.grid", f"must be [nd, nphi], got {shown(grid)}")
         opts["grid"] = (
-            r.integer(grid[0], "gains.grid[0]", 2),
-            r.integer(grid[1], "gains.grid[1]", 2),
+            r.integer(grid[0], "gains.grid[0]", 2, MAX_GRID_NODES),
+            r.integer(grid[1], "gains.grid[1]", 2, MAX_GRID_NODES),
         )
+        if math.prod(opts["grid"]) > MAX_GRID_NODES:
+            nd, nphi = opts["grid"]
+            raise r.fail(
+                "gains.grid",
+                f"{nd} x {nphi} = {nd * nphi} nodes, more than the limit of {MAX_GRID_NODES}",
+            )
     if "disturbance" in table:
         from analysis.lyapunov_maps import DISTURBANCE_MODELS
 
@@ -721,7 +781,7 @@ def _gains(r: _Reader, table: dict[str, Any]) -> GainsTask:
 
 def _pair(r: _Reader, value: Any, where: str) -> tuple[float, float]:
     if not (isinstance(value, list) and len(value) == 2):
-        raise r.fail(where, f"must be two numbers [a, b], got {value!r}")
+        raise r.fail(where, f"must be two numbers [a, b], got {shown(value)}")
     return (r.positive(value[0], f"{where}[0]"), r.positive(value[1], f"{where}[1]"))
 
 
@@ -736,9 +796,9 @@ def _region(r: _Reader, table: dict[str, Any]) -> RegionTask:
     if "lambdas" in table:
         args = table["lambdas"]
         if not (isinstance(args, list) and len(args) == 3):
-            raise r.fail(w + "lambdas", f"must be [lo, hi, num] (geometric), got {args!r}")
+            raise r.fail(w + "lambdas", f"must be [lo, hi, num] (geometric), got {shown(args)}")
         lo, hi = r.positive(args[0], w + "lambdas[0]"), r.positive(args[1], w + "lambdas[1]")
-        opts["lambdas"] = (lo, hi, r.integer(args[2], w + "lambdas[2]", 1))
+        opts["lambdas"] = (lo, hi, r.integer(args[2], w + "lambdas[2]", 1, MAX_LAMBDAS))
     for key in ("grid", "min_width"):
         if key in table:
             opts[key] = _pair(r, table[key], w + key)
@@ -747,24 +807,71 @@ def _region(r: _Reader, table: dict[str, Any]) -> RegionTask:
     return RegionTask(**opts)
 
 
-def _base_config(r: _Reader, value: Any, spec_dir: Path) -> tuple[str, dict[str, Any], str]:
+def _base_config(r: _Reader, value: Any, spec_dir: Path) -> tuple[Config, dict[str, Any], str]:
+    """The base configuration, its parsed TOML and the folder its paths are relative to."""
     if value == "default":
         text = resources.files("controller").joinpath(DEFAULT_CONFIG).read_text("utf-8")
-        data, source, folder = tomllib.loads(text), "default", "."
+        data, source, folder = parse_toml(text, "default"), "default", "."
     else:
         p = spec_dir / r.string(value, "sweep.config")
         try:
-            data = tomllib.loads(p.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise r.fail("sweep.config", f"cannot read {p}: {exc.strerror}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise r.fail("sweep.config", f"{p} is not valid TOML: {exc}") from None
+            data = read_toml(p)
+        except ConfigError as exc:
+            raise r.fail("sweep.config", str(exc)) from None
         source, folder = str(p), str(p.parent)
     try:
-        parse_config(data, source, Path(folder))
+        config = parse_config(data, source, Path(folder))
     except ConfigError as exc:
         raise r.fail("sweep.config", f"the base configuration is invalid: {exc}") from None
-    return source, data, folder
+    return config, data, folder
+
+
+def _values_of(name: str, parameters: tuple[Parameter, ...], base: float) -> tuple[float, ...]:
+    """The values a tracking parameter takes in the sweep (swept, or the base one)."""
+    return next((p.values for p in parameters if p.name == name), (base,))
+
+
+def _check_simulation_size(
+    r: _Reader, task: SimulateTask, base: Config, parameters: tuple[Parameter, ...]
+) -> None:
+    """Refuse a simulation point of more than :data:`MAX_ROBOT_STEPS` robot-steps."""
+    if task.duration is not None:
+        horizon = task.duration
+    else:  # the scenario's own horizon, which does not depend on the target speed
+        horizon = build_scenario(task.scenario, replace(base.params, nu_T=1.0), 1).duration
+    period = min(_values_of("T", parameters, base.params.T))
+    steps = math.ceil(horizon / period)
+    runs = task.starts * task.seeds
+    if runs * steps > MAX_ROBOT_STEPS:
+        raise r.fail(
+            "simulate",
+            f"a point would simulate {task.starts} starts x {task.seeds} seeds x {steps} steps "
+            f"(duration {horizon:g} s / T = {period:g} s) = {runs * steps} robot-steps, more "
+            f"than the limit of {MAX_ROBOT_STEPS}: fewer starts, seeds or a shorter duration",
+        )
+
+
+def _check_region_grid(
+    r: _Reader, task: RegionTask, base: Config, parameters: tuple[Parameter, ...]
+) -> None:
+    """Refuse a region grid spacing of more than :data:`MAX_GRID_NODES` nodes.
+
+    The count is estimated on the base configuration's distance universe
+    (``hi / spacing`` nodes along ``d``, ``360 deg / spacing`` along ``phi``).
+    """
+    if task.grid is None:
+        return
+    d_hi = float(base.fis.inputs[0].hi)
+    n_d = math.ceil(
+        max(d_hi, 2.0 * max(_values_of("d_s", parameters, base.params.d_s))) / task.grid[0]
+    )
+    n_phi = math.ceil(360.0 / task.grid[1])
+    if n_d * n_phi > MAX_GRID_NODES:
+        raise r.fail(
+            "region.grid",
+            f"spacing {task.grid[0]:g} m x {task.grid[1]:g} deg gives about {n_d} x {n_phi} = "
+            f"{n_d * n_phi} nodes, more than the limit of {MAX_GRID_NODES}",
+        )
 
 
 def _question(
@@ -779,18 +886,20 @@ def _question(
     along = r.string(table["along"], "question.along")
     if along not in swept:
         raise r.fail(
-            "question.along", f"{along!r} is not a swept parameter{suggest(along, swept)}; "
+            "question.along", f"{shown(along)} is not a swept parameter{suggest(along, swept)}; "
             f"swept: {', '.join(swept) or 'none'}",
         )  # fmt: skip
     where_table = table["where"]
     if not isinstance(where_table, dict):
-        raise r.fail("question.where", f"must be a table {{ name = value }}, got {where_table!r}")
+        raise r.fail(
+            "question.where", f"must be a table {{ name = value }}, got {shown(where_table)}"
+        )
     where = {}
     for name, value in where_table.items():
         if name not in names or name == along:
             raise r.fail(
                 f"question.where.{name}",
-                f"not a parameter other than {along!r}{suggest(name, names)}",
+                f"not a parameter other than {shown(along)}{suggest(name, names)}",
             )
         where[name] = r.number(value, f"question.where.{name}")
         values = next(p.values for p in parameters if p.name == name)
@@ -804,7 +913,7 @@ def _question(
     if task not in tasks:
         raise r.fail(
             "question.metric",
-            f"{metric!r} must name a result column of a task of this spec, "
+            f"{shown(metric)} must name a result column of a task of this spec, "
             f"<task>.<metric>.<statistic> with <task> one of {', '.join(tasks)}"
             f"{suggest(task, tasks)}",
         )
@@ -815,16 +924,18 @@ def _heatmaps(r: _Reader, table: dict[str, Any], swept: tuple[str, ...]) -> tupl
     r.keys(table, _PLOTS_KEYS, "plots")
     maps = table.get("heatmaps", [])
     if not isinstance(maps, list):
-        raise r.fail("plots.heatmaps", f"must be a list of [x, y, metric], got {maps!r}")
+        raise r.fail("plots.heatmaps", f"must be a list of [x, y, metric], got {shown(maps)}")
     out = []
     for i, item in enumerate(maps):
         where = f"plots.heatmaps[{i}]"
         strings = isinstance(item, list) and all(isinstance(s, str) for s in item)
         if not (strings and len(item) == 3):
-            raise r.fail(where, f"must be [x, y, metric] (three strings), got {item!r}")
+            raise r.fail(where, f"must be [x, y, metric] (three strings), got {shown(item)}")
         for axis in item[:2]:
             if axis not in swept:
-                raise r.fail(where, f"{axis!r} is not a swept parameter{suggest(axis, swept)}")
+                raise r.fail(
+                    where, f"{shown(axis)} is not a swept parameter{suggest(axis, swept)}"
+                )
         if item[0] == item[1]:
             raise r.fail(where, "x and y must be different parameters")
         out.append(tuple(item))
@@ -853,7 +964,7 @@ def parse_spec(data: dict[str, Any], path: str, base_dir: Path | None = None) ->
     sweep = r.table(data, "sweep") or {}
     r.keys(sweep, _SWEEP_KEYS, "sweep")
     seed = r.integer(sweep.get("seed", 0), "sweep.seed", 0)
-    source, config_data, config_dir = _base_config(
+    base, config_data, config_dir = _base_config(
         r, sweep.get("config", "default"), base_dir or Path(".")
     )
     parameters = _parameters(r, r.table(data, "parameters"), config_data)
@@ -873,19 +984,25 @@ def parse_spec(data: dict[str, Any], path: str, base_dir: Path | None = None) ->
     present = tuple(key for key, table in tasks.items() if table is not None)
     swept = tuple(p.name for p in parameters if len(p.values) > 1)
     question, plots = r.table(data, "question"), r.table(data, "plots")
+    simulate = None if tasks["simulate"] is None else _simulate(r, tasks["simulate"])
+    if simulate is not None:
+        _check_simulation_size(r, simulate, base, parameters)
+    region = None if tasks["region"] is None else _region(r, tasks["region"])
+    if region is not None:
+        _check_region_grid(r, region, base, parameters)
     stem = Path(path).stem or "sweep"
     return SweepSpec(
         path=path,
         name=r.string(sweep.get("name", stem), "sweep.name"),
         title=r.string(sweep.get("title", stem), "sweep.title"),
         seed=seed,
-        config_source=source,
+        config_source=base.source,
         config_data=config_data,
         config_dir=config_dir,
         parameters=parameters,
-        simulate=None if tasks["simulate"] is None else _simulate(r, tasks["simulate"]),
+        simulate=simulate,
         gains=None if tasks["gains"] is None else _gains(r, tasks["gains"]),
-        region=None if tasks["region"] is None else _region(r, tasks["region"]),
+        region=region,
         question=None if question is None else _question(r, question, parameters, present),
         heatmaps=() if plots is None else _heatmaps(r, plots, swept),
     )
@@ -913,19 +1030,13 @@ def load_spec(path: str | Path) -> SweepSpec:
     Raises
     ------
     ConfigError
-        If the file cannot be read, is not TOML, or is not a valid spec.
+        If the file cannot be read, is not a regular UTF-8 file of at most
+        :data:`controller.config.MAX_TOML_BYTES` bytes, is not TOML, or is not
+        a valid spec.
     """
     p = spec_path(path)
     if not p.exists():
         raise ConfigError(
             f"{p}: no such file (shipped specs: {', '.join(shipped_specs()) or 'none'})"
         )
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"{p}: cannot read: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p}: not valid TOML: {exc}") from None
-    return parse_spec(data, str(p), p.parent)
+    return parse_spec(read_toml(p), str(p), p.parent)

@@ -36,9 +36,12 @@ def spec_of(text: str, name: str = "spec.toml"):
     return parse_spec(tomllib.loads(text), name)
 
 
+def default_text() -> str:
+    return (Path(__file__).parents[1] / "controller" / "default.toml").read_text()
+
+
 def default_data() -> dict:
-    text = (Path(__file__).parents[1] / "controller" / "default.toml").read_text()
-    return tomllib.loads(text)
+    return tomllib.loads(default_text())
 
 
 def test_example_spec_answers_the_issue_question():
@@ -184,7 +187,10 @@ scenario = "stationary"
             r"write the tracking parameter by name: 'd_s'",
         ),
         (("seed = 11", "seed = -1"), r"sweep.seed: must be an integer >= 0"),
-        (("seed = 11", 'seed = 11\nconfig = "missing.toml"'), r"sweep.config: cannot read"),
+        (
+            ("seed = 11", 'seed = 11\nconfig = "missing.toml"'),
+            r"sweep.config: missing.toml: cannot read",
+        ),
     ],
 )
 def test_spec_errors_name_the_file_the_key_and_the_reason(change, message):
@@ -274,3 +280,126 @@ def test_every_shipped_spec_is_valid():
     for name in names:
         spec = load_spec(name)
         assert spec.n_points == len(spec.points()) > 1
+
+
+# --- limits: numbers, bytes, files, and what a spec may ask to allocate ----------------
+
+HUGE_INT = "1" + "0" * 400  # 1e400 written as an integer: beyond any float
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        pytest.param(
+            ("[0.2, 0.5]", f"[0.2, {HUGE_INT}]"),
+            r"parameters.nu_T_ratio\[1\]: an integer of 401 digits is too large",
+            id="huge list value",
+        ),
+        pytest.param(
+            ("[0.0, 0.4, 3]", f"[0.0, {HUGE_INT}, 3]"),
+            r"parameters.noise.linspace\[1\]: an integer of 401 digits is too large",
+            id="huge linspace stop",
+        ),
+        pytest.param(
+            ("[0.0, 0.4, 3]", f"[0.0, 0.4, {HUGE_INT}]"),
+            r"parameters.noise.linspace\[2\]: must be at most 100000, got 1000000000",
+            id="huge linspace num",
+        ),
+        pytest.param(
+            ("[0.0, 0.4, 3]", "[0.0, 0.4, 1_000_000_000_000]"),
+            r"parameters.noise.linspace\[2\]: must be at most 100000, got 1000000000000",
+            id="linspace num of a trillion",
+        ),
+        pytest.param(
+            ("starts = 2", f"starts = {HUGE_INT}"),
+            r"simulate.starts: must be at most 10000000, got 1000000000",
+            id="huge starts",
+        ),
+        pytest.param(
+            ("starts = 2", "starts = 5000\nseeds = 5000"),
+            r"simulate: a point would simulate 5000 starts x 5000 seeds x 1200 steps "
+            r"\(duration 60 s / T = 0.05 s\) = 30000000000 robot-steps, more than the limit",
+            id="starts times seeds times steps",
+        ),
+        pytest.param(
+            ("starts = 2", "starts = 2\nduration = 1e12"),
+            r"simulate: a point would simulate 2 starts x 1 seeds x 20000000000000 steps",
+            id="long duration",
+        ),
+        pytest.param(
+            ("nu_T_ratio = [0.2, 0.5]", "nu_T_ratio = [0.2, 0.5]\nT = [0.05, 1e-9]"),
+            r"simulate: a point would simulate 2 starts x 1 seeds x 60000000000 steps "
+            r"\(duration 60 s / T = 1e-09 s\)",
+            id="short swept period",
+        ),
+    ],
+)
+def test_spec_limits_and_numbers_are_named(change, message):
+    with pytest.raises(ConfigError, match=message) as info:
+        spec_of(BASE.replace(*change))
+    assert len(str(info.value)) < 400, str(info.value)[:400]
+
+
+def test_a_grid_beyond_the_limit_is_refused_before_it_is_built():
+    text = BASE.replace("nu_T_ratio = [0.2, 0.5]", "nu_T_ratio = { linspace = [0.1, 0.9, 10000] }")
+    text = text.replace("[0.0, 0.4, 3]", "[0.0, 0.4, 10000]")
+    with pytest.raises(
+        ConfigError,
+        match=r"spec.toml: parameters: the grid has 10000 \(nu_T_ratio\) x 10000 \(noise\) "
+        r"= 100000000 points, more than the limit of 100000",
+    ):
+        spec_of(text)
+    at_limit = text.replace("[0.0, 0.4, 10000]", "[0.0, 0.4, 10]")
+    assert spec_of(at_limit).n_points == 100_000
+
+
+def test_gain_and_region_grids_and_lambda_searches_are_bounded():
+    base = BASE.split("[simulate]")[0].replace("noise = { linspace = [0.0, 0.4, 3] }", "")
+    with pytest.raises(
+        ConfigError, match=r"gains.grid: 10000 x 10000 = 100000000 nodes, more than the limit"
+    ):
+        spec_of(base + "[gains]\ngrid = [10000, 10000]\n")
+    with pytest.raises(ConfigError, match=r"region.lambdas\[2\]: must be at most 1000"):
+        spec_of(base + "[region]\nlambdas = [0.1, 10.0, 1000000]\n")
+    with pytest.raises(
+        ConfigError, match=r"region.grid: spacing 1e-06 m x 1e-06 deg gives about .* nodes"
+    ):
+        spec_of(base + "[region]\ngrid = [1e-6, 1e-6]\n")
+    assert spec_of(base + "[region]\ngrid = [0.025, 1.0]\n").region.grid == (0.025, 1.0)
+
+
+def test_spec_files_that_are_not_utf8_or_too_long_a_number(tmp_path):
+    spec = tmp_path / "latin.toml"
+    spec.write_bytes(BASE.encode() + b"# caf\xe9\n")
+    offset = len(BASE.encode()) + len(b"# caf")
+    line = BASE.count("\n") + 1
+    with pytest.raises(
+        ConfigError,
+        match=rf"latin.toml: not UTF-8 text: byte 0xe9 at offset {offset} \(line {line}\)",
+    ):
+        load_spec(spec)
+    config = tmp_path / "latin_config.toml"
+    config.write_bytes(b"# caf\xe9\n" + default_text().encode())
+    spec.write_text(BASE.replace("seed = 11", 'seed = 11\nconfig = "latin_config.toml"'))
+    with pytest.raises(
+        ConfigError,
+        match=r"latin.toml: sweep.config: .*latin_config.toml: not UTF-8 text: byte 0xe9",
+    ):
+        load_spec(spec)
+    spec.write_text(BASE.replace("seed = 11", "seed = 1" + "0" * 5000))
+    with pytest.raises(ConfigError, match=r"latin.toml: not valid TOML: a number is too long"):
+        load_spec(spec)
+
+
+def test_spec_files_that_are_not_regular_or_too_large(tmp_path, monkeypatch):
+    import controller.config as config_module
+
+    with pytest.raises(ConfigError, match=r"^/dev/zero: cannot read: not a regular file$"):
+        load_spec("/dev/zero")
+    spec = tmp_path / "s.toml"
+    spec.write_text(BASE.replace("seed = 11", 'seed = 11\nconfig = "/dev/zero"'))
+    with pytest.raises(ConfigError, match=r"sweep.config: /dev/zero: cannot read: not a regular"):
+        load_spec(spec)
+    monkeypatch.setattr(config_module, "MAX_TOML_BYTES", 10)
+    with pytest.raises(ConfigError, match=r"s.toml: larger than the limit of 10 bytes"):
+        load_spec(spec)
