@@ -151,10 +151,20 @@ _PLOTS_KEYS = ("heatmaps",)
 _SEGMENT = re.compile(r"([A-Za-z_][A-Za-z0-9_-]*)((?:\[\d+\])*)$")
 
 
+#: A "did you mean" hint compares a key of at most this many characters with at most
+#: this many candidates (the comparison costs about their product times the key's length).
+SUGGEST_LIMIT = 1_000
+
+
 def suggest(key: str, allowed: tuple[str, ...] | list[str]) -> str:
-    """``" (did you mean 'x'?)"`` for the closest allowed key, or ``""``."""
+    """``" (did you mean 'x'?)"`` for the closest allowed key, or ``""``.
+
+    No hint (``""``) for a key or a list of candidates longer than :data:`SUGGEST_LIMIT`.
+    """
+    if len(key) > SUGGEST_LIMIT or len(allowed) > SUGGEST_LIMIT:
+        return ""
     close = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    return f" (did you mean {excerpt(close[0])}?)" if close else ""
 
 
 def shown(value: Any) -> str:
@@ -198,7 +208,7 @@ def _step(node: Any, part: str | int, done: str, key: str) -> Any:
         where = f"{done}." if done else ""
         raise ConfigError(
             f"{shown(key)}: there is no key {where}{part}{suggest(part, list(node))}; "
-            f"{done or 'the configuration'} has: {', '.join(node)}"
+            f"{done or 'the configuration'} has: {excerpt(', '.join(node), quote=False)}"
         )
     return node[part]
 
@@ -640,12 +650,13 @@ def _range_values(r: _Reader, value: Any, where: str) -> tuple[float, ...]:
             raise r.fail(where, f"must be [start, stop, num], got {shown(args)}")
         start, stop = r.number(args[0], f"{where}[0]"), r.number(args[1], f"{where}[1]")
         num = r.integer(args[2], f"{where}[2]", 1, MAX_POINTS)
-        if kind == "logspace":
-            if not (start > 0 and stop > 0):
-                raise r.fail(where, f"start and stop must be > 0 (geometric), got {shown(args)}")
-            values = np.geomspace(start, stop, num)
-        else:
-            values = np.linspace(start, stop, num)
+        if kind == "logspace" and not (start > 0 and stop > 0):
+            raise r.fail(where, f"start and stop must be > 0 (geometric), got {shown(args)}")
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked below
+            spaced = np.geomspace if kind == "logspace" else np.linspace
+            values = spaced(start, stop, num)
+        if not np.isfinite(values).all():
+            raise r.fail(where, f"the values overflow a float: {shown(args)}")
         return _distinct(r, tuple(float(v) for v in values), where)
     if isinstance(value, list):
         return _list_values(r, value, where)
@@ -887,7 +898,7 @@ def _question(
     if along not in swept:
         raise r.fail(
             "question.along", f"{shown(along)} is not a swept parameter{suggest(along, swept)}; "
-            f"swept: {', '.join(swept) or 'none'}",
+            f"swept: {excerpt(', '.join(swept), quote=False) or 'none'}",
         )  # fmt: skip
     where_table = table["where"]
     if not isinstance(where_table, dict):
@@ -904,7 +915,10 @@ def _question(
         where[name] = r.number(value, f"question.where.{name}")
         values = next(p.values for p in parameters if p.name == name)
         if not np.isclose(values, where[name], rtol=1e-9, atol=0.0).any():
-            raise r.fail(f"question.where.{name}", f"{value} is not one of its values {values}")
+            raise r.fail(
+                f"question.where.{name}",
+                f"{value} is not one of its values {excerpt(str(values), quote=False)}",
+            )
     loose = [n for n in swept if n != along and n not in where]
     if loose:
         raise r.fail("question.where", f"must fix every other swept parameter; missing: {loose}")

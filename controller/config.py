@@ -115,7 +115,12 @@ def _shown(value: Any) -> str:
 
 
 def _suggest(key: str, allowed: tuple[str, ...]) -> str:
-    """A "did you mean" hint, comparing case-insensitively (``nu_r`` -> ``nu_R``)."""
+    """A "did you mean" hint, comparing case-insensitively (``nu_r`` -> ``nu_R``).
+
+    ``allowed`` are the few keys of a table; a key longer than 1000 characters gets no hint.
+    """
+    if len(key) > 1_000:
+        return ""
     lowered = {a.lower(): a for a in allowed}
     close = difflib.get_close_matches(key.lower(), list(lowered), n=1)
     return f" (did you mean {lowered[close[0]]!r}?)" if close else ""
@@ -299,13 +304,16 @@ def parse_toml(text: str, path: str) -> dict[str, Any]:
     Raises
     ------
     ConfigError
-        If it is not valid TOML, or holds a float literal beyond the float
+        If it is not valid TOML (or nests arrays or tables deeper than
+        Python's parser recurses), or holds a float literal beyond the float
         range or an integer of more digits than Python converts (4300).
     """
     try:
         return tomllib.loads(text, parse_float=_parse_float)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: not valid TOML: arrays or tables nested too deep") from None
     except _FloatOverflow as exc:
         raise ConfigError(
             f"{path}: the number {excerpt(str(exc), quote=False)} is too large "

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controller.errors import FisError
+from controller.textfile import excerpt
 from controller.variable import Variable
 
 
@@ -113,7 +114,10 @@ def rule_from_names(
         known = {v.name: v for v in variables}
         unknown = sorted(set(spec) - set(known))
         if unknown:
-            raise FisError(f"rule names unknown variable(s) {unknown} (known: {sorted(known)})")
+            raise FisError(
+                f"rule names unknown variable(s) {excerpt(str(unknown), quote=False)} "
+                f"(known: {excerpt(str(sorted(known)), quote=False)})"
+            )
         codes = []
         for var in variables:
             label = spec.get(var.name)

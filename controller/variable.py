@@ -7,6 +7,7 @@ so an invalid system cannot be built.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,6 +83,11 @@ class Variable:
         object.__setattr__(self, "hi", hi)
         if not (np.isfinite(lo) and np.isfinite(hi)):
             raise FisError(f"variable {excerpt(self.name)}: range [{lo}, {hi}] must be finite")
+        if not math.isfinite(hi - lo):
+            raise FisError(
+                f"variable {excerpt(self.name)}: range [{lo}, {hi}] is wider than the "
+                "largest float (its width overflows)"
+            )
         if not lo < hi:
             raise FisError(
                 f"variable {excerpt(self.name)}: range [{lo}, {hi}] is empty or inverted "

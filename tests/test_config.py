@@ -415,3 +415,16 @@ def test_a_variable_of_many_terms_loads_and_is_quoted_briefly(tmp_path: Path) ->
     with pytest.raises(ConfigError, match=r"variable 'd' has no term 'near'") as info:
         load_config(write(tmp_path, renamed, "renamed.toml"))
     assert len(str(info.value)) < 400, str(info.value)[:400]
+
+
+@pytest.mark.parametrize(
+    "nested",
+    [
+        pytest.param("x = " + "[" * 100_000, id="arrays"),
+        pytest.param("x = " + "{ a = " * 5_000, id="inline tables"),
+    ],
+)
+def test_deeply_nested_toml_is_a_config_error(tmp_path: Path, nested: str) -> None:
+    path = write(tmp_path, nested + "\n")
+    with pytest.raises(ConfigError, match=r"user\.toml: not valid TOML: .*nested too deep"):
+        load_config(path)

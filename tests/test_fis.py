@@ -668,3 +668,10 @@ def test_a_variable_of_many_terms_with_a_repeated_name() -> None:
     err, seconds = _parse_timed(text)
     assert seconds < LINEAR_SECONDS, f"{seconds:.1f} s"
     assert re.search(r"variable 'power': duplicate term names \['t7'\]$", str(err)), str(err)[:300]
+
+
+def test_a_universe_wider_than_the_largest_float_is_refused() -> None:
+    text = VALID.replace("Range=[0 1]", "Range=[-1.7976931348623157e308 1.7976931348623157e308]")
+    with pytest.raises(FisError, match=r"range .* is wider than the largest float") as info:
+        parse_fis(text, "bad.fis")
+    assert info.value.line == line_of(text, "Range=[-1.79")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 import tomllib
 from pathlib import Path
 
@@ -403,3 +404,36 @@ def test_spec_files_that_are_not_regular_or_too_large(tmp_path, monkeypatch):
     monkeypatch.setattr(config_module, "MAX_TOML_BYTES", 10)
     with pytest.raises(ConfigError, match=r"s.toml: larger than the limit of 10 bytes"):
         load_spec(spec)
+
+
+def test_ranges_that_overflow_a_float_are_refused():
+    text = BASE.replace(
+        "nu_T_ratio = [0.2, 0.5]",
+        '"fuzzy.inputs.d.range[0]" = { linspace = [-1e308, 1e308, 3] }',
+    )
+    with pytest.raises(
+        ConfigError, match=r"parameters.fuzzy.inputs.d.range\[0\].linspace: the values overflow"
+    ):
+        spec_of(text)
+
+
+def test_a_misspelt_key_among_many_is_answered_quickly_and_briefly(tmp_path):
+    text = default_text()
+    anchor = text.index("near   = {")
+    extra = "".join(
+        f'term_number_{i:05d}_with_a_long_label = {{ mf = "trimf", params = [0.5, 2.0, 3.5] }}\n'
+        for i in range(20_000)
+    )
+    (tmp_path / "many.toml").write_text(text[:anchor] + extra + text[anchor:])
+    key = '"fuzzy.inputs.d.terms.term_number_00500_with_a_long_labl.params[1]"'
+    spec = tmp_path / "s.toml"
+    spec.write_text(
+        BASE.replace("seed = 11", 'seed = 11\nconfig = "many.toml"').replace(
+            "nu_T_ratio = [0.2, 0.5]", f"{key} = [1.0, 2.0]"
+        )
+    )
+    start = time.perf_counter()
+    with pytest.raises(ConfigError, match=r"there is no key .*term_number_00500") as info:
+        load_spec(spec)
+    assert time.perf_counter() - start < 30.0  # the hint used to compare all 20,000 names
+    assert len(str(info.value)) < 500, str(info.value)[:500]
