@@ -106,7 +106,7 @@ def _header(line: str, path: str, number: int) -> _Section | None:
     inner = line[1:-1]
     kind = inner.rstrip(_DIGITS) or inner[:1]
     index = inner[len(kind) :]
-    if not _WORD.fullmatch(kind) or index.strip(_DIGITS):
+    if not _WORD.fullmatch(kind):
         return None
     if kind not in ("System", "Input", "Output", "Rules"):
         raise FisError(
