@@ -15,6 +15,10 @@ of the current grid that has a result, in grid order, with the columns
 ``index, point_id, <parameters>, seed, status, error, warnings, config.*,
 <task>.<metric>.<statistic>``.  Rows of points outside the current grid (an
 older grid) stay in ``rows.jsonl`` but not in the table.
+
+Both files are written through :mod:`controller.outfiles`: the table through
+its atomic writer (a temporary file of a unique name, renamed over the table),
+and inside a claimed ``--out`` folder both are recorded in its manifest.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from typing import Any
 
 from analysis.sweep_spec import Point, canonical
 from controller.errors import FuzzyTrackError
+from controller.outfiles import atomic_write, open_append
 
 ROWS_FILE = "rows.jsonl"
 TABLE_FILE = "table.csv"
@@ -104,9 +109,8 @@ class RowWriter:
     """
 
     def __init__(self, folder: Path):
-        folder.mkdir(parents=True, exist_ok=True)
         self.path = folder / ROWS_FILE
-        self._file = self.path.open("a", encoding="utf-8")
+        self._file = open_append(self.path)
 
     def write(self, row: dict[str, Any]) -> None:
         """Append one row (canonical JSON, one line) and push it to disk."""
@@ -176,12 +180,12 @@ def write_table(
     Missing values (a failed point's results, ``None``) are empty cells.
     """
     flat = table(points, rows)
-    path = folder / TABLE_FILE
-    tmp = path.with_suffix(".csv.tmp")
-    with tmp.open("w", encoding="utf-8", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=columns(names, flat), restval="")
-        writer.writeheader()
-        for row in flat:
-            writer.writerow({k: "" if v is None else v for k, v in row.items()})
-    os.replace(tmp, path)
-    return path
+
+    def write(tmp: Path) -> None:
+        with tmp.open("w", encoding="utf-8", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=columns(names, flat), restval="")
+            writer.writeheader()
+            for row in flat:
+                writer.writerow({k: "" if v is None else v for k, v in row.items()})
+
+    return atomic_write(folder / TABLE_FILE, write)

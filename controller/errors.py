@@ -41,3 +41,11 @@ class FisError(FuzzyTrackError, ValueError):
 
 class InputError(FuzzyTrackError, ValueError):
     """An input array has the wrong shape or holds NaN or infinite values."""
+
+
+class OutputError(FuzzyTrackError):
+    """An output path cannot be written, or holds something fuzzytrack did not write.
+
+    The message names the path, the reason and what to do (choose another
+    ``--out``, remove the file yourself, free disk space).
+    """

@@ -568,17 +568,17 @@ def verdict_text(doc: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     import json
 
-    from reports.figures import atomic_write
+    from reports.output import write_text
 
     start = time.perf_counter()
     config = _configure(args)
-    out = prepare_out(args.out)
     grid = check_grid_argument(args.grid)
+    out = prepare_out(args.out, "check-gains")
     document, files = analyse(config, args.lam, grid, args.k_bound, out, start)
     files["json"] = str(out / "check_gains.json")
     document = json_ready(document | {"files": files})
     text = json.dumps(document, indent=2, allow_nan=False)
-    atomic_write(Path(files["json"]), lambda tmp: tmp.write_text(text + "\n", encoding="utf-8"))
+    write_text(files["json"], text + "\n")
     _progress("done", start)
     print(text if args.json else verdict_text(document))
     return 0

@@ -253,7 +253,10 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from controller.fis import read_fis
+    from reports.output import claim_file, write_text
 
+    if args.out is not None:
+        claim_file(args.out, "fis-eval")
     fis = read_fis(args.model)
     for var in (*fis.inputs, *fis.outputs):
         if not var.name or any(ch.isspace() for ch in var.name):
@@ -269,8 +272,5 @@ def run(args: argparse.Namespace) -> int:
     if args.out is None:
         sys.stdout.write(text)
         return 0
-    try:
-        Path(args.out).write_text(text, encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"{args.out}: cannot write: {exc.strerror}") from None
+    write_text(args.out, text)
     return 0

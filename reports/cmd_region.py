@@ -170,6 +170,7 @@ def region_document(args: argparse.Namespace, config, *, all_figures: bool = Tru
     from analysis.surface import sample_surface
     from analysis.surrogate import build_surrogate, region_grid
     from reports import plots_region as plots
+    from reports.output import write_text
 
     started = time.perf_counter()
     timings: dict[str, float] = {}
@@ -371,8 +372,7 @@ def region_document(args: argparse.Namespace, config, *, all_figures: bool = Tru
         "files": [str(f) for f in files] + [str(out / f"{tag}.json")],
     }
     text = json.dumps(document, indent=2, default=_plain)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / f"{tag}.json").write_text(text + "\n", encoding="utf-8")
+    write_text(out / f"{tag}.json", text + "\n")
     document["text"] = text
     return document
 
@@ -381,9 +381,12 @@ def run(args: argparse.Namespace) -> int:
     import math
 
     from analysis import regions as R
+    from reports.output import claim_folder
 
     _check_lambda(args)
-    document = region_document(args, _config(args))
+    config = _config(args)
+    claim_folder(args.out, "region")
+    document = region_document(args, config)
     if args.json:
         print(document["text"])
         return 0

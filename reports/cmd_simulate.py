@@ -183,6 +183,7 @@ def run(args: argparse.Namespace) -> int:
     from analysis.scenarios import build_scenario, run_scenario
     from analysis.sensing import NoiseModel
     from reports import plots_simulation as plots
+    from reports.output import atomic_write, claim_folder, write_text
 
     config = _config(args)
     params = config.params
@@ -191,6 +192,7 @@ def run(args: argparse.Namespace) -> int:
     noise = NoiseModel.relative(args.noise)
     controllers = make_controllers(config.controller, names, args.gain, args.lookup)
     options = MetricOptions(window=scenario.window)
+    out = claim_folder(args.out, "simulate")
 
     started = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
@@ -207,7 +209,6 @@ def run(args: argparse.Namespace) -> int:
     failed = list(dict.fromkeys(str(w.message) for w in caught))
     _warn_loudly(failed)
 
-    out = Path(args.out)
     tag = args.scenario + (f"_noise{round(100 * args.noise)}" if args.noise > 0 else "")
     noise_text = f", noise {100 * args.noise:.0f} %" if args.noise > 0 else ""
     files: list[Path] = []
@@ -237,7 +238,10 @@ def run(args: argparse.Namespace) -> int:
         name, sr = next(iter(runs.items()))
         title = f"{scenario.title} - {name}{noise_text}"
         files.append(
-            plots.animate(sr.result, 0, scenario.labels[0], title, out / f"{tag}_{name}.gif")
+            atomic_write(
+                out / f"{tag}_{name}.gif",
+                lambda tmp: plots.animate(sr.result, 0, scenario.labels[0], title, tmp),
+            )
         )
 
     run_records = []
@@ -254,8 +258,7 @@ def run(args: argparse.Namespace) -> int:
     )
     table = compare_markdown(rows, caption)
     if len(runs) > 1:
-        (out / f"{tag}_compare.md").write_text(table, encoding="utf-8")
-        files.append(out / f"{tag}_compare.md")
+        files.append(write_text(out / f"{tag}_compare.md", table))
     first = next(iter(runs.values())).metrics
     baselines = {n: c for n, c in controllers.items() if n != "fuzzy"}
     document = {
@@ -292,8 +295,7 @@ def run(args: argparse.Namespace) -> int:
     text = json.dumps(
         document, indent=2, default=lambda v: v.item() if isinstance(v, np.generic) else str(v)
     )
-    out.mkdir(parents=True, exist_ok=True)
-    (out / f"{tag}.json").write_text(text + "\n", encoding="utf-8")
+    write_text(out / f"{tag}.json", text + "\n")
     if args.json:
         print(text)
     else:

@@ -50,22 +50,18 @@ def check_grid_argument(grid: list[int]) -> tuple[int, int]:
     return int(nd), int(nphi)
 
 
-def prepare_out(out: str) -> Path:
-    """The ``--out`` folder, created if needed.
+def prepare_out(out: str, command: str) -> Path:
+    """The ``--out`` folder, claimed for ``command`` (:func:`reports.output.claim_folder`).
 
     Raises
     ------
-    ConfigError
-        If it cannot be created (naming ``--out`` and the reason).
+    OutputError
+        If it holds anything else than ``command``'s earlier output, or cannot be
+        created (naming ``--out`` and the reason).
     """
-    from controller.errors import ConfigError
+    from reports.output import claim_folder
 
-    path = Path(out)
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError(f"--out {out}: cannot create the folder: {exc.strerror}") from None
-    return path
+    return claim_folder(out, command)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -129,14 +125,14 @@ def run(args: argparse.Namespace) -> int:
 
     from analysis.surface import default_grid, sample_surface
     from controller.config import resolve_config
-    from reports.figures import atomic_write
+    from reports.output import atomic_write, write_text
     from reports.plots_surface import plot_surface_3d, plot_surface_map
 
     config = resolve_config(args.config, args.fis)
     nd, nphi = check_grid_argument(args.grid)
     d, phi = default_grid(config.controller, nd, nphi)
+    out = prepare_out(args.out, "surface")
     print(f"fuzzytrack surface: sampling {nd} x {nphi} nodes ...", file=sys.stderr)
-    out = prepare_out(args.out)
     surface = sample_surface(config.controller, d, phi)
     name = config.fis.name
     files = {
@@ -171,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
     atomic_write(Path(files["grid"]), write_npz)
     document = surface_document(config, surface, files)
     text = json.dumps(document, indent=2)
-    atomic_write(Path(files["json"]), lambda tmp: tmp.write_text(text + "\n", encoding="utf-8"))
+    write_text(files["json"], text + "\n")
     if args.json:
         print(text)
     else:

@@ -13,6 +13,9 @@ with ``--scheduler tcp://HOST:PORT``, on a running Dask cluster (one code path,
 * ``summary.json``: the document ``--json`` prints (counts, timing, the answer
   of the spec's ``[question]``, the paths).
 
+The folder is the sweep's alone while it runs: a second sweep on it is
+refused, naming the process that holds it (:func:`reports.output.lock_folder`).
+
 Exit status 0 when every point has a row (failed points included: their
 errors are results), 1 when the executor lost points (run the command again
 to compute them), 2 on a bad spec or option.
@@ -68,16 +71,25 @@ def _executor_name(args: argparse.Namespace) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from analysis.sweep_spec import load_spec
+    from reports.output import claim_folder, lock_folder
+
+    spec = load_spec(args.spec)
+    out = claim_folder(args.out, "sweep")
+    with lock_folder(out, "sweep"):
+        return _run_locked(args, spec, out)
+
+
+def _run_locked(args: argparse.Namespace, spec, out: Path) -> int:
+    """The sweep, its figures and its summary, once ``out`` is this process's alone."""
     import json
 
     from analysis.sweep import open_executor, run_sweep
     from analysis.sweep_question import answer
-    from analysis.sweep_spec import load_spec
     from analysis.sweep_store import load_rows
+    from reports.output import write_text
     from reports.plots_sweep import sweep_figures
 
-    spec = load_spec(args.spec)
-    out = Path(args.out)
     with open_executor(args.scheduler, args.workers) as executor:
         summary = run_sweep(spec, out, executor)
     points = spec.points()
@@ -97,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
         "summary_json": str(out / SUMMARY_FILE),
     }
     text = json.dumps(document, indent=2)
-    (out / SUMMARY_FILE).write_text(text + "\n", encoding="utf-8")
+    write_text(out / SUMMARY_FILE, text + "\n")
     if args.json:
         print(text)
     else:

@@ -21,16 +21,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import shutil
 import sys
-import tempfile
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-from controller.errors import ConfigError
 
 MARKDOWN_NAME = "verify-derivation.md"
 _VERDICTS = ("holds", "fails", "convention", "undecided")
@@ -310,44 +306,13 @@ def render_markdown(report: Report) -> str:
     return "\n".join(lines)
 
 
-# --- output ---------------------------------------------------------------------------------
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename.
-
-    Raises
-    ------
-    ConfigError
-        If the folder cannot be created or written.
-    """
-    folder = path.parent
-    if folder.exists() and not folder.is_dir():
-        raise ConfigError(f"--out {folder}: exists and is not a directory")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as exc:
-        raise ConfigError(f"--out {folder}: cannot write there ({exc.strerror})") from exc
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise ConfigError(f"--out {folder}: cannot write {path.name} ({exc.strerror})") from exc
-
-
 def run(args: argparse.Namespace) -> int:
     """Run the checks, print the table or the JSON document, write the Markdown file."""
-    out_dir = Path(args.out)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise ConfigError(f"--out {out_dir}: exists and is not a directory")
+    from reports.output import claim_folder, write_text
+
+    out_dir = claim_folder(args.out, "verify-derivation")
     report = build_report()
-    target = out_dir / MARKDOWN_NAME
-    write_atomic(target, render_markdown(report))
+    target = write_text(out_dir / MARKDOWN_NAME, render_markdown(report))
     if args.json:
         json.dump(report.json, sys.stdout, indent=2)
         sys.stdout.write("\n")

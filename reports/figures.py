@@ -1,17 +1,16 @@
 """Writing figures: one atomic PNG writer for every plot, at one resolution policy.
 
-Every figure of fuzzytrack goes through :func:`save_figure`: it is written to a
-temporary file beside its destination and renamed over it, so a PNG either
-appears complete or not at all, and drawn once at :func:`resolution` dots per
-inch.  The quick report lowers the resolution with :func:`quick_resolution`
-(rendering and PNG encoding scale with the pixel count).
+Every figure of fuzzytrack goes through :func:`save_figure`: it is written by
+the one atomic writer (:func:`reports.output.atomic_write`: a temporary file
+beside its destination renamed over it, recorded in the output folder's
+manifest), so a PNG either appears complete or not at all, and drawn once at
+:func:`resolution` dots per inch.  The quick report lowers the resolution with
+:func:`quick_resolution` (rendering and PNG encoding scale with the pixel count).
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -19,6 +18,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+
+from reports.output import atomic_write
 
 #: Resolution of every PNG [dots per inch]: full output, and the quick report's.
 DPI = 120
@@ -42,32 +43,6 @@ def quick_resolution(quick: bool = True) -> Iterator[int]:
         yield _resolution
     finally:
         _resolution = previous
-
-
-def atomic_write(path: Path, write: Callable[[Path], None]) -> Path:
-    """Call ``write(tmp_path)`` on a temporary file beside ``path``, then rename it over.
-
-    Parameters
-    ----------
-    path : Path
-        Destination.
-    write : callable
-        ``write(tmp: Path) -> None`` writes the whole content to ``tmp``.
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}-", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
 
 
 def save_figure(fig: plt.Figure, path: Path, *, crop: bool = False) -> Path:

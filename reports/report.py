@@ -3,9 +3,11 @@
 :func:`build_report` runs each section builder in turn (printing progress and
 timings on stderr), collects every computed number in ``report.json``, and
 renders ``report.md`` and a self-contained ``report.html``.  Everything is
-written to a temporary folder beside the destination and moved into place at
-the end: a failed or interrupted run leaves the previous report untouched and
-names the step that failed.
+written to a temporary folder beside the destination and swapped into place at
+the end (:mod:`reports.output`): a failed or interrupted run leaves the previous
+report untouched and names the step that failed, and the next run cleans up what
+a killed one left.  The report replaces only a folder that holds nothing but an
+earlier report (or is empty); anything else is refused before any work starts.
 
 ``report.json`` is reproducible: the same configuration and seed give the same
 file, except the ``run`` field, which alone holds the timestamp and timings.
@@ -15,8 +17,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -29,11 +29,14 @@ import numpy as np
 
 from controller.config import Config
 from controller.errors import FuzzyTrackError
+from reports import output
 from reports.background import Background
 from reports.document import Section, render_html, render_markdown
 from reports.figures import quick_resolution
 
 REPORT_TITLE = "fuzzytrack stability report"
+#: The command whose output a report folder is (its manifest names it).
+COMMAND = "report"
 
 
 class ReportError(FuzzyTrackError):
@@ -150,21 +153,6 @@ def _progress(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-def _replace_dir(new: Path, target: Path) -> None:
-    """Move ``new`` to ``target``, replacing an old report as atomically as a folder allows."""
-    backup = target.with_name(f".{target.name}.old-{os.getpid()}")
-    if target.exists():
-        os.replace(target, backup)
-    try:
-        os.replace(new, target)
-    except OSError:
-        if backup.exists():
-            os.replace(backup, target)
-        raise
-    if backup.exists():
-        shutil.rmtree(backup, ignore_errors=True)
-
-
 def _build_sections(
     ctx: ReportContext, steps: Sequence[Step], sections: list[Section], timings: dict[str, float]
 ) -> None:
@@ -216,7 +204,8 @@ def build_report(
     config : Config
         The system to analyse.
     out : Path
-        Destination folder; replaced only when every step succeeded.
+        Destination folder: missing, empty, or an earlier report; replaced only
+        when every step succeeded.
     steps : sequence of Step
         The section builders, in order.
     quick : bool
@@ -226,14 +215,20 @@ def build_report(
 
     Raises
     ------
+    OutputError
+        If ``out`` holds anything but an earlier report, or cannot be written;
+        ``out`` is left as it was.
     ReportError
         Naming the step that failed; ``out`` is left as it was.
     """
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    shutil.rmtree(tmp, ignore_errors=True)
-    (tmp / "figures").mkdir(parents=True)
+    target = output.whole_folder_target(out)
+    cleaned = output.recover(target, out)
+    if cleaned is not None:
+        _progress(f"fuzzytrack report: {cleaned}")
+    output.check_replaceable(target, out, COMMAND)
+    tmp = output.stage(target, out, COMMAND)
+    output.make_folder(tmp / "figures")
     ctx = ReportContext(config=config, quick=quick, seed=seed, figures=tmp / "figures")
     sections: list[Section] = []
     timings: dict[str, float] = {}
@@ -268,20 +263,20 @@ def build_report(
                 "total_s": round(time.perf_counter() - started, 3),
             },
         }
-        (tmp / "report.json").write_text(
+        output.write_text(
+            tmp / "report.json",
             json.dumps(document, indent=2, sort_keys=True, allow_nan=False) + "\n",
-            encoding="utf-8",
         )
-        (tmp / "report.md").write_text(
-            render_markdown(REPORT_TITLE, preamble, sections), encoding="utf-8"
+        output.write_text(tmp / "report.md", render_markdown(REPORT_TITLE, preamble, sections))
+        output.write_text(
+            tmp / "report.html", render_html(REPORT_TITLE, preamble, sections, tmp / "figures")
         )
-        (tmp / "report.html").write_text(
-            render_html(REPORT_TITLE, preamble, sections, tmp / "figures"), encoding="utf-8"
-        )
-        _replace_dir(tmp, out)
+        output.seal(tmp, COMMAND)
+        output.check_replaceable(target, out, COMMAND)  # the user may have added a file since
+        output.swap_in(tmp, target, out)
     except BaseException:
         _shutdown(ctx)
-        shutil.rmtree(tmp, ignore_errors=True)
+        output.remove_owned(tmp)
         raise
     _shutdown(ctx)
     _progress(f"report written to {out} in {time.perf_counter() - started:.1f} s")

@@ -11,7 +11,7 @@ import pytest
 from analysis.surface import default_grid, sample_surface
 from controller.config import default_config
 from reports import plots_surface as ps
-from reports.figures import atomic_write
+from reports.output import atomic_write
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

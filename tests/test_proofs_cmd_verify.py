@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from controller.errors import ConfigError
+from controller.errors import OutputError
 from controller.paper import TABLE_1
 from proofs import verdicts as Vd
 from reports import cli, cmd_verify
@@ -67,7 +67,7 @@ def test_markdown_appendix(json_run):
         assert f"### ({i}) — `" in text
     assert text.count("$$") % 2 == 0 and text.count("$$") > 80
     assert "## 4. A corrected statement" in text
-    assert not list(out.glob(".*.tmp"))  # the temporary file was renamed
+    assert not list(out.glob(".*.tmp*"))  # the temporary file was renamed
 
 
 def test_table_mode(tmp_path):
@@ -82,23 +82,8 @@ def test_table_mode(tmp_path):
 def test_out_must_be_a_directory(tmp_path):
     not_a_dir = tmp_path / "file"
     not_a_dir.write_text("x")
-    with pytest.raises(ConfigError, match="not a directory"):
+    with pytest.raises(OutputError, match="not a folder"):
         _run(["verify-derivation", "--out", str(not_a_dir)])
-
-
-def test_write_atomic_leaves_no_partial_file(tmp_path, monkeypatch):
-    target = tmp_path / "a" / "b.md"
-    cmd_verify.write_atomic(target, "one")
-    cmd_verify.write_atomic(target, "two")
-    assert target.read_text() == "two"
-
-    def broken(*args):
-        raise OSError(28, "No space left on device")
-
-    monkeypatch.setattr(cmd_verify.os, "replace", broken)
-    with pytest.raises(ConfigError, match="cannot write"):
-        cmd_verify.write_atomic(target, "three")
-    assert target.read_text() == "two" and not list(target.parent.glob(".*.tmp"))
 
 
 def test_registered_and_light_to_import():
