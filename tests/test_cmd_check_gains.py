@@ -136,7 +136,7 @@ def test_user_fis_even_grid_and_options(tmp_path, capsys):
     fis = tmp_path / "user.fis"
     fis.write_text(USER_FIS)
     doc = run_json(
-        capsys, "--fis", str(fis), "--grid", "12", "20", "--out", str(tmp_path),
+        capsys, "--fis", str(fis), "--grid", "12", "20", "--out", str(tmp_path / "out"),
         "--nu-r", "1.5", "--nu-t", "0.3", "--lambda", "0.5", "--k-bound", "0.2",
     )  # fmt: skip
     assert doc["config"] == str(fis)

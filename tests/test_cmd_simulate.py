@@ -151,7 +151,7 @@ def test_nu_T_at_least_nu_R_runs_warns_loudly_and_is_recorded(capsys, tmp_path):
         "--config",
         config,
         "--out",
-        str(tmp_path),
+        str(tmp_path / "out"),
         "--json",
     )
     assert cmd_simulate.run(args) == 0

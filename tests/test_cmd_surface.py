@@ -70,10 +70,11 @@ def test_surface_json_files_and_grid(tmp_path, capsys):
 def test_surface_of_a_user_fis_and_text_output(tmp_path, capsys):
     fis = tmp_path / "tiny.fis"
     fis.write_text(TWO_INPUT_FIS)
-    assert main(["surface", "--fis", str(fis), "--out", str(tmp_path), "--grid", "5", "9"]) == 0
+    out = tmp_path / "out"
+    assert main(["surface", "--fis", str(fis), "--out", str(out), "--grid", "5", "9"]) == 0
     text = capsys.readouterr().out
     assert "Omega_F of 'tiny' on 5 x 9 nodes" in text
-    assert np.load(tmp_path / "surface.npz")["d"][0] == 1.0  # the .fis's range
+    assert np.load(out / "surface.npz")["d"][0] == 1.0  # the .fis's range
 
 
 def test_bad_grid_and_bad_fis_are_clear_errors(tmp_path, capsys):

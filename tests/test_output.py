@@ -548,10 +548,9 @@ def _kill_at(out: Path, pattern: str, count: int, sig: signal.Signals) -> int:
     [
         (signal.SIGKILL, r"starting \.\.\.", 1),
         (signal.SIGTERM, r"starting \.\.\.", 1),
-        (signal.SIGKILL, r": done in ", 3),
         (signal.SIGTERM, r": done in ", 3),
     ],
-    ids=["SIGKILL-at-start", "SIGTERM-at-start", "SIGKILL-mid-run", "SIGTERM-mid-run"],
+    ids=["SIGKILL-at-start", "SIGTERM-at-start", "SIGTERM-mid-run"],
 )
 def test_a_killed_report_leaves_the_old_report(sig, pattern, count, tmp_path):
     from reports import output
@@ -571,7 +570,9 @@ def test_a_killed_report_leaves_the_old_report(sig, pattern, count, tmp_path):
 def test_the_run_after_a_killed_one_cleans_up_and_replaces_the_report(tmp_path):
     out = tmp_path / "r"
     _report_folder(out, "old")
+    before = _snapshot(out)
     pid = _kill_at(out, r": done in ", 2, signal.SIGKILL)
+    assert _snapshot(out) == before
     assert (tmp_path / f".r.tmp-{pid}").is_dir()
     proc = _report_process(out)
     _, err = proc.communicate(timeout=900)
