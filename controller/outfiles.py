@@ -37,6 +37,7 @@ import tempfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from functools import cache
 from importlib import metadata
 from pathlib import Path
 from typing import IO
@@ -57,6 +58,7 @@ _folder_claims: dict[Path, str] = {}
 _file_claims: dict[Path, str] = {}
 
 
+@cache
 def version() -> str:
     """The installed fuzzytrack version (``unknown`` when run from an uninstalled tree)."""
     try:
