@@ -212,7 +212,8 @@ def _entries(folder: Path) -> list[str]:
     return sorted(n for n in os.listdir(folder) if n not in BOOKKEEPING)
 
 
-def _shown(names: list[str]) -> str:
+def shown(names: list[str]) -> str:
+    """The first :data:`NAMES_SHOWN` of ``names``, and how many more, for a message."""
     more = f", and {len(names) - NAMES_SHOWN} more" if len(names) > NAMES_SHOWN else ""
     return ", ".join(names[:NAMES_SHOWN]) + more
 
@@ -267,7 +268,7 @@ def _not_ours(manifest: Manifest | None, command: str, foreign: list[str]) -> st
     if manifest is not None and manifest.command is not None:
         what = f"holds the output of `fuzzytrack {manifest.command}`"
     else:
-        what = f"holds files fuzzytrack {command} did not write ({_shown(foreign)})"
+        what = f"holds files fuzzytrack {command} did not write ({shown(foreign)})"
     return f"{what}; choose another --out or remove it yourself"
 
 

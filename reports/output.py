@@ -40,6 +40,7 @@ from controller.outfiles import (
     open_append,
     os_error,
     read_manifest,
+    shown,
     write_manifest,
     write_text,
 )
@@ -102,6 +103,11 @@ def _files(folder: Path) -> list[str]:
     return sorted(n for n in names if n not in BOOKKEEPING)
 
 
+def _top(files: list[str]) -> str:
+    """The first few top-level entries ``files`` lie in, for a message."""
+    return shown(sorted({f.split("/")[0] for f in files}))
+
+
 def check_replaceable(target: Path, out: Path | str, command: str) -> None:
     """Refuse unless ``target`` may be replaced as a whole by ``command``'s new output.
 
@@ -130,13 +136,13 @@ def check_replaceable(target: Path, out: Path | str, command: str) -> None:
         what = (
             f"holds the output of `fuzzytrack {manifest.command}`"
             if manifest is not None and manifest.command is not None
-            else f"holds files fuzzytrack {command} did not write ({', '.join(files[:3])})"
+            else f"holds files fuzzytrack {command} did not write ({_top(files)})"
         )
         raise OutputError(f"--out {out}: {what}; choose another --out or remove it yourself")
     foreign = [f for f in files if manifest.files.get(f) != command]
     if foreign:
         raise OutputError(
-            f"--out {out}: holds {', '.join(foreign[:3])}, which fuzzytrack {command} did not "
+            f"--out {out}: holds {_top(foreign)}, which fuzzytrack {command} did not "
             "write and would delete with its old output; move it away or choose another --out"
         )
 
