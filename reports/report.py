@@ -15,6 +15,7 @@ file, except the ``run`` field, which alone holds the timestamp and timings.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import sys
@@ -228,12 +229,12 @@ def build_report(
         _progress(f"fuzzytrack report: {cleaned}")
     output.check_replaceable(target, out, COMMAND)
     tmp = output.stage(target, out, COMMAND)
-    output.make_folder(tmp / "figures")
     ctx = ReportContext(config=config, quick=quick, seed=seed, figures=tmp / "figures")
     sections: list[Section] = []
     timings: dict[str, float] = {}
     started = time.perf_counter()
     try:
+        output.make_folder(ctx.figures)
         with quick_resolution(quick):
             _build_sections(ctx, steps, sections, timings)
         preamble = (
@@ -276,7 +277,8 @@ def build_report(
         output.swap_in(tmp, target, out)
     except BaseException:
         _shutdown(ctx)
-        output.remove_owned(tmp)
+        with contextlib.suppress(OSError):  # what is left, the next run's recover() removes
+            output.remove_owned(tmp)
         raise
     _shutdown(ctx)
     _progress(f"report written to {out} in {time.perf_counter() - started:.1f} s")
