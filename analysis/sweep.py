@@ -35,6 +35,7 @@ from typing import Any, TextIO
 from analysis.sweep_spec import Point, SweepSpec, canonical
 from analysis.sweep_store import ROWS_FILE, RowWriter, SweepError, load_rows, write_table
 from analysis.sweep_tasks import evaluate_point
+from controller.lifetime import bind_to_parent
 
 Evaluate = Callable[[SweepSpec, Point], dict[str, Any]]
 #: Lost points whose executor error is kept in the summary.
@@ -70,9 +71,17 @@ def open_executor(scheduler: str | None = None, workers: int | None = None) -> I
         n = default_workers() if workers is None else workers
         if n < 1:
             raise SweepError(f"--workers must be >= 1, got {n}")
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=n, mp_context=context) as executor:
+        context = _Spawn()
+        executor = ProcessPoolExecutor(
+            max_workers=n, mp_context=context, initializer=bind_to_parent, initargs=(os.getpid(),)
+        )
+        try:
             yield executor
+        except BaseException:  # an error or a signal: the running points are abandoned
+            executor.shutdown(wait=False, cancel_futures=True)
+            context.stop()
+            raise
+        executor.shutdown(wait=True)
         return
     if workers is not None:
         raise SweepError(
@@ -95,6 +104,33 @@ def open_executor(scheduler: str | None = None, workers: int | None = None) -> I
         executor.shutdown(wait=True)
     finally:
         client.close()
+
+
+class _Spawn(multiprocessing.context.SpawnContext):
+    """The ``spawn`` start method, keeping the processes it starts so that they can be stopped.
+
+    Each pool worker is bound to this process (:func:`controller.lifetime.bind_to_parent`,
+    the pool's initializer), so it ends with it whatever the signal; once the workers
+    have gone, so has the multiprocessing resource tracker (it exits when the last
+    process holding its pipe does).
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.started: list[multiprocessing.process.BaseProcess] = []
+
+    def Process(self, *args: Any, **kwargs: Any) -> multiprocessing.process.BaseProcess:
+        process = super().Process(*args, **kwargs)
+        self.started.append(process)
+        return process
+
+    def stop(self) -> None:
+        """Terminate every process started that is still running, and wait for them."""
+        for process in self.started:
+            if process.is_alive():
+                process.terminate()
+        for process in self.started:
+            process.join()
 
 
 class Progress:

@@ -11,15 +11,20 @@ Conventions every subcommand follows:
   progress and messages go to stderr.
 * A :class:`controller.errors.FuzzyTrackError` is printed as
   ``fuzzytrack <cmd>: error: <message>`` without a traceback, exit status 2.
+* SIGINT (Ctrl-C), SIGTERM and SIGHUP end the command cleanly: its workers are
+  stopped, temporary output is removed, one line goes to stderr and the exit
+  status is 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 
 from controller.errors import FuzzyTrackError
+from controller.lifetime import Terminated, signals_as_exceptions
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMAND_MODULES = (
@@ -53,13 +58,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with signals_as_exceptions():
+            return int(args.func(args) or 0)
     except FuzzyTrackError as exc:
         print(f"fuzzytrack {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"fuzzytrack {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return 128 + signal.SIGINT
+    except Terminated as exc:
+        print(f"fuzzytrack {args.command}: terminated by {exc}", file=sys.stderr)
+        return 128 + exc.signum
 
 
 if __name__ == "__main__":

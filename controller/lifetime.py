@@ -1,0 +1,119 @@
+"""Process lifetime: a child process ends with its parent; a termination signal is an exception.
+
+Every place in fuzzytrack that starts a process calls :func:`bind_to_parent`
+first thing in the child (:mod:`reports.background` right after the fork, the
+sweep's pool workers from their initializer).  Then no child outlives the
+process that started it, however that process ends, SIGKILL included: on Linux
+the kernel sends the child SIGKILL when its parent dies
+(``prctl(PR_SET_PDEATHSIG)``); elsewhere a daemon thread in the child watches
+its parent pid.
+
+:func:`signals_as_exceptions` turns SIGTERM and SIGHUP, received by the main
+process, into :class:`Terminated`, raised like :class:`KeyboardInterrupt` for
+SIGINT, so the same clean-up paths (stop the workers, remove temporary output)
+run for all three.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+#: ``prctl`` option: the signal the kernel sends this process when its parent dies.
+PR_SET_PDEATHSIG = 1
+#: Signals that end the command cleanly, by raising :class:`Terminated`.
+TERMINATING = (signal.SIGTERM, *((signal.SIGHUP,) if hasattr(signal, "SIGHUP") else ()))
+#: Period of the parent watch where ``prctl`` is unavailable [s].
+WATCH_PERIOD_S = 0.1
+#: Exit status of a child whose parent has gone.
+ORPHAN_EXIT = 1
+
+
+class Terminated(BaseException):
+    """A termination signal (SIGTERM, SIGHUP) received by the main process.
+
+    A :class:`BaseException` like :class:`KeyboardInterrupt`, so that no
+    ``except Exception`` mistakes it for a failed computation.
+
+    Parameters
+    ----------
+    signum : int
+        The signal received.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def bind_to_parent(parent: int) -> None:
+    """Make this child process end when its parent ``parent`` does; leave signals to it.
+
+    Call it first thing in a child (after a fork, or as a pool initializer).  The
+    child ignores SIGINT (on Ctrl-C the parent stops its children) and takes the
+    default action on SIGTERM and SIGHUP (a forked child inherits the parent's
+    Python handlers).  It exits at once if ``parent`` has already gone.
+
+    On Linux the child dies when the *thread* of ``parent`` that started it ends;
+    fuzzytrack starts processes from the main thread only.
+
+    Parameters
+    ----------
+    parent : int
+        Process id of the parent, taken by the parent before starting the child.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for signum in TERMINATING:
+        signal.signal(signum, signal.SIG_DFL)
+    if not _kernel_kills_orphan():
+        threading.Thread(
+            target=_watch_parent, args=(parent,), name="watch-parent", daemon=True
+        ).start()
+    if os.getppid() != parent:  # it died before the kernel was told
+        os._exit(ORPHAN_EXIT)
+
+
+def _kernel_kills_orphan() -> bool:
+    """Ask the kernel to SIGKILL this process when its parent dies (Linux); False elsewhere."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _watch_parent(parent: int) -> None:
+    """Exit this process as soon as its parent is no longer ``parent`` (runs in a thread)."""
+    while os.getppid() == parent:
+        time.sleep(WATCH_PERIOD_S)
+    os._exit(ORPHAN_EXIT)
+
+
+@contextmanager
+def signals_as_exceptions() -> Iterator[None]:
+    """Inside the block, SIGTERM and SIGHUP raise :class:`Terminated` in the main thread.
+
+    The previous handlers are restored on exit.  Outside the main thread (where
+    Python cannot set handlers) the block runs unchanged.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {signum: signal.signal(signum, _raise_terminated) for signum in TERMINATING}
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated(signum)

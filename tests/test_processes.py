@@ -1,0 +1,321 @@
+"""No process outlives the command: ``report`` and ``sweep`` killed at a few moments.
+
+Each command runs as a subprocess carrying a marker in its environment, which
+every process it starts inherits (forked or spawned), so the test finds them
+all, also those that have been re-parented, by reading ``/proc/PID/environ``;
+it also follows parent-pid chains from the command.  A signal goes to the main
+process alone (as an IDE, a job manager or ``timeout`` sends it), or to its
+whole process group (Ctrl-C in a terminal).  Then no process of the command
+may remain.  The bounds below are generous limits for "hangs", not timings.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+import uuid
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.skipif(
+    not sys.platform.startswith("linux"), reason="reads the process table in /proc"
+)
+
+MARKER = "FUZZYTRACK_PROCESS_TEST"
+#: Longest wait for a moment to be reached (the command's workers to exist) [s].
+REACH_S = 90.0
+#: Longest wait for the command's processes to be gone after the signal [s]
+#: (they must be gone at once; before the fix they lived on for 12 s or forever).
+GONE_S = 2.0
+#: Longest wait for the killed command's main process to exit [s].
+EXIT_S = 30.0
+
+SWEEP_SPEC = """
+[sweep]
+title = "process test sweep"
+seed = 3
+[parameters]
+nu_T_ratio = [0.2, 0.4, 0.6, 0.8]
+noise = [0.0, 0.2, 0.4]
+[simulate]
+scenario = "circle"
+starts = 4
+duration = 60.0
+"""
+
+#: A report whose first step waits in a worker for a worker of its own (which
+#: writes a figure late and returns more than a pipe buffer holds), while the
+#: second step fails.  ``mode`` says which fails: "main" (the second step's build)
+#: or "worker" (the first step's worker, without collecting its own worker).
+FAILING_REPORT = """
+import sys, time
+from pathlib import Path
+import numpy as np
+from controller.config import default_config
+from reports.background import Background
+from reports.document import Section
+from reports.report import Step, build_report, collect, submit
+
+mode, out, pids = sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3])
+
+def late_figure(figures):
+    with pids.open("a") as f:
+        f.write("grandchild\\n")
+    time.sleep(1.5)
+    figures.mkdir(parents=True, exist_ok=True)
+    (figures / "late.png").write_bytes(b"png")
+    return np.zeros(1_000_000)
+
+def middle(figures):
+    inner = Background(late_figure, figures)
+    if mode == "worker":
+        while "grandchild" not in pids.read_text():
+            time.sleep(0.05)
+        raise RuntimeError("the worker's step failed")
+    return inner.result().size
+
+def prepare(ctx):
+    pids.write_text("")
+    submit(ctx, "middle", middle, ctx.figures)
+
+def build_first(ctx):
+    return Section("first", "first", "done"), {"n": collect(ctx, "middle")}
+
+def build_failing(ctx):
+    while "grandchild" not in pids.read_text():
+        time.sleep(0.05)
+    raise RuntimeError("the main process's step failed")
+
+steps = [Step("first", "first", build_first, prepare)]
+if mode == "main":
+    steps.insert(0, Step("failing", "failing", build_failing))
+build_report(default_config(), out, steps, quick=True)
+"""
+
+
+def _stat(pid: int) -> tuple[str, int] | None:
+    """``(state, ppid)`` of ``pid``, or None when it is gone."""
+    try:
+        text = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    fields = text[text.rindex(")") + 2 :].split()
+    return fields[0], int(fields[1])
+
+
+def _pids() -> list[int]:
+    return [int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit()]
+
+
+class Command:
+    """A command run as a subprocess, with every process it starts.
+
+    Parameters
+    ----------
+    argv : list of str
+        The command line.
+    cwd : Path
+        Its working folder.
+    """
+
+    def __init__(self, argv: list[str], cwd: Path) -> None:
+        self.token = uuid.uuid4().hex
+        env = os.environ | {MARKER: self.token, "PYTHONUNBUFFERED": "1"}
+        self.stderr_path = cwd / f"stderr-{self.token}.txt"
+        with self.stderr_path.open("wb") as stderr:
+            self.proc = subprocess.Popen(
+                argv,
+                cwd=cwd,
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=stderr,
+                start_new_session=True,  # its own group, as a shell job has
+            )
+        self.seen: set[int] = set()
+
+    def alive(self) -> dict[int, int]:
+        """The command's running processes (not the main one) by pid, with their ppid."""
+        stats = {pid: s for pid in _pids() if (s := _stat(pid)) is not None}
+        found = {pid for pid in stats if self._marked(pid)}
+        frontier = [self.proc.pid]
+        while frontier:
+            parent = frontier.pop()
+            children = [pid for pid, (_, ppid) in stats.items() if ppid == parent]
+            found.update(children)
+            frontier.extend(children)
+        found.discard(self.proc.pid)
+        found |= {pid for pid in self.seen if pid in stats}
+        alive = {pid: stats[pid][1] for pid in found if stats[pid][0] not in "ZX"}
+        self.seen |= set(alive)
+        return alive
+
+    def _marked(self, pid: int) -> bool:
+        try:
+            environ = Path(f"/proc/{pid}/environ").read_bytes()
+        except OSError:
+            return False
+        return f"{MARKER}={self.token}".encode() in environ.split(b"\0")
+
+    def wait_for(self, reached: Callable[[dict[int, int]], bool], what: str) -> None:
+        """Poll until ``reached(alive())`` (fails if the command ends first or takes too long)."""
+        deadline = time.monotonic() + REACH_S
+        while not reached(self.alive()):
+            assert self.proc.poll() is None, f"the command ended before {what}:\n{self.stderr()}"
+            assert time.monotonic() < deadline, f"not reached in {REACH_S} s: {what}"
+            time.sleep(0.05)
+
+    def stderr(self) -> str:
+        return self.stderr_path.read_text(errors="replace")
+
+    def remaining(self, bound: float = GONE_S) -> dict[int, str]:
+        """Waits up to ``bound`` seconds for the command's processes to end; the rest, by pid."""
+        deadline = time.monotonic() + bound
+        while (alive := self.alive()) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        return {pid: _cmdline(pid) for pid in alive}
+
+    def reap(self) -> int:
+        """The main process's exit status (negative: the signal that ended it)."""
+        try:
+            return self.proc.wait(EXIT_S)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            raise
+
+    def clean_up(self) -> None:
+        """Kills whatever is left (so a failing test does not leave processes either)."""
+        for pid in [self.proc.pid, *self.alive()]:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
+        self.proc.wait()
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()[:120]
+    except OSError:
+        return "?"
+
+
+@pytest.fixture
+def run(tmp_path):
+    """``run(argv)`` starts a command; every command started is cleaned up afterwards."""
+    started: list[Command] = []
+
+    def start(argv: list[str]) -> Command:
+        started.append(Command(argv, tmp_path))
+        return started[-1]
+
+    yield start
+    for command in started:
+        command.clean_up()
+
+
+def _fuzzytrack(*args: str) -> list[str]:
+    return [sys.executable, "-m", "reports.cli", *args]
+
+
+def _workers(alive: dict[int, int]) -> bool:
+    """The report's forked workers exist (at least two)."""
+    return len(alive) >= 2
+
+
+def _grandchild(main: int) -> Callable[[dict[int, int]], bool]:
+    """A worker started by a worker exists."""
+    return lambda alive: any(ppid in alive for ppid in alive.values())
+
+
+def _pool(alive: dict[int, int]) -> bool:
+    """The sweep's pool workers and the multiprocessing resource tracker exist."""
+    lines = [_cmdline(pid) for pid in alive]
+    return any("resource_tracker" in c for c in lines) and any(
+        "multiprocessing" in c and "resource_tracker" not in c for c in lines
+    )
+
+
+def _last_line(text: str) -> str:
+    lines = text.strip().splitlines()
+    return lines[-1] if lines else ""
+
+
+@pytest.mark.parametrize(
+    ("sig", "moment"),
+    [
+        (signal.SIGKILL, "workers"),
+        (signal.SIGKILL, "grandchild"),
+        (signal.SIGTERM, "grandchild"),
+        (signal.SIGINT, "grandchild"),
+    ],
+)
+def test_report_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path, sig, moment):
+    out = tmp_path / "report"
+    command = run(_fuzzytrack("report", "--quick", "--out", str(out)))
+    reached = _workers if moment == "workers" else _grandchild(command.proc.pid)
+    command.wait_for(reached, f"the report's {moment}")
+    os.kill(command.proc.pid, sig)
+    assert command.remaining() == {}
+    status = command.reap()
+    if sig == signal.SIGKILL:
+        assert status == -signal.SIGKILL
+        return
+    err = command.stderr()
+    assert status == 128 + sig, err
+    assert "Traceback" not in err
+    name = "terminated" if sig == signal.SIGTERM else "interrupted"
+    assert _last_line(err).startswith(f"fuzzytrack report: {name}"), err
+    assert not out.exists()
+    assert list(tmp_path.glob(".report*")) == [], "the temporary report folder is left"
+
+
+def test_report_interrupted_from_a_terminal_ends_cleanly(run, tmp_path):
+    """Ctrl-C sends SIGINT to the whole foreground group: main, workers and theirs."""
+    out = tmp_path / "report"
+    command = run(_fuzzytrack("report", "--quick", "--out", str(out)))
+    command.wait_for(_grandchild(command.proc.pid), "a worker's worker")
+    os.killpg(command.proc.pid, signal.SIGINT)
+    assert command.remaining() == {}
+    status = command.reap()
+    err = command.stderr()
+    assert status == 130, err
+    assert "Traceback" not in err
+    assert _last_line(err) == "fuzzytrack report: interrupted", err
+    assert list(tmp_path.glob(".report*")) == []
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM, signal.SIGINT])
+def test_sweep_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path, sig):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SWEEP_SPEC)
+    command = run(_fuzzytrack("sweep", str(spec), "--out", str(tmp_path / "s"), "--workers", "2"))
+    command.wait_for(_pool, "the sweep's pool workers and resource tracker")
+    os.kill(command.proc.pid, sig)
+    assert command.remaining() == {}
+    status = command.reap()
+    if sig != signal.SIGKILL:
+        err = command.stderr()
+        assert status == 128 + sig, err
+        assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("mode", ["main", "worker"])
+def test_a_failed_report_step_leaks_nothing(run, tmp_path, mode):
+    """A step fails while a worker waits for a worker it started itself."""
+    out, pids = tmp_path / "parent" / "report", tmp_path / "pids.txt"
+    script = tmp_path / "failing_report.py"
+    script.write_text(textwrap.dedent(FAILING_REPORT))
+    command = run([sys.executable, str(script), mode, str(out), str(pids)])
+    status = command.reap()
+    assert status == 1, command.stderr()
+    assert "failed" in command.stderr()
+    assert command.remaining() == {}
+    time.sleep(2.0)  # past the moment the grandchild would have written its figure
+    assert list((tmp_path / "parent").rglob("late.png")) == []
+    assert list((tmp_path / "parent").iterdir()) == []
