@@ -47,7 +47,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--scheduler", metavar="ADDRESS",
-        help="a running Dask scheduler, tcp://HOST:PORT (default: local processes)",
+        help=(
+            "a running Dask scheduler you trust (Dask unpickles what it sends), tcp://HOST:PORT "
+            "(default: local processes)"
+        ),
     )  # fmt: skip
     parser.add_argument(
         "--workers", type=int, metavar="N",

@@ -290,12 +290,22 @@ def test_report_interrupted_from_a_terminal_ends_cleanly(run, tmp_path):
     assert list(tmp_path.glob(".report*")) == []
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM, signal.SIGINT])
-def test_sweep_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path, sig):
-    spec = tmp_path / "spec.toml"
+@pytest.mark.parametrize(
+    ("sig", "moment"),
+    [
+        (signal.SIGKILL, "pool"),
+        (signal.SIGKILL, "row"),
+        (signal.SIGTERM, "row"),
+        (signal.SIGINT, "pool"),
+    ],
+)
+def test_sweep_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path, sig, moment):
+    spec, out = tmp_path / "spec.toml", tmp_path / "s"
     spec.write_text(SWEEP_SPEC)
-    command = run(_fuzzytrack("sweep", str(spec), "--out", str(tmp_path / "s"), "--workers", "2"))
+    command = run(_fuzzytrack("sweep", str(spec), "--out", str(out), "--workers", "2"))
     command.wait_for(_pool, "the sweep's pool workers and resource tracker")
+    if moment == "row":  # the workers are computing
+        command.wait_for(lambda _: _rows(out) > 0, "the first row")
     os.kill(command.proc.pid, sig)
     assert command.remaining() == {}
     status = command.reap()
@@ -303,6 +313,16 @@ def test_sweep_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path,
         err = command.stderr()
         assert status == 128 + sig, err
         assert "Traceback" not in err
+        name = "terminated" if sig == signal.SIGTERM else "interrupted"
+        assert _last_line(err).startswith(f"fuzzytrack sweep: {name}"), err
+
+
+def _rows(out: Path) -> int:
+    """Rows the sweep in ``out`` has written so far."""
+    try:
+        return len((out / "rows.jsonl").read_text().splitlines())
+    except OSError:
+        return 0
 
 
 @pytest.mark.parametrize("mode", ["main", "worker"])
