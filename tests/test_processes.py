@@ -12,6 +12,7 @@ may remain.  The bounds below are generous limits for "hangs", not timings.
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -21,7 +22,11 @@ import uuid
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+from controller.lifetime import Terminated, signals_as_exceptions
+from reports.background import Background
 
 pytestmark = pytest.mark.skipif(
     not sys.platform.startswith("linux"), reason="reads the process table in /proc"
@@ -96,6 +101,26 @@ steps = [Step("first", "first", build_first, prepare)]
 if mode == "main":
     steps.insert(0, Step("failing", "failing", build_failing))
 build_report(default_config(), out, steps, quick=True)
+"""
+
+
+#: A parent that forks a child bound to it, writes the child's pid and ends at once.
+#: ``watch`` as argument: without the kernel's help (the portable parent watch).
+ORPHANING_PARENT = """
+import os, sys, time
+from controller import lifetime
+if sys.argv[1] == "watch":
+    lifetime._kernel_kills_orphan = lambda: False
+parent = os.getpid()
+child = os.fork()
+if child == 0:
+    lifetime.bind_to_parent(parent)
+    time.sleep(60)
+    os._exit(0)
+with open(sys.argv[2], "w") as f:
+    f.write(str(child))
+time.sleep(0.5)  # the child is bound by now
+os._exit(0)
 """
 
 
@@ -241,6 +266,11 @@ def _pool(alive: dict[int, int]) -> bool:
     )
 
 
+def _folders(path: Path) -> list[Path]:
+    """The folders in ``path`` (a failed or stopped report leaves none)."""
+    return [p for p in path.iterdir() if p.is_dir()]
+
+
 def _last_line(text: str) -> str:
     lines = text.strip().splitlines()
     return lines[-1] if lines else ""
@@ -271,8 +301,7 @@ def test_report_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path
     assert "Traceback" not in err
     name = "terminated" if sig == signal.SIGTERM else "interrupted"
     assert _last_line(err).startswith(f"fuzzytrack report: {name}"), err
-    assert not out.exists()
-    assert list(tmp_path.glob(".report*")) == [], "the temporary report folder is left"
+    assert _folders(tmp_path) == [], "the report's temporary folder is left"
 
 
 def test_report_interrupted_from_a_terminal_ends_cleanly(run, tmp_path):
@@ -287,7 +316,7 @@ def test_report_interrupted_from_a_terminal_ends_cleanly(run, tmp_path):
     assert status == 130, err
     assert "Traceback" not in err
     assert _last_line(err) == "fuzzytrack report: interrupted", err
-    assert list(tmp_path.glob(".report*")) == []
+    assert _folders(tmp_path) == [], "the report's temporary folder is left"
 
 
 @pytest.mark.parametrize(
@@ -338,4 +367,55 @@ def test_a_failed_report_step_leaks_nothing(run, tmp_path, mode):
     assert command.remaining() == {}
     time.sleep(2.0)  # past the moment the grandchild would have written its figure
     assert list((tmp_path / "parent").rglob("late.png")) == []
-    assert list((tmp_path / "parent").iterdir()) == []
+    assert _folders(tmp_path / "parent") == [], "the report's temporary folder is re-created"
+
+
+@pytest.mark.parametrize("how", ["kernel", "watch"])
+def test_a_bound_child_ends_with_its_parent(run, tmp_path, how):
+    script = tmp_path / "orphaning_parent.py"
+    script.write_text(textwrap.dedent(ORPHANING_PARENT))
+    pid_file = tmp_path / "child.pid"
+    command = run([sys.executable, str(script), how, str(pid_file)])
+    assert command.reap() == 0, command.stderr()
+    child = int(pid_file.read_text())
+    assert command.remaining() == {}
+    assert _stat(child) is None or _stat(child)[0] in "ZX"
+
+
+def test_termination_signals_raise_terminated_inside_the_block_only():
+    before = signal.getsignal(signal.SIGHUP)
+    with pytest.raises(Terminated) as caught, signals_as_exceptions():
+        os.kill(os.getpid(), signal.SIGHUP)
+        time.sleep(5)  # the handler raises before this ends
+    assert caught.value.signum == signal.SIGHUP
+    assert signal.getsignal(signal.SIGHUP) is before
+
+
+def _pipe_read_ends() -> set[str]:
+    """The pipes this process holds a read end of, as ``pipe:[inode]``."""
+    ends = set()
+    for fd in os.listdir("/proc/self/fd"):
+        try:
+            target = os.readlink(f"/proc/self/fd/{fd}")
+            info = Path(f"/proc/self/fdinfo/{fd}").read_text()
+        except OSError:
+            continue
+        flags = int(re.search(r"flags:\s+([0-7]+)", info).group(1), 8)
+        if target.startswith("pipe:") and flags & os.O_ACCMODE == os.O_RDONLY:
+            ends.add(target)
+    return ends
+
+
+def test_a_worker_holds_no_read_end_of_its_own_pipe_or_of_its_siblings():
+    sibling = Background(time.sleep, 30)
+    try:
+        work = Background(_pipe_read_ends)
+        theirs = {os.readlink(f"/proc/self/fd/{w._recv.fileno()}") for w in (sibling, work)}
+        assert theirs <= _pipe_read_ends()
+        assert work.result().isdisjoint(theirs)
+    finally:
+        sibling.cancel()
+
+
+def test_a_result_larger_than_a_pipe_buffer_is_collected():
+    assert Background(np.ones, 1_000_000).result().sum() == 1_000_000
