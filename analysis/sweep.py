@@ -35,7 +35,7 @@ from typing import Any, TextIO
 from analysis.sweep_spec import Point, SweepSpec, canonical
 from analysis.sweep_store import ROWS_FILE, RowWriter, SweepError, load_rows, write_table
 from analysis.sweep_tasks import evaluate_point
-from controller.lifetime import bind_to_parent
+from controller.lifetime import bind_to_parent, interrupts_held
 
 Evaluate = Callable[[SweepSpec, Point], dict[str, Any]]
 #: Lost points whose executor error is kept in the summary.
@@ -109,10 +109,11 @@ def open_executor(scheduler: str | None = None, workers: int | None = None) -> I
 class _Spawn(multiprocessing.context.SpawnContext):
     """The ``spawn`` start method, keeping the processes it starts so that they can be stopped.
 
-    Each pool worker is bound to this process (:func:`controller.lifetime.bind_to_parent`,
-    the pool's initializer), so it ends with it whatever the signal; once the workers
-    have gone, so has the multiprocessing resource tracker (it exits when the last
-    process holding its pipe does).
+    Each pool worker (:class:`_Worker`) is bound to this process
+    (:func:`controller.lifetime.bind_to_parent`, the pool's initializer), so it ends
+    with it whatever the signal; once the workers have gone, so has the
+    multiprocessing resource tracker (it exits when the last process holding its
+    pipe does).
     """
 
     def __init__(self) -> None:
@@ -120,7 +121,7 @@ class _Spawn(multiprocessing.context.SpawnContext):
         self.started: list[multiprocessing.process.BaseProcess] = []
 
     def Process(self, *args: Any, **kwargs: Any) -> multiprocessing.process.BaseProcess:
-        process = super().Process(*args, **kwargs)
+        process = _Worker(*args, **kwargs)
         self.started.append(process)
         return process
 
@@ -131,6 +132,14 @@ class _Spawn(multiprocessing.context.SpawnContext):
                 process.terminate()
         for process in self.started:
             process.join()
+
+
+class _Worker(multiprocessing.context.SpawnProcess):
+    """A pool worker started with Ctrl-C held back: it ignores SIGINT, the parent stops it."""
+
+    def start(self) -> None:
+        with interrupts_held():
+            super().start()
 
 
 class Progress:

@@ -98,6 +98,24 @@ def _watch_parent(parent: int) -> None:
 
 
 @contextmanager
+def interrupts_held() -> Iterator[None]:
+    """Inside the block, SIGINT is held back in this thread (delivered after it, not lost).
+
+    A process started inside the block starts with SIGINT blocked, so Ctrl-C in a
+    terminal cannot interrupt it before :func:`bind_to_parent` makes it ignore
+    SIGINT (a spawned interpreter takes a while to get there).
+    """
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+@contextmanager
 def signals_as_exceptions() -> Iterator[None]:
     """Inside the block, SIGTERM and SIGHUP raise :class:`Terminated` in the main thread.
 

@@ -346,6 +346,29 @@ def test_sweep_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path,
         assert _last_line(err).startswith(f"fuzzytrack sweep: {name}"), err
 
 
+@pytest.mark.parametrize("delay", [0.1, 0.3, 0.5])
+def test_sweep_interrupted_from_a_terminal_while_its_workers_start_ends_cleanly(
+    run, tmp_path, delay
+):
+    """Ctrl-C while the spawned workers start up: no traceback from them, nothing left.
+
+    Where in its start-up a worker is at ``delay`` varies from run to run, hence
+    a few delays.
+    """
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SWEEP_SPEC)
+    command = run(_fuzzytrack("sweep", str(spec), "--out", str(tmp_path / "s"), "--workers", "2"))
+    command.wait_for(_pool, "the sweep's pool workers and resource tracker")
+    time.sleep(delay)  # inside the workers' start-up (imports), where they used to raise
+    os.killpg(command.proc.pid, signal.SIGINT)
+    assert command.remaining() == {}
+    status = command.reap()
+    err = command.stderr()
+    assert status == 130, err
+    assert "Traceback" not in err
+    assert _last_line(err) == "fuzzytrack sweep: interrupted", err
+
+
 def _rows(out: Path) -> int:
     """Rows the sweep in ``out`` has written so far."""
     try:
