@@ -67,11 +67,11 @@ Limits, checked when the file is read, before anything is allocated: the file
 :data:`controller.config.MAX_TOML_BYTES` bytes whose numbers fit a float;
 the grid has at most :data:`MAX_POINTS` points (the product of the
 parameters' sizes, each ``num`` at most that too); a simulation point at most
-:data:`MAX_ROBOT_STEPS` robot-steps (``starts * seeds * ceil(duration / T)``
-with the smallest ``T`` of the sweep); a gain grid, or a region's sampled
-grid (estimated on the base configuration's distance universe), at most
-:data:`MAX_GRID_NODES` nodes; a lambda search at most :data:`MAX_LAMBDAS`
-lambdas.  Whether a *point* is a valid
+:data:`analysis.limits.MAX_ROBOT_STEPS` robot-steps
+(``starts * seeds * ceil(duration / T)`` with the smallest ``T`` of the sweep);
+a gain grid, or a region's sampled grid (estimated on the base configuration's
+distance universe), at most :data:`analysis.limits.MAX_GRID_NODES` nodes; a
+lambda search at most :data:`MAX_LAMBDAS` lambdas.  Whether a *point* is a valid
 controller (e.g. breakpoints out of order) is found when it runs: its row
 records the error and the sweep goes on.
 
@@ -100,6 +100,7 @@ from typing import Any
 import numpy as np
 
 from analysis.baselines import CONTROLLERS
+from analysis.limits import MAX_GRID_NODES, MAX_ROBOT_STEPS
 from analysis.plant import INTEGRATORS
 from analysis.scenarios import SCENARIOS, build_scenario
 from analysis.sensing import DISTRIBUTIONS
@@ -127,11 +128,6 @@ ENGINES = ("exact", "lookup")
 #: Most points of a grid (the product of the parameters' sizes).  Listing the
 #: points alone takes about 0.1-0.5 ms each.
 MAX_POINTS = 100_000
-#: Most robot-steps of one simulation point, ``starts * seeds * ceil(duration / T)``
-#: (about 100 bytes each while it runs: 1 GB).
-MAX_ROBOT_STEPS = 10_000_000
-#: Most nodes of a gain grid (``nd * nphi``) or of a region's sampled grid.
-MAX_GRID_NODES = 4_000_000
 #: Most lambdas of a region's lambda search (each is a region computation).
 MAX_LAMBDAS = 1_000
 
