@@ -121,6 +121,33 @@ def _config(args: argparse.Namespace):
     return resolve_config(args.config, args.fis)
 
 
+def _check_size(args: argparse.Namespace, params, n_controllers: int) -> None:
+    """Refuse a batch over :data:`analysis.limits.MAX_ROBOT_STEPS`, before the starts are drawn.
+
+    A horizon or a number of starts that is invalid in itself is left to the scenario,
+    which names the reason.
+    """
+    import math
+
+    from analysis.limits import check_robot_steps
+    from analysis.scenarios import build_scenario
+
+    if args.duration is None:
+        horizon = build_scenario(args.scenario, params, 1).duration
+    else:
+        horizon = args.duration
+    if args.starts < 1 or not (math.isfinite(horizon) and horizon > 0):
+        return
+    plural = "s" if n_controllers > 1 else ""
+    check_robot_steps(
+        args.starts * n_controllers,
+        horizon,
+        params.T,
+        f"--starts {args.starts} x {n_controllers} controller{plural}",
+        "fewer --starts, a shorter --duration, or a larger tracking.T in --config",
+    )
+
+
 def _warn_loudly(messages: list[str]) -> None:
     for message in messages:
         bar = "!" * 78
@@ -188,6 +215,7 @@ def run(args: argparse.Namespace) -> int:
     config = _config(args)
     params = config.params
     names = CONTROLLER_CHOICES if args.controller == "all" else (args.controller,)
+    _check_size(args, params, len(names))
     scenario = build_scenario(args.scenario, params, args.starts, args.seed, args.duration)
     noise = NoiseModel.relative(args.noise)
     controllers = make_controllers(config.controller, names, args.gain, args.lookup)

@@ -11,6 +11,7 @@ from importlib import resources
 import pytest
 
 from analysis.baselines import CONTROLLERS
+from analysis.limits import MAX_ROBOT_STEPS
 from analysis.scenarios import SCENARIOS
 from controller.errors import ConfigError
 from reports import cli, cmd_simulate
@@ -181,3 +182,27 @@ def test_bad_config_values_raise_config_errors(tmp_path, key, value, match):
     config = _config_with(tmp_path, **{key: value})
     with pytest.raises(ConfigError, match=match):
         cmd_simulate.run(parse("--scenario", "circle", "--config", config, "--out", str(tmp_path)))
+
+
+@pytest.mark.parametrize(
+    ("argv", "changes", "named"),
+    [
+        (("--starts", str(10**11)), {}, "--starts 100000000000"),
+        (("--duration", "1e12"), {}, "duration 1e+12 s"),
+        ((), {"T": 1e-12}, "T = 1e-12 s"),
+        (("--starts", "3000", "--controller", "all"), {}, "3 controllers"),
+    ],
+)
+def test_a_batch_over_the_robot_step_limit_is_refused_before_it_starts(
+    tmp_path, argv, changes, named
+):
+    config = _config_with(tmp_path, **changes)
+    out = tmp_path / "out"
+    args = parse("--scenario", "circle", "--config", config, "--out", str(out), *argv)
+    with pytest.raises(ConfigError, match="robot-steps") as caught:
+        cmd_simulate.run(args)
+    message = str(caught.value)
+    assert named in message
+    assert f"limit of {MAX_ROBOT_STEPS}" in message
+    assert "fewer --starts" in message
+    assert not out.exists()
