@@ -23,7 +23,7 @@ from controller.errors import ConfigError
 #: (its trajectories and metrics take about 130 bytes each: 1.3 GB).
 MAX_ROBOT_STEPS = 10_000_000
 #: Most nodes of one ``(d, phi)`` grid, ``nd * nphi`` (a sampled surface and the
-#: maps computed on it take about 200 bytes each: 0.8 GB).
+#: maps computed on it take about 800 bytes each: 3 GB, and a few minutes).
 MAX_GRID_NODES = 4_000_000
 
 

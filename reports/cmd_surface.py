@@ -35,18 +35,21 @@ def add_source_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def check_grid_argument(grid: list[int]) -> tuple[int, int]:
-    """``--grid ND NPHI`` as a pair, each at least 2.
+    """``--grid ND NPHI`` as a pair, each at least 2, of at most
+    :data:`analysis.limits.MAX_GRID_NODES` nodes.
 
     Raises
     ------
     ConfigError
         Naming ``--grid`` and the reason.
     """
+    from analysis.limits import check_grid_nodes
     from controller.errors import ConfigError
 
     nd, nphi = grid
     if nd < 2 or nphi < 2:
         raise ConfigError(f"--grid {nd} {nphi}: ND and NPHI must both be at least 2")
+    check_grid_nodes(nd, nphi, f"--grid {nd} {nphi}", "fewer nodes along d or phi")
     return int(nd), int(nphi)
 
 

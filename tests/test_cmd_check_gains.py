@@ -11,6 +11,7 @@ import pytest
 from analysis import gain_bounds as gb
 from analysis import lyapunov_maps as lm
 from analysis.gain import gain_grid, zero_slope
+from analysis.limits import MAX_GRID_NODES
 from analysis.local import linearise, sampled_analysis
 from analysis.sector import sector_check
 from analysis.surface import default_grid, sample_surface
@@ -165,6 +166,8 @@ def test_text_verdict(tmp_path, capsys):
         (["--lambda", "-1"], "must be positive"),
         (["--grid", "1", "30"], "--grid 1 30: ND and NPHI must both be at least 2"),
         (["--k-bound", "nan"], "--k-bound = nan must be finite"),
+        (["--grid", "1000000", "1000000"], f"more than the limit of {MAX_GRID_NODES}"),
+        (["--grid", "1000000000000", "2"], "--grid 1000000000000 2: 1000000000000 x 2 = "),
     ],
 )
 def test_bad_input_is_a_clear_error(tmp_path, capsys, args, message):

@@ -5,7 +5,9 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import pytest
 
+from analysis.limits import MAX_GRID_NODES
 from analysis.surface import default_grid, sample_surface
 from controller.config import default_config
 from reports.cli import main
@@ -96,3 +98,13 @@ def test_unwritable_out_is_a_clear_error(tmp_path, capsys):
     blocker.write_text("not a folder")
     assert main(["surface", "--out", str(blocker / "sub"), "--grid", "3", "3"]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("grid", [("1000000", "1000000"), ("1000000000000", "2")])
+def test_a_grid_over_the_node_limit_is_refused_before_it_is_sampled(tmp_path, capsys, grid):
+    out = tmp_path / "out"
+    assert main(["surface", "--grid", *grid, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"--grid {grid[0]} {grid[1]}: {grid[0]} x {grid[1]} = " in err
+    assert f"more than the limit of {MAX_GRID_NODES}" in err
+    assert "Traceback" not in err and not out.exists()
