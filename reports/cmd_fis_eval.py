@@ -9,6 +9,7 @@
 Every input of the model must be a column; other columns (for instance the
 outputs of a FuzzyLite ``.fld`` file) are ignored, so a ``.fld`` file is a
 valid ``INPUTS``.  Blank lines and lines starting with ``#`` are skipped.
+``INPUTS`` is a regular file of at most :data:`MAX_INPUTS_BYTES` bytes.
 
 The result is written in FuzzyLite's ``.fld`` layout: a header line with the
 input names (in the model's order) and the output names, then one line per
@@ -34,7 +35,6 @@ import argparse
 import math
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from controller.errors import InputError
@@ -46,6 +46,9 @@ if TYPE_CHECKING:
 
 #: Decimals of FuzzyLite's ``.fld`` values.
 FLD_DECIMALS = 9
+#: Largest ``INPUTS`` file [bytes]: about a million rows of two columns, which take
+#: about 10 s and 0.5 GB to read and evaluate.
+MAX_INPUTS_BYTES = 20_000_000
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -160,16 +163,17 @@ def read_table(path: str, names: tuple[str, ...]) -> Table:
     Raises
     ------
     InputError
-        Unreadable file, no header, missing or duplicated columns, a row with the
+        Unreadable file (not a regular file, or larger than :data:`MAX_INPUTS_BYTES`),
+        no header, missing or duplicated columns, a row with the
         wrong number of fields, or a value that is not a finite number, naming the
         file, the line and the column.
     """
     import numpy as np
 
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror}") from None
+    from controller.textfile import read_limited
+
+    data = read_limited(path, MAX_INPUTS_BYTES, lambda reason: InputError(f"{path}: {reason}"))
+    text = data.decode("utf-8", errors="replace")
     rows = [
         (number, line.split())
         for number, line in enumerate(text.splitlines(), start=1)

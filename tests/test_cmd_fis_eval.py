@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 import reports.cli as cli
+from reports import cmd_fis_eval
 from reports.cmd_fis_eval import format_fld, format_value
 
 DIMMER = """\
@@ -242,3 +243,18 @@ def test_format_value_is_fuzzylites() -> None:
     assert format_value(-3.8419103785) == "-3.841910379"
     assert format_fld(("a", "b"), [[1.0, float("nan")]]) == "a b\n1.000000000 nan\n"
     assert re.fullmatch(r"-?\d+\.\d{9}", format_value(123456.7))
+
+
+def test_an_endless_or_too_large_inputs_file_is_refused(
+    fuzzytrack, model, tmp_path, monkeypatch
+) -> None:
+    err = _error(fuzzytrack, model, "/dev/zero")
+    assert "/dev/zero: cannot read: not a regular file" in err
+    text = "Ambient\n0.1\n0.2\n"
+    inputs = table(tmp_path, text)
+    monkeypatch.setattr(cmd_fis_eval, "MAX_INPUTS_BYTES", len(text) - 1)
+    err = _error(fuzzytrack, model, inputs)
+    assert f"{inputs}: larger than the limit of {len(text) - 1} bytes ({len(text)} bytes)" in err
+    monkeypatch.setattr(cmd_fis_eval, "MAX_INPUTS_BYTES", len(text))
+    status, out, _ = fuzzytrack(model, inputs)
+    assert status == 0 and len(out.splitlines()) == 3
