@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -21,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from controller.config import Config
+from controller.lifetime import run_bound
 
 
 def _timed(fn: Callable[[], Any]) -> tuple[Any, dict[str, float]]:
@@ -112,7 +112,7 @@ def bench_command(
         ]  # fmt: skip
         for _ in range(repeat):
             start = time.perf_counter()
-            run = subprocess.run(cmd, capture_output=True, text=True, check=True)
+            run = run_bound(cmd, capture_output=True, text=True, check=True)
             times.append(time.perf_counter() - start)
     doc = json.loads(run.stdout)
     return {

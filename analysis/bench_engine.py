@@ -51,6 +51,7 @@ import numpy as np
 from controller.engine import Mamdani
 from controller.errors import FisError
 from controller.fll import format_fld, format_fll, parse_fld
+from controller.lifetime import run_bound
 
 #: Nodes along the two inputs (the foundation issue's 41 x 73 grid).
 DEFAULT_GRID = (41, 73)
@@ -238,7 +239,7 @@ def skfuzzy_evaluate(sim, fis: Mamdani, x: np.ndarray) -> np.ndarray:
 def fuzzylite_cli_version(exe: str) -> str:
     """The version the C++ tool prints in its banner (``"6.0"``), or ``"?"``."""
     try:
-        text = subprocess.run(
+        text = run_bound(
             [exe, "--help"], capture_output=True, text=True, timeout=30, check=False
         ).stdout
     except (OSError, subprocess.SubprocessError):
@@ -269,7 +270,7 @@ def parse_cli_benchmark(text: str, runs: int) -> list[float]:
 
 
 def _run(cmd: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    done = subprocess.run(
+    done = run_bound(
         cmd, cwd=cwd, capture_output=True, text=True, timeout=_CLI_TIMEOUT, check=False
     )
     if done.returncode != 0:

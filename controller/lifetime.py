@@ -6,7 +6,9 @@ sweep's pool workers from their initializer).  Then no child outlives the
 process that started it, however that process ends, SIGKILL included: on Linux
 the kernel sends the child SIGKILL when its parent dies
 (``prctl(PR_SET_PDEATHSIG)``); elsewhere a daemon thread in the child watches
-its parent pid.
+its parent pid.  A program that fuzzytrack runs (the benchmarks run the C++
+FuzzyLite tool and fuzzytrack commands) is started with :func:`run_bound`,
+which binds it between the fork and the exec.
 
 :func:`signals_as_exceptions` turns SIGTERM and SIGHUP, received by the main
 process, into :class:`Terminated`, raised like :class:`KeyboardInterrupt` for
@@ -19,11 +21,14 @@ from __future__ import annotations
 import ctypes
 import os
 import signal
+import subprocess
 import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from functools import partial
+from typing import Any
 
 #: ``prctl`` option: the signal the kernel sends this process when its parent dies.
 PR_SET_PDEATHSIG = 1
@@ -79,15 +84,54 @@ def bind_to_parent(parent: int) -> None:
         os._exit(ORPHAN_EXIT)
 
 
+def run_bound(command: Sequence[str], **options: Any) -> subprocess.CompletedProcess:
+    """:func:`subprocess.run` of a program that ends with this process, SIGKILL included.
+
+    Between the fork and the exec the child asks the kernel for SIGKILL when this
+    process dies (``prctl(PR_SET_PDEATHSIG)`` survives the exec of a program that is
+    not set-user-id), and exits if this process has already gone.  Its signal
+    handling is left to the program.  When this process ends by an exception
+    (SIGINT, or SIGTERM and SIGHUP under :func:`signals_as_exceptions`),
+    :func:`subprocess.run` kills the child itself.
+
+    Where ``prctl`` is unavailable (not Linux) nothing survives the exec that could
+    watch this process (a thread does not), so a child outlives a SIGKILL of
+    this process there.
+
+    Parameters
+    ----------
+    command : sequence of str
+        The program and its arguments.
+    **options
+        Passed to :func:`subprocess.run` (``capture_output``, ``timeout``, ...).
+    """
+    if os.name == "posix":
+        options["preexec_fn"] = partial(_bind_before_exec, os.getpid(), _prctl())
+    return subprocess.run(command, **options)
+
+
+def _bind_before_exec(parent: int, prctl: Callable[..., int] | None) -> None:
+    """In the child, before the exec: SIGKILL when ``parent`` dies; exit if it has died."""
+    if prctl is not None:
+        prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:
+        os._exit(ORPHAN_EXIT)
+
+
+def _prctl() -> Callable[..., int] | None:
+    """The C library's ``prctl`` (Linux), looked up in the parent; None elsewhere."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        return ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+
+
 def _kernel_kills_orphan() -> bool:
     """Ask the kernel to SIGKILL this process when its parent dies (Linux); False elsewhere."""
-    if not sys.platform.startswith("linux"):
-        return False
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        return libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
-    except (OSError, AttributeError):
-        return False
+    prctl = _prctl()
+    return prctl is not None and prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
 
 
 def _watch_parent(parent: int) -> None:

@@ -4,7 +4,7 @@ Each run is a fresh ``python -m reports.cli report`` process (imports included),
 timed from outside; the per-step timings come from the ``run`` field of the
 ``report.json`` it writes: the time each step took in the report's own process
 (``timings_s``; ``*.prepare`` is the start of its work) and the time its work
-took in a worker process (``worker_s``).  Targets (issue 7): full under 60 s,
+took in a worker process (``worker_s``).  Targets: full under 60 s,
 quick under 15 s on the 2-core machine.  The machine's speed varies from run to
 run, so the quick report is run several times and the median is compared.
 """
@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import json
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from controller.lifetime import run_bound
 
 #: Wall-time targets [s] on the 2-core machine.
 TARGETS = {"quick": 15.0, "full": 60.0}
@@ -31,7 +32,7 @@ def time_report(quick: bool) -> dict:
         if quick:
             command.append("--quick")
         started = time.perf_counter()
-        subprocess.run(command, check=True, capture_output=True, text=True)
+        run_bound(command, check=True, capture_output=True, text=True)
         wall = time.perf_counter() - started
         run = json.loads((out / "report.json").read_text())["run"]
     return {

@@ -346,6 +346,24 @@ def test_sweep_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path,
         assert _last_line(err).startswith(f"fuzzytrack sweep: {name}"), err
 
 
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM, signal.SIGINT])
+def test_bench_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path, sig):
+    """The bench's report section runs ``fuzzytrack report`` in a child, which has workers."""
+    command = run(_fuzzytrack("bench", "--only", "report", "--repeats", "1"))
+    command.wait_for(_grandchild(command.proc.pid), "the benchmarked report's workers")
+    os.kill(command.proc.pid, sig)
+    assert command.remaining() == {}
+    status = command.reap()
+    if sig == signal.SIGKILL:
+        assert status == -signal.SIGKILL
+        return
+    err = command.stderr()
+    assert status == 128 + sig, err
+    assert "Traceback" not in err
+    name = "terminated" if sig == signal.SIGTERM else "interrupted"
+    assert _last_line(err).startswith(f"fuzzytrack bench: {name}"), err
+
+
 @pytest.mark.parametrize("delay", [0.1, 0.3, 0.5])
 def test_sweep_interrupted_from_a_terminal_while_its_workers_start_ends_cleanly(
     run, tmp_path, delay
