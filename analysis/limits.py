@@ -58,13 +58,13 @@ def check_robot_steps(runs: int, duration: float, period: float, what: str, fix:
         )
 
 
-def check_grid_nodes(n_d: int, n_phi: int, what: str, fix: str) -> None:
+def check_grid_nodes(n_d: float, n_phi: float, what: str, fix: str) -> None:
     """Refuse a ``(d, phi)`` grid of more than :data:`MAX_GRID_NODES` nodes.
 
     Parameters
     ----------
-    n_d, n_phi : int
-        Nodes along ``d`` and along ``phi``.
+    n_d, n_phi : int or float
+        Nodes along ``d`` and along ``phi`` (``inf`` for more than a float counts).
     what : str
         What sets the grid, for the message (``"--grid"``).
     fix : str

@@ -142,6 +142,56 @@ def _check_lambda(args: argparse.Namespace) -> None:
         raise ConfigError(f"--lambda must be a positive number, got {args.lam}")
 
 
+def _nodes(lo: float, hi: float, spacing: float) -> float:
+    """Nodes of :func:`analysis.surrogate.region_grid` over ``[lo, hi]`` (inf if too many)."""
+    import math
+
+    steps = (hi - lo) / spacing - 1e-9
+    return max(2, math.ceil(steps)) + 1 if math.isfinite(steps) else math.inf
+
+
+def check_sizes(config, quick: bool) -> None:
+    """Refuse a configuration whose analysis would be over the limits of :mod:`analysis.limits`.
+
+    The region grid's nodes along ``d`` follow the distance universe and ``d_s``
+    (the grid's spacing up to ``2 d_s``, a coarser one beyond); the simulation
+    check's robot-steps follow ``T``.  Checked before any work starts.
+
+    Raises
+    ------
+    ConfigError
+        Naming the configuration keys, the size and the limit.
+    """
+    import math
+
+    from analysis.levels import default_domain
+    from analysis.limits import check_grid_nodes, check_robot_steps
+    from analysis.surrogate import COARSE_D_SPACING
+
+    settings = SETTINGS["quick" if quick else "default"]
+    params, domain = config.params, default_domain(config.controller)
+    (d_lo, d_hi), spacing = domain.d, settings["grid"]
+    split = min(max(2.0 * params.d_s, d_lo), d_hi)
+    n_d = _nodes(d_lo, split, spacing[0]) + _nodes(split, d_hi, max(COARSE_D_SPACING, spacing[0]))
+    n_phi = _nodes(*domain.phi, math.radians(spacing[1]))
+    name = config.controller.fis.inputs[0].name
+    check_grid_nodes(
+        n_d,
+        n_phi,
+        f"the region grid over d in [{d_lo:g}, {d_hi:g}] m (fuzzy.inputs.{name}.range, "
+        f"tracking.d_s = {params.d_s:g} m) and phi",
+        f"a smaller distance universe (fuzzy.inputs.{name}.range) in the configuration",
+    )
+    sim = settings["sim"]
+    check_robot_steps(
+        sim["n_starts"] + max(2, sim["n_starts"] // 3),
+        sim["duration"],
+        params.T,
+        "the simulation check from inside and outside the region",
+        "a larger tracking.T in the configuration",
+    )
+
+
 def _lam_choice(args, search) -> tuple[float, str]:
     if args.lam is not None:
         return float(args.lam), "given (--lambda)"
@@ -385,6 +435,7 @@ def run(args: argparse.Namespace) -> int:
 
     _check_lambda(args)
     config = _config(args)
+    check_sizes(config, args.quick)
     claim_folder(args.out, "region")
     document = region_document(args, config)
     if args.json:

@@ -102,10 +102,40 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
+def check_sizes(config, quick: bool) -> None:
+    """Refuse a configuration whose report would be over the limits of :mod:`analysis.limits`.
+
+    Checked before the first step: the scenario simulations (every start with the
+    three controllers) and the region analysis (:func:`reports.cmd_region.check_sizes`).
+
+    Raises
+    ------
+    ConfigError
+        Naming the configuration keys, the size and the limit.
+    """
+    from analysis.baselines import CONTROLLERS
+    from analysis.limits import check_robot_steps
+    from analysis.scenarios import SCENARIOS, build_scenario
+    from reports.cmd_region import check_sizes as check_region_sizes
+    from reports.section_simulation import STARTS
+
+    starts, n = STARTS[quick], len(CONTROLLERS)
+    for name in SCENARIOS:
+        check_robot_steps(
+            starts * n,
+            build_scenario(name, config.params, 1).duration,
+            config.params.T,
+            f"the report's {name} scenario ({starts} starts x {n} controllers)",
+            "a larger tracking.T in --config",
+        )
+    check_region_sizes(config, quick)
+
+
 def run(args: argparse.Namespace) -> int:
     from controller.config import resolve_config
     from reports.report import build_report
 
     config = resolve_config(args.config, args.fis)
+    check_sizes(config, args.quick)
     build_report(config, Path(args.out), report_steps(), quick=args.quick, seed=args.seed)
     return 0

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import json
+from importlib import resources
 
 import pytest
 
 from analysis.candidates import DISTURBANCES
+from analysis.limits import MAX_GRID_NODES, MAX_ROBOT_STEPS
 from analysis.regions import TIERS
 from reports import cmd_region
 from reports.cli import main
@@ -50,3 +52,30 @@ def test_certified_quick_run_prints_one_json_document(tmp_path, capsys) -> None:
 def test_a_bad_lambda_is_a_clear_error(bad, capsys) -> None:
     assert main(["region", "--tier", "sampled", "--lambda", bad, "--out", "/nonexistent"]) == 2
     assert "--lambda must be a positive number" in capsys.readouterr().err
+
+
+def _config(tmp_path, old: str, new: str) -> str:
+    """The default configuration with the line ``old`` replaced by ``new``."""
+    text = resources.files("controller").joinpath("default.toml").read_text()
+    assert old in text
+    path = tmp_path / "custom.toml"
+    path.write_text(text.replace(old, new, 1))
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "named", "limit"),
+    [
+        ("T = 0.05 ", "T = 1e-12 ", "T = 1e-12 s, tracking.T", MAX_ROBOT_STEPS),
+        ("range = [0.0, 20.0]", "range = [0.0, 1e12]", "fuzzy.inputs.d.range", MAX_GRID_NODES),
+    ],
+)
+def test_a_configuration_over_the_limits_is_refused_before_the_analysis(
+    tmp_path, capsys, old, new, named, limit
+) -> None:
+    config, out = _config(tmp_path, old, new), tmp_path / "out"
+    argv = ["region", "--tier", "sampled", "--quick", "--config", config, "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert named in err and f"more than the limit of {limit}" in err
+    assert "Traceback" not in err and not out.exists()

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from analysis.limits import MAX_ROBOT_STEPS
 from reports.cli import main
 from reports.cmd_report import report_steps
 
@@ -77,6 +78,19 @@ def test_report_bad_config_is_a_clear_error(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "bad.toml" in err and "error" in err
     assert not (tmp_path / "r").exists()
+
+
+def test_a_sampling_period_over_the_robot_step_limit_is_refused_before_any_step(tmp_path, capsys):
+    text = (Path(__file__).parents[1] / "controller" / "default.toml").read_text()
+    assert "T = 0.05 " in text
+    config = tmp_path / "tiny_T.toml"
+    config.write_text(text.replace("T = 0.05 ", "T = 1e-12 ", 1))
+    out = tmp_path / "r"
+    assert main(["report", "--quick", "--config", str(config), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "T = 1e-12 s, tracking.T" in err and f"limit of {MAX_ROBOT_STEPS}" in err
+    assert "[1/" not in err, "a step started"
+    assert not out.exists()
 
 
 def test_html_renders_in_chromium(report_dir, tmp_path):
