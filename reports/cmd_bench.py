@@ -283,12 +283,33 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
+def check_sizes(args: argparse.Namespace, config) -> None:
+    """Refuse a ``--grid`` or a simulation batch over the limits of :mod:`analysis.limits`.
+
+    Checked for the sections asked for, before the first one starts.
+    """
+    from analysis.limits import check_grid_nodes, check_robot_steps
+
+    if "engine" in args.only:
+        nd, nphi = args.grid
+        check_grid_nodes(nd, nphi, f"--grid {nd} {nphi}", "fewer nodes along either input")
+    if "simulation" in args.only and args.sim_starts > 0 and args.sim_duration > 0:
+        check_robot_steps(
+            args.sim_starts,
+            args.sim_duration,
+            config.params.T,
+            f"--sim-starts {args.sim_starts}",
+            "fewer --sim-starts or a shorter --sim-duration",
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     import json
 
     from controller.config import resolve_config
 
     config = resolve_config(args.config, args.fis)
+    check_sizes(args, config)
     results: dict[str, dict] = {}
     for name in args.only:
         print(f"fuzzytrack bench: {name} ...", file=sys.stderr)

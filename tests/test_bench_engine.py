@@ -19,6 +19,7 @@ from analysis.bench_engine import (
     grid_inputs,
     parse_cli_benchmark,
 )
+from analysis.limits import MAX_GRID_NODES, MAX_ROBOT_STEPS
 from controller.config import default_config
 from controller.errors import FisError
 from controller.fis import parse_fis
@@ -201,3 +202,19 @@ def test_cli_rejects_unknown_sections_and_peers(capsys):
             main(argv)
         assert exc.value.code == 2
     assert "unknown" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("argv", "named", "limit"),
+    [
+        (("--only", "simulation", "--sim-starts", str(10**11)), "--sim-starts", MAX_ROBOT_STEPS),
+        (("--only", "simulation", "--sim-duration", "1e12"), "duration 1e+12 s", MAX_ROBOT_STEPS),
+        (("--only", "engine", "--grid", "1000000", "1000000"), "--grid", MAX_GRID_NODES),
+    ],
+)
+def test_cli_refuses_sizes_over_the_limits_before_any_section(capsys, argv, named, limit):
+    assert main(["bench", *argv]) == 2
+    err = capsys.readouterr().err
+    assert named in err and f"more than the limit of {limit}" in err
+    assert "Traceback" not in err and "fuzzytrack bench: engine ..." not in err
+    assert "fuzzytrack bench: simulation ..." not in err
