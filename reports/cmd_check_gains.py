@@ -368,12 +368,13 @@ FIGURES = ("gain_map", "required_gain", "vdot_paper", "vdot_corrected")
 
 def plot_gain_map(config, surface, k, flagged, k_bound: float, path: Path) -> None:
     """k(d, phi) with the set ``k <= k_bound`` outlined."""
+    from reports.figures import plain_text
     from reports.plots_surface import plot_gain_map as draw
 
     draw(
         surface.d, surface.phi, k, flagged, k_bound, path,
-        rf"$k(d, \varphi) = \Omega_F/\varphi$ of '{config.fis.name}', $k \leq$ {k_bound:g} "
-        "outlined",
+        rf"$k(d, \varphi) = \Omega_F/\varphi$ of '{plain_text(config.fis.name)}', "
+        rf"$k \leq$ {k_bound:g} outlined",
         config.params.d_s,
     )  # fmt: skip
 
@@ -384,6 +385,7 @@ def plot_required(config, surface, k, paper, corrected, lam: float, path: Path) 
 
     from analysis.gain_bounds import achieved_gain
     from proofs import callables as pc
+    from reports.figures import plain_text
     from reports.plots_surface import plot_required_gain
 
     p = config.params
@@ -406,7 +408,8 @@ def plot_required(config, surface, k, paper, corrected, lam: float, path: Path) 
                 corrected_max,
         },
         path,
-        f"Required gains against the gains of '{config.fis.name}' ($\\nu_R$ = {p.nu_R:g} m/s, "
+        f"Required gains against the gains of '{plain_text(config.fis.name)}' "
+        f"($\\nu_R$ = {p.nu_R:g} m/s, "
         f"$\\nu_T$ = {p.nu_T:g} m/s, $\\lambda$ = {lam:g})",
         p.d_s,
         band=(p.d_s - band, p.d_s + band),
@@ -417,6 +420,7 @@ def plot_required(config, surface, k, paper, corrected, lam: float, path: Path) 
 
 def plot_vdot_maps(name: str, d_s: float, maps: dict, files: dict[str, Path]) -> None:
     """The sign maps of both candidates' worst-case derivatives."""
+    from reports.figures import plain_text
     from reports.plots_surface import plot_vdot_sign
 
     labels = {
@@ -427,8 +431,8 @@ def plot_vdot_maps(name: str, d_s: float, maps: dict, files: dict[str, Path]) ->
         symbol, label = labels[key]
         plot_vdot_sign(
             vmap.d, vmap.phi, vmap.vdot, vmap.margin, files[f"vdot_{key}"],
-            f"Worst-case $\\dot {symbol}$ of {label} for '{name}'\n(target velocity at its "
-            f"bounds, worst sign; {vmap.disturbance} model)", d_s, symbol,
+            f"Worst-case $\\dot {symbol}$ of {label} for '{plain_text(name)}'\n(target velocity "
+            f"at its bounds, worst sign; {vmap.disturbance} model)", d_s, symbol,
         )  # fmt: skip
 
 

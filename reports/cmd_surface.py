@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
 
     from analysis.surface import default_grid, sample_surface
     from controller.config import resolve_config
-    from reports.figures import atomic_write
+    from reports.figures import atomic_write, plain_text
     from reports.plots_surface import plot_surface_3d, plot_surface_map
 
     config = resolve_config(args.config, args.fis)
@@ -139,6 +139,7 @@ def run(args: argparse.Namespace) -> int:
     out = prepare_out(args.out)
     surface = sample_surface(config.controller, d, phi)
     name = config.fis.name
+    shown = plain_text(name)
     files = {
         "surface_3d": str(out / "surface_3d.png"),
         "surface_map": str(out / "surface_map.png"),
@@ -147,12 +148,14 @@ def run(args: argparse.Namespace) -> int:
     }
     print("fuzzytrack surface: plotting ...", file=sys.stderr)
     plot_surface_3d(
-        surface, Path(files["surface_3d"]), f"Control surface $\\Omega_F(d, \\varphi)$ of '{name}'"
+        surface,
+        Path(files["surface_3d"]),
+        f"Control surface $\\Omega_F(d, \\varphi)$ of '{shown}'",
     )
     plot_surface_map(
         surface,
         Path(files["surface_map"]),
-        f"Control surface $\\Omega_F(d, \\varphi)$ of '{name}' [rad/s]",
+        f"Control surface $\\Omega_F(d, \\varphi)$ of '{shown}' [rad/s]",
         config.params.d_s,
     )
 

@@ -5,19 +5,26 @@ verdict and a list of blocks (:class:`Paragraph`, :class:`Table`,
 :class:`Figure`, :class:`Code`, :class:`Math`).  The same blocks render to
 Markdown (figures linked from ``figures/``) and to HTML (figures embedded as
 base64 data, so the file opens offline).
+
+Inline text (paragraphs, table cells, captions, verdicts) is Markdown:
+``**bold**``, ```code``` and backslash escapes.  Text a user chose (a system,
+variable or term name, a file name) enters it through :func:`literal`, so that
+both renderings show it as written: Markdown readers do not turn it into
+emphasis, links, math or HTML, and the HTML renderer escapes it.
 """
 
 from __future__ import annotations
 
 import base64
 import html
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 
 @dataclass(frozen=True)
 class Paragraph:
-    """Plain text; ``**bold**`` and ``code`` spans are kept as in Markdown."""
+    """Inline text: ``**bold**``, ``code`` spans and backslash escapes as in Markdown."""
 
     text: str
 
@@ -79,11 +86,48 @@ class Section:
     blocks: list[Block] = field(default_factory=list)
 
 
+# --- user text ------------------------------------------------------------------------
+
+#: Characters Markdown (with tables, strikethrough and math) may act on inline.
+_MARKDOWN_SPECIAL = re.compile(r"([\\`*_\[\]<>!|$~&#])")
+
+
+def literal(text: str) -> str:
+    """User text as inline document text that renders as written.
+
+    Backslash-escapes every character a Markdown reader could act on inline
+    (emphasis ``*`` ``_``, code spans (backticks), links and images ``[`` ``]`` ``!``, HTML
+    ``<`` ``>`` ``&``, tables ``|``, math ``$``, strikethrough ``~``, headings
+    ``#``, and the backslash itself).  The HTML renderer reads the escapes back.
+
+    Parameters
+    ----------
+    text : str
+        For example a ``.fis`` name or a file path.
+
+    Returns
+    -------
+    str
+        Text to put in a :class:`Paragraph`, a :class:`Table` cell, a caption or a
+        verdict, alone or inside a longer sentence (not inside a ```code``` span).
+    """
+    return _MARKDOWN_SPECIAL.sub(r"\\\1", text)
+
+
 # --- Markdown ---------------------------------------------------------------------------
+
+#: A ``|`` not already escaped (preceded by an even number of backslashes).
+_BARE_PIPE = re.compile(r"(?<!\\)((?:\\\\)*)\|")
 
 
 def _md_cell(text: str) -> str:
-    return text.replace("|", "\\|").replace("\n", " ")
+    return _BARE_PIPE.sub(r"\1\\|", text).replace("\n", " ")
+
+
+def _md_fence(text: str) -> str:
+    """A code fence longer than every run of backticks in ``text``."""
+    longest = max((len(run) for run in re.findall("`+", text)), default=0)
+    return "`" * max(3, longest + 1)
 
 
 def _md_block(block: Block) -> str:
@@ -100,7 +144,8 @@ def _md_block(block: Block) -> str:
     if isinstance(block, Figure):
         return f"![{block.caption}](figures/{block.filename})\n\n*{block.caption}*"
     if isinstance(block, Code):
-        return f"```\n{block.text.rstrip()}\n```"
+        fence = _md_fence(block.text)
+        return f"{fence}\n{block.text.rstrip()}\n{fence}"
     if isinstance(block, Math):
         return f"$$\n{block.latex}\n$$"
     raise TypeError(f"unknown block {block!r}")
@@ -148,15 +193,30 @@ nav ol { columns: 2; }
 """
 
 
-def _inline(text: str) -> str:
-    """Escape text and turn ``**bold**`` and ```code``` spans into HTML."""
-    out = []
-    for i, chunk in enumerate(html.escape(text).split("`")):
-        if i % 2:
-            out.append(f"<code>{chunk}</code>")
-            continue
-        pieces = chunk.split("**")
-        out.append("".join(f"<strong>{p}</strong>" if j % 2 else p for j, p in enumerate(pieces)))
+#: Inline markup: a backslash escape, a ```code``` span, a ``**`` bold delimiter.
+_INLINE = re.compile(r"\\([!-/:-@\[-`{-~])|`([^`]*)`|\*\*")
+
+
+def _inline(text: str, markup: bool = True) -> str:
+    """Inline text as escaped HTML: ``**bold**``, ```code``` and backslash escapes.
+
+    With ``markup=False`` the same text without tags (for attributes and titles).
+    """
+    out, bold, start = [], False, 0
+    for match in _INLINE.finditer(text):
+        out.append(html.escape(text[start : match.start()]))
+        start = match.end()
+        escaped, code = match.group(1), match.group(2)
+        if escaped is not None:
+            out.append(html.escape(escaped))
+        elif code is not None:
+            out.append(f"<code>{html.escape(code)}</code>" if markup else html.escape(code))
+        elif markup:
+            out.append("</strong>" if bold else "<strong>")
+            bold = not bold
+    out.append(html.escape(text[start:]))
+    if bold:
+        out.append("</strong>")
     return "".join(out)
 
 
@@ -172,7 +232,7 @@ def _html_block(block: Block, figures: Path) -> str:
         return f"<table>{caption if block.caption else ''}<tr>{head}</tr>{body}</table>"
     if isinstance(block, Figure):
         data = base64.b64encode((figures / block.filename).read_bytes()).decode("ascii")
-        alt = html.escape(block.caption, quote=True)
+        alt = _inline(block.caption, markup=False)
         return (
             f'<figure><img alt="{alt}" src="data:image/png;base64,{data}">'
             f"<figcaption>{_inline(block.caption)}</figcaption></figure>"

@@ -5,6 +5,10 @@ temporary file beside its destination and renamed over it, so a PNG either
 appears complete or not at all, and drawn once at :func:`resolution` dots per
 inch.  The quick report lowers the resolution with :func:`quick_resolution`
 (rendering and PNG encoding scale with the pixel count).
+
+Text a user chose (a system, variable or term name, a file name, a sweep
+title) enters a figure through :func:`plain_text`, so that matplotlib draws it
+as written instead of reading ``$...$`` in it as mathtext.
 """
 
 from __future__ import annotations
@@ -25,6 +29,26 @@ DPI = 120
 QUICK_DPI = 72
 
 _resolution = DPI
+
+
+def plain_text(text: str) -> str:
+    """``text`` escaped so that matplotlib draws it as written, never as mathtext.
+
+    Every ``$`` becomes ``\\$``, which matplotlib draws as a dollar sign both in
+    plain labels and between the ``$...$`` parts of a mathtext label; other
+    characters (backslashes included) are drawn as they are outside ``$...$``.
+
+    Parameters
+    ----------
+    text : str
+        A user's text, e.g. the name of a ``.fis`` system, variable or term.
+
+    Returns
+    -------
+    str
+        The label to give matplotlib, alone or inside a longer label.
+    """
+    return text.replace("$", "\\$")
 
 
 def resolution() -> int:

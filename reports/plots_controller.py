@@ -12,17 +12,18 @@ import numpy as np
 
 from controller.engine import Mamdani
 from controller.variable import Variable
-from reports.figures import save_figure
+from reports.figures import plain_text, save_figure
 
 
 def _plot_variable(ax: plt.Axes, var: Variable, unit: str, role: str) -> None:
     x = np.linspace(var.lo, var.hi, 1201)
+    name = plain_text(var.name)
     for term in var.terms:
         mu = term.membership(x)
-        (line,) = ax.plot(x, mu, lw=2, label=term.name)
+        (line,) = ax.plot(x, mu, lw=2)
         top = x[mu >= mu.max() - 1e-9]
         ax.annotate(
-            term.name,
+            plain_text(term.name),
             (
                 float(
                     np.clip(
@@ -40,9 +41,9 @@ def _plot_variable(ax: plt.Axes, var: Variable, unit: str, role: str) -> None:
         )
     ax.set_xlim(var.lo, var.hi)
     ax.set_ylim(0, 1.15)
-    ax.set_xlabel(f"{var.name} [{unit}]" if unit else var.name)
+    ax.set_xlabel(f"{name} [{unit}]" if unit else name)
     ax.set_ylabel("membership")
-    ax.set_title(f"{role}: {var.name}")
+    ax.set_title(f"{role}: {name}")
     ax.grid(alpha=0.3)
 
 
@@ -61,6 +62,6 @@ def plot_membership(fis: Mamdani, units: dict[str, str], path: Path) -> Path:
     fig, axes = plt.subplots(len(variables), 1, figsize=(8, 2.6 * len(variables)))
     for ax, (role, var) in zip(np.atleast_1d(axes), variables, strict=True):
         _plot_variable(ax, var, units.get(var.name, ""), role)
-    fig.suptitle(f"Membership functions of '{fis.name}'", fontsize=12)
+    fig.suptitle(f"Membership functions of '{plain_text(fis.name)}'", fontsize=12)
     fig.tight_layout()
     return save_figure(fig, path)

@@ -10,7 +10,9 @@
 
 Inputs are the flat rows of :func:`analysis.sweep_store.table` (parameter
 names and ``<task>.<metric>.<statistic>`` columns); a missing value is NaN.
-Fractions of runs are drawn in per cent.
+Fractions of runs are drawn in per cent.  Text from the spec (its title,
+parameter keys, the question's statement) is drawn as written
+(:func:`reports.figures.plain_text`).
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from matplotlib.colors import Normalize
 from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
 from numpy.typing import NDArray
 
-from reports.figures import save_figure
+from reports.figures import plain_text, save_figure
 
 Array = NDArray[np.float64]
 
@@ -104,10 +106,10 @@ def parameter_label(name: str) -> str:
     if name in PARAMETER_LABELS:
         return PARAMETER_LABELS[name]
     if ".inputs.d." in f".{name}":
-        return f"{name} [m]"
+        return f"{plain_text(name)} [m]"
     if ".inputs.phi." in f".{name}" or ".output." in f".{name}":
-        return f"{name} [deg]"
-    return name
+        return f"{plain_text(name)} [deg]"
+    return plain_text(name)
 
 
 def metric_label(column: str) -> str:
@@ -116,11 +118,11 @@ def metric_label(column: str) -> str:
     if column in GAINS_LABELS or column in REGION_LABELS:
         return {**GAINS_LABELS, **REGION_LABELS}[column]
     if is_fraction(column) and parts[0] == "simulate":
-        return f"{parts[-2].replace('_', ' ')} [% of runs]"
+        return f"{plain_text(parts[-2].replace('_', ' '))} [% of runs]"
     if len(parts) >= 3 and parts[0] == "simulate":
         unit = METRIC_UNITS.get(parts[1])
-        return f"{parts[1]} ({parts[2]})" + (f" [{unit}]" if unit else "")
-    return column
+        return f"{plain_text(parts[1])} ({plain_text(parts[2])})" + (f" [{unit}]" if unit else "")
+    return plain_text(column)
 
 
 def _scale(name: str) -> float:
@@ -194,7 +196,7 @@ def _log_axis(ax: plt.Axes, axis, values: Array) -> None:
 
 
 def _averaged(names: Sequence[str]) -> str:
-    return f" (mean over {', '.join(names)})" if names else ""
+    return f" (mean over {plain_text(', '.join(names))})" if names else ""
 
 
 def plot_heatmap(
@@ -353,16 +355,17 @@ def plot_question(answer: dict[str, Any], title: str, path: Path) -> Path:
     ax.axhline(answer["at_most"] * sy, color="k", ls="--", lw=1.2,
                label=f"criterion: at most {answer['at_most'] * sy:g}")  # fmt: skip
     if answer["holds_up_to"] is not None:
+        limit = f"holds up to {plain_text(along)} = {answer['holds_up_to'] * sx:g}"
         ax.axvspan(xs.min(), answer["holds_up_to"] * sx, color="tab:green", alpha=0.12,
-                   label=f"holds up to {along} = {answer['holds_up_to'] * sx:g}")  # fmt: skip
+                   label=limit)  # fmt: skip
     ax.set_xlabel(parameter_label(along))
     ax.set_ylabel(metric_label(metric))
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=9)
     where = ", ".join(f"{k} = {v * _scale(k):g}{' %' if k in PERCENT_PARAMETERS else ''}"
                       for k, v in answer["where"].items())  # fmt: skip
-    wrapped = textwrap.fill(answer["statement"], 100)
-    head = textwrap.fill(title + (f", at {where}" if where else ""), 100)
+    wrapped = plain_text(textwrap.fill(answer["statement"], 100))
+    head = textwrap.fill(title + (f", at {plain_text(where)}" if where else ""), 100)
     ax.set_title(f"{head}\n{wrapped}", fontsize=9.5)
     return save_figure(fig, path, crop=True)
 
@@ -397,11 +400,13 @@ def _slug(text: str) -> str:
 
 
 def _title(spec, flat: list[dict], column: str) -> str:
-    """The spec's title, with the tier's label for a region column (never unlabelled)."""
+    """The spec's title (to draw), with the tier's label for a region column (never unlabelled)."""
     if not column.startswith("region."):
-        return spec.title
+        return plain_text(spec.title)
     labels = {r["region.tier_label"] for r in flat if r.get("region.tier_label")}
-    return f"{spec.title}\n[{' / '.join(sorted(labels)) or spec.region.tier + ' tier'}]"
+    return (
+        f"{plain_text(spec.title)}\n[{' / '.join(sorted(labels)) or spec.region.tier + ' tier'}]"
+    )
 
 
 def _others(swept: Sequence[str], *shown: str | None) -> list[str]:
@@ -472,7 +477,8 @@ def sweep_figures(spec, points, rows: dict, reply: dict | None, folder: Path) ->
         lines = next((n for n in SPEED_PARAMETERS if n in others), others[0] if others else None)
         name = folder / "violation_vs_noise.png"
         averaged = _others(others, lines)
-        files.append(plot_against(flat, "noise", VIOLATION, spec.title, name, lines, averaged))
+        title = plain_text(spec.title)
+        files.append(plot_against(flat, "noise", VIOLATION, title, name, lines, averaged))
     speeds = [n for n in SPEED_PARAMETERS if n in swept]
     if speeds:
         others = _others(swept, *speeds)
@@ -494,5 +500,5 @@ def sweep_figures(spec, points, rows: dict, reply: dict | None, folder: Path) ->
         if spec.simulate is not None and spec.question.metric.startswith("simulate."):
             s = spec.simulate
             runs = f" ({s.starts} starts x {s.seeds} noise seeds per point)"
-        files.append(plot_question(reply, spec.title + runs, folder / "question.png"))
+        files.append(plot_question(reply, plain_text(spec.title) + runs, folder / "question.png"))
     return files

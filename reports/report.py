@@ -30,7 +30,7 @@ import numpy as np
 from controller.config import Config
 from controller.errors import FuzzyTrackError
 from reports.background import Background
-from reports.document import Section, render_html, render_markdown
+from reports.document import Section, literal, render_html, render_markdown
 from reports.figures import quick_resolution
 
 REPORT_TITLE = "fuzzytrack stability report"
@@ -242,7 +242,7 @@ def build_report(
         with quick_resolution(quick):
             _build_sections(ctx, steps, sections, timings)
         preamble = (
-            f"Configuration `{config.source}` (hash `{config.hash()[:16]}`), seed {seed}, "
+            f"Configuration {literal(config.source)} (hash `{config.hash()[:16]}`), seed {seed}, "
             + (
                 "quick analysis (coarser grids, fewer starts, the key figures only; run "
                 "without `--quick` for the full analysis). "

@@ -17,6 +17,7 @@ from analysis.surface import default_grid, sample_surface
 from controller.config import Config
 from reports.cmd_check_gains import analyse
 from reports.document import Figure, Paragraph, Section, Table
+from reports.figures import plain_text
 from reports.plots_surface import plot_surface_3d, plot_surface_map
 from reports.report import ReportContext, collect, submit
 
@@ -52,7 +53,7 @@ def surface_analysis(config: Config, quick: bool, figures: Path) -> dict[str, An
     """The document of ``fuzzytrack check-gains`` on the report's grid, and the surface plots."""
     doc, _ = analyse(config, LAMBDA, GRID[quick], 0.0, figures, time.perf_counter())
     surface = sample_surface(config.controller, *default_grid(config.controller, 61, 121))
-    name = config.fis.name
+    name = plain_text(config.fis.name)
     if not quick:
         plot_surface_3d(
             surface,

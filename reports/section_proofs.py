@@ -3,6 +3,9 @@
 Both come from :mod:`proofs` through :func:`reports.cmd_verify.build_report`, the
 same code as ``fuzzytrack verify-derivation``; the proof section also puts the
 theorem's hypotheses beside the actual controller (``ctx.results["surface"]``).
+The notes of :mod:`proofs` are plain text with sympy expressions (``k*phi**2``):
+they enter the document through :func:`reports.document.literal`, so that
+``**`` and ``*`` in them are not read as emphasis.
 """
 
 from __future__ import annotations
@@ -10,13 +13,14 @@ from __future__ import annotations
 from typing import Any
 
 from reports.cmd_verify import build_report
-from reports.document import Math, Paragraph, Section, Table
+from reports.document import Math, Paragraph, Section, Table, literal
 from reports.report import ReportContext, collect, submit
 
 
 def _first_sentence(note: str, limit: int = 260) -> str:
+    """The first sentence of a note (at most ``limit`` characters), as document text."""
     head = note.split(". ")[0].rstrip(".") + "."
-    return head if len(head) <= limit else head[: limit - 3] + "..."
+    return literal(head if len(head) <= limit else head[: limit - 3] + "...")
 
 
 def _counts(items: dict[str, dict[str, str]]) -> dict[str, int]:
@@ -104,7 +108,8 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     verdict = (
         f"Theorem 1's conclusion {theorem['conclusion']['verdict']}: "
         f"{_first_sentence(theorem['conclusion']['note'])} "
-        f"{len(failed_steps)} of {len(steps)} proof steps fail ({', '.join(failed_steps)}); "
+        f"{len(failed_steps)} of {len(steps)} proof steps fail "
+        f"({literal(', '.join(failed_steps))}); "
         f"{sum(h['verdict'] == 'fails' for h in hypotheses)} of {len(hypotheses)} hypotheses "
         "fail" + (f"; {'; '.join(actual)}" if actual else "") + ". "
         f"Corrected statement: {corrected['verdict']}."
@@ -112,17 +117,20 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     blocks: list = [
         Table(
             ("hypothesis", "verdict", "why"),
-            tuple((h["name"], h["verdict"], _first_sentence(h["note"])) for h in hypotheses),
+            tuple(
+                (literal(h["name"]), h["verdict"], _first_sentence(h["note"])) for h in hypotheses
+            ),
             "The theorem's hypotheses.",
         ),
         Table(
             ("proof step", "verdict", "why"),
-            tuple((s["name"], s["verdict"], _first_sentence(s["note"])) for s in steps),
+            tuple((literal(s["name"]), s["verdict"], _first_sentence(s["note"])) for s in steps),
             "Theorem 1's proof, step by step.",
         ),
         Paragraph(f"**Conclusion ({theorem['conclusion']['verdict']}).** "
-                  f"{theorem['conclusion']['note']}"),
-        Paragraph(f"**Corrected statement ({corrected['verdict']}).** {corrected['note']}"),
+                  f"{literal(theorem['conclusion']['note'])}"),
+        Paragraph(f"**Corrected statement ({corrected['verdict']}).** "
+                  f"{literal(corrected['note'])}"),
     ]  # fmt: skip
     for key in ("candidate", "wdot", "k_required"):
         value = corrected.get(key)

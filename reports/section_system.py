@@ -9,7 +9,7 @@ from typing import Any
 
 from controller.engine import Mamdani
 from controller.rules import Rule
-from reports.document import Code, Figure, Paragraph, Section, Table
+from reports.document import Code, Figure, Paragraph, Section, Table, literal
 from reports.plots_controller import plot_membership
 from reports.report import ReportContext
 
@@ -61,6 +61,7 @@ def rule_text(fis: Mamdani, rule: Rule) -> tuple[str, str]:
 def rule_grid(fis: Mamdani) -> Table | None:
     """The rule base as a grid (input-1 terms by input-2 terms), if it is one.
 
+    Names are escaped as document text (:func:`reports.document.literal`).
     Returns None unless the system has two inputs and one output and every rule
     is an un-negated AND rule naming both inputs with weight 1, at most one per cell.
     """
@@ -76,13 +77,18 @@ def rule_grid(fis: Mamdani) -> Table | None:
             return None
         if (i, j) in cells:
             return None
-        cells[(i, j)] = out.terms[c - 1].name
+        cells[(i, j)] = literal(out.terms[c - 1].name)
     rows = tuple(
-        (a.terms[i - 1].name, *(cells.get((i, j), "-") for j in range(1, len(b.terms) + 1)))
+        (
+            literal(a.terms[i - 1].name),
+            *(cells.get((i, j), "-") for j in range(1, len(b.terms) + 1)),
+        )
         for i in range(1, len(a.terms) + 1)
     )
-    header = (f"{a.name} \\ {b.name}", *(t.name for t in b.terms))
-    return Table(header, rows, f"Rule base: the {out.name} set chosen for each pair of sets.")
+    header = (f"{literal(a.name)} \\\\ {literal(b.name)}", *(literal(t.name) for t in b.terms))
+    return Table(
+        header, rows, f"Rule base: the {literal(out.name)} set chosen for each pair of sets."
+    )
 
 
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
@@ -136,7 +142,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             Table(
                 ("#", "if", "then", "weight"),
                 tuple(
-                    (str(k), *rule_text(fis, r), f"{r.weight:g}")
+                    (str(k), *map(literal, rule_text(fis, r)), f"{r.weight:g}")
                     for k, r in enumerate(fis.rules, 1)
                 ),
                 "Rule base.",
@@ -158,7 +164,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     )
     verdict = (
         f"A {len(fis.inputs)}-input, {len(fis.outputs)}-output Mamdani system "
-        f"'{fis.name}' with {len(fis.rules)} rules "
+        f"'{literal(fis.name)}' with {len(fis.rules)} rules "
         f"({fis.and_method}/{fis.or_method}/{fis.imp_method}/{fis.agg_method}/"
         f"{fis.defuzz_method}), defuzzified {exact}; safe distance d_s = "
         f"{params['d_s']:g} m, nu_R = {params['nu_R']:g} m/s, nu_T = {params['nu_T']:g} m/s. "

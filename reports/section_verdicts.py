@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from reports.document import Paragraph, Section, Table
+from reports.document import Paragraph, Section, Table, literal
 from reports.report import ReportContext
 from reports.section_system import rule_text
 
@@ -251,6 +251,7 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             + "; ".join(f"rule {x['rule']} ({x['text']})" for x in rules)
             + ", which command no turn; give those cells a turning set"
         )
+    shown = "; ".join(literal(change) for change in changes)
     offsets = [
         r["simulation"]["scenarios"][n]["aggregates"]["fuzzy"]["mean_distance_offset"].get(
             "median"
@@ -272,7 +273,7 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     holds = [c for c in claims if c[1] == "holds"]
     verdict = (
         f"Of {len(claims)} claims checked, {len(holds)} hold and {len(claims) - len(holds)} do "
-        f"not. A designer should: " + ("; ".join(changes) if changes else "nothing") + "."
+        f"not. A designer should: {shown or 'nothing'}."
     )
     blocks = [
         Table(
@@ -280,7 +281,7 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             tuple(claims),
             "Claims checked: the paper's, and fuzzytrack's corrected statement.",
         ),
-        Paragraph("Changes the evidence points to: " + ("; ".join(changes) or "none") + "."),
+        Paragraph(f"Changes the evidence points to: {shown or 'none'}."),
     ]
     status = "pass" if len(holds) == len(claims) else "fail"
     data = {"claims": claims, "changes": changes, "dead_zone_rules": rules}
