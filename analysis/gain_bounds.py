@@ -23,6 +23,12 @@ The corrected statement (:mod:`proofs.corrected`) needs it on an annulus
 
 ``d = 0`` is excluded (``k_min(d)`` and (16) are singular there), and every result
 is on grid nodes: evidence, not proof.
+
+Both statements need Theorem 1's hypothesis ``nu_T < nu_R``.  For ``nu_T >= nu_R``
+(accepted, :mod:`analysis.speeds`) they do not apply: no ``k_min`` makes the
+proof's bound negative near ``phi = 0`` (``k_min(d) = +inf``), and at ``phi = 0``
+the worst-case ``dW/dt`` is ``>= 0`` at every distance, so no annulus exists.  The
+maps then say so (``applies`` false, with the ``reason``) and claim nothing.
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from analysis.sector import Box, boxes, fraction
+from analysis.speeds import reason, target_not_slower
 from controller.errors import ConfigError
 from proofs import callables as pc
 
@@ -42,13 +49,15 @@ Array = NDArray[np.float64]
 
 
 def check_speeds(nu_R: float, nu_T: float, lam: float) -> None:
-    """Theorem 1's standing assumptions on the parameters.
+    """The parameters the gain bounds are defined for.
+
+    ``nu_T >= nu_R`` is accepted (:mod:`analysis.speeds`): the conditions then say
+    that they do not apply.
 
     Raises
     ------
     ConfigError
-        ``nu_R <= 0``, ``nu_T < 0``, ``nu_T >= nu_R`` (Theorem 1 needs ``nu_R > nu_T``;
-        no gain bound exists otherwise) or ``lambda <= 0`` (the candidates need
+        ``nu_R <= 0``, ``nu_T < 0`` or ``lambda <= 0`` (the candidates need
         ``lambda > 0``), naming the argument.
     """
     for name, value in (("nu_R (--nu-r)", nu_R), ("nu_T (--nu-t)", nu_T), ("lambda", lam)):
@@ -58,11 +67,6 @@ def check_speeds(nu_R: float, nu_T: float, lam: float) -> None:
         raise ConfigError(f"nu_R (--nu-r) = {nu_R} must be positive")
     if nu_T < 0:
         raise ConfigError(f"nu_T (--nu-t) = {nu_T} must be non-negative")
-    if not nu_T < nu_R:
-        raise ConfigError(
-            f"nu_T (--nu-t) = {nu_T} must be below nu_R (--nu-r) = {nu_R}: Theorem 1 assumes "
-            "nu_R > nu_T (a faster target escapes, and no gain bound exists)"
-        )
     if not lam > 0:
         raise ConfigError(f"lambda (--lambda) = {lam} must be positive (V = phi^2/2 + lambda d)")
 
@@ -84,6 +88,8 @@ class ConditionMap:
     holds : ndarray of bool, (nd, nphi)
     in_scope : ndarray of bool, (nd, nphi)
         Nodes the condition speaks about.
+    reason : str or None
+        Why the condition does not apply (``nu_T >= nu_R``), or None when it does.
     """
 
     name: str
@@ -93,6 +99,7 @@ class ConditionMap:
     required: Array
     holds: NDArray[np.bool_]
     in_scope: NDArray[np.bool_]
+    reason: str | None = None
 
     @property
     def fraction(self) -> float:
@@ -115,9 +122,11 @@ class ConditionMap:
         return boxes(self.failing, self.d, self.phi)
 
     def as_dict(self) -> dict[str, Any]:
-        """JSON-ready: statement, fractions, holds everywhere, failing boxes."""
+        """JSON-ready: statement, whether it applies (and why not), fractions, failing boxes."""
         return {
             "statement": self.statement,
+            "applies": self.reason is None,
+            "reason": self.reason,
             "fraction": self.fraction,
             "fraction_in_scope": self.fraction_in_scope,
             "holds_everywhere": bool(self.holds.all()),
@@ -126,8 +135,20 @@ class ConditionMap:
 
 
 def paper_required(d: Array, nu_R: float, nu_T: float, lam: float) -> Array:
-    """The paper's required ``k_min(d)`` [1/s] on ``0 < |phi| < pi/2``, shape of ``d``."""
+    """The paper's required ``k_min(d)`` [1/s] on ``0 < |phi| < pi/2``, shape of ``d``.
+
+    ``+inf`` when ``nu_T >= nu_R``: the bound's ``(nu_T/d)|phi| - lambda (nu_R - nu_T)``
+    is then positive for small ``|phi| > 0`` whatever ``k_min`` is.
+    """
+    if target_not_slower(nu_R, nu_T):
+        return np.full(np.shape(d), np.inf)
     return pc.paper_kmin(d, lam=lam, nu_R=nu_R, nu_T=nu_T, phi_max=math.pi / 2)
+
+
+def _not_applicable(name: str, statement: str, k: Array, d: Array, phi: Array, why: str):
+    """A condition that does not apply: in scope nowhere, holding nowhere, ``required = +inf``."""
+    nowhere = np.zeros(k.shape, dtype=bool)
+    return ConditionMap(name, statement, d, phi, np.full(k.shape, np.inf), nowhere, nowhere, why)
 
 
 def paper_condition(
@@ -150,25 +171,28 @@ def paper_condition(
     phi : ndarray, (nphi,)
         Angles [rad].
     nu_R, nu_T : float
-        Speeds [m/s], ``nu_R > nu_T``.
+        Speeds [m/s]; for ``nu_T >= nu_R`` the condition does not apply (``reason``).
     lam : float
         lambda of ``V = phi^2/2 + lambda d`` [1/m], > 0.
     required : ndarray, (nd,), optional
         :func:`paper_required` at ``d`` if already computed.
     """
     check_speeds(nu_R, nu_T, lam)
+    statement = (
+        "k(d, phi) > k_min(d), the least k_min making the proof's bound "
+        "(nu_R/d - k_min + lambda nu_R/2) phi^2 + (nu_T/d)|phi| - lambda (nu_R - nu_T) "
+        "negative for 0 < |phi| < pi/2 (proofs.callables.paper_kmin); |phi| >= pi/2 is "
+        "outside the proof's range and counts as failing in 'fraction'"
+    )
+    if target_not_slower(nu_R, nu_T):
+        return _not_applicable("paper", statement, k, d, phi, reason(nu_R, nu_T))
     if required is None:
         required = paper_required(d, nu_R, nu_T, lam)
     required = np.broadcast_to(required[:, None], k.shape)
     in_scope = np.broadcast_to((np.abs(phi) < math.pi / 2)[None, :], k.shape)
     return ConditionMap(
         name="paper",
-        statement=(
-            "k(d, phi) > k_min(d), the least k_min making the proof's bound "
-            "(nu_R/d - k_min + lambda nu_R/2) phi^2 + (nu_T/d)|phi| - lambda (nu_R - nu_T) "
-            "negative for 0 < |phi| < pi/2 (proofs.callables.paper_kmin); |phi| >= pi/2 is "
-            "outside the proof's range and counts as failing in 'fraction'"
-        ),
+        statement=statement,
         d=d,
         phi=phi,
         required=np.array(required),
@@ -213,21 +237,24 @@ def corrected_condition(
     paper's separate bounds on ``w_r`` and ``w_t``; ``"disc"``: the exact set of (7)).
     ``lambda`` weighs ``(d - d_s)^2`` here [1/m^2].  Nodes where ``k`` is undefined
     (no rule fired) fail.  ``required`` is :func:`corrected_required` on the grid if
-    already computed.
+    already computed.  For ``nu_T >= nu_R`` the condition does not apply (``reason``).
     """
     check_speeds(nu_R, nu_T, lam)
+    statement = (
+        "k(d, phi) > k_req(d, phi) (proofs.callables.corrected_k_required, "
+        f"{disturbance} disturbance model): the worst-case dW/dt of "
+        "W = phi^2/2 + lambda/2 (d - d_s)^2 with the velocity rule is negative; at "
+        "phi = 0 it holds outside the band |d - d_s| <= b nu_T/nu_R whatever k is"
+    )
+    if target_not_slower(nu_R, nu_T):
+        return _not_applicable("corrected", statement, k, d, phi, reason(nu_R, nu_T))
     if required is None:
         required = corrected_required(d, phi, d_s, b, nu_R, nu_T, lam, disturbance)
     with np.errstate(invalid="ignore"):
         holds = (k > required) | ((required == -np.inf) & np.isfinite(k))
     return ConditionMap(
         name="corrected",
-        statement=(
-            "k(d, phi) > k_req(d, phi) (proofs.callables.corrected_k_required, "
-            f"{disturbance} disturbance model): the worst-case dW/dt of "
-            "W = phi^2/2 + lambda/2 (d - d_s)^2 with the velocity rule is negative; at "
-            "phi = 0 it holds outside the band |d - d_s| <= b nu_T/nu_R whatever k is"
-        ),
+        statement=statement,
         d=d,
         phi=phi,
         required=required,
@@ -248,13 +275,27 @@ def sampled_annulus(
     supports: solutions starting in ``W <= c_out`` end up in ``W <= c_in``, i.e.
     ``|phi| <= sqrt(2 c_in)`` and ``|d - d_s| <= sqrt(2 c_in / lambda)``.
 
+    For ``nu_T >= nu_R`` no annulus exists (``found`` false, with the ``reason``).
+
     Returns
     -------
     dict
-        ``c_min``, ``c_max``, ``c_in``, ``c_out``, ``found`` (bool), and the ultimate
-        bounds ``phi_bound`` [rad] and ``d_bound`` [m] (None if not found).
+        ``c_min``, ``c_max``, ``c_in``, ``c_out``, ``found`` (bool), the ultimate
+        bounds ``phi_bound`` [rad] and ``d_bound`` [m] (None if not found), and
+        ``reason`` (None, or why the statement does not apply).
     """
     c_min, c_max = pc.corrected_levels(lam=lam, d_s=d_s, nu_R=nu_R, nu_T=nu_T, b=b)
+    if target_not_slower(nu_R, nu_T):
+        return {
+            "c_min": c_min,
+            "c_max": c_max,
+            "c_in": None,
+            "c_out": None,
+            "found": False,
+            "phi_bound": None,
+            "d_bound": None,
+            "reason": reason(nu_R, nu_T),
+        }
     D, P = np.meshgrid(condition.d, condition.phi, indexing="ij")
     W = pc.corrected_lyapunov(D, P, lam=lam, d_s=d_s)
     inside = condition.failing & (W < c_max)
@@ -268,6 +309,7 @@ def sampled_annulus(
         "found": bool(found),
         "phi_bound": math.sqrt(2 * c_in) if found else None,
         "d_bound": math.sqrt(2 * c_in / lam) if found else None,
+        "reason": None,
     }
 
 

@@ -57,6 +57,7 @@ from analysis.levels import (
 from analysis.scenarios import start_from
 from analysis.sector import node_cells
 from analysis.simulate import simulate
+from analysis.speeds import reason, target_not_slower
 from analysis.surface import Surface
 from analysis.surrogate import Surrogate
 from analysis.targets import Circle, Stationary, sudden_turns
@@ -126,13 +127,24 @@ class RegionResult:
     seconds: float = 0.0
 
     @property
+    def reason(self) -> str | None:
+        """Why the statement does not apply (``nu_T >= nu_R``, :mod:`analysis.speeds`), or None."""
+        p = self.candidate.params
+        return reason(p.nu_R, p.nu_T) if target_not_slower(p.nu_R, p.nu_T) else None
+
+    @property
+    def claimed(self) -> bool:
+        """Whether a region is claimed: an annulus of decrease found, and the statement applies."""
+        return self.levels.exists and self.reason is None
+
+    @property
     def is_proof(self) -> bool:
         """True only for a certified tier that found an annulus of decrease."""
-        return self.tier == "certified" and self.levels.exists
+        return self.tier == "certified" and self.claimed
 
     def bands(self) -> dict:
         """Guaranteed bands at ``b*`` (tracking band) and ``c*`` (region)."""
-        if not self.levels.exists:
+        if not self.claimed:
             return {"ultimate": None, "region": None}
         return {
             "ultimate": band(self.candidate, self.levels.ultimate_bound),
@@ -143,6 +155,11 @@ class RegionResult:
         """One sentence, labelled with the tier, of what is (and is not) claimed."""
         label = TIER_LABELS[self.tier]
         lam = self.candidate.lam
+        if self.reason is not None:
+            return (
+                f"[{label}] lambda = {lam:.4g}: the corrected statement {self.reason}; no "
+                "region and no tracking band are claimed."
+            )
         if not self.levels.exists:
             return (
                 f"[{label}] lambda = {lam:.4g}: no annulus {{b* < W < c*}} of decrease was "
@@ -169,18 +186,20 @@ class RegionResult:
             "tier": self.tier,
             "tier_label": TIER_LABELS[self.tier],
             "is_proof": self.is_proof,
+            "applies": self.reason is None,
+            "reason": self.reason,
             "candidate": self.candidate.label,
             "lambda": self.candidate.lam,
             "disturbance": self.candidate.disturbance,
-            "roa_level": self.levels.roa_level,
-            "ultimate_bound": self.levels.ultimate_bound,
+            "roa_level": self.levels.roa_level if self.claimed else None,
+            "ultimate_bound": self.levels.ultimate_bound if self.claimed else None,
             "level_floor": self.levels.floor,
             "level_cap": self.levels.cap,
             "distance_band": b["ultimate"],
             "roa_band": b["region"],
             "roa_area": (
                 sublevel_area(self.candidate, self.levels.roa_level, self.domain)
-                if self.levels.exists
+                if self.claimed
                 else None
             ),
             "limiting_points": self.limiting_points,
@@ -535,7 +554,7 @@ def simulation_check(
         ``trajectories`` holds ``t``, and ``(d, phi)`` of every run (the first
         ``inside`` start inside), subsampled to about 400 samples, for plotting.
     """
-    if not result.levels.exists:
+    if not result.claimed:
         return {"checked": False, "reason": "no region to check", "violations": []}
     cand, lv = result.candidate, result.levels
     inside = _level_starts(cand, result.domain, 0.95 * lv.roa_level, n_starts)

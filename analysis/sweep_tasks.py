@@ -145,16 +145,18 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
     dict
         ``lambda``; ``k_min``, ``k_max`` [1/s], ``k_positive_everywhere``,
         ``sector_violation_fraction`` (area where ``k <= 0``); for
-        ``paper_condition`` and ``corrected_condition``: ``fraction``,
-        ``fraction_in_scope``, ``holds_everywhere``, ``n_failing_boxes``; and
-        the corrected statement's ``annulus`` (:func:`analysis.gain_bounds.sampled_annulus`:
-        ``found``, ``c_in``, ``c_max``, ``phi_bound`` [rad], ``d_bound`` [m]).
+        ``paper_condition`` and ``corrected_condition``: ``applies`` and
+        ``reason`` (false, and why, for ``nu_T >= nu_R``: :mod:`analysis.speeds`),
+        ``fraction``, ``fraction_in_scope``, ``holds_everywhere``,
+        ``n_failing_boxes``; and the corrected statement's ``annulus``
+        (:func:`analysis.gain_bounds.sampled_annulus`: ``found``, ``c_in``,
+        ``c_max``, ``phi_bound`` [rad], ``d_bound`` [m], ``reason``).
         Non-finite numbers are the strings ``"inf"``, ``"-inf"``, ``"nan"``.
 
     Raises
     ------
     ConfigError
-        ``nu_T >= nu_R`` or ``lambda <= 0`` (:func:`analysis.gain_bounds.check_speeds`).
+        ``lambda <= 0`` (:func:`analysis.gain_bounds.check_speeds`).
     """
     from analysis.gain_bounds import (
         check_speeds,
@@ -177,7 +179,8 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
     def condition(c) -> dict[str, Any]:
         full = c.as_dict()
         return {
-            key: full[key] for key in ("fraction", "fraction_in_scope", "holds_everywhere")
+            key: full[key]
+            for key in ("applies", "reason", "fraction", "fraction_in_scope", "holds_everywhere")
         } | {"n_failing_boxes": len(full["failing_boxes"])}
 
     annulus = sampled_annulus(corrected, p.d_s, p.b, p.nu_R, p.nu_T, lam)

@@ -29,6 +29,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from analysis import speeds
 from reports.background import Background
 from reports.cmd_surface import add_source_arguments, check_grid_argument, prepare_out
 
@@ -42,6 +43,11 @@ CONVENTION = (
     "DESIGN.md's convention (phi > 0: target on the left; Omega > 0: turn left). The "
     "paper's (19) writes Omega_F = -k phi with k > 0, which under (4) and (11) turns away "
     "from the target (see the proofs' verdict on (19))."
+)
+#: What check-gains does when nu_T >= nu_R (:mod:`analysis.speeds`).
+FASTER_TARGET = (
+    "checking k, Lemma 1, the V-dot maps and the rest point; the proof's gain bound, the "
+    "corrected condition and its annulus do not apply"
 )
 
 
@@ -57,6 +63,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             "rest point's poles with the Euler loop (20). Sampled results are evidence, not "
             "proof. Without --config/--fis the paper's controller is checked."
         ),
+        epilog=speeds.HELP,
     )
     add_source_arguments(parser)
     parser.add_argument(
@@ -242,6 +249,7 @@ def _document(
         "command": "check-gains",
         "config": config.source,
         "config_hash": config.hash(),
+        speeds.FLAG: speeds.target_not_slower(p.nu_R, p.nu_T),
         "convention": CONVENTION,
         "units": {"d": "m", "phi": "rad", "k": "1/s", "omega": "rad/s"},
         "params": {
@@ -525,6 +533,9 @@ def verdict_text(doc: dict) -> str:
     for key, title in (("paper_condition", "Paper's gain bound"),
                        ("corrected_condition", "Corrected condition")):  # fmt: skip
         c = doc[key]
+        if not c["applies"]:
+            lines += [f"{title}: {c['statement']}.", f"  {c['reason']}."]
+            continue
         lines += [
             f"{title}: {c['statement']}.",
             f"  holds on {100 * c['fraction']:.1f}% of the domain "
@@ -533,19 +544,22 @@ def verdict_text(doc: dict) -> str:
             *_box_lines(c["failing_boxes"]),
         ]
     ann = doc["corrected_condition"]["annulus"]
-    lines.append(
-        f"  corrected statement on the grid (needs c_min = {ann['c_min']:.4g} < c_in <= W <= "
-        f"c_out <= c_max = {ann['c_max']:.4g}): the largest W at a failing node below c_max "
-        f"is {ann['c_in']:.4g}, "
-        + (
-            f"so the grid supports the annulus [{ann['c_in']:.4g}, {ann['c_out']:.4g}]: "
-            f"solutions from W <= {ann['c_out']:.4g} would end in W <= {ann['c_in']:.4g} "
-            f"(|phi| <= {_deg(ann['phi_bound'])}, |d - d_s| <= {ann['d_bound']:.4g} m)."
-            if ann["found"]
-            else "so no annulus is free of failing nodes: the corrected statement is not "
-            "supported for this lambda."
+    if ann["reason"]:
+        lines.append(f"  corrected statement on the grid: {ann['reason']}.")
+    else:
+        lines.append(
+            f"  corrected statement on the grid (needs c_min = {ann['c_min']:.4g} < c_in <= W <= "
+            f"c_out <= c_max = {ann['c_max']:.4g}): the largest W at a failing node below c_max "
+            f"is {ann['c_in']:.4g}, "
+            + (
+                f"so the grid supports the annulus [{ann['c_in']:.4g}, {ann['c_out']:.4g}]: "
+                f"solutions from W <= {ann['c_out']:.4g} would end in W <= {ann['c_in']:.4g} "
+                f"(|phi| <= {_deg(ann['phi_bound'])}, |d - d_s| <= {ann['d_bound']:.4g} m)."
+                if ann["found"]
+                else "so no annulus is free of failing nodes: the corrected statement is not "
+                "supported for this lambda."
+            )
         )
-    )
     lines.append("")
     for key in ("paper", "corrected"):
         lines.append(doc["lyapunov"][key]["statement"])
@@ -576,6 +590,9 @@ def run(args: argparse.Namespace) -> int:
 
     start = time.perf_counter()
     config = _configure(args)
+    warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)
+    if warning:
+        print(f"fuzzytrack check-gains: {warning}", file=sys.stderr)
     out = prepare_out(args.out)
     grid = check_grid_argument(args.grid)
     document, files = analyse(config, args.lam, grid, args.k_bound, out, start)

@@ -29,12 +29,18 @@ import sys
 import time
 from pathlib import Path
 
+from analysis import speeds
 from reports.cmd_surface import add_source_arguments
 
 TIER_CHOICES = ("sampled", "optimised", "certified")  #: kept equal to analysis.regions.TIERS
 DISTURBANCE_CHOICES = ("box", "disc")  #: kept equal to analysis.candidates.DISTURBANCES
 #: Gain-curve speeds as fractions of nu_R.
 GAIN_CURVE_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.99)
+#: What region does when nu_T >= nu_R (:mod:`analysis.speeds`).
+FASTER_TARGET = (
+    "analysing anyway: the region and the tracking band do not apply (none is claimed); the "
+    "counterexamples to Theorem 1 and the gain curves below nu_R are computed"
+)
 
 #: Analysis settings: the default, and ``--quick`` (coarse, for a first look and tests).
 #: grid: node spacing (d [m], phi [deg]); lambdas: (lo, hi, n) geometric; min_width and
@@ -73,6 +79,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             "the chosen tier: sampled (grid), optimised (CasADi/IPOPT on a surrogate) or "
             "certified (interval branch and bound on the actual fuzzy controller)."
         ),
+        epilog=speeds.HELP,
     )
     add_source_arguments(parser)
     parser.add_argument("--tier", choices=TIER_CHOICES, default="certified")
@@ -184,8 +191,9 @@ def region_document(args: argparse.Namespace, config, *, all_figures: bool = Tru
     params = config.params
     if args.tier == "certified":
         check_enclosable(controller.fis)
-    if not params.nu_T < params.nu_R:
-        _say(f"WARNING: nu_T = {params.nu_T} >= nu_R = {params.nu_R}: no region can exist")
+    warning = speeds.speed_warning(params.nu_R, params.nu_T, FASTER_TARGET)
+    if warning:
+        _say(warning)
     domain = default_domain(controller)
     t = time.perf_counter()
     _say("deriving the Lyapunov derivatives (proofs) ...")
@@ -242,8 +250,8 @@ def region_document(args: argparse.Namespace, config, *, all_figures: bool = Tru
     sim = R.simulation_check(controller, result, seed=args.seed, **settings["sim"])
     t = lap("simulation", t)
     _say("gain curve against nu_T ...")
-    speeds = [f * params.nu_R for f in settings["gain_fractions"]]
-    curve = R.gain_curve(base, domain, surface, np.array(speeds), lambdas)
+    targets = [f * params.nu_R for f in settings["gain_fractions"]]
+    curve = R.gain_curve(base, domain, surface, np.array(targets), lambdas)
     t = lap("gain_curve", t)
     noise_curve = {"skipped": "not computed with --quick (run without it)"}
     if settings["noise_fractions"]:
@@ -347,6 +355,7 @@ def region_document(args: argparse.Namespace, config, *, all_figures: bool = Tru
         "is_proof": result.is_proof,
         "config_source": config.source,
         "params": config.describe()["params"],
+        speeds.FLAG: speeds.target_not_slower(params.nu_R, params.nu_T),
         "disturbance": args.disturbance,
         "settings": "quick" if args.quick else "default",
         "domain": domain.as_dict(),

@@ -159,8 +159,6 @@ def test_text_verdict(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--nu-t", "1.0"], "nu_T (--nu-t) = 1.0 must be below nu_R (--nu-r) = 1.0"),
-        (["--nu-r", "0.4"], "must be below nu_R (--nu-r) = 0.4"),
         (["--lambda", "0"], "lambda (--lambda) = 0.0 must be positive"),
         (["--lambda", "-1"], "must be positive"),
         (["--grid", "1", "30"], "--grid 1 30: ND and NPHI must both be at least 2"),

@@ -38,8 +38,6 @@ def grid():
 @pytest.mark.parametrize(
     ("nu_R", "nu_T", "lam", "match"),
     [
-        (1.0, 1.0, 1.0, r"nu_T \(--nu-t\) = 1.0 must be below nu_R"),
-        (1.0, 1.5, 1.0, "must be below"),
         (1.0, 0.5, 0.0, r"lambda \(--lambda\) = 0.0 must be positive"),
         (1.0, 0.5, -2.0, "must be positive"),
         (0.0, 0.0, 1.0, "nu_R .* must be positive"),

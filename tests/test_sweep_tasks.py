@@ -128,11 +128,10 @@ grid = [41, 73]
     other = rows[(0.5, 2.0)]["gains"]
     assert (other["k_min"], other["k_max"]) == (g["k_min"], g["k_max"])
     assert other["paper_condition"]["fraction"] != g["paper_condition"]["fraction"]
-    refused = rows[(1.0, 0.5)]
-    assert refused["status"] == "error"
-    assert refused["error"].startswith(
-        "gains: ConfigError: nu_T (--nu-t) = 1.0 must be below nu_R"
-    )
+    faster = rows[(1.0, 0.5)]  # nu_T = nu_R: accepted, the conditions say they do not apply
+    assert faster["status"] == "ok"
+    assert faster["gains"]["paper_condition"]["applies"] is False
+    assert "nu_T < nu_R" in faster["gains"]["corrected_condition"]["reason"]
 
 
 def test_the_region_task_labels_its_tier_and_says_which_lambda_won():
