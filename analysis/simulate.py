@@ -20,7 +20,8 @@ at once after it.
 Conditions of the paper that fail do not stop a run but are warned about
 (:class:`TrackingConditionWarning`) and recorded in
 :attr:`Trajectories.warnings`: ``nu_T >= nu_R`` (Theorem 1 needs
-``nu_R > nu_T``) and a target faster than ``nu_T``.
+``nu_R > nu_T``; :func:`analysis.speeds.speed_warning`) and a target faster
+than ``nu_T``.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from analysis.plant import as_states, stepper
 from analysis.sensing import NoiseModel, Seed, relative_measurement
+from analysis.speeds import speed_warning
 from analysis.targets import Target, observed_max_speed
 from controller.errors import ConfigError, FuzzyTrackError, InputError
 from controller.tracking import TrackingParams, wheel_speeds
@@ -84,6 +86,10 @@ class SimulationError(FuzzyTrackError):
             f"state x = {x:.6g} m, y = {y:.6g} m, theta = {theta:.6g} rad; "
             f"inputs d = {d:.6g} m, phi = {phi:.6g} rad ({math.degrees(phi):.4g} deg)"
         )
+
+
+#: What a simulation does when nu_T >= nu_R (:mod:`analysis.speeds`).
+FASTER_TARGET = "simulating anyway: the runs show whether the controller still tracks"
 
 
 class TrackingConditionWarning(UserWarning):
@@ -200,11 +206,9 @@ def tracking_conditions(params: TrackingParams, target_speed: float) -> list[str
         The largest target speed on the simulated time grid [m/s].
     """
     failed = []
-    if params.nu_T >= params.nu_R:
-        failed.append(
-            f"nu_T = {params.nu_T} m/s >= nu_R = {params.nu_R} m/s: the paper's condition "
-            "nu_R > nu_T (Theorem 1, (7)) fails, tracking is not guaranteed"
-        )
+    faster = speed_warning(params.nu_R, params.nu_T, FASTER_TARGET)
+    if faster:
+        failed.append(faster)
     if target_speed > params.nu_T * (1.0 + 1e-9):
         failed.append(
             f"the target reaches {target_speed:.6g} m/s, above its bound nu_T = {params.nu_T} m/s"

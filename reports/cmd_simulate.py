@@ -24,6 +24,8 @@ import sys
 import time
 from pathlib import Path
 
+from analysis import speeds
+
 #: Kept equal to analysis.scenarios.SCENARIOS (a test checks), so --help needs no numpy.
 SCENARIO_CHOICES = ("stationary", "circle", "sudden", "spiral")
 #: Kept equal to analysis.baselines.CONTROLLERS (a test checks).
@@ -56,6 +58,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             "paper's kinds of starts, with the fuzzy controller and/or the baselines, and "
             "write trajectory and time-history plots and the metrics."
         ),
+        epilog=speeds.HELP,
     )
     parser.add_argument("--scenario", required=True, choices=SCENARIO_CHOICES)
     parser.add_argument(
@@ -121,8 +124,12 @@ def _config(args: argparse.Namespace):
     return resolve_config(args.config, args.fis)
 
 
-def _warn_loudly(messages: list[str]) -> None:
+def _warn(messages: list[str], faster_target: str | None) -> None:
+    """The failed conditions on stderr: the ``nu_T >= nu_R`` line as it is, others loudly."""
     for message in messages:
+        if message == faster_target:
+            print(f"fuzzytrack simulate: {message}", file=sys.stderr)
+            continue
         bar = "!" * 78
         print(f"{bar}\nfuzzytrack simulate: WARNING: {message}\n{bar}", file=sys.stderr)
 
@@ -182,6 +189,7 @@ def run(args: argparse.Namespace) -> int:
     from analysis.metrics import MetricOptions, records
     from analysis.scenarios import build_scenario, run_scenario
     from analysis.sensing import NoiseModel
+    from analysis.simulate import FASTER_TARGET
     from reports import plots_simulation as plots
 
     config = _config(args)
@@ -205,7 +213,7 @@ def run(args: argparse.Namespace) -> int:
         )
     elapsed = time.perf_counter() - started
     failed = list(dict.fromkeys(str(w.message) for w in caught))
-    _warn_loudly(failed)
+    _warn(failed, speeds.speed_warning(params.nu_R, params.nu_T, FASTER_TARGET))
 
     out = Path(args.out)
     tag = args.scenario + (f"_noise{round(100 * args.noise)}" if args.noise > 0 else "")
@@ -276,7 +284,7 @@ def run(args: argparse.Namespace) -> int:
             n: {k: float(getattr(c, k)) for k in ("k", "gamma") if hasattr(c, k)}
             for n, c in baselines.items()
         },
-        "nu_T_ge_nu_R": bool(params.nu_T >= params.nu_R),
+        speeds.FLAG: speeds.target_not_slower(params.nu_R, params.nu_T),
         "warnings": failed,
         "metric_options": {
             "window": first["window"],

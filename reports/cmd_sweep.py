@@ -24,6 +24,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from analysis import speeds
+
 SUMMARY_FILE = "summary.json"
 FIGURES = "figures"
 
@@ -37,6 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             "deterministic task, on local processes or an existing Dask cluster. Results are "
             "written as they arrive; a re-run skips the points already computed."
         ),
+        epilog=speeds.HELP,
     )
     parser.add_argument(
         "spec", metavar="SPEC.toml",
@@ -67,6 +70,20 @@ def _executor_name(args: argparse.Namespace) -> str:
     return f"local processes ({args.workers or default_workers()})"
 
 
+def faster_targets(points: list, rows: dict) -> list[dict]:
+    """The ``config`` of every point's row with ``nu_T >= nu_R`` (:mod:`analysis.speeds`).
+
+    Parameters
+    ----------
+    points : list of analysis.sweep_spec.Point
+        The sweep's points (rows of an older grid are not counted).
+    rows : dict
+        ``point_id -> row``; a row has a ``config`` unless its configuration failed.
+    """
+    configs = [rows[p.point_id].get("config") for p in points if p.point_id in rows]
+    return [c for c in configs if c and speeds.target_not_slower(c["nu_R"], c["nu_T"])]
+
+
 def run(args: argparse.Namespace) -> int:
     import json
 
@@ -82,6 +99,14 @@ def run(args: argparse.Namespace) -> int:
         summary = run_sweep(spec, out, executor)
     points = spec.points()
     rows = load_rows(out)
+    faster = faster_targets(points, rows)
+    if faster:
+        consequence = (
+            f"{len(faster)} of {len(points)} points have nu_T >= nu_R (this is the first); "
+            "they are computed, and their rows say which results do not apply"
+        )
+        warning = speeds.speed_warning(faster[0]["nu_R"], faster[0]["nu_T"], consequence)
+        print(f"fuzzytrack sweep: {warning}", file=sys.stderr)
     reply = None if spec.question is None else answer(spec.question, points, rows)
     figures = sweep_figures(spec, points, rows, reply, out / FIGURES)
     document = {
@@ -91,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
         "executor": _executor_name(args),
         "parameters": {p.name: list(p.values) for p in spec.parameters},
         "work_hash": spec.work_hash(),
+        speeds.FLAG: bool(faster),
         **summary,
         "answer": reply,
         "figures": [str(f) for f in figures],

@@ -137,7 +137,7 @@ def _config_with(tmp_path, **changes) -> str:
     return str(path)
 
 
-def test_nu_T_at_least_nu_R_runs_warns_loudly_and_is_recorded(capsys, tmp_path):
+def test_nu_T_at_least_nu_R_runs_warns_once_and_is_recorded(capsys, tmp_path):
     config = _config_with(tmp_path, nu_T=1.2)
     args = parse(
         "--scenario",
@@ -158,8 +158,9 @@ def test_nu_T_at_least_nu_R_runs_warns_loudly_and_is_recorded(capsys, tmp_path):
     captured = capsys.readouterr()
     doc = json.loads(captured.out)
     assert doc["nu_T_ge_nu_R"] is True
-    assert any("nu_T = 1.2 m/s >= nu_R = 1.0 m/s" in w for w in doc["warnings"])
-    assert "WARNING" in captured.err and "!!!!" in captured.err
+    assert any("nu_T = 1.2 m/s >= nu_R = 1 m/s" in w for w in doc["warnings"])
+    assert captured.err.count("warning: nu_T = 1.2 m/s >= nu_R = 1 m/s") == 1
+    assert "!!!!" not in captured.err
 
 
 @pytest.mark.parametrize(

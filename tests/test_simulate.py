@@ -182,10 +182,10 @@ def test_bad_duration_and_horizon(proportional):
 
 def test_nu_T_at_least_nu_R_runs_but_warns_and_records(proportional):
     ctl = replace(proportional, params=replace(proportional.params, nu_T=1.0, nu_R=1.0))
-    with pytest.warns(TrackingConditionWarning, match=r"nu_T = 1.0 m/s >= nu_R = 1.0 m/s"):
+    with pytest.warns(TrackingConditionWarning, match=r"nu_T = 1 m/s >= nu_R = 1 m/s"):
         r = simulate(ctl, Circle(speed=1.0), [[-6.0, 0.0, 0.0]], 2.0)
     assert r.n_steps == 40 and np.isfinite(r.state).all()
-    assert any("nu_R > nu_T" in w for w in r.warnings)
+    assert any("Theorem 1 assumes nu_T < nu_R" in w for w in r.warnings)
 
 
 def test_a_target_faster_than_nu_T_is_warned_about(proportional):
