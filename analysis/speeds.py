@@ -52,8 +52,8 @@ def reason(nu_R: float, nu_T: float) -> str:
     """
     return (
         f"does not apply: nu_T = {nu_T:g} m/s >= nu_R = {nu_R:g} m/s, and Theorem 1 assumes "
-        "nu_T < nu_R (a target at least as fast as the robot can keep its distance, so no "
-        "gain bound, annulus of decrease or tracking band exists)"
+        "nu_T < nu_R (a target at least as fast as the robot can keep it from closing the "
+        "distance, so no gain bound, annulus of decrease or tracking band exists)"
     )
 
 

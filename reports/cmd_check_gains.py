@@ -388,7 +388,11 @@ def plot_gain_map(config, surface, k, flagged, k_bound: float, path: Path) -> No
 
 
 def plot_required(config, surface, k, paper, corrected, lam: float, path: Path) -> None:
-    """The required-gain curves against the controller's k_min(d) and k_max(d)."""
+    """The required-gain curves against the controller's k_min(d) and k_max(d).
+
+    When the conditions do not apply (``nu_T >= nu_R``) only the controller's gains
+    are drawn, and the title says why.
+    """
     import numpy as np
 
     from analysis.gain_bounds import achieved_gain
@@ -402,6 +406,18 @@ def plot_required(config, surface, k, paper, corrected, lam: float, path: Path) 
     with np.errstate(invalid="ignore"):
         corrected_max = np.max(np.where(lateral[None, :], corrected.required, -np.inf), axis=1)
     band = pc.corrected_distance_band(nu_R=p.nu_R, nu_T=p.nu_T, b=p.b)
+    applies = paper.reason is None and corrected.reason is None
+    required = {
+        r"paper: required $k_{min}(d)$ (proof of Theorem 1)": paper.required[:, 0],
+        r"corrected: $\max_{0 < |\varphi| < 90°} k_{req}(d, \varphi)$ on the grid":
+            corrected_max,
+    } if applies else {}  # fmt: skip
+    title = (
+        f"Required gains against the gains of '{plain_text(config.fis.name)}' "
+        f"($\\nu_R$ = {p.nu_R:g} m/s, $\\nu_T$ = {p.nu_T:g} m/s, $\\lambda$ = {lam:g})"
+    )
+    if not applies:
+        title += "\nno required gain: $\\nu_T \\geq \\nu_R$, the gain conditions do not apply"
     plot_required_gain(
         paper.d,
         {
@@ -410,17 +426,11 @@ def plot_required(config, surface, k, paper, corrected, lam: float, path: Path) 
             r"controller: $\max_{|\varphi| < 90°} k(d, \varphi)$": -achieved_gain(
                 -k_pos, surface.phi),
         },
-        {
-            r"paper: required $k_{min}(d)$ (proof of Theorem 1)": paper.required[:, 0],
-            r"corrected: $\max_{0 < |\varphi| < 90°} k_{req}(d, \varphi)$ on the grid":
-                corrected_max,
-        },
+        required,
         path,
-        f"Required gains against the gains of '{plain_text(config.fis.name)}' "
-        f"($\\nu_R$ = {p.nu_R:g} m/s, "
-        f"$\\nu_T$ = {p.nu_T:g} m/s, $\\lambda$ = {lam:g})",
+        title,
         p.d_s,
-        band=(p.d_s - band, p.d_s + band),
+        band=(p.d_s - band, p.d_s + band) if applies else None,
         band_label=r"$|d - d_s| \leq b \nu_T / \nu_R$: near $\varphi = 0$ no gain makes "
         r"$\dot W < 0$",
     )  # fmt: skip

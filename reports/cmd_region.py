@@ -191,9 +191,6 @@ def region_document(args: argparse.Namespace, config, *, all_figures: bool = Tru
     params = config.params
     if args.tier == "certified":
         check_enclosable(controller.fis)
-    warning = speeds.speed_warning(params.nu_R, params.nu_T, FASTER_TARGET)
-    if warning:
-        _say(warning)
     domain = default_domain(controller)
     t = time.perf_counter()
     _say("deriving the Lyapunov derivatives (proofs) ...")
@@ -392,7 +389,11 @@ def run(args: argparse.Namespace) -> int:
     from analysis import regions as R
 
     _check_lambda(args)
-    document = region_document(args, _config(args))
+    config = _config(args)
+    warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)
+    if warning:
+        _say(warning)
+    document = region_document(args, config)
     if args.json:
         print(document["text"])
         return 0

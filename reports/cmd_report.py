@@ -4,9 +4,18 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+from analysis import speeds
+
+#: What the report does when nu_T >= nu_R (:mod:`analysis.speeds`).
+FASTER_TARGET = (
+    "writing the report anyway: the sections on the gain bounds, the corrected statement "
+    "and the regions say that they do not apply"
+)
 
 
 def _lazy(module: str, name: str) -> Callable:
@@ -88,6 +97,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             "DIR/report.html (self-contained), DIR/report.json and DIR/figures/*.png. "
             "Without --config/--fis the paper's controller is analysed."
         ),
+        epilog=speeds.HELP,
     )
     source = parser.add_mutually_exclusive_group()
     source.add_argument("--config", metavar="FILE", help="a fuzzytrack TOML configuration")
@@ -107,5 +117,8 @@ def run(args: argparse.Namespace) -> int:
     from reports.report import build_report
 
     config = resolve_config(args.config, args.fis)
+    warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)
+    if warning:
+        print(f"fuzzytrack report: {warning}", file=sys.stderr)
     build_report(config, Path(args.out), report_steps(), quick=args.quick, seed=args.seed)
     return 0

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from analysis import speeds
 from controller.config import Config
 from controller.errors import FuzzyTrackError
 from reports.background import Background
@@ -258,6 +259,7 @@ def build_report(
             "title": REPORT_TITLE,
             "config_source": config.source,
             "config_hash": config.hash(),
+            speeds.FLAG: speeds.target_not_slower(config.params.nu_R, config.params.nu_T),
             "seed": seed,
             "quick": quick,
             "sections": ctx.results,

@@ -166,6 +166,19 @@ def build_gains(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     doc = ctx.results["surface"]
     paper, corrected = doc["paper_condition"], doc["corrected_condition"]
     p = doc["params"]
+    if not paper["applies"]:
+        verdict = (
+            f"The gain the paper's proof requires (k > k_min(d)) {paper['reason']}. Neither "
+            f"does the corrected condition on W = phi^2/2 + lambda (d - d_s)^2/2 (lambda = "
+            f"{p['lambda']:g}) apply."
+        )
+        blocks = [
+            Figure("required_gain.png", "The controller's gains (no gain is required)."),
+            Paragraph(f"Paper's condition: {paper['statement']}; {paper['reason']}."),
+            Paragraph(f"Corrected condition: {corrected['statement']}; {corrected['reason']}."),
+        ]
+        data = {"paper_condition": paper, "corrected_condition": corrected, "params": p}
+        return Section("gains", "Gain bounds of the proof", verdict, "fail", blocks), data
     verdict = (
         f"With nu_R = {p['nu_R']:g} m/s, nu_T = {p['nu_T']:g} m/s and lambda = {p['lambda']:g}, "
         f"the gain the paper's proof requires (k > k_min(d), the inequality before the end of "

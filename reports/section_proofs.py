@@ -102,8 +102,11 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             f"on the actual controller k > 0 {positive}"
             f" (k <= 0 on {100 * surface['sector_violation_fraction']:.1f} % of the domain)"
         )
+        gain = surface["paper_condition"]
         actual.append(
-            f"the proof's gain bound holds on {100 * surface['paper_condition']['fraction']:.1f} %"
+            f"the proof's gain bound holds on {100 * gain['fraction']:.1f} %"
+            if gain["applies"]
+            else f"the proof's gain bound {gain['reason']}"
         )
     verdict = (
         f"Theorem 1's conclusion {theorem['conclusion']['verdict']}: "

@@ -10,6 +10,9 @@ to 50 % of the true values (the paper's scenario 3).
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +23,7 @@ from analysis.lookup import interpolation_error
 from analysis.metrics import MetricOptions, records
 from analysis.scenarios import SCENARIOS, ScenarioRun, build_scenario, run_scenario
 from analysis.sensing import NoiseModel
+from analysis.simulate import TrackingConditionWarning
 from controller.config import Config
 from reports import plots_simulation as plots
 from reports.cmd_simulate import COMPARE_COLUMNS, aggregate_runs, compare_cells, compare_rows
@@ -69,21 +73,34 @@ def _engine_note(engine: dict[str, Any]) -> Paragraph:
     )
 
 
+@contextmanager
+def _speed_warned() -> Iterator[None]:
+    """Within the block the runs do not print the ``nu_T >= nu_R`` warning again.
+
+    ``fuzzytrack report`` prints it once (:mod:`analysis.speeds`); the runs still
+    record it in their warnings.
+    """
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "warning: nu_T", TrackingConditionWarning)
+        yield
+
+
 def run_all(config: Config, quick: bool, seed: int, controllers: dict) -> dict[str, Any]:
     """Simulate every scenario with the controllers: ``name -> (scenario, runs)``."""
     runs = {}
     for name in SCENARIOS:
         scenario = build_scenario(name, config.params, STARTS[quick], seed)
-        runs[name] = (
-            scenario,
-            run_scenario(
+        with _speed_warned():
+            runs[name] = (
                 scenario,
-                controllers,
-                seed=seed,
-                options=MetricOptions(window=scenario.window),
-                progress=False,
-            ),
-        )
+                run_scenario(
+                    scenario,
+                    controllers,
+                    seed=seed,
+                    options=MetricOptions(window=scenario.window),
+                    progress=False,
+                ),
+            )
     return runs
 
 
@@ -200,14 +217,15 @@ def noise_section(
     results: dict[str, dict[str, Any]] = {c: {} for c in controllers}
     last = None
     for level in levels:
-        runs = run_scenario(
-            scenario,
-            controllers,
-            noise=NoiseModel.relative(level),
-            seed=seed,
-            options=MetricOptions(window=scenario.window),
-            progress=False,
-        )
+        with _speed_warned():
+            runs = run_scenario(
+                scenario,
+                controllers,
+                noise=NoiseModel.relative(level),
+                seed=seed,
+                options=MetricOptions(window=scenario.window),
+                progress=False,
+            )
         for c, sr in runs.items():
             results[c][f"{level:g}"] = _aggregate(sr)
         last = runs

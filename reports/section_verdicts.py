@@ -210,7 +210,9 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         (
             "the proof's gain bound can be met",
             "holds" if surface["paper_condition"]["holds_everywhere"] else "fails",
-            f"met on {100 * surface['paper_condition']['fraction']:.1f} % of the domain",
+            f"met on {100 * surface['paper_condition']['fraction']:.1f} % of the domain"
+            if surface["paper_condition"]["applies"]
+            else surface["paper_condition"]["reason"],
         ),
     ]
     regions = r.get("regions")
@@ -220,12 +222,12 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             (
                 "corrected: ultimate boundedness about (d_s, 0) under bounded target motion",
                 "holds" if regions.get("ultimate_bound") is not None else "fails",
-                f"tier {regions['tier']}"
+                f"tier {regions['tier']}: "
                 + (
-                    f": |d - d_s| <= {band['distance_error']:.3g} m eventually, from W < "
+                    f"|d - d_s| <= {band['distance_error']:.3g} m eventually, from W < "
                     f"{regions['roa_level']:.3g}"
                     if band
-                    else ": no region found"
+                    else regions["region"]["reason"] or "no region found"
                 ),
             )
         )
