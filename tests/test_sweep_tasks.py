@@ -78,7 +78,7 @@ def test_paper_conditions_that_fail_are_recorded_as_warnings(spec):
     point = find(spec, nu_T_ratio=1.2, noise=0.0, **{"fuzzy.inputs.d.terms.middle.params[1]": 2.0})
     row = evaluate_point(spec, point)
     assert row["status"] == "ok"
-    assert any("nu_R > nu_T" in w for w in row["warnings"])
+    assert any("Theorem 1 assumes nu_T < nu_R" in w for w in row["warnings"])
 
 
 def test_lookup_tables_are_shared_by_points_that_differ_only_outside_the_surface(
