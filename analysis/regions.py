@@ -41,6 +41,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from analysis import speeds
 from analysis.candidates import Candidate
 from analysis.certify import Certificate, certify
 from analysis.enclosure import enclose_omega
@@ -57,7 +58,6 @@ from analysis.levels import (
 from analysis.scenarios import start_from
 from analysis.sector import node_cells
 from analysis.simulate import simulate
-from analysis.speeds import reason, target_not_slower
 from analysis.surface import Surface
 from analysis.surrogate import Surrogate
 from analysis.targets import Circle, Stationary, sudden_turns
@@ -130,7 +130,7 @@ class RegionResult:
     def reason(self) -> str | None:
         """Why the statement does not apply (``nu_T >= nu_R``, :mod:`analysis.speeds`), or None."""
         p = self.candidate.params
-        return reason(p.nu_R, p.nu_T) if target_not_slower(p.nu_R, p.nu_T) else None
+        return speeds.reason(p.nu_R, p.nu_T) if speeds.target_not_slower(p.nu_R, p.nu_T) else None
 
     @property
     def claimed(self) -> bool:
@@ -139,7 +139,7 @@ class RegionResult:
 
     @property
     def is_proof(self) -> bool:
-        """True only for a certified tier that found an annulus of decrease."""
+        """True only for a certified tier that found an annulus of decrease, and applies."""
         return self.tier == "certified" and self.claimed
 
     def bands(self) -> dict:

@@ -200,7 +200,7 @@ _INLINE = re.compile(r"\\([!-/:-@\[-`{-~])|`([^`]*)`|\*\*")
 def _inline(text: str, markup: bool = True) -> str:
     """Inline text as escaped HTML: ``**bold**``, ```code``` and backslash escapes.
 
-    With ``markup=False`` the same text without tags (for attributes and titles).
+    With ``markup=False`` the same text without tags (for an attribute such as ``alt``).
     """
     out, bold, start = [], False, 0
     for match in _INLINE.finditer(text):
