@@ -231,7 +231,8 @@ def region_point(task: RegionTask, config: Config, lam: float | None, seed: int)
     Returns
     -------
     dict
-        ``tier``, ``tier_label``, ``is_proof``, ``lambda``, ``lambda_choice``;
+        ``tier``, ``tier_label``, ``is_proof``, ``applies`` and ``reason`` (false,
+        and why, for ``nu_T >= nu_R``: :mod:`analysis.speeds`), ``lambda``, ``lambda_choice``;
         ``roa_level`` (``c*``) and ``ultimate_bound`` (``b*``), None when no annulus
         of decrease exists; ``distance_band`` [m] and ``phi_band`` [rad] (the
         guaranteed ``|d - d_s|`` and ``|phi|`` at ``b*``), ``roa_distance`` [m] and
@@ -279,6 +280,8 @@ def region_point(task: RegionTask, config: Config, lam: float | None, seed: int)
             "tier": full["tier"],
             "tier_label": full["tier_label"],
             "is_proof": full["is_proof"],
+            "applies": full["applies"],
+            "reason": full["reason"],
             "lambda": lam,
             "lambda_choice": choice,
             "roa_level": full["roa_level"],
