@@ -28,11 +28,12 @@ from typing import Any
 
 import numpy as np
 
+from analysis import speeds
 from controller.config import Config
 from controller.errors import FuzzyTrackError
 from reports import output
 from reports.background import Background
-from reports.document import Section, render_html, render_markdown
+from reports.document import Section, literal, render_html, render_markdown
 from reports.figures import quick_resolution
 
 REPORT_TITLE = "fuzzytrack stability report"
@@ -238,7 +239,7 @@ def build_report(
         with quick_resolution(quick):
             _build_sections(ctx, steps, sections, timings)
         preamble = (
-            f"Configuration `{config.source}` (hash `{config.hash()[:16]}`), seed {seed}, "
+            f"Configuration {literal(config.source)} (hash `{config.hash()[:16]}`), seed {seed}, "
             + (
                 "quick analysis (coarser grids, fewer starts, the key figures only; run "
                 "without `--quick` for the full analysis). "
@@ -254,6 +255,7 @@ def build_report(
             "title": REPORT_TITLE,
             "config_source": config.source,
             "config_hash": config.hash(),
+            speeds.FLAG: speeds.target_not_slower(config.params.nu_R, config.params.nu_T),
             "seed": seed,
             "quick": quick,
             "sections": ctx.results,
