@@ -18,9 +18,11 @@ reported once instead of being re-run while it is shrunk.
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import re
+import tomllib
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -97,52 +99,63 @@ EXTREME_NUMBERS = (
     "1.7976931348623157e308", "-1.7976931348623157e308", "1e999", "nan", "inf", "-inf",
     "9" * 400, "-" + "9" * 400, "-1", "-3", "2.5", "1e9", "18446744073709551617",
 )  # fmt: skip
-#: Lines that are slow for a backtracking regular expression (quadratic or worse).
-SLOW_FIS_LINES = (
-    "[Input" + "1" * 50_000 + "x",
-    "1" + " " * 100_000,
-    "1" + " " * 100_000 + ",",
-    "1" + " 1" * 30_000 + " , 1 (1) : x",
-)
-ODD_FIS_LINES = (
-    *SLOW_FIS_LINES,
-    "MF1='a':'trimf',[" + "1 " * 20_000 + "]",
-    "Name='" + "'" * 20_000,
-    "A" * 20_000,
-    "[Input0]",
-    "[Input" + "9" * 400 + "]",
-    "[Rules]",
-    "NumMFs=" + "9" * 400,
-    "Range=[1e-200 2e-200]",
-    "Range=[-1.7976931348623157e308 1.7976931348623157e308]",
-    "MF1='a':'gaussmf',[1e-200 0]",
-    "MF2='b':'gbellmf',[1e-200 1e308 0]",
-    "MF1='a':'sigmf',[1e308 0]",
-    "1 1, 1 (1e-200) : 1",
-    "1 1, 1 (" + "9" * 400 + ") : 1",
-    "9" * 400 + " 1, 1 (1) : 1",
-)
+#: Odd lines for a ``.fis`` file, by a short label (the label is what a failure prints).
+#: The first four are slow for a backtracking regular expression (quadratic or worse).
+ODD_FIS_LINES = {
+    "section header [Input + 50000 digits + x": "[Input" + "1" * 50_000 + "x",
+    "rule 1 + 100000 spaces + comma": "1" + " " * 100_000 + ",",
+    "rule 1 + 100000 spaces + comma + 1": "1" + " " * 100_000 + ", 1",
+    "rule of 30000 entries, bad connective": "1" + " 1" * 30_000 + " , 1 (1) : x",
+    "MF with 20000 parameters": "MF1='a':'trimf',[" + "1 " * 20_000 + "]",
+    "Name of 20000 quotes": "Name='" + "'" * 20_000,
+    "20000 letters": "A" * 20_000,
+    "[Input0]": "[Input0]",
+    "[Input + 400 digits]": "[Input" + "9" * 400 + "]",
+    "[Rules]": "[Rules]",
+    "NumMFs=400 digits": "NumMFs=" + "9" * 400,
+    "Range=[1e-200 2e-200]": "Range=[1e-200 2e-200]",
+    "Range=[-max max]": "Range=[-1.7976931348623157e308 1.7976931348623157e308]",
+    "gaussmf sigma 1e-200": "MF1='a':'gaussmf',[1e-200 0]",
+    "gaussmf sigma 1e307": "MF1='a':'gaussmf',[1e307 0]",
+    "gbellmf [1e-200 1e308 0]": "MF2='b':'gbellmf',[1e-200 1e308 0]",
+    "sigmf [1e308 0]": "MF1='a':'sigmf',[1e308 0]",
+    "rule weight 1e-200": "1 1, 1 (1e-200) : 1",
+    "rule weight 400 digits": "1 1, 1 (" + "9" * 400 + ") : 1",
+    "rule index 400 digits": "9" * 400 + " 1, 1 (1) : 1",
+}
+#: Universes [lo hi] at the edges of floating point.
+ODD_RANGES = (
+    "[1e-200 2e-200]", "[-1.7976931348623157e308 1.7976931348623157e308]", "[0 1e308]",
+    "[-1e308 1e308]", "[0 5e-324]", "[1e300 1e301]", "[0 1]", "[1 0]", "[0 inf]",
+)  # fmt: skip
 _FIS_NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?(?![\w.])")
 _RULE_LINE = re.compile(r"\s*-?\d[\d\s.-]*,")
 
-fis_ops = st.lists(
-    st.one_of(
-        st.tuples(st.just("number"), st.integers(0, 99), st.sampled_from(EXTREME_NUMBERS)),
-        st.tuples(st.just("delete"), st.integers(0, 99)),
-        st.tuples(st.just("duplicate"), st.integers(0, 99)),
-        st.tuples(st.just("swap"), st.integers(0, 99), st.integers(0, 99)),
-        st.tuples(st.just("line"), st.integers(0, 99), st.sampled_from(ODD_FIS_LINES)),
-        st.tuples(st.just("bytes"), st.integers(0, 9999), st.binary(min_size=1, max_size=3)),
-    ),
-    min_size=1,
-    max_size=3,
-)
+
+def fis_ops(line_labels: list[str]) -> st.SearchStrategy[list[tuple]]:
+    """Lists of 1 to 3 mutations of a ``.fis`` text, adding only the lines ``line_labels``."""
+    return st.lists(
+        st.one_of(
+            st.tuples(st.just("number"), st.integers(0, 99), st.sampled_from(EXTREME_NUMBERS)),
+            st.tuples(st.just("range"), st.integers(0, 99), st.sampled_from(ODD_RANGES)),
+            st.tuples(st.just("delete"), st.integers(0, 99)),
+            st.tuples(st.just("duplicate"), st.integers(0, 99)),
+            st.tuples(st.just("swap"), st.integers(0, 99), st.integers(0, 99)),
+            st.tuples(st.just("line"), st.integers(0, 99), st.sampled_from(line_labels)),
+            st.tuples(st.just("bytes"), st.integers(0, 9999), st.binary(min_size=1, max_size=3)),
+        ),
+        min_size=1,
+        max_size=3,
+    )
+
+
+#: Labels of the odd lines short enough for a file that is meant to load and be evaluated.
+SHORT_LINES = [label for label, line in ODD_FIS_LINES.items() if len(line) <= 1000]
 
 
 def mutate_fis(text: str, ops: list[tuple]) -> bytes:
-    """Apply the operations ``ops`` (see :data:`fis_ops`) to a ``.fis`` text."""
+    """Apply the operations ``ops`` (see :func:`fis_ops`) to a ``.fis`` text, in order."""
     lines = text.splitlines()
-    raw = b""
     for op in ops:
         kind, at = op[0], op[1]
         i = at % max(len(lines), 1)
@@ -151,6 +164,9 @@ def mutate_fis(text: str, ops: list[tuple]) -> bytes:
             if spots:
                 k, m = spots[at % len(spots)]
                 lines[k] = lines[k][: m.start()] + op[2] + lines[k][m.end() :]
+        elif kind == "range":
+            ranges = [k for k, ln in enumerate(lines) if ln.startswith("Range=")]
+            lines[ranges[at % len(ranges)]] = f"Range={op[2]}"
         elif kind == "delete" and lines:
             del lines[i]
         elif kind == "duplicate" and lines:
@@ -159,18 +175,18 @@ def mutate_fis(text: str, ops: list[tuple]) -> bytes:
             j = op[2] % len(lines)
             lines[i], lines[j] = lines[j], lines[i]
         elif kind == "line":
+            line = ODD_FIS_LINES[op[2]]
             rules = [k for k, ln in enumerate(lines) if _RULE_LINE.match(ln)]
-            if op[2][:1].isdigit() and rules:  # a rule line replaces a rule: NumRules holds
-                lines[rules[at % len(rules)]] = op[2]
+            if line[:1].isdigit() and rules:  # a rule line replaces a rule: NumRules holds
+                lines[rules[at % len(rules)]] = line
             else:
-                lines.insert(i, op[2])
-        elif kind == "bytes":
-            raw = op[2]
-    data = ("\n".join(lines) + "\n").encode()
-    if raw:
-        cut = ops[-1][1] % (len(data) + 1)
-        data = data[:cut] + raw + data[cut:]
-    return data
+                lines.insert(i, line)
+        elif kind == "bytes" and lines:
+            # Undecodable bytes stay bytes: the line is decoded with surrogateescape.
+            line = lines[i].encode("utf-8", "surrogateescape")
+            cut = (at // 100) % (len(line) + 1)
+            lines[i] = (line[:cut] + op[2] + line[cut:]).decode("utf-8", "surrogateescape")
+    return ("\n".join(lines) + "\n").encode("utf-8", "surrogateescape")
 
 
 def loads_or_fails_cleanly(load: Any, path: Path) -> Any:
@@ -231,7 +247,7 @@ def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @FUZZ
-@given(ops=fis_ops)
+@given(ops=fis_ops(list(ODD_FIS_LINES)))
 def test_fis_reader_loads_or_fails_cleanly(folder: Path, ops: list[tuple]) -> None:
     path = folder / "model.fis"
     path.write_bytes(mutate_fis(FIS_SEED, ops))
@@ -239,9 +255,7 @@ def test_fis_reader_loads_or_fails_cleanly(folder: Path, ops: list[tuple]) -> No
 
 
 @FUZZ
-@given(
-    ops=fis_ops.filter(lambda ops: not any(op[0] == "line" and len(op[2]) > 1000 for op in ops))
-)
+@given(ops=fis_ops(SHORT_LINES))
 def test_loaded_fis_is_finite_where_rules_fire(folder: Path, ops: list[tuple]) -> None:
     path = folder / "eval.fis"
     path.write_bytes(mutate_fis(FIS_SEED, ops))
@@ -300,47 +314,31 @@ def _slots(node: Any, path: tuple = ()) -> list[tuple]:
     return out
 
 
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
 def _parent(data: dict[str, Any], path: tuple) -> Any:
     for part in path[:-1]:
         data = data[part]
     return data
 
 
+#: Numbers a TOML document may hold: integers of any size, subnormals, the float limits.
+EXTREME_VALUES = (
+    0, -0.0, 1e-200, -1e-200, 5e-324, 1e308, -1e308, 1.7976931348623157e308, math.nan,
+    math.inf, -math.inf, 10**400, -(10**400), -1, -3, 2**63, 2**64 + 1,
+)  # fmt: skip
+#: Other odd values: strings, containers, ranges of a sweep parameter, paths.
+ODD_OTHERS = (
+    "inf", "nan", "", "x" * 600, [], {}, True, [1e308, -1e308], [0.0, 0.0],
+    {"linspace": [0.1, 0.9, 10**400]}, {"linspace": [0.1, 0.9, -1]},
+    {"logspace": [1e-300, 1e300, 4]}, {"linspace": [-1e308, 1e308, 3]}, {"list": []},
+    {"linspace": [math.nan, 1.0, 3]}, {"list": [10**400]}, "/dev/null", "does-not-exist.toml",
+)  # fmt: skip
 ODD_VALUES = st.one_of(
-    st.sampled_from(
-        (
-            0,
-            -0.0,
-            1e-200,
-            5e-324,
-            1e308,
-            -1e308,
-            math.nan,
-            math.inf,
-            -math.inf,
-            10**400,
-            -(10**400),
-            -1,
-            2**63,
-            "inf",
-            "nan",
-            "",
-            "x" * 600,
-            [],
-            {},
-            True,
-            [1e308, -1e308],
-            [0.0, 0.0],
-            {"linspace": [0.1, 0.9, 10**400]},
-            {"linspace": [0.1, 0.9, -1]},
-            {"logspace": [1e-300, 1e300, 4]},
-            {"linspace": [-1e308, 1e308, 3]},
-            {"list": []},
-            {"linspace": [math.nan, 1.0, 3]},
-            "/dev/null",
-            "does-not-exist.toml",
-        )
-    ),
+    st.sampled_from(EXTREME_VALUES),
+    st.sampled_from(ODD_OTHERS),
     st.floats(allow_nan=True, allow_infinity=True),
     st.integers(-3, 3),
     st.text(max_size=8),
@@ -348,19 +346,21 @@ ODD_VALUES = st.one_of(
 ODD_KEYS = st.one_of(
     st.sampled_from(("D_s", "nu_r", "", "a b", "params ", "x" * 300)), st.text(max_size=6)
 )
-#: Text added to a TOML document: nesting, literals and bytes its parser may not survive.
-ODD_TOML_TEXT = (
-    b"x = " + b"[" * 100_000,
-    b"x = " + b"{ a = " * 5_000,
-    b"x = " + b"1" * 5_000,
-    b"x = 0." + b"1" * 5_000,
-    b"x = \xff\xfe",
-    b"\xc3\x28 = 1",
-    b"[" + b"a." * 20_000 + b"a]",
-)
+#: Text added to a TOML document, by label: nesting, literals and bytes a parser may not survive.
+ODD_TOML_TEXT = {
+    "": b"",
+    "100000 nested arrays": b"x = " + b"[" * 100_000,
+    "5000 nested inline tables": b"x = " + b"{ a = " * 5_000,
+    "5000-digit integer": b"x = " + b"1" * 5_000,
+    "5000-digit fraction": b"x = 0." + b"1" * 5_000,
+    "value of bytes ff fe": b"x = \xff\xfe",
+    "key of bytes c3 28": b"\xc3\x28 = 1",
+    "table of 20000 dotted parts": b"[" + b"a." * 20_000 + b"a]",
+}
 
 toml_ops = st.lists(
     st.one_of(
+        st.tuples(st.just("number"), st.integers(0, 999), st.sampled_from(EXTREME_VALUES)),
         st.tuples(st.just("set"), st.integers(0, 999), ODD_VALUES),
         st.tuples(st.just("delete"), st.integers(0, 999)),
         st.tuples(st.just("rename"), st.integers(0, 999), ODD_KEYS),
@@ -369,22 +369,26 @@ toml_ops = st.lists(
     min_size=1,
     max_size=3,
 )
-toml_text = st.one_of(st.just(b""), st.sampled_from(ODD_TOML_TEXT), st.binary(max_size=4))
+#: Mostly nothing added: most examples mutate the document's structure only.
+toml_text = st.sampled_from(["", "", "", "", *ODD_TOML_TEXT])
 
 
-def mutate_toml(text: str, ops: list[tuple], extra: bytes) -> bytes:
-    """Apply ``ops`` (see :data:`toml_ops`) to a parsed TOML document, dump it, add ``extra``."""
-    import tomllib
+def mutate_toml(text: str, ops: list[tuple], extra: str) -> bytes:
+    """Apply ``ops`` (see :data:`toml_ops`) to a parsed TOML document, dump it, add ``extra``.
 
+    ``extra`` is a label of :data:`ODD_TOML_TEXT`.
+    """
     data = tomllib.loads(text)
     for op in ops:
         slots = _slots(data)
+        if op[0] == "number":
+            slots = [p for p in slots if _is_number(_parent(data, p)[p[-1]])]
         if not slots:
             break
         path = slots[op[1] % len(slots)]
         parent, key = _parent(data, path), path[-1]
-        if op[0] == "set":
-            parent[key] = op[2]
+        if op[0] in ("set", "number"):
+            parent[key] = copy.deepcopy(op[2])  # values are shared between examples
         elif op[0] == "delete":
             del parent[key]
         elif op[0] == "rename" and isinstance(parent, dict):
@@ -392,8 +396,8 @@ def mutate_toml(text: str, ops: list[tuple], extra: bytes) -> bytes:
             parent.clear()
             parent.update(items)
         elif op[0] == "add" and isinstance(parent, dict):
-            parent[op[2]] = op[3]
-    return toml_dump(data).encode() + extra
+            parent[op[2]] = copy.deepcopy(op[3])
+    return toml_dump(data).encode() + ODD_TOML_TEXT[extra]
 
 
 def shipped(package: str, name: str) -> str:
@@ -430,7 +434,7 @@ def test_config_loader_loads_or_fails_cleanly(
 
 @FUZZ
 @given(ops=toml_ops, extra=toml_text)
-def test_sweep_loader_loads_or_fails_cleanly(folder: Path, ops: list[tuple], extra: bytes) -> None:
+def test_sweep_loader_loads_or_fails_cleanly(folder: Path, ops: list[tuple], extra: str) -> None:
     path = folder / "spec.toml"
     path.write_bytes(mutate_toml(shipped("analysis", "sweeps/speed_noise.toml"), ops, extra))
     spec = loads_or_fails_cleanly(load_spec, path)
