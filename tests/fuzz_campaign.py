@@ -37,10 +37,16 @@ is ``traceback``.
 
 The code under test is whatever ``controller`` is first on ``sys.path`` (e.g.
 ``PYTHONPATH=/path/to/checkout``); the seeds are read from this script's own
-repository, so the inputs depend only on ``--seed`` and ``--n``.  Written to
-``--out``: ``summary.md`` and ``summary.json`` (counts per class and kind, and
-per failure signature), ``cases.jsonl`` (every case that is not loaded or a
-clean error) and ``cases/<index>-<kind>/`` (its files, for ``--replay``).
+repository, so the inputs depend only on ``--seed`` and ``--n`` (one seed, the
+shipped configuration exported as ``.fis``, is written by the code under test).
+Written to ``--out``: ``summary.md`` and ``summary.json`` (counts per class and
+kind, and per failure signature), ``cases.jsonl`` (every case that is not loaded
+or a clean error) and ``cases/<index>-<kind>/`` (its files).  Afterwards::
+
+    python tests/fuzz_campaign.py --minimise --out out/fuzz     # shrink one case per signature
+    python tests/fuzz_campaign.py --replay out/fuzz/cases/00042-fis   # re-run one, traceback shown
+
+On 2 shared cores, 5000 inputs and 150 command-line inputs take about 20 minutes.
 """
 
 from __future__ import annotations
