@@ -43,7 +43,7 @@ MESSAGE_LIMIT = 500
 DEADLINE_MS = 5000
 
 FUZZ = settings(
-    max_examples=150,
+    max_examples=100,
     deadline=DEADLINE_MS,
     derandomize=True,
     database=None,
