@@ -13,6 +13,7 @@ engine integrate the aggregated output exactly.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from itertools import pairwise
@@ -28,15 +29,25 @@ FloatArray = NDArray[np.float64]
 def _ramp_up(x: FloatArray, a: float, b: float) -> FloatArray:
     """Linear rise from 0 at ``a`` to 1 at ``b`` (a step at ``a`` when a == b)."""
     if b > a:  # x clipped first: no overflow however narrow the ramp
-        return (np.clip(x, a, b) - a) / (b - a)
+        if math.isfinite(b - a):
+            return (np.clip(x, a, b) - a) / (b - a)
+        return _halved(x, a, b)
     return (x >= a).astype(float)
 
 
 def _ramp_down(x: FloatArray, c: float, d: float) -> FloatArray:
     """Linear fall from 1 at ``c`` to 0 at ``d`` (a step at ``d`` when c == d)."""
     if d > c:  # x clipped first: no overflow however narrow the ramp
-        return (d - np.clip(x, c, d)) / (d - c)
+        if math.isfinite(d - c):
+            return (d - np.clip(x, c, d)) / (d - c)
+        return 1.0 - _halved(x, c, d)
     return (x <= d).astype(float)
+
+
+def _halved(x: FloatArray, a: float, b: float) -> FloatArray:
+    """``(clip(x, a, b) - a) / (b - a)`` when ``b - a`` overflows (a ramp wider than the
+    largest float, e.g. from -1e308 to 1e308): halving every term keeps it finite."""
+    return (0.5 * np.clip(x, a, b) - 0.5 * a) / (0.5 * b - 0.5 * a)
 
 
 def trimf(x: ArrayLike, a: float, b: float, c: float) -> FloatArray:
@@ -52,9 +63,16 @@ def trapmf(x: ArrayLike, a: float, b: float, c: float, d: float) -> FloatArray:
 
 
 def gaussmf(x: ArrayLike, sigma: float, c: float) -> FloatArray:
-    """Gaussian ``exp(-(x - c)^2 / (2 sigma^2))``."""
+    """Gaussian ``exp(-(x - c)^2 / (2 sigma^2))``.
+
+    Evaluated as ``exp(-z^2 / 2)`` with ``z = (x - c) / sigma``, so that a sigma whose
+    square underflows (1e-200) or overflows (1e200) still gives 1 at the centre and the
+    exact degree elsewhere (``z`` overflowing to infinity gives exactly 0).
+    """
     x = np.asarray(x, dtype=float)
-    return np.exp(-((x - c) ** 2) / (2.0 * sigma**2))
+    with np.errstate(over="ignore"):
+        z = (x - c) / sigma
+        return np.exp(-0.5 * (z * z))
 
 
 def gauss2mf(x: ArrayLike, sig1: float, c1: float, sig2: float, c2: float) -> FloatArray:
@@ -71,13 +89,19 @@ def gauss2mf(x: ArrayLike, sig1: float, c1: float, sig2: float, c2: float) -> Fl
 def gbellmf(x: ArrayLike, a: float, b: float, c: float) -> FloatArray:
     """Generalised bell ``1 / (1 + |(x - c) / a|^(2 b))``."""
     x = np.asarray(x, dtype=float)
-    return 1.0 / (1.0 + np.abs((x - c) / a) ** (2.0 * b))
+    # |x - c| / a overflowing (a tiny width) or its power over/underflowing gives the
+    # exact limits 0 and 1; 0 ** (negative 2b) is +inf, whose degree 0 is the limit too.
+    with np.errstate(over="ignore", divide="ignore"):
+        return 1.0 / (1.0 + np.abs((x - c) / a) ** (2.0 * b))
 
 
 def sigmf(x: ArrayLike, a: float, c: float) -> FloatArray:
     """Sigmoid ``1 / (1 + exp(-a (x - c)))``."""
     x = np.asarray(x, dtype=float)
-    z = np.clip(-a * (x - c), -700.0, 700.0)
+    if a == 0.0:  # flat: also where x - c overflows, which would give 0 * inf
+        return np.full(x.shape, 0.5)
+    with np.errstate(over="ignore"):  # a product beyond the clip is clipped anyway
+        z = np.clip(-a * (x - c), -700.0, 700.0)
     return 1.0 / (1.0 + np.exp(z))
 
 
@@ -95,11 +119,11 @@ def smf(x: ArrayLike, a: float, b: float) -> FloatArray:
     """S-shaped spline from 0 at ``a`` to 1 at ``b`` (a step at (a+b)/2 when a >= b)."""
     x = np.asarray(x, dtype=float)
     if a >= b:
-        return (x >= (a + b) / 2.0).astype(float)
-    mid = (a + b) / 2.0
-    xc = np.clip(x, a, b)  # the formulas only apply on [a, b]; no overflow outside it
-    t_lo = 2.0 * ((xc - a) / (b - a)) ** 2
-    t_hi = 1.0 - 2.0 * ((xc - b) / (b - a)) ** 2
+        return (x >= 0.5 * a + 0.5 * b).astype(float)
+    mid = 0.5 * a + 0.5 * b
+    u = _ramp_up(x, a, b)  # (x - a) / (b - a) on [a, b]
+    t_lo = 2.0 * u**2
+    t_hi = 1.0 - 2.0 * (1.0 - u) ** 2
     return np.where(x <= a, 0.0, np.where(x >= b, 1.0, np.where(x <= mid, t_lo, t_hi)))
 
 
@@ -107,11 +131,11 @@ def zmf(x: ArrayLike, a: float, b: float) -> FloatArray:
     """Z-shaped spline from 1 at ``a`` to 0 at ``b`` (a step at (a+b)/2 when a >= b)."""
     x = np.asarray(x, dtype=float)
     if a >= b:
-        return (x <= (a + b) / 2.0).astype(float)
-    mid = (a + b) / 2.0
-    xc = np.clip(x, a, b)  # the formulas only apply on [a, b]; no overflow outside it
-    t_lo = 1.0 - 2.0 * ((xc - a) / (b - a)) ** 2
-    t_hi = 2.0 * ((xc - b) / (b - a)) ** 2
+        return (x <= 0.5 * a + 0.5 * b).astype(float)
+    mid = 0.5 * a + 0.5 * b
+    u = _ramp_up(x, a, b)  # (x - a) / (b - a) on [a, b]
+    t_lo = 1.0 - 2.0 * u**2
+    t_hi = 2.0 * (1.0 - u) ** 2
     return np.where(x <= a, 1.0, np.where(x >= b, 0.0, np.where(x <= mid, t_lo, t_hi)))
 
 

@@ -326,3 +326,67 @@ def test_validate_unordered(shape: str, params: tuple[float, ...]) -> None:
 def test_validate_bad_values(shape: str, params: tuple[float, ...], reason: str) -> None:
     with pytest.raises(FisError, match=reason):
         mf.validate_shape(shape, params, "here")
+
+
+# --- extreme parameters: exact limits, never NaN, no floating-point warnings --------------
+
+EXTREME_X = np.array([-1e308, -1.0, -1e-200, 0.0, 1e-200, 0.3, 1.0, 1e308])
+
+
+@pytest.mark.parametrize(
+    ("shape", "params"),
+    [
+        ("gaussmf", (1e-200, 0.0)),
+        ("gaussmf", (1e200, 0.0)),
+        ("gaussmf", (1.0, 1e308)),
+        ("gauss2mf", (1e-200, 0.0, 1e-200, 0.0)),
+        ("gauss2mf", (1e200, -1e308, 1e-300, 1e308)),
+        ("gbellmf", (1e-200, 2.0, 0.0)),
+        ("gbellmf", (0.5, 1e300, 0.0)),
+        ("gbellmf", (0.5, -2.0, 0.0)),
+        ("gbellmf", (1e300, 1e-300, -1e308)),
+        ("sigmf", (1e300, 0.0)),
+        ("sigmf", (0.0, -1e308)),
+        ("dsigmf", (1e300, 0.0, 1e300, 0.5)),
+        ("psigmf", (0.0, 1e308, -1e300, -1e308)),
+        ("smf", (-1e308, 1e308)),
+        ("zmf", (-1e308, 1e308)),
+        ("pimf", (-1e308, -1e300, 1e300, 1e308)),
+        ("trimf", (-1e308, 1e308, 1e308)),
+        ("trimf", (-1e308, -1e308, 1e308)),
+        ("trapmf", (-1e308, 0.0, 0.0, 1e308)),
+        ("trapmf", (-1e308, -1e308, 1e308, 1e308)),
+    ],
+)
+def test_extreme_parameters_give_finite_degrees_without_warnings(shape, params) -> None:
+    """Tiny or huge widths and far centres: degrees in [0, 1], no overflow or 0/0 on the way."""
+    with np.errstate(over="raise", invalid="raise", divide="raise"):
+        y = mf.SHAPES[shape].function(EXTREME_X, *params)
+    assert np.all((y >= 0.0) & (y <= 1.0)), y
+
+
+def test_narrow_gaussian_is_one_at_its_centre_and_zero_elsewhere() -> None:
+    """sigma = 1e-200: sigma^2 underflows to 0; the degree at the centre is 1, not 0/0."""
+    with np.errstate(over="raise", invalid="raise", divide="raise"):
+        y = mf.gaussmf(np.array([-1.0, -1e-195, 0.0, 1e-200, 1.0]), 1e-200, 0.0)
+    assert y.tolist() == [0.0, 0.0, 1.0, math.exp(-0.5), 0.0]
+    with np.errstate(over="raise", invalid="raise", divide="raise"):
+        wide = mf.gaussmf(np.array([0.0, 1e200]), 1e200, 0.0)  # sigma^2 overflows
+    assert wide.tolist() == [1.0, math.exp(-0.5)]
+
+
+def test_narrow_bell_is_one_half_at_its_width() -> None:
+    """gbellmf a = 1e-200: |x - c| / a overflows away from c (degree 0), exact at c +- a."""
+    with np.errstate(over="raise", invalid="raise", divide="raise"):
+        y = mf.gbellmf(np.array([-1.0, -1e-200, 0.0, 1e-200, 1.0]), 1e-200, 2.0, 0.0)
+    assert y.tolist() == [0.0, 0.5, 1.0, 0.5, 0.0]
+
+
+def test_ramps_spanning_the_whole_float_range_are_linear() -> None:
+    """A ramp from -1e308 to 1e308 is 2e308 wide (overflows): its degrees are still linear."""
+    x = np.array([-1e308, -5e307, 0.0, 5e307, 1e308])
+    with np.errstate(over="raise", invalid="raise", divide="raise"):
+        up = mf.trimf(x, -1e308, 1e308, 1e308)
+        s = mf.smf(x, -1e308, 1e308)
+    np.testing.assert_allclose(up, [0.0, 0.25, 0.5, 0.75, 1.0], rtol=1e-15)
+    np.testing.assert_allclose(s, [0.0, 0.125, 0.5, 0.875, 1.0], rtol=1e-15)
