@@ -214,15 +214,16 @@ class Defuzzifier:
     name: str
     exact: Callable[[Segments], tuple[Array, Array]]
     sampled: Callable[[Array, Array], tuple[Array, Array]]
+    resolution: Callable[[Array, Array], tuple[Array, Array]]
 
 
 DEFUZZIFIERS: dict[str, Defuzzifier] = {
     d.name: d
     for d in (
-        Defuzzifier("centroid", centroid_exact, centroid_sampled),
-        Defuzzifier("bisector", bisector_exact, bisector_sampled),
-        Defuzzifier("mom", mom_exact, mom_sampled),
-        Defuzzifier("som", som_exact, som_sampled),
-        Defuzzifier("lom", lom_exact, lom_sampled),
+        Defuzzifier("centroid", centroid_exact, centroid_sampled, centroid_sampled),
+        Defuzzifier("bisector", bisector_exact, bisector_sampled, bisector_sampled),
+        Defuzzifier("mom", mom_exact, mom_sampled, mom_sampled),
+        Defuzzifier("som", som_exact, som_sampled, som_sampled),
+        Defuzzifier("lom", lom_exact, lom_sampled, lom_sampled),
     )
 }

@@ -75,6 +75,11 @@ OUT_OF_RANGE_POLICIES = ("clip", "extrapolate", "error")
 FUZZYLITE_EPSILON = 1e-6
 #: Default number of midpoints for shapes that cannot be integrated exactly.
 DEFAULT_QUADRATURE_POINTS = 4096
+#: Largest ``resolution`` (and ``quadrature_points``): midpoints per output range.
+MAX_RESOLUTION = 1_000_000
+#: Samples (rows x midpoints) evaluated at once by the sampled path: rows go in blocks of
+#: at most this many samples, so memory stays bounded (a few arrays of 8 MiB).
+SAMPLE_BLOCK = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -174,6 +179,9 @@ class Mamdani:
                 f"{len(self.defaults)} default values given for {len(self.outputs)} outputs"
             )
         check_rules(self.rules, self.inputs, self.outputs)
+        for o, var in enumerate(self.outputs):
+            for unit in self._unit_layout[o]:
+                _check_output_term(var, unit.term, unit.negated)
 
     # --- public API ------------------------------------------------------------------
 
@@ -240,6 +248,11 @@ class Mamdani:
         for name, value in (("resolution", resolution), ("quadrature_points", quadrature_points)):
             if value is not None and (not isinstance(value, int | np.integer) or value < 1):
                 raise InputError(f"{name} must be a positive integer, got {value!r}")
+            if value is not None and value > MAX_RESOLUTION:
+                raise InputError(
+                    f"{name} must be at most {MAX_RESOLUTION} midpoints per output range, "
+                    f"got {value}"
+                )
         firing = self.firing(xs)
         if resolution is not None:
             firing = np.where(firing < FUZZYLITE_EPSILON, 0.0, firing)
@@ -252,9 +265,10 @@ class Mamdani:
             fired[:, o] = (alpha > 0).any(axis=1) if alpha.size else False
             value, area = self._defuzzify(o, units, alpha, resolution, quadrature_points)
             no_output = ~(area > 0) | ~np.isfinite(value)
+            var = self.outputs[o]
+            _check_fired_rows(var, fired[:, o] & no_output, resolution, quadrature_points)
             # A defuzzified value lies in the range; clipping only removes rounding
             # (an endpoint computed as xm + w/2 can land one ulp outside).
-            var = self.outputs[o]
             value = np.minimum(np.maximum(value, var.lo), var.hi)
             outputs[:, o] = np.where(no_output, self.defaults[o], value)
             areas[:, o] = area
@@ -300,11 +314,22 @@ class Mamdani:
         """The static layout of the exact aggregate of each output (None if not exact)."""
         no_firing = np.zeros((1, len(self.rules)))
         return tuple(
-            _exact_plan(var, self._units(o, no_firing)[0], self.imp_method, self.agg_method)
+            _exact_plan(
+                var,
+                self._units(o, no_firing)[0],
+                self.imp_method,
+                self.agg_method,
+                self._exponents[o],
+            )
             if self.is_exact(o)
             else None
             for o, var in enumerate(self.outputs)
         )
+
+    @cached_property
+    def _exponents(self) -> tuple[int, ...]:
+        """:func:`geometry_exponent` of each output universe."""
+        return tuple(geometry_exponent(v.lo, v.hi) for v in self.outputs)
 
     # --- internals ---------------------------------------------------------------------
 
@@ -409,18 +434,109 @@ class Mamdani:
     ) -> tuple[Array, Array]:
         var = self.outputs[o]
         defuzzifier = DEFUZZIFIERS[self.defuzz_method]
-        n = alpha.shape[0]
+        e = self._exponents[o]
         if resolution is None and self.is_exact(o):
             plan = self._exact_plans[o]
-            return _planned_defuzzify(
+            value, area = _planned_defuzzify(
                 plan, alpha, self.imp_method, self.agg_method, defuzzifier.exact
             )
+            return (np.ldexp(value, e), np.ldexp(area, e)) if e else (value, area)
         points = resolution if resolution is not None else quadrature_points
-        dx = (var.hi - var.lo) / points
-        grid = var.lo + (np.arange(points) + 0.5) * dx
-        y = self._aggregate(o, units, np.broadcast_to(grid, (n, points)), alpha)
-        value, area = defuzzifier.sampled(grid, y)
-        return value, area * dx
+        sampled = defuzzifier.resolution if resolution is not None else defuzzifier.sampled
+        lo, hi = math.ldexp(var.lo, -e), math.ldexp(var.hi, -e)
+        dx = (hi - lo) / points
+        grid = lo + (np.arange(points) + 0.5) * dx  # in units of 2**e
+        x = np.ldexp(grid, e) if e else grid
+        n = alpha.shape[0]
+        value, area = np.empty(n), np.empty(n)
+        step = max(1, SAMPLE_BLOCK // points)
+        for start in range(0, n, step):
+            rows = slice(start, start + step)
+            y = self._aggregate(
+                o, units, np.broadcast_to(x, (alpha[rows].shape[0], points)), alpha[rows]
+            )
+            value[rows], area[rows] = sampled(grid, y)
+        return np.ldexp(value, e), np.ldexp(area * dx, e)
+
+
+def geometry_exponent(lo: float, hi: float) -> int:
+    """Power of two ``e`` in which to defuzzify the universe ``[lo, hi]``.
+
+    Defuzzification works on abscissae divided by ``2**e``, then multiplies the
+    result by ``2**e``: exact in binary floating point, so the result is the one
+    an unbounded exponent range would give.  ``e`` is 0 (no change at all) for
+    ordinary universes, and brings the larger end to ``[0.5, 1)`` when the
+    universe is so large that ``x * x`` may overflow (1e308) or so small that
+    slopes may overflow (1e-300).
+    """
+    big = max(abs(lo), abs(hi))
+    if _SAFE_LOW <= hi - lo and big <= _SAFE_HIGH:
+        return 0
+    return math.frexp(big)[1]
+
+
+_SAFE_LOW, _SAFE_HIGH = 2.0**-400, 2.0**400
+
+
+def _check_output_term(var: Variable, term: int, negated: bool) -> None:
+    """Raise :class:`FisError` if a consequent set of ``var`` could never be defuzzified.
+
+    A piecewise-linear set must have area inside the range (not a zero-width
+    triangle, not outside the range); any other shape must be non-zero at some
+    of the default quadrature points (a gaussmf with sigma 1e-200 is not).
+    """
+    t = var.terms[term]
+    what = f"output {var.name!r}: term {t.name!r} ({t.shape} {list(t.params)})"
+    if negated:
+        what += " negated"
+    if t.is_piecewise_linear:
+        e = geometry_exponent(var.lo, var.hi)
+        lo, hi = math.ldexp(var.lo, -e), math.ldexp(var.hi, -e)
+        xs, ys = t.knots()
+        xs = [math.ldexp(x, -e) for x in xs]
+        cuts = sorted({lo, hi} | {x for x in xs if lo < x < hi})
+        if not any(max(_line_on(xs, ys, negated, a, b)) > 0.0 for a, b in pairwise(cuts)):
+            raise FisError(
+                f"{what} has no area inside the range [{var.lo:g}, {var.hi:g}]: "
+                "a rule concluding it could never be defuzzified"
+            )
+        return
+    e = geometry_exponent(var.lo, var.hi)
+    lo, hi = math.ldexp(var.lo, -e), math.ldexp(var.hi, -e)
+    n = DEFAULT_QUADRATURE_POINTS
+    grid = np.ldexp(lo + (np.arange(n) + 0.5) * ((hi - lo) / n), e)
+    mu = t.membership(grid)
+    if negated:
+        mu = 1.0 - mu
+    if not (mu > 0.0).any():
+        raise FisError(
+            f"{what} is zero at all {n} quadrature points of the range "
+            f"[{var.lo:g}, {var.hi:g}]: it is narrower than the step "
+            f"{(hi - lo) / n * 2.0**e:g} and could not be defuzzified; widen it"
+        )
+
+
+def _check_fired_rows(
+    var: Variable, bad: NDArray[np.bool_], resolution: int | None, quadrature_points: int
+) -> None:
+    """Raise for the first row where rules fired but the output came out undefined.
+
+    NaN means "no rule fired"; an output set that fired but has no area at the
+    samples (a set narrower than the sampling step) must not pass for that.
+    """
+    if not bad.any():
+        return
+    row = int(np.argmax(bad))
+    sampling = (
+        f"resolution {resolution}"
+        if resolution is not None
+        else f"{quadrature_points} quadrature points"
+    )
+    raise InputError(
+        f"output {var.name!r}, row {row}: rules fired but the aggregated set has no area "
+        f"at the {sampling} of the range [{var.lo:g}, {var.hi:g}] (an output term is "
+        "narrower than the sampling step): raise the resolution or widen the term"
+    )
 
 
 # --- exact piecewise-linear integration, planned once per system --------------------
@@ -498,10 +614,16 @@ def _centred(x0: float, x1: float, y0: float, y1: float) -> tuple[float, float, 
     return 0.5 * (y0 + y1), (y1 - y0) / (x1 - x0), 0.5 * (x0 + x1)
 
 
-def _exact_plan(var: Variable, units: list[_Unit], imp_method: str, agg_method: str) -> _ExactPlan:
-    """Build the :class:`_ExactPlan` of an output ``var`` with ``units`` (piecewise linear)."""
-    lo, hi = var.lo, var.hi
-    shapes = [(*var.terms[u.term].knots(), u.negated) for u in units]
+def _exact_plan(
+    var: Variable, units: list[_Unit], imp_method: str, agg_method: str, exponent: int = 0
+) -> _ExactPlan:
+    """Build the :class:`_ExactPlan` of an output ``var`` with ``units`` (piecewise linear),
+    in abscissae divided by ``2**exponent`` (see :func:`geometry_exponent`)."""
+    lo, hi = math.ldexp(var.lo, -exponent), math.ldexp(var.hi, -exponent)
+    shapes = []
+    for u in units:
+        xs, ys = var.terms[u.term].knots()
+        shapes.append(([math.ldexp(x, -exponent) for x in xs], ys, u.negated))
     static = {lo, hi} | {x for xs, _, _ in shapes for x in xs if lo < x < hi}
     knots = sorted(static)
 

@@ -19,7 +19,8 @@ for an output.  As FuzzyLite does, a value that prints as zero is written
 Defuzzification is the engine's default, exact on piecewise-linear outputs and
 by quadrature otherwise; ``--resolution R`` selects FuzzyLite's scheme instead
 (``R`` midpoints of each output range; the conformance ``.fld`` files were made
-with 200).
+with 200).  ``R`` is at most 1000000 (:data:`controller.engine.MAX_RESOLUTION`);
+rows are evaluated in blocks, so memory stays bounded at any ``R``.
 
 Inputs outside a variable's range follow ``--out-of-range``: ``clip`` (the
 default, as MATLAB and the engine do), ``extrapolate`` (evaluate the membership
@@ -74,10 +75,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--resolution",
         metavar="R",
-        type=_positive_int,
+        type=_resolution,
         default=None,
-        help="sample each output range at R midpoints, as FuzzyLite does "
-        "(default: exact defuzzification, quadrature for non piecewise-linear outputs)",
+        help="sample each output range at R midpoints, 1 <= R <= 1000000, as FuzzyLite 6 "
+        "does: centroid, bisector, mom, som and lom follow its algorithms, so values "
+        "match its to rounding (default: exact defuzzification, quadrature for non "
+        "piecewise-linear outputs)",
     )
     parser.add_argument(
         "--out-of-range",
@@ -89,8 +92,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _positive_int(text: str) -> int:
-    """argparse type: a whole number >= 1."""
+def _resolution(text: str) -> int:
+    """argparse type: a whole number from 1 to the engine's ``MAX_RESOLUTION``."""
+    from controller.engine import MAX_RESOLUTION
+
     try:
         value = int(text)
     except ValueError:
@@ -99,6 +104,10 @@ def _positive_int(text: str) -> int:
         ) from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
+    if value > MAX_RESOLUTION:
+        raise argparse.ArgumentTypeError(
+            f"at most {MAX_RESOLUTION} midpoints per output range, got {text}"
+        )
     return value
 
 

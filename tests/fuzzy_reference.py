@@ -17,9 +17,11 @@ import os
 from pathlib import Path
 
 import numpy as np
+from hypothesis import reject
 from hypothesis import strategies as st
 
 from controller.engine import Mamdani
+from controller.errors import FisError
 from controller.membership import SHAPES
 from controller.rules import Rule
 from controller.variable import Term, Variable
@@ -293,16 +295,19 @@ def systems(draw, linear: bool | None = None) -> Mamdani:
         if all(c == 0 for c in cons):
             cons[0] = 1
         rules.append(Rule(ante, cons, draw(st.floats(0, 1)), draw(st.sampled_from(["and", "or"]))))
-    return Mamdani(
-        inputs,
-        outputs,
-        tuple(rules),
-        and_method=draw(st.sampled_from(["min", "prod"])),
-        or_method=draw(st.sampled_from(["max", "probor"])),
-        imp_method=draw(st.sampled_from(["min", "prod"])),
-        agg_method=draw(st.sampled_from(["max", "sum", "probor"])),
-        defuzz_method=draw(st.sampled_from(["centroid", "bisector", "mom", "som", "lom"])),
-    )
+    try:
+        return Mamdani(
+            inputs,
+            outputs,
+            tuple(rules),
+            and_method=draw(st.sampled_from(["min", "prod"])),
+            or_method=draw(st.sampled_from(["max", "probor"])),
+            imp_method=draw(st.sampled_from(["min", "prod"])),
+            agg_method=draw(st.sampled_from(["max", "sum", "probor"])),
+            defuzz_method=draw(st.sampled_from(["centroid", "bisector", "mom", "som", "lom"])),
+        )
+    except FisError:  # an output term with no area in its range: never defuzzified
+        reject()
 
 
 # --- shared conformance data -----------------------------------------------------------

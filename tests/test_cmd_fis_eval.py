@@ -242,3 +242,63 @@ def test_format_value_is_fuzzylites() -> None:
     assert format_value(-3.8419103785) == "-3.841910379"
     assert format_fld(("a", "b"), [[1.0, float("nan")]]) == "a b\n1.000000000 nan\n"
     assert re.fullmatch(r"-?\d+\.\d{9}", format_value(123456.7))
+
+
+def test_resolution_above_the_limit_names_the_option_and_the_limit(
+    fuzzytrack, model, tmp_path, capsys
+) -> None:
+    """--resolution 1e10 would need 74.5 GiB per row: refused before anything runs."""
+    with pytest.raises(SystemExit) as info:
+        fuzzytrack(model, table(tmp_path, "Ambient\n0.1\n"), "--resolution", "10000000000")
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "--resolution" in err and "1000000" in err
+
+
+def _one_output_model(tmp_path: Path, out_range: str, mf: str) -> Path:
+    text = DIMMER.split("[Output1]")[0] + (
+        f"[Output1]\nName='Power'\nRange=[{out_range}]\nNumMFs=1\nMF1='ONLY':{mf}\n\n"
+        "[Rules]\n1, 1 (1) : 1\n2, 1 (1) : 1\n3, 1 (0.5) : 1\n"
+    )
+    path = tmp_path / "one.fis"
+    path.write_text(text)
+    return path
+
+
+def test_output_gaussian_too_narrow_is_a_named_error(fuzzytrack, tmp_path) -> None:
+    """sigma = 1e-200 in the output: a clear error at load, never nan with exit 0."""
+    model = _one_output_model(tmp_path, "0 1", "'gaussmf',[1e-200 0.5]")
+    status, out, err = fuzzytrack(model, table(tmp_path, "Ambient\n0.25\n"))
+    assert status == 2 and out == ""
+    assert "term 'ONLY'" in err and "gaussmf" in err and "narrower" in err
+
+
+def test_input_gaussian_sigma_1e_200_is_a_step(fuzzytrack, tmp_path) -> None:
+    """sigma = 1e-200 in the input: degree 1 exactly at the centre (was 0/0 = nan)."""
+    text = DIMMER.replace(
+        "MF2='MEDIUM':'trimf',[0.25 0.5 0.75]", "MF2='MEDIUM':'gaussmf',[1e-200 0.5]", 1
+    )
+    model = tmp_path / "spike.fis"
+    model.write_text(text)
+    status, out, _ = fuzzytrack(model, table(tmp_path, "Ambient\n0.5\n"))
+    assert status == 0
+    assert out.splitlines()[1] == "0.500000000 0.500000000"  # MEDIUM -> MEDIUM: 0.5
+
+
+@pytest.mark.parametrize("resolution", [(), ("--resolution", "200")])
+def test_output_range_of_plus_minus_1e308(fuzzytrack, tmp_path, resolution) -> None:
+    """A right triangle over [-1e308, 1e308]: centroid (a + b + c) / 3, not nan."""
+    model = _one_output_model(tmp_path, "-1e308 1e308", "'trimf',[-1e308 1e308 1e308]")
+    status, out, _ = fuzzytrack(model, table(tmp_path, "Ambient\n0.25\n"), *resolution)
+    assert status == 0
+    value = float(out.splitlines()[1].split()[1])
+    assert value == pytest.approx(1e308 / 3, rel=1e-4)
+
+
+def test_help_states_the_engines_resolution_limit(fuzzytrack, capsys) -> None:
+    from controller.engine import MAX_RESOLUTION
+
+    with pytest.raises(SystemExit):
+        fuzzytrack("--help")
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"R <= {MAX_RESOLUTION}" in text

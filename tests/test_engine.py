@@ -595,3 +595,145 @@ def test_outputs_inside_range_for_random_systems(fis: Mamdani, data) -> None:
             grid = midpoints(var.lo, var.hi, 64)
             expected = ref_defuzz("centroid", grid, ref_aggregate(fis, o, firing, grid))
             np.testing.assert_allclose(got[:, o], expected, atol=1e-9 * (var.hi - var.lo))
+
+
+# --- numerics: no silent NaN where rules fire; bounded resources ------------------------
+
+
+def _scaled_system(exponent: int, agg: str, defuzz: str) -> Mamdani:
+    """Two overlapping output terms on [-1, 1] * 2**exponent (both ramps exact in binary)."""
+    s = 2.0**exponent if abs(exponent) < 1000 else math.ldexp(1.0, exponent)
+    x = Variable(
+        "x",
+        0.0,
+        2.0,
+        (Term("A", "trimf", (0.0, 1.0, 2.0)), Term("B", "trapmf", (0.5, 1.5, 2.0, 2.0))),
+    )
+    y = Variable(
+        "y",
+        -1.0 * s,
+        1.0 * s,
+        (
+            Term("L", "trimf", (-1.0 * s, -0.5 * s, 0.75 * s)),
+            Term("R", "trapmf", (-0.25 * s, 0.5 * s, 1.0 * s, 1.0 * s)),
+        ),
+    )
+    rules = (Rule((1,), (1,)), Rule((2,), (2,)), Rule((1,), (2,), 0.5))
+    return Mamdani((x,), (y,), rules, agg_method=agg, defuzz_method=defuzz)
+
+
+HUGE = 1023  # ranges of +-2**1023 ~ +-9e307: products of two abscissae overflow
+TINY = -1070  # ranges of +-2**-1070 ~ +-1e-322: subnormal abscissae, slopes overflow
+
+
+@pytest.mark.parametrize("exponent", [HUGE, 1000, -1000])
+@pytest.mark.parametrize("agg", ["max", "sum", "probor"])
+@pytest.mark.parametrize("defuzz", ["centroid", "bisector", "mom", "som", "lom"])
+@pytest.mark.parametrize("resolution", [None, 200])
+def test_output_scales_with_a_power_of_two_range(exponent, agg, defuzz, resolution) -> None:
+    """Scaling the output universe by 2**k scales every defuzzified value by 2**k exactly,
+    also where x * f(x) or the range itself overflows (+-1e308): never NaN."""
+    x = np.array([[0.3], [0.8], [1.0], [1.6], [2.0]])
+    unit = _scaled_system(0, agg, defuzz).evaluate(x, resolution=resolution)[:, 0]
+    big = _scaled_system(exponent, agg, defuzz).evaluate(x, resolution=resolution)[:, 0]
+    assert np.all(np.isfinite(unit))
+    np.testing.assert_array_equal(big, np.ldexp(unit, exponent))
+
+
+def test_range_of_plus_minus_1e308_gives_the_centroid() -> None:
+    """trimf(-1e308, 1e308, 1e308) on [-1e308, 1e308], fully fired: (a + b + c) / 3."""
+    x = Variable("x", 0.0, 2.0, (Term("A", "trimf", (0.0, 1.0, 2.0)),))
+    y = Variable("y", -1e308, 1e308, (Term("T", "trimf", (-1e308, 1e308, 1e308)),))
+    fis = Mamdani((x,), (y,), (Rule((1,), (1,)),))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        value = fis.evaluate([[1.0]])[0, 0]
+        sampled = fis.evaluate([[1.0]], resolution=1000)[0, 0]
+    assert value == pytest.approx(1e308 / 3, rel=1e-14)
+    assert sampled == pytest.approx(1e308 / 3, rel=1e-5)
+
+
+def test_output_term_too_narrow_to_integrate_is_refused_at_load_time() -> None:
+    """gaussmf sigma = 1e-200 in an output is zero at every quadrature point: named error."""
+    x = Variable("x", 0.0, 2.0, (Term("A", "trimf", (0.0, 1.0, 2.0)),))
+    y = Variable("y", -1.0, 1.0, (Term("spike", "gaussmf", (1e-200, 0.0)),))
+    with pytest.raises(FisError, match=r"output 'y'.*term 'spike'.*gaussmf"):
+        Mamdani((x,), (y,), (Rule((1,), (1,)),))
+
+
+@pytest.mark.parametrize("params", [(0.0, 0.0, 0.0), (2.0, 3.0, 4.0), (-5.0, -3.0, -1.0)])
+def test_output_term_without_area_in_the_range_is_refused(params) -> None:
+    """A zero-width triangle, or one outside the range, can never be defuzzified."""
+    x = Variable("x", 0.0, 2.0, (Term("A", "trimf", (0.0, 1.0, 2.0)),))
+    y = Variable("y", -1.0, 1.0, (Term("T", "trimf", params),))
+    with pytest.raises(FisError, match=r"output 'y'.*term 'T'.*no area"):
+        Mamdani((x,), (y,), (Rule((1,), (1,)),))
+
+
+def test_fired_rule_whose_set_falls_between_the_samples_is_an_error() -> None:
+    """A set narrower than the sampling step has no sample: an error, not NaN ('no rule fired')."""
+    term = Term("narrow", "trimf", (0.5, 0.5 + 1e-9, 0.5 + 2e-9))
+    fis = one_term_system((0.0, 1.0), term, "min", "centroid")
+    assert fis.evaluate([[1.0]])[0, 0] == pytest.approx(0.5 + 1e-9, abs=1e-15)  # exact mode
+    with pytest.raises(InputError, match=r"output 'y'.*row 1.*resolution 10"):
+        fis.evaluate([[0.0], [1.0]], resolution=10)
+    assert np.isnan(fis.evaluate([[0.0]], resolution=10)[0, 0])  # nothing fired: NaN
+
+
+def test_resolution_above_the_limit_is_refused() -> None:
+    from controller.engine import MAX_RESOLUTION
+
+    assert MAX_RESOLUTION == 1_000_000
+    with pytest.raises(InputError, match=r"resolution.*at most 1000000"):
+        system().evaluate([[1.0, 0.0]], resolution=10**10)
+    with pytest.raises(InputError, match=r"quadrature_points.*at most 1000000"):
+        system().evaluate([[1.0, 0.0]], quadrature_points=MAX_RESOLUTION + 1)
+
+
+def _peak_bytes(fn) -> int:
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_resolution_mode_memory_is_bounded() -> None:
+    """25 rows at the largest resolution would need 200 MB per array: rows go in blocks."""
+    from controller.engine import MAX_RESOLUTION
+
+    fis = system()
+    x = sample_inputs(20, 3)
+    peak = _peak_bytes(lambda: fis.evaluate(x, resolution=MAX_RESOLUTION))
+    assert peak < 120e6
+
+
+def test_sum_of_ten_thousand_rules_memory_is_bounded() -> None:
+    """10,000 rules onto 5 output terms with sum aggregation: one row in bounded memory."""
+    n_in = 2000
+    c = np.linspace(0.0, 1.0, n_in)
+    h = c[1]
+    x = Variable(
+        "x",
+        0.0,
+        1.0,
+        tuple(Term(f"a{i}", "trimf", (c[i] - h, c[i], c[i] + h)) for i in range(n_in)),
+    )
+    d = np.linspace(0.0, 1.0, 5)
+    y = Variable(
+        "y",
+        0.0,
+        1.0,
+        tuple(Term(f"b{j}", "trimf", (d[j] - 0.25, d[j], d[j] + 0.25)) for j in range(5)),
+    )
+    rules = tuple(Rule((i + 1,), (j + 1,)) for i in range(n_in) for j in range(5))
+    fis = Mamdani((x,), (y,), rules, agg_method="sum")
+    out = []
+    peak = _peak_bytes(lambda: out.append(fis.evaluate([[0.37]])[0, 0]))
+    assert peak < 300e6
+    # Only the terms of a0.37's two neighbours fire, each rule at its degree, onto all 5
+    # output terms with the same two strengths: the sum is symmetric about 0.5.
+    assert out[0] == pytest.approx(0.5, abs=1e-12)

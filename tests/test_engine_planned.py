@@ -15,6 +15,7 @@ from engine_reference import generic_segments
 from controller.config import default_config
 from controller.defuzz import DEFUZZIFIERS
 from controller.engine import _EXACT_BLOCK, Mamdani
+from controller.errors import FisError
 from controller.rules import Rule
 from controller.variable import Term, Variable
 
@@ -54,7 +55,10 @@ def random_system(rng: np.random.Generator, imp: str, agg: str) -> Mamdani:
         c = int(rng.integers(1, len(terms) + 1)) * (1 if rng.random() < 0.85 else -1)
         weight = 1.0 if rng.random() < 0.5 else float(rng.random())
         rules.append(Rule((a,), (c,), weight=weight))
-    return Mamdani((x,), (out,), tuple(rules), imp_method=imp, agg_method=agg)
+    try:
+        return Mamdani((x,), (out,), tuple(rules), imp_method=imp, agg_method=agg)
+    except FisError:  # a consequent with no area in the range: refused, draw another
+        return random_system(rng, imp, agg)
 
 
 @pytest.mark.parametrize("agg", ["max", "sum"])
