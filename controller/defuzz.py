@@ -207,6 +207,139 @@ def mom_sampled(x: Array, y: Array) -> tuple[Array, Array]:
     return (small + large) / 2.0, area
 
 
+# --- resolution mode: FuzzyLite 6's algorithms on the same midpoints ----------------------
+#
+# FuzzyLite scans the R midpoints once, comparing with a tolerance (its ``macheps``,
+# 1e-6): values closer than that are equal.  The functions below give the scan's
+# result without a Python loop over the samples (see each docstring).  Each takes the
+# midpoints ``x`` (R,), the samples ``y`` (N, R) and the ends ``lo``, ``hi`` of the range.
+
+#: FuzzyLite's ``fuzzylite::macheps``: values closer than this compare equal there.
+FL_MACHEPS = 1e-6
+
+
+def _fl_eq(a: Array, b: Array) -> NDArray[np.bool_]:
+    """FuzzyLite's ``Op::isEq``: equal, or closer than :data:`FL_MACHEPS`."""
+    return (a == b) | (np.abs(a - b) < FL_MACHEPS)
+
+
+def _fl_gt(a: Array, b: Array) -> NDArray[np.bool_]:
+    """FuzzyLite's ``Op::isGt``: greater and not equal within the tolerance."""
+    return ~_fl_eq(a, b) & (a > b)
+
+
+def _fl_lt(a: Array, b: Array) -> NDArray[np.bool_]:
+    """FuzzyLite's ``Op::isLt``: smaller and not equal within the tolerance."""
+    return ~_fl_eq(a, b) & (a < b)
+
+
+def _first_true(
+    predicate: Callable[[NDArray[np.intp]], NDArray[np.bool_]], shape: tuple[int, ...], n: int
+) -> NDArray[np.intp]:
+    """Smallest ``k`` in ``[0, n]`` with ``predicate(k)`` true, element-wise (``n`` if none).
+
+    ``predicate`` maps an index array of ``shape`` to booleans and must be monotone
+    in ``k`` (false, then true); a bisection, about ``log2(n)`` calls.
+    """
+    lo = np.zeros(shape, dtype=np.intp)
+    hi = np.full(shape, n, dtype=np.intp)
+    while True:
+        open_ = lo < hi
+        if not open_.any():
+            return lo
+        mid = (lo + hi) // 2
+        ok = predicate(np.minimum(mid, n - 1)) & open_
+        hi = np.where(ok, mid, hi)
+        lo = np.where(open_ & ~ok, mid + 1, lo)
+
+
+def _last_rise(y: Array) -> NDArray[np.intp]:
+    """Index where FuzzyLite's scan ``if isGt(y, ymax): ymax = y`` (from ymax = -1) last
+    raised ``ymax``, per row of ``y`` ``(N, R)``.
+
+    A raise happens only at a new running maximum ``m``; the next one is the first
+    sample of the running maximum ``cummax(y)`` that exceeds ``y`` there by the
+    tolerance (a bisection, as ``cummax`` is sorted).  Following these links from
+    the first sample, by repeated squaring, gives the last raise.
+    """
+    n, r = y.shape
+    cm = np.maximum.accumulate(y, axis=1)
+    rows = np.arange(n)[:, None]
+    nxt = _first_true(lambda k: _fl_gt(cm[rows, k], y), (n, r), r)
+    link = np.where(nxt < r, nxt, np.arange(r))  # the last raise links to itself
+    for _ in range(max(r - 1, 1).bit_length()):
+        link = np.take_along_axis(link, link, axis=1)
+    return link[:, 0]
+
+
+def centroid_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Array]:
+    """FuzzyLite's Centroid: ``sum(y x) / sum(y)``, left to right (:func:`centroid_sampled`)."""
+    return centroid_sampled(x, y)
+
+
+def som_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Array]:
+    """FuzzyLite's SmallestOfMaximum: the sample where the running maximum last rose by
+    more than the tolerance (see :func:`_last_rise`)."""
+    return x[_last_rise(y)], _total(y)
+
+
+def lom_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Array]:
+    """FuzzyLite's LargestOfMaximum: a left-to-right scan ``if isGE(y, ymax): ymax = y``.
+
+    ``ymax`` may drift down through values equal within the tolerance; the scan
+    ends at the first sample that every later sample is below by the tolerance
+    (the chain of updates cannot jump over that sample, and stops there).
+    """
+    later = np.full_like(y, -np.inf)
+    later[:, :-1] = np.maximum.accumulate(y[:, ::-1], axis=1)[:, ::-1][:, 1:]
+    return x[np.argmax(_fl_lt(later, y), axis=1)], _total(y)
+
+
+def mom_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Array]:
+    """FuzzyLite's MeanOfMaximum: the middle of the *first* plateau of the maximum.
+
+    The plateau starts where the running maximum last rose (as in
+    :func:`som_fuzzylite`) and runs while the samples stay equal to it within the
+    tolerance.  (MATLAB and the exact mode average the smallest and largest
+    maximisers instead; the two differ when the maximum is reached on disjoint pieces.)
+    """
+    r = y.shape[1]
+    rows = np.arange(y.shape[0])
+    start = _last_rise(y)
+    top = y[rows, start]
+    below = _fl_lt(y, top[:, None]) & (np.arange(r) > start[:, None])
+    end = np.where(below.any(axis=1), np.argmax(below, axis=1) - 1, r - 1)
+    return 0.5 * (x[end] + x[start]), _total(y)
+
+
+def bisector_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Array]:
+    """FuzzyLite's Bisector: areas grown from both ends, then an inverse weighted average.
+
+    FuzzyLite takes R samples, each from the left while ``isLE(left area, right
+    area)`` and from the right otherwise, and returns
+    ``(A_l x_r + A_r x_l) / (A_l + A_r)`` with ``x_l``, ``x_r`` the last samples taken.
+    This is a merge of the two running sums: the ``i``-th left sample is taken
+    after the right samples ``j`` with ``not isLE(L_i, R_j)``, a prefix of them.
+    """
+    n, r = y.shape
+    zeros = np.zeros((n, 1))
+    left_sums = np.concatenate([zeros, np.cumsum(y, axis=1)], axis=1)  # L_0 .. L_R
+    right_sums = np.concatenate([zeros, np.cumsum(y[:, ::-1], axis=1)], axis=1)
+    rows = np.arange(n)[:, None]
+    before = _first_true(
+        lambda j: ~_fl_gt(left_sums[:, :r], right_sums[rows, j]), (n, r), r
+    )  # right samples taken before the i-th left one
+    n_left = ((np.arange(r) + before) < r).sum(axis=1)
+    n_right = r - n_left
+    rows = np.arange(n)
+    area_l, area_r = left_sums[rows, n_left], right_sums[rows, n_right]
+    x_l = np.where(n_left > 0, x[np.maximum(n_left - 1, 0)], lo)
+    x_r = np.where(n_right > 0, x[r - np.maximum(n_right, 1)], hi)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        value = (area_l * x_r + area_r * x_l) / (area_l + area_r)
+    return value, _total(y)
+
+
 @dataclass(frozen=True)
 class Defuzzifier:
     """A defuzzification method in its exact and sampled forms."""
@@ -214,16 +347,16 @@ class Defuzzifier:
     name: str
     exact: Callable[[Segments], tuple[Array, Array]]
     sampled: Callable[[Array, Array], tuple[Array, Array]]
-    resolution: Callable[[Array, Array], tuple[Array, Array]]
+    resolution: Callable[[Array, Array, float, float], tuple[Array, Array]]
 
 
 DEFUZZIFIERS: dict[str, Defuzzifier] = {
     d.name: d
     for d in (
-        Defuzzifier("centroid", centroid_exact, centroid_sampled, centroid_sampled),
-        Defuzzifier("bisector", bisector_exact, bisector_sampled, bisector_sampled),
-        Defuzzifier("mom", mom_exact, mom_sampled, mom_sampled),
-        Defuzzifier("som", som_exact, som_sampled, som_sampled),
-        Defuzzifier("lom", lom_exact, lom_sampled, lom_sampled),
+        Defuzzifier("centroid", centroid_exact, centroid_sampled, centroid_fuzzylite),
+        Defuzzifier("bisector", bisector_exact, bisector_sampled, bisector_fuzzylite),
+        Defuzzifier("mom", mom_exact, mom_sampled, mom_fuzzylite),
+        Defuzzifier("som", som_exact, som_sampled, som_fuzzylite),
+        Defuzzifier("lom", lom_exact, lom_sampled, lom_fuzzylite),
     )
 }

@@ -442,7 +442,6 @@ class Mamdani:
             )
             return (np.ldexp(value, e), np.ldexp(area, e)) if e else (value, area)
         points = resolution if resolution is not None else quadrature_points
-        sampled = defuzzifier.resolution if resolution is not None else defuzzifier.sampled
         lo, hi = math.ldexp(var.lo, -e), math.ldexp(var.hi, -e)
         dx = (hi - lo) / points
         grid = lo + (np.arange(points) + 0.5) * dx  # in units of 2**e
@@ -455,7 +454,10 @@ class Mamdani:
             y = self._aggregate(
                 o, units, np.broadcast_to(x, (alpha[rows].shape[0], points)), alpha[rows]
             )
-            value[rows], area[rows] = sampled(grid, y)
+            if resolution is None:
+                value[rows], area[rows] = defuzzifier.sampled(grid, y)
+            else:
+                value[rows], area[rows] = defuzzifier.resolution(grid, y, lo, hi)
         return np.ldexp(value, e), np.ldexp(area * dx, e)
 
 

@@ -30,9 +30,11 @@ from fuzzy_reference import (
     centroid_error_bound,
     clip_inputs,
     midpoints,
+    read_fld,
     ref_aggregate,
     ref_defuzz,
     ref_firing,
+    shared_dir,
     slope_variation,
     systems,
 )
@@ -238,8 +240,47 @@ def test_resolution_mode_is_fuzzylites_midpoint_rule(imp: str, agg: str, method:
     got = fis.evaluate(x, resolution=200)
     for o, var in enumerate(fis.outputs):
         grid = midpoints(var.lo, var.hi, 200)
-        expected = ref_defuzz(method, grid, ref_aggregate(fis, o, firing, grid))
+        y = ref_aggregate(fis, o, firing, grid)
+        expected = np.where(
+            y.sum(axis=1) > 0,
+            [fuzzylite_scan(method, grid, row, var.lo, var.hi) for row in y],
+            np.nan,
+        )
         np.testing.assert_allclose(got[:, o], expected, atol=1e-12 * (var.hi - var.lo))
+
+
+def fuzzylite_scan(method: str, x: np.ndarray, y: np.ndarray, lo: float, hi: float) -> float:
+    """FuzzyLite 6's defuzzifiers as it runs them: one loop over the samples ``y`` at the
+    midpoints ``x``, comparing with its tolerance (``Op::isEq``: closer than 1e-6)."""
+
+    def eq(a: float, b: float) -> bool:
+        return a == b or abs(a - b) < 1e-6
+
+    if method == "centroid":
+        return float(sum(v * p for v, p in zip(y, x, strict=True)) / sum(y))
+    if method == "bisector":  # area grown from both ends, the smaller side first
+        left = right = 0
+        area_l = area_r = 0.0
+        x_l, x_r = lo, hi
+        for _ in range(len(y)):
+            if eq(area_l, area_r) or area_l < area_r:
+                x_l, area_l, left = x[left], area_l + y[left], left + 1
+            else:
+                x_r, area_r, right = x[-1 - right], area_r + y[-1 - right], right + 1
+        return (area_l * x_r + area_r * x_l) / (area_l + area_r)
+    ymax, best, first, last, plateau = -1.0, lo, lo, hi, False
+    for p, v in zip(x, y, strict=True):
+        greater = not eq(v, ymax) and v > ymax
+        if method == "lom":
+            if eq(v, ymax) or v > ymax:
+                ymax, best = v, p
+        elif greater:
+            ymax, best, first, last, plateau = v, p, p, p, True
+        elif plateau and eq(v, ymax):
+            last = p
+        elif v < ymax:  # not equal within the tolerance either
+            plateau = False
+    return {"som": best, "lom": best, "mom": 0.5 * (last + first)}[method]
 
 
 # --- exact means exact: analytic values, no dependence on any sampling parameter -----------
@@ -737,3 +778,108 @@ def test_sum_of_ten_thousand_rules_memory_is_bounded() -> None:
     # Only the terms of a0.37's two neighbours fire, each rule at its degree, onto all 5
     # output terms with the same two strengths: the sum is symmetric about 0.5.
     assert out[0] == pytest.approx(0.5, abs=1e-12)
+
+
+# --- resolution mode: FuzzyLite 6's defuzzifiers -------------------------------------------
+
+
+def _tipper() -> Mamdani:
+    """FuzzyLite's tipper (as in its examples): Gaussian service, trapezoid food, 3 rules."""
+    service = Variable("service", 0.0, 10.0, (
+        Term("poor", "gaussmf", (1.5, 0.0)), Term("good", "gaussmf", (1.5, 5.0)),
+        Term("excellent", "gaussmf", (1.5, 10.0)),
+    ))  # fmt: skip
+    food = Variable("food", 0.0, 10.0, (
+        Term("rancid", "trapmf", (0.0, 0.0, 1.0, 3.0)),
+        Term("delicious", "trapmf", (7.0, 9.0, 10.0, 10.0)),
+    ))  # fmt: skip
+    tip = Variable("tip", 0.0, 30.0, (
+        Term("cheap", "trimf", (0.0, 5.0, 10.0)),
+        Term("average", "trimf", (10.0, 15.0, 20.0)),
+        Term("generous", "trimf", (20.0, 25.0, 30.0)),
+    ))  # fmt: skip
+    rules = (Rule((1, 1), (1,), 1.0, "or"), Rule((2, 0), (2,)), Rule((3, 2), (3,), 1.0, "or"))
+    return Mamdani((service, food), (tip,), rules)
+
+
+@pytest.mark.parametrize(
+    ("method", "expected"),
+    [("mom", 4.95), ("som", 4.95), ("lom", 25.05), ("bisector", 15.0)],
+)
+def test_tipper_resolution_mode_is_fuzzylites(method: str, expected: float) -> None:
+    """service 0, food 9, R = 100: cheap and generous fire fully, average at 0.0039.
+
+    Samples sit at 0.15 + 0.3 k: the peak near 5 is first reached at 4.95 (degree 0.99;
+    5.25 has 0.95), the one near 25 last at 25.05.  FuzzyLite's mean of maximum is the
+    middle of the *first* maximal plateau, 4.95 (not 15 between the two peaks).  Its
+    bisector grows the area from both ends and averages the last two samples taken
+    (14.85 and 15.15 here) weighted by the opposite areas: 15 by symmetry.
+    """
+    fis = dataclasses.replace(_tipper(), defuzz_method=method)
+    assert fis.evaluate([[0.0, 9.0]], resolution=100)[0, 0] == pytest.approx(expected, abs=1e-12)
+
+
+def _fuzzylite_cli_outputs(fis: Mamdani, x: np.ndarray, resolution: int, folder) -> np.ndarray:
+    """Outputs of the C++ ``fuzzylite`` tool (skip if absent) for ``fis`` at ``resolution``."""
+    import shutil
+    import subprocess
+
+    from controller.fll import format_fld, format_fll, parse_fld
+
+    exe = shutil.which("fuzzylite")
+    if exe is None:
+        pytest.skip("the C++ FuzzyLite tool 'fuzzylite' is not on the PATH (Debian: fuzzylite)")
+    (folder / "model.fll").write_text(format_fll(fis, resolution=resolution))
+    (folder / "inputs.fld").write_text(format_fld(fis.input_names, x))
+    command = ["-i", "model.fll", "-of", "fld", "-d", "inputs.fld", "-o", "out.fld"]
+    subprocess.run([exe, *command, "-decimals", "17"], cwd=folder, check=True,
+                   capture_output=True, timeout=300)  # fmt: skip
+    names, values = parse_fld((folder / "out.fld").read_text())
+    return values[:, [names.index(v.name) for v in fis.outputs]]
+
+
+def _assert_same_as_fuzzylite(fis: Mamdani, x: np.ndarray, resolution: int, folder) -> None:
+    ref = _fuzzylite_cli_outputs(fis, x, resolution, folder)
+    got = fis.evaluate(x, resolution=resolution)  # inputs clipped, as the .fll says
+    np.testing.assert_array_equal(np.isnan(got), np.isnan(ref))
+    span = np.array([v.hi - v.lo for v in fis.outputs])
+    err = np.where(np.isnan(ref), 0.0, np.abs(got - ref)) / span
+    assert err.max() <= 1e-9, f"{fis.defuzz_method} R={resolution}: {err.max():.2e} of the range"
+
+
+DEFUZZ_METHODS = ["centroid", "bisector", "mom", "som", "lom"]
+
+
+@pytest.mark.parametrize("method", DEFUZZ_METHODS)
+def test_resolution_mode_equals_the_fuzzylite_tool_on_the_conformance_files(method, tmp_path):
+    root = shared_dir()
+    if root is None:
+        pytest.skip("no conformance data (set FUZZYTRACK_SHARED or place ../shared)")
+    from controller.fis import read_fis
+
+    files = sorted((root / "conformance").glob("*.fis"))
+    assert files
+    for path in files:
+        fis = dataclasses.replace(read_fis(path), defuzz_method=method)
+        names, values = read_fld(path.with_suffix(".fld"))
+        x = values[::4][:, [names.index(n) for n in fis.input_names]]
+        for resolution in (100, 1001):
+            _assert_same_as_fuzzylite(fis, x, resolution, tmp_path)
+
+
+@pytest.mark.parametrize("method", DEFUZZ_METHODS)
+@pytest.mark.parametrize("agg", ["max", "sum", "probor"])
+def test_resolution_mode_equals_the_fuzzylite_tool_on_smooth_outputs(method, agg, tmp_path):
+    """Gaussian, bell and sigmoid outputs: at R = 20000 neighbouring samples near a peak
+    differ by less than FuzzyLite's tolerance 1e-6, where its scans stop early."""
+    y = Variable("y", -3.0, 7.0, (
+        Term("a", "gaussmf", (1.2, -1.0)), Term("b", "gbellmf", (1.0, 1.5, 2.5)),
+        Term("c", "sigmf", (3.0, 5.0)), Term("d", "trimf", (0.0, 3.0, 5.0)),
+    ))  # fmt: skip
+    rules = (Rule((1, 1), (1,)), Rule((2, 2), (2,), 0.7, "or"), Rule((3, 0), (3,)),
+             Rule((0, 2), (4,), 0.5), Rule((2, 1), (1,), 0.9))  # fmt: skip
+    x = sample_inputs(60, 11)
+    for imp in ("min", "prod"):
+        fis = Mamdani((X1, X2), (y,), rules, imp_method=imp, agg_method=agg, defuzz_method=method)
+        for resolution in (37, 20000):
+            _assert_same_as_fuzzylite(fis, x, resolution, tmp_path)
