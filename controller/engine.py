@@ -567,7 +567,8 @@ class _ExactPlan:
 
     ``K`` is the most units any static interval holds (``slot_*`` are padded with
     zero lines), ``C`` the number of per-row candidate breakpoints and ``M`` the
-    number of segments.
+    number of segments.  Past :data:`PLAN_BLOCK` entries the ``(K, M)`` layout is
+    replaced by per-interval lines (``interval_slots``), evaluated in bounded blocks.
     """
 
     n_knots: int
@@ -591,6 +592,10 @@ class _ExactPlan:
     slot_ym: Array  # (K, M)
     slot_sl: Array  # (K, M)
     seg_xc: Array  # (M,) centre of the static interval of each segment
+    # When K x M would exceed PLAN_BLOCK (e.g. 10,000 rules under sum aggregation), the
+    # slot_* arrays are empty and each static interval keeps its own lines instead:
+    # (first segment, number of segments, units, ym, sl).
+    interval_slots: tuple[tuple[int, int, NDArray[np.intp], Array, Array], ...] | None = None
 
 
 def _line_on(xs: list[float], ys: list[float], negated: bool, x0: float, x1: float):
@@ -687,6 +692,9 @@ def _exact_plan(
         per_interval.append((cl, cp))
         slots.append([(k, ym, sl) for k, ym, sl, _, _, _ in centred])
 
+    def arr(rows, i, dtype=float):
+        return np.array([r[i] for r in rows], dtype=dtype)
+
     n_level = len(level)
     # Knot array layout: each interval's left end, then its candidates (sorted per row).
     static_pos, by_count = [], {}
@@ -706,20 +714,22 @@ def _exact_plan(
 
     k_max = max((len(s) for s in slots), default=0)
     m = n_knots - 1
-    slot_unit = np.zeros((k_max, m), dtype=np.intp)
-    slot_ym = np.zeros((k_max, m))
-    slot_sl = np.zeros((k_max, m))
+    dense = k_max * m <= PLAN_BLOCK
+    slot_unit = np.zeros((k_max if dense else 0, m), dtype=np.intp)
+    slot_ym = np.zeros(slot_unit.shape)
+    slot_sl = np.zeros(slot_unit.shape)
+    interval_slots = []
     col = 0
     for (cl, cp), s in zip(per_interval, slots, strict=True):
         width = len(cl) + len(cp) + 1
-        for j, (k, ym, sl) in enumerate(s):
-            slot_unit[j, col : col + width] = k
-            slot_ym[j, col : col + width] = ym
-            slot_sl[j, col : col + width] = sl
+        if dense:
+            for j, (k, ym, sl) in enumerate(s):
+                slot_unit[j, col : col + width] = k
+                slot_ym[j, col : col + width] = ym
+                slot_sl[j, col : col + width] = sl
+        elif s:
+            interval_slots.append((col, width, arr(s, 0, np.intp), arr(s, 1), arr(s, 2)))
         col += width
-
-    def arr(rows, i, dtype=float):
-        return np.array([r[i] for r in rows], dtype=dtype)
 
     return _ExactPlan(
         n_knots=n_knots,
@@ -746,6 +756,7 @@ def _exact_plan(
         slot_ym=slot_ym,
         slot_sl=slot_sl,
         seg_xc=np.array(seg_xc, dtype=float),
+        interval_slots=None if dense else tuple(interval_slots),
     )
 
 
@@ -796,6 +807,8 @@ def _planned_segments(
     t = xm - plan.seg_xc
     t1, t3 = t - qw, t + qw  # quarter points, relative to the interval centre
     f1 = f3 = None
+    if plan.interval_slots is not None:
+        f1, f3 = _interval_aggregate(plan, alpha, t1, t3, imp_method, agg_method)
     for j in range(plan.slot_unit.shape[0]):
         a = alpha[:, plan.slot_unit[j]]
         ym, sl = plan.slot_ym[j], plan.slot_sl[j]
@@ -818,6 +831,32 @@ def _planned_segments(
     return Segments(xm=xm, w=w, fm=0.5 * (f1 + f3), s=s)
 
 
+def _interval_aggregate(
+    plan: _ExactPlan, alpha: Array, t1: Array, t3: Array, imp_method: str, agg_method: str
+) -> tuple[Array, Array]:
+    """The aggregate at the quarter points ``t1``, ``t3`` ``(N, M)`` from the plan's
+    per-interval lines, in blocks of at most :data:`SAMPLE_BLOCK` values (memory bound)."""
+    f1, f3 = np.zeros_like(t1), np.zeros_like(t3)
+    n = alpha.shape[0]
+    for col, width, unit, ym, sl in plan.interval_slots:
+        cols = slice(col, col + width)
+        step = max(1, SAMPLE_BLOCK // max(n * width, 1))
+        for k in range(0, unit.size, step):
+            part = slice(k, k + step)
+            a = alpha[:, unit[part]].T[:, :, None]  # (units, N, 1)
+            ym_k, sl_k = ym[part, None, None], sl[part, None, None]
+            for f, t in ((f1, t1), (f3, t3)):
+                line = ym_k + sl_k * t[None, :, cols]
+                p = np.minimum(line, a) if imp_method == "min" else line * a
+                if agg_method == "max":
+                    f[:, cols] = np.maximum(f[:, cols], p.max(axis=0))
+                else:
+                    f[:, cols] += p.sum(axis=0)
+    return f1, f3
+
+
+#: Entries (units x segments) of a dense exact plan; larger plans keep lines per interval.
+PLAN_BLOCK = 1 << 22
 #: Rows per block of the planned path: small blocks stay in the CPU cache.
 _EXACT_BLOCK = 256
 _TINY = float(np.finfo(float).tiny)
