@@ -8,15 +8,19 @@ over ``N`` inference results:
   ``w``, right-limit values ``f0`` at ``x0`` and slopes ``s`` (all ``(N, M)``).
   Integrals are closed-form: no sampling of the output universe.
 * **sampled**: values ``y`` (``(N, R)``) at ``R`` midpoints ``x`` of a uniform
-  grid, as FuzzyLite samples (its ``resolution``).  Sums run left to right in
-  the order FuzzyLite adds them, so results match FuzzyLite's to the last bits.
+  grid.  The ``*_sampled`` functions approximate the exact definitions (the
+  quadrature of shapes that cannot be integrated exactly); the ``*_fuzzylite``
+  functions are FuzzyLite 6's algorithms, tolerance of 1e-6 included, for the
+  ``resolution`` mode.  Sums run left to right in the order FuzzyLite adds them,
+  so results match FuzzyLite's to the last bits.
 
 Each function returns ``(value, area)`` with shapes ``(N,)``; ``area == 0``
 means nothing fired, and the caller decides what to return then.
 
-The mean of maximum is FuzzyLite's: the midpoint of the smallest and largest
-maximisers (MATLAB's ``mom`` averages all maximisers; the two differ only when
-the maximum is reached on disjoint pieces).
+The exact (and quadrature) mean of maximum is the midpoint of the smallest and
+largest maximisers (MATLAB's ``mom`` averages all maximisers); FuzzyLite's is the
+middle of the first maximal plateau.  The three differ only when the maximum is
+reached on disjoint pieces.
 """
 
 from __future__ import annotations
@@ -157,7 +161,7 @@ def lom_exact(seg: Segments) -> tuple[Array, Array]:
 
 
 def mom_exact(seg: Segments) -> tuple[Array, Array]:
-    """Midpoint of the smallest and largest maximisers (FuzzyLite's mean of maximum)."""
+    """Midpoint of the smallest and largest maximisers (not FuzzyLite's first plateau)."""
     small, large, area = _maxima_exact(seg)
     return (small + large) / 2.0, area
 

@@ -24,10 +24,30 @@ Defuzzification modes
     ``quadrature_points`` midpoints of the range (error O(h^2), h = range /
     quadrature_points).
 ``resolution=R``
-    FuzzyLite's scheme: ``R`` midpoints of the range, summed left to right, and,
-    as FuzzyLite's rule block does, rules whose firing strength is below
-    FuzzyLite's machine epsilon (:data:`FUZZYLITE_EPSILON` = 1e-6) are not
-    activated; results then match FuzzyLite's to rounding.
+    FuzzyLite 6's scheme: ``R`` midpoints of the range, and, as FuzzyLite's rule
+    block does, rules whose firing strength is below FuzzyLite's machine epsilon
+    (:data:`FUZZYLITE_EPSILON` = 1e-6) are not activated.  Each defuzzifier runs
+    FuzzyLite's own algorithm on the samples, comparisons within 1e-6 included
+    (see :mod:`controller.defuzz`): the centroid sums left to right; the bisector
+    grows the area from both ends and averages the last two samples taken; the
+    mean of maximum is the middle of the *first* maximal plateau (exact mode takes
+    the middle of the smallest and largest maximisers: the two differ when the
+    maximum is reached on disjoint pieces).  Results match the C++ ``fuzzylite``
+    tool's to rounding.  ``R`` (and ``quadrature_points``) is at most
+    :data:`MAX_RESOLUTION` = 1e6; rows are sampled in blocks of at most
+    :data:`SAMPLE_BLOCK` values, so memory stays bounded.
+
+Numerical range
+---------------
+Universes so large that ``x * x`` overflows (``[-1e308, 1e308]``) or so small that
+slopes do (``[0, 1e-310]``) are defuzzified in units of a power of two
+(:func:`geometry_exponent`): an exact rescaling, so no overflow and the same result
+as with an unbounded exponent.  A consequent set that could never be defuzzified
+(no area inside the output range, or zero at every default quadrature point, such
+as a gaussmf with sigma 1e-200) is refused when the system is built
+(:class:`~controller.errors.FisError`); a row where rules fired but the sampled set
+has no area (a set narrower than the ``resolution`` step) raises
+:class:`~controller.errors.InputError`.  NaN therefore always means "no rule fired".
 
 Inputs outside a variable's range
 ---------------------------------
@@ -136,7 +156,8 @@ class Mamdani:
     Raises
     ------
     FisError
-        If an operator is unknown or a rule does not fit the variables.
+        If an operator is unknown, a rule does not fit the variables, or a rule
+        concludes a set that could never be defuzzified (no area in the range).
     """
 
     inputs: tuple[Variable, ...]
@@ -214,16 +235,24 @@ class Mamdani:
         x : array_like, shape (N, n_inputs)
             Input rows, in the units of the input universes.
         resolution : int, optional
-            Sample each output universe at this many midpoints, as FuzzyLite does.
+            Sample each output universe at this many midpoints (at most
+            :data:`MAX_RESOLUTION`) and defuzzify with FuzzyLite 6's algorithms.
             Default: exact (see the module docstring).
         quadrature_points : int
-            Midpoints used for outputs that cannot be integrated exactly.
+            Midpoints used for outputs that cannot be integrated exactly (at most
+            :data:`MAX_RESOLUTION`).
         out_of_range : {"clip", "extrapolate", "error"}
             Policy for inputs outside their range.
 
         Returns
         -------
         ndarray, shape (N, n_outputs)
+
+        Raises
+        ------
+        InputError
+            Bad inputs or sampling parameters, or rules fired on a set that has no
+            area at the samples (never a silent NaN).
         """
         return self.infer(
             x,
