@@ -619,19 +619,27 @@ def test_outputs_inside_range_for_random_systems(fis: Mamdani, data) -> None:
     for kwargs in ({}, {"resolution": 64}, {"out_of_range": "extrapolate"}):
         with warnings.catch_warnings():
             warnings.simplefilter("error")
-            inf = fis.infer(x, **kwargs)
+            try:
+                inf = fis.infer(x, **kwargs)
+            except InputError as exc:  # a fired set narrower than the 64 samples' step
+                assert "resolution 64" in str(exc) and "no area" in str(exc), exc
+                continue
         for o, var in enumerate(fis.outputs):
             out = inf.output[:, o]
             ok = np.isnan(out) | ((out >= var.lo) & (out <= var.hi))
             assert ok.all(), (kwargs, out, var)
-            # NaN exactly where the aggregate has no area.
+            # NaN exactly where the aggregate has no area, which is where nothing fired.
             np.testing.assert_array_equal(np.isnan(out), ~(inf.area[:, o] > 0))
+            np.testing.assert_array_equal(np.isnan(out), ~inf.fired[:, o])
     # Firing follows MATLAB's formulas; the sampled centroid is their midpoint rule.
     firing = ref_firing(fis, clip_inputs(fis, x))
     np.testing.assert_allclose(fis.infer(x).firing, firing, atol=1e-12)
     if fis.defuzz_method == "centroid":
         firing = np.where(firing < FUZZYLITE_EPSILON, 0.0, firing)
-        got = fis.evaluate(x, resolution=64)
+        try:
+            got = fis.evaluate(x, resolution=64)
+        except InputError:  # checked above
+            return
         for o, var in enumerate(fis.outputs):
             grid = midpoints(var.lo, var.hi, 64)
             expected = ref_defuzz("centroid", grid, ref_aggregate(fis, o, firing, grid))
