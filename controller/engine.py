@@ -292,10 +292,17 @@ class Mamdani:
         for o in range(len(self.outputs)):
             units, alpha = self._units(o, firing)
             fired[:, o] = (alpha > 0).any(axis=1) if alpha.size else False
-            value, area = self._defuzzify(o, units, alpha, resolution, quadrature_points)
-            no_output = ~(area > 0) | ~np.isfinite(value)
+            value, area, positive = self._defuzzify(o, units, alpha, resolution, quadrature_points)
+            no_output = ~positive | ~np.isfinite(value)
             var = self.outputs[o]
-            _check_fired_rows(var, fired[:, o] & no_output, resolution, quadrature_points)
+            sampling = (
+                f"resolution {resolution}"
+                if resolution is not None
+                else "exact integration"
+                if self.is_exact(o)
+                else f"{quadrature_points} quadrature points"
+            )
+            _check_fired_rows(var, fired[:, o] & no_output, sampling)
             # A defuzzified value lies in the range; clipping only removes rounding
             # (an endpoint computed as xm + w/2 can land one ulp outside).
             value = np.minimum(np.maximum(value, var.lo), var.hi)
@@ -460,7 +467,9 @@ class Mamdani:
         alpha: Array,
         resolution: int | None,
         quadrature_points: int,
-    ) -> tuple[Array, Array]:
+    ) -> tuple[Array, Array, NDArray[np.bool_]]:
+        """Defuzzified values, areas and ``area > 0`` (decided before rescaling to the
+        output's units, where a tiny range's area can underflow), each ``(N,)``."""
         var = self.outputs[o]
         defuzzifier = DEFUZZIFIERS[self.defuzz_method]
         e = self._exponents[o]
@@ -469,7 +478,9 @@ class Mamdani:
             value, area = _planned_defuzzify(
                 plan, alpha, self.imp_method, self.agg_method, defuzzifier.exact
             )
-            return (np.ldexp(value, e), np.ldexp(area, e)) if e else (value, area)
+            if e == 0:
+                return value, area, area > 0
+            return np.ldexp(value, e), np.ldexp(area, e), area > 0
         points = resolution if resolution is not None else quadrature_points
         lo, hi = math.ldexp(var.lo, -e), math.ldexp(var.hi, -e)
         dx = (hi - lo) / points
@@ -487,7 +498,7 @@ class Mamdani:
                 value[rows], area[rows] = defuzzifier.sampled(grid, y)
             else:
                 value[rows], area[rows] = defuzzifier.resolution(grid, y, lo, hi)
-        return np.ldexp(value, e), np.ldexp(area * dx, e)
+        return np.ldexp(value, e), np.ldexp(area * dx, e), area > 0
 
 
 def geometry_exponent(lo: float, hi: float) -> int:
@@ -523,8 +534,7 @@ def _check_output_term(var: Variable, term: int, negated: bool) -> None:
     if t.is_piecewise_linear:
         e = geometry_exponent(var.lo, var.hi)
         lo, hi = math.ldexp(var.lo, -e), math.ldexp(var.hi, -e)
-        xs, ys = t.knots()
-        xs = [math.ldexp(x, -e) for x in xs]
+        xs, ys = _scaled_knots(*t.knots(), var.lo, var.hi, e)
         cuts = sorted({lo, hi} | {x for x in xs if lo < x < hi})
         if not any(max(_line_on(xs, ys, negated, a, b)) > 0.0 for a, b in pairwise(cuts)):
             raise FisError(
@@ -547,25 +557,19 @@ def _check_output_term(var: Variable, term: int, negated: bool) -> None:
         )
 
 
-def _check_fired_rows(
-    var: Variable, bad: NDArray[np.bool_], resolution: int | None, quadrature_points: int
-) -> None:
+def _check_fired_rows(var: Variable, bad: NDArray[np.bool_], sampling: str) -> None:
     """Raise for the first row where rules fired but the output came out undefined.
 
     NaN means "no rule fired"; an output set that fired but has no area at the
     samples (a set narrower than the sampling step) must not pass for that.
+    ``sampling`` names the integration (``"resolution 200"``) for the message.
     """
     if not bad.any():
         return
     row = int(np.argmax(bad))
-    sampling = (
-        f"resolution {resolution}"
-        if resolution is not None
-        else f"{quadrature_points} quadrature points"
-    )
     raise InputError(
         f"output {var.name!r}, row {row}: rules fired but the aggregated set has no area "
-        f"at the {sampling} of the range [{var.lo:g}, {var.hi:g}] (an output term is "
+        f"by {sampling} over the range [{var.lo:g}, {var.hi:g}] (an output term is "
         "narrower than the sampling step): raise the resolution or widen the term"
     )
 
@@ -645,6 +649,36 @@ def _line_on(xs: list[float], ys: list[float], negated: bool, x0: float, x1: flo
     return y0, y1
 
 
+def _scaled_knots(
+    xs: list[float], ys: list[float], lo: float, hi: float, exponent: int
+) -> tuple[list[float], list[float]]:
+    """Knots ``(xs, ys)`` of a piecewise-linear term in units of ``2**exponent``.
+
+    With ``exponent`` 0 the knots are returned as they are.  Otherwise the term is
+    first restricted to ``[lo, hi]`` (its knots inside, and its one-sided values at
+    ``lo`` and ``hi``): knots far outside a tiny range would overflow when scaled.
+    """
+    if exponent == 0:
+        return xs, ys
+    inside = [(x, y) for x, y in zip(xs, ys, strict=True) if lo < x < hi]
+    xr = [lo, *(x for x, _ in inside), hi]
+    yr = [_one_sided(xs, ys, lo, True), *(y for _, y in inside), _one_sided(xs, ys, hi, False)]
+    return [math.ldexp(x, -exponent) for x in xr], yr
+
+
+def _one_sided(xs: list[float], ys: list[float], p: float, right: bool) -> float:
+    """Value of the piecewise-linear ``(xs, ys)`` just right (or left) of ``p`` (0 outside)."""
+    for k in range(len(xs) - 1):
+        a, b = xs[k], xs[k + 1]
+        if a < b and (a <= p < b if right else a < p <= b):
+            if math.isfinite(b - a) and math.isfinite(p - a):
+                t = (p - a) / (b - a)
+            else:  # a ramp wider than the largest float: halve every term
+                t = (0.5 * p - 0.5 * a) / (0.5 * b - 0.5 * a)
+            return ys[k] + (ys[k + 1] - ys[k]) * t
+    return 0.0
+
+
 def _centred(x0: float, x1: float, y0: float, y1: float) -> tuple[float, float, float]:
     """``(ym, sl, xc)`` of the line through ``(x0, y0)`` and ``(x1, y1)``."""
     return 0.5 * (y0 + y1), (y1 - y0) / (x1 - x0), 0.5 * (x0 + x1)
@@ -658,8 +692,8 @@ def _exact_plan(
     lo, hi = math.ldexp(var.lo, -exponent), math.ldexp(var.hi, -exponent)
     shapes = []
     for u in units:
-        xs, ys = var.terms[u.term].knots()
-        shapes.append(([math.ldexp(x, -exponent) for x in xs], ys, u.negated))
+        xs, ys = _scaled_knots(*var.terms[u.term].knots(), var.lo, var.hi, exponent)
+        shapes.append((xs, ys, u.negated))
     static = {lo, hi} | {x for xs, _, _ in shapes for x in xs if lo < x < hi}
     knots = sorted(static)
 

@@ -891,3 +891,21 @@ def test_resolution_mode_equals_the_fuzzylite_tool_on_smooth_outputs(method, agg
         fis = Mamdani((X1, X2), (y,), rules, imp_method=imp, agg_method=agg, defuzz_method=method)
         for resolution in (37, 20000):
             _assert_same_as_fuzzylite(fis, x, resolution, tmp_path)
+
+
+@pytest.mark.parametrize("hi", [5e-324, 1e-310])
+@pytest.mark.parametrize("resolution", [None, 200])
+def test_subnormal_output_range_with_ordinary_terms(hi, resolution) -> None:
+    """Terms up to 30 on an output range [0, 5e-324]: rescaling the range must not
+    overflow the far knots (it raised OverflowError); the output lies in the range."""
+    x = Variable("x", 0.0, 2.0, (Term("A", "trimf", (0.0, 1.0, 2.0)),))
+    y = Variable("y", 0.0, hi, (
+        Term("ramp", "trimf", (0.0, 0.5, 1.0)), Term("top", "trapmf", (-30.0, -1.0, 10.0, 30.0)),
+    ))  # fmt: skip
+    fis = Mamdani((x,), (y,), (Rule((1,), (1,)), Rule((1,), (2,), 0.5)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = fis.evaluate([[1.0], [0.4]], resolution=resolution)[:, 0]
+    assert np.all((out >= 0.0) & (out <= hi)), out
+    # The flat top fills the range: its centroid is the middle of the range.
+    assert out[0] == pytest.approx(hi / 2, abs=hi / 4 + 5e-324)
