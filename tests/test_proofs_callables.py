@@ -143,3 +143,15 @@ def test_public_functions_are_documented():
         doc = inspect.getdoc(f)
         assert doc and len(doc.splitlines()) >= 3, f.__name__
         assert "Parameters" in doc, f.__name__
+
+
+@pytest.mark.parametrize("disturbance", ["box", "disc"])
+def test_required_gain_at_an_underflowing_phi_is_its_limit(disturbance):
+    # phi**2 underflows to 0 for |phi| < 1e-154 rad: the value must be the phi -> 0
+    # limit (-inf at d = 1 m, outside the band |d - d_s| <= b nu_T / nu_R), not 0/0.
+    args = dict(lam=1.0, d_s=2.0, nu_R=1.0, nu_T=0.05, b=1.0, disturbance=disturbance)
+    at_zero = F.corrected_k_required(1.0, 0.0, **args)
+    assert at_zero == -np.inf
+    for phi in (2.2e-313, -1e-200, 1e-160):
+        with np.errstate(over="ignore"):
+            assert F.corrected_k_required(1.0, phi, **args) == at_zero
