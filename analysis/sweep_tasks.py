@@ -145,16 +145,18 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
     dict
         ``lambda``; ``k_min``, ``k_max`` [1/s], ``k_positive_everywhere``,
         ``sector_violation_fraction`` (area where ``k <= 0``); for
-        ``paper_condition`` and ``corrected_condition``: ``fraction``,
-        ``fraction_in_scope``, ``holds_everywhere``, ``n_failing_boxes``; and
-        the corrected statement's ``annulus`` (:func:`analysis.gain_bounds.sampled_annulus`:
-        ``found``, ``c_in``, ``c_max``, ``phi_bound`` [rad], ``d_bound`` [m]).
+        ``paper_condition`` and ``corrected_condition``: ``applies`` and
+        ``reason`` (false, and why, for ``nu_T >= nu_R``: :mod:`analysis.speeds`),
+        ``fraction``, ``fraction_in_scope``, ``holds_everywhere``,
+        ``n_failing_boxes``; and the corrected statement's ``annulus``
+        (:func:`analysis.gain_bounds.sampled_annulus`: ``found``, ``c_in``,
+        ``c_max``, ``phi_bound`` [rad], ``d_bound`` [m], ``reason``).
         Non-finite numbers are the strings ``"inf"``, ``"-inf"``, ``"nan"``.
 
     Raises
     ------
     ConfigError
-        ``nu_T >= nu_R`` or ``lambda <= 0`` (:func:`analysis.gain_bounds.check_speeds`).
+        ``lambda <= 0`` (:func:`analysis.gain_bounds.check_speeds`).
     """
     from analysis.gain_bounds import (
         check_speeds,
@@ -177,7 +179,8 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
     def condition(c) -> dict[str, Any]:
         full = c.as_dict()
         return {
-            key: full[key] for key in ("fraction", "fraction_in_scope", "holds_everywhere")
+            key: full[key]
+            for key in ("applies", "reason", "fraction", "fraction_in_scope", "holds_everywhere")
         } | {"n_failing_boxes": len(full["failing_boxes"])}
 
     annulus = sampled_annulus(corrected, p.d_s, p.b, p.nu_R, p.nu_T, lam)
@@ -228,7 +231,8 @@ def region_point(task: RegionTask, config: Config, lam: float | None, seed: int)
     Returns
     -------
     dict
-        ``tier``, ``tier_label``, ``is_proof``, ``lambda``, ``lambda_choice``;
+        ``tier``, ``tier_label``, ``is_proof``, ``applies`` and ``reason`` (false,
+        and why, for ``nu_T >= nu_R``: :mod:`analysis.speeds`), ``lambda``, ``lambda_choice``;
         ``roa_level`` (``c*``) and ``ultimate_bound`` (``b*``), None when no annulus
         of decrease exists; ``distance_band`` [m] and ``phi_band`` [rad] (the
         guaranteed ``|d - d_s|`` and ``|phi|`` at ``b*``), ``roa_distance`` [m] and
@@ -276,6 +280,8 @@ def region_point(task: RegionTask, config: Config, lam: float | None, seed: int)
             "tier": full["tier"],
             "tier_label": full["tier_label"],
             "is_proof": full["is_proof"],
+            "applies": full["applies"],
+            "reason": full["reason"],
             "lambda": lam,
             "lambda_choice": choice,
             "roa_level": full["roa_level"],

@@ -24,10 +24,30 @@ Defuzzification modes
     ``quadrature_points`` midpoints of the range (error O(h^2), h = range /
     quadrature_points).
 ``resolution=R``
-    FuzzyLite's scheme: ``R`` midpoints of the range, summed left to right, and,
-    as FuzzyLite's rule block does, rules whose firing strength is below
-    FuzzyLite's machine epsilon (:data:`FUZZYLITE_EPSILON` = 1e-6) are not
-    activated; results then match FuzzyLite's to rounding.
+    FuzzyLite 6's scheme: ``R`` midpoints of the range, and, as FuzzyLite's rule
+    block does, rules whose firing strength is below FuzzyLite's machine epsilon
+    (:data:`FUZZYLITE_EPSILON` = 1e-6) are not activated.  Each defuzzifier runs
+    FuzzyLite's own algorithm on the samples, comparisons within 1e-6 included
+    (see :mod:`controller.defuzz`): the centroid sums left to right; the bisector
+    grows the area from both ends and averages the last two samples taken; the
+    mean of maximum is the middle of the *first* maximal plateau (exact mode takes
+    the middle of the smallest and largest maximisers: the two differ when the
+    maximum is reached on disjoint pieces).  Results match the C++ ``fuzzylite``
+    tool's to rounding.  ``R`` (and ``quadrature_points``) is at most
+    :data:`MAX_RESOLUTION` = 1e6; rows are sampled in blocks of at most
+    :data:`SAMPLE_BLOCK` values, so memory stays bounded.
+
+Numerical range
+---------------
+Universes so large that ``x * x`` overflows (``[-1e308, 1e308]``) or so small that
+slopes do (``[0, 1e-310]``) are defuzzified in units of a power of two
+(:func:`geometry_exponent`): an exact rescaling, so no overflow and the same result
+as with an unbounded exponent.  A consequent set that could never be defuzzified
+(no area inside the output range, or zero at every default quadrature point, such
+as a gaussmf with sigma 1e-200) is refused when the system is built
+(:class:`~controller.errors.FisError`); a row where rules fired but the sampled set
+has no area (a set narrower than the ``resolution`` step) raises
+:class:`~controller.errors.InputError`.  NaN therefore always means "no rule fired".
 
 Inputs outside a variable's range
 ---------------------------------
@@ -75,6 +95,11 @@ OUT_OF_RANGE_POLICIES = ("clip", "extrapolate", "error")
 FUZZYLITE_EPSILON = 1e-6
 #: Default number of midpoints for shapes that cannot be integrated exactly.
 DEFAULT_QUADRATURE_POINTS = 4096
+#: Largest ``resolution`` (and ``quadrature_points``): midpoints per output range.
+MAX_RESOLUTION = 1_000_000
+#: Samples (rows x midpoints) evaluated at once by the sampled path: rows go in blocks of
+#: at most this many samples, so memory stays bounded (a few arrays of 8 MiB).
+SAMPLE_BLOCK = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -131,7 +156,8 @@ class Mamdani:
     Raises
     ------
     FisError
-        If an operator is unknown or a rule does not fit the variables.
+        If an operator is unknown, a rule does not fit the variables, or a rule
+        concludes a set that could never be defuzzified (no area in the range).
     """
 
     inputs: tuple[Variable, ...]
@@ -174,6 +200,9 @@ class Mamdani:
                 f"{len(self.defaults)} default values given for {len(self.outputs)} outputs"
             )
         check_rules(self.rules, self.inputs, self.outputs)
+        for o, var in enumerate(self.outputs):
+            for unit in self._unit_layout[o]:
+                _check_output_term(var, unit.term, unit.negated)
 
     # --- public API ------------------------------------------------------------------
 
@@ -206,16 +235,24 @@ class Mamdani:
         x : array_like, shape (N, n_inputs)
             Input rows, in the units of the input universes.
         resolution : int, optional
-            Sample each output universe at this many midpoints, as FuzzyLite does.
+            Sample each output universe at this many midpoints (at most
+            :data:`MAX_RESOLUTION`) and defuzzify with FuzzyLite 6's algorithms.
             Default: exact (see the module docstring).
         quadrature_points : int
-            Midpoints used for outputs that cannot be integrated exactly.
+            Midpoints used for outputs that cannot be integrated exactly (at most
+            :data:`MAX_RESOLUTION`).
         out_of_range : {"clip", "extrapolate", "error"}
             Policy for inputs outside their range.
 
         Returns
         -------
         ndarray, shape (N, n_outputs)
+
+        Raises
+        ------
+        InputError
+            Bad inputs or sampling parameters, or rules fired on a set that has no
+            area at the samples (never a silent NaN).
         """
         return self.infer(
             x,
@@ -240,6 +277,11 @@ class Mamdani:
         for name, value in (("resolution", resolution), ("quadrature_points", quadrature_points)):
             if value is not None and (not isinstance(value, int | np.integer) or value < 1):
                 raise InputError(f"{name} must be a positive integer, got {value!r}")
+            if value is not None and value > MAX_RESOLUTION:
+                raise InputError(
+                    f"{name} must be at most {MAX_RESOLUTION} midpoints per output range, "
+                    f"got {value}"
+                )
         firing = self.firing(xs)
         if resolution is not None:
             firing = np.where(firing < FUZZYLITE_EPSILON, 0.0, firing)
@@ -250,11 +292,19 @@ class Mamdani:
         for o in range(len(self.outputs)):
             units, alpha = self._units(o, firing)
             fired[:, o] = (alpha > 0).any(axis=1) if alpha.size else False
-            value, area = self._defuzzify(o, units, alpha, resolution, quadrature_points)
-            no_output = ~(area > 0) | ~np.isfinite(value)
+            value, area, positive = self._defuzzify(o, units, alpha, resolution, quadrature_points)
+            no_output = ~positive | ~np.isfinite(value)
+            var = self.outputs[o]
+            sampling = (
+                f"resolution {resolution}"
+                if resolution is not None
+                else "exact integration"
+                if self.is_exact(o)
+                else f"{quadrature_points} quadrature points"
+            )
+            _check_fired_rows(var, fired[:, o] & no_output, sampling)
             # A defuzzified value lies in the range; clipping only removes rounding
             # (an endpoint computed as xm + w/2 can land one ulp outside).
-            var = self.outputs[o]
             value = np.minimum(np.maximum(value, var.lo), var.hi)
             outputs[:, o] = np.where(no_output, self.defaults[o], value)
             areas[:, o] = area
@@ -300,11 +350,22 @@ class Mamdani:
         """The static layout of the exact aggregate of each output (None if not exact)."""
         no_firing = np.zeros((1, len(self.rules)))
         return tuple(
-            _exact_plan(var, self._units(o, no_firing)[0], self.imp_method, self.agg_method)
+            _exact_plan(
+                var,
+                self._units(o, no_firing)[0],
+                self.imp_method,
+                self.agg_method,
+                self._exponents[o],
+            )
             if self.is_exact(o)
             else None
             for o, var in enumerate(self.outputs)
         )
+
+    @cached_property
+    def _exponents(self) -> tuple[int, ...]:
+        """:func:`geometry_exponent` of each output universe."""
+        return tuple(geometry_exponent(v.lo, v.hi) for v in self.outputs)
 
     # --- internals ---------------------------------------------------------------------
 
@@ -406,21 +467,111 @@ class Mamdani:
         alpha: Array,
         resolution: int | None,
         quadrature_points: int,
-    ) -> tuple[Array, Array]:
+    ) -> tuple[Array, Array, NDArray[np.bool_]]:
+        """Defuzzified values, areas and ``area > 0`` (decided before rescaling to the
+        output's units, where a tiny range's area can underflow), each ``(N,)``."""
         var = self.outputs[o]
         defuzzifier = DEFUZZIFIERS[self.defuzz_method]
-        n = alpha.shape[0]
+        e = self._exponents[o]
         if resolution is None and self.is_exact(o):
             plan = self._exact_plans[o]
-            return _planned_defuzzify(
+            value, area = _planned_defuzzify(
                 plan, alpha, self.imp_method, self.agg_method, defuzzifier.exact
             )
+            if e == 0:
+                return value, area, area > 0
+            return np.ldexp(value, e), np.ldexp(area, e), area > 0
         points = resolution if resolution is not None else quadrature_points
-        dx = (var.hi - var.lo) / points
-        grid = var.lo + (np.arange(points) + 0.5) * dx
-        y = self._aggregate(o, units, np.broadcast_to(grid, (n, points)), alpha)
-        value, area = defuzzifier.sampled(grid, y)
-        return value, area * dx
+        lo, hi = math.ldexp(var.lo, -e), math.ldexp(var.hi, -e)
+        dx = (hi - lo) / points
+        grid = lo + (np.arange(points) + 0.5) * dx  # in units of 2**e
+        x = np.ldexp(grid, e) if e else grid
+        n = alpha.shape[0]
+        value, area = np.empty(n), np.empty(n)
+        step = max(1, SAMPLE_BLOCK // points)
+        for start in range(0, n, step):
+            rows = slice(start, start + step)
+            y = self._aggregate(
+                o, units, np.broadcast_to(x, (alpha[rows].shape[0], points)), alpha[rows]
+            )
+            if resolution is None:
+                value[rows], area[rows] = defuzzifier.sampled(grid, y)
+            else:
+                value[rows], area[rows] = defuzzifier.resolution(grid, y, lo, hi)
+        return np.ldexp(value, e), np.ldexp(area * dx, e), area > 0
+
+
+def geometry_exponent(lo: float, hi: float) -> int:
+    """Power of two ``e`` in which to defuzzify the universe ``[lo, hi]``.
+
+    Defuzzification works on abscissae divided by ``2**e``, then multiplies the
+    result by ``2**e``: exact in binary floating point, so the result is the one
+    an unbounded exponent range would give.  ``e`` is 0 (no change at all) for
+    ordinary universes, and brings the larger end to ``[0.5, 1)`` when the
+    universe is so large that ``x * x`` may overflow (1e308) or so small that
+    slopes may overflow (1e-300).
+    """
+    big = max(abs(lo), abs(hi))
+    if _SAFE_LOW <= hi - lo and big <= _SAFE_HIGH:
+        return 0
+    return math.frexp(big)[1]
+
+
+_SAFE_LOW, _SAFE_HIGH = 2.0**-400, 2.0**400
+
+
+def _check_output_term(var: Variable, term: int, negated: bool) -> None:
+    """Raise :class:`FisError` if a consequent set of ``var`` could never be defuzzified.
+
+    A piecewise-linear set must have area inside the range (not a zero-width
+    triangle, not outside the range); any other shape must be non-zero at some
+    of the default quadrature points (a gaussmf with sigma 1e-200 is not).
+    """
+    t = var.terms[term]
+    what = f"output {var.name!r}: term {t.name!r} ({t.shape} {list(t.params)})"
+    if negated:
+        what += " negated"
+    if t.is_piecewise_linear:
+        e = geometry_exponent(var.lo, var.hi)
+        lo, hi = math.ldexp(var.lo, -e), math.ldexp(var.hi, -e)
+        xs, ys = _scaled_knots(*t.knots(), var.lo, var.hi, e)
+        cuts = sorted({lo, hi} | {x for x in xs if lo < x < hi})
+        if not any(max(_line_on(xs, ys, negated, a, b)) > 0.0 for a, b in pairwise(cuts)):
+            raise FisError(
+                f"{what} has no area inside the range [{var.lo:g}, {var.hi:g}]: "
+                "a rule concluding it could never be defuzzified"
+            )
+        return
+    e = geometry_exponent(var.lo, var.hi)
+    lo, hi = math.ldexp(var.lo, -e), math.ldexp(var.hi, -e)
+    n = DEFAULT_QUADRATURE_POINTS
+    grid = np.ldexp(lo + (np.arange(n) + 0.5) * ((hi - lo) / n), e)
+    mu = t.membership(grid)
+    if negated:
+        mu = 1.0 - mu
+    if not (mu > 0.0).any():
+        raise FisError(
+            f"{what} is zero at all {n} quadrature points of the range "
+            f"[{var.lo:g}, {var.hi:g}]: it is narrower than the step "
+            f"{(hi - lo) / n * 2.0**e:g} and could not be defuzzified; widen it"
+        )
+
+
+def _check_fired_rows(var: Variable, bad: NDArray[np.bool_], sampling: str) -> None:
+    """Raise for the first row where rules fired but the output came out undefined.
+
+    NaN means "no rule fired"; an output set that fired but has no area at the
+    samples (a set narrower than the sampling step) must not pass for that.
+    ``sampling`` names the integration (``"resolution 200"``) for the message.
+    """
+    if not bad.any():
+        return
+    row = int(np.argmax(bad))
+    raise InputError(
+        f"output {var.name!r}, row {row}: rules fired but the aggregated set has no area "
+        f"by {sampling} over the range [{var.lo:g}, {var.hi:g}] (an output term is "
+        "narrower than the sampling step): raise the resolution or widen the term"
+    )
 
 
 # --- exact piecewise-linear integration, planned once per system --------------------
@@ -449,7 +600,8 @@ class _ExactPlan:
 
     ``K`` is the most units any static interval holds (``slot_*`` are padded with
     zero lines), ``C`` the number of per-row candidate breakpoints and ``M`` the
-    number of segments.
+    number of segments.  Past :data:`PLAN_BLOCK` entries the ``(K, M)`` layout is
+    replaced by per-interval lines (``interval_slots``), evaluated in bounded blocks.
     """
 
     n_knots: int
@@ -473,6 +625,10 @@ class _ExactPlan:
     slot_ym: Array  # (K, M)
     slot_sl: Array  # (K, M)
     seg_xc: Array  # (M,) centre of the static interval of each segment
+    # When K x M would exceed PLAN_BLOCK (e.g. 10,000 rules under sum aggregation), the
+    # slot_* arrays are empty and each static interval keeps its own lines instead:
+    # (first segment, number of segments, units, ym, sl).
+    interval_slots: tuple[tuple[int, int, NDArray[np.intp], Array, Array], ...] | None = None
 
 
 def _line_on(xs: list[float], ys: list[float], negated: bool, x0: float, x1: float):
@@ -493,15 +649,51 @@ def _line_on(xs: list[float], ys: list[float], negated: bool, x0: float, x1: flo
     return y0, y1
 
 
+def _scaled_knots(
+    xs: list[float], ys: list[float], lo: float, hi: float, exponent: int
+) -> tuple[list[float], list[float]]:
+    """Knots ``(xs, ys)`` of a piecewise-linear term in units of ``2**exponent``.
+
+    With ``exponent`` 0 the knots are returned as they are.  Otherwise the term is
+    first restricted to ``[lo, hi]`` (its knots inside, and its one-sided values at
+    ``lo`` and ``hi``): knots far outside a tiny range would overflow when scaled.
+    """
+    if exponent == 0:
+        return xs, ys
+    inside = [(x, y) for x, y in zip(xs, ys, strict=True) if lo < x < hi]
+    xr = [lo, *(x for x, _ in inside), hi]
+    yr = [_one_sided(xs, ys, lo, True), *(y for _, y in inside), _one_sided(xs, ys, hi, False)]
+    return [math.ldexp(x, -exponent) for x in xr], yr
+
+
+def _one_sided(xs: list[float], ys: list[float], p: float, right: bool) -> float:
+    """Value of the piecewise-linear ``(xs, ys)`` just right (or left) of ``p`` (0 outside)."""
+    for k in range(len(xs) - 1):
+        a, b = xs[k], xs[k + 1]
+        if a < b and (a <= p < b if right else a < p <= b):
+            if math.isfinite(b - a) and math.isfinite(p - a):
+                t = (p - a) / (b - a)
+            else:  # a ramp wider than the largest float: halve every term
+                t = (0.5 * p - 0.5 * a) / (0.5 * b - 0.5 * a)
+            return ys[k] + (ys[k + 1] - ys[k]) * t
+    return 0.0
+
+
 def _centred(x0: float, x1: float, y0: float, y1: float) -> tuple[float, float, float]:
     """``(ym, sl, xc)`` of the line through ``(x0, y0)`` and ``(x1, y1)``."""
     return 0.5 * (y0 + y1), (y1 - y0) / (x1 - x0), 0.5 * (x0 + x1)
 
 
-def _exact_plan(var: Variable, units: list[_Unit], imp_method: str, agg_method: str) -> _ExactPlan:
-    """Build the :class:`_ExactPlan` of an output ``var`` with ``units`` (piecewise linear)."""
-    lo, hi = var.lo, var.hi
-    shapes = [(*var.terms[u.term].knots(), u.negated) for u in units]
+def _exact_plan(
+    var: Variable, units: list[_Unit], imp_method: str, agg_method: str, exponent: int = 0
+) -> _ExactPlan:
+    """Build the :class:`_ExactPlan` of an output ``var`` with ``units`` (piecewise linear),
+    in abscissae divided by ``2**exponent`` (see :func:`geometry_exponent`)."""
+    lo, hi = math.ldexp(var.lo, -exponent), math.ldexp(var.hi, -exponent)
+    shapes = []
+    for u in units:
+        xs, ys = _scaled_knots(*var.terms[u.term].knots(), var.lo, var.hi, exponent)
+        shapes.append((xs, ys, u.negated))
     static = {lo, hi} | {x for xs, _, _ in shapes for x in xs if lo < x < hi}
     knots = sorted(static)
 
@@ -563,6 +755,9 @@ def _exact_plan(var: Variable, units: list[_Unit], imp_method: str, agg_method: 
         per_interval.append((cl, cp))
         slots.append([(k, ym, sl) for k, ym, sl, _, _, _ in centred])
 
+    def arr(rows, i, dtype=float):
+        return np.array([r[i] for r in rows], dtype=dtype)
+
     n_level = len(level)
     # Knot array layout: each interval's left end, then its candidates (sorted per row).
     static_pos, by_count = [], {}
@@ -582,20 +777,22 @@ def _exact_plan(var: Variable, units: list[_Unit], imp_method: str, agg_method: 
 
     k_max = max((len(s) for s in slots), default=0)
     m = n_knots - 1
-    slot_unit = np.zeros((k_max, m), dtype=np.intp)
-    slot_ym = np.zeros((k_max, m))
-    slot_sl = np.zeros((k_max, m))
+    dense = k_max * m <= PLAN_BLOCK
+    slot_unit = np.zeros((k_max if dense else 0, m), dtype=np.intp)
+    slot_ym = np.zeros(slot_unit.shape)
+    slot_sl = np.zeros(slot_unit.shape)
+    interval_slots = []
     col = 0
     for (cl, cp), s in zip(per_interval, slots, strict=True):
         width = len(cl) + len(cp) + 1
-        for j, (k, ym, sl) in enumerate(s):
-            slot_unit[j, col : col + width] = k
-            slot_ym[j, col : col + width] = ym
-            slot_sl[j, col : col + width] = sl
+        if dense:
+            for j, (k, ym, sl) in enumerate(s):
+                slot_unit[j, col : col + width] = k
+                slot_ym[j, col : col + width] = ym
+                slot_sl[j, col : col + width] = sl
+        elif s:
+            interval_slots.append((col, width, arr(s, 0, np.intp), arr(s, 1), arr(s, 2)))
         col += width
-
-    def arr(rows, i, dtype=float):
-        return np.array([r[i] for r in rows], dtype=dtype)
 
     return _ExactPlan(
         n_knots=n_knots,
@@ -622,6 +819,7 @@ def _exact_plan(var: Variable, units: list[_Unit], imp_method: str, agg_method: 
         slot_ym=slot_ym,
         slot_sl=slot_sl,
         seg_xc=np.array(seg_xc, dtype=float),
+        interval_slots=None if dense else tuple(interval_slots),
     )
 
 
@@ -672,6 +870,8 @@ def _planned_segments(
     t = xm - plan.seg_xc
     t1, t3 = t - qw, t + qw  # quarter points, relative to the interval centre
     f1 = f3 = None
+    if plan.interval_slots is not None:
+        f1, f3 = _interval_aggregate(plan, alpha, t1, t3, imp_method, agg_method)
     for j in range(plan.slot_unit.shape[0]):
         a = alpha[:, plan.slot_unit[j]]
         ym, sl = plan.slot_ym[j], plan.slot_sl[j]
@@ -694,6 +894,32 @@ def _planned_segments(
     return Segments(xm=xm, w=w, fm=0.5 * (f1 + f3), s=s)
 
 
+def _interval_aggregate(
+    plan: _ExactPlan, alpha: Array, t1: Array, t3: Array, imp_method: str, agg_method: str
+) -> tuple[Array, Array]:
+    """The aggregate at the quarter points ``t1``, ``t3`` ``(N, M)`` from the plan's
+    per-interval lines, in blocks of at most :data:`SAMPLE_BLOCK` values (memory bound)."""
+    f1, f3 = np.zeros_like(t1), np.zeros_like(t3)
+    n = alpha.shape[0]
+    for col, width, unit, ym, sl in plan.interval_slots:
+        cols = slice(col, col + width)
+        step = max(1, SAMPLE_BLOCK // max(n * width, 1))
+        for k in range(0, unit.size, step):
+            part = slice(k, k + step)
+            a = alpha[:, unit[part]].T[:, :, None]  # (units, N, 1)
+            ym_k, sl_k = ym[part, None, None], sl[part, None, None]
+            for f, t in ((f1, t1), (f3, t3)):
+                line = ym_k + sl_k * t[None, :, cols]
+                p = np.minimum(line, a) if imp_method == "min" else line * a
+                if agg_method == "max":
+                    f[:, cols] = np.maximum(f[:, cols], p.max(axis=0))
+                else:
+                    f[:, cols] += p.sum(axis=0)
+    return f1, f3
+
+
+#: Entries (units x segments) of a dense exact plan; larger plans keep lines per interval.
+PLAN_BLOCK = 1 << 22
 #: Rows per block of the planned path: small blocks stay in the CPU cache.
 _EXACT_BLOCK = 256
 _TINY = float(np.finfo(float).tiny)

@@ -29,6 +29,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from analysis import speeds
 from reports.background import Background
 from reports.cmd_surface import add_source_arguments, check_grid_argument, prepare_out
 
@@ -42,6 +43,11 @@ CONVENTION = (
     "DESIGN.md's convention (phi > 0: target on the left; Omega > 0: turn left). The "
     "paper's (19) writes Omega_F = -k phi with k > 0, which under (4) and (11) turns away "
     "from the target (see the proofs' verdict on (19))."
+)
+#: What check-gains does when nu_T >= nu_R (:mod:`analysis.speeds`).
+FASTER_TARGET = (
+    "checking k, Lemma 1, the V-dot maps and the rest point; the proof's gain bound, the "
+    "corrected condition and its annulus do not apply"
 )
 
 
@@ -57,6 +63,7 @@ def register(sub: argparse._SubParsersAction) -> None:
             "rest point's poles with the Euler loop (20). Sampled results are evidence, not "
             "proof. Without --config/--fis the paper's controller is checked."
         ),
+        epilog=speeds.HELP,
     )
     add_source_arguments(parser)
     parser.add_argument(
@@ -242,6 +249,7 @@ def _document(
         "command": "check-gains",
         "config": config.source,
         "config_hash": config.hash(),
+        speeds.FLAG: speeds.target_not_slower(p.nu_R, p.nu_T),
         "convention": CONVENTION,
         "units": {"d": "m", "phi": "rad", "k": "1/s", "omega": "rad/s"},
         "params": {
@@ -368,22 +376,28 @@ FIGURES = ("gain_map", "required_gain", "vdot_paper", "vdot_corrected")
 
 def plot_gain_map(config, surface, k, flagged, k_bound: float, path: Path) -> None:
     """k(d, phi) with the set ``k <= k_bound`` outlined."""
+    from reports.figures import plain_text
     from reports.plots_surface import plot_gain_map as draw
 
     draw(
         surface.d, surface.phi, k, flagged, k_bound, path,
-        rf"$k(d, \varphi) = \Omega_F/\varphi$ of '{config.fis.name}', $k \leq$ {k_bound:g} "
-        "outlined",
+        rf"$k(d, \varphi) = \Omega_F/\varphi$ of '{plain_text(config.fis.name)}', "
+        rf"$k \leq$ {k_bound:g} outlined",
         config.params.d_s,
     )  # fmt: skip
 
 
 def plot_required(config, surface, k, paper, corrected, lam: float, path: Path) -> None:
-    """The required-gain curves against the controller's k_min(d) and k_max(d)."""
+    """The required-gain curves against the controller's k_min(d) and k_max(d).
+
+    When the conditions do not apply (``nu_T >= nu_R``) only the controller's gains
+    are drawn, and the title says why.
+    """
     import numpy as np
 
     from analysis.gain_bounds import achieved_gain
     from proofs import callables as pc
+    from reports.figures import plain_text
     from reports.plots_surface import plot_required_gain
 
     p = config.params
@@ -392,6 +406,18 @@ def plot_required(config, surface, k, paper, corrected, lam: float, path: Path) 
     with np.errstate(invalid="ignore"):
         corrected_max = np.max(np.where(lateral[None, :], corrected.required, -np.inf), axis=1)
     band = pc.corrected_distance_band(nu_R=p.nu_R, nu_T=p.nu_T, b=p.b)
+    applies = paper.reason is None and corrected.reason is None
+    required = {
+        r"paper: required $k_{min}(d)$ (proof of Theorem 1)": paper.required[:, 0],
+        r"corrected: $\max_{0 < |\varphi| < 90°} k_{req}(d, \varphi)$ on the grid":
+            corrected_max,
+    } if applies else {}  # fmt: skip
+    title = (
+        f"Required gains against the gains of '{plain_text(config.fis.name)}' "
+        f"($\\nu_R$ = {p.nu_R:g} m/s, $\\nu_T$ = {p.nu_T:g} m/s, $\\lambda$ = {lam:g})"
+    )
+    if not applies:
+        title += "\nno required gain: $\\nu_T \\geq \\nu_R$, the gain conditions do not apply"
     plot_required_gain(
         paper.d,
         {
@@ -400,16 +426,11 @@ def plot_required(config, surface, k, paper, corrected, lam: float, path: Path) 
             r"controller: $\max_{|\varphi| < 90°} k(d, \varphi)$": -achieved_gain(
                 -k_pos, surface.phi),
         },
-        {
-            r"paper: required $k_{min}(d)$ (proof of Theorem 1)": paper.required[:, 0],
-            r"corrected: $\max_{0 < |\varphi| < 90°} k_{req}(d, \varphi)$ on the grid":
-                corrected_max,
-        },
+        required,
         path,
-        f"Required gains against the gains of '{config.fis.name}' ($\\nu_R$ = {p.nu_R:g} m/s, "
-        f"$\\nu_T$ = {p.nu_T:g} m/s, $\\lambda$ = {lam:g})",
+        title,
         p.d_s,
-        band=(p.d_s - band, p.d_s + band),
+        band=(p.d_s - band, p.d_s + band) if applies else None,
         band_label=r"$|d - d_s| \leq b \nu_T / \nu_R$: near $\varphi = 0$ no gain makes "
         r"$\dot W < 0$",
     )  # fmt: skip
@@ -417,6 +438,7 @@ def plot_required(config, surface, k, paper, corrected, lam: float, path: Path) 
 
 def plot_vdot_maps(name: str, d_s: float, maps: dict, files: dict[str, Path]) -> None:
     """The sign maps of both candidates' worst-case derivatives."""
+    from reports.figures import plain_text
     from reports.plots_surface import plot_vdot_sign
 
     labels = {
@@ -427,8 +449,8 @@ def plot_vdot_maps(name: str, d_s: float, maps: dict, files: dict[str, Path]) ->
         symbol, label = labels[key]
         plot_vdot_sign(
             vmap.d, vmap.phi, vmap.vdot, vmap.margin, files[f"vdot_{key}"],
-            f"Worst-case $\\dot {symbol}$ of {label} for '{name}'\n(target velocity at its "
-            f"bounds, worst sign; {vmap.disturbance} model)", d_s, symbol,
+            f"Worst-case $\\dot {symbol}$ of {label} for '{plain_text(name)}'\n(target velocity "
+            f"at its bounds, worst sign; {vmap.disturbance} model)", d_s, symbol,
         )  # fmt: skip
 
 
@@ -521,6 +543,9 @@ def verdict_text(doc: dict) -> str:
     for key, title in (("paper_condition", "Paper's gain bound"),
                        ("corrected_condition", "Corrected condition")):  # fmt: skip
         c = doc[key]
+        if not c["applies"]:
+            lines += [f"{title}: {c['statement']}.", f"  {c['reason']}."]
+            continue
         lines += [
             f"{title}: {c['statement']}.",
             f"  holds on {100 * c['fraction']:.1f}% of the domain "
@@ -529,19 +554,22 @@ def verdict_text(doc: dict) -> str:
             *_box_lines(c["failing_boxes"]),
         ]
     ann = doc["corrected_condition"]["annulus"]
-    lines.append(
-        f"  corrected statement on the grid (needs c_min = {ann['c_min']:.4g} < c_in <= W <= "
-        f"c_out <= c_max = {ann['c_max']:.4g}): the largest W at a failing node below c_max "
-        f"is {ann['c_in']:.4g}, "
-        + (
-            f"so the grid supports the annulus [{ann['c_in']:.4g}, {ann['c_out']:.4g}]: "
-            f"solutions from W <= {ann['c_out']:.4g} would end in W <= {ann['c_in']:.4g} "
-            f"(|phi| <= {_deg(ann['phi_bound'])}, |d - d_s| <= {ann['d_bound']:.4g} m)."
-            if ann["found"]
-            else "so no annulus is free of failing nodes: the corrected statement is not "
-            "supported for this lambda."
+    if ann["reason"]:
+        lines.append(f"  corrected statement on the grid: {ann['reason']}.")
+    else:
+        lines.append(
+            f"  corrected statement on the grid (needs c_min = {ann['c_min']:.4g} < c_in <= W <= "
+            f"c_out <= c_max = {ann['c_max']:.4g}): the largest W at a failing node below c_max "
+            f"is {ann['c_in']:.4g}, "
+            + (
+                f"so the grid supports the annulus [{ann['c_in']:.4g}, {ann['c_out']:.4g}]: "
+                f"solutions from W <= {ann['c_out']:.4g} would end in W <= {ann['c_in']:.4g} "
+                f"(|phi| <= {_deg(ann['phi_bound'])}, |d - d_s| <= {ann['d_bound']:.4g} m)."
+                if ann["found"]
+                else "so no annulus is free of failing nodes: the corrected statement is not "
+                "supported for this lambda."
+            )
         )
-    )
     lines.append("")
     for key in ("paper", "corrected"):
         lines.append(doc["lyapunov"][key]["statement"])
@@ -572,6 +600,9 @@ def run(args: argparse.Namespace) -> int:
 
     start = time.perf_counter()
     config = _configure(args)
+    warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)
+    if warning:
+        print(f"fuzzytrack check-gains: {warning}", file=sys.stderr)
     grid = check_grid_argument(args.grid)
     out = prepare_out(args.out, "check-gains")
     document, files = analyse(config, args.lam, grid, args.k_bound, out, start)

@@ -17,6 +17,7 @@ from analysis.surface import default_grid, sample_surface
 from controller.config import Config
 from reports.cmd_check_gains import analyse
 from reports.document import Figure, Paragraph, Section, Table
+from reports.figures import plain_text
 from reports.plots_surface import plot_surface_3d, plot_surface_map
 from reports.report import ReportContext, collect, submit
 
@@ -52,7 +53,7 @@ def surface_analysis(config: Config, quick: bool, figures: Path) -> dict[str, An
     """The document of ``fuzzytrack check-gains`` on the report's grid, and the surface plots."""
     doc, _ = analyse(config, LAMBDA, GRID[quick], 0.0, figures, time.perf_counter())
     surface = sample_surface(config.controller, *default_grid(config.controller, 61, 121))
-    name = config.fis.name
+    name = plain_text(config.fis.name)
     if not quick:
         plot_surface_3d(
             surface,
@@ -165,6 +166,19 @@ def build_gains(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     doc = ctx.results["surface"]
     paper, corrected = doc["paper_condition"], doc["corrected_condition"]
     p = doc["params"]
+    if not paper["applies"]:
+        verdict = (
+            f"The gain the paper's proof requires (k > k_min(d)) {paper['reason']}. Neither "
+            f"does the corrected condition on W = phi^2/2 + lambda (d - d_s)^2/2 (lambda = "
+            f"{p['lambda']:g}) apply."
+        )
+        blocks = [
+            Figure("required_gain.png", "The controller's gains (no gain is required)."),
+            Paragraph(f"Paper's condition: {paper['statement']}; {paper['reason']}."),
+            Paragraph(f"Corrected condition: {corrected['statement']}; {corrected['reason']}."),
+        ]
+        data = {"paper_condition": paper, "corrected_condition": corrected, "params": p}
+        return Section("gains", "Gain bounds of the proof", verdict, "fail", blocks), data
     verdict = (
         f"With nu_R = {p['nu_R']:g} m/s, nu_T = {p['nu_T']:g} m/s and lambda = {p['lambda']:g}, "
         f"the gain the paper's proof requires (k > k_min(d), the inequality before the end of "

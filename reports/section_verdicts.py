@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from reports.document import Paragraph, Section, Table
+from reports.document import Paragraph, Section, Table, literal
 from reports.report import ReportContext
 from reports.section_system import rule_text
 
@@ -210,7 +210,9 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         (
             "the proof's gain bound can be met",
             "holds" if surface["paper_condition"]["holds_everywhere"] else "fails",
-            f"met on {100 * surface['paper_condition']['fraction']:.1f} % of the domain",
+            f"met on {100 * surface['paper_condition']['fraction']:.1f} % of the domain"
+            if surface["paper_condition"]["applies"]
+            else surface["paper_condition"]["reason"],
         ),
     ]
     regions = r.get("regions")
@@ -220,12 +222,12 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             (
                 "corrected: ultimate boundedness about (d_s, 0) under bounded target motion",
                 "holds" if regions.get("ultimate_bound") is not None else "fails",
-                f"tier {regions['tier']}"
+                f"tier {regions['tier']}: "
                 + (
-                    f": |d - d_s| <= {band['distance_error']:.3g} m eventually, from W < "
+                    f"|d - d_s| <= {band['distance_error']:.3g} m eventually, from W < "
                     f"{regions['roa_level']:.3g}"
                     if band
-                    else ": no region found"
+                    else regions["region"]["reason"] or "no region found"
                 ),
             )
         )
@@ -251,6 +253,7 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             + "; ".join(f"rule {x['rule']} ({x['text']})" for x in rules)
             + ", which command no turn; give those cells a turning set"
         )
+    shown = "; ".join(literal(change) for change in changes)
     offsets = [
         r["simulation"]["scenarios"][n]["aggregates"]["fuzzy"]["mean_distance_offset"].get(
             "median"
@@ -272,7 +275,7 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     holds = [c for c in claims if c[1] == "holds"]
     verdict = (
         f"Of {len(claims)} claims checked, {len(holds)} hold and {len(claims) - len(holds)} do "
-        f"not. A designer should: " + ("; ".join(changes) if changes else "nothing") + "."
+        f"not. A designer should: {shown or 'nothing'}."
     )
     blocks = [
         Table(
@@ -280,7 +283,7 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             tuple(claims),
             "Claims checked: the paper's, and fuzzytrack's corrected statement.",
         ),
-        Paragraph("Changes the evidence points to: " + ("; ".join(changes) or "none") + "."),
+        Paragraph(f"Changes the evidence points to: {shown or 'none'}."),
     ]
     status = "pass" if len(holds) == len(claims) else "fail"
     data = {"claims": claims, "changes": changes, "dead_zone_rules": rules}

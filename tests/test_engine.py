@@ -30,9 +30,11 @@ from fuzzy_reference import (
     centroid_error_bound,
     clip_inputs,
     midpoints,
+    read_fld,
     ref_aggregate,
     ref_defuzz,
     ref_firing,
+    shared_dir,
     slope_variation,
     systems,
 )
@@ -238,8 +240,47 @@ def test_resolution_mode_is_fuzzylites_midpoint_rule(imp: str, agg: str, method:
     got = fis.evaluate(x, resolution=200)
     for o, var in enumerate(fis.outputs):
         grid = midpoints(var.lo, var.hi, 200)
-        expected = ref_defuzz(method, grid, ref_aggregate(fis, o, firing, grid))
+        y = ref_aggregate(fis, o, firing, grid)
+        expected = np.where(
+            y.sum(axis=1) > 0,
+            [fuzzylite_scan(method, grid, row, var.lo, var.hi) for row in y],
+            np.nan,
+        )
         np.testing.assert_allclose(got[:, o], expected, atol=1e-12 * (var.hi - var.lo))
+
+
+def fuzzylite_scan(method: str, x: np.ndarray, y: np.ndarray, lo: float, hi: float) -> float:
+    """FuzzyLite 6's defuzzifiers as it runs them: one loop over the samples ``y`` at the
+    midpoints ``x``, comparing with its tolerance (``Op::isEq``: closer than 1e-6)."""
+
+    def eq(a: float, b: float) -> bool:
+        return a == b or abs(a - b) < 1e-6
+
+    if method == "centroid":
+        return float(sum(v * p for v, p in zip(y, x, strict=True)) / sum(y))
+    if method == "bisector":  # area grown from both ends, the smaller side first
+        left = right = 0
+        area_l = area_r = 0.0
+        x_l, x_r = lo, hi
+        for _ in range(len(y)):
+            if eq(area_l, area_r) or area_l < area_r:
+                x_l, area_l, left = x[left], area_l + y[left], left + 1
+            else:
+                x_r, area_r, right = x[-1 - right], area_r + y[-1 - right], right + 1
+        return (area_l * x_r + area_r * x_l) / (area_l + area_r)
+    ymax, best, first, last, plateau = -1.0, lo, lo, hi, False
+    for p, v in zip(x, y, strict=True):
+        greater = not eq(v, ymax) and v > ymax
+        if method == "lom":
+            if eq(v, ymax) or v > ymax:
+                ymax, best = v, p
+        elif greater:
+            ymax, best, first, last, plateau = v, p, p, p, True
+        elif plateau and eq(v, ymax):
+            last = p
+        elif v < ymax:  # not equal within the tolerance either
+            plateau = False
+    return {"som": best, "lom": best, "mom": 0.5 * (last + first)}[method]
 
 
 # --- exact means exact: analytic values, no dependence on any sampling parameter -----------
@@ -578,20 +619,293 @@ def test_outputs_inside_range_for_random_systems(fis: Mamdani, data) -> None:
     for kwargs in ({}, {"resolution": 64}, {"out_of_range": "extrapolate"}):
         with warnings.catch_warnings():
             warnings.simplefilter("error")
-            inf = fis.infer(x, **kwargs)
+            try:
+                inf = fis.infer(x, **kwargs)
+            except InputError as exc:  # a fired set narrower than the 64 samples' step
+                assert "resolution 64" in str(exc) and "no area" in str(exc), exc
+                continue
         for o, var in enumerate(fis.outputs):
             out = inf.output[:, o]
             ok = np.isnan(out) | ((out >= var.lo) & (out <= var.hi))
             assert ok.all(), (kwargs, out, var)
-            # NaN exactly where the aggregate has no area.
+            # NaN exactly where the aggregate has no area, which is where nothing fired.
             np.testing.assert_array_equal(np.isnan(out), ~(inf.area[:, o] > 0))
+            np.testing.assert_array_equal(np.isnan(out), ~inf.fired[:, o])
     # Firing follows MATLAB's formulas; the sampled centroid is their midpoint rule.
     firing = ref_firing(fis, clip_inputs(fis, x))
     np.testing.assert_allclose(fis.infer(x).firing, firing, atol=1e-12)
     if fis.defuzz_method == "centroid":
         firing = np.where(firing < FUZZYLITE_EPSILON, 0.0, firing)
-        got = fis.evaluate(x, resolution=64)
+        try:
+            got = fis.evaluate(x, resolution=64)
+        except InputError:  # checked above
+            return
         for o, var in enumerate(fis.outputs):
             grid = midpoints(var.lo, var.hi, 64)
             expected = ref_defuzz("centroid", grid, ref_aggregate(fis, o, firing, grid))
             np.testing.assert_allclose(got[:, o], expected, atol=1e-9 * (var.hi - var.lo))
+
+
+# --- numerics: no silent NaN where rules fire; bounded resources ------------------------
+
+
+def _scaled_system(exponent: int, agg: str, defuzz: str) -> Mamdani:
+    """Two overlapping output terms on [-1, 1] * 2**exponent (both ramps exact in binary)."""
+    s = 2.0**exponent if abs(exponent) < 1000 else math.ldexp(1.0, exponent)
+    x = Variable(
+        "x",
+        0.0,
+        2.0,
+        (Term("A", "trimf", (0.0, 1.0, 2.0)), Term("B", "trapmf", (0.5, 1.5, 2.0, 2.0))),
+    )
+    y = Variable(
+        "y",
+        -1.0 * s,
+        1.0 * s,
+        (
+            Term("L", "trimf", (-1.0 * s, -0.5 * s, 0.75 * s)),
+            Term("R", "trapmf", (-0.25 * s, 0.5 * s, 1.0 * s, 1.0 * s)),
+        ),
+    )
+    rules = (Rule((1,), (1,)), Rule((2,), (2,)), Rule((1,), (2,), 0.5))
+    return Mamdani((x,), (y,), rules, agg_method=agg, defuzz_method=defuzz)
+
+
+HUGE = 1023  # ranges of +-2**1023 ~ +-9e307: products of two abscissae overflow
+TINY = -1070  # ranges of +-2**-1070 ~ +-1e-322: subnormal abscissae, slopes overflow
+
+
+@pytest.mark.parametrize("exponent", [HUGE, 1000, -1000])
+@pytest.mark.parametrize("agg", ["max", "sum", "probor"])
+@pytest.mark.parametrize("defuzz", ["centroid", "bisector", "mom", "som", "lom"])
+@pytest.mark.parametrize("resolution", [None, 200])
+def test_output_scales_with_a_power_of_two_range(exponent, agg, defuzz, resolution) -> None:
+    """Scaling the output universe by 2**k scales every defuzzified value by 2**k exactly,
+    also where x * f(x) or the range itself overflows (+-1e308): never NaN."""
+    x = np.array([[0.3], [0.8], [1.0], [1.6], [2.0]])
+    unit = _scaled_system(0, agg, defuzz).evaluate(x, resolution=resolution)[:, 0]
+    big = _scaled_system(exponent, agg, defuzz).evaluate(x, resolution=resolution)[:, 0]
+    assert np.all(np.isfinite(unit))
+    np.testing.assert_array_equal(big, np.ldexp(unit, exponent))
+
+
+def test_range_of_plus_minus_1e308_gives_the_centroid() -> None:
+    """trimf(-1e308, 1e308, 1e308) on [-1e308, 1e308], fully fired: (a + b + c) / 3."""
+    x = Variable("x", 0.0, 2.0, (Term("A", "trimf", (0.0, 1.0, 2.0)),))
+    y = Variable("y", -1e308, 1e308, (Term("T", "trimf", (-1e308, 1e308, 1e308)),))
+    fis = Mamdani((x,), (y,), (Rule((1,), (1,)),))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        value = fis.evaluate([[1.0]])[0, 0]
+        sampled = fis.evaluate([[1.0]], resolution=1000)[0, 0]
+    assert value == pytest.approx(1e308 / 3, rel=1e-14)
+    assert sampled == pytest.approx(1e308 / 3, rel=1e-5)
+
+
+def test_output_term_too_narrow_to_integrate_is_refused_at_load_time() -> None:
+    """gaussmf sigma = 1e-200 in an output is zero at every quadrature point: named error."""
+    x = Variable("x", 0.0, 2.0, (Term("A", "trimf", (0.0, 1.0, 2.0)),))
+    y = Variable("y", -1.0, 1.0, (Term("spike", "gaussmf", (1e-200, 0.0)),))
+    with pytest.raises(FisError, match=r"output 'y'.*term 'spike'.*gaussmf"):
+        Mamdani((x,), (y,), (Rule((1,), (1,)),))
+
+
+@pytest.mark.parametrize("params", [(0.0, 0.0, 0.0), (2.0, 3.0, 4.0), (-5.0, -3.0, -1.0)])
+def test_output_term_without_area_in_the_range_is_refused(params) -> None:
+    """A zero-width triangle, or one outside the range, can never be defuzzified."""
+    x = Variable("x", 0.0, 2.0, (Term("A", "trimf", (0.0, 1.0, 2.0)),))
+    y = Variable("y", -1.0, 1.0, (Term("T", "trimf", params),))
+    with pytest.raises(FisError, match=r"output 'y'.*term 'T'.*no area"):
+        Mamdani((x,), (y,), (Rule((1,), (1,)),))
+
+
+def test_fired_rule_whose_set_falls_between_the_samples_is_an_error() -> None:
+    """A set narrower than the sampling step has no sample: an error, not NaN ('no rule fired')."""
+    term = Term("narrow", "trimf", (0.5, 0.5 + 1e-9, 0.5 + 2e-9))
+    fis = one_term_system((0.0, 1.0), term, "min", "centroid")
+    assert fis.evaluate([[1.0]])[0, 0] == pytest.approx(0.5 + 1e-9, abs=1e-15)  # exact mode
+    with pytest.raises(InputError, match=r"output 'y'.*row 1.*resolution 10"):
+        fis.evaluate([[0.0], [1.0]], resolution=10)
+    assert np.isnan(fis.evaluate([[0.0]], resolution=10)[0, 0])  # nothing fired: NaN
+
+
+def test_resolution_above_the_limit_is_refused() -> None:
+    from controller.engine import MAX_RESOLUTION
+
+    assert MAX_RESOLUTION == 1_000_000
+    with pytest.raises(InputError, match=r"resolution.*at most 1000000"):
+        system().evaluate([[1.0, 0.0]], resolution=10**10)
+    with pytest.raises(InputError, match=r"quadrature_points.*at most 1000000"):
+        system().evaluate([[1.0, 0.0]], quadrature_points=MAX_RESOLUTION + 1)
+
+
+def _peak_bytes(fn) -> int:
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_resolution_mode_memory_is_bounded() -> None:
+    """25 rows at the largest resolution would need 200 MB per array: rows go in blocks."""
+    from controller.engine import MAX_RESOLUTION
+
+    fis = system()
+    x = sample_inputs(20, 3)
+    peak = _peak_bytes(lambda: fis.evaluate(x, resolution=MAX_RESOLUTION))
+    assert peak < 120e6
+
+
+def test_sum_of_ten_thousand_rules_memory_is_bounded() -> None:
+    """10,000 rules onto 5 output terms with sum aggregation: one row in bounded memory."""
+    n_in = 2000
+    c = np.linspace(0.0, 1.0, n_in)
+    h = c[1]
+    x = Variable(
+        "x",
+        0.0,
+        1.0,
+        tuple(Term(f"a{i}", "trimf", (c[i] - h, c[i], c[i] + h)) for i in range(n_in)),
+    )
+    d = np.linspace(0.0, 1.0, 5)
+    y = Variable(
+        "y",
+        0.0,
+        1.0,
+        tuple(Term(f"b{j}", "trimf", (d[j] - 0.25, d[j], d[j] + 0.25)) for j in range(5)),
+    )
+    rules = tuple(Rule((i + 1,), (j + 1,)) for i in range(n_in) for j in range(5))
+    fis = Mamdani((x,), (y,), rules, agg_method="sum")
+    out = []
+    peak = _peak_bytes(lambda: out.append(fis.evaluate([[0.37]])[0, 0]))
+    assert peak < 300e6
+    # Only the terms of a0.37's two neighbours fire, each rule at its degree, onto all 5
+    # output terms with the same two strengths: the sum is symmetric about 0.5.
+    assert out[0] == pytest.approx(0.5, abs=1e-12)
+
+
+# --- resolution mode: FuzzyLite 6's defuzzifiers -------------------------------------------
+
+
+def _tipper() -> Mamdani:
+    """FuzzyLite's tipper (as in its examples): Gaussian service, trapezoid food, 3 rules."""
+    service = Variable("service", 0.0, 10.0, (
+        Term("poor", "gaussmf", (1.5, 0.0)), Term("good", "gaussmf", (1.5, 5.0)),
+        Term("excellent", "gaussmf", (1.5, 10.0)),
+    ))  # fmt: skip
+    food = Variable("food", 0.0, 10.0, (
+        Term("rancid", "trapmf", (0.0, 0.0, 1.0, 3.0)),
+        Term("delicious", "trapmf", (7.0, 9.0, 10.0, 10.0)),
+    ))  # fmt: skip
+    tip = Variable("tip", 0.0, 30.0, (
+        Term("cheap", "trimf", (0.0, 5.0, 10.0)),
+        Term("average", "trimf", (10.0, 15.0, 20.0)),
+        Term("generous", "trimf", (20.0, 25.0, 30.0)),
+    ))  # fmt: skip
+    rules = (Rule((1, 1), (1,), 1.0, "or"), Rule((2, 0), (2,)), Rule((3, 2), (3,), 1.0, "or"))
+    return Mamdani((service, food), (tip,), rules)
+
+
+@pytest.mark.parametrize(
+    ("method", "expected"),
+    [("mom", 4.95), ("som", 4.95), ("lom", 25.05), ("bisector", 15.0)],
+)
+def test_tipper_resolution_mode_is_fuzzylites(method: str, expected: float) -> None:
+    """service 0, food 9, R = 100: cheap and generous fire fully, average at 0.0039.
+
+    Samples sit at 0.15 + 0.3 k: the peak near 5 is first reached at 4.95 (degree 0.99;
+    5.25 has 0.95), the one near 25 last at 25.05.  FuzzyLite's mean of maximum is the
+    middle of the *first* maximal plateau, 4.95 (not 15 between the two peaks).  Its
+    bisector grows the area from both ends and averages the last two samples taken
+    (14.85 and 15.15 here) weighted by the opposite areas: 15 by symmetry.
+    """
+    fis = dataclasses.replace(_tipper(), defuzz_method=method)
+    assert fis.evaluate([[0.0, 9.0]], resolution=100)[0, 0] == pytest.approx(expected, abs=1e-12)
+
+
+def _fuzzylite_cli_outputs(fis: Mamdani, x: np.ndarray, resolution: int, folder) -> np.ndarray:
+    """Outputs of the C++ ``fuzzylite`` tool (skip if absent) for ``fis`` at ``resolution``."""
+    import shutil
+    import subprocess
+
+    from controller.fll import format_fld, format_fll, parse_fld
+
+    exe = shutil.which("fuzzylite")
+    if exe is None:
+        pytest.skip("the C++ FuzzyLite tool 'fuzzylite' is not on the PATH (Debian: fuzzylite)")
+    (folder / "model.fll").write_text(format_fll(fis, resolution=resolution))
+    (folder / "inputs.fld").write_text(format_fld(fis.input_names, x))
+    command = ["-i", "model.fll", "-of", "fld", "-d", "inputs.fld", "-o", "out.fld"]
+    subprocess.run([exe, *command, "-decimals", "17"], cwd=folder, check=True,
+                   capture_output=True, timeout=300)  # fmt: skip
+    names, values = parse_fld((folder / "out.fld").read_text())
+    return values[:, [names.index(v.name) for v in fis.outputs]]
+
+
+def _assert_same_as_fuzzylite(fis: Mamdani, x: np.ndarray, resolution: int, folder) -> None:
+    ref = _fuzzylite_cli_outputs(fis, x, resolution, folder)
+    got = fis.evaluate(x, resolution=resolution)  # inputs clipped, as the .fll says
+    np.testing.assert_array_equal(np.isnan(got), np.isnan(ref))
+    span = np.array([v.hi - v.lo for v in fis.outputs])
+    err = np.where(np.isnan(ref), 0.0, np.abs(got - ref)) / span
+    assert err.max() <= 1e-9, f"{fis.defuzz_method} R={resolution}: {err.max():.2e} of the range"
+
+
+DEFUZZ_METHODS = ["centroid", "bisector", "mom", "som", "lom"]
+
+
+@pytest.mark.parametrize("method", DEFUZZ_METHODS)
+def test_resolution_mode_equals_the_fuzzylite_tool_on_the_conformance_files(method, tmp_path):
+    root = shared_dir()
+    if root is None:
+        pytest.skip("no conformance data (set FUZZYTRACK_SHARED or place ../shared)")
+    from controller.fis import read_fis
+
+    files = sorted((root / "conformance").glob("*.fis"))
+    assert files
+    for path in files:
+        fis = dataclasses.replace(read_fis(path), defuzz_method=method)
+        names, values = read_fld(path.with_suffix(".fld"))
+        x = values[::4][:, [names.index(n) for n in fis.input_names]]
+        for resolution in (100, 1001):
+            _assert_same_as_fuzzylite(fis, x, resolution, tmp_path)
+
+
+@pytest.mark.parametrize("method", DEFUZZ_METHODS)
+@pytest.mark.parametrize("agg", ["max", "sum", "probor"])
+def test_resolution_mode_equals_the_fuzzylite_tool_on_smooth_outputs(method, agg, tmp_path):
+    """Gaussian, bell and sigmoid outputs: at R = 20000 neighbouring samples near a peak
+    differ by less than FuzzyLite's tolerance 1e-6, where its scans stop early."""
+    y = Variable("y", -3.0, 7.0, (
+        Term("a", "gaussmf", (1.2, -1.0)), Term("b", "gbellmf", (1.0, 1.5, 2.5)),
+        Term("c", "sigmf", (3.0, 5.0)), Term("d", "trimf", (0.0, 3.0, 5.0)),
+    ))  # fmt: skip
+    rules = (Rule((1, 1), (1,)), Rule((2, 2), (2,), 0.7, "or"), Rule((3, 0), (3,)),
+             Rule((0, 2), (4,), 0.5), Rule((2, 1), (1,), 0.9))  # fmt: skip
+    x = sample_inputs(60, 11)
+    for imp in ("min", "prod"):
+        fis = Mamdani((X1, X2), (y,), rules, imp_method=imp, agg_method=agg, defuzz_method=method)
+        for resolution in (37, 20000):
+            _assert_same_as_fuzzylite(fis, x, resolution, tmp_path)
+
+
+@pytest.mark.parametrize("hi", [5e-324, 1e-310])
+@pytest.mark.parametrize("resolution", [None, 200])
+def test_subnormal_output_range_with_ordinary_terms(hi, resolution) -> None:
+    """Terms up to 30 on an output range [0, 5e-324]: rescaling the range must not
+    overflow the far knots (it raised OverflowError); the output lies in the range."""
+    x = Variable("x", 0.0, 2.0, (Term("A", "trimf", (0.0, 1.0, 2.0)),))
+    y = Variable("y", 0.0, hi, (
+        Term("ramp", "trimf", (0.0, 0.5, 1.0)), Term("top", "trapmf", (-30.0, -1.0, 10.0, 30.0)),
+    ))  # fmt: skip
+    fis = Mamdani((x,), (y,), (Rule((1,), (1,)), Rule((1,), (2,), 0.5)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        out = fis.evaluate([[1.0], [0.4]], resolution=resolution)[:, 0]
+    assert np.all((out >= 0.0) & (out <= hi)), out
+    # The flat top fills the range: its centroid is the middle of the range.
+    assert out[0] == pytest.approx(hi / 2, abs=hi / 4 + 5e-324)

@@ -78,7 +78,7 @@ def test_paper_conditions_that_fail_are_recorded_as_warnings(spec):
     point = find(spec, nu_T_ratio=1.2, noise=0.0, **{"fuzzy.inputs.d.terms.middle.params[1]": 2.0})
     row = evaluate_point(spec, point)
     assert row["status"] == "ok"
-    assert any("nu_R > nu_T" in w for w in row["warnings"])
+    assert any("Theorem 1 assumes nu_T < nu_R" in w for w in row["warnings"])
 
 
 def test_lookup_tables_are_shared_by_points_that_differ_only_outside_the_surface(
@@ -128,11 +128,10 @@ grid = [41, 73]
     other = rows[(0.5, 2.0)]["gains"]
     assert (other["k_min"], other["k_max"]) == (g["k_min"], g["k_max"])
     assert other["paper_condition"]["fraction"] != g["paper_condition"]["fraction"]
-    refused = rows[(1.0, 0.5)]
-    assert refused["status"] == "error"
-    assert refused["error"].startswith(
-        "gains: ConfigError: nu_T (--nu-t) = 1.0 must be below nu_R"
-    )
+    faster = rows[(1.0, 0.5)]  # nu_T = nu_R: accepted, the conditions say they do not apply
+    assert faster["status"] == "ok"
+    assert faster["gains"]["paper_condition"]["applies"] is False
+    assert "nu_T < nu_R" in faster["gains"]["corrected_condition"]["reason"]
 
 
 def test_the_region_task_labels_its_tier_and_says_which_lambda_won():
