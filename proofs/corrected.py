@@ -139,7 +139,10 @@ def _threshold(worst: sp.Expr) -> sp.Expr:
     if sp.expand(worst - (A - k * phi**2)) != 0:
         raise ValueError("worst-case dW/dt is not A - k phi^2")
     at_zero = A.subs(phi, 0)
-    return sp.Piecewise((A / phi**2, sp.Ne(phi, 0)), (-sp.oo, at_zero < 0), (sp.oo, True))
+    # phi**2 != 0 rather than phi != 0: the same for reals, and where phi**2 underflows
+    # (|phi| < 1e-154 rad) the numeric callables return the limit instead of 0/0.
+    square = phi**2
+    return sp.Piecewise((A / square, sp.Ne(square, 0)), (-sp.oo, at_zero < 0), (sp.oo, True))
 
 
 @dataclass(frozen=True)

@@ -143,3 +143,17 @@ def test_public_functions_are_documented():
         doc = inspect.getdoc(f)
         assert doc and len(doc.splitlines()) >= 3, f.__name__
         assert "Parameters" in doc, f.__name__
+
+
+@pytest.mark.parametrize("disturbance", ["box", "disc"])
+@pytest.mark.parametrize("d", [1.0, 2.0])
+def test_required_gain_at_an_underflowing_phi_is_its_limit(disturbance, d):
+    # phi**2 underflows to 0 for |phi| < 1e-154 rad: the value must be the phi -> 0
+    # limit, not 0/0: -inf at d = 1 m (outside the band |d - d_s| <= b nu_T / nu_R),
+    # +inf at d = d_s (inside it), where the numerator vanishes with phi too.
+    args = dict(lam=1.0, d_s=2.0, nu_R=1.0, nu_T=0.05, b=1.0, disturbance=disturbance)
+    at_zero = F.corrected_k_required(d, 0.0, **args)
+    assert at_zero == (-np.inf if d == 1.0 else np.inf)
+    for phi in (2.2e-313, -1e-200, 1e-170):  # phi**2 == 0.0 in floating point
+        with np.errstate(over="ignore", invalid="ignore"):
+            assert F.corrected_k_required(d, phi, **args) == at_zero
