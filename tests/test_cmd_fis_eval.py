@@ -302,13 +302,23 @@ def test_input_gaussian_sigma_1e_200_is_a_step(fuzzytrack, tmp_path) -> None:
 
 
 @pytest.mark.parametrize("resolution", [(), ("--resolution", "200")])
-def test_output_range_of_plus_minus_1e308(fuzzytrack, tmp_path, resolution) -> None:
-    """A right triangle over [-1e308, 1e308]: centroid (a + b + c) / 3, not nan."""
-    model = _one_output_model(tmp_path, "-1e308 1e308", "'trimf',[-1e308 1e308 1e308]")
+def test_output_range_near_the_float_limit(fuzzytrack, tmp_path, resolution) -> None:
+    """A right triangle over [-8e307, 8e307]: centroid (a + b + c) / 3, not nan.
+
+    The width 1.6e308 is a float, but the centroid's moments (x^2 ~ 1e615) are not.
+    """
+    model = _one_output_model(tmp_path, "-8e307 8e307", "'trimf',[-8e307 8e307 8e307]")
     status, out, _ = fuzzytrack(model, table(tmp_path, "Ambient\n0.25\n"), *resolution)
     assert status == 0
     value = float(out.splitlines()[1].split()[1])
-    assert value == pytest.approx(1e308 / 3, rel=1e-4)
+    assert value == pytest.approx(8e307 / 3, rel=1e-4)
+
+
+def test_output_range_wider_than_a_float_is_refused(fuzzytrack, tmp_path) -> None:
+    model = _one_output_model(tmp_path, "-1e308 1e308", "'trimf',[-1e308 1e308 1e308]")
+    status, out, err = fuzzytrack(model, table(tmp_path, "Ambient\n0.25\n"))
+    assert status == 2 and out == ""
+    assert "wider than the largest float" in err and len(err.strip().splitlines()) == 1
 
 
 def test_help_states_the_engines_resolution_limit(fuzzytrack, capsys) -> None:
