@@ -40,6 +40,8 @@ from controller.lifetime import bind_to_parent, interrupts_held
 Evaluate = Callable[[SweepSpec, Point], dict[str, Any]]
 #: Lost points whose executor error is kept in the summary.
 MAX_LOST_ERRORS = 5
+#: Most local worker processes per CPU (``--workers``).
+WORKERS_PER_CPU = 4
 
 
 def default_workers() -> int:
@@ -59,8 +61,9 @@ def open_executor(scheduler: str | None = None, workers: int | None = None) -> I
         Address of a running Dask scheduler (``tcp://HOST:PORT``); default: local
         processes.
     workers : int, optional
-        Local worker processes (default :func:`default_workers`); not allowed with
-        ``scheduler`` (a cluster's workers are set when it is started).
+        Local worker processes (default :func:`default_workers`, at most
+        :data:`WORKERS_PER_CPU` per CPU); not allowed with ``scheduler`` (a
+        cluster's workers are set when it is started).
 
     Raises
     ------
@@ -71,6 +74,11 @@ def open_executor(scheduler: str | None = None, workers: int | None = None) -> I
         n = default_workers() if workers is None else workers
         if n < 1:
             raise SweepError(f"--workers must be >= 1, got {n}")
+        if n > WORKERS_PER_CPU * default_workers():
+            raise SweepError(
+                f"--workers {n} is more than {WORKERS_PER_CPU} per CPU ({default_workers()} "
+                "CPUs here): each worker is a process of its own, and more only slow the sweep"
+            )
         context = _Spawn()
         executor = ProcessPoolExecutor(
             max_workers=n, mp_context=context, initializer=bind_to_parent, initargs=(os.getpid(),)

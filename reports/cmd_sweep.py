@@ -60,7 +60,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     parser.add_argument(
         "--workers", type=int, metavar="N",
-        help="local worker processes (default: the number of CPUs)",
+        help="local worker processes (default: the number of CPUs; at most 4 per CPU)",
     )  # fmt: skip
     parser.add_argument(
         "--json", action="store_true", help="print the summary as one JSON document"

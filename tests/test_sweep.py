@@ -213,3 +213,11 @@ def test_open_executor_rejects_bad_options():
         open_executor("tcp://127.0.0.1:1", 2),
     ):
         pass
+
+
+def test_more_workers_than_the_limit_are_refused_before_any_process_starts():
+    from analysis.sweep import WORKERS_PER_CPU, default_workers
+
+    n = WORKERS_PER_CPU * default_workers() + 1
+    with pytest.raises(SweepError, match=rf"--workers {n} is more than"), open_executor(None, n):
+        pass
