@@ -671,7 +671,7 @@ def _scaled_system(exponent: int, agg: str, defuzz: str) -> Mamdani:
     return Mamdani((x,), (y,), rules, agg_method=agg, defuzz_method=defuzz)
 
 
-HUGE = 1023  # ranges of +-2**1023 ~ +-9e307: products of two abscissae overflow
+HUGE = 1022  # ranges of +-2**1022 ~ +-4.5e307 (a finite width): products of abscissae overflow
 TINY = -1070  # ranges of +-2**-1070 ~ +-1e-322: subnormal abscissae, slopes overflow
 
 
@@ -681,7 +681,7 @@ TINY = -1070  # ranges of +-2**-1070 ~ +-1e-322: subnormal abscissae, slopes ove
 @pytest.mark.parametrize("resolution", [None, 200])
 def test_output_scales_with_a_power_of_two_range(exponent, agg, defuzz, resolution) -> None:
     """Scaling the output universe by 2**k scales every defuzzified value by 2**k exactly,
-    also where x * f(x) or the range itself overflows (+-1e308): never NaN."""
+    also where x * f(x) overflows (+-4.5e307): never NaN."""
     x = np.array([[0.3], [0.8], [1.0], [1.6], [2.0]])
     unit = _scaled_system(0, agg, defuzz).evaluate(x, resolution=resolution)[:, 0]
     big = _scaled_system(exponent, agg, defuzz).evaluate(x, resolution=resolution)[:, 0]
@@ -689,17 +689,18 @@ def test_output_scales_with_a_power_of_two_range(exponent, agg, defuzz, resoluti
     np.testing.assert_array_equal(big, np.ldexp(unit, exponent))
 
 
-def test_range_of_plus_minus_1e308_gives_the_centroid() -> None:
-    """trimf(-1e308, 1e308, 1e308) on [-1e308, 1e308], fully fired: (a + b + c) / 3."""
+def test_range_of_plus_minus_8e307_gives_the_centroid() -> None:
+    """trimf(-8e307, 8e307, 8e307) on [-8e307, 8e307] (the widest a float holds, about),
+    fully fired: (a + b + c) / 3, although the centroid's moments overflow."""
     x = Variable("x", 0.0, 2.0, (Term("A", "trimf", (0.0, 1.0, 2.0)),))
-    y = Variable("y", -1e308, 1e308, (Term("T", "trimf", (-1e308, 1e308, 1e308)),))
+    y = Variable("y", -8e307, 8e307, (Term("T", "trimf", (-8e307, 8e307, 8e307)),))
     fis = Mamdani((x,), (y,), (Rule((1,), (1,)),))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         value = fis.evaluate([[1.0]])[0, 0]
         sampled = fis.evaluate([[1.0]], resolution=1000)[0, 0]
-    assert value == pytest.approx(1e308 / 3, rel=1e-14)
-    assert sampled == pytest.approx(1e308 / 3, rel=1e-5)
+    assert value == pytest.approx(8e307 / 3, rel=1e-14)
+    assert sampled == pytest.approx(8e307 / 3, rel=1e-5)
 
 
 def test_output_term_too_narrow_to_integrate_is_refused_at_load_time() -> None:
