@@ -29,6 +29,7 @@ import difflib
 import hashlib
 import json
 import math
+import re
 import sys
 import tomllib
 from dataclasses import asdict, dataclass, fields, replace
@@ -38,19 +39,27 @@ from typing import Any
 
 from controller.engine import Mamdani
 from controller.errors import ConfigError, FisError
-from controller.fis import format_fis, read_fis
+from controller.fis import METHOD_CHOICES, format_fis, read_fis
 from controller.paper import paper_rules
-from controller.textfile import excerpt, read_limited
+from controller.textfile import excerpt, label, names, read_limited
 from controller.tracking import ANGLE_UNITS, TrackingController, TrackingParams
 from controller.variable import Term, Variable
 
 DEFAULT_CONFIG = "default.toml"
 #: Largest TOML file read (configuration or sweep specification) [bytes].
 MAX_TOML_BYTES = 2_000_000
+#: Most dotted parts of a TOML key or table header (``a.b.c`` has 3); no configuration
+#: nests deeper than about 6, and Python's TOML parser is slow (quadratic) on long keys.
+MAX_KEY_PARTS = 64
+#: Longest file path a TOML file may name (``fuzzy.fis``, ``sweep.config``) [characters].
+MAX_PATH_CHARS = 200
 
 _TRACKING_KEYS = ("d_s", "nu_R", "nu_T", "K_omega", "b", "T")
 _ROBOT_KEYS = ("r_w", "l", "wheel_speed_max")
 _METHOD_KEYS = ("and_method", "or_method", "imp_method", "agg_method", "defuzz_method")
+#: The ``.fis`` name of each method key.
+_FIS_METHOD_KEYS = dict(zip(_METHOD_KEYS, ("AndMethod", "OrMethod", "ImpMethod", "AggMethod",
+                                           "DefuzzMethod"), strict=True))  # fmt: skip
 _FUZZY_KEYS = ("name", "angle_unit", *_METHOD_KEYS, "inputs", "output", "fis")
 _POSITIVE = ("d_s", "nu_R", "K_omega", "b", "T", "r_w", "l", "wheel_speed_max")
 
@@ -138,7 +147,7 @@ def _table(data: dict[str, Any], key: str, where: str, path: str) -> dict[str, A
 def _check_keys(table: dict[str, Any], allowed: tuple[str, ...], where: str, path: str) -> None:
     for key in table:
         if key not in allowed:
-            name = excerpt(f"{where}.{key}" if where else key, quote=False)
+            name = f"{where}.{label(key)}" if where else label(key)
             raise ConfigError(
                 f"{path}: unknown key {name}{_suggest(key, allowed)}; "
                 f"allowed: {', '.join(allowed)}"
@@ -195,8 +204,8 @@ def _variable(table: dict[str, Any], name: str, where: str, path: str) -> Variab
     lo, hi = (as_float(b, f"{where}.range[{i}]", path) for i, b in enumerate(bounds))
     terms_table = _table(table, "terms", f"{where}.", path)
     terms = []
-    for label, spec in terms_table.items():
-        here = f"{where}.terms.{label}"
+    for term, spec in terms_table.items():
+        here = f"{where}.terms.{label(term)}"
         if not isinstance(spec, dict):
             raise ConfigError(f"{path}: {here} must be {{ mf = ..., params = [...] }}")
         _check_keys(spec, ("mf", "params"), here, path)
@@ -207,9 +216,14 @@ def _variable(table: dict[str, Any], name: str, where: str, path: str) -> Variab
             raise ConfigError(
                 f"{path}: {here}.params must be a list of numbers, got {_shown(params)}"
             )
+        if not isinstance(spec["mf"], str):
+            raise ConfigError(
+                f"{path}: {here}.mf must be the name of a membership function (a string), "
+                f"got {_shown(spec['mf'])}"
+            )
         numbers = tuple(as_float(p, f"{here}.params[{i}]", path) for i, p in enumerate(params))
         try:
-            terms.append(Term(label, str(spec["mf"]), numbers))
+            terms.append(Term(term, spec["mf"], numbers))
         except FisError as exc:
             raise ConfigError(f"{path}: {here}: {exc}") from None
     try:
@@ -220,10 +234,12 @@ def _variable(table: dict[str, Any], name: str, where: str, path: str) -> Variab
 
 def _single(table: dict[str, Any], where: str, path: str) -> tuple[str, dict[str, Any]]:
     if len(table) != 1:
-        raise ConfigError(f"{path}: [{where}] must hold exactly one variable, got {list(table)}")
+        raise ConfigError(
+            f"{path}: [{where}] must hold exactly one variable, got [{names(table, quote=True)}]"
+        )
     ((name, body),) = table.items()
     if not isinstance(body, dict):
-        raise ConfigError(f"{path}: {where}.{name} must be a table")
+        raise ConfigError(f"{path}: {where}.{label(name)} must be a table")
     return name, body
 
 
@@ -238,29 +254,56 @@ def _fuzzy(table: dict[str, Any], path: str, base_dir: Path) -> tuple[Mamdani, s
         extra = sorted(set(table) - {"fis", "angle_unit"})
         if extra:
             raise ConfigError(f"{path}: fuzzy.fis is given, so fuzzy.{extra[0]} must not be")
-        fis_path = base_dir / str(table["fis"])
+        fis_path = base_dir / file_name(table["fis"], "fuzzy.fis", path)
         return _two_input_fis(read_fis(fis_path), str(fis_path)), unit
     inputs_table = _table(table, "inputs", "fuzzy.", path)
     if list(inputs_table) != ["d", "phi"]:
         raise ConfigError(
-            f"{path}: [fuzzy.inputs] must define d and then phi, got {list(inputs_table)}"
+            f"{path}: [fuzzy.inputs] must define d and then phi, "
+            f"got [{names(inputs_table, quote=True)}]"
         )
     inputs = tuple(
         _variable(body, name, f"fuzzy.inputs.{name}", path) for name, body in inputs_table.items()
     )
     out_name, out_body = _single(_table(table, "output", "fuzzy.", path), "fuzzy.output", path)
-    output = _variable(out_body, out_name, f"fuzzy.output.{out_name}", path)
-    methods = {}
-    for key in _METHOD_KEYS:
-        if key not in table:
-            raise ConfigError(f"{path}: missing key fuzzy.{key}")
-        methods[key] = str(table[key])
+    output = _variable(out_body, out_name, f"fuzzy.output.{label(out_name)}", path)
+    methods = {key: _method(table, key, path) for key in _METHOD_KEYS}
+    name = table.get("name", "fis")
+    if not isinstance(name, str):
+        raise ConfigError(f"{path}: fuzzy.name must be a string, got {_shown(name)}")
     try:
         rules = tuple(paper_rules(inputs, (output,)))
-        fis = Mamdani(inputs, (output,), rules, name=str(table.get("name", "fis")), **methods)
+        fis = Mamdani(inputs, (output,), rules, name=name, **methods)
     except FisError as exc:
         raise ConfigError(f"{path}: [fuzzy]: {exc}") from None
     return fis, unit
+
+
+def _method(table: dict[str, Any], key: str, path: str) -> str:
+    """The method ``fuzzy.<key>`` (``defuzz_method``), one of the engine's choices."""
+    if key not in table:
+        raise ConfigError(f"{path}: missing key fuzzy.{key}")
+    value = table[key]
+    if not isinstance(value, str):
+        raise ConfigError(f"{path}: fuzzy.{key} must be a string, got {_shown(value)}")
+    choices = METHOD_CHOICES[_FIS_METHOD_KEYS[key]]
+    if value not in choices:
+        raise ConfigError(
+            f"{path}: fuzzy.{key} {excerpt(value)} is not supported "
+            f"(choose one of {', '.join(choices)})"
+        )
+    return value
+
+
+def file_name(value: Any, where: str, path: str) -> str:
+    """A file path given in a TOML file: a string of one line, at most :data:`MAX_PATH_CHARS`."""
+    if not (isinstance(value, str) and value and value.isprintable()):
+        raise ConfigError(f"{path}: {where} must be a file path on one line, got {_shown(value)}")
+    if len(value) > MAX_PATH_CHARS:
+        raise ConfigError(
+            f"{path}: {where} = {excerpt(value)} is longer than {MAX_PATH_CHARS} characters"
+        )
+    return value
 
 
 def _two_input_fis(fis: Mamdani, path: str) -> Mamdani:
@@ -298,6 +341,57 @@ def _parse_float(text: str) -> float:
     return value
 
 
+#: The tokens of TOML text that matter for counting the parts of a dotted key: the
+#: start of a multi-line string, a part (a quoted string or a bare word), a dot, a
+#: newline, blanks and comments; anything else ends a key.
+_TOML_TOKEN = re.compile(
+    r"""(?P<multi>"{3}|'{3})"""
+    r"""|(?P<part>"(?:[^"\\\n]|\\.)*"?|'[^'\n]*'?|[A-Za-z0-9_-]+)"""
+    r"""|(?P<dot>\.)|(?P<newline>\n)|(?P<blank>[ \t]+|#[^\n]*)|(?P<other>.)""",
+    re.DOTALL,
+)
+#: The rest of a multi-line string after its opening quotes (up to two quotes may end it).
+_MULTI_END = {
+    '"""': re.compile(r'''(?:[^"\\]|\\.|"(?!""))*"""(?:"{1,2}(?!"))?''', re.DOTALL),
+    "'''": re.compile(r"""(?:[^']|'(?!''))*'''(?:'{1,2}(?!'))?""", re.DOTALL),
+}
+
+
+def _check_key_parts(text: str, path: str) -> None:
+    """Refuse a key or table header of more than :data:`MAX_KEY_PARTS` dotted parts.
+
+    Linear in the length of ``text``: a scan of its tokens that counts the parts
+    (bare words or quoted strings joined by dots) of each dotted run, skipping
+    strings and comments, so that a dot inside a string is no part (and a number
+    such as ``2.5`` has only two).
+    """
+    if all(line.count(".") < MAX_KEY_PARTS for line in text.splitlines()):
+        return  # no line has that many dots
+    line, parts, after_dot, pos = 1, 0, False, 0
+    while pos < len(text):
+        token = _TOML_TOKEN.match(text, pos)
+        kind, pos = token.lastgroup, token.end()
+        if kind == "part":
+            parts = parts + 1 if after_dot else 1
+            after_dot = False
+            if parts > MAX_KEY_PARTS:
+                raise ConfigError(
+                    f"{path}: line {line}: a key of more than {MAX_KEY_PARTS} dotted parts "
+                    f"(a configuration nests about 6 deep)"
+                )
+        elif kind == "dot":
+            after_dot, parts = (True, parts) if parts and not after_dot else (False, 0)
+        elif kind != "blank":
+            parts, after_dot = 0, False
+            if kind == "newline":
+                line += 1
+            elif kind == "multi":
+                end = _MULTI_END[token.group()].match(text, pos)
+                stop = end.end() if end else len(text)
+                line += text.count("\n", pos, stop)
+                pos = stop
+
+
 def parse_toml(text: str, path: str) -> dict[str, Any]:
     """Parse TOML ``text`` (``path`` names it in errors).
 
@@ -305,9 +399,12 @@ def parse_toml(text: str, path: str) -> dict[str, Any]:
     ------
     ConfigError
         If it is not valid TOML (or nests arrays or tables deeper than
-        Python's parser recurses), or holds a float literal beyond the float
-        range or an integer of more digits than Python converts (4300).
+        Python's parser recurses, or has a key of more than
+        :data:`MAX_KEY_PARTS` dotted parts, naming the line), or holds a
+        float literal beyond the float range or an integer of more digits than
+        Python converts (4300).
     """
+    _check_key_parts(text, path)
     try:
         return tomllib.loads(text, parse_float=_parse_float)
     except tomllib.TOMLDecodeError as exc:

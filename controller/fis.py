@@ -36,8 +36,10 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from controller.defuzz import DEFUZZIFIERS
 from controller.engine import Mamdani
 from controller.errors import FisError
+from controller.norms import AGG_METHODS, AND_METHODS, IMP_METHODS, OR_METHODS
 from controller.rules import Rule
 from controller.textfile import excerpt, read_limited
 from controller.variable import Term, Variable
@@ -52,6 +54,15 @@ _DIGITS = "0123456789"
 MAX_FIS_BYTES = 10_000_000
 #: Most digits of a section or ``MFk`` number (no file has a billion variables or terms).
 MAX_NUMBER_DIGITS = 9
+
+#: The names each method of the ``[System]`` section may take.
+METHOD_CHOICES: dict[str, tuple[str, ...]] = {
+    "AndMethod": AND_METHODS,
+    "OrMethod": OR_METHODS,
+    "ImpMethod": IMP_METHODS,
+    "AggMethod": AGG_METHODS,
+    "DefuzzMethod": tuple(DEFUZZIFIERS),
+}
 
 _SYSTEM_DEFAULTS = {
     "AndMethod": "min",
@@ -395,7 +406,15 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
     methods = {}
     for key, default in _SYSTEM_DEFAULTS.items():
         value, line = system.values.get(key, (f"'{default}'", system.line))
-        methods[key] = (_string(value, line, key, path), line)
+        method = _string(value, line, key, path)
+        if method not in METHOD_CHOICES[key]:
+            raise FisError(
+                f"{key} {excerpt(method)} is not supported "
+                f"(choose one of {', '.join(METHOD_CHOICES[key])})",
+                path,
+                line,
+            )
+        methods[key] = (method, line)
     name = _string(*system.values.get("Name", ("'fis'", system.line)), "Name", path)
     try:
         return Mamdani(

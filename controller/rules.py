@@ -47,7 +47,7 @@ class Rule:
         if not (0.0 <= self.weight <= 1.0):
             raise FisError(f"rule weight {self.weight} must lie in [0, 1]")
         if self.connective not in ("and", "or"):
-            raise FisError(f"rule connective {self.connective!r} must be 'and' or 'or'")
+            raise FisError(f"rule connective {excerpt(self.connective)} must be 'and' or 'or'")
         if all(a == 0 for a in self.antecedent):
             raise FisError("rule has no antecedent (every input is 'don't care')")
         if all(c == 0 for c in self.consequent):
@@ -87,7 +87,7 @@ def check_rules(
             for k, (i, var) in enumerate(zip(idx, variables, strict=True), start=1):
                 if abs(i) > len(var.terms):
                     raise FisError(
-                        f"rule {number}: {kind} {k} ({var.name!r}) names term {abs(i)}, "
+                        f"rule {number}: {kind} {k} ({excerpt(var.name)}) names term {abs(i)}, "
                         f"but it has only {len(var.terms)} terms"
                     )
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 import stat
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from controller.errors import FuzzyTrackError
@@ -30,6 +30,28 @@ def excerpt(text: str, width: int = EXCERPT, *, quote: bool = True) -> str:
     if len(text) <= width:
         return show(text)
     return f"{show(text[:width])}... ({len(text)} characters)"
+
+
+def label(name: str, width: int = EXCERPT) -> str:
+    """A name from a user's file (a key, a term) for a message: as it is, or quoted and cut.
+
+    A short name of printable characters is shown as it is (``near``); any
+    other (longer than ``width``, or holding a newline or another control
+    character) as :func:`excerpt` shows it, so a message stays one short line.
+    """
+    if len(name) <= width and name.isprintable():
+        return name
+    return excerpt(name, width)
+
+
+def names(items: Iterable[str], width: int = EXCERPT, *, quote: bool = False) -> str:
+    """Names joined by commas, cut to ``width`` characters.
+
+    Each name is shown as :func:`label` shows it, or with ``quote=True`` as
+    :func:`excerpt` does (always quoted).
+    """
+    show = excerpt if quote else label
+    return excerpt(", ".join(show(str(item), width) for item in items), width, quote=False)
 
 
 def read_limited(

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from controller.errors import FisError
 from controller.membership import SHAPES, validate_shape
-from controller.textfile import excerpt
+from controller.textfile import excerpt, names
 
 
 @dataclass(frozen=True)
@@ -38,6 +38,11 @@ class Term:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "params", tuple(float(p) for p in self.params))
+        if self.shape not in SHAPES:
+            raise FisError(
+                f"term {excerpt(self.name)}: unknown membership function {excerpt(self.shape)} "
+                f"(known: {', '.join(SHAPES)})"
+            )
         validate_shape(self.shape, self.params, f"term {excerpt(self.name)}")
 
     def membership(self, x: ArrayLike) -> NDArray[np.float64]:
@@ -100,7 +105,7 @@ class Variable:
         for term in self.terms:
             (repeated if term.name in seen else seen).add(term.name)
         if repeated:
-            shown = excerpt(str(sorted(repeated)), quote=False)
+            shown = f"[{names(sorted(repeated), quote=True)}]"
             raise FisError(f"variable {excerpt(self.name)}: duplicate term names {shown}")
 
     def term_index(self, name: str) -> int:
@@ -114,7 +119,7 @@ class Variable:
         for i, term in enumerate(self.terms):
             if term.name == name:
                 return i
-        known = excerpt(", ".join(t.name for t in self.terms), quote=False)
+        known = names(t.name for t in self.terms)
         raise FisError(
             f"variable {excerpt(self.name)} has no term {excerpt(name)} (terms: {known})"
         )

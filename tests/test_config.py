@@ -144,7 +144,7 @@ BAD_TOML = [
     (
         "unknown method",
         ('imp_method = "min"', 'imp_method = "max"'),
-        r"ImpMethod 'max' is not supported",
+        r"fuzzy.imp_method 'max' is not supported \(choose one of min, prod\)",
     ),
     ("not TOML", ("d_s = 2.0 ", "d_s = = 2.0 "), r"not valid TOML"),
 ]
@@ -428,3 +428,104 @@ def test_deeply_nested_toml_is_a_config_error(tmp_path: Path, nested: str) -> No
     path = write(tmp_path, nested + "\n")
     with pytest.raises(ConfigError, match=r"user\.toml: not valid TOML: .*nested too deep"):
         load_config(path)
+
+
+def clean(message: str) -> str:
+    """``message`` if it is one line of at most 500 characters (a message a user can read)."""
+    assert "\n" not in message and len(message) <= 500, message[:600]
+    return message
+
+
+LONG = "x" * 300
+
+
+@pytest.mark.parametrize(
+    ("edit", "reason"),
+    [
+        pytest.param(
+            ('rf = { mf = "trimf"', "rf = { mf = 1000000000000000000000000000000000000000"),
+            r"fuzzy.inputs.phi.terms.rf.mf must be the name of a membership function "
+            r"\(a string\), got 1000000000",
+            id="a huge integer as mf",
+        ),
+        pytest.param(
+            ('rf = { mf = "trimf"', f'rf = {{ mf = "{LONG}"'),
+            r"unknown membership function 'xxxx.*\.\.\. \(300 characters\)",
+            id="a long mf name",
+        ),
+        pytest.param(
+            ("rf = { mf", f'"{LONG}" = {{ mf = "trimf" }}\nrf = {{ mf'),
+            r"fuzzy.inputs.phi.terms.'xxx.*\.\.\. \(300 characters\) needs both",
+            id="a long term name",
+        ),
+        pytest.param(
+            ('rf = { mf = "trimf"', '"r\\nf" = { mf = "trimf"'),
+            r"has no term 'rf' \(terms: rb, r, 'r\\nf', f",
+            id="a newline in a term name",
+        ),
+        pytest.param(
+            ("[fuzzy.output.dtheta]", f'[fuzzy.output."{LONG}\\n"]'),
+            r"\[fuzzy.output\] must hold exactly one variable, got \['xxx.*\.\.\. \(",
+            id="a long output name with a newline",
+        ),
+        pytest.param(
+            ("[fuzzy.inputs.phi]", f'[fuzzy.inputs."{LONG}"]'),
+            r"\[fuzzy.inputs\] must define d and then phi, got \['d', 'xxx.*\.\.\. \(",
+            id="a long input name",
+        ),
+        pytest.param(
+            ('defuzz_method = "centroid"', f'defuzz_method = "{LONG}"'),
+            r"fuzzy.defuzz_method 'xxx.*\.\.\. \(300 characters\) is not supported",
+            id="a long method name",
+        ),
+        pytest.param(
+            ('defuzz_method = "centroid"', "defuzz_method = 12"),
+            r"fuzzy.defuzz_method must be a string, got 12",
+            id="a number as a method",
+        ),
+        pytest.param(
+            ('name = "paper"', "name = 7"),
+            r"fuzzy.name must be a string, got 7",
+            id="a number as the name",
+        ),
+    ],
+)
+def test_messages_quote_user_text_briefly_on_one_line(
+    tmp_path: Path, edit: tuple[str, str], reason: str
+) -> None:
+    path = write(tmp_path, edited(*edit))
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    assert re.search(reason, clean(str(info.value))), str(info.value)[:600]
+
+
+#: Dotted parts of the pathological keys (tomllib takes time quadratic in the parts).
+MANY_PARTS = 50_000
+
+
+@pytest.mark.parametrize(
+    ("text", "line"),
+    [
+        pytest.param("[" + ".".join(["a"] * MANY_PARTS) + "]\n", 1, id="table header"),
+        pytest.param("x = 1\n[[" + ".".join(["a"] * MANY_PARTS) + "]]\n", 2, id="array header"),
+        pytest.param("\n" + ".".join(["a"] * MANY_PARTS) + " = 1\n", 2, id="dotted key"),
+        pytest.param("x = { " + " . ".join(['"a"'] * MANY_PARTS) + " = 1 }\n", 1, id="inline"),
+    ],
+)
+def test_a_key_of_too_many_dotted_parts_is_refused_quickly(
+    tmp_path: Path, text: str, line: int
+) -> None:
+    path = write(tmp_path, text)
+    start = time.perf_counter()
+    with pytest.raises(ConfigError, match=rf"user\.toml: line {line}: a key of more than 64"):
+        load_config(path)
+    assert time.perf_counter() - start < 5.0  # tomllib took 25 s on the table header
+
+
+def test_dots_in_strings_and_numbers_are_not_key_parts(tmp_path: Path) -> None:
+    dots = ".".join(["a"] * 100)
+    text = edited('name = "paper"', f'name = "{dots[:50]}"  # {dots}') + (
+        f'\n# {dots}\n[notes]\ntext = """\n{dots}\n"""\nlit = \'{dots}\'\n'
+    )
+    with pytest.raises(ConfigError, match=r"unknown key notes"):
+        load_config(write(tmp_path, text))
