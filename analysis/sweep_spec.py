@@ -103,9 +103,17 @@ from analysis.baselines import CONTROLLERS
 from analysis.plant import INTEGRATORS
 from analysis.scenarios import SCENARIOS, build_scenario
 from analysis.sensing import DISTRIBUTIONS
-from controller.config import DEFAULT_CONFIG, Config, parse_config, parse_toml, read_toml
+from controller.config import (
+    DEFAULT_CONFIG,
+    Config,
+    file_name,
+    parse_config,
+    parse_toml,
+    read_toml,
+)
 from controller.errors import ConfigError
-from controller.textfile import excerpt
+from controller.textfile import excerpt, label
+from controller.textfile import names as joined
 
 #: Tracking parameters a sweep may set by name (Config.with_params).
 TRACKING_PARAMETERS = ("d_s", "nu_R", "nu_T", "K_omega", "b", "T")
@@ -205,10 +213,10 @@ def _step(node: Any, part: str | int, done: str, key: str) -> Any:
     if not isinstance(node, dict):
         raise ConfigError(f"{shown(key)}: {done} is not a table, it has no key {shown(part)}")
     if part not in node:
-        where = f"{done}." if done else ""
+        where = f"{label(done)}." if done else ""
         raise ConfigError(
-            f"{shown(key)}: there is no key {where}{part}{suggest(part, list(node))}; "
-            f"{done or 'the configuration'} has: {excerpt(', '.join(node), quote=False)}"
+            f"{shown(key)}: there is no key {where}{label(part)}{suggest(part, list(node))}; "
+            f"{label(done) if done else 'the configuration'} has: {joined(node)}"
         )
     return node[part]
 
@@ -573,7 +581,7 @@ class _Reader:
     def keys(self, table: dict[str, Any], allowed: tuple[str, ...], where: str) -> None:
         for key in table:
             if key not in allowed:
-                name = f"{where}.{key}" if where else key
+                name = f"{where}.{label(key)}" if where else label(key)
                 raise self.fail(
                     name, f"unknown key{suggest(key, allowed)}; allowed: {', '.join(allowed)}"
                 )
@@ -637,10 +645,14 @@ def _range_values(r: _Reader, value: Any, where: str) -> tuple[float, ...]:
                     where,
                     "a parameter is a number, a list or one of { list = [...] }, "
                     "{ linspace = [start, stop, num] }, { logspace = [start, stop, num] }; "
-                    f"got a table with keys {list(value)}{hint} (a dotted configuration key "
+                    f"got a table with keys [{joined(value, quote=True)}]{hint} (a dotted "
+                    "configuration key "
                     'must be quoted: "fuzzy.inputs.d.range[1]" = ...)',
                 )
-            raise r.fail(where, f"give exactly one of {', '.join(RANGE_KINDS)}, got {list(value)}")
+            raise r.fail(
+                where,
+                f"give exactly one of {', '.join(RANGE_KINDS)}, got [{joined(value, quote=True)}]",
+            )
         kind = kinds[0]
         args = value[kind]
         where = f"{where}.{kind}"
@@ -680,7 +692,7 @@ def _distinct(r: _Reader, values: tuple[float, ...], where: str) -> tuple[float,
 
 
 def _parameter_name(r: _Reader, name: str, config_data: dict[str, Any]) -> None:
-    where = f"parameters.{name}"
+    where = f"parameters.{label(name)}"
     if is_dotted(name):
         if name.startswith("tracking."):
             short = name.removeprefix("tracking.")
@@ -709,17 +721,17 @@ def _parameters(
     for name, value in table.items():
         if name in config_data and isinstance(value, dict):
             raise r.fail(
-                f"parameters.{name}",
+                f"parameters.{label(name)}",
                 "a dotted configuration key must be quoted, or TOML reads it as nested "
                 'tables: write "fuzzy.inputs.d.range[1]" = [...]',
             )
         _parameter_name(r, name, config_data)
-        values = _range_values(r, value, f"parameters.{name}")
+        values = _range_values(r, value, f"parameters.{label(name)}")
         for i, v in enumerate(values):
             if name in POSITIVE and not v > 0:
-                raise r.fail(f"parameters.{name}", f"value {v} (entry {i}) must be > 0")
+                raise r.fail(f"parameters.{label(name)}", f"value {v} (entry {i}) must be > 0")
             if name in NON_NEGATIVE and not v >= 0:
-                raise r.fail(f"parameters.{name}", f"value {v} (entry {i}) must be >= 0")
+                raise r.fail(f"parameters.{label(name)}", f"value {v} (entry {i}) must be >= 0")
         out.append(Parameter(name, values))
     names = [p.name for p in out]
     if "nu_T" in names and "nu_T_ratio" in names:
@@ -824,7 +836,7 @@ def _base_config(r: _Reader, value: Any, spec_dir: Path) -> tuple[Config, dict[s
         text = resources.files("controller").joinpath(DEFAULT_CONFIG).read_text("utf-8")
         data, source, folder = parse_toml(text, "default"), "default", "."
     else:
-        p = spec_dir / r.string(value, "sweep.config")
+        p = spec_dir / file_name(value, "sweep.config", r.path)
         try:
             data = read_toml(p)
         except ConfigError as exc:
@@ -909,19 +921,21 @@ def _question(
     for name, value in where_table.items():
         if name not in names or name == along:
             raise r.fail(
-                f"question.where.{name}",
+                f"question.where.{label(name)}",
                 f"not a parameter other than {shown(along)}{suggest(name, names)}",
             )
-        where[name] = r.number(value, f"question.where.{name}")
+        where[name] = r.number(value, f"question.where.{label(name)}")
         values = next(p.values for p in parameters if p.name == name)
         if not np.isclose(values, where[name], rtol=1e-9, atol=0.0).any():
             raise r.fail(
-                f"question.where.{name}",
-                f"{value} is not one of its values {excerpt(str(values), quote=False)}",
+                f"question.where.{label(name)}",
+                f"{shown(value)} is not one of its values {excerpt(str(values), quote=False)}",
             )
     loose = [n for n in swept if n != along and n not in where]
     if loose:
-        raise r.fail("question.where", f"must fix every other swept parameter; missing: {loose}")
+        raise r.fail(
+            "question.where", f"must fix every other swept parameter; missing: {joined(loose)}"
+        )
     metric = r.string(table["metric"], "question.metric")
     task = metric.split(".")[0]
     if task not in tasks:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 import tomllib
 from pathlib import Path
@@ -437,3 +438,44 @@ def test_a_misspelt_key_among_many_is_answered_quickly_and_briefly(tmp_path):
         load_spec(spec)
     assert time.perf_counter() - start < 30.0  # the hint used to compare all 20,000 names
     assert len(str(info.value)) < 500, str(info.value)[:500]
+
+
+LONG = "x" * 300
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        pytest.param(
+            ("[0.2, 0.5]", f"{{ {LONG} = [0.2, 0.5] }}"),
+            r"parameters.nu_T_ratio: .*got a table with keys \['xxx.*\.\.\. \(",
+            id="a long range kind",
+        ),
+        pytest.param(
+            ("[0.2, 0.5]", f'{{ list = [0.2, 0.5], "{LONG}" = 1 }}'),
+            r"give exactly one of list, linspace, logspace, got \['list', 'xxx",
+            id="two range kinds",
+        ),
+        pytest.param(
+            ("nu_T_ratio = [0.2, 0.5]", f"{LONG} = [0.2, 0.5]"),
+            r"parameters.'xxx.*\.\.\. \(300 characters\): unknown parameter",
+            id="a long parameter name",
+        ),
+        pytest.param(
+            ("nu_T_ratio = [0.2, 0.5]", '"nu\\nT" = [0.2, 0.5]'),
+            r"parameters.'nu\\nT': unknown parameter",
+            id="a newline in a parameter name",
+        ),
+        pytest.param(
+            ('scenario = "circle"', f'scenario = "circle"\n"{LONG}\\n" = 1'),
+            r"simulate.'xxx.*\.\.\. \(301 characters\): unknown key",
+            id="a long key with a newline",
+        ),
+    ],
+)
+def test_messages_quote_user_keys_briefly_on_one_line(change, message):
+    with pytest.raises(ConfigError) as info:
+        spec_of(BASE.replace(*change))
+    text = str(info.value)
+    assert "\n" not in text and len(text) <= 500, text[:600]
+    assert re.search(message, text), text[:600]
