@@ -107,7 +107,7 @@ class Config:
         """A copy with some tracking parameters replaced (validated)."""
         unknown = sorted(set(changes) - {f.name for f in fields(TrackingParams)})
         if unknown:
-            raise ConfigError(f"unknown tracking parameter(s) {unknown}")
+            raise ConfigError(f"unknown tracking parameter(s) [{names(unknown, quote=True)}]")
         params = replace(self.params, **{k: float(v) for k, v in changes.items()})
         _check_params(params, "parameter override")
         controller = replace(self.controller, params=params)

@@ -41,7 +41,7 @@ from controller.engine import Mamdani
 from controller.errors import FisError
 from controller.norms import AGG_METHODS, AND_METHODS, IMP_METHODS, OR_METHODS
 from controller.rules import Rule
-from controller.textfile import excerpt, read_limited
+from controller.textfile import excerpt, names, read_limited
 from controller.variable import Term, Variable
 
 _WORD = re.compile(r"\w+")
@@ -381,7 +381,7 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
         if len(found) != count or sorted(found) != list(range(1, count + 1)):
             raise FisError(
                 f"NumInputs/NumOutputs declares {count} {kind.lower()}s but the file has "
-                f"sections {[f'[{kind}{k}]' for k in sorted(found)]}",
+                f"sections [{names((f'[{kind}{k}]' for k in sorted(found)), quote=True)}]",
                 path,
                 system.line,
             )

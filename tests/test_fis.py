@@ -675,3 +675,16 @@ def test_a_universe_wider_than_the_largest_float_is_refused() -> None:
     with pytest.raises(FisError, match=r"range .* is wider than the largest float") as info:
         parse_fis(text, "bad.fis")
     assert info.value.line == line_of(text, "Range=[-1.79")
+
+
+def test_many_extra_sections_and_long_method_names_are_quoted_briefly() -> None:
+    extra = "".join(f"[Input{k}]\nName='x'\n" for k in range(3, 3_000))
+    with pytest.raises(FisError, match=r"declares 2 inputs but the file has sections") as info:
+        parse_fis(VALID + extra, "bad.fis")
+    assert len(str(info.value)) <= 500, str(info.value)[:600]
+    method = "x" * 300
+    text = VALID.replace("DefuzzMethod='centroid'", f"DefuzzMethod='{method}'")
+    with pytest.raises(FisError, match=r"DefuzzMethod 'xxx.*\.\.\. \(300 characters\)") as info:
+        parse_fis(text, "bad.fis")
+    assert len(str(info.value)) <= 500, str(info.value)[:600]
+    assert info.value.line == line_of(text, "DefuzzMethod=")
