@@ -17,10 +17,12 @@ rules.  Every key is checked: a missing, misspelt or ill-typed key raises
 Limits: a TOML file (configuration or sweep specification, :func:`read_toml`)
 is UTF-8 text of at most :data:`MAX_TOML_BYTES` bytes, and a ``.fis`` at most
 :data:`controller.fis.MAX_FIS_BYTES`; a larger file, or one that is not a
-regular file (a directory, ``/dev/zero``), is refused before it is read.  A
-number must be representable as a float (``|x| < 1.8e308``): a longer integer
-or a float literal that overflows (``1e400``) is refused, not read as
-infinity; write ``"inf"`` where infinity is meant (``wheel_speed_max``).
+regular file (a directory, ``/dev/zero``), is refused before it is read; so
+is a key or table header of more than :data:`MAX_KEY_PARTS` dotted parts.  A
+file path given in a TOML file is one line of at most :data:`MAX_PATH_CHARS`
+characters.  A number must be representable as a float (``|x| < 1.8e308``): a
+longer integer or a float literal that overflows (``1e400``) is refused, not
+read as infinity; write ``"inf"`` where infinity is meant (``wheel_speed_max``).
 """
 
 from __future__ import annotations
