@@ -529,3 +529,19 @@ def test_dots_in_strings_and_numbers_are_not_key_parts(tmp_path: Path) -> None:
     )
     with pytest.raises(ConfigError, match=r"unknown key notes"):
         load_config(write(tmp_path, text))
+
+
+@pytest.mark.parametrize(
+    ("fis", "reason"),
+    [
+        pytest.param('"a\\nb.fis"', r"fuzzy.fis must be a file path on one line, got 'a\\nb.fis'"),
+        pytest.param(f'"{"d/" * 150}m.fis"', r"fuzzy.fis = 'd/d/.*\.\.\. \(305 characters\) is "),
+        pytest.param("3", r"fuzzy.fis must be a file path on one line, got 3"),
+    ],
+)
+def test_a_fis_path_in_a_toml_is_one_short_line(tmp_path: Path, fis: str, reason: str) -> None:
+    text = "[tracking]\n" + DEFAULT_TEXT.split("[tracking]")[1].split("[fuzzy]")[0]
+    path = write(tmp_path, f"{text}[fuzzy]\nfis = {fis}\n")
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    assert re.search(reason, clean(str(info.value))), str(info.value)[:600]

@@ -479,3 +479,15 @@ def test_messages_quote_user_keys_briefly_on_one_line(change, message):
     text = str(info.value)
     assert "\n" not in text and len(text) <= 500, text[:600]
     assert re.search(message, text), text[:600]
+
+
+def test_a_base_config_path_is_one_short_line():
+    for value, message in (
+        ('"a\\nb.toml"', r"sweep.config must be a file path on one line, got 'a\\nb.toml'"),
+        (f'"{"d/" * 150}c.toml"', r"sweep.config = 'd/d/.*\.\.\. \(306 characters\) is longer"),
+    ):
+        with pytest.raises(ConfigError) as info:
+            spec_of(BASE.replace("seed = 11", f"seed = 11\nconfig = {value}"))
+        text = str(info.value)
+        assert "\n" not in text and len(text) <= 500, text[:600]
+        assert re.search(message, text), text[:600]
