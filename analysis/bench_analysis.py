@@ -5,7 +5,7 @@ stages the command runs (CPU and wall time each), and then the command itself
 end to end in a fresh interpreter (``python -m reports.cli check-gains --json``),
 which is what a user waits for: imports, the sympy build of
 :mod:`proofs.callables`, the engine on the grid, the checks, four figures.  The
-issue's target is under 10 s on the 201 x 361 grid with the default controller.
+target is under 10 s on the 201 x 361 grid with the default controller.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 :func:`bench_engine` evaluates one Mamdani system (by default the paper's
 controller) on a grid of its two inputs (41 x 73 nodes: d in [0, 20] m, phi in
-[-180, 180] deg, the 2993 evaluations of the foundation issue) with
+[-180, 180] deg: 2993 evaluations) with
 
 * fuzzytrack, exact mode (closed-form centroid of the piecewise-linear aggregate);
 * fuzzytrack, ``resolution=R`` mode (FuzzyLite's midpoint rule, R samples);
@@ -53,9 +53,9 @@ from controller.errors import FisError
 from controller.fll import format_fld, format_fll, parse_fld
 from controller.lifetime import run_bound
 
-#: Nodes along the two inputs (the foundation issue's 41 x 73 grid).
+#: Nodes along the two inputs (41 x 73: 0.5 m and 5 deg steps over the default universes).
 DEFAULT_GRID = (41, 73)
-#: Centroid resolution of the sampled engines (the issue's reference numbers use 1000).
+#: Centroid resolution of the sampled engines (as in the C++ FuzzyLite tool's benchmark).
 DEFAULT_RESOLUTION = 1000
 DEFAULT_REPEATS = 5
 #: Seconds of repeated runs one engine may take before it stops repeating.
@@ -72,8 +72,8 @@ ENGINES = (
     "fuzzylite-cli",
 )
 PEERS = ENGINES[2:]
-#: Reference times per evaluation on the 2-core CI-class machine (foundation issue), [s].
-ISSUE_REFERENCE = {"fuzzylite-cli": 19e-6, "pyfuzzylite": 75e-6, "scikit-fuzzy": 650e-6}
+#: Reference times per evaluation measured on a 2-core CI-class machine [s].
+REFERENCE_SECONDS = {"fuzzylite-cli": 19e-6, "pyfuzzylite": 75e-6, "scikit-fuzzy": 650e-6}
 
 _CLI_TIMEOUT = 600.0
 
@@ -379,7 +379,7 @@ def bench_engine(
     -------
     dict
         ``system``, ``evaluations``, ``grid``, ``resolution``, ``repeats``,
-        ``output_range``, ``machine``, ``issue_reference_seconds`` and ``results``:
+        ``output_range``, ``machine``, ``reference_seconds`` and ``results``:
         one dict per engine with ``engine``, ``status`` (``"ok"``, ``"not
         installed"``, ``"unsupported"`` or ``"failed"``), and when ok
         ``seconds_per_eval``, ``runs``, ``resolution``, ``ratio_to_exact``
@@ -522,7 +522,7 @@ def bench_engine(
         "min_seconds": min_seconds,
         "output_range": [[v.lo, v.hi] for v in fis.outputs],
         "machine": machine(),
-        "issue_reference_seconds": ISSUE_REFERENCE,
+        "reference_seconds": REFERENCE_SECONDS,
         "results": results,
     }
 
@@ -570,9 +570,9 @@ def format_engine_table(result: dict[str, Any]) -> str:
     for row in result["results"]:
         if row["status"] == "ok" and row.get("note"):
             lines.append(f"  {row['engine']}: {row['note']} ({row['runs']} runs)")
-    ref = ", ".join(f"{k} {v * 1e6:g} us" for k, v in result["issue_reference_seconds"].items())
+    ref = ", ".join(f"{k} {v * 1e6:g} us" for k, v in result["reference_seconds"].items())
     load = result["machine"].get("load_average_1min")
-    lines.append(f"  issue's reference (2-core CI-class machine, resolution 1000): {ref}")
+    lines.append(f"  reference (2-core CI-class machine, resolution 1000): {ref}")
     lines.append(
         f"  machine: {result['machine']['cpus']} CPUs, load {load:.2f}"
         if load is not None

@@ -28,7 +28,7 @@ from analysis.surface import sample_surface
 from analysis.surrogate import build_surrogate, region_grid
 from controller.tracking import TrackingController
 
-#: The performance targets of the issue [s].
+#: The performance targets of the region analysis [s].
 TARGETS = {"optimised": 10.0, "certified": 60.0}
 
 

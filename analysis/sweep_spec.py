@@ -336,7 +336,7 @@ class SimulateTask:
 
 @dataclass(frozen=True)
 class GainsTask:
-    """The gain check of issue 5 at every point (:mod:`analysis.gain_bounds`).
+    """The gain check of ``fuzzytrack check-gains`` at every point (:mod:`analysis.gain_bounds`).
 
     Attributes
     ----------
@@ -357,7 +357,7 @@ class GainsTask:
 
 @dataclass(frozen=True)
 class RegionTask:
-    """The region and ultimate bound of issue 6 at every point (:mod:`analysis.regions`).
+    """The region and ultimate bound of ``fuzzytrack region`` at every point.
 
     For the corrected candidate ``W = phi^2/2 + lambda/2 (d - d_s)^2``, as
     ``fuzzytrack region`` computes it (without its counterexample search,

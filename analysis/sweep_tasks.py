@@ -15,7 +15,7 @@ A row (JSON-ready)::
      "gains": {...}, "region": {...}}
 
 ``config`` holds the point's resolved tracking parameters (SI units).  The
-task blocks hold what the issue-3, -5 and -6 functions return:
+task blocks hold what the simulation, gain-check and region functions return:
 
 ``simulate``
     :func:`analysis.metrics.aggregate` over the runs of
@@ -130,7 +130,7 @@ def gain_grid_of(controller: TrackingController, grid: tuple[int, int]):
 
 
 def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
-    """The gain check of one point (issue 5), as ``fuzzytrack check-gains`` reports it.
+    """The gain check of one point, as ``fuzzytrack check-gains`` reports it.
 
     Parameters
     ----------
@@ -216,7 +216,7 @@ def region_surfaces(controller: TrackingController, domain, spacing, surrogate: 
 
 
 def region_point(task: RegionTask, config: Config, lam: float | None, seed: int) -> dict[str, Any]:
-    """The region of the corrected candidate at one point, at the task's tier (issue 6).
+    """The region of the corrected candidate at one point, at the task's tier.
 
     Parameters
     ----------

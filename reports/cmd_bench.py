@@ -246,7 +246,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         type=_positive_int,
         metavar=("ND", "NPHI"),
         default=[41, 73],
-        help="nodes along the two inputs (41 73: the foundation issue's grid)",
+        help="nodes along the two inputs (default 41 73)",
     )
     engine.add_argument(
         "--resolution",

@@ -1,7 +1,7 @@
 """Conformance: FuzzyLite's examples in ``../shared/conformance`` reproduce their ``.fld``.
 
 Each ``X.fis`` comes with ``X.fld``, the outputs FuzzyLite computed on a grid of
-inputs with its default resolution of 200 midpoints.  Required (issue 2, item 4):
+inputs with its default resolution of 200 midpoints.  Required:
 
 * ``resolution=200``: within ``1e-6`` of the output range;
 * the default exact/quadrature mode: within ``1e-3`` of the output range;

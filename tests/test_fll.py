@@ -397,7 +397,7 @@ def test_conformance_cli_reproduces_resolution_mode_and_reference(path, tmp_path
     y = cli_outputs(exe, fis, format_fll(fis, resolution=200), x, tmp_path)
     assert_close(y, fis.evaluate(x, resolution=200), fis, PEER_TOL)
     # FuzzyLite's own reference outputs (resolution 200): our .fll is the same system.  The
-    # file has inputs and outputs to 9 decimals, hence the 1e-6 of the range.
+    # file has inputs and outputs to 9 decimals, hence the 1e-6 of the range.
     expected = ref[:, [names.index(v.name) for v in fis.outputs]]
     assert_close(y, expected, fis, 1e-6)
 
