@@ -166,7 +166,7 @@ def dead_zone_rules(ctx: ReportContext) -> list[dict[str, Any]]:
     x = np.stack([dd.ravel(), to_fis(pp.ravel())], axis=1)
     firing = fis.infer(x).firing.mean(axis=0)
     out = []
-    for index in np.argsort(firing)[::-1][:4]:
+    for index in np.argsort(-firing, kind="stable")[:4]:  # ties (mirror rules) in rule order
         if firing[index] <= 0:
             break
         when, then = rule_text(fis, fis.rules[index])
