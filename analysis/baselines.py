@@ -12,7 +12,7 @@ and ``command(d, phi) -> (V, Omega)`` after the same wheel-speed saturation.
     The polar-coordinate Lyapunov law of Aicardi, Casalino, Bicchi and
     Balestrino (1995), a classical kinematic pursuit law.
 
-Sign convention.  With DESIGN.md's angles (theta and phi counter-clockwise,
+Sign convention.  With the angles of docs/design.md (theta and phi counter-clockwise,
 ``phi > 0`` = target on the left) the line-of-sight angle obeys (16),
 ``phi' = (V / d) sin(phi) - Omega + Omega_T``, so the stabilising proportional
 law is ``Omega = +k phi``.  The paper's (19) writes ``Omega_F = -k phi``; that
@@ -78,7 +78,7 @@ class ProportionalController:
     """Remark 3's reference law ``Omega = k phi`` with the paper's velocity rule.
 
     ``V = nu_R sat((d - d_s) / b)`` (reverse allowed) and ``Omega = +k phi``
-    (the sign that stabilises (16) under DESIGN.md's convention; the paper's
+    (the sign that stabilises (16) under the convention of docs/design.md; the paper's
     (19) prints ``-k phi``), then the wheel-speed saturation of
     :func:`controller.tracking.saturate_wheels`.
 

@@ -3,13 +3,13 @@
 Sign convention
 ---------------
 The paper writes the fuzzy law as (19) ``Omega_F = -k(d, phi) phi`` with ``k > 0``.
-With DESIGN.md's conventions (phi > 0: target on the left; Omega > 0: turn left)
+With the conventions of docs/design.md (phi > 0: target on the left; Omega > 0: turn left)
 and the error dynamics (16) ``phi-dot = (V/d) sin(phi) - Omega + Omega_T``, a
 *stabilising* steering law turns towards the target, ``Omega_F = +k phi``.  Here
 
     ``k(d, phi) = Omega_F(d, phi) / phi``   [1/s],
 
-so ``k > 0`` means stabilising under DESIGN.md's convention (the sign of (19) as
+so ``k > 0`` means stabilising under the convention of docs/design.md (the sign of (19) as
 printed is a finding of :mod:`proofs`).
 
 The limit phi -> 0

@@ -2,8 +2,8 @@
 
 Two conditions, both from :mod:`proofs.callables` (derived there with sympy,
 nothing re-derived here), compared with ``k(d, phi) = Omega_F / phi``
-(:mod:`analysis.gain`; ``k > 0`` steers towards the target under DESIGN.md's
-convention, the sign the paper's (19) misprints):
+(:mod:`analysis.gain`; ``k > 0`` steers towards the target under the sign convention
+of docs/design.md, the sign the paper's (19) misprints):
 
 **Paper.**  The inequality before the end of the proof of Theorem 1,
 ``V-dot <= (nu_R/d - k_min + lambda nu_R/2) phi^2 + (nu_T/d)|phi| - lambda (nu_R - nu_T)``,

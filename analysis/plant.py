@@ -2,7 +2,7 @@
 
 A batch of ``N`` robots is an array ``state`` of shape ``(N, 3)`` holding
 ``[x, y, theta]`` per row: position [m] and heading [rad], counter-clockwise
-from the x axis (DESIGN.md).  Commands ``V`` [m/s] and ``Omega`` [rad/s] have
+from the x axis (docs/design.md).  Commands ``V`` [m/s] and ``Omega`` [rad/s] have
 shape ``(N,)`` and are held constant over one sampling period ``T`` [s]
 (zero-order hold, as a sampled controller applies them).
 

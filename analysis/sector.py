@@ -1,7 +1,7 @@
 """Sector and hypothesis checks of (19) and Lemma 1 on a sampled surface.
 
 The proof of Theorem 1 assumes (19): the fuzzy law is ``k(d, phi) phi`` with a
-positive continuous gain (``k > 0`` stabilising under DESIGN.md's convention,
+positive continuous gain (``k > 0`` stabilising under the convention of docs/design.md,
 see :mod:`analysis.gain`), and Lemma 1 for the continuity of the fuzzy map.
 This module measures, on a grid:
 

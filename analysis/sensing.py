@@ -2,7 +2,7 @@
 
 :func:`relative_measurement` computes the true ``(d, phi)`` of (11) from the
 robot states and the target position, with ``phi`` wrapped into ``(-pi, pi]``
-(DESIGN.md: ``phi > 0`` means the target is on the robot's left).
+(docs/design.md: ``phi > 0`` means the target is on the robot's left).
 
 :class:`NoiseModel` is the paper's scenario 3: "distance-dependent additive
 noise" whose amplitude is a fraction of the true value (up to about 50 %),

@@ -7,7 +7,7 @@ correction ``dtheta`` (same unit).  Around it:
 * angular velocity  ``Omega = K_omega * dtheta``           [rad/s], dtheta in rad;
 * linear velocity   ``V = nu_R * sat((d - d_s) / b)``      [m/s], reverse allowed,
   so the robot backs off when the target comes closer than the safe distance;
-* wheel speeds by (1)-(2), under DESIGN.md's convention (theta counter-clockwise):
+* wheel speeds by (1)-(2), with theta counter-clockwise (docs/design.md):
   ``V = r_w / 2 (omega_L + omega_R)`` and ``Omega = r_w / l (omega_R - omega_L)``.
 
   The paper's (2) prints ``Omega = r_w / l (omega_L - omega_R)``: with theta

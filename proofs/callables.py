@@ -6,7 +6,7 @@ function below is generated from the sympy expressions derived in
 (``sympy.lambdify`` for numpy, a small sympy -> CasADi translator for CasADi),
 so the analysis cannot drift from the derivation.
 
-Conventions (DESIGN.md): SI units (m, s, rad); theta counter-clockwise;
+Conventions (docs/design.md): SI units (m, s, rad); theta counter-clockwise;
 ``phi = wrap(atan2(y_T - y, x_T - x) - theta)``, ``phi > 0`` when the target is on
 the left; ``Omega > 0`` turns left.  The target's velocity enters through its
 line-of-sight components ``w_r`` (radial, along robot -> target) and ``w_t``

@@ -4,7 +4,7 @@ the definitions (11) only.
 Nothing here uses a result of the paper.  The inputs are
 
 * the rigid-body kinematics of a differential-drive robot with two wheels rolling
-  without slipping (for (1), (2), (4) and (6)), under DESIGN.md's convention:
+  without slipping (for (1), (2), (4) and (6)), under the convention of docs/design.md:
   theta counter-clockwise (CCW) from the x axis, the left wheel at +90 deg from
   the heading;
 * the unicycle model (4): ``xdot = V cos(theta)``, ``ydot = V sin(theta)``,

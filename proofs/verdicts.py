@@ -191,7 +191,7 @@ def eq2() -> Verdict:
         verdict,
         P.EQ2.shown(),
         shown_rows([Omega], [derived]),
-        "With theta counter-clockwise (DESIGN.md, and (4) thetadot = Omega), the rolling "
+        "With theta counter-clockwise (docs/design.md, and (4) thetadot = Omega), the rolling "
         f"wheels give Omega = {to_text(derived)}; printed - derived = {_difference(c)}. "
         f"The printed sign holds if Omega is the clockwise rate ({clockwise.describe()}) or "
         f"if the wheel labels are swapped ({swapped.describe()}). Counterexample {text} "
@@ -613,7 +613,7 @@ def rel_phi_range() -> Verdict:
         ),
         "atan2 lies in (-pi, pi] but theta does not stop it leaving the interval: at "
         f"{format_point(point)} (11) gives phi = {to_text(value)}. The claim needs the wrap "
-        f"(which gives {to_text(wrapped)}), as DESIGN.md does; the wrap shifts phi by a "
+        f"(which gives {to_text(wrapped)}), as docs/design.md does; the wrap shifts phi by a "
         "multiple of 2 pi, piecewise constant, so phidot is unchanged.",
         point,
     )

@@ -4,7 +4,7 @@ Samples Omega_F on a grid (``--grid ND NPHI``, default 201 x 361: 0.1 m by 1 deg
 on the paper's ranges) and checks, with the functions of :mod:`analysis`:
 
 * (19): ``k = Omega_F / phi > 0`` (``k > 0`` steers towards the target under
-  DESIGN.md's convention; the paper's (19) writes ``-k phi``), ``k_min``, ``k_max``,
+  the convention of docs/design.md; the paper's (19) writes ``-k phi``), ``k_min``, ``k_max``,
   the boxes where ``k <= --k-bound`` (:mod:`analysis.sector`, :mod:`analysis.gain`);
   the fitted smooth model of ``k`` and Remark 3's epsilon;
 * Lemma 1: its conditions, the centroid denominator, continuity; ``|Omega_F|`` against
@@ -40,7 +40,7 @@ BOXES_SHOWN = 4
 
 CONVENTION = (
     "k = Omega_F / phi [1/s]; k > 0 steers towards the target (stabilising) under "
-    "DESIGN.md's convention (phi > 0: target on the left; Omega > 0: turn left). The "
+    "the convention of docs/design.md (phi > 0: target on the left; Omega > 0: turn left). The "
     "paper's (19) writes Omega_F = -k phi with k > 0, which under (4) and (11) turns away "
     "from the target (see the proofs' verdict on (19))."
 )

@@ -31,7 +31,7 @@ def test_grid_covers_the_universe_and_matches_the_engine_at_nodes(fuzzy, coarse)
     assert coarse.table.shape == (41, 73)
     d, phi = np.meshgrid(coarse.d_grid[::7], coarse.phi_grid[1::9], indexing="ij")
     assert np.allclose(coarse.omega(d, phi), fuzzy.omega(d, phi), rtol=0, atol=1e-12)
-    # phi = -pi is phi = pi in (-pi, pi] (DESIGN.md); the surface jumps there.
+    # phi = -pi is phi = pi in (-pi, pi] (docs/design.md); the surface jumps there.
     assert coarse.omega(3.0, -np.pi) == coarse.omega(3.0, np.pi) == fuzzy.omega(3.0, np.pi)
 
 

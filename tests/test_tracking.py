@@ -1,6 +1,6 @@
 """Tests of controller.tracking: Omega, the velocity rule, wheel speeds, saturation.
 
-The sign convention (DESIGN.md): theta and Omega counter-clockwise positive,
+The sign convention (docs/design.md): theta and Omega counter-clockwise positive,
 phi > 0 when the target is on the robot's left.  Wheel kinematics are derived
 here from the rigid-body velocity of each wheel's contact point.
 """
