@@ -81,6 +81,8 @@ from dataclasses import dataclass, field  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
+from toml_text import toml_dump, toml_value  # noqa: E402  (beside this script)
+
 # Drop this script's own folder from the import path: the code under test comes
 # from PYTHONPATH or the installed package, never from tests/.
 _HERE = Path(__file__).resolve().parent
@@ -519,51 +521,6 @@ FIS_STRUCTURE = (
 )  # fmt: skip
 
 # --- TOML structure (configurations and sweep specs)
-
-
-def toml_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else toml_string(key)
-
-
-def toml_string(text: str) -> str:
-    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
-
-
-def toml_value(value: Any) -> str:
-    """TOML text of a value (tables inline)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        text = repr(value)
-        return text if any(c in text for c in ".en") else text + ".0"
-    if isinstance(value, str):
-        return toml_string(value)
-    if isinstance(value, list):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return (
-            "{ " + ", ".join(f"{toml_key(k)} = {toml_value(v)}" for k, v in value.items()) + " }"
-        )
-    raise TypeError(type(value))
-
-
-def toml_dump(data: dict[str, Any]) -> str:
-    """A TOML document: top-level tables as ``[headers]``, deeper tables inline."""
-    lines = []
-    for key, value in data.items():
-        if not isinstance(value, dict):
-            lines.append(f"{toml_key(key)} = {toml_value(value)}")
-    for key, value in data.items():
-        if isinstance(value, dict):
-            lines.append(f"\n[{toml_key(key)}]")
-            lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in value.items()]
-    return "\n".join(lines) + "\n"
 
 
 def _containers(data: Any, path: tuple = ()) -> list[tuple[tuple, Any]]:

@@ -19,7 +19,6 @@ reported once instead of being re-run while it is shrunk.
 from __future__ import annotations
 
 import copy
-import json
 import math
 import re
 import tomllib
@@ -31,6 +30,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
+from toml_text import toml_dump
 
 from analysis.sweep_spec import load_spec
 from controller.config import load_config
@@ -265,42 +265,6 @@ def test_loaded_fis_is_finite_where_rules_fire(folder: Path, ops: list[tuple]) -
 
 
 # ---------------------------------------------------------------- TOML documents
-
-
-def toml_value(value: Any) -> str:
-    """TOML text of a value (tables inline)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        text = repr(value)
-        return text if any(c in text for c in ".en") else text + ".0"
-    if isinstance(value, str):
-        return json.dumps(value)
-    if isinstance(value, list):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
-    return "{ " + ", ".join(f"{toml_key(k)} = {toml_value(v)}" for k, v in value.items()) + " }"
-
-
-def toml_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
-
-
-def toml_dump(data: dict[str, Any]) -> str:
-    """A TOML document: top-level tables as ``[headers]``, deeper tables inline."""
-    lines = [
-        f"{toml_key(k)} = {toml_value(v)}" for k, v in data.items() if not isinstance(v, dict)
-    ]
-    for key, value in data.items():
-        if isinstance(value, dict):
-            lines.append(f"[{toml_key(key)}]")
-            lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in value.items()]
-    return "\n".join(lines) + "\n"
 
 
 def _slots(node: Any, path: tuple = ()) -> list[tuple]:
