@@ -43,6 +43,7 @@ from pathlib import Path
 from typing import IO
 
 from controller.errors import OutputError
+from controller.textfile import label
 
 #: Name of the manifest in every folder fuzzytrack writes to.
 MANIFEST = ".fuzzytrack.json"
@@ -213,9 +214,13 @@ def _entries(folder: Path) -> list[str]:
 
 
 def shown(names: list[str]) -> str:
-    """The first :data:`NAMES_SHOWN` of ``names``, and how many more, for a message."""
+    """The first :data:`NAMES_SHOWN` of ``names``, and how many more, for a message.
+
+    Each name as :func:`controller.textfile.label` shows it, so a file name holding a
+    newline or a very long one still gives a one-line message.
+    """
     more = f", and {len(names) - NAMES_SHOWN} more" if len(names) > NAMES_SHOWN else ""
-    return ", ".join(names[:NAMES_SHOWN]) + more
+    return ", ".join(label(name) for name in names[:NAMES_SHOWN]) + more
 
 
 def claim_folder(folder: Path | str, command: str) -> Path:

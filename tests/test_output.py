@@ -180,6 +180,15 @@ def test_a_folder_of_the_users_is_refused_and_kept(command, run, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine"]
 
 
+def test_a_file_name_with_a_newline_keeps_the_refusal_on_one_line(run, tmp_path):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "two\nlines.txt").write_text("my notes")
+    status, err = run("surface", out)
+    assert status == 2
+    _one_line_error(err, "surface", str(out), "two\\nlines.txt")
+
+
 @pytest.mark.parametrize("command", COMMANDS)
 def test_a_file_in_the_way_is_refused_and_kept(command, run, tmp_path):
     out = tmp_path / "afile.txt"
