@@ -25,10 +25,19 @@ import json
 import multiprocessing
 import os
 import sys
+import threading
 import time
+import traceback
 from collections.abc import Callable, Iterator
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import (
+    Executor,
+    Future,
+    InvalidStateError,
+    ProcessPoolExecutor,
+    as_completed,
+)
 from contextlib import contextmanager
+from functools import partial
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -83,13 +92,16 @@ def open_executor(scheduler: str | None = None, workers: int | None = None) -> I
         executor = ProcessPoolExecutor(
             max_workers=n, mp_context=context, initializer=bind_to_parent, initargs=(os.getpid(),)
         )
+        previous_hook = threading.excepthook
+        threading.excepthook = partial(_quiet_broken_pool, previous_hook)
         try:
             yield executor
         except BaseException:  # an error or a signal: the running points are abandoned
             executor.shutdown(wait=False, cancel_futures=True)
             context.stop()
-            raise
+            raise  # the hook stays: the pool's thread may report after this returns
         executor.shutdown(wait=True)
+        threading.excepthook = previous_hook
         return
     if workers is not None:
         raise SweepError(
@@ -112,6 +124,23 @@ def open_executor(scheduler: str | None = None, workers: int | None = None) -> I
         executor.shutdown(wait=True)
     finally:
         client.close()
+
+
+def _quiet_broken_pool(previous: Callable[[Any], None], args: Any) -> None:
+    """``threading.excepthook`` that drops CPython 3.11's error on stopping a pool.
+
+    When the workers are stopped while cancelled points still wait in the pool,
+    the pool's management thread sets ``BrokenProcessPool`` on every waiting
+    future, cancelled ones included, and raises ``InvalidStateError`` (CPython
+    3.12 ignores it there).  Every other exception goes to ``previous``.
+    """
+    frames = traceback.extract_tb(args.exc_traceback)
+    if args.exc_type is InvalidStateError and any(
+        f.name == "terminate_broken" and f.filename.endswith(os.path.join("futures", "process.py"))
+        for f in frames
+    ):
+        return
+    previous(args)
 
 
 class _Spawn(multiprocessing.context.SpawnContext):

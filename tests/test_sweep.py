@@ -221,3 +221,34 @@ def test_more_workers_than_the_limit_are_refused_before_any_process_starts():
     n = WORKERS_PER_CPU * default_workers() + 1
     with pytest.raises(SweepError, match=rf"--workers {n} is more than"), open_executor(None, n):
         pass
+
+
+def _thread_error(filename: str, exc_type: type[BaseException]):
+    """``threading.excepthook`` arguments of ``exc_type`` raised in ``terminate_broken``."""
+    import threading
+
+    code = compile("def terminate_broken(e):\n    raise e('x')\n", filename, "exec")
+    space: dict = {}
+    exec(code, space)
+    try:
+        space["terminate_broken"](exc_type)
+    except BaseException as exc:
+        return threading.ExceptHookArgs((type(exc), exc, exc.__traceback__, None))
+    raise AssertionError("not raised")
+
+
+def test_only_the_pools_known_error_on_stopping_is_kept_quiet():
+    from concurrent.futures import InvalidStateError
+
+    from analysis.sweep import _quiet_broken_pool
+
+    pool_file = os.path.join("lib", "python3.11", "concurrent", "futures", "process.py")
+    reported = []
+    _quiet_broken_pool(reported.append, _thread_error(pool_file, InvalidStateError))
+    assert reported == []
+    for args in (
+        _thread_error(pool_file, RuntimeError),
+        _thread_error(os.path.join("elsewhere", "process.py"), InvalidStateError),
+    ):
+        _quiet_broken_pool(reported.append, args)
+    assert [a.exc_type for a in reported] == [RuntimeError, InvalidStateError]
