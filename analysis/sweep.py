@@ -97,11 +97,17 @@ def open_executor(scheduler: str | None = None, workers: int | None = None) -> I
         try:
             yield executor
         except BaseException:  # an error or a signal: the running points are abandoned
-            executor.shutdown(wait=False, cancel_futures=True)
             context.stop()
-            raise  # the hook stays: the pool's thread may report after this returns
-        executor.shutdown(wait=True)
-        threading.excepthook = previous_hook
+            # With its workers gone the pool's thread fails the waiting points and
+            # ends at once.  Waiting for it here closes the pool's wake-up pipe
+            # before the interpreter's exit handler writes to it (CPython 3.11
+            # races the two otherwise), and lets the hook go back afterwards.
+            executor.shutdown(wait=True, cancel_futures=True)
+            raise
+        else:
+            executor.shutdown(wait=True)
+        finally:
+            threading.excepthook = previous_hook
         return
     if workers is not None:
         raise SweepError(
