@@ -3,7 +3,7 @@
 Every number a user gives that sets an allocation (a command's option, a
 configuration key such as ``tracking.T``, a sweep's key) is checked against
 these limits before any work starts.  A larger request raises
-:class:`~controller.errors.ConfigError` naming the option or key, the size
+:class:`~fuzzytrack.controller.errors.ConfigError` naming the option or key, the size
 asked for, the limit and what to change; the work is not chunked, because a
 simulation keeps every step of every run and a grid every node (the plots,
 metrics and regions use them all).
@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from controller.errors import ConfigError
+from fuzzytrack.controller.errors import ConfigError
 
 #: Most robot-steps of one simulation batch, ``runs * ceil(duration / T)``
 #: (its trajectories and metrics take about 130 bytes each: 1.3 GB).

@@ -7,11 +7,11 @@ command accepts ``nu_T >= nu_R``.  Each one then warns once, in the one line of
 analysis whose statement needs ``nu_T < nu_R`` says that it does not apply,
 with :func:`reason`, instead of raising or claiming a result:
 
-* the proof's gain bound (:func:`analysis.gain_bounds.paper_condition`): no
+* the proof's gain bound (:func:`fuzzytrack.analysis.surface.gain_bounds.paper_condition`): no
   ``k_min`` makes the bound negative, ``k_min(d) = +inf``;
-* the corrected condition and its annulus (:mod:`analysis.gain_bounds`): at
+* the corrected condition and its annulus (:mod:`fuzzytrack.analysis.surface.gain_bounds`): at
   ``phi = 0`` the worst-case ``dW/dt`` is ``>= 0`` at every distance;
-* the region and the tracking band (:mod:`analysis.regions`): no annulus of
+* the region and the tracking band (:mod:`fuzzytrack.analysis.regions.tiers`): no annulus of
   decrease exists.
 
 Simulations, the control surface, ``k(d, phi)``, the V-dot maps and the local

@@ -2,8 +2,9 @@
 
 This package depends on numpy only.  The main entry points:
 
-- :class:`controller.engine.Mamdani` - a fuzzy inference system, vectorised;
-- :func:`controller.fis.read_fis` / :func:`controller.fis.write_fis` - MATLAB files;
-- :func:`controller.config.default_config` - the paper's controller;
-- :class:`controller.tracking.TrackingController` - Omega, V and wheel speeds.
+- :class:`fuzzytrack.controller.engine.Mamdani` - a fuzzy inference system, vectorised;
+- :func:`fuzzytrack.controller.fis.read_fis` / :func:`fuzzytrack.controller.fis.write_fis` - MATLAB
+files;
+- :func:`fuzzytrack.controller.config.default_config` - the paper's controller;
+- :class:`fuzzytrack.controller.tracking.TrackingController` - Omega, V and wheel speeds.
 """

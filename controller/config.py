@@ -12,11 +12,11 @@ A configuration file has three tables, documented in the shipped default
 The rule base of a TOML configuration is the paper's Table 1 (with its mirror
 image), so the term names must be the paper's.  A ``.fis`` file brings its own
 rules.  Every key is checked: a missing, misspelt or ill-typed key raises
-:class:`~controller.errors.ConfigError` naming the file, the key and the reason.
+:class:`~fuzzytrack.controller.errors.ConfigError` naming the file, the key and the reason.
 
 Limits: a TOML file (configuration or sweep specification, :func:`read_toml`)
 is UTF-8 text of at most :data:`MAX_TOML_BYTES` bytes, and a ``.fis`` at most
-:data:`controller.fis.MAX_FIS_BYTES`; a larger file, or one that is not a
+:data:`fuzzytrack.controller.fis.MAX_FIS_BYTES`; a larger file, or one that is not a
 regular file (a directory, ``/dev/zero``), is refused before it is read; so
 is a key or table header of more than :data:`MAX_KEY_PARTS` dotted parts.  A
 file path given in a TOML file is one line of at most :data:`MAX_PATH_CHARS`
@@ -27,7 +27,6 @@ read as infinity; write ``"inf"`` where infinity is meant (``wheel_speed_max``).
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import json
 import math
@@ -39,13 +38,13 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from controller.engine import Mamdani
-from controller.errors import ConfigError, FisError
-from controller.fis import METHOD_CHOICES, format_fis, read_fis
-from controller.paper import paper_rules
-from controller.textfile import excerpt, label, names, read_limited
-from controller.tracking import ANGLE_UNITS, TrackingController, TrackingParams
-from controller.variable import Term, Variable
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.errors import ConfigError, FisError
+from fuzzytrack.controller.fis import METHOD_CHOICES, format_fis, read_fis
+from fuzzytrack.controller.paper import paper_rules
+from fuzzytrack.controller.textfile import excerpt, label, names, read_limited, suggest
+from fuzzytrack.controller.tracking import ANGLE_UNITS, TrackingController, TrackingParams
+from fuzzytrack.controller.variable import Term, Variable
 
 DEFAULT_CONFIG = "default.toml"
 #: Largest TOML file read (configuration or sweep specification) [bytes].
@@ -121,20 +120,8 @@ def _json_number(value: float) -> float | str:
 
 
 def _shown(value: Any) -> str:
-    """``repr(value)``, cut short (:func:`controller.textfile.excerpt`)."""
+    """``repr(value)``, cut short (:func:`fuzzytrack.controller.textfile.excerpt`)."""
     return excerpt(repr(value), quote=False)
-
-
-def _suggest(key: str, allowed: tuple[str, ...]) -> str:
-    """A "did you mean" hint, comparing case-insensitively (``nu_r`` -> ``nu_R``).
-
-    ``allowed`` are the few keys of a table; a key longer than 1000 characters gets no hint.
-    """
-    if len(key) > 1_000:
-        return ""
-    lowered = {a.lower(): a for a in allowed}
-    close = difflib.get_close_matches(key.lower(), list(lowered), n=1)
-    return f" (did you mean {lowered[close[0]]!r}?)" if close else ""
 
 
 def _table(data: dict[str, Any], key: str, where: str, path: str) -> dict[str, Any]:
@@ -151,7 +138,7 @@ def _check_keys(table: dict[str, Any], allowed: tuple[str, ...], where: str, pat
         if key not in allowed:
             name = f"{where}.{label(key)}" if where else label(key)
             raise ConfigError(
-                f"{path}: unknown key {name}{_suggest(key, allowed)}; "
+                f"{path}: unknown key {name}{suggest(key, allowed, ignore_case=True)}; "
                 f"allowed: {', '.join(allowed)}"
             )
 
@@ -447,7 +434,11 @@ def read_toml(path: str | Path) -> dict[str, Any]:
 
 def default_config() -> Config:
     """The shipped default: the paper's controller (``controller/default.toml``)."""
-    text = resources.files("controller").joinpath(DEFAULT_CONFIG).read_text(encoding="utf-8")
+    text = (
+        resources.files("fuzzytrack.controller")
+        .joinpath(DEFAULT_CONFIG)
+        .read_text(encoding="utf-8")
+    )
     return parse_config(parse_toml(text, "default"), "default")
 
 

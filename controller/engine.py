@@ -28,7 +28,7 @@ Defuzzification modes
     block does, rules whose firing strength is below FuzzyLite's machine epsilon
     (:data:`FUZZYLITE_EPSILON` = 1e-6) are not activated.  Each defuzzifier runs
     FuzzyLite's own algorithm on the samples, comparisons within 1e-6 included
-    (see :mod:`controller.defuzz`): the centroid sums left to right; the bisector
+    (see :mod:`fuzzytrack.controller.defuzz`): the centroid sums left to right; the bisector
     grows the area from both ends and averages the last two samples taken; the
     mean of maximum is the middle of the *first* maximal plateau (exact mode takes
     the middle of the smallest and largest maximisers: the two differ when the
@@ -45,16 +45,16 @@ slopes do (``[0, 1e-310]``) are defuzzified in units of a power of two
 as with an unbounded exponent.  A consequent set that could never be defuzzified
 (no area inside the output range, or zero at every default quadrature point, such
 as a gaussmf with sigma 1e-200) is refused when the system is built
-(:class:`~controller.errors.FisError`); a row where rules fired but the sampled set
+(:class:`~fuzzytrack.controller.errors.FisError`); a row where rules fired but the sampled set
 has no area (a set narrower than the ``resolution`` step) raises
-:class:`~controller.errors.InputError`.  NaN therefore always means "no rule fired".
+:class:`~fuzzytrack.controller.errors.InputError`.  NaN therefore always means "no rule fired".
 
 Inputs outside a variable's range
 ---------------------------------
 ``out_of_range="clip"`` (default, as MATLAB) clips each input to its range;
 ``"extrapolate"`` evaluates the membership functions at the raw value (as
-FuzzyLite does); ``"error"`` raises :class:`~controller.errors.InputError`.
-NaN or infinite inputs always raise :class:`~controller.errors.InputError`.
+FuzzyLite does); ``"error"`` raises :class:`~fuzzytrack.controller.errors.InputError`.
+NaN or infinite inputs always raise :class:`~fuzzytrack.controller.errors.InputError`.
 
 No rule fired
 -------------
@@ -72,11 +72,9 @@ from functools import cached_property
 from itertools import combinations, pairwise
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
-
-from controller.defuzz import DEFUZZIFIERS, Segments
-from controller.errors import FisError, InputError
-from controller.norms import (
+from fuzzytrack.controller.defuzz import DEFUZZIFIERS, Segments
+from fuzzytrack.controller.errors import FisError, InputError
+from fuzzytrack.controller.norms import (
     AGG_METHODS,
     AND_METHODS,
     IMP_METHODS,
@@ -85,8 +83,9 @@ from controller.norms import (
     TNORMS,
     lookup,
 )
-from controller.rules import Rule, check_rules, rule_matrices
-from controller.variable import Variable
+from fuzzytrack.controller.rules import Rule, check_rules, rule_matrices
+from fuzzytrack.controller.variable import Variable
+from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 
@@ -142,7 +141,7 @@ class Mamdani:
     inputs, outputs : tuple of Variable
         The input and output variables, in order.
     rules : tuple of Rule
-        Rules in MATLAB encoding (see :class:`controller.rules.Rule`).
+        Rules in MATLAB encoding (see :class:`fuzzytrack.controller.rules.Rule`).
     and_method : {"min", "prod"}
     or_method : {"max", "probor"}
     imp_method : {"min", "prod"}
@@ -342,7 +341,7 @@ class Mamdani:
 
     @cached_property
     def _rule_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """:func:`~controller.rules.rule_matrices` of the rules, computed once."""
+        """:func:`~fuzzytrack.controller.rules.rule_matrices` of the rules, computed once."""
         return rule_matrices(self.rules)
 
     @cached_property

@@ -20,7 +20,7 @@ A rule line lists the term index of each input (0 = don't care, negative =
 NOT), a comma, the term index of each output, the weight in parentheses, and
 after the colon the connective (1 = AND, 2 = OR).
 
-Every problem is reported as :class:`~controller.errors.FisError` naming the
+Every problem is reported as :class:`~fuzzytrack.controller.errors.FisError` naming the
 file, the line and what was expected, quoting at most a short excerpt of the
 line.  A key given twice in one section (two ``Range=`` lines, two ``MF1=``)
 is an error, as is a section given twice.  Limits: a file is at most
@@ -36,13 +36,13 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from controller.defuzz import DEFUZZIFIERS
-from controller.engine import Mamdani
-from controller.errors import FisError
-from controller.norms import AGG_METHODS, AND_METHODS, IMP_METHODS, OR_METHODS
-from controller.rules import Rule
-from controller.textfile import excerpt, names, read_limited
-from controller.variable import Term, Variable
+from fuzzytrack.controller.defuzz import DEFUZZIFIERS
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.norms import AGG_METHODS, AND_METHODS, IMP_METHODS, OR_METHODS
+from fuzzytrack.controller.rules import Rule
+from fuzzytrack.controller.textfile import excerpt, names, read_limited
+from fuzzytrack.controller.variable import Term, Variable
 
 _WORD = re.compile(r"\w+")
 _MF = re.compile(r"'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[([^\]]*)\]")
@@ -341,7 +341,8 @@ def _rule(
 
 
 def parse_fis(text: str, path: str = "<string>") -> Mamdani:
-    """Parse the text of a MATLAB ``.fis`` file into a :class:`~controller.engine.Mamdani`.
+    """Parse the text of a MATLAB ``.fis`` file into a
+    :class:`~fuzzytrack.controller.engine.Mamdani`.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""FuzzyLite language (``.fll``): write a :class:`~controller.engine.Mamdani` system.
+"""FuzzyLite language (``.fll``): write a :class:`~fuzzytrack.controller.engine.Mamdani` system.
 
 The text is read by the C++ FuzzyLite tool (Debian's ``fuzzylite`` 6) and by
 pyfuzzylite 8, so a system built here can be evaluated by both peers::
@@ -73,11 +73,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.variable import Term, Variable
 from numpy.typing import ArrayLike, NDArray
-
-from controller.engine import Mamdani
-from controller.errors import FisError
-from controller.variable import Term, Variable
 
 #: FuzzyLite term and, for each of its parameters, the index of the MATLAB parameter.
 FLL_TERMS: dict[str, tuple[str, tuple[int, ...]]] = {

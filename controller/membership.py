@@ -19,9 +19,8 @@ from dataclasses import dataclass
 from itertools import pairwise
 
 import numpy as np
+from fuzzytrack.controller.errors import FisError
 from numpy.typing import ArrayLike, NDArray
-
-from controller.errors import FisError
 
 FloatArray = NDArray[np.float64]
 

@@ -20,9 +20,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from fuzzytrack.controller.errors import FisError
 from numpy.typing import NDArray
-
-from controller.errors import FisError
 
 Array = NDArray[np.float64]
 

@@ -14,7 +14,7 @@ first *claims* its destination:
 * :func:`claim_file` (``--out FILE``): the file may not exist yet, or be listed
   in its folder's manifest as written by the same command.
 
-Anything else is refused with an :class:`~controller.errors.OutputError` naming
+Anything else is refused with an :class:`~fuzzytrack.controller.errors.OutputError` naming
 the path and what to do.  Within a claimed folder :func:`atomic_write` replaces
 a file only when the manifest lists it as written by the claiming command, and
 records each file in the manifest before it appears.  Claims are held by the
@@ -22,7 +22,7 @@ process (and inherited by the worker processes it forks), so the plotting code
 needs no knowledge of them.
 
 Operating-system errors (a full disk, a read-only folder, a file in the way)
-become an :class:`~controller.errors.OutputError` whose one-line message names
+become an :class:`~fuzzytrack.controller.errors.OutputError` whose one-line message names
 the path, the reason and what to do.  This module uses the standard library only,
 so every layer can write through it.
 """
@@ -42,8 +42,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import IO
 
-from controller.errors import OutputError
-from controller.textfile import label
+from fuzzytrack.controller.errors import OutputError
+from fuzzytrack.controller.textfile import label
 
 #: Name of the manifest in every folder fuzzytrack writes to.
 MANIFEST = ".fuzzytrack.json"
@@ -216,7 +216,7 @@ def _entries(folder: Path) -> list[str]:
 def shown(names: list[str]) -> str:
     """The first :data:`NAMES_SHOWN` of ``names``, and how many more, for a message.
 
-    Each name as :func:`controller.textfile.label` shows it, so a file name holding a
+    Each name as :func:`fuzzytrack.controller.textfile.label` shows it, so a file name holding a
     newline or a very long one still gives a one-line message.
     """
     more = f", and {len(names) - NAMES_SHOWN} more" if len(names) > NAMES_SHOWN else ""

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from controller.rules import Rule, rule_from_names
-from controller.variable import Variable
+from fuzzytrack.controller.rules import Rule, rule_from_names
+from fuzzytrack.controller.variable import Variable
 
 #: Table 1 as printed: (distance, target angle (LOS), steering output).
 TABLE_1: tuple[tuple[str, str, str], ...] = (
@@ -47,7 +47,7 @@ def paper_table() -> list[tuple[str, str, str]]:
 
 
 def paper_rules(inputs: Sequence[Variable], outputs: Sequence[Variable]) -> list[Rule]:
-    """The 21 rules as :class:`~controller.rules.Rule` objects over the given variables.
+    """The 21 rules as :class:`~fuzzytrack.controller.rules.Rule` objects over the given variables.
 
     ``inputs`` are (distance, angle) and ``outputs`` is (steering,); their term
     names must be those of the paper (near/middle/far, rb..lb, vr..vl).

@@ -13,10 +13,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-
-from controller.errors import FisError
-from controller.textfile import excerpt
-from controller.variable import Variable
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.textfile import excerpt
+from fuzzytrack.controller.variable import Variable
 
 
 @dataclass(frozen=True)

@@ -9,15 +9,18 @@ messages quote at most :data:`EXCERPT` characters of a line.
 
 from __future__ import annotations
 
+import difflib
 import os
 import stat
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
-from controller.errors import FuzzyTrackError
+from fuzzytrack.controller.errors import FuzzyTrackError
 
 #: Characters of a user's text that an error message quotes.
 EXCERPT = 60
+#: No "did you mean" hint for a key or a list of candidates longer than this.
+SUGGEST_LIMIT = 1_000
 
 
 def excerpt(text: str, width: int = EXCERPT, *, quote: bool = True) -> str:
@@ -52,6 +55,33 @@ def names(items: Iterable[str], width: int = EXCERPT, *, quote: bool = False) ->
     """
     show = excerpt if quote else label
     return excerpt(", ".join(show(str(item), width) for item in items), width, quote=False)
+
+
+def suggest(key: str, allowed: Iterable[str], *, ignore_case: bool = False) -> str:
+    """``" (did you mean 'x'?)"`` for the allowed name closest to ``key``, or ``""``.
+
+    Parameters
+    ----------
+    key : str
+        The name that was not recognised.
+    allowed : iterable of str
+        The names that are.
+    ignore_case : bool
+        Compare case-insensitively (``nu_r`` -> ``nu_R``).
+
+    Returns
+    -------
+    str
+        The hint with the suggestion cut short (:func:`excerpt`), or ``""`` when nothing
+        is close or ``key`` or ``allowed`` is longer than :data:`SUGGEST_LIMIT`.
+    """
+    allowed = list(allowed)
+    if len(key) > SUGGEST_LIMIT or len(allowed) > SUGGEST_LIMIT:
+        return ""
+    fold = str.lower if ignore_case else str
+    by_fold = {fold(a): a for a in allowed}
+    close = difflib.get_close_matches(fold(key), list(by_fold), n=1, cutoff=0.6)
+    return f" (did you mean {excerpt(by_fold[close[0]])}?)" if close else ""
 
 
 def read_limited(

@@ -23,9 +23,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from fuzzytrack.controller.engine import Mamdani
 from numpy.typing import ArrayLike, NDArray
-
-from controller.engine import Mamdani
 
 Array = NDArray[np.float64]
 

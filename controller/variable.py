@@ -11,11 +11,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.membership import SHAPES, validate_shape
+from fuzzytrack.controller.textfile import excerpt, names
 from numpy.typing import ArrayLike, NDArray
-
-from controller.errors import FisError
-from controller.membership import SHAPES, validate_shape
-from controller.textfile import excerpt, names
 
 
 @dataclass(frozen=True)
@@ -27,7 +26,7 @@ class Term:
     name : str
         The label (``"near"``).
     shape : str
-        MATLAB membership-function name, a key of :data:`controller.membership.SHAPES`.
+        MATLAB membership-function name, a key of :data:`fuzzytrack.controller.membership.SHAPES`.
     params : tuple of float
         Parameters in MATLAB order, in the units of the variable's universe.
     """

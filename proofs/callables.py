@@ -2,7 +2,8 @@
 
 This module is the one source of truth for the dynamics in fuzzytrack: every
 function below is generated from the sympy expressions derived in
-:mod:`proofs.derive`, :mod:`proofs.theorem1` and :mod:`proofs.corrected`
+:mod:`fuzzytrack.proofs.derive`, :mod:`fuzzytrack.proofs.theorem1` and
+:mod:`fuzzytrack.proofs.corrected`
 (``sympy.lambdify`` for numpy, a small sympy -> CasADi translator for CasADi),
 so the analysis cannot drift from the derivation.
 
@@ -16,7 +17,7 @@ by ``nu_T``.
 numpy functions take array_like arguments that broadcast against each other
 and return float arrays of the broadcast shape (0-d for scalars).  Distances
 must be positive: the dynamics are singular at ``d = 0`` and an
-:class:`~controller.errors.InputError` is raised otherwise.
+:class:`~fuzzytrack.controller.errors.InputError` is raised otherwise.
 
 CasADi: :func:`casadi_function` returns a ``casadi.Function`` of scalar inputs
 in the order and with the names of the numpy function's parameters (keywords
@@ -33,15 +34,13 @@ from functools import cache
 
 import numpy as np
 import sympy as sp
-from numpy.typing import ArrayLike, NDArray
-
-from controller.errors import InputError
-from proofs import corrected as C
-from proofs import printed as P
-from proofs import symbols as S
-from proofs import theorem1 as T1
-from proofs.derive import los_components, polar_rates
-from proofs.symbols import (
+from fuzzytrack.controller.errors import InputError
+from fuzzytrack.proofs import corrected as C
+from fuzzytrack.proofs import printed as P
+from fuzzytrack.proofs import symbols as S
+from fuzzytrack.proofs import theorem1 as T1
+from fuzzytrack.proofs.derive import los_components, polar_rates
+from fuzzytrack.proofs.symbols import (
     Omega,
     Omega_T,
     V,
@@ -61,6 +60,7 @@ from proofs.symbols import (
     w_r,
     w_t,
 )
+from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 
@@ -379,7 +379,7 @@ def paper_kmin(
 
     ``nu_R/d + lam nu_R/2 + nu_T^2 / (4 lam (nu_R - nu_T) d^2)`` when ``phi_max`` is
     large; smaller (but still ``~ 1/d`` or worse as ``d -> 0``) for ``phi_max = pi/2``,
-    the proof's stated range.  See :func:`proofs.theorem1.kmin_paper`.
+    the proof's stated range.  See :func:`fuzzytrack.proofs.theorem1.kmin_paper`.
 
     Parameters
     ----------
@@ -529,7 +529,7 @@ def corrected_distance_band(*, nu_R: float, nu_T: float, b: float) -> float:
 
     At ``phi = 0`` the steering drops out of the worst-case ``dW/dt``; it is
     negative exactly where ``|d - d_s| > b nu_T / nu_R``
-    (:func:`proofs.corrected.distance_band`).
+    (:func:`fuzzytrack.proofs.corrected.distance_band`).
 
     Parameters
     ----------

@@ -20,8 +20,7 @@ from fractions import Fraction
 import mpmath
 import numpy as np
 import sympy as sp
-
-from proofs.symbols import (
+from fuzzytrack.proofs.symbols import (
     Delta_x,
     Delta_y,
     Omega,

@@ -1,6 +1,6 @@
 """A corrected stability statement: regional ultimate boundedness at the safe distance.
 
-Theorem 1 fails (:mod:`proofs.theorem1`); what can be shown instead, with the
+Theorem 1 fails (:mod:`fuzzytrack.proofs.theorem1`); what can be shown instead, with the
 same tools, is derived here for the controller as built:
 
 * the real velocity rule ``V = nu_R sat((d - d_s)/b)`` (reverse allowed);
@@ -12,7 +12,7 @@ same tools, is derived here for the controller as built:
   tracking point ``(d_s, 0)`` rather than at the collision ``d = 0``.
 
 :func:`wdot` is its derivative along the correct dynamics (12), (16) of
-:mod:`proofs.derive`; :func:`wdot_worst` its supremum over the disturbance
+:mod:`fuzzytrack.proofs.derive`; :func:`wdot_worst` its supremum over the disturbance
 bounds (a box, as the paper states them, or the exact disc
 ``w_r^2 + w_t^2 <= nu_T^2``); :func:`k_required` the gain above which the
 worst case is negative.  :func:`statement` assembles the result.
@@ -24,9 +24,8 @@ from dataclasses import dataclass
 from functools import cache
 
 import sympy as sp
-
-from proofs.derive import polar_rates
-from proofs.symbols import (
+from fuzzytrack.proofs.derive import polar_rates
+from fuzzytrack.proofs.symbols import (
     Omega,
     Omega_max,
     V,
@@ -300,6 +299,6 @@ def statement() -> Statement:
             "for ultimate boundedness (e.g. Khalil, Nonlinear Systems, Thm 4.18): the "
             "annulus is compact and dW/dt is continuous and negative on it. Whether the "
             "paper's fuzzy surface meets k > k_req is a numerical question, left to the "
-            "analysis (proofs.callables exports k_req)."
+            "analysis (fuzzytrack.proofs.callables exports k_req)."
         ),
     )

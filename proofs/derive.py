@@ -33,8 +33,7 @@ from dataclasses import dataclass
 from functools import cache
 
 import sympy as sp
-
-from proofs.symbols import (
+from fuzzytrack.proofs.symbols import (
     Delta_x,
     Delta_y,
     Omega,

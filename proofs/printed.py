@@ -3,10 +3,10 @@
 Each item is a :class:`Printed`: the equation number (or the name of a relation
 used in the text), the rows transcribed as sympy expressions *with the paper's
 typos and signs*, the paper's own LaTeX copied verbatim (``source``), and where
-it is printed.  Nothing here is corrected; :mod:`proofs.verdicts` compares these
-transcriptions with :mod:`proofs.derive`.
+it is printed.  Nothing here is corrected; :mod:`fuzzytrack.proofs.verdicts` compares these
+transcriptions with :mod:`fuzzytrack.proofs.derive`.
 
-Notation (see :mod:`proofs.symbols`): the paper's Lyapunov candidate
+Notation (see :mod:`fuzzytrack.proofs.symbols`): the paper's Lyapunov candidate
 ``V(d, phi)`` is ``V_L`` here, because ``V`` is the robot's speed; the paper's
 undefined ``nu`` and its maximum speed ``nu_R`` are kept as printed.  Time
 derivatives are plain symbols (``xdot``, ``ddot``, ``phidot``), since a printed
@@ -23,8 +23,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import sympy as sp
-
-from proofs.symbols import (
+from fuzzytrack.proofs.symbols import (
     V_L,
     Delta_x,
     Delta_y,

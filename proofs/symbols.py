@@ -1,8 +1,8 @@
 """The symbols of the paper and of the derivation, defined once.
 
 Every module of :mod:`proofs` takes its symbols from here, so that the paper's
-transcription (:mod:`proofs.printed`) and the first-principles derivation
-(:mod:`proofs.derive`) speak about the same objects.  Names follow the paper;
+transcription (:mod:`fuzzytrack.proofs.printed`) and the first-principles derivation
+(:mod:`fuzzytrack.proofs.derive`) speak about the same objects.  Names follow the paper;
 units are SI (m, s, rad) and the sign conventions are those of docs/design.md:
 theta counter-clockwise (CCW) from the x axis, ``phi > 0`` when the target is
 on the robot's left, ``Omega > 0`` turning left.

@@ -5,11 +5,11 @@ Theorem 1 claims that the fuzzy law (19) applied to (17)-(18) with
 ``V_L = phi^2/2 + lambda d``, writes its derivative, bounds it with four
 inequalities, picks ``lambda`` and ``k_min`` and concludes with LaSalle's
 principle.  Every step is checked here against the correct dynamics of
-:mod:`proofs.derive`, and every inequality on its stated range
+:mod:`fuzzytrack.proofs.derive`, and every inequality on its stated range
 ``|phi| < pi/2`` by a symbolic argument (or a counterexample).
 
 The hypotheses are checked too, including the sign of (19) against Table 1.
-Table 1 itself lives in :mod:`controller.paper`; the functions that need it take
+Table 1 itself lives in :mod:`fuzzytrack.controller.paper`; the functions that need it take
 the rows as an argument (``(distance, angle set, steering set)`` labels), so that
 the derivation does not depend on the controller package.
 
@@ -25,12 +25,11 @@ from dataclasses import dataclass
 from functools import cache
 
 import sympy as sp
-
-from proofs import printed as P
-from proofs.compare import at, compare, format_point
-from proofs.derive import left_side_phi, polar_rates
-from proofs.printed import Shown, shown_rows
-from proofs.symbols import (
+from fuzzytrack.proofs import printed as P
+from fuzzytrack.proofs.compare import at, compare, format_point
+from fuzzytrack.proofs.derive import left_side_phi, polar_rates
+from fuzzytrack.proofs.printed import Shown, shown_rows
+from fuzzytrack.proofs.symbols import (
     Omega,
     Omega_F,
     Omega_T,
@@ -111,7 +110,7 @@ def pursuit_sign(table: Sequence[tuple[str, str, str]]) -> int:
 
     Each row ``(distance, angle set, steering set)`` is read with the sides of
     :data:`ANGLE_SET_SIDE` and :data:`STEERING_SET_SIDE`.  Left is ``phi > 0`` by
-    (11) in a CCW frame (:func:`proofs.derive.left_side_phi`), and turning left
+    (11) in a CCW frame (:func:`fuzzytrack.proofs.derive.left_side_phi`), and turning left
     is ``Omega > 0`` by (4) (``thetadot = Omega``, theta CCW).  So a row's
     ``sign(Omega_F) * sign(phi)`` is the product of the sides.
     """
@@ -134,7 +133,7 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
     Parameters
     ----------
     table : sequence of (str, str, str)
-        The rows of Table 1, e.g. :data:`controller.paper.TABLE_1`.
+        The rows of Table 1, e.g. :data:`fuzzytrack.controller.paper.TABLE_1`.
     """
     sign = pursuit_sign(table)
     zero_rows = [

@@ -1,8 +1,8 @@
 """Equation-by-equation verdicts: the paper as printed against the derivation.
 
 Each function ``eqN`` (and each relation function) compares a transcription of
-:mod:`proofs.printed` with a result of :mod:`proofs.derive` through
-:func:`proofs.compare.compare` and returns a :class:`Verdict`:
+:mod:`fuzzytrack.proofs.printed` with a result of :mod:`fuzzytrack.proofs.derive` through
+:func:`fuzzytrack.proofs.compare.compare` and returns a :class:`Verdict`:
 
 ``holds``
     symbolically identical (the note says if only shown numerically);
@@ -27,12 +27,11 @@ from dataclasses import dataclass
 from functools import cache
 
 import sympy as sp
-
-from proofs import derive as D
-from proofs import printed as P
-from proofs.compare import Comparison, at, compare, format_point
-from proofs.printed import Shown, shown_rows
-from proofs.symbols import (
+from fuzzytrack.proofs import derive as D
+from fuzzytrack.proofs import printed as P
+from fuzzytrack.proofs.compare import Comparison, at, compare, format_point
+from fuzzytrack.proofs.printed import Shown, shown_rows
+from fuzzytrack.proofs.symbols import (
     Delta_x,
     Delta_y,
     Omega,
@@ -69,7 +68,7 @@ from proofs.symbols import (
     y,
     y_T,
 )
-from proofs.theorem1 import pursuit_sign
+from fuzzytrack.proofs.theorem1 import pursuit_sign
 
 VERDICTS = ("holds", "fails", "convention", "undecided")
 
@@ -81,7 +80,7 @@ class Verdict:
     Attributes
     ----------
     key : str
-        ``"(12)"`` or the relation's name (as in :mod:`proofs.printed`).
+        ``"(12)"`` or the relation's name (as in :mod:`fuzzytrack.proofs.printed`).
     verdict : {"holds", "fails", "convention", "undecided"}
     printed : Shown
         The transcription (LaTeX and plain text).
@@ -868,7 +867,7 @@ def equations(table: tuple[tuple[str, str, str], ...]) -> tuple[Verdict, ...]:
     Parameters
     ----------
     table : tuple of (str, str, str)
-        Table 1's rows (:data:`controller.paper.TABLE_1`), needed by (19).
+        Table 1's rows (:data:`fuzzytrack.controller.paper.TABLE_1`), needed by (19).
     """
     return (
         eq1(), eq2(), eq3(), eq4(), eq5(), eq6(), eq7(), eq8(), eq9(), eq10(),

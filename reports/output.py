@@ -1,7 +1,7 @@
 """Output of every command: claims, the atomic writer, the report's folder swap, recovery.
 
 The one place fuzzytrack writes through.  File writing, the manifest and the
-ownership rules live in :mod:`controller.outfiles` (so the analysis layer can
+ownership rules live in :mod:`fuzzytrack.controller.outfiles` (so the analysis layer can
 write through them too) and are re-exported here; this module adds what only
 whole-folder outputs need:
 
@@ -27,8 +27,8 @@ import shutil
 import sys
 from pathlib import Path
 
-from controller.errors import OutputError
-from controller.outfiles import (
+from fuzzytrack.controller.errors import OutputError
+from fuzzytrack.controller.outfiles import (
     BOOKKEEPING,
     MANIFEST,
     Manifest,

@@ -1,6 +1,6 @@
 """A generic reference for the engine's exact aggregate (tests only).
 
-The engine (:func:`controller.engine._planned_segments`) cuts the output range at
+The engine (:func:`fuzzytrack.controller.engine._planned_segments`) cuts the output range at
 a precomputed plan; this reference finds the same piecewise-linear aggregate the
 slow, general way: every implied set evaluated at every candidate knot (term
 knots, cut points, pairwise crossings).  The tests compare the two.
@@ -11,9 +11,8 @@ from __future__ import annotations
 from itertools import combinations
 
 import numpy as np
-
-from controller.defuzz import Segments
-from controller.engine import Mamdani, _Unit
+from fuzzytrack.controller.defuzz import Segments
+from fuzzytrack.controller.engine import Mamdani, _Unit
 
 Array = np.ndarray
 

@@ -14,10 +14,10 @@ classifies the outcome:
     Read and evaluated; every output finite and inside its range where a rule
     fired (the engine's ``fired`` mask), NaN only where none fired.
 ``clean error``
-    A :class:`controller.errors.FuzzyTrackError` whose message is one line of at
+    A :class:`fuzzytrack.controller.errors.FuzzyTrackError` whose message is one line of at
     most :data:`MESSAGE_LIMIT` characters.
 ``bad message``
-    A :class:`~controller.errors.FuzzyTrackError` with a multi-line or overlong message.
+    A :class:`~fuzzytrack.controller.errors.FuzzyTrackError` with a multi-line or overlong message.
 ``traceback``
     Any other exception (or a crashed child): its type and the innermost frame
     inside the project are recorded.
@@ -88,18 +88,17 @@ from toml_text import toml_dump, toml_value  # noqa: E402  (beside this script)
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
+import fuzzytrack.analysis.sweeps.spec as sweep_spec  # noqa: E402
+import fuzzytrack.controller  # noqa: E402
 import numpy as np  # noqa: E402
-
-import analysis.sweep_spec as sweep_spec  # noqa: E402
-import controller  # noqa: E402
-from controller import config as config_mod  # noqa: E402
-from controller import fis as fis_mod  # noqa: E402
-from controller.errors import FuzzyTrackError  # noqa: E402
+from fuzzytrack.controller import config as config_mod  # noqa: E402
+from fuzzytrack.controller import fis as fis_mod  # noqa: E402
+from fuzzytrack.controller.errors import FuzzyTrackError  # noqa: E402
 
 REPO = _HERE.parent
 CONFORMANCE = REPO.parent / "shared" / "conformance"
 #: Root of the code under test (the folder holding the imported ``controller``).
-CODE_ROOT = Path(controller.__file__).resolve().parent.parent
+CODE_ROOT = Path(fuzzytrack.controller.__file__).resolve().parent.parent
 PROJECT_PACKAGES = ("controller", "analysis", "proofs", "reports")
 TIMEOUT = 10.0  # [s] per in-process input
 CLI_TIMEOUT = 60.0  # [s] per command-line input (interpreter start and imports included)
@@ -194,7 +193,7 @@ def build_seeds(log: Callable[[str], None]) -> dict[str, list[Seed]]:
     ]
     sweep_seeds = [
         Seed(f"sweeps/{p.name}", "sweep", p.read_text(encoding="utf-8"))
-        for p in sorted((REPO / "analysis" / "sweeps").glob("*.toml"))
+        for p in sorted((REPO / "analysis" / "sweeps" / "specs").glob("*.toml"))
     ]
     sweep_seeds.append(
         Seed(
@@ -1116,7 +1115,7 @@ def run_cli(cases: list[Case], work: Path, jobs: int, progress: Callable) -> lis
             err = open(folder / "stderr.txt", "wb")
             out = open(folder / "stdout.txt", "wb")
             proc = subprocess.Popen(
-                [sys.executable, "-m", "reports.cli", *case.argv],
+                [sys.executable, "-m", "fuzzytrack", *case.argv],
                 cwd=folder, stdin=subprocess.DEVNULL, stdout=out, stderr=err,
                 start_new_session=True,
             )  # fmt: skip
@@ -1336,7 +1335,7 @@ def replay(folder: Path) -> int:
     record = json.loads((folder / "case.json").read_text())
     print(f"{record['kind']} case {record['index']}: {record['signature']}")
     if record["kind"].startswith("cli-"):
-        cmd = [sys.executable, "-m", "reports.cli", *record["argv"]]
+        cmd = [sys.executable, "-m", "fuzzytrack", *record["argv"]]
         print("$", " ".join(cmd))
         return subprocess.call(cmd, cwd=folder)
     main = record["main"] if record["main"].startswith("/") else str(folder / record["main"])

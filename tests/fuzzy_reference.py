@@ -6,7 +6,7 @@ MATLAB's ``evalfis`` description rule by rule (no merging of rules, no
 breakpoints), and defuzzification samples the output universe densely.  The
 tests compare :mod:`controller` against it.  Only the *data* of a system (its
 variables, terms, rules and method names) is read from a
-:class:`controller.engine.Mamdani`.
+:class:`fuzzytrack.controller.engine.Mamdani`.
 
 The module also locates the shared conformance data (``../shared``).
 """
@@ -17,14 +17,13 @@ import os
 from pathlib import Path
 
 import numpy as np
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.membership import SHAPES
+from fuzzytrack.controller.rules import Rule
+from fuzzytrack.controller.variable import Term, Variable
 from hypothesis import reject
 from hypothesis import strategies as st
-
-from controller.engine import Mamdani
-from controller.errors import FisError
-from controller.membership import SHAPES
-from controller.rules import Rule
-from controller.variable import Term, Variable
 
 # --- MATLAB's documented membership functions ------------------------------------------
 

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from controller.config import default_config
-from controller.engine import Mamdani
-from controller.rules import Rule
-from controller.tracking import TrackingController
-from controller.variable import Term, Variable
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.rules import Rule
+from fuzzytrack.controller.tracking import TrackingController
+from fuzzytrack.controller.variable import Term, Variable
 
 
 def _system(d_terms, phi_terms, out_terms, rules) -> Mamdani:

@@ -1,4 +1,5 @@
-"""Tests of analysis.baselines: Remark 3's proportional law and Aicardi et al.'s law."""
+"""Tests of fuzzytrack.analysis.simulation.baselines: Remark 3's proportional law and Aicardi et
+al.'s law."""
 
 from __future__ import annotations
 
@@ -6,19 +7,18 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
-from analysis.baselines import (
+from fuzzytrack.analysis.simulation.baselines import (
     CONTROLLERS,
     AicardiController,
     ProportionalController,
     fitted_gain,
     make_controllers,
 )
-from analysis.simulate import simulate
-from analysis.targets import Stationary
-from controller.config import default_config
-from controller.errors import ConfigError
-from controller.tracking import TrackingParams, velocity_rule
+from fuzzytrack.analysis.simulation.simulate import simulate
+from fuzzytrack.analysis.simulation.targets import Stationary
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import ConfigError
+from fuzzytrack.controller.tracking import TrackingParams, velocity_rule
 
 PARAMS = TrackingParams(d_s=2.0, nu_R=1.0, nu_T=0.5, b=1.0, T=0.05)
 D = np.array([0.5, 2.0, 3.0, 10.0, 2.2])

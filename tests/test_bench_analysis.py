@@ -1,9 +1,10 @@
-"""Tests of analysis.bench_analysis (the structure of its results; no timings asserted)."""
+"""Tests of fuzzytrack.reports.bench.check_gains (the structure of its results; no timings
+asserted)."""
 
 from __future__ import annotations
 
-from analysis.bench_analysis import bench_stages, format_bench
-from controller.config import default_config
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.reports.bench.check_gains import bench_stages, format_bench
 
 STAGES = {
     "surface",

@@ -1,4 +1,5 @@
-"""Tests of analysis.bench_engine and ``fuzzytrack bench``: tiny runs, no timings asserted."""
+"""Tests of fuzzytrack.reports.bench.engine and ``fuzzytrack bench``: tiny runs, no timings
+asserted."""
 
 from __future__ import annotations
 
@@ -6,11 +7,14 @@ import importlib.util
 import json
 import shutil
 
+import fuzzytrack.reports.bench.engine as bench
 import numpy as np
 import pytest
-
-import analysis.bench_engine as bench
-from analysis.bench_engine import (
+from fuzzytrack.analysis.limits import MAX_GRID_NODES, MAX_ROBOT_STEPS
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.fis import parse_fis
+from fuzzytrack.reports.bench.engine import (
     ENGINES,
     bench_engine,
     best_time,
@@ -19,11 +23,7 @@ from analysis.bench_engine import (
     grid_inputs,
     parse_cli_benchmark,
 )
-from analysis.limits import MAX_GRID_NODES, MAX_ROBOT_STEPS
-from controller.config import default_config
-from controller.errors import FisError
-from controller.fis import parse_fis
-from reports.cli import main
+from fuzzytrack.reports.cli.main import main
 
 
 def test_grid_is_the_issues_41_by_73_over_both_ranges():

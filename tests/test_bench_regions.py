@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from analysis.bench_regions import TARGETS, bench_regions, format_regions_table
-from controller.config import default_config
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.reports.bench.regions import TARGETS, bench_regions, format_regions_table
 
 
 def test_bench_reports_both_tiers_and_formats() -> None:

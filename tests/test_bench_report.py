@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from reports import bench_report as br
+from fuzzytrack.reports.bench import report as br
 
 
 def _fake_runs(monkeypatch, walls):

@@ -1,9 +1,10 @@
-"""Tests of analysis.bench_simulation on a tiny batch (the real benchmark is not a test)."""
+"""Tests of fuzzytrack.reports.bench.simulation on a tiny batch (the real benchmark is not a
+test)."""
 
 from __future__ import annotations
 
-from analysis.bench_simulation import bench_simulation
-from controller.config import default_config
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.reports.bench.simulation import bench_simulation
 
 
 def test_tiny_benchmark_reports_rates_and_the_fast_path_error():

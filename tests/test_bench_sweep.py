@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import json
 
-from analysis.bench_sweep import bench_spec, noop_point
-from analysis.sweep_spec import canonical
+from fuzzytrack.analysis.sweeps.spec import canonical
+from fuzzytrack.reports.bench.sweep import bench_spec, noop_point
 
 
 def test_the_benchmark_sweep_has_the_stated_points_and_starts():

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from analysis.candidates import Candidate
-from analysis.interval import Interval
-from analysis.lyapunov_maps import worst_case
-from controller.config import default_config
-from controller.errors import ConfigError
-from proofs import callables as pc
+from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.interval import Interval
+from fuzzytrack.analysis.surface.lyapunov_maps import worst_case
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import ConfigError
+from fuzzytrack.proofs import callables as pc
 
 PARAMS = default_config().params
 RNG = np.random.default_rng(2)

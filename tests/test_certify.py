@@ -6,10 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from region_toys import zero_controller
-
-from analysis.candidates import Candidate
-from analysis.certify import (
+from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.certify import (
     COUNTEREXAMPLE,
     PROVEN,
     UNDECIDED,
@@ -17,10 +15,11 @@ from analysis.certify import (
     certify,
     initial_boxes,
 )
-from analysis.interval import Interval
-from analysis.levels import Domain
-from controller.config import default_config
-from controller.errors import ConfigError
+from fuzzytrack.analysis.regions.interval import Interval
+from fuzzytrack.analysis.regions.levels import Domain
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import ConfigError
+from region_toys import zero_controller
 
 # Omega_F = 0 and a motionless target: on d >= d_s + b (V = nu_R) the corrected
 # derivative is nu_R (phi sin(phi) / d - lambda (d - d_s) cos(phi)), in closed form.

@@ -5,20 +5,17 @@ from __future__ import annotations
 import json
 import math
 
-import numpy as np
 import pytest
-
-from analysis import gain_bounds as gb
-from analysis import lyapunov_maps as lm
-from analysis.gain import gain_grid, zero_slope
-from analysis.limits import MAX_GRID_NODES
-from analysis.local import linearise, sampled_analysis
-from analysis.sector import sector_check
-from analysis.surface import default_grid, sample_surface
-from controller.config import default_config
-from reports.background import Background
-from reports.cli import main
-from reports.cmd_check_gains import json_ready
+from fuzzytrack.analysis.limits import MAX_GRID_NODES
+from fuzzytrack.analysis.surface import gain_bounds as gb
+from fuzzytrack.analysis.surface import lyapunov_maps as lm
+from fuzzytrack.analysis.surface.gain import gain_grid, zero_slope
+from fuzzytrack.analysis.surface.local import linearise, sampled_analysis
+from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
+from fuzzytrack.analysis.surface.sector import sector_check
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.reports.cli.main import main
+from fuzzytrack.reports.stability.background import Background
 
 GRID = ("21", "37")
 
@@ -230,12 +227,6 @@ def test_background_returns_values_and_raises_errors():
     assert work.seconds is not None and work.seconds >= 0.0
     with pytest.raises(ZeroDivisionError):
         Background(divmod, 1, 0).result()
-
-
-def test_json_ready_has_no_bare_nan_or_inf():
-    doc = json_ready({"a": np.float64("-inf"), "b": [np.nan, np.int64(3)], "c": np.bool_(True)})
-    assert doc == {"a": "-inf", "b": ["nan", 3], "c": True}
-    json.dumps(doc, allow_nan=False)
 
 
 def test_unwritable_out_is_a_clear_error(tmp_path, capsys):

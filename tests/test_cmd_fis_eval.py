@@ -1,7 +1,7 @@
-"""Tests of reports.cmd_fis_eval: ``fuzzytrack fis-eval MODEL.fis INPUTS``.
+"""Tests of fuzzytrack.reports.cli.fis_eval: ``fuzzytrack fis-eval MODEL.fis INPUTS``.
 
 The model is a dimmer (one input, three triangles each way) whose outputs at
-chosen inputs are computed by hand.  The CLI is run through ``reports.cli.main``
+chosen inputs are computed by hand.  The CLI is run through ``fuzzytrack.reports.cli.main.main``
 with only this subcommand registered, so the tests do not depend on the other
 subcommands' modules.
 """
@@ -11,11 +11,10 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import fuzzytrack.reports.cli.main as cli
 import pytest
-
-import reports.cli as cli
-from reports import cmd_fis_eval
-from reports.cmd_fis_eval import format_fld, format_value
+from fuzzytrack.reports.cli import fis_eval as cmd_fis_eval
+from fuzzytrack.reports.cli.fis_eval import format_fld, format_value
 
 DIMMER = """\
 [System]
@@ -62,7 +61,7 @@ HAND = {"0.25": "0.750000000", "0.5": "0.500000000", "0.75": "0.250000000",
 @pytest.fixture
 def fuzzytrack(monkeypatch, capsys):
     """Run ``fuzzytrack ARGS`` in-process; returns (exit status, stdout, stderr)."""
-    monkeypatch.setattr(cli, "COMMAND_MODULES", ("reports.cmd_fis_eval",))
+    monkeypatch.setattr(cli, "COMMAND_MODULES", ("fuzzytrack.reports.cli.fis_eval",))
 
     def run(*args: str) -> tuple[int, str, str]:
         status = cli.main(["fis-eval", *map(str, args)])
@@ -322,7 +321,7 @@ def test_output_range_wider_than_a_float_is_refused(fuzzytrack, tmp_path) -> Non
 
 
 def test_help_states_the_engines_resolution_limit(fuzzytrack, capsys) -> None:
-    from controller.engine import MAX_RESOLUTION
+    from fuzzytrack.controller.engine import MAX_RESOLUTION
 
     with pytest.raises(SystemExit):
         fuzzytrack("--help")

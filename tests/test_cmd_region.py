@@ -6,12 +6,11 @@ import json
 from importlib import resources
 
 import pytest
-
-from analysis.candidates import DISTURBANCES
-from analysis.limits import MAX_GRID_NODES, MAX_ROBOT_STEPS
-from analysis.regions import TIERS
-from reports import cmd_region
-from reports.cli import main
+from fuzzytrack.analysis.limits import MAX_GRID_NODES, MAX_ROBOT_STEPS
+from fuzzytrack.analysis.regions.candidates import DISTURBANCES
+from fuzzytrack.analysis.regions.tiers import TIERS
+from fuzzytrack.reports.cli import region as cmd_region
+from fuzzytrack.reports.cli.main import main
 
 
 def test_choices_match_the_analysis() -> None:
@@ -56,7 +55,7 @@ def test_a_bad_lambda_is_a_clear_error(bad, capsys) -> None:
 
 def _config(tmp_path, old: str, new: str) -> str:
     """The default configuration with the line ``old`` replaced by ``new``."""
-    text = resources.files("controller").joinpath("default.toml").read_text()
+    text = resources.files("fuzzytrack.controller").joinpath("default.toml").read_text()
     assert old in text
     path = tmp_path / "custom.toml"
     path.write_text(text.replace(old, new, 1))

@@ -9,10 +9,9 @@ import subprocess
 from pathlib import Path
 
 import pytest
-
-from analysis.limits import MAX_ROBOT_STEPS
-from reports.cli import main
-from reports.cmd_report import report_steps
+from fuzzytrack.analysis.limits import MAX_ROBOT_STEPS
+from fuzzytrack.reports.cli.main import main
+from fuzzytrack.reports.cli.report import report_steps
 
 CHROMIUM_FLAGS = (
     "--headless",

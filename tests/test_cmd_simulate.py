@@ -1,4 +1,4 @@
-"""Tests of reports.cmd_simulate: ``fuzzytrack simulate``."""
+"""Tests of fuzzytrack.reports.cli.simulate: ``fuzzytrack simulate``."""
 
 from __future__ import annotations
 
@@ -9,12 +9,12 @@ import sys
 from importlib import resources
 
 import pytest
-
-from analysis.baselines import CONTROLLERS
-from analysis.limits import MAX_ROBOT_STEPS
-from analysis.scenarios import SCENARIOS
-from controller.errors import ConfigError
-from reports import cli, cmd_simulate
+from fuzzytrack.analysis.limits import MAX_ROBOT_STEPS
+from fuzzytrack.analysis.simulation.baselines import CONTROLLERS
+from fuzzytrack.analysis.simulation.scenarios import SCENARIOS
+from fuzzytrack.controller.errors import ConfigError
+from fuzzytrack.reports.cli import main as cli
+from fuzzytrack.reports.cli import simulate as cmd_simulate
 
 RUN_KEYS = {
     "final_distance_error",
@@ -39,14 +39,14 @@ def simulate_json(capsys, *argv: str) -> dict:
 
 
 def test_registered_and_choices_match_the_library():
-    assert "reports.cmd_simulate" in cli.COMMAND_MODULES
+    assert "fuzzytrack.reports.cli.simulate" in cli.COMMAND_MODULES
     assert cmd_simulate.SCENARIO_CHOICES == SCENARIOS
     assert cmd_simulate.CONTROLLER_CHOICES == CONTROLLERS
 
 
 def test_importing_the_command_stays_light():
     code = (
-        "import sys, reports.cmd_simulate; "
+        "import sys, fuzzytrack.reports.cli.simulate; "
         "print('numpy' in sys.modules, 'matplotlib' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -128,7 +128,7 @@ def test_text_output_is_the_table(capsys, tmp_path):
 
 
 def _config_with(tmp_path, **changes) -> str:
-    text = resources.files("controller").joinpath("default.toml").read_text()
+    text = resources.files("fuzzytrack.controller").joinpath("default.toml").read_text()
     lines = []
     for line in text.splitlines():
         key = line.split("=")[0].strip()

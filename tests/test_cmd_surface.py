@@ -6,11 +6,10 @@ import json
 
 import numpy as np
 import pytest
-
-from analysis.limits import MAX_GRID_NODES
-from analysis.surface import default_grid, sample_surface
-from controller.config import default_config
-from reports.cli import main
+from fuzzytrack.analysis.limits import MAX_GRID_NODES
+from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.reports.cli.main import main
 
 TWO_INPUT_FIS = """[System]
 Name='tiny'

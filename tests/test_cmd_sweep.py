@@ -7,8 +7,7 @@ import logging
 from pathlib import Path
 
 import pytest
-
-from reports import cli
+from fuzzytrack.reports.cli import main as cli
 
 SPEC = """
 [sweep]
@@ -32,7 +31,7 @@ at_most = 0.0
 @pytest.fixture
 def main(monkeypatch):
     """``fuzzytrack`` with only this command registered (the others are not under test)."""
-    monkeypatch.setattr(cli, "COMMAND_MODULES", ("reports.cmd_sweep",))
+    monkeypatch.setattr(cli, "COMMAND_MODULES", ("fuzzytrack.reports.cli.sweep",))
     return cli.main
 
 
@@ -44,7 +43,7 @@ def spec_file(tmp_path) -> Path:
 
 
 def test_the_command_is_registered_once():
-    assert cli.COMMAND_MODULES.count("reports.cmd_sweep") == 1
+    assert cli.COMMAND_MODULES.count("fuzzytrack.reports.cli.sweep") == 1
 
 
 def test_json_prints_one_document_and_writes_the_table_and_figures(main, spec_file, tmp_path,

@@ -1,4 +1,4 @@
-"""Tests of controller.config: the shipped default, a user's TOML, a user's .fis."""
+"""Tests of fuzzytrack.controller.config: the shipped default, a user's TOML, a user's .fis."""
 
 from __future__ import annotations
 
@@ -10,12 +10,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fuzzytrack.controller.config import (
+    default_config,
+    load_config,
+    load_fis_config,
+    resolve_config,
+)
+from fuzzytrack.controller.errors import ConfigError, FisError
+from fuzzytrack.controller.fis import format_fis, write_fis
 
-from controller.config import default_config, load_config, load_fis_config, resolve_config
-from controller.errors import ConfigError, FisError
-from controller.fis import format_fis, write_fis
-
-DEFAULT_TEXT = resources.files("controller").joinpath("default.toml").read_text(encoding="utf-8")
+DEFAULT_TEXT = (
+    resources.files("fuzzytrack.controller").joinpath("default.toml").read_text(encoding="utf-8")
+)
 
 
 def write(tmp_path: Path, text: str, name: str = "user.toml") -> Path:
@@ -376,7 +382,7 @@ def test_non_utf8_config_names_the_byte_offset_and_line(tmp_path: Path) -> None:
 def test_special_and_oversized_files_are_refused_before_reading(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import controller.config as config_module
+    import fuzzytrack.controller.config as config_module
 
     start = DEFAULT_TEXT.index("[fuzzy]")
     zero = write(tmp_path, DEFAULT_TEXT[:start] + '[fuzzy]\nfis = "/dev/zero"\n')

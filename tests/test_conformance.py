@@ -17,13 +17,12 @@ The shared folder sits beside the clone (``<clone>/../shared``) or at
 
 from __future__ import annotations
 
+import fuzzytrack.reports.cli.main as cli
 import numpy as np
 import pytest
 from fuzzy_reference import read_fld, shared_dir
-
-import reports.cli as cli
-from controller.fis import read_fis
-from reports.cmd_fis_eval import format_value
+from fuzzytrack.controller.fis import read_fis
+from fuzzytrack.reports.cli.fis_eval import format_value
 
 SHARED = shared_dir()
 FILES = sorted((SHARED / "conformance").glob("*.fis")) if SHARED else []
@@ -81,7 +80,7 @@ def test_inputs_lie_inside_their_ranges(path) -> None:
 @pytest.mark.parametrize("path", cases())
 def test_fis_eval_command_reproduces_fld(path, monkeypatch, capsys, tmp_path) -> None:
     """``fuzzytrack fis-eval X.fis X.fld --resolution 200`` gives the .fld back."""
-    monkeypatch.setattr(cli, "COMMAND_MODULES", ("reports.cmd_fis_eval",))
+    monkeypatch.setattr(cli, "COMMAND_MODULES", ("fuzzytrack.reports.cli.fis_eval",))
     fld = path.with_suffix(".fld")
     out = tmp_path / "out.fld"
     assert (

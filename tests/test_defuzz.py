@@ -1,4 +1,4 @@
-"""Tests of controller.defuzz: the closed-form and the sampled defuzzifiers.
+"""Tests of fuzzytrack.controller.defuzz: the closed-form and the sampled defuzzifiers.
 
 The exact defuzzifiers are given hand-built piecewise-linear aggregates whose
 centroid, bisector and maxima are computed by hand here; the sampled ones are
@@ -11,11 +11,10 @@ import math
 
 import numpy as np
 import pytest
+from fuzzytrack.controller import defuzz
+from fuzzytrack.controller.defuzz import Segments
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from controller import defuzz
-from controller.defuzz import Segments
 
 
 def segments(xs: list[float], ys: list[float]) -> Segments:

@@ -6,8 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-
-from analysis.enclosure import (
+from fuzzytrack.analysis.regions.enclosure import (
     ENGINE_PAD_RELATIVE,
     UnsupportedSystemError,
     check_enclosable,
@@ -15,10 +14,10 @@ from analysis.enclosure import (
     enclose_omega,
     membership_range,
 )
-from analysis.interval import Interval
-from controller.config import default_config
-from controller.rules import Rule
-from controller.variable import Term
+from fuzzytrack.analysis.regions.interval import Interval
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.rules import Rule
+from fuzzytrack.controller.variable import Term
 
 FIS = default_config().fis
 CONTROLLER = default_config().controller

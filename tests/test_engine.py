@@ -1,4 +1,4 @@
-"""Tests of controller.engine: Mamdani inference, exact and sampled defuzzification.
+"""Tests of fuzzytrack.controller.engine: Mamdani inference, exact and sampled defuzzification.
 
 Expected values come from three independent places:
 
@@ -38,13 +38,12 @@ from fuzzy_reference import (
     slope_variation,
     systems,
 )
+from fuzzytrack.controller.engine import DEFAULT_QUADRATURE_POINTS, FUZZYLITE_EPSILON, Mamdani
+from fuzzytrack.controller.errors import FisError, InputError
+from fuzzytrack.controller.rules import Rule
+from fuzzytrack.controller.variable import Term, Variable
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-
-from controller.engine import DEFAULT_QUADRATURE_POINTS, FUZZYLITE_EPSILON, Mamdani
-from controller.errors import FisError, InputError
-from controller.rules import Rule
-from controller.variable import Term, Variable
 
 #: Midpoints of the dense reference.
 DENSE = 200_000
@@ -731,7 +730,7 @@ def test_fired_rule_whose_set_falls_between_the_samples_is_an_error() -> None:
 
 
 def test_resolution_above_the_limit_is_refused() -> None:
-    from controller.engine import MAX_RESOLUTION
+    from fuzzytrack.controller.engine import MAX_RESOLUTION
 
     assert MAX_RESOLUTION == 1_000_000
     with pytest.raises(InputError, match=r"resolution.*at most 1000000"):
@@ -753,7 +752,7 @@ def _peak_bytes(fn) -> int:
 
 def test_resolution_mode_memory_is_bounded() -> None:
     """25 rows at the largest resolution would need 200 MB per array: rows go in blocks."""
-    from controller.engine import MAX_RESOLUTION
+    from fuzzytrack.controller.engine import MAX_RESOLUTION
 
     fis = system()
     x = sample_inputs(20, 3)
@@ -833,7 +832,7 @@ def _fuzzylite_cli_outputs(fis: Mamdani, x: np.ndarray, resolution: int, folder)
     import shutil
     import subprocess
 
-    from controller.fll import format_fld, format_fll, parse_fld
+    from fuzzytrack.controller.fll import format_fld, format_fll, parse_fld
 
     exe = shutil.which("fuzzylite")
     if exe is None:
@@ -864,7 +863,7 @@ def test_resolution_mode_equals_the_fuzzylite_tool_on_the_conformance_files(meth
     root = shared_dir()
     if root is None:
         pytest.skip("no conformance data (set FUZZYTRACK_SHARED or place ../shared)")
-    from controller.fis import read_fis
+    from fuzzytrack.controller.fis import read_fis
 
     files = sorted((root / "conformance").glob("*.fis"))
     assert files

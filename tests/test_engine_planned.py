@@ -1,6 +1,6 @@
 """Tests of the engine's planned exact path (the fast one :meth:`Mamdani.evaluate` uses).
 
-The planned path (:func:`controller.engine._planned_segments`) must give the
+The planned path (:func:`fuzzytrack.controller.engine._planned_segments`) must give the
 aggregate of the generic reference path (:func:`engine_reference.generic_segments`, which
 evaluates every unit at every candidate knot), keep the paper controller
 exactly antisymmetric, and not depend on how the rows are split into blocks.
@@ -11,13 +11,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from engine_reference import generic_segments
-
-from controller.config import default_config
-from controller.defuzz import DEFUZZIFIERS
-from controller.engine import _EXACT_BLOCK, Mamdani
-from controller.errors import FisError
-from controller.rules import Rule
-from controller.variable import Term, Variable
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.defuzz import DEFUZZIFIERS
+from fuzzytrack.controller.engine import _EXACT_BLOCK, Mamdani
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.rules import Rule
+from fuzzytrack.controller.variable import Term, Variable
 
 
 def reference(fis: Mamdani, x: np.ndarray, method: str) -> tuple[np.ndarray, np.ndarray]:

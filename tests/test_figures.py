@@ -1,12 +1,12 @@
-"""reports.figures: one PNG writer, its resolution policy and the quick report's."""
+"""fuzzytrack.reports.plots.figures: one PNG writer, its resolution policy and the quick
+report's."""
 
 from __future__ import annotations
 
 import struct
 
 import matplotlib.pyplot as plt
-
-from reports import figures
+from fuzzytrack.reports.plots import figures
 
 
 def _png_width(path) -> int:

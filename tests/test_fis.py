@@ -1,4 +1,4 @@
-"""Tests of controller.fis: MATLAB .fis read and write.
+"""Tests of fuzzytrack.controller.fis: MATLAB .fis read and write.
 
 Malformed files must raise :class:`FisError` naming the file, the line and the
 reason; the expected line is found in the test's own text, never taken from
@@ -14,13 +14,12 @@ import time
 import numpy as np
 import pytest
 from fuzzy_reference import shared_dir, systems
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.fis import format_fis, parse_fis, read_fis, write_fis
+from fuzzytrack.controller.rules import Rule
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
-
-from controller.engine import Mamdani
-from controller.errors import FisError
-from controller.fis import format_fis, parse_fis, read_fis, write_fis
-from controller.rules import Rule
 
 VALID = """\
 % a hand-written system (MATLAB comment)
@@ -645,7 +644,7 @@ def test_same_key_in_different_sections_is_fine() -> None:
 
 
 def test_oversized_and_special_files_are_refused_before_reading(tmp_path, monkeypatch) -> None:
-    import controller.fis as fis_module
+    import fuzzytrack.controller.fis as fis_module
 
     big = tmp_path / "big.fis"
     big.write_text(VALID + "%" * 100)

@@ -1,4 +1,4 @@
-"""Tests of controller.fll: the FuzzyLite language writer, checked against the peers.
+"""Tests of fuzzytrack.controller.fll: the FuzzyLite language writer, checked against the peers.
 
 The .fll text is loaded by pyfuzzylite and by the C++ ``fuzzylite`` tool, and
 their outputs are compared with fuzzytrack's ``resolution=R`` mode (FuzzyLite's
@@ -18,12 +18,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from controller.config import default_config
-from controller.engine import FUZZYLITE_EPSILON, Mamdani
-from controller.errors import FisError
-from controller.fis import read_fis
-from controller.fll import (
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.engine import FUZZYLITE_EPSILON, Mamdani
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.fis import read_fis
+from fuzzytrack.controller.fll import (
     FLL_TERMS,
     fll_rule,
     fll_term,
@@ -32,9 +31,9 @@ from controller.fll import (
     parse_fld,
     write_fll,
 )
-from controller.membership import SHAPES
-from controller.rules import Rule
-from controller.variable import Term, Variable
+from fuzzytrack.controller.membership import SHAPES
+from fuzzytrack.controller.rules import Rule
+from fuzzytrack.controller.variable import Term, Variable
 
 PEER_TOL = 1e-9  # of the output range: same arithmetic, different summation order
 

@@ -1,13 +1,13 @@
 """Property tests of the three readers a user feeds files to, on structured mutations.
 
-The ``.fis`` reader (:func:`controller.fis.read_fis`), the configuration loader
-(:func:`controller.config.load_config`) and the sweep-specification loader
-(:func:`analysis.sweep_spec.load_spec`) get mutants of a valid file: numbers
+The ``.fis`` reader (:func:`fuzzytrack.controller.fis.read_fis`), the configuration loader
+(:func:`fuzzytrack.controller.config.load_config`) and the sweep-specification loader
+(:func:`fuzzytrack.analysis.sweeps.spec.load_spec`) get mutants of a valid file: numbers
 replaced by extremes (0, -0, 1e-200, 1e308, nan, inf, 400-digit integers,
 negative counts), lines deleted, duplicated or swapped, keys renamed or given
 odd values, non-UTF-8 bytes, and long lines that are slow for a backtracking
 regular expression.  Each mutant either loads or raises a
-:class:`~controller.errors.FuzzyTrackError` with a one-line message of
+:class:`~fuzzytrack.controller.errors.FuzzyTrackError` with a one-line message of
 reasonable length, within a generous deadline; one that loads gives finite
 results inside the output's range wherever a rule fired.
 
@@ -28,14 +28,13 @@ from typing import Any
 
 import numpy as np
 import pytest
+from fuzzytrack.analysis.sweeps.spec import load_spec
+from fuzzytrack.controller.config import load_config
+from fuzzytrack.controller.errors import FuzzyTrackError
+from fuzzytrack.controller.fis import read_fis
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from toml_text import toml_dump
-
-from analysis.sweep_spec import load_spec
-from controller.config import load_config
-from controller.errors import FuzzyTrackError
-from controller.fis import read_fis
 
 #: Longest clean error message [characters]: a message is one line a person reads.
 MESSAGE_LIMIT = 500
@@ -365,7 +364,7 @@ def mutate_toml(text: str, ops: list[tuple], extra: str) -> bytes:
 
 
 def shipped(package: str, name: str) -> str:
-    return resources.files(package).joinpath(name).read_text(encoding="utf-8")
+    return resources.files(f"fuzzytrack.{package}").joinpath(name).read_text(encoding="utf-8")
 
 
 # ---------------------------------------------------------------- configuration loader
@@ -400,7 +399,7 @@ def test_config_loader_loads_or_fails_cleanly(
 @given(ops=toml_ops, extra=toml_text)
 def test_sweep_loader_loads_or_fails_cleanly(folder: Path, ops: list[tuple], extra: str) -> None:
     path = folder / "spec.toml"
-    path.write_bytes(mutate_toml(shipped("analysis", "sweeps/speed_noise.toml"), ops, extra))
+    path.write_bytes(mutate_toml(shipped("analysis.sweeps", "specs/speed_noise.toml"), ops, extra))
     spec = loads_or_fails_cleanly(load_spec, path)
     if spec is None:
         return

@@ -1,4 +1,5 @@
-"""Tests of analysis.gain: k = Omega_F / phi, its phi -> 0 limit and the fitted model."""
+"""Tests of fuzzytrack.analysis.surface.gain: k = Omega_F / phi, its phi -> 0 limit and the fitted
+model."""
 
 from __future__ import annotations
 
@@ -6,21 +7,20 @@ import math
 
 import numpy as np
 import pytest
-
-from analysis.gain import (
+from fuzzytrack.analysis.surface.gain import (
     fit_gain,
     fit_residuals,
     gain_grid,
     holdout_mask,
     zero_slope,
 )
-from analysis.surface import default_grid, sample_surface
-from controller.config import default_config
-from controller.engine import Mamdani
-from controller.errors import InputError
-from controller.rules import rule_from_names
-from controller.tracking import TrackingController, TrackingParams
-from controller.variable import Term, Variable
+from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.errors import InputError
+from fuzzytrack.controller.rules import rule_from_names
+from fuzzytrack.controller.tracking import TrackingController, TrackingParams
+from fuzzytrack.controller.variable import Term, Variable
 
 
 @pytest.fixture(scope="module")

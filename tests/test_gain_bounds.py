@@ -1,4 +1,5 @@
-"""Tests of analysis.gain_bounds: the paper's k_min(d) and the corrected k_req(d, phi)."""
+"""Tests of fuzzytrack.analysis.surface.gain_bounds: the paper's k_min(d) and the corrected
+k_req(d, phi)."""
 
 from __future__ import annotations
 
@@ -6,20 +7,19 @@ import math
 
 import numpy as np
 import pytest
-
-from analysis.gain import gain_grid, zero_slope
-from analysis.gain_bounds import (
+from fuzzytrack.analysis.surface.gain import gain_grid, zero_slope
+from fuzzytrack.analysis.surface.gain_bounds import (
     achieved_gain,
     check_speeds,
     corrected_condition,
     paper_condition,
     sampled_annulus,
 )
-from analysis.sector import boxes
-from analysis.surface import default_grid, positive_d, sample_surface
-from controller.config import default_config
-from controller.errors import ConfigError
-from proofs import callables as pc
+from fuzzytrack.analysis.surface.sampling import default_grid, positive_d, sample_surface
+from fuzzytrack.analysis.surface.sector import boxes
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import ConfigError
+from fuzzytrack.proofs import callables as pc
 
 LAM = 1.0
 

@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 import sympy as sp
 from flint import arb, fmpq
-
-from analysis.interval import (
+from fuzzytrack.analysis.regions.interval import (
     LAMBDIFY_MODULE,
     TRIG_ERROR,
     Interval,

@@ -6,9 +6,8 @@ import math
 
 import numpy as np
 import pytest
-
-from analysis.candidates import Candidate
-from analysis.levels import (
+from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.levels import (
     Domain,
     band,
     default_domain,
@@ -17,8 +16,8 @@ from analysis.levels import (
     level_gap,
     sublevel_area,
 )
-from controller.config import default_config
-from controller.errors import ConfigError
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import ConfigError
 
 CONFIG = default_config()
 CAND = Candidate("corrected", 0.5, CONFIG.params)

@@ -1,4 +1,5 @@
-"""Tests of analysis.local: the closed loop in python-control, its poles and the Euler loop."""
+"""Tests of fuzzytrack.analysis.surface.local: the closed loop in python-control, its poles and the
+Euler loop."""
 
 from __future__ import annotations
 
@@ -6,9 +7,10 @@ import math
 
 import numpy as np
 import pytest
-
-from analysis.gain import zero_slope
-from analysis.local import (
+from fuzzytrack.analysis.simulation.simulate import simulate
+from fuzzytrack.analysis.simulation.targets import Stationary
+from fuzzytrack.analysis.surface.gain import zero_slope
+from fuzzytrack.analysis.surface.local import (
     closed_loop,
     discrete_step,
     equilibrium,
@@ -16,15 +18,13 @@ from analysis.local import (
     linearise,
     sampled_analysis,
 )
-from analysis.simulate import simulate
-from analysis.targets import Stationary
-from controller.config import default_config, load_fis_config
-from controller.engine import Mamdani
-from controller.errors import InputError
-from controller.rules import rule_from_names
-from controller.tracking import TrackingController, TrackingParams
-from controller.variable import Term, Variable
-from proofs import callables as pc
+from fuzzytrack.controller.config import default_config, load_fis_config
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.errors import InputError
+from fuzzytrack.controller.rules import rule_from_names
+from fuzzytrack.controller.tracking import TrackingController, TrackingParams
+from fuzzytrack.controller.variable import Term, Variable
+from fuzzytrack.proofs import callables as pc
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Tests of analysis.lookup: the sampled-surface fast path."""
+"""Tests of fuzzytrack.analysis.simulation.lookup: the sampled-surface fast path."""
 
 from __future__ import annotations
 
@@ -6,13 +6,12 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
-from analysis.lookup import SampledSurface, interpolation_error
-from analysis.simulate import SimulationError, simulate
-from analysis.targets import Circle
-from controller.config import default_config
-from controller.errors import ConfigError
-from controller.tracking import peak_wheel_speed, saturate_wheels
+from fuzzytrack.analysis.simulation.lookup import SampledSurface, interpolation_error
+from fuzzytrack.analysis.simulation.simulate import SimulationError, simulate
+from fuzzytrack.analysis.simulation.targets import Circle
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import ConfigError
+from fuzzytrack.controller.tracking import peak_wheel_speed, saturate_wheels
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,5 @@
-"""Tests of analysis.lyapunov_maps: worst-case V-dot maps and what a grid shows."""
+"""Tests of fuzzytrack.analysis.surface.lyapunov_maps: worst-case V-dot maps and what a grid
+shows."""
 
 from __future__ import annotations
 
@@ -6,18 +7,17 @@ import math
 
 import numpy as np
 import pytest
-
-from analysis.lyapunov_maps import (
+from fuzzytrack.analysis.surface.lyapunov_maps import (
     SAFETY,
     cell_margin,
     corrected_vdot_map,
     paper_vdot_map,
     worst_case,
 )
-from analysis.surface import default_grid, sample_surface
-from controller.config import default_config
-from controller.errors import InputError
-from proofs import callables as pc
+from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import InputError
+from fuzzytrack.proofs import callables as pc
 
 LAM = 1.0
 

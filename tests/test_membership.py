@@ -1,4 +1,4 @@
-"""Tests of controller.membership: the eleven MATLAB membership functions.
+"""Tests of fuzzytrack.controller.membership: the eleven MATLAB membership functions.
 
 Each function is compared with MATLAB's documented formula written out here,
 point by point with :mod:`math` (independent of the vectorised code), and,
@@ -12,9 +12,8 @@ import math
 
 import numpy as np
 import pytest
-
-from controller import membership as mf
-from controller.errors import FisError
+from fuzzytrack.controller import membership as mf
+from fuzzytrack.controller.errors import FisError
 
 # --- MATLAB's formulas, one scalar at a time --------------------------------------------
 

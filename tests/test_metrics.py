@@ -1,4 +1,4 @@
-"""Tests of analysis.metrics on hand-made trajectories with known answers."""
+"""Tests of fuzzytrack.analysis.simulation.metrics on hand-made trajectories with known answers."""
 
 from __future__ import annotations
 
@@ -6,8 +6,7 @@ import json
 
 import numpy as np
 import pytest
-
-from analysis.metrics import (
+from fuzzytrack.analysis.simulation.metrics import (
     FLAGS,
     METRICS,
     MetricOptions,
@@ -17,8 +16,8 @@ from analysis.metrics import (
     settling_time,
     violations,
 )
-from analysis.simulate import Trajectories
-from controller.tracking import TrackingParams
+from fuzzytrack.analysis.simulation.simulate import Trajectories
+from fuzzytrack.controller.tracking import TrackingParams
 
 T = 0.1
 PARAMS = TrackingParams(d_s=2.0, nu_R=1.0, T=T, wheel_speed_max=10.0)

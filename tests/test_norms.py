@@ -1,15 +1,11 @@
-"""Tests of controller.norms: the T-norms and S-norms, binary and reduced."""
+"""Tests of fuzzytrack.controller.norms: the T-norms and S-norms, binary and reduced."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
-
-from controller.errors import FisError
-from controller.norms import (
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.norms import (
     AGG_METHODS,
     AND_METHODS,
     IMP_METHODS,
@@ -18,6 +14,9 @@ from controller.norms import (
     TNORMS,
     lookup,
 )
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 FORMULAS = {
     "min": lambda a, b: min(a, b),

@@ -1,6 +1,6 @@
 """Output safety of every command: nothing replaced that fuzzytrack did not write.
 
-The commands run through ``reports.cli.main`` (the report with two trivial steps
+The commands run through ``fuzzytrack.reports.cli.main.main`` (the report with two trivial steps
 in place of the analysis), except the kill tests, which run ``fuzzytrack report
 --quick`` as a process and kill it.
 """
@@ -21,9 +21,9 @@ import threading
 from pathlib import Path
 
 import pytest
-
-from reports import cli, cmd_report
-from reports.document import Paragraph, Section
+from fuzzytrack.reports.cli import main as cli
+from fuzzytrack.reports.cli import report as cmd_report
+from fuzzytrack.reports.stability.document import Paragraph, Section
 
 MANIFEST = ".fuzzytrack.json"
 
@@ -73,7 +73,7 @@ MF2='HIGH':'trimf',[0 1 1]
 
 
 def _trivial_steps() -> list:
-    from reports.report import Step
+    from fuzzytrack.reports.stability.builder import Step
 
     def build(ctx):
         return Section("only", "Only", "A trivial section.", "info", [Paragraph("x")]), {"x": 1}
@@ -121,7 +121,7 @@ FAST = ("report", "surface", "fis-eval")
 
 @pytest.fixture
 def run(monkeypatch, capsys, inputs):
-    """``run(command, out) -> (status, stderr)`` through ``reports.cli.main``."""
+    """``run(command, out) -> (status, stderr)`` through ``fuzzytrack.reports.cli.main.main``."""
     monkeypatch.setattr(cmd_report, "report_steps", _trivial_steps)
 
     def call(command: str, out: Path | str) -> tuple[int, str]:
@@ -238,7 +238,7 @@ def test_another_commands_output_is_refused(command, run, tmp_path):
 @pytest.mark.parametrize("command", FAST)
 def test_a_full_disk_is_a_one_line_error_and_leaves_the_old_output(command, run, tmp_path,
                                                                      monkeypatch):  # fmt: skip
-    from controller import outfiles
+    from fuzzytrack.controller import outfiles
 
     out = tmp_path / ("out.fld" if command == "fis-eval" else "out")
     assert run(command, out)[0] == 0
@@ -314,8 +314,8 @@ def test_a_single_file_output_in_a_users_folder(run, tmp_path):
 
 
 def test_a_listed_name_is_needed_to_replace_a_file_in_a_claimed_folder(tmp_path):
-    from controller import outfiles
-    from controller.errors import OutputError
+    from fuzzytrack.controller import outfiles
+    from fuzzytrack.controller.errors import OutputError
 
     out = tmp_path / "o"
     outfiles.claim_folder(out, "surface")
@@ -346,8 +346,8 @@ def test_a_second_sweep_on_one_folder_is_refused_naming_the_holder(run, tmp_path
 
 
 def test_concurrent_table_writes_do_not_collide(tmp_path):
-    from analysis.sweep_spec import Point
-    from analysis.sweep_store import write_table
+    from fuzzytrack.analysis.sweeps.spec import Point
+    from fuzzytrack.analysis.sweeps.store import write_table
 
     points = [Point(0, {"a": 1.0}, "p0", 0)]
     row = {"point_id": "p0", "params": {"a": 1.0}, "seed": 0, "status": "ok", "warnings": []}
@@ -378,7 +378,7 @@ def test_concurrent_table_writes_do_not_collide(tmp_path):
 
 def _report_folder(target: Path, marker: str) -> None:
     """A complete sealed report at ``target`` holding ``marker``."""
-    from reports import output
+    from fuzzytrack.reports import output
 
     tmp = output.stage(target, target, "report")
     (tmp / "figures").mkdir()
@@ -412,7 +412,7 @@ def _crash_in_child(action, patches: dict) -> None:
 
 
 def _new_report(target: Path) -> Path:
-    from reports import output
+    from fuzzytrack.reports import output
 
     tmp = output.stage(target, target, "report")
     (tmp / "report.json").write_text("new")
@@ -421,7 +421,7 @@ def _new_report(target: Path) -> Path:
 
 
 def test_swap_exchanges_old_and_new_in_one_step(tmp_path):
-    from reports import output
+    from fuzzytrack.reports import output
 
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
@@ -441,7 +441,7 @@ def test_swap_exchanges_old_and_new_in_one_step(tmp_path):
 
 @pytest.mark.parametrize("exchange", [True, False], ids=["exchange", "two-renames"])
 def test_a_crash_after_the_swap_leaves_the_new_report(exchange, tmp_path, monkeypatch):
-    from reports import output
+    from fuzzytrack.reports import output
 
     target = tmp_path / "r"
     _report_folder(target, "old")
@@ -459,7 +459,7 @@ def test_a_crash_after_the_swap_leaves_the_new_report(exchange, tmp_path, monkey
 
 
 def test_a_crash_between_the_two_renames_is_restored(tmp_path, monkeypatch):
-    from reports import output
+    from fuzzytrack.reports import output
 
     target = tmp_path / "r"
     _report_folder(target, "old")
@@ -475,7 +475,7 @@ def test_a_crash_between_the_two_renames_is_restored(tmp_path, monkeypatch):
 
 
 def test_a_removal_cut_short_is_finished_by_recovery(tmp_path):
-    from reports import output
+    from fuzzytrack.reports import output
 
     target = tmp_path / "r"
     _report_folder(target, "old")
@@ -489,7 +489,7 @@ def test_a_removal_cut_short_is_finished_by_recovery(tmp_path):
 
 
 def test_recovery_leaves_live_runs_and_folders_without_the_manifest(tmp_path):
-    from reports import output
+    from fuzzytrack.reports import output
 
     target = tmp_path / "r"
     _report_folder(target, "old")
@@ -519,7 +519,15 @@ def test_recovery_leaves_live_runs_and_folders_without_the_manifest(tmp_path):
 
 
 def _report_process(out: Path) -> subprocess.Popen:
-    command = [sys.executable, "-m", "reports.cli", "report", "--quick", "--out", str(out)]
+    command = [
+        sys.executable,
+        "-m",
+        "fuzzytrack",
+        "report",
+        "--quick",
+        "--out",
+        str(out),
+    ]
     return subprocess.Popen(
         command,
         stdout=subprocess.DEVNULL,
@@ -562,7 +570,7 @@ def _kill_at(out: Path, pattern: str, count: int, sig: signal.Signals) -> int:
     ids=["SIGKILL-at-start", "SIGTERM-at-start", "SIGTERM-mid-run"],
 )
 def test_a_killed_report_leaves_the_old_report(sig, pattern, count, tmp_path):
-    from reports import output
+    from fuzzytrack.reports import output
 
     out = tmp_path / "r"
     _report_folder(out, "old")

@@ -1,9 +1,9 @@
-"""Tests of controller.paper: Table 1 of the paper as printed, and its mirror image."""
+"""Tests of fuzzytrack.controller.paper: Table 1 of the paper as printed, and its mirror image."""
 
 from __future__ import annotations
 
-from controller.config import default_config
-from controller.paper import TABLE_1, paper_rules, paper_table
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.paper import TABLE_1, paper_rules, paper_table
 
 #: Table 1 of the paper, transcribed here independently (distance, LOS angle, steering).
 PRINTED = """

@@ -1,12 +1,17 @@
-"""Tests of analysis.plant: the unicycle (4), the Euler map (20) and RK4."""
+"""Tests of fuzzytrack.analysis.simulation.plant: the unicycle (4), the Euler map (20) and RK4."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from analysis.plant import as_states, euler_step, rk4_step, stepper, unicycle_rhs
-from controller.errors import ConfigError, InputError
+from fuzzytrack.analysis.simulation.plant import (
+    as_states,
+    euler_step,
+    rk4_step,
+    stepper,
+    unicycle_rhs,
+)
+from fuzzytrack.controller.errors import ConfigError, InputError
 
 
 def exact_arc(state, V, Omega, T):

@@ -5,12 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.certify import certify
+from fuzzytrack.analysis.regions.levels import Domain, Levels
+from fuzzytrack.reports.plots import region as plots
 from region_toys import zero_controller
-
-from analysis.candidates import Candidate
-from analysis.certify import certify
-from analysis.levels import Domain, Levels
-from reports import plots_region as plots
 
 PNG = b"\x89PNG\r\n\x1a\n"
 TOY = zero_controller(nu_T=0.0)

@@ -1,16 +1,16 @@
-"""Tests of reports.plots_simulation: every figure is written, for small and large batches."""
+"""Tests of fuzzytrack.reports.plots.simulation: every figure is written, for small and large
+batches."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from analysis.baselines import AicardiController, ProportionalController
-from analysis.sensing import NoiseModel
-from analysis.simulate import simulate
-from analysis.targets import Circle
-from controller.tracking import TrackingParams
-from reports import plots_simulation as plots
+from fuzzytrack.analysis.simulation.baselines import AicardiController, ProportionalController
+from fuzzytrack.analysis.simulation.sensing import NoiseModel
+from fuzzytrack.analysis.simulation.simulate import simulate
+from fuzzytrack.analysis.simulation.targets import Circle
+from fuzzytrack.controller.tracking import TrackingParams
+from fuzzytrack.reports.plots import simulation as plots
 
 PARAMS = TrackingParams()
 

@@ -1,4 +1,4 @@
-"""Tests of reports.plots_surface: the figures are written, atomically."""
+"""Tests of fuzzytrack.reports.plots.surface: the figures are written, atomically."""
 
 from __future__ import annotations
 
@@ -7,11 +7,10 @@ import stat
 
 import numpy as np
 import pytest
-
-from analysis.surface import default_grid, sample_surface
-from controller.config import default_config
-from reports import plots_surface as ps
-from reports.output import atomic_write
+from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.reports.output import atomic_write
+from fuzzytrack.reports.plots import surface as ps
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

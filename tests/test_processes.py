@@ -24,9 +24,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from controller.lifetime import Terminated, signals_as_exceptions
-from reports.background import Background
+from fuzzytrack.controller.lifetime import Terminated, signals_as_exceptions
+from fuzzytrack.reports.stability.background import Background
 
 pytestmark = pytest.mark.skipif(
     not sys.platform.startswith("linux"), reason="reads the process table in /proc"
@@ -62,10 +61,10 @@ FAILING_REPORT = """
 import sys, time
 from pathlib import Path
 import numpy as np
-from controller.config import default_config
-from reports.background import Background
-from reports.document import Section
-from reports.report import Step, build_report, collect, submit
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.reports.stability.background import Background
+from fuzzytrack.reports.stability.document import Section
+from fuzzytrack.reports.stability.builder import Step, build_report, collect, submit
 
 mode, out, pids = sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3])
 
@@ -108,7 +107,7 @@ build_report(default_config(), out, steps, quick=True)
 #: ``watch`` as argument: without the kernel's help (the portable parent watch).
 ORPHANING_PARENT = """
 import os, sys, time
-from controller import lifetime
+from fuzzytrack.controller import lifetime
 if sys.argv[1] == "watch":
     lifetime._kernel_kills_orphan = lambda: False
 parent = os.getpid()
@@ -245,7 +244,7 @@ def run(tmp_path):
 
 
 def _fuzzytrack(*args: str) -> list[str]:
-    return [sys.executable, "-m", "reports.cli", *args]
+    return [sys.executable, "-m", "fuzzytrack", *args]
 
 
 def _workers(alive: dict[int, int]) -> bool:

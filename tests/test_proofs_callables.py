@@ -1,4 +1,5 @@
-"""Tests of proofs.callables: the numpy and CasADi functions are the derived dynamics."""
+"""Tests of fuzzytrack.proofs.callables: the numpy and CasADi functions are the derived
+dynamics."""
 
 from __future__ import annotations
 
@@ -7,12 +8,11 @@ import inspect
 import casadi as ca
 import numpy as np
 import pytest
+from fuzzytrack.controller.errors import InputError
+from fuzzytrack.proofs import callables as F
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_proofs_oracle import TOL, samples, scenarios
-
-from controller.errors import InputError
-from proofs import callables as F
 
 PAR = {"lam": 0.8, "d_s": 2.0, "nu_R": 1.0, "nu_T": 0.5, "b": 1.2}
 

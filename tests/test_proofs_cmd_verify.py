@@ -1,4 +1,4 @@
-"""Tests of reports.cmd_verify: the ``fuzzytrack verify-derivation`` command."""
+"""Tests of fuzzytrack.reports.cli.verify: the ``fuzzytrack verify-derivation`` command."""
 
 from __future__ import annotations
 
@@ -11,11 +11,11 @@ from contextlib import redirect_stdout
 from pathlib import Path
 
 import pytest
-
-from controller.errors import OutputError
-from controller.paper import TABLE_1
-from proofs import verdicts as Vd
-from reports import cli, cmd_verify
+from fuzzytrack.controller.errors import OutputError
+from fuzzytrack.controller.paper import TABLE_1
+from fuzzytrack.proofs import verdicts as Vd
+from fuzzytrack.reports.cli import main as cli
+from fuzzytrack.reports.cli import verify as cmd_verify
 
 VERDICTS = {"holds", "fails", "convention", "undecided"}
 
@@ -87,8 +87,8 @@ def test_out_must_be_a_directory(tmp_path):
 
 
 def test_registered_and_light_to_import():
-    assert "reports.cmd_verify" in cli.COMMAND_MODULES
-    code = "import sys, reports.cmd_verify; print('sympy' in sys.modules)"
+    assert "fuzzytrack.reports.cli.verify" in cli.COMMAND_MODULES
+    code = "import sys, fuzzytrack.reports.cli.verify; print('sympy' in sys.modules)"
     result = subprocess.run(
         [sys.executable, "-c", code],
         capture_output=True,

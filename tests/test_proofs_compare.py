@@ -1,4 +1,4 @@
-"""Tests of proofs.compare: the decision procedure behind every verdict."""
+"""Tests of fuzzytrack.proofs.compare: the decision procedure behind every verdict."""
 
 from __future__ import annotations
 
@@ -6,9 +6,8 @@ from fractions import Fraction
 
 import numpy as np
 import sympy as sp
-
-from proofs import compare as C
-from proofs.symbols import d, phi, theta, x, y
+from fuzzytrack.proofs import compare as C
+from fuzzytrack.proofs.symbols import d, phi, theta, x, y
 
 
 def test_identity_is_symbolic():

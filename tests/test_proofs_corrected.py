@@ -1,4 +1,4 @@
-"""Tests of proofs.corrected: the corrected Lyapunov derivative and its conditions.
+"""Tests of fuzzytrack.proofs.corrected: the corrected Lyapunov derivative and its conditions.
 
 The derivative of W = phi^2/2 + lambda/2 (d - d_s)^2 is measured by finite differences
 along closed-loop trajectories (the oracle, with the velocity rule written here from
@@ -13,6 +13,8 @@ from functools import cache
 import numpy as np
 import pytest
 import sympy as sp
+from fuzzytrack.proofs import corrected as C
+from fuzzytrack.proofs.symbols import Omega, b, d, d_s, k, lam, nu_R, nu_T, phi, w_r, w_t
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_proofs_oracle import (
@@ -26,15 +28,12 @@ from test_proofs_oracle import (
     unwrap_around,
 )
 
-from proofs import corrected as C
-from proofs.symbols import Omega, b, d, d_s, k, lam, nu_R, nu_T, phi, w_r, w_t
-
 PAR = {"lam": 1.0, "d_s": 2.0, "nu_R": 1.0, "nu_T": 0.5, "b": 1.0}
 
 
 @cache
 def _num(name: str):
-    """Lambdified expressions of proofs.corrected, with the parameters as arguments."""
+    """Lambdified expressions of fuzzytrack.proofs.corrected, with the parameters as arguments."""
     common = (lam, d_s, nu_R, b)
     exprs = {
         "wdot": (C.wdot(), (d, phi, Omega, w_r, w_t, *common)),

@@ -1,4 +1,5 @@
-"""Tests of proofs.derive against the independent oracle (finite differences along (4))."""
+"""Tests of fuzzytrack.proofs.derive against the independent oracle (finite differences along
+(4))."""
 
 from __future__ import annotations
 
@@ -7,13 +8,8 @@ from functools import cache
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
-from test_proofs_oracle import TOL, body_rates, samples, scenarios, two_wheel_robot
-
-from proofs import derive as D
-from proofs.symbols import (
+from fuzzytrack.proofs import derive as D
+from fuzzytrack.proofs.symbols import (
     Delta_x,
     Delta_y,
     Omega,
@@ -37,6 +33,10 @@ from proofs.symbols import (
     x_k,
     y_k,
 )
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+from test_proofs_oracle import TOL, body_rates, samples, scenarios, two_wheel_robot
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,5 @@
-"""Tests of proofs.printed: the transcription keeps the paper's numbers, signs and typos.
+"""Tests of fuzzytrack.proofs.printed: the transcription keeps the paper's numbers, signs and
+typos.
 
 The expected coefficients below are read off the paper's text (section 2-3), not off
 this package: they are the independent reason for each assertion.
@@ -7,9 +8,8 @@ this package: they are the independent reason for each assertion.
 from __future__ import annotations
 
 import sympy as sp
-
-from proofs import printed as P
-from proofs.symbols import (
+from fuzzytrack.proofs import printed as P
+from fuzzytrack.proofs.symbols import (
     Omega,
     Omega_F,
     Omega_L,

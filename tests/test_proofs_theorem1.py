@@ -1,4 +1,4 @@
-"""Tests of proofs.theorem1: each step of the proof against independent numbers.
+"""Tests of fuzzytrack.proofs.theorem1: each step of the proof against independent numbers.
 
 The derivative of the paper's candidate V_L = phi^2/2 + lambda d is measured by finite
 differences along simulated trajectories of (4) (the oracle), the inequalities are
@@ -12,14 +12,13 @@ from functools import cache
 import numpy as np
 import pytest
 import sympy as sp
+from fuzzytrack.controller.paper import MIRROR_ANGLE, MIRROR_STEERING, TABLE_1
+from fuzzytrack.proofs import printed as P
+from fuzzytrack.proofs import theorem1 as T1
+from fuzzytrack.proofs.symbols import Omega_T, d, k, k_min, lam, nu_R, nu_T, nuhat_T, phi
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_proofs_oracle import TOL, H, circling_target, fd5, los, simulate, still_target
-
-from controller.paper import MIRROR_ANGLE, MIRROR_STEERING, TABLE_1
-from proofs import printed as P
-from proofs import theorem1 as T1
-from proofs.symbols import Omega_T, d, k, k_min, lam, nu_R, nu_T, nuhat_T, phi
 
 LAM, NU_R, K = 0.3, 1.0, 1.5
 

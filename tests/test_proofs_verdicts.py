@@ -1,4 +1,4 @@
-"""Every verdict of proofs.verdicts, backed by an independent numerical check.
+"""Every verdict of fuzzytrack.proofs.verdicts, backed by an independent numerical check.
 
 Each test computes evidence with the oracle of ``test_proofs_oracle`` (trajectories of
 (4) integrated by scipy, d and phi from (11), finite differences) or with plain numpy,
@@ -14,26 +14,10 @@ from functools import cache
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import given, settings
-from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
-from test_proofs_oracle import (
-    TOL,
-    body_rates,
-    fd5,
-    los,
-    open_loop,
-    samples,
-    scenarios,
-    simulate,
-    still_target,
-    two_wheel_robot,
-)
-
-from controller.paper import TABLE_1
-from proofs import printed as P
-from proofs import verdicts as Vd
-from proofs.symbols import (
+from fuzzytrack.controller.paper import TABLE_1
+from fuzzytrack.proofs import printed as P
+from fuzzytrack.proofs import verdicts as Vd
+from fuzzytrack.proofs.symbols import (
     Delta_x,
     Delta_y,
     Omega,
@@ -61,6 +45,21 @@ from proofs.symbols import (
     y,
     y_k,
     y_T,
+)
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+from test_proofs_oracle import (
+    TOL,
+    body_rates,
+    fd5,
+    los,
+    open_loop,
+    samples,
+    scenarios,
+    simulate,
+    still_target,
+    two_wheel_robot,
 )
 
 MISMATCH = 1e-2  #: a printed rate this far from the measured one is wrong

@@ -6,14 +6,13 @@ import math
 
 import numpy as np
 import pytest
-
-from analysis import regions as R
-from analysis.candidates import Candidate
-from analysis.levels import Domain, Levels
-from analysis.surface import sample_surface
-from analysis.surrogate import build_surrogate, region_grid
-from controller.config import default_config
-from controller.errors import ConfigError
+from fuzzytrack.analysis.regions import tiers as R
+from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.levels import Domain, Levels
+from fuzzytrack.analysis.regions.surrogate import build_surrogate, region_grid
+from fuzzytrack.analysis.surface.sampling import sample_surface
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import ConfigError
 
 CONFIG = default_config()
 CONTROLLER = CONFIG.controller

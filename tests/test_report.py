@@ -11,10 +11,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-
-from controller.config import default_config
-from reports.document import Figure, Paragraph, Section, Table
-from reports.report import ReportError, Step, build_report, to_json_ready
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.reports.stability.builder import ReportError, Step, build_report
+from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
 
 
 def _figure_step(ctx):
@@ -106,11 +105,3 @@ def test_markdown_escapes_table_pipes_and_links_figures(tmp_path, config):
     assert "x\\|y" in md
     assert "](figures/line.png)" in md
     assert "**Verdict [PASS].**" in md
-
-
-def test_to_json_ready_converts_numpy_and_non_finite():
-    data = to_json_ready(
-        {"a": np.float64(1.5), "b": np.array([1, 2]), "c": float("inf"), "d": np.bool_(True)}
-    )
-    assert data == {"a": 1.5, "b": [1, 2], "c": "inf", "d": True}
-    json.dumps(data, allow_nan=False)

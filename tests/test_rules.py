@@ -1,13 +1,13 @@
-"""Tests of controller.rules: MATLAB's rule encoding, validation, building from labels."""
+"""Tests of fuzzytrack.controller.rules: MATLAB's rule encoding, validation, building from
+labels."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from controller.errors import FisError
-from controller.rules import Rule, check_rules, rule_from_names, rule_matrices
-from controller.variable import Term, Variable
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.rules import Rule, check_rules, rule_from_names, rule_matrices
+from fuzzytrack.controller.variable import Term, Variable
 
 
 def _vars() -> tuple[tuple[Variable, ...], tuple[Variable, ...]]:

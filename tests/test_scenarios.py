@@ -1,4 +1,5 @@
-"""Tests of analysis.scenarios: the paper's scenarios, their starts, and running them."""
+"""Tests of fuzzytrack.analysis.simulation.scenarios: the paper's scenarios, their starts, and
+running them."""
 
 from __future__ import annotations
 
@@ -6,19 +7,18 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
-from analysis.baselines import AicardiController, ProportionalController
-from analysis.scenarios import (
+from fuzzytrack.analysis.simulation.baselines import AicardiController, ProportionalController
+from fuzzytrack.analysis.simulation.scenarios import (
     NAMED_STARTS,
     SCENARIOS,
     build_scenario,
     run_scenario,
     scenario_starts,
 )
-from analysis.sensing import NoiseModel, relative_measurement
-from analysis.targets import Stationary, observed_max_speed
-from controller.errors import ConfigError
-from controller.tracking import TrackingParams
+from fuzzytrack.analysis.simulation.sensing import NoiseModel, relative_measurement
+from fuzzytrack.analysis.simulation.targets import Stationary, observed_max_speed
+from fuzzytrack.controller.errors import ConfigError
+from fuzzytrack.controller.tracking import TrackingParams
 
 PARAMS = TrackingParams(d_s=2.0, nu_R=1.0, nu_T=0.5)
 

@@ -1,4 +1,5 @@
-"""Tests of analysis.sector: k_min/k_max, flagged boxes, Lemma 1 checks, output range."""
+"""Tests of fuzzytrack.analysis.surface.sector: k_min/k_max, flagged boxes, Lemma 1 checks, output
+range."""
 
 from __future__ import annotations
 
@@ -6,9 +7,9 @@ import math
 
 import numpy as np
 import pytest
-
-from analysis.gain import gain_grid, zero_slope
-from analysis.sector import (
+from fuzzytrack.analysis.surface.gain import gain_grid, zero_slope
+from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
+from fuzzytrack.analysis.surface.sector import (
     boxes,
     centroid_denominator,
     continuity,
@@ -19,12 +20,11 @@ from analysis.sector import (
     output_range,
     sector_check,
 )
-from analysis.surface import default_grid, sample_surface
-from controller.config import default_config
-from controller.engine import Mamdani
-from controller.rules import rule_from_names
-from controller.tracking import TrackingController, TrackingParams
-from controller.variable import Term, Variable
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.rules import rule_from_names
+from fuzzytrack.controller.tracking import TrackingController, TrackingParams
+from fuzzytrack.controller.variable import Term, Variable
 
 
 @pytest.fixture(scope="module")

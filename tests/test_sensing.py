@@ -1,12 +1,17 @@
-"""Tests of analysis.sensing: (11), angle wrapping and the seeded noise model."""
+"""Tests of fuzzytrack.analysis.simulation.sensing: (11), angle wrapping and the seeded noise
+model."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from analysis.sensing import NoiseModel, relative_measurement, run_generators, wrap_angle
-from controller.errors import ConfigError
+from fuzzytrack.analysis.simulation.sensing import (
+    NoiseModel,
+    relative_measurement,
+    run_generators,
+    wrap_angle,
+)
+from fuzzytrack.controller.errors import ConfigError
 
 
 def test_wrap_angle_interval_is_half_open_at_minus_pi():

@@ -1,4 +1,5 @@
-"""Tests of analysis.simulate: the closed loop, its errors, seeds and batching."""
+"""Tests of fuzzytrack.analysis.simulation.simulate: the closed loop, its errors, seeds and
+batching."""
 
 from __future__ import annotations
 
@@ -6,21 +7,20 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
-from analysis.baselines import AicardiController, ProportionalController
-from analysis.plant import euler_step
-from analysis.sensing import NoiseModel, relative_measurement
-from analysis.simulate import (
+from fuzzytrack.analysis.simulation.baselines import AicardiController, ProportionalController
+from fuzzytrack.analysis.simulation.plant import euler_step
+from fuzzytrack.analysis.simulation.sensing import NoiseModel, relative_measurement
+from fuzzytrack.analysis.simulation.simulate import (
     SimulationError,
     TrackingConditionWarning,
     horizon,
     simulate,
 )
-from analysis.targets import Circle, FunctionTarget, Polyline, Stationary
-from controller.config import default_config
-from controller.errors import ConfigError, InputError
-from controller.rules import rule_from_names
-from controller.tracking import TrackingController
+from fuzzytrack.analysis.simulation.targets import Circle, FunctionTarget, Polyline, Stationary
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import ConfigError, InputError
+from fuzzytrack.controller.rules import rule_from_names
+from fuzzytrack.controller.tracking import TrackingController
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,7 @@
 
 Every command accepts it, warns once on stderr in one line, records
 ``"nu_T_ge_nu_R": true`` in its JSON, and the analyses that need Theorem 1's
-hypothesis ``nu_T < nu_R`` say that they do not apply (:mod:`analysis.speeds`).
+hypothesis ``nu_T < nu_R`` say that they do not apply (:mod:`fuzzytrack.analysis.speeds`).
 Each command runs with its fastest options.
 """
 
@@ -13,10 +13,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from analysis import gain_bounds as gb
-from analysis.speeds import FLAG, HELP, speed_warning
-from reports.cli import main
+from fuzzytrack.analysis.speeds import FLAG, HELP, speed_warning
+from fuzzytrack.analysis.surface import gain_bounds as gb
+from fuzzytrack.reports.cli.main import main
 
 DEFAULT_TOML = Path(__file__).resolve().parents[1] / "controller" / "default.toml"
 #: The default's nu_R [m/s] and a faster target bound [m/s].

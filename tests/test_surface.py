@@ -1,4 +1,4 @@
-"""Tests of analysis.surface: sampling Omega_F with the exact engine."""
+"""Tests of fuzzytrack.analysis.surface.sampling: sampling Omega_F with the exact engine."""
 
 from __future__ import annotations
 
@@ -6,20 +6,19 @@ import math
 
 import numpy as np
 import pytest
-
-from analysis.surface import (
+from fuzzytrack.analysis.surface.sampling import (
     check_axis,
     default_grid,
     evaluate_omega,
     positive_d,
     sample_surface,
 )
-from controller.config import default_config
-from controller.engine import Mamdani
-from controller.errors import InputError
-from controller.rules import rule_from_names
-from controller.tracking import TrackingController, TrackingParams
-from controller.variable import Term, Variable
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.errors import InputError
+from fuzzytrack.controller.rules import rule_from_names
+from fuzzytrack.controller.tracking import TrackingController, TrackingParams
+from fuzzytrack.controller.variable import Term, Variable
 
 
 @pytest.fixture(scope="module")

@@ -6,13 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from fuzzytrack.analysis.regions.levels import Domain
+from fuzzytrack.analysis.regions.surrogate import build_surrogate, region_grid
+from fuzzytrack.analysis.surface.sampling import evaluate_omega, sample_surface
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import ConfigError
 from region_toys import step_gain_controller, zero_controller
-
-from analysis.levels import Domain
-from analysis.surface import evaluate_omega, sample_surface
-from analysis.surrogate import build_surrogate, region_grid
-from controller.config import default_config
-from controller.errors import ConfigError
 
 CONTROLLER = default_config().controller
 DOMAIN = Domain((0.5, 5.0))

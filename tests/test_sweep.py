@@ -15,11 +15,10 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-
-from analysis.sweep import Progress, open_executor, run_sweep
-from analysis.sweep_spec import load_spec
-from analysis.sweep_store import ROWS_FILE, TABLE_FILE, SweepError, load_rows
-from analysis.sweep_tasks import evaluate_point
+from fuzzytrack.analysis.sweeps.runner import Progress, open_executor, run_sweep
+from fuzzytrack.analysis.sweeps.spec import load_spec
+from fuzzytrack.analysis.sweeps.store import ROWS_FILE, TABLE_FILE, SweepError, load_rows
+from fuzzytrack.analysis.sweeps.tasks import evaluate_point
 
 SPEC = """
 [sweep]
@@ -37,8 +36,8 @@ duration = 6.0
 SUBPROCESS = """
 import sys
 from pathlib import Path
-from analysis.sweep import open_executor, run_sweep
-from analysis.sweep_spec import load_spec
+from fuzzytrack.analysis.sweeps.runner import open_executor, run_sweep
+from fuzzytrack.analysis.sweeps.spec import load_spec
 with open_executor(None, 1) as executor:
     run_sweep(load_spec(sys.argv[1]), Path(sys.argv[2]), executor, progress=False)
 """
@@ -216,7 +215,7 @@ def test_open_executor_rejects_bad_options():
 
 
 def test_more_workers_than_the_limit_are_refused_before_any_process_starts():
-    from analysis.sweep import WORKERS_PER_CPU, default_workers
+    from fuzzytrack.analysis.sweeps.runner import WORKERS_PER_CPU, default_workers
 
     n = WORKERS_PER_CPU * default_workers() + 1
     with pytest.raises(SweepError, match=rf"--workers {n} is more than"), open_executor(None, n):
@@ -240,7 +239,7 @@ def _thread_error(filename: str, exc_type: type[BaseException]):
 def test_only_the_pools_known_error_on_stopping_is_kept_quiet():
     from concurrent.futures import InvalidStateError
 
-    from analysis.sweep import _quiet_broken_pool
+    from fuzzytrack.analysis.sweeps.runner import _quiet_broken_pool
 
     pool_file = os.path.join("lib", "python3.11", "concurrent", "futures", "process.py")
     reported = []

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from analysis.sweep_question import answer
-from analysis.sweep_spec import Point, Question
+from fuzzytrack.analysis.sweeps.question import answer
+from fuzzytrack.analysis.sweeps.spec import Point, Question
 
 QUESTION = Question("v", {"n": 0.3}, "simulate.bad.fraction", 0.0)
 

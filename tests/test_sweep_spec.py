@@ -9,8 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from analysis.sweep_spec import (
+from fuzzytrack.analysis.sweeps.spec import (
     get_dotted,
     load_spec,
     parse_dotted,
@@ -19,8 +18,8 @@ from analysis.sweep_spec import (
     set_dotted,
     shipped_specs,
 )
-from controller.config import default_config
-from controller.errors import ConfigError
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.errors import ConfigError
 
 BASE = """
 [sweep]
@@ -46,7 +45,7 @@ def default_data() -> dict:
     return tomllib.loads(default_text())
 
 
-def test_example_spec_answers_the_issue_question():
+def test_example_spec_asks_how_fast_a_noisy_target_may_move():
     spec = load_spec("speed_noise")  # the shipped copy, by name
     assert spec.names == ("nu_T_ratio", "noise")
     assert spec.n_points == 18 * 6 == len(spec.points())
@@ -58,7 +57,9 @@ def test_example_spec_answers_the_issue_question():
     assert (q.along, q.where, q.at_most) == ("nu_T_ratio", {"noise": 0.3}, 0.0)
     assert q.metric == "simulate.safe_distance_violated.fraction"
     assert spec.simulate.scenario == "spiral"
-    file_spec = load_spec(Path(__file__).parents[1] / "analysis" / "sweeps" / "speed_noise.toml")
+    file_spec = load_spec(
+        Path(__file__).parents[1] / "analysis" / "sweeps" / "specs" / "speed_noise.toml"
+    )
     assert file_spec.work_hash() == spec.work_hash()
 
 
@@ -394,7 +395,7 @@ def test_spec_files_that_are_not_utf8_or_too_long_a_number(tmp_path):
 
 
 def test_spec_files_that_are_not_regular_or_too_large(tmp_path, monkeypatch):
-    import controller.config as config_module
+    import fuzzytrack.controller.config as config_module
 
     with pytest.raises(ConfigError, match=r"^/dev/zero: cannot read: not a regular file$"):
         load_spec("/dev/zero")

@@ -6,9 +6,8 @@ import csv
 import json
 
 import pytest
-
-from analysis.sweep_spec import Point
-from analysis.sweep_store import (
+from fuzzytrack.analysis.sweeps.spec import Point
+from fuzzytrack.analysis.sweeps.store import (
     ROWS_FILE,
     RowWriter,
     SweepError,

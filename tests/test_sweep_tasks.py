@@ -5,13 +5,12 @@ from __future__ import annotations
 import json
 import tomllib
 
+import fuzzytrack.analysis.sweeps.tasks as tasks
 import numpy as np
 import pytest
-
-import analysis.sweep_tasks as tasks
-from analysis.lookup import SampledSurface
-from analysis.sweep_spec import canonical, parse_spec, point_config
-from analysis.sweep_tasks import evaluate_point
+from fuzzytrack.analysis.simulation.lookup import SampledSurface
+from fuzzytrack.analysis.sweeps.spec import canonical, parse_spec, point_config
+from fuzzytrack.analysis.sweeps.tasks import evaluate_point
 
 SPEC = """
 [sweep]
@@ -135,8 +134,8 @@ grid = [41, 73]
 
 
 def test_the_region_task_labels_its_tier_and_says_which_lambda_won():
-    from analysis.regions import TIERS
-    from analysis.sweep_spec import TIERS as SPEC_TIERS
+    from fuzzytrack.analysis.regions.tiers import TIERS
+    from fuzzytrack.analysis.sweeps.spec import TIERS as SPEC_TIERS
 
     assert SPEC_TIERS == TIERS
     spec = parse_spec(tomllib.loads("""

@@ -1,11 +1,10 @@
-"""Tests of analysis.targets: positions, velocities and speed bounds."""
+"""Tests of fuzzytrack.analysis.simulation.targets: positions, velocities and speed bounds."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from analysis.targets import (
+from fuzzytrack.analysis.simulation.targets import (
     Circle,
     FunctionTarget,
     Polyline,
@@ -14,7 +13,7 @@ from analysis.targets import (
     observed_max_speed,
     sudden_turns,
 )
-from controller.errors import ConfigError
+from fuzzytrack.controller.errors import ConfigError
 
 NU_T = 0.5
 TIMES = np.linspace(0.0, 120.0, 4801)

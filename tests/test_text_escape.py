@@ -3,7 +3,8 @@
 A valid ``.fis`` may name its system, variables and terms with characters that
 matplotlib (``$...$`` is mathtext), Markdown (``*``, ``_``, ``<b>``, ``|``,
 ``[``) or HTML would interpret.  Each medium has one escaping helper
-(:func:`reports.figures.plain_text`, :func:`reports.document.literal`, and the
+(:func:`fuzzytrack.reports.plots.figures.plain_text`,
+:func:`fuzzytrack.reports.stability.document.literal`, and the
 HTML renderer's escaping); the report must print such names as written.
 """
 
@@ -21,12 +22,19 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
-
-from controller.config import default_config
-from controller.fis import format_fis
-from reports.cli import main
-from reports.document import Code, Paragraph, Section, Table, literal, render_html, render_markdown
-from reports.figures import plain_text
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.fis import format_fis
+from fuzzytrack.reports.cli.main import main
+from fuzzytrack.reports.plots.figures import plain_text
+from fuzzytrack.reports.stability.document import (
+    Code,
+    Paragraph,
+    Section,
+    Table,
+    literal,
+    render_html,
+    render_markdown,
+)
 
 #: Names the renamed paper system uses: each is something one of the media interprets
 #: (``$x_$`` is even invalid mathtext).

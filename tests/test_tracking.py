@@ -1,4 +1,4 @@
-"""Tests of controller.tracking: Omega, the velocity rule, wheel speeds, saturation.
+"""Tests of fuzzytrack.controller.tracking: Omega, the velocity rule, wheel speeds, saturation.
 
 The sign convention (docs/design.md): theta and Omega counter-clockwise positive,
 phi > 0 when the target is on the robot's left.  Wheel kinematics are derived
@@ -11,12 +11,9 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
-from controller.config import default_config
-from controller.engine import Mamdani
-from controller.tracking import (
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.tracking import (
     TrackingController,
     TrackingParams,
     apply_wheel_limit,
@@ -26,7 +23,9 @@ from controller.tracking import (
     velocity_rule,
     wheel_speeds,
 )
-from controller.variable import Term, Variable
+from fuzzytrack.controller.variable import Term, Variable
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 CFG = default_config()
 CTRL = CFG.controller

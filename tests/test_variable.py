@@ -1,4 +1,4 @@
-"""Tests of controller.variable: terms and variables validate themselves."""
+"""Tests of fuzzytrack.controller.variable: terms and variables validate themselves."""
 
 from __future__ import annotations
 
@@ -6,9 +6,8 @@ import math
 
 import numpy as np
 import pytest
-
-from controller.errors import FisError
-from controller.variable import Term, Variable
+from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.variable import Term, Variable
 
 
 def test_term_evaluates_its_shape_and_stores_floats() -> None:

@@ -6,14 +6,10 @@ import math
 
 import numpy as np
 import pytest
-from region_toys import zero_controller
-from scipy.optimize import minimize_scalar
-
-from analysis.candidates import Candidate
-from analysis.levels import Domain
-from analysis.surface import sample_surface
-from analysis.surrogate import build_surrogate, region_grid
-from analysis.worst_case import (
+from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.levels import Domain
+from fuzzytrack.analysis.regions.surrogate import build_surrogate, region_grid
+from fuzzytrack.analysis.regions.worst_case import (
     Profile,
     candidate_profile,
     max_vdot,
@@ -21,7 +17,10 @@ from analysis.worst_case import (
     profile_levels,
     search_lambda,
 )
-from controller.config import default_config
+from fuzzytrack.analysis.surface.sampling import sample_surface
+from fuzzytrack.controller.config import default_config
+from region_toys import zero_controller
+from scipy.optimize import minimize_scalar
 
 CONFIG = default_config()
 

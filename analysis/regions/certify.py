@@ -1,0 +1,359 @@
+"""Certified tier: interval branch-and-bound proving ``dV/dt < 0`` on boxes of ``(d, phi)``.
+
+For each box of the domain (minus the excluded neighbourhood of the target
+set, and ``d = 0``, which the domain never contains):
+
+1. enclose the *actual* fuzzy turn rate ``Omega_F`` over the box
+   (:func:`fuzzytrack.analysis.regions.enclosure.enclose_omega`: interval firing strengths and the
+   Karnik-Mendel extreme centroids, outward rounded);
+2. enclose the candidate's worst-case derivative (the actual velocity rule, the
+   worst admissible target motion) with interval arithmetic
+   (:meth:`fuzzytrack.analysis.regions.candidates.Candidate.vdot_range`);
+3. if its upper bound is negative the box is **proven**; otherwise the exact
+   engine evaluates the derivative at the box's centre, and a value ``>= 0``
+   is a **counterexample** (a point, re-evaluated exactly, where the claim
+   fails); a box whose whole enclosure is ``>= 0`` is not split further;
+4. other boxes are bisected (along the side that is larger relative to the
+   minimum widths) until they reach the minimum widths, where they are
+   **undecided** if no counterexample was found.
+
+Only boxes whose candidate levels meet the window ``refine_levels`` are split
+(by default ``[0, cap]``, the cap of :func:`fuzzytrack.analysis.regions.levels.level_cap`:
+sublevel sets above it leave the domain; a narrower window around estimated
+levels saves work).  The others are **unrefined** unless proven or refuted at
+their size.  The ROA level and ultimate bound follow from the levels covered
+by every box that is not proven (:func:`fuzzytrack.analysis.regions.levels.level_gap`), so a
+window never makes the result unsound, only possibly more conservative.
+
+The certificate is rigorous for the controller's real-arithmetic output (the
+enclosure also covers the engine's floating-point result) and the
+continuous-time error dynamics (12), (16); it says nothing about wheel
+saturation (see :mod:`fuzzytrack.analysis.regions.tiers`) or the sampled-data loop (20).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from itertools import pairwise
+
+import numpy as np
+from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.enclosure import enclose_omega
+from fuzzytrack.analysis.regions.interval import Interval
+from fuzzytrack.analysis.regions.levels import (
+    Domain,
+    Levels,
+    exclusion_floor,
+    level_cap,
+    level_gap,
+)
+from fuzzytrack.controller.errors import ConfigError
+from fuzzytrack.controller.tracking import TrackingController
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+PROVEN, COUNTEREXAMPLE, UNDECIDED, UNREFINED = "proven", "counterexample", "undecided", "unrefined"
+STATUSES = (PROVEN, COUNTEREXAMPLE, UNDECIDED, UNREFINED)
+#: Default minimum box widths (d [m], phi [rad]).
+DEFAULT_MIN_WIDTH = (1.0 / 256.0, 1.0 / 256.0)
+#: Default size of the initial boxes (d [m], phi [rad]).
+DEFAULT_INITIAL_WIDTH = (0.25, math.pi / 32.0)
+DEFAULT_MAX_BOXES = 3_000_000
+
+
+@dataclass(frozen=True)
+class Boxes:
+    """A batch of boxes ``d x phi``.
+
+    Attributes
+    ----------
+    d, phi : Interval, shape (N,)
+        Ranges [m] and [rad].
+    """
+
+    d: Interval
+    phi: Interval
+
+    def __len__(self) -> int:
+        return self.d.lo.size
+
+    def centres(self) -> tuple[Array, Array]:
+        return self.d.mid, self.phi.mid
+
+    def take(self, mask: NDArray) -> Boxes:
+        return Boxes(self.d[mask], self.phi[mask])
+
+    def split(self, min_width: tuple[float, float]) -> Boxes:
+        """Bisect every box along its side that is larger relative to ``min_width``."""
+        wd = (self.d.hi - self.d.lo) / min_width[0]
+        wp = (self.phi.hi - self.phi.lo) / min_width[1]
+        along_d = wd >= wp
+        dm, pm = self.centres()
+        d_left = Interval(self.d.lo, np.where(along_d, dm, self.d.hi))
+        d_right = Interval(np.where(along_d, dm, self.d.lo), self.d.hi)
+        p_left = Interval(self.phi.lo, np.where(along_d, self.phi.hi, pm))
+        p_right = Interval(np.where(along_d, self.phi.lo, pm), self.phi.hi)
+        return Boxes(
+            Interval(
+                np.concatenate([d_left.lo, d_right.lo]), np.concatenate([d_left.hi, d_right.hi])
+            ),
+            Interval(
+                np.concatenate([p_left.lo, p_right.lo]), np.concatenate([p_left.hi, p_right.hi])
+            ),
+        )
+
+    def area(self) -> Array:
+        return (self.d.hi - self.d.lo) * (self.phi.hi - self.phi.lo)
+
+    def as_list(self) -> list[dict]:
+        """``[{"d": [lo, hi], "phi": [lo, hi]}, ...]`` [m, rad]."""
+        return [
+            {"d": [float(a), float(b)], "phi": [float(c), float(e)]}
+            for a, b, c, e in zip(self.d.lo, self.d.hi, self.phi.lo, self.phi.hi, strict=True)
+        ]
+
+
+def _grid(
+    d_rng: tuple[float, float], p_rng: tuple[float, float], width: tuple[float, float]
+) -> Boxes:
+    nd = max(1, math.ceil((d_rng[1] - d_rng[0]) / width[0]))
+    npp = max(1, math.ceil((p_rng[1] - p_rng[0]) / width[1]))
+    de = np.linspace(d_rng[0], d_rng[1], nd + 1)
+    pe = np.linspace(p_rng[0], p_rng[1], npp + 1)
+    D0, P0 = np.meshgrid(de[:-1], pe[:-1], indexing="ij")
+    D1, P1 = np.meshgrid(de[1:], pe[1:], indexing="ij")
+    return Boxes(Interval(D0.ravel(), D1.ravel()), Interval(P0.ravel(), P1.ravel()))
+
+
+def initial_boxes(domain: Domain, candidate: Candidate, width: tuple[float, float]) -> Boxes:
+    """The domain minus the excluded box, as a grid of boxes of about ``width``.
+
+    The complement of the excluded box is cut into (at most 8) rectangles, each
+    gridded, so no box overlaps the exclusion.
+    """
+    excl = domain.excluded_box(candidate)
+    if excl is None:
+        return _grid(domain.d, domain.phi, width)
+    (e_d0, e_d1), (e_p0, e_p1) = excl
+    d_cuts = sorted({domain.d[0], e_d0, e_d1, domain.d[1]})
+    p_cuts = sorted({domain.phi[0], e_p0, e_p1, domain.phi[1]})
+    parts = []
+    for d0, d1 in pairwise(d_cuts):
+        for p0, p1 in pairwise(p_cuts):
+            if d0 >= e_d0 and d1 <= e_d1 and p0 >= e_p0 and p1 <= e_p1:
+                continue
+            parts.append(_grid((d0, d1), (p0, p1), width))
+    return Boxes(
+        Interval(np.concatenate([b.d.lo for b in parts]), np.concatenate([b.d.hi for b in parts])),
+        Interval(
+            np.concatenate([b.phi.lo for b in parts]), np.concatenate([b.phi.hi for b in parts])
+        ),
+    )
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The outcome of :func:`certify`.
+
+    Attributes
+    ----------
+    candidate : Candidate
+    domain : Domain
+    boxes : Boxes
+        The final boxes (they tile the domain minus the exclusion).
+    status : ndarray of str, shape (N,)
+        One of :data:`STATUSES` per box.
+    vdot : Interval, shape (N,)
+        Enclosure of the worst-case derivative on each box.
+    value : Interval, shape (N,)
+        Range of the candidate on each box.
+    point : ndarray, shape (N, 2)
+        The point where the exact derivative was evaluated (NaN if it was not).
+    point_vdot : ndarray, shape (N,)
+        The exactly re-evaluated worst-case derivative there (NaN if not evaluated).
+    levels : Levels
+        ROA level and ultimate bound certified by the proven boxes.
+    stats : dict
+        ``boxes_evaluated``, ``generations``, ``seconds``, ``truncated``, widths.
+    """
+
+    candidate: Candidate
+    domain: Domain
+    boxes: Boxes
+    status: NDArray[np.str_]
+    vdot: Interval
+    value: Interval
+    point: Array
+    point_vdot: Array
+    levels: Levels
+    stats: dict = field(default_factory=dict)
+
+    def mask(self, status: str) -> NDArray[np.bool_]:
+        return self.status == status
+
+    def counterexamples(self, limit: int | None = 20) -> list[dict]:
+        """Points where the derivative is ``>= 0``, worst first (exactly re-evaluated).
+
+        Returns
+        -------
+        list of dict
+            ``{"d", "phi", "vdot", "value"}`` [m, rad, 1/s, -].
+        """
+        idx = np.flatnonzero(self.mask(COUNTEREXAMPLE))
+        idx = idx[np.argsort(-self.point_vdot[idx], kind="stable")][:limit]
+        return [
+            {
+                "d": float(self.point[i, 0]),
+                "phi": float(self.point[i, 1]),
+                "vdot": float(self.point_vdot[i]),
+                "value": float(self.candidate.value(self.point[i, 0], self.point[i, 1])),
+            }
+            for i in idx
+        ]
+
+    def undecided_boxes(self) -> list[dict]:
+        """The boxes neither proven nor refuted at the minimum widths."""
+        return self.boxes.take(self.mask(UNDECIDED)).as_list()
+
+    def area_fractions(self) -> dict[str, float]:
+        """Share of the analysed area (domain minus exclusion) in each status."""
+        area = self.boxes.area()
+        total = float(area.sum())
+        return {s: float(area[self.mask(s)].sum() / total) for s in STATUSES}
+
+
+def vdot_enclosure(
+    controller: TrackingController, candidate: Candidate, boxes: Boxes
+) -> tuple[Interval, NDArray[np.bool_]]:
+    """Enclosure of the worst-case derivative on each box, and where a rule surely fires."""
+    enc = enclose_omega(controller, boxes.d, boxes.phi)
+    return candidate.vdot_range(boxes.d, boxes.phi, enc.output), enc.always_fires
+
+
+def exact_vdot(controller: TrackingController, candidate: Candidate, d, phi) -> Array:
+    """The worst-case derivative at points with the exact engine's ``Omega_F``."""
+    return candidate.vdot(d, phi, controller.omega(d, phi))
+
+
+def _check_widths(name: str, width: tuple[float, float]) -> tuple[float, float]:
+    w = tuple(float(x) for x in width)
+    if len(w) != 2 or not all(x > 0 and math.isfinite(x) for x in w):
+        raise ConfigError(f"{name} must be two positive widths (d [m], phi [rad]), got {width}")
+    return w  # type: ignore[return-value]
+
+
+def certify(
+    controller: TrackingController,
+    candidate: Candidate,
+    domain: Domain,
+    *,
+    min_width: tuple[float, float] = DEFAULT_MIN_WIDTH,
+    initial_width: tuple[float, float] = DEFAULT_INITIAL_WIDTH,
+    refine_levels: tuple[float, float] | None = None,
+    max_boxes: int = DEFAULT_MAX_BOXES,
+    progress: bool = False,
+) -> Certificate:
+    """Branch and bound over the domain: prove, refute or leave undecided every box.
+
+    Parameters
+    ----------
+    controller : TrackingController
+        The fuzzy controller (its system must pass
+        :func:`fuzzytrack.analysis.regions.enclosure.check_enclosable`).
+    candidate : Candidate
+    domain : Domain
+    min_width : (float, float)
+        Boxes are not split below these widths (d [m], phi [rad]).
+    initial_width : (float, float)
+        Size of the initial grid of boxes.
+    refine_levels : (float, float), optional
+        Only boxes whose candidate levels meet this window are split (default:
+        ``(0, cap)``; ``(0, math.inf)`` refines everywhere).
+    max_boxes : int
+        Budget of box evaluations; boxes left when it runs out are undecided
+        (``stats["truncated"]`` says so).
+    progress : bool
+        Print one line per generation on stderr.
+
+    Returns
+    -------
+    Certificate
+    """
+    min_width = _check_widths("min_width", min_width)
+    initial_width = _check_widths("initial_width", initial_width)
+    start = time.perf_counter()
+    cap = level_cap(candidate, domain)
+    window = (0.0, cap) if refine_levels is None else tuple(float(x) for x in refine_levels)
+    frontier = initial_boxes(domain, candidate, initial_width)
+    done: list[tuple] = []
+    evaluated, generation, truncated = 0, 0, False
+    while len(frontier):
+        generation += 1
+        evaluated += len(frontier)
+        vd, fires = vdot_enclosure(controller, candidate, frontier)
+        val = candidate.value_range(frontier.d, frontier.phi)
+        proven = (vd.hi < 0.0) & fires
+        small = ((frontier.d.hi - frontier.d.lo) <= min_width[0]) & (
+            (frontier.phi.hi - frontier.phi.lo) <= min_width[1]
+        )
+        irrelevant = (val.lo > window[1]) | (val.hi < window[0])
+        refuted = vd.lo >= 0.0
+        over_budget = evaluated >= max_boxes
+        truncated |= over_budget and bool((~(proven | small | irrelevant | refuted)).any())
+        stop = proven | small | irrelevant | refuted | over_budget
+        check = stop & ~proven
+        dc, pc = frontier.centres()
+        point = np.full((len(frontier), 2), np.nan)
+        pvdot = np.full(len(frontier), np.nan)
+        if check.any():
+            pvdot[check] = exact_vdot(controller, candidate, dc[check], pc[check])
+            point[check] = np.stack([dc[check], pc[check]], axis=1)
+        status = np.where(
+            proven,
+            PROVEN,
+            np.where(pvdot >= 0.0, COUNTEREXAMPLE, np.where(irrelevant, UNREFINED, UNDECIDED)),
+        )
+        done.append(
+            (frontier.take(stop), status[stop], vd[stop], val[stop], point[stop], pvdot[stop])
+        )
+        if progress:
+            print(
+                f"certify: generation {generation}: {len(frontier)} boxes, "
+                f"{int(proven.sum())} proven, {int((~stop).sum())} split",
+                file=sys.stderr,
+            )
+        frontier = frontier.take(~stop).split(min_width) if not over_budget else frontier.take([])
+    boxes = Boxes(
+        Interval(
+            np.concatenate([x[0].d.lo for x in done]), np.concatenate([x[0].d.hi for x in done])
+        ),
+        Interval(
+            np.concatenate([x[0].phi.lo for x in done]),
+            np.concatenate([x[0].phi.hi for x in done]),
+        ),
+    )
+    status = np.concatenate([x[1] for x in done])
+    vdot = Interval(
+        np.concatenate([x[2].lo for x in done]), np.concatenate([x[2].hi for x in done])
+    )
+    value = Interval(
+        np.concatenate([x[3].lo for x in done]), np.concatenate([x[3].hi for x in done])
+    )
+    point = np.concatenate([x[4] for x in done])
+    pvdot = np.concatenate([x[5] for x in done])
+    bad = status != PROVEN
+    levels = level_gap(value.lo[bad], value.hi[bad], exclusion_floor(candidate, domain), cap)
+    stats = {
+        "boxes_evaluated": evaluated,
+        "generations": generation,
+        "seconds": time.perf_counter() - start,
+        "truncated": truncated,
+        "min_width": list(min_width),
+        "initial_width": list(initial_width),
+        "refine_levels": list(window),
+    }
+    return Certificate(candidate, domain, boxes, status, vdot, value, point, pvdot, levels, stats)

@@ -1,0 +1,662 @@
+"""A sound enclosure of a Mamdani system's output over a box of inputs.
+
+For a box ``[lo_1, hi_1] x ... x [lo_n, hi_n]`` of inputs, :func:`enclose_fis`
+returns an interval that contains the centroid output at *every* point of the
+box (in exact real arithmetic, then widened by :data:`ENGINE_PAD_RELATIVE` to
+contain the engine's floating-point result too).  The steps, all with
+outward-rounded interval arithmetic (:mod:`fuzzytrack.analysis.regions.interval`):
+
+1. **Input memberships.**  A ``trimf``/``trapmf`` term is piecewise linear, so
+   its range over ``[lo, hi]`` is the hull of its values at ``lo``, ``hi`` and
+   at the knots inside (:func:`membership_range`).  Inputs are clipped to their
+   universes first, as the engine clips them.
+2. **Firing strengths.**  AND (min, prod), OR (max, probor), NOT and the rule
+   weight are monotone, so interval strengths follow (:func:`firing_range`);
+   under max aggregation, rules with one consequent merge into one *unit* with
+   level ``alpha_j`` (the max of their strengths).
+3. **Aggregate bounds.**  Implication (min, prod) is monotone in ``alpha``, so
+   the aggregate ``A(y) = max_j imp(mu_j(y), alpha_j)`` at any point of the box
+   lies between ``A_lo`` (all ``alpha`` at their lower bounds) and ``A_hi``
+   (upper bounds).  :func:`aggregate_bounds` bounds these by piecewise-linear
+   functions ``Al <= A_lo`` and ``Au >= A_hi`` on a partition of the output
+   universe: on a cell where every ``mu_j`` is linear and no cut point of
+   ``A_hi`` lies inside, ``A_hi`` is a maximum of linear functions, hence
+   convex, hence below the chord of upper values at the cell's ends; cells
+   enclosing a cut point (of width a few ulps) get the constant
+   ``max_j alpha_hi_j``.  ``A_lo`` is above each ``min(mu_j, alpha_j)``
+   (concave on the cell), hence above that term's chord of lower values.
+   Crossing points of the implied sets are added to the partition (not
+   needed for soundness, only for tightness).
+4. **Extreme centroids** (Karnik-Mendel).  For any ``A`` with
+   ``Al <= A <= Au`` and any ``k``,
+
+   .. math::  \\int (y - k) A \\,dy \\ge -h(k), \\quad
+              h(k) = \\int_{y<k} (k - y) A_u \\,dy - \\int_{y>k} (y - k) A_l \\,dy,
+
+   so ``h(k) <= 0`` proves ``centroid(A) >= k``.  ``h`` is increasing
+   (``h' = int_{y<k} Au + int_{y>k} Al >= 0``) and its root is the KM left
+   centroid ``c_l`` (the minimum over switch points of the centroid of ``Au``
+   left of the switch and ``Al`` right of it).  :func:`centroid_bounds`
+   evaluates ``h`` exactly on the partition, finds the last breakpoint with
+   ``h <= 0`` and, inside the next cell, the largest ``k`` at which the
+   quadratic upper model ``h(P) + t D(P) + t^2 max(Au - Al) / 2`` is still
+   ``<= 0``: a rigorous lower bound that equals the centroid when the box is
+   a point.  The right centroid ``c_r`` is the mirror image.
+
+Only the operators above are supported: :func:`check_enclosable` raises
+:class:`UnsupportedSystemError` for anything else (other membership shapes,
+sum/probor aggregation, another defuzzifier, negated consequents).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+from fuzzytrack.analysis.regions.interval import (
+    Interval,
+    clip,
+    cumsum,
+    down,
+    imax,
+    imin,
+    mul_nonneg,
+    scale,
+    up,
+)
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.errors import FuzzyTrackError
+from fuzzytrack.controller.rules import rule_matrices
+from fuzzytrack.controller.tracking import TrackingController
+from fuzzytrack.controller.variable import Term, Variable
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+#: Widening of the enclosure, relative to the output range, covering the engine's
+#: floating-point error (a few hundred ulps at most for the paper's system).
+ENGINE_PAD_RELATIVE = 1e-9
+SUPPORTED_SHAPES = ("trimf", "trapmf")
+
+
+class UnsupportedSystemError(FuzzyTrackError, ValueError):
+    """The fuzzy system uses an operator or shape the enclosure cannot bound."""
+
+
+def check_enclosable(fis: Mamdani, output: int = 0) -> None:
+    """Raise :class:`UnsupportedSystemError` unless output ``output`` can be enclosed.
+
+    Supported: inputs and outputs of ``trimf``/``trapmf`` terms, AND min/prod,
+    OR max/probor, NOT in antecedents, implication min/prod, max aggregation,
+    centroid defuzzification, consequents without NOT.
+    """
+    problems = []
+    if fis.defuzz_method != "centroid":
+        problems.append(f"DefuzzMethod {fis.defuzz_method!r} (only 'centroid')")
+    if fis.agg_method != "max":
+        problems.append(f"AggMethod {fis.agg_method!r} (only 'max')")
+    for var in (*fis.inputs, fis.outputs[output]):
+        for term in var.terms:
+            if term.shape not in SUPPORTED_SHAPES:
+                problems.append(
+                    f"term {term.name!r} of {var.name!r} is {term.shape} "
+                    f"(only {', '.join(SUPPORTED_SHAPES)})"
+                )
+    _, consequent, _, _ = rule_matrices(fis.rules)
+    if (consequent[:, output] < 0).any():
+        problems.append("a rule has a negated (NOT) consequent")
+    if problems:
+        raise UnsupportedSystemError(
+            f"fuzzy system {fis.name!r} cannot be enclosed soundly: " + "; ".join(problems)
+        )
+
+
+# --- 1. input memberships --------------------------------------------------------------
+
+
+def _ramp(x: Array, a: float, b: float, rising: bool) -> Interval:
+    """A ramp of ``trimf``/``trapmf`` at points ``x``, as the engine writes it, enclosed.
+
+    Rising: ``clip((x - a) / (b - a), 0, 1)``, the step ``x >= a`` when ``a == b``.
+    Falling: ``clip((b - x) / (b - a), 0, 1)``, the step ``x <= b`` when ``a == b``.
+    """
+    if b == a:
+        step = (x >= a) if rising else (x <= b)
+        return Interval.point(step.astype(float))
+    anchor = a if rising else b
+    num = Interval(down(x - anchor), up(x - anchor))
+    if not rising:
+        num = -num
+    return clip(num / Interval(down(b - a), up(b - a)), 0.0, 1.0)
+
+
+def membership_at(term: Term, x: Array) -> Interval:
+    """Enclosure of the membership of points ``x`` (any shape) in a trimf/trapmf term."""
+    p = term.params
+    if term.shape == "trimf":
+        a, b, c = p
+        return imin(_ramp(x, a, b, True), _ramp(x, b, c, False))
+    a, b, c, d = p
+    return imin(_ramp(x, a, b, True), _ramp(x, c, d, False))
+
+
+def membership_range(term: Term, lo: Array, hi: Array) -> Interval:
+    """Range of a trimf/trapmf membership over the intervals ``[lo, hi]`` (arrays, ``lo <= hi``).
+
+    The function is linear between its knots, so its range over an interval
+    lies in the hull of its values at the ends and its one-sided limits at the
+    knots inside.  A repeated knot is a step: the first of the pair is the
+    limit from the left (approached only if ``lo < knot``), the second the
+    limit from the right (only if ``knot < hi``).
+    """
+    at_lo, at_hi = membership_at(term, lo), membership_at(term, hi)
+    out = Interval(np.minimum(at_lo.lo, at_hi.lo), np.maximum(at_lo.hi, at_hi.hi))
+    xs, ys = term.knots()
+    for k, (xk, yk) in enumerate(zip(xs, ys, strict=True)):
+        from_left = k + 1 < len(xs) and xs[k + 1] == xk
+        from_right = k > 0 and xs[k - 1] == xk
+        if from_left:
+            inside = (lo < xk) & (xk <= hi)
+        elif from_right:
+            inside = (lo <= xk) & (xk < hi)
+        else:
+            inside = (lo <= xk) & (xk <= hi)
+        out = Interval(
+            np.where(inside, np.minimum(out.lo, yk), out.lo),
+            np.where(inside, np.maximum(out.hi, yk), out.hi),
+        )
+    return out
+
+
+# --- 2. firing strengths -----------------------------------------------------------------
+
+
+def _probor(a: Interval, b: Interval) -> Interval:
+    return 1.0 - (1.0 - a) * (1.0 - b)
+
+
+def firing_range(fis: Mamdani, lo: Array, hi: Array) -> Interval:
+    """Enclosures of every rule's firing strength over a batch of input boxes.
+
+    Parameters
+    ----------
+    fis : Mamdani
+    lo, hi : ndarray, shape (N, n_inputs)
+        Box corners in the units of the input universes.
+
+    Returns
+    -------
+    Interval, shape (N, n_rules)
+    """
+    antecedent, _, weight, is_or = rule_matrices(fis.rules)
+    n = lo.shape[0]
+    ranges = []
+    for i, var in enumerate(fis.inputs):
+        a, b = np.clip(lo[:, i], var.lo, var.hi), np.clip(hi[:, i], var.lo, var.hi)
+        ranges.append([membership_range(t, a, b) for t in var.terms])
+    strengths = []
+    for r in range(len(fis.rules)):
+        degrees = []
+        for i, code in enumerate(antecedent[r]):
+            if code == 0:
+                continue
+            mu = ranges[i][abs(code) - 1]
+            degrees.append(1.0 - mu if code < 0 else mu)
+        if is_or[r]:
+            s = degrees[0]
+            for g in degrees[1:]:
+                s = imax(s, g) if fis.or_method == "max" else _probor(s, g)
+        else:
+            s = degrees[0]
+            for g in degrees[1:]:
+                s = imin(s, g) if fis.and_method == "min" else s * g
+        if weight[r] != 1.0:
+            s = clip(s * float(weight[r]), 0.0, 1.0)
+        strengths.append(Interval(np.broadcast_to(s.lo, (n,)), np.broadcast_to(s.hi, (n,))))
+    return Interval(
+        np.stack([s.lo for s in strengths], axis=1), np.stack([s.hi for s in strengths], axis=1)
+    )
+
+
+def unit_levels(fis: Mamdani, firing: Interval, output: int = 0) -> tuple[list[int], Interval]:
+    """Levels ``alpha_j`` of the implied sets: per consequent term, the max over its rules.
+
+    Returns
+    -------
+    terms : list of int
+        0-based output term of each unit, sorted.
+    alpha : Interval, shape (N, n_units)
+    """
+    _, consequent, _, _ = rule_matrices(fis.rules)
+    codes = consequent[:, output]
+    terms = sorted({int(c) - 1 for c in codes if c > 0})
+    lo = [firing.lo[:, codes == t + 1].max(axis=1) for t in terms]
+    hi = [firing.hi[:, codes == t + 1].max(axis=1) for t in terms]
+    return terms, Interval(np.stack(lo, axis=1), np.stack(hi, axis=1))
+
+
+# --- 3. aggregate bounds -----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class OutputPieces:
+    """The output terms as linear pieces on the cells between all term knots.
+
+    On cell ``c`` (``knots[c] <= y <= knots[c+1]``) unit ``j`` is
+    ``value[c, j]`` if ``kind[c, j] == 0``, ``(y - anchor) / run`` if
+    ``kind == 1`` (rising) and ``(anchor - y) / run`` if ``kind == -1``.  Column
+    ``J`` (one past the last unit) is an identically-zero dummy.
+
+    Attributes
+    ----------
+    knots : ndarray, shape (C + 1,)
+        The output universe's ends and every term knot inside, sorted, unique.
+    kind : ndarray of int, shape (C, J + 1)
+    value, anchor : ndarray, shape (C, J + 1)
+    run : Interval, shape (C, J + 1)
+        Enclosure of the ramp's run ``b - a`` (1 for constant pieces).
+    recip : Interval, shape (C, J + 1)
+        Enclosure of ``1 / run`` (positive).
+    units : ndarray of int, shape (C, J_max)
+        Per cell, the units not identically zero on it, padded with ``J``.
+    """
+
+    knots: Array
+    kind: NDArray[np.int_]
+    value: Array
+    anchor: Array
+    run: Interval
+    recip: Interval
+    units: NDArray[np.int_]
+
+
+def output_pieces(var: Variable, terms: list[int]) -> OutputPieces:
+    """Tabulate the units' terms of output ``var`` as :class:`OutputPieces`."""
+    knot_set = {var.lo, var.hi}
+    for t in terms:
+        knot_set.update(x for x in var.terms[t].knots()[0] if var.lo < x < var.hi)
+    knots = np.array(sorted(knot_set))
+    n_cells, n_units = knots.size - 1, len(terms)
+    kind = np.zeros((n_cells, n_units + 1), dtype=int)
+    value = np.zeros((n_cells, n_units + 1))
+    anchor = np.zeros((n_cells, n_units + 1))
+    run_lo = np.ones((n_cells, n_units + 1))
+    run_hi = np.ones((n_cells, n_units + 1))
+    for j, t in enumerate(terms):
+        xs, ys = var.terms[t].knots()
+        for c in range(n_cells):
+            m = 0.5 * (knots[c] + knots[c + 1])
+            if not xs[0] < m < xs[-1]:
+                continue
+            s = int(np.searchsorted(xs, m) - 1)
+            if ys[s] == ys[s + 1]:
+                value[c, j] = ys[s]
+                continue
+            kind[c, j] = 1 if ys[s + 1] > ys[s] else -1
+            anchor[c, j] = xs[s] if kind[c, j] == 1 else xs[s + 1]
+            run_lo[c, j], run_hi[c, j] = down(xs[s + 1] - xs[s]), up(xs[s + 1] - xs[s])
+    active = [[j for j in range(n_units) if kind[c, j] or value[c, j]] for c in range(n_cells)]
+    width = max(1, *(len(a) for a in active))
+    units = np.full((n_cells, width), n_units, dtype=int)
+    for c, a in enumerate(active):
+        units[c, : len(a)] = a
+    recip = Interval(down(1.0 / run_hi), up(1.0 / run_lo))
+    return OutputPieces(knots, kind, value, anchor, Interval(run_lo, run_hi), recip, units)
+
+
+def _piece_at(kind: NDArray, value: Array, anchor: Array, recip: Interval, y: Array) -> Interval:
+    """Enclosure of pieces at points ``y`` (all arrays broadcast together), clipped to [0, 1]."""
+    diff_lo, diff_hi = down(y - anchor), up(y - anchor)
+    falling = kind < 0
+    num_lo = np.where(falling, -diff_hi, diff_lo)
+    num_hi = np.where(falling, -diff_lo, diff_hi)
+    lo = down(num_lo * np.where(num_lo < 0, recip.hi, recip.lo))
+    hi = up(num_hi * np.where(num_hi < 0, recip.lo, recip.hi))
+    const = kind == 0
+    return Interval(
+        np.where(const, value, np.clip(lo, 0.0, 1.0)),
+        np.where(const, value, np.clip(hi, 0.0, 1.0)),
+    )
+
+
+def _imp_upper(mu_hi: Array, alpha_hi: Array, imp: str) -> Array:
+    return np.minimum(mu_hi, alpha_hi) if imp == "min" else up(mu_hi * alpha_hi)
+
+
+def _imp_lower(mu_lo: Array, alpha_lo: Array, imp: str) -> Array:
+    return np.minimum(mu_lo, alpha_lo) if imp == "min" else np.maximum(down(mu_lo * alpha_lo), 0)
+
+
+def _cut_points(pieces: OutputPieces, alpha: Array) -> tuple[Array, Array]:
+    """Enclosures ``[lo, hi]`` of the cut points ``mu_j(y) = alpha_j``, ``(N, n_ramps)``.
+
+    One column per (cell, ramp) pair, for levels strictly between 0 and 1;
+    clipped to the cell (a cut outside it collapses onto the cell's end).
+    NaN where there is no cut.
+    """
+    cells, units = np.nonzero(pieces.kind)
+    a = alpha[:, units]
+    sign = pieces.kind[cells, units]
+    anchor = pieces.anchor[cells, units]
+    step_lo = down(a * pieces.run.lo[cells, units])
+    step_hi = up(a * pieces.run.hi[cells, units])
+    lo = np.where(sign > 0, down(anchor + step_lo), down(anchor - step_hi))
+    hi = np.where(sign > 0, up(anchor + step_hi), up(anchor - step_lo))
+    left, right = pieces.knots[cells], pieces.knots[cells + 1]
+    cut = (a > 0.0) & (a < 1.0)
+    return (
+        np.where(cut, np.clip(lo, left, right), np.nan),
+        np.where(cut, np.clip(hi, left, right), np.nan),
+    )
+
+
+def _crossings(pieces: OutputPieces, alpha: Array, imp: str) -> Array:
+    """Approximate crossings of the implied sets of different units, ``(N, M)``.
+
+    For tightness only: NaN where two lines do not cross inside the cell.
+    """
+    n_units = pieces.kind.shape[1] - 1
+    run_mid = 0.5 * (pieces.run.lo + pieces.run.hi)
+    cols = []
+    for c, row in enumerate(pieces.units):
+        left, right = pieces.knots[c], pieces.knots[c + 1]
+        lines = {}
+        for j in (u for u in row if u < n_units):
+            k = pieces.kind[c, j]
+            slope = k / run_mid[c, j] if k else 0.0
+            icpt = -slope * pieces.anchor[c, j] if k else pieces.value[c, j]
+            a = alpha[:, j]
+            if imp == "prod":
+                lines[j] = [(a * slope, a * icpt)]
+            else:
+                lines[j] = [(np.full_like(a, slope), np.full_like(a, icpt)), (0.0 * a, a)]
+        for i, j in combinations(lines, 2):
+            for s1, t1 in lines[i]:
+                for s2, t2 in lines[j]:
+                    with np.errstate(divide="ignore", invalid="ignore"):
+                        y = (t2 - t1) / (s1 - s2)
+                    cols.append(np.where((y > left) & (y < right), y, np.nan))
+    return np.stack(cols, axis=1) if cols else np.empty((alpha.shape[0], 0))
+
+
+@dataclass(frozen=True)
+class AggregateBounds:
+    """Piecewise-linear bounds ``Al <= A_lo`` and ``Au >= A_hi`` of the aggregate.
+
+    On cell ``k`` of row ``n`` (``y[n, k] <= y <= y[n, k+1]``) the bounds are
+    linear from ``upper0``/``lower0`` at the left end to ``upper1``/``lower1``
+    at the right end.
+
+    Attributes
+    ----------
+    y : ndarray, shape (N, K)
+        The partition of the output universe, sorted.
+    upper0, upper1, lower0, lower1 : ndarray, shape (N, K - 1)
+    """
+
+    y: Array
+    upper0: Array
+    upper1: Array
+    lower0: Array
+    lower1: Array
+
+
+def _partition(pieces: OutputPieces, extra: list[Array]) -> Array:
+    """Sorted breakpoints: the term knots and the finite entries of ``extra``, ``(N, K)``."""
+    n = extra[0].shape[0]
+    cand = np.sort(
+        np.concatenate([np.broadcast_to(pieces.knots, (n, pieces.knots.size)), *extra], axis=1),
+        axis=1,
+    )
+    k = int(np.isfinite(cand).sum(axis=1).max())
+    ylo, yhi = pieces.knots[0], pieces.knots[-1]
+    return np.clip(np.where(np.isnan(cand[:, :k]), yhi, cand[:, :k]), ylo, yhi)
+
+
+def aggregate_bounds(pieces: OutputPieces, alpha: Interval, imp: str) -> AggregateBounds:
+    """Piecewise-linear bounds of the aggregate for unit levels ``alpha`` ``(N, J)``.
+
+    See the module docstring, step 3, for why they are sound.
+    """
+    n = alpha.shape[0]
+    zero = np.zeros((n, 1))
+    a_lo_all, a_hi_all = np.hstack([alpha.lo, zero]), np.hstack([alpha.hi, zero])
+    if imp == "min":
+        hi_cut_lo, hi_cut_hi = _cut_points(pieces, alpha.hi)
+        lo_cut_lo, lo_cut_hi = _cut_points(pieces, alpha.lo)
+        extra = [hi_cut_lo, hi_cut_hi, 0.5 * (lo_cut_lo + lo_cut_hi)]
+    else:
+        hi_cut_lo = hi_cut_hi = np.empty((n, 0))
+        extra = []
+    extra += [_crossings(pieces, alpha.hi, imp), _crossings(pieces, alpha.lo, imp)]
+    y = _partition(pieces, extra)
+    y0, y1 = y[:, :-1], y[:, 1:]
+    mid = 0.5 * (y0 + y1)
+    cell = np.clip(np.searchsorted(pieces.knots, mid, side="right") - 1, 0, len(pieces.kind) - 1)
+    units = pieces.units[cell]  # (N, K-1, J_max)
+    c3 = cell[..., None]
+    kind, value, anchor = pieces.kind[c3, units], pieces.value[c3, units], pieces.anchor[c3, units]
+    recip = Interval(pieces.recip.lo[c3, units], pieces.recip.hi[c3, units])
+    mu0 = _piece_at(kind, value, anchor, recip, y0[..., None])
+    mu1 = _piece_at(kind, value, anchor, recip, y1[..., None])
+    rows = np.arange(n)[:, None, None]
+    a_lo, a_hi = a_lo_all[rows, units], a_hi_all[rows, units]
+    # Upper: convex maximum of linear pieces on regular cells, a constant on cut cells.
+    upper0 = _imp_upper(mu0.hi, a_hi, imp).max(axis=-1)
+    upper1 = _imp_upper(mu1.hi, a_hi, imp).max(axis=-1)
+    inside = (hi_cut_lo[:, None, :] <= mid[..., None]) & (mid[..., None] <= hi_cut_hi[:, None, :])
+    tiny = inside.any(axis=-1)
+    top = np.broadcast_to(alpha.hi.max(axis=1)[:, None], tiny.shape)
+    upper0 = np.where(tiny, top, upper0)
+    upper1 = np.where(tiny, top, upper1)
+    # Lower: the chord of the single implied set with the largest lower chord.
+    l0 = _imp_lower(mu0.lo, a_lo, imp)
+    l1 = _imp_lower(mu1.lo, a_lo, imp)
+    best = np.argmax(l0 + l1, axis=-1)[..., None]
+    lower0 = np.take_along_axis(l0, best, axis=-1)[..., 0]
+    lower1 = np.take_along_axis(l1, best, axis=-1)[..., 0]
+    return AggregateBounds(y, upper0, upper1, lower0, lower1)
+
+
+# --- 4. extreme centroids ----------------------------------------------------------------
+
+_SIXTH = Interval(down(1.0 / 6.0), up(1.0 / 6.0))
+
+
+def _cell_moments(y0: Array, y1: Array, f0: Array, f1: Array) -> tuple[Interval, Interval]:
+    """Exact ``int f`` and ``int y f`` of the linear ``f >= 0`` on ``[y0, y1]``, enclosed.
+
+    ``int f = w (f0 + f1) / 2`` and ``int y f = y0 int f + w^2 (f0 + 2 f1) / 6``.
+    """
+    w = Interval(np.maximum(down(y1 - y0), 0.0), up(y1 - y0))
+    half_sum = Interval(np.maximum(down(0.5 * down(f0 + f1)), 0.0), up(0.5 * up(f0 + f1)))
+    m0 = mul_nonneg(w, half_sum)
+    tail = Interval(np.maximum(down(f0 + 2.0 * f1), 0.0), up(f0 + 2.0 * f1))
+    q = mul_nonneg(mul_nonneg(mul_nonneg(w, w), tail), _SIXTH)
+    return m0, scale(y0, m0) + q
+
+
+def _rev(x: Interval) -> Interval:
+    return Interval(x.lo[:, ::-1], x.hi[:, ::-1])
+
+
+def _pad_zero(x: Interval, where: str) -> Interval:
+    z = np.zeros((x.shape[0], 1))
+    if where == "left":
+        return Interval(np.hstack([z, x.lo]), np.hstack([z, x.hi]))
+    return Interval(np.hstack([x.lo, z]), np.hstack([x.hi, z]))
+
+
+@dataclass(frozen=True)
+class _Moments:
+    """Cell moments of the bounds, enclosed: ``int Au``, ``int y Au``, ``int Al``, ``int y Al``,
+    and the per-cell maximum of ``Au - Al``; all ``(N, K - 1)`` over the partition ``y``."""
+
+    y: Array
+    m0u: Interval
+    m1u: Interval
+    m0l: Interval
+    m1l: Interval
+    gap: Array
+
+    def mirrored(self) -> _Moments:
+        """The moments of ``A(-y)`` (exact: reversal and negation)."""
+        return _Moments(
+            -self.y[:, ::-1],
+            _rev(self.m0u),
+            -_rev(self.m1u),
+            _rev(self.m0l),
+            -_rev(self.m1l),
+            self.gap[:, ::-1],
+        )
+
+
+def _moments(b: AggregateBounds) -> _Moments:
+    y0, y1 = b.y[:, :-1], b.y[:, 1:]
+    m0u, m1u = _cell_moments(y0, y1, b.upper0, b.upper1)
+    m0l, m1l = _cell_moments(y0, y1, b.lower0, b.lower1)
+    # Au - Al is linear on a cell: its maximum is at one end.
+    gap = np.maximum(up(b.upper0 - b.lower0), up(b.upper1 - b.lower1))
+    return _Moments(b.y, m0u, m1u, m0l, m1l, gap)
+
+
+def _lower_bound(m: _Moments) -> tuple[Array, Array]:
+    """Rigorous lower bound of the centroid from the cell moments (module docstring, step 4)."""
+    y = m.y
+    # Left sums over the cells before breakpoint i, right sums over the cells from i on.
+    left0, left1 = _pad_zero(cumsum(m.m0u), "left"), _pad_zero(cumsum(m.m1u), "left")
+    right0 = _pad_zero(_rev(cumsum(_rev(m.m0l))), "right")
+    right1 = _pad_zero(_rev(cumsum(_rev(m.m1l))), "right")
+    h = scale(y, left0) - left1 - right1 + scale(y, right0)
+    dh_hi = up(left0.hi + right0.hi)
+    n, k_last = y.shape[0], y.shape[1] - 1
+    ok = h.hi <= 0.0
+    has = ok.any(axis=1)
+    i = np.where(has, k_last - np.argmax(ok[:, ::-1], axis=1), 0)
+    rows = np.arange(n)
+    lower = np.where(has, y[rows, i], y[:, 0])
+    inner = has & (i < k_last)
+    k = np.minimum(i, k_last - 1)
+    c = np.maximum(-h.hi[rows, i], 0.0)
+    bq = dh_hi[rows, i]
+    aq = np.maximum(0.5 * m.gap[rows, k], 0.0)
+    # Largest t >= 0 with aq t^2 + bq t - c <= 0: t = 2c / (bq + sqrt(bq^2 + 4 aq c)).
+    disc = up(np.sqrt(up(up(bq * bq) + up(4.0 * up(aq * c)))))
+    den = up(bq + disc)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(den > 0, down(down(2.0 * c) / den), np.inf)
+    t = np.minimum(t, np.maximum(down(y[rows, k + 1] - y[rows, k]), 0.0))
+    lower = np.where(inner, np.minimum(down(y[rows, i] + t), y[rows, k + 1]), lower)
+    return np.maximum(lower, y[:, 0]), right0.lo[:, 0]
+
+
+def centroid_bounds(b: AggregateBounds) -> tuple[Interval, Array]:
+    """``[c_l, c_r]`` enclosing the centroid of every aggregate between the bounds.
+
+    ``c_l`` is the rigorous lower bound of step 4 (module docstring); ``c_r``
+    the same bound for the mirrored aggregate, negated.
+
+    Returns
+    -------
+    centroid : Interval, shape (N,)
+    area_lo : ndarray, shape (N,)
+        Lower bound of ``int Al``: where it is positive, every aggregate between
+        the bounds has a positive area (Lemma 1, condition 5).
+    """
+    m = _moments(b)
+    lo, area = _lower_bound(m)
+    neg_hi, _ = _lower_bound(m.mirrored())
+    return Interval(lo, -neg_hi), area
+
+
+# --- the whole system --------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Enclosure:
+    """The enclosure of one output over a batch of boxes.
+
+    Attributes
+    ----------
+    output : Interval, shape (N,)
+        Contains the engine's output at every point of each box [output unit].
+    always_fires : ndarray of bool, shape (N,)
+        True where a rule is proven to fire at every point of the box (the
+        centroid's denominator is positive there).  Where False, the engine may
+        return its default (NaN) somewhere in the box, and ``output`` only
+        covers the points where something fires.
+    """
+
+    output: Interval
+    always_fires: NDArray[np.bool_]
+
+
+def enclose_fis(fis: Mamdani, lo: ArrayLike, hi: ArrayLike, output: int = 0) -> Enclosure:
+    """Enclose output ``output`` of ``fis`` over the boxes ``[lo, hi]``.
+
+    Parameters
+    ----------
+    fis : Mamdani
+        A system accepted by :func:`check_enclosable`.
+    lo, hi : array_like, shape (N, n_inputs)
+        Box corners, in the units of the input universes (clipped to them).
+    output : int
+
+    Returns
+    -------
+    Enclosure
+    """
+    check_enclosable(fis, output)
+    lo = np.atleast_2d(np.asarray(lo, dtype=float))
+    hi = np.atleast_2d(np.asarray(hi, dtype=float))
+    if lo.shape != hi.shape or lo.shape[1] != len(fis.inputs):
+        raise ValueError(f"lo and hi must both have shape (N, {len(fis.inputs)})")
+    if not (lo <= hi).all():
+        raise ValueError("every box needs lo <= hi")
+    var = fis.outputs[output]
+    terms, alpha = unit_levels(fis, firing_range(fis, lo, hi), output)
+    pieces = output_pieces(var, terms)
+    centroid, area = centroid_bounds(aggregate_bounds(pieces, alpha, fis.imp_method))
+    pad = ENGINE_PAD_RELATIVE * (var.hi - var.lo)
+    out = Interval(
+        np.clip(down(centroid.lo - pad), var.lo, var.hi),
+        np.clip(up(centroid.hi + pad), var.lo, var.hi),
+    )
+    return Enclosure(out, area > 0.0)
+
+
+def _to_fis_angle(phi: Interval, unit: str) -> Interval:
+    """Angle boxes [rad] in the fuzzy system's unit, covering ``np.degrees``'s rounding."""
+    if unit == "rad":
+        return phi
+    deg = Interval(np.degrees(phi.lo), np.degrees(phi.hi))
+    return Interval(down(down(deg.lo)), up(up(deg.hi)))
+
+
+def enclose_omega(controller: TrackingController, d: Interval, phi: Interval) -> Enclosure:
+    """Enclosure of the fuzzy angular velocity ``Omega_F = K_omega * dtheta`` [rad/s].
+
+    Parameters
+    ----------
+    controller : TrackingController
+    d : Interval, shape (N,)
+        Distance boxes [m].
+    phi : Interval, shape (N,)
+        Line-of-sight angle boxes [rad].
+
+    Returns
+    -------
+    Enclosure
+        ``output`` in rad/s (before wheel saturation, as
+        :meth:`~fuzzytrack.controller.tracking.TrackingController.omega`).
+    """
+    a = _to_fis_angle(phi, controller.angle_unit)
+    lo = np.stack([d.lo, a.lo], axis=1)
+    hi = np.stack([d.hi, a.hi], axis=1)
+    enc = enclose_fis(controller.fis, lo, hi)
+    steering = enc.output
+    if controller.angle_unit == "deg":
+        per_degree = np.radians(1.0)
+        steering = steering * Interval(down(per_degree), up(per_degree))
+    return Enclosure(steering * controller.params.K_omega, enc.always_fires)

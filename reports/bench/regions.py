@@ -1,0 +1,116 @@
+"""Benchmark of the optimised and certified tiers (a benchmark, not a test).
+
+:func:`bench_regions` times, on one configuration and its default domain
+(:func:`fuzzytrack.analysis.regions.levels.default_domain`), the steps of the two tiers as
+``fuzzytrack region`` runs them:
+
+* the one-time sympy derivation of the Lyapunov derivatives (:mod:`proofs`,
+  cached for the rest of the process; reported separately);
+* the exact-engine surface on the region grid and the surrogate;
+* the **optimised tier**: surface + surrogate + lambda search + the polished
+  levels and the worst-case search at the winning lambda (target: under 10 s);
+* the **certified tier**: the optimised tier (it supplies lambda and the level
+  window) + the interval branch and bound (target: under 60 s).
+
+:func:`format_regions_table` prints the result as a small table.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.levels import default_domain
+from fuzzytrack.analysis.regions.surrogate import build_surrogate, region_grid
+from fuzzytrack.analysis.regions.tiers import certified_region, optimised_region, search
+from fuzzytrack.analysis.surface.sampling import sample_surface
+from fuzzytrack.controller.tracking import TrackingController
+
+#: The performance targets of the region analysis [s].
+TARGETS = {"optimised": 10.0, "certified": 60.0}
+
+
+def bench_regions(controller: TrackingController, disturbance: str = "box", seed: int = 0) -> dict:
+    """Time the optimised and certified tiers on ``controller`` and its default domain.
+
+    Returns
+    -------
+    dict
+        ``derivation_seconds`` (one-time, proofs), ``steps`` (seconds per step),
+        ``optimised_seconds`` and ``certified_seconds`` (sums of their steps),
+        ``targets``, ``lambda``, the levels of each tier and the branch-and-bound
+        statistics (``boxes_evaluated``, ``generations``, ``boxes_per_second``).
+    """
+    steps: dict[str, float] = {}
+
+    def timed(name: str, fn):
+        start = time.perf_counter()
+        out = fn()
+        steps[name] = time.perf_counter() - start
+        return out
+
+    base = Candidate("corrected", 1.0, controller.params, disturbance)
+    timed("derivation", lambda: base.vdot(np.array([controller.params.d_s]), 0.1, 0.0))
+    domain = default_domain(controller)
+    surface = timed(
+        "surface", lambda: sample_surface(controller, *region_grid(controller, domain))
+    )
+    surrogate = timed("surrogate", lambda: build_surrogate(controller, surface))
+    found = timed("lambda_search", lambda: search("optimised", base, domain, surface, surrogate))
+    lam = found.best_bound if found.best_bound is not None else 1.0
+    cand = base.with_lam(lam)
+    opt = timed(
+        "optimised_levels",
+        lambda: optimised_region(controller, surrogate, cand, domain, seed=seed),
+    )
+    cert_result, cert = timed(
+        "branch_and_bound", lambda: certified_region(controller, cand, domain, hint=opt.levels)
+    )
+    optimised = sum(
+        steps[k] for k in ("surface", "surrogate", "lambda_search", "optimised_levels")
+    )
+    stats = cert.stats
+    return {
+        "derivation_seconds": steps["derivation"],
+        "steps": steps,
+        "optimised_seconds": optimised,
+        "certified_seconds": optimised + steps["branch_and_bound"],
+        "targets": TARGETS,
+        "disturbance": disturbance,
+        "lambda": lam,
+        "optimised": {
+            "ultimate_bound": opt.levels.ultimate_bound,
+            "roa_level": opt.levels.roa_level,
+        },
+        "certified": {
+            "ultimate_bound": cert_result.levels.ultimate_bound,
+            "roa_level": cert_result.levels.roa_level,
+            "boxes_evaluated": stats["boxes_evaluated"],
+            "generations": stats["generations"],
+            "boxes_per_second": stats["boxes_evaluated"] / max(stats["seconds"], 1e-9),
+            "undecided_boxes": int(cert.mask("undecided").sum()),
+        },
+    }
+
+
+def format_regions_table(result: dict) -> str:
+    """The timings of :func:`bench_regions` as a Markdown table."""
+    rows = [
+        ("derivation (proofs, once per process)", result["derivation_seconds"], None),
+        ("optimised tier", result["optimised_seconds"], result["targets"]["optimised"]),
+        ("certified tier", result["certified_seconds"], result["targets"]["certified"]),
+    ]
+    lines = ["| step | seconds | target |", "|---|---|---|"]
+    for name, secs, target in rows:
+        lines.append(f"| {name} | {secs:.2f} | {'-' if target is None else f'< {target:g}'} |")
+    for name, secs in result["steps"].items():
+        if name != "derivation":
+            lines.append(f"| &nbsp; {name} | {secs:.2f} | |")
+    c = result["certified"]
+    lines.append(
+        f"\nlambda = {result['lambda']:.4g}; branch and bound: {c['boxes_evaluated']} boxes in "
+        f"{c['generations']} generations ({c['boxes_per_second']:.0f} boxes/s), "
+        f"{c['undecided_boxes']} undecided"
+    )
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,80 @@
+"""The ``fuzzytrack`` command-line interface.
+
+Each subcommand lives in its own module ``reports/cmd_<name>.py`` exposing
+``register(subparsers)``, which adds its parser and sets ``func`` to a function
+``run(args) -> int``.  Modules import their heavy dependencies inside ``run`` so
+that ``fuzzytrack --help`` stays fast.
+
+Conventions every subcommand follows:
+
+* ``--json`` prints exactly one JSON document to stdout and nothing else there;
+  progress and messages go to stderr.
+* A :class:`fuzzytrack.controller.errors.FuzzyTrackError` is printed as
+  ``fuzzytrack <cmd>: error: <message>`` without a traceback, exit status 2.
+* SIGINT (Ctrl-C), SIGTERM and SIGHUP end the command cleanly: its workers are
+  stopped, temporary output is removed, one line goes to stderr and the exit
+  status is 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import signal
+import sys
+
+from fuzzytrack.controller.errors import FuzzyTrackError
+from fuzzytrack.controller.lifetime import Terminated, signals_as_exceptions
+
+from fuzzytrack import __version__
+
+#: Subcommand modules, in the order ``--help`` lists them.
+COMMAND_MODULES = (
+    "fuzzytrack.reports.cli.report",
+    "fuzzytrack.reports.cli.surface",
+    "fuzzytrack.reports.cli.check_gains",
+    "fuzzytrack.reports.cli.fis_eval",
+    "fuzzytrack.reports.cli.bench",
+    "fuzzytrack.reports.cli.simulate",
+    "fuzzytrack.reports.cli.sweep",
+    "fuzzytrack.reports.cli.verify",
+    "fuzzytrack.reports.cli.region",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every available subcommand registered."""
+    parser = argparse.ArgumentParser(
+        prog="fuzzytrack",
+        description="Stability analysis of Mamdani fuzzy tracking controllers.",
+    )
+    parser.add_argument("--version", action="version", version=f"fuzzytrack {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``fuzzytrack`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:  # ``fuzzytrack`` alone: what it can do
+        parser.print_help()
+        return 0
+    try:
+        with signals_as_exceptions():
+            return int(args.func(args) or 0)
+    except FuzzyTrackError as exc:
+        print(f"fuzzytrack {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"fuzzytrack {args.command}: interrupted", file=sys.stderr)
+        return 128 + signal.SIGINT
+    except Terminated as exc:
+        print(f"fuzzytrack {args.command}: terminated by {exc}", file=sys.stderr)
+        return 128 + exc.signum
+
+
+if __name__ == "__main__":
+    sys.exit(main())

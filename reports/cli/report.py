@@ -1,0 +1,155 @@
+"""``fuzzytrack report``: the stability report, end to end."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from fuzzytrack.analysis import speeds
+
+#: What the report does when nu_T >= nu_R (:mod:`fuzzytrack.analysis.speeds`).
+FASTER_TARGET = (
+    "writing the report anyway: the sections on the gain bounds, the corrected statement "
+    "and the regions say that they do not apply"
+)
+
+
+def _lazy(module: str, name: str) -> Callable:
+    """``module.name``, imported on the first call.
+
+    The report's steps import their modules only when they run, so the work
+    started first (the simulations, which need little) is forked before the rest
+    of the toolkit (sympy, CasADi, scipy.interpolate) has been imported.
+    """
+
+    def call(*args: Any) -> Any:
+        return getattr(importlib.import_module(module), name)(*args)
+
+    call.__qualname__ = call.__name__ = f"{module}.{name}"
+    return call
+
+
+def report_steps() -> list:
+    """The report's sections, in reading order."""
+    from fuzzytrack.reports.stability.builder import Step
+
+    system = "fuzzytrack.reports.stability.sections.system"
+    proofs = "fuzzytrack.reports.stability.sections.proofs"
+    analysis = "fuzzytrack.reports.stability.sections.analysis"
+    regions = "fuzzytrack.reports.stability.sections.regions"
+    simulation = "fuzzytrack.reports.stability.sections.simulation"
+    verdicts = "fuzzytrack.reports.stability.sections.verdicts"
+    return [
+        Step("system", "The system analysed", _lazy(system, "build")),
+        Step(
+            "derivation",
+            "The derivation check",
+            _lazy(proofs, "build_derivation"),
+            _lazy(proofs, "prepare"),
+        ),
+        Step(
+            "surface",
+            "Control surface and k(d, phi)",
+            _lazy(analysis, "build_surface"),
+            _lazy(analysis, "prepare_surface"),
+            priority=-1,
+        ),
+        Step("proof", "The proof of Theorem 1", _lazy(proofs, "build_proof")),
+        Step("gains", "Gain bounds of the proof", _lazy(analysis, "build_gains")),
+        Step("lyapunov", "Lyapunov-derivative maps", _lazy(analysis, "build_lyapunov")),
+        Step(
+            "regions",
+            "Regions and bounds",
+            _lazy(regions, "build"),
+            _lazy(regions, "prepare"),
+            priority=1,
+        ),
+        Step("local", "Local and sampled-time analysis", _lazy(analysis, "build_local")),
+        Step(
+            "simulation",
+            "Closed-loop simulation",
+            _lazy(simulation, "build"),
+            _lazy(simulation, "prepare"),
+            priority=2,
+        ),
+        Step("prediction", "Prediction versus simulation", _lazy(verdicts, "build_prediction")),
+        Step(
+            "noise",
+            "Noise robustness",
+            _lazy(simulation, "build_noise"),
+            _lazy(simulation, "prepare_noise"),
+            priority=2,
+        ),
+        Step("summary", "Summary", _lazy(verdicts, "build_summary")),
+    ]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "report",
+        help="build the stability report (Markdown, HTML, JSON, figures)",
+        description=(
+            "Analyse a fuzzy tracking controller end to end and write DIR/report.md, "
+            "DIR/report.html (self-contained), DIR/report.json and DIR/figures/*.png. "
+            "Without --config/--fis the paper's controller is analysed."
+        ),
+        epilog=speeds.HELP,
+    )
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument("--config", metavar="FILE", help="a fuzzytrack TOML configuration")
+    source.add_argument("--fis", metavar="FILE", help="a two-input MATLAB .fis as the fuzzy part")
+    parser.add_argument(
+        "--out", metavar="DIR", default="out/report", help="output folder (default: out/report)"
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="coarser grids and fewer starts, for a fast look"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of every random choice (0)")
+    parser.set_defaults(func=run)
+
+
+def check_sizes(config, quick: bool) -> None:
+    """Refuse a configuration whose report would be over the limits of
+    :mod:`fuzzytrack.analysis.limits`.
+
+    Checked before the first step: the scenario simulations (every start with the
+    three controllers) and the region analysis (:func:`fuzzytrack.reports.cli.region.check_sizes`).
+
+    Raises
+    ------
+    ConfigError
+        Naming the configuration keys, the size and the limit.
+    """
+    from fuzzytrack.analysis.limits import check_robot_steps
+    from fuzzytrack.analysis.simulation.baselines import CONTROLLERS
+    from fuzzytrack.analysis.simulation.scenarios import SCENARIOS, build_scenario
+    from fuzzytrack.reports.cli.region import check_sizes as check_region_sizes
+    from fuzzytrack.reports.stability.sections.simulation import STARTS
+
+    starts, n = STARTS[quick], len(CONTROLLERS)
+    for name in SCENARIOS:
+        check_robot_steps(
+            starts * n,
+            build_scenario(name, config.params, 1).duration,
+            config.params.T,
+            f"the report's {name} scenario ({starts} starts x {n} controllers)",
+            "a larger tracking.T in --config",
+        )
+    check_region_sizes(config, quick)
+
+
+def run(args: argparse.Namespace) -> int:
+    from fuzzytrack.controller.config import resolve_config
+    from fuzzytrack.reports.stability.builder import build_report
+
+    config = resolve_config(args.config, args.fis)
+    check_sizes(config, args.quick)
+    warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)
+    if warning:
+        print(f"fuzzytrack report: {warning}", file=sys.stderr)
+    build_report(config, Path(args.out), report_steps(), quick=args.quick, seed=args.seed)
+    return 0

@@ -1,0 +1,164 @@
+"""``fuzzytrack sweep``: a parameter sweep, locally or on a Dask cluster.
+
+Reads a sweep specification (:mod:`fuzzytrack.analysis.sweeps.spec`), computes every point
+that ``--out`` (default ``out/sweep``) has no row for, on local processes or,
+with ``--scheduler tcp://HOST:PORT``, on a running Dask cluster (one code path,
+:mod:`fuzzytrack.analysis.sweeps.runner`), and writes to ``--out``:
+
+* ``rows.jsonl``: one JSON row per point, appended as points finish (resume state);
+* ``table.csv``: the tidy table, one row per point, in grid order;
+* ``figures/*.png``: heat maps over two parameters, the safe-distance
+  violation rate against noise, the ultimate bound against ``nu_T`` (region or
+  gain task), and ``question.png``, the answer
+  (:func:`fuzzytrack.reports.plots.sweep.sweep_figures`);
+* ``summary.json``: the document ``--json`` prints (counts, timing, the answer
+  of the spec's ``[question]``, the paths).
+
+The folder is the sweep's alone while it runs: a second sweep on it is
+refused, naming the process that holds it (:func:`fuzzytrack.reports.output.lock_folder`).
+
+Exit status 0 when every point has a row (failed points included: their
+errors are results), 1 when the executor lost points (run the command again
+to compute them), 2 on a bad spec or option.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from fuzzytrack.analysis import speeds
+
+SUMMARY_FILE = "summary.json"
+FIGURES = "figures"
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    parser = sub.add_parser(
+        "sweep",
+        help="run a parameter sweep (local processes or a Dask cluster)",
+        description=(
+            "Run the sweep SPEC.toml: every point of its parameter grid as an independent, "
+            "deterministic task, on local processes or an existing Dask cluster. Results are "
+            "written as they arrive; a re-run skips the points already computed."
+        ),
+        epilog=speeds.HELP,
+    )
+    parser.add_argument(
+        "spec", metavar="SPEC.toml",
+        help="the sweep specification: a file, or the name of a shipped one (speed_noise)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--out", metavar="DIR", default="out/sweep", help="output folder (default: out/sweep)"
+    )
+    parser.add_argument(
+        "--scheduler", metavar="ADDRESS",
+        help=(
+            "a running Dask scheduler you trust (Dask unpickles what it sends), tcp://HOST:PORT "
+            "(default: local processes)"
+        ),
+    )  # fmt: skip
+    parser.add_argument(
+        "--workers", type=int, metavar="N",
+        help="local worker processes (default: the number of CPUs; at most 4 per CPU)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--json", action="store_true", help="print the summary as one JSON document"
+    )
+    parser.set_defaults(func=run)
+
+
+def _executor_name(args: argparse.Namespace) -> str:
+    from fuzzytrack.analysis.sweeps.runner import default_workers
+
+    if args.scheduler:
+        return f"dask scheduler {args.scheduler}"
+    return f"local processes ({args.workers or default_workers()})"
+
+
+def faster_targets(points: list, rows: dict) -> list[dict]:
+    """The ``config`` of every point's row with ``nu_T >= nu_R``
+    (:mod:`fuzzytrack.analysis.speeds`).
+
+    Parameters
+    ----------
+    points : list of fuzzytrack.analysis.sweeps.spec.Point
+        The sweep's points (rows of an older grid are not counted).
+    rows : dict
+        ``point_id -> row``; a row has a ``config`` unless its configuration failed.
+    """
+    configs = [rows[p.point_id].get("config") for p in points if p.point_id in rows]
+    return [c for c in configs if c and speeds.target_not_slower(c["nu_R"], c["nu_T"])]
+
+
+def run(args: argparse.Namespace) -> int:
+    from fuzzytrack.analysis.sweeps.spec import load_spec
+    from fuzzytrack.reports.output import claim_folder, lock_folder
+
+    spec = load_spec(args.spec)
+    out = claim_folder(args.out, "sweep")
+    with lock_folder(out, "sweep"):
+        return _run_locked(args, spec, out)
+
+
+def _run_locked(args: argparse.Namespace, spec, out: Path) -> int:
+    """The sweep, its figures and its summary, once ``out`` is this process's alone."""
+    import json
+
+    from fuzzytrack.analysis.sweeps.question import answer
+    from fuzzytrack.analysis.sweeps.runner import open_executor, run_sweep
+    from fuzzytrack.analysis.sweeps.store import load_rows
+    from fuzzytrack.reports.output import write_text
+    from fuzzytrack.reports.plots.sweep import sweep_figures
+
+    with open_executor(args.scheduler, args.workers) as executor:
+        summary = run_sweep(spec, out, executor)
+    points = spec.points()
+    rows = load_rows(out)
+    faster = faster_targets(points, rows)
+    if faster:
+        consequence = (
+            f"{len(faster)} of {len(points)} points have nu_T >= nu_R (this is the first); "
+            "they are computed, and their rows say which results do not apply"
+        )
+        warning = speeds.speed_warning(faster[0]["nu_R"], faster[0]["nu_T"], consequence)
+        print(f"fuzzytrack sweep: {warning}", file=sys.stderr)
+    reply = None if spec.question is None else answer(spec.question, points, rows)
+    figures = sweep_figures(spec, points, rows, reply, out / FIGURES)
+    document = {
+        "spec": str(args.spec),
+        "name": spec.name,
+        "title": spec.title,
+        "executor": _executor_name(args),
+        "parameters": {p.name: list(p.values) for p in spec.parameters},
+        "work_hash": spec.work_hash(),
+        speeds.FLAG: bool(faster),
+        **summary,
+        "answer": reply,
+        "figures": [str(f) for f in figures],
+        "summary_json": str(out / SUMMARY_FILE),
+    }
+    text = json.dumps(document, indent=2)
+    write_text(out / SUMMARY_FILE, text + "\n")
+    if args.json:
+        print(text)
+    else:
+        print(
+            f"{spec.title}: {summary['points']} points, {summary['computed']} computed now, "
+            f"{summary['skipped']} already there, {summary['failed']} failed, "
+            f"{summary['lost']} lost"
+        )
+        if reply is not None:
+            print(f"answer: {reply['statement']}")
+        for f in [summary["table_csv"], summary["rows_jsonl"], *document["figures"]]:
+            print(f"  {f}")
+    if summary["lost"]:
+        first = summary["lost_errors"][0]["error"]
+        print(
+            f"fuzzytrack sweep: {summary['lost']} points were not computed (executor failure, "
+            f"first: {first}); run the same command again to compute them",
+            file=sys.stderr,
+        )
+        return 1
+    return 0

@@ -1,0 +1,322 @@
+"""``fuzzytrack verify-derivation``: check the paper's derivation and proof symbolically.
+
+Prints a table (item, verdict, printed form, derived form, note) of every
+numbered equation (1)-(20), every relation the text uses between them, the
+hypotheses and steps of Theorem 1 and its conclusion, and the corrected
+statement; writes the same as a Markdown appendix with LaTeX of each side to
+``DIR/verify-derivation.md``.  With ``--json`` stdout carries one JSON document::
+
+    {"equations": {"(1)": {"verdict", "printed", "derived", "note"}, ...},
+     "relations": {...},
+     "theorem1": {"hypotheses": [...], "steps": [...],
+                  "conclusion": {"verdict", "note"}},
+     "corrected": {...}}
+
+``printed`` and ``derived`` are LaTeX strings; verdicts are ``holds``,
+``fails``, ``convention`` or ``undecided``.  The computation lives in
+:mod:`proofs`; this module only arranges and writes it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+MARKDOWN_NAME = "verify-derivation.md"
+_VERDICTS = ("holds", "fails", "convention", "undecided")
+DEFAULT_OUT = Path("out") / "verify"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``verify-derivation`` subcommand."""
+    parser = subparsers.add_parser(
+        "verify-derivation",
+        help="check the paper's equations (1)-(20) and the proof of Theorem 1 symbolically",
+        description=(
+            "Derive the error dynamics from the unicycle kinematics with sympy, compare them "
+            "equation by equation with the paper, check the proof of Theorem 1 step by step "
+            f"and write a Markdown appendix to DIR/{MARKDOWN_NAME}."
+        ),
+    )
+    parser.add_argument(
+        "--json", action="store_true", help="print one JSON document on stdout, nothing else"
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=DEFAULT_OUT,
+        metavar="DIR",
+        help=f"folder for the Markdown appendix (default: {DEFAULT_OUT})",
+    )
+    parser.set_defaults(func=run)
+
+
+@dataclass(frozen=True)
+class Item:
+    """One row of the report, whatever it came from.
+
+    Attributes
+    ----------
+    key, verdict, note : str
+    printed, derived : fuzzytrack.proofs.printed.Shown or None
+    """
+
+    key: str
+    verdict: str
+    printed: Any
+    derived: Any
+    note: str
+
+
+@dataclass(frozen=True)
+class Report:
+    """Everything the command shows, in order."""
+
+    equations: tuple[Item, ...]
+    relations: tuple[Item, ...]
+    hypotheses: tuple[Item, ...]
+    steps: tuple[Item, ...]
+    conclusion: Item
+    corrected: dict[str, Any]
+    json: dict[str, Any]
+
+
+def build_report() -> Report:
+    """Run the checks of :mod:`proofs` and collect them."""
+    from fuzzytrack.controller.paper import TABLE_1
+    from fuzzytrack.proofs import corrected, theorem1, verdicts
+
+    table = tuple(tuple(row) for row in TABLE_1)
+    eqs = verdicts.equations(table)
+    rels = verdicts.relations()
+    hyps = theorem1.hypotheses(table)
+    steps = theorem1.steps()
+    concl = theorem1.conclusion()
+    fixed = corrected.statement().as_dict()
+
+    def item(v: Any, key: str) -> Item:
+        return Item(key, v.verdict, v.printed, v.derived, v.note)
+
+    doc = {
+        "equations": {v.key: v.as_dict() for v in eqs},
+        "relations": {v.key: v.as_dict() for v in rels},
+        "theorem1": {
+            "hypotheses": [f.as_dict() for f in hyps],
+            "steps": [f.as_dict() for f in steps],
+            "conclusion": {"verdict": concl.verdict, "note": concl.note},
+        },
+        "corrected": fixed,
+    }
+    return Report(
+        equations=tuple(item(v, v.key) for v in eqs),
+        relations=tuple(item(v, v.key) for v in rels),
+        hypotheses=tuple(item(f, f.name) for f in hyps),
+        steps=tuple(item(f, f.name) for f in steps),
+        conclusion=item(concl, "conclusion"),
+        corrected=fixed,
+        json=doc,
+    )
+
+
+# --- the terminal table ---------------------------------------------------------------
+
+
+def _cells(row: list[str], widths: list[int]) -> list[str]:
+    wrapped = [textwrap.wrap(text, width) or [""] for text, width in zip(row, widths, strict=True)]
+    height = max(len(lines) for lines in wrapped)
+    return [
+        " | ".join(
+            (lines[i] if i < len(lines) else "").ljust(width)
+            for lines, width in zip(wrapped, widths, strict=True)
+        ).rstrip()
+        for i in range(height)
+    ]
+
+
+def render_table(report: Report, width: int | None = None) -> str:
+    """The report as a plain-text table, wrapped to ``width`` columns."""
+    width = width or max(120, min(200, shutil.get_terminal_size((160, 40)).columns))
+    fixed = [18, 10, 30, 30]
+    widths = [*fixed, max(30, width - sum(fixed) - 3 * len(fixed))]
+    rule = "-" * min(width, sum(widths) + 3 * len(fixed))
+    lines: list[str] = []
+
+    def section(title: str, items: tuple[Item, ...]) -> None:
+        lines.extend(["", title, rule])
+        lines.extend(_cells(["item", "verdict", "printed", "derived", "note"], widths))
+        lines.append(rule)
+        for it in items:
+            printed = it.printed.text if it.printed is not None else ""
+            derived = it.derived.text if it.derived is not None else ""
+            lines.extend(_cells([it.key, it.verdict, printed, derived, it.note], widths))
+            lines.append(rule)
+
+    lines.append("fuzzytrack verify-derivation: the paper's derivation checked with sympy")
+    section("EQUATIONS (1)-(20)", report.equations)
+    section("RELATIONS USED IN THE TEXT", report.relations)
+    section("THEOREM 1: HYPOTHESES", report.hypotheses)
+    section("THEOREM 1: PROOF STEPS", report.steps)
+    section("THEOREM 1: CONCLUSION", (report.conclusion,))
+    c = report.corrected
+    lines.extend(["", "CORRECTED STATEMENT", rule])
+    for para in (
+        f"Verdict: {c['verdict']}.",
+        "Conditions: " + "; ".join(c["conditions"]),
+        "Conclusion: " + c["conclusion"],
+        "Why regional: " + c["obstruction"],
+        c["note"],
+    ):
+        lines.extend(textwrap.wrap(para, len(rule)))
+        lines.append("")
+    return "\n".join(lines).rstrip() + "\n"
+
+
+# --- the Markdown appendix ------------------------------------------------------------------
+
+_INTRO = """\
+**Paper.** M. Ramezani, N. Pariz, M. B. Naghibi Sistani, M. Akbarian, "A Model-Free Mamdani
+Fuzzy Controller for Moving Target Tracking with Safety Distance Enforcement in Non-Holonomic
+Mobile Robots", *Control and Optimization in Applied Mathematics* (2027).
+
+**What was checked.** Every numbered equation (1)-(20) was transcribed as printed, typos and
+signs included, and compared with a derivation from first principles that uses only the
+unicycle kinematics (4), the target model (7) and the definitions (11) (and, for (1), (2),
+(4) and (6), two wheels rolling without slipping). The relations the text uses between
+equations, the hypotheses and each step of the proof of Theorem 1, and its conclusion were
+checked the same way. Section 4 gives a corrected statement.
+
+**How.** Two expressions are declared equal when sympy simplifies their difference to zero.
+Where it cannot, the difference is evaluated at random rational points in 50-digit
+arithmetic; agreement found only this way is stated in the note. A `fails` verdict comes with
+a concrete point, the values of both sides there, and the corrected expression (the *derived*
+side). A `convention` verdict means the equation is false as printed but true under a
+different sign or labelling convention, which the note names.
+
+**Conventions and notation.** As in fuzzytrack's design notes: θ counter-clockwise from the
+x axis; φ = wrap(atan2(y_T − y, x_T − x) − θ) ∈ (−π, π], φ > 0 when the target is on the
+robot's left; Ω = θ̇ > 0 turns left. V is the robot's *actual* speed and ν_R its maximum (the
+paper uses both V and ν_R, and an undefined ν, for the speed). The paper's Lyapunov candidate
+V(d, φ) is written V_L. The target velocity is split into its components along the line of
+sight, w_r (robot → target), and 90° counter-clockwise from it, w_t; the paper's ν̂_T and
+Ω_T are w_r and w_t/d, and (7) gives w_r² + w_t² ≤ ν_T².
+"""
+
+
+def _md_escape(text: str) -> str:
+    return text.replace("|", r"\|")
+
+
+def _first_sentence(note: str) -> str:
+    head, _, _ = note.partition(". ")
+    return head.rstrip(".") + "."
+
+
+def _md_item(it: Item, level: str = "###", computed: bool = False) -> list[str]:
+    """One item: heading with verdict, both sides in display math, the note.
+
+    ``computed`` labels the second side "Computed" (proof steps and hypotheses)
+    rather than "Derived" / "Corrected (derived)" (equations and relations).
+    """
+    out = [f"{level} {it.key} — `{it.verdict}`", ""]
+    if it.printed is not None:
+        out += ["As printed:", "", "$$", it.printed.latex, "$$", ""]
+    if it.derived is not None:
+        if computed:
+            label = "Computed:"
+        else:
+            label = "Corrected (derived):" if it.verdict == "fails" else "Derived:"
+        out += [label, "", "$$", it.derived.latex, "$$", ""]
+    out += [it.note, ""]
+    return out
+
+
+def render_markdown(report: Report) -> str:
+    """The report as a referee's appendix in Markdown with LaTeX."""
+    import sympy
+
+    everything = (*report.equations, *report.relations, *report.hypotheses, *report.steps)
+    lines = ["# Appendix: verification of the derivation and of Theorem 1", "", _INTRO]
+    lines += ["## Summary", "", "| verdict | equations | relations | hypotheses | proof steps |"]
+    lines += ["|---|---|---|---|---|"]
+    for v in _VERDICTS:
+        row = [
+            sum(1 for it in group if it.verdict == v)
+            for group in (report.equations, report.relations, report.hypotheses, report.steps)
+        ]
+        lines.append(f"| `{v}` | " + " | ".join(str(n) for n in row) + " |")
+    lines += [
+        "",
+        f"Theorem 1's conclusion: `{report.conclusion.verdict}`. "
+        f"Corrected statement: `{report.corrected['verdict']}`.",
+        "",
+        "Findings (every item that does not hold as printed):",
+        "",
+    ]
+    for it in everything:
+        if it.verdict != "holds":
+            lines.append(
+                f"- **{_md_escape(it.key)}** (`{it.verdict}`): {_first_sentence(it.note)}"
+            )
+    concl = report.conclusion
+    lines += [f"- **Theorem 1** (`{concl.verdict}`): {_first_sentence(concl.note)}", ""]
+    lines += ["## 1. Equations (1)-(20)", ""]
+    for it in report.equations:
+        lines += _md_item(it)
+    lines += ["## 2. Relations used in the text", ""]
+    for it in report.relations:
+        lines += _md_item(it)
+    lines += ["## 3. Theorem 1", "", "### 3.1 Hypotheses", ""]
+    for it in report.hypotheses:
+        lines += _md_item(it, "####", computed=True)
+    lines += ["### 3.2 The proof, step by step", ""]
+    for it in report.steps:
+        lines += _md_item(it, "####", computed=True)
+    lines += ["### 3.3 Conclusion", "", f"Verdict: `{report.conclusion.verdict}`.", ""]
+    lines += ["$$", report.conclusion.printed.latex, "$$", "", report.conclusion.note, ""]
+    c = report.corrected
+    lines += ["## 4. A corrected statement", "", f"Verdict: `{c['verdict']}`.", ""]
+    for label, key in (
+        ("Candidate", "candidate"),
+        ("Velocity rule", "velocity_rule"),
+        ("Derivative along the correct dynamics", "wdot"),
+        ("Worst case, the paper's bounds (box)", "wdot_worst_box"),
+        ("Worst case, the exact bound of (7) (disc)", "wdot_worst_disc"),
+        ("Required gain (Omega = k phi)", "k_required"),
+        ("Band at phi = 0 where no gain helps", "distance_band"),
+        ("Least admissible level", "level_min"),
+        ("Largest admissible level", "level_max"),
+    ):
+        lines += [f"{label}:", "", "$$", c[key], "$$", ""]
+    lines += ["**Statement.** Assume", ""]
+    lines += [f"{i}. ${cond}$" for i, cond in enumerate(c["conditions"], 1)]
+    lines += ["", "Then: " + c["conclusion"], "", c["obstruction"], "", c["note"], ""]
+    lines += [
+        "---",
+        "",
+        f"Generated by `fuzzytrack verify-derivation` with sympy {sympy.__version__}; "
+        f"{len(everything) + 1} items checked.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the checks, print the table or the JSON document, write the Markdown file."""
+    from fuzzytrack.reports.output import claim_folder, write_text
+
+    out_dir = claim_folder(args.out, "verify-derivation")
+    report = build_report()
+    target = write_text(out_dir / MARKDOWN_NAME, render_markdown(report))
+    if args.json:
+        json.dump(report.json, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        sys.stdout.write(render_table(report))
+    print(f"fuzzytrack verify-derivation: wrote {target}", file=sys.stderr)
+    return 0

@@ -1,0 +1,66 @@
+"""Figures of the fuzzy system itself: membership functions and the rule table."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.variable import Variable
+from fuzzytrack.reports.plots.figures import plain_text, save_figure
+
+
+def _plot_variable(ax: plt.Axes, var: Variable, unit: str, role: str) -> None:
+    x = np.linspace(var.lo, var.hi, 1201)
+    name = plain_text(var.name)
+    for term in var.terms:
+        mu = term.membership(x)
+        (line,) = ax.plot(x, mu, lw=2)
+        top = x[mu >= mu.max() - 1e-9]
+        ax.annotate(
+            plain_text(term.name),
+            (
+                float(
+                    np.clip(
+                        (top[0] + top[-1]) / 2,
+                        var.lo + 0.03 * (var.hi - var.lo),
+                        var.hi - 0.03 * (var.hi - var.lo),
+                    )
+                ),
+                mu.max() + 0.02,
+            ),
+            ha="center",
+            va="bottom",
+            color=line.get_color(),
+            fontsize=9,
+        )
+    ax.set_xlim(var.lo, var.hi)
+    ax.set_ylim(0, 1.15)
+    ax.set_xlabel(f"{name} [{unit}]" if unit else name)
+    ax.set_ylabel("membership")
+    ax.set_title(f"{role}: {name}")
+    ax.grid(alpha=0.3)
+
+
+def plot_membership(fis: Mamdani, units: dict[str, str], path: Path) -> Path:
+    """One panel per variable (inputs then outputs) with all its terms.
+
+    Parameters
+    ----------
+    fis : Mamdani
+    units : dict
+        Unit label per variable name (missing names get no unit).
+    path : Path
+        PNG to write.
+    """
+    variables = [("input", v) for v in fis.inputs] + [("output", v) for v in fis.outputs]
+    fig, axes = plt.subplots(len(variables), 1, figsize=(8, 2.6 * len(variables)))
+    for ax, (role, var) in zip(np.atleast_1d(axes), variables, strict=True):
+        _plot_variable(ax, var, units.get(var.name, ""), role)
+    fig.suptitle(f"Membership functions of '{plain_text(fis.name)}'", fontsize=12)
+    fig.tight_layout()
+    return save_figure(fig, path)

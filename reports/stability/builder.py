@@ -1,0 +1,263 @@
+"""The stability report: steps, progress, atomic output.
+
+:func:`build_report` runs each section builder in turn (printing progress and
+timings on stderr), collects every computed number in ``report.json``, and
+renders ``report.md`` and a self-contained ``report.html``.  Everything is
+written to a temporary folder beside the destination and swapped into place at
+the end (:mod:`fuzzytrack.reports.output`): a failed or interrupted run leaves the previous
+report untouched and names the step that failed, and the next run cleans up what
+a killed one left.  The report replaces only a folder that holds nothing but an
+earlier report (or is empty); anything else is refused before any work starts.
+
+``report.json`` is reproducible: the same configuration and seed give the same
+file, except the ``run`` field, which alone holds the timestamp and timings.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from fuzzytrack.analysis import speeds
+from fuzzytrack.controller.config import Config
+from fuzzytrack.controller.errors import FuzzyTrackError
+from fuzzytrack.controller.jsonable import to_jsonable
+from fuzzytrack.reports import output
+from fuzzytrack.reports.plots.figures import quick_resolution
+from fuzzytrack.reports.stability.background import Background
+from fuzzytrack.reports.stability.document import Section, literal, render_html, render_markdown
+
+REPORT_TITLE = "fuzzytrack stability report"
+#: The command whose output a report folder is (its manifest names it).
+COMMAND = "report"
+
+
+class ReportError(FuzzyTrackError):
+    """A report step failed; the previous report (if any) is left in place."""
+
+
+@dataclass
+class ReportContext:
+    """What every section builder sees.
+
+    Attributes
+    ----------
+    config : Config
+        The system analysed.
+    quick : bool
+        Coarser grids and fewer starts, for a fast look.
+    seed : int
+        Seed of every random choice in the report.
+    figures : Path
+        Folder where builders write their PNGs (inside the temporary report folder).
+    results : dict
+        JSON-ready results of the sections built so far, by section key.
+    cache : dict
+        Intermediate Python objects shared between sections (not written out).
+    work : dict
+        Work running in worker processes, by key (:func:`submit`).
+    worker_seconds : dict
+        Time each collected piece of work took in its worker [s].
+    """
+
+    config: Config
+    quick: bool
+    seed: int
+    figures: Path
+    results: dict[str, Any] = field(default_factory=dict)
+    cache: dict[str, Any] = field(default_factory=dict)
+    work: dict[str, Background] = field(default_factory=dict)
+    worker_seconds: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Step:
+    """One section of the report: ``build(ctx) -> (section, json_data)``.
+
+    ``prepare(ctx)``, if given, runs before any section is built; a step uses it
+    to start its heavy work in a worker process (:func:`submit`) and collects
+    the result in ``build``, so independent steps use both cores.  Steps with a
+    higher ``priority`` are prepared first: work that needs nothing shared starts
+    at once, and a prepare that builds shared state (sympy derivations) runs before
+    the work forked later, which inherits it.
+    """
+
+    key: str
+    title: str
+    build: Callable[[ReportContext], tuple[Section, dict[str, Any]]]
+    prepare: Callable[[ReportContext], None] | None = None
+    priority: int = 0
+
+
+def submit(ctx: ReportContext, key: str, fn: Callable[..., Any], *args: Any) -> None:
+    """Start ``fn(*args)`` now in a forked worker process; :func:`collect` gets its value.
+
+    Each piece of work gets its own child, forked at this call, so it inherits what
+    the report has computed so far (prepare steps may warm shared caches first).
+    """
+    ctx.work[key] = Background(fn, *args)
+
+
+def collect(ctx: ReportContext, key: str) -> Any:
+    """The value of the work :func:`submit` started under ``key`` (waits for it)."""
+    work = ctx.work[key]
+    value = work.result()
+    ctx.worker_seconds[key] = round(work.seconds, 3)
+    return value
+
+
+def _shutdown(ctx: ReportContext) -> None:
+    """Stop every worker process still running (after a failure or an interruption)."""
+    for work in ctx.work.values():
+        work.cancel()
+
+
+def _done(ctx: ReportContext, step: Step, timings: dict[str, float]) -> str:
+    """``done in X s``, and the time its work took in a worker process, if any."""
+    text = f"done in {timings[step.key]:.1f} s"
+    if step.key in ctx.worker_seconds:
+        text += f" (its work: {ctx.worker_seconds[step.key]:.1f} s in a worker process)"
+    return text
+
+
+def _progress(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _build_sections(
+    ctx: ReportContext, steps: Sequence[Step], sections: list[Section], timings: dict[str, float]
+) -> None:
+    """Prepare every step (highest priority first), then build each in order, with progress."""
+    ranked = sorted(enumerate(steps, 1), key=lambda item: -item[1].priority)
+    for number, step in ranked:
+        if step.prepare is not None:
+            _progress(f"[{number}/{len(steps)}] {step.title}: starting ...")
+            t0 = time.perf_counter()
+            try:
+                step.prepare(ctx)
+            except Exception as exc:
+                raise ReportError(
+                    f"step {number}/{len(steps)} '{step.title}' failed to start: "
+                    f"{type(exc).__name__}: {exc}"
+                ) from exc
+            timings[f"{step.key}.prepare"] = round(time.perf_counter() - t0, 3)
+            _progress(
+                f"[{number}/{len(steps)}] {step.title}: started in "
+                f"{timings[f'{step.key}.prepare']:.1f} s"
+            )
+    for number, step in enumerate(steps, 1):
+        _progress(f"[{number}/{len(steps)}] {step.title} ...")
+        t0 = time.perf_counter()
+        try:
+            section, data = step.build(ctx)
+        except Exception as exc:
+            raise ReportError(
+                f"step {number}/{len(steps)} '{step.title}' failed: {type(exc).__name__}: {exc}"
+            ) from exc
+        ctx.results[step.key] = to_jsonable(data)
+        sections.append(section)
+        timings[step.key] = round(time.perf_counter() - t0, 3)
+        _progress(f"[{number}/{len(steps)}] {step.title}: {_done(ctx, step, timings)}")
+
+
+def build_report(
+    config: Config,
+    out: Path,
+    steps: Sequence[Step],
+    *,
+    quick: bool = False,
+    seed: int = 0,
+) -> Path:
+    """Build the report into ``out`` (``report.md``, ``report.html``, ``report.json``, figures).
+
+    Parameters
+    ----------
+    config : Config
+        The system to analyse.
+    out : Path
+        Destination folder: missing, empty, or an earlier report; replaced only
+        when every step succeeded.
+    steps : sequence of Step
+        The section builders, in order.
+    quick : bool
+        Coarser settings for a fast look.
+    seed : int
+        Seed for every stochastic step.
+
+    Raises
+    ------
+    OutputError
+        If ``out`` holds anything but an earlier report, or cannot be written;
+        ``out`` is left as it was.
+    ReportError
+        Naming the step that failed; ``out`` is left as it was.
+    """
+    out = Path(out)
+    target = output.whole_folder_target(out)
+    cleaned = output.recover(target, out)
+    if cleaned is not None:
+        _progress(f"fuzzytrack report: {cleaned}")
+    output.check_replaceable(target, out, COMMAND)
+    tmp = output.stage(target, out, COMMAND)
+    ctx = ReportContext(config=config, quick=quick, seed=seed, figures=tmp / "figures")
+    sections: list[Section] = []
+    timings: dict[str, float] = {}
+    started = time.perf_counter()
+    try:
+        output.make_folder(ctx.figures)
+        with quick_resolution(quick):
+            _build_sections(ctx, steps, sections, timings)
+        preamble = (
+            f"Configuration {literal(config.source)} (hash `{config.hash()[:16]}`), seed {seed}, "
+            + (
+                "quick analysis (coarser grids, fewer starts, the key figures only; run "
+                "without `--quick` for the full analysis). "
+                if quick
+                else "full analysis. "
+            )
+            + "Every number and verdict below is "
+            "computed; `report.json` holds them all. Evidence is labelled by tier: "
+            "**sampled** (a grid: evidence, not proof), **optimised** (a local numerical "
+            "search), **certified** (interval branch-and-bound: a proof)."
+        )
+        document = {
+            "title": REPORT_TITLE,
+            "config_source": config.source,
+            "config_hash": config.hash(),
+            speeds.FLAG: speeds.target_not_slower(config.params.nu_R, config.params.nu_T),
+            "seed": seed,
+            "quick": quick,
+            "sections": ctx.results,
+            "run": {
+                "timestamp": datetime.now(UTC).isoformat(timespec="seconds"),
+                "timings_s": timings,
+                "worker_s": ctx.worker_seconds,
+                "total_s": round(time.perf_counter() - started, 3),
+            },
+        }
+        output.write_text(
+            tmp / "report.json",
+            json.dumps(document, indent=2, sort_keys=True, allow_nan=False) + "\n",
+        )
+        output.write_text(tmp / "report.md", render_markdown(REPORT_TITLE, preamble, sections))
+        output.write_text(
+            tmp / "report.html", render_html(REPORT_TITLE, preamble, sections, tmp / "figures")
+        )
+        output.seal(tmp, COMMAND)
+        output.check_replaceable(target, out, COMMAND)  # the user may have added a file since
+        output.swap_in(tmp, target, out)
+    except BaseException:
+        _shutdown(ctx)
+        with contextlib.suppress(OSError):  # what is left, the next run's recover() removes
+            output.remove_owned(tmp)
+        raise
+    _shutdown(ctx)
+    _progress(f"report written to {out} in {time.perf_counter() - started:.1f} s")
+    return out

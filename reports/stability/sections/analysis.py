@@ -1,0 +1,256 @@
+"""Report sections: the control surface and k(d, phi), the gain bounds, local analysis.
+
+All numbers come from :func:`fuzzytrack.reports.cli.check_gains.analyse` (the same code as
+``fuzzytrack check-gains``) run once; the later sections read its document from
+``ctx.results["surface"]``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
+from fuzzytrack.analysis.surface.sector import largest_boxes
+from fuzzytrack.controller.config import Config
+from fuzzytrack.reports.cli.check_gains import analyse
+from fuzzytrack.reports.plots.figures import plain_text
+from fuzzytrack.reports.plots.surface import plot_surface_3d, plot_surface_map
+from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
+from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
+
+#: Sampling grid (n_d, n_phi) of the surface analysis: (quick, full).
+GRID = {True: (101, 181), False: (201, 361)}
+#: Lyapunov weight lambda of both candidates.
+LAMBDA = 1.0
+
+
+def _deg(rad: float) -> str:
+    return f"{math.degrees(rad):.3g}"
+
+
+def _boxes_table(boxes: list[dict], caption: str, limit: int = 8) -> Table:
+    rows = tuple(
+        (f"[{b['d'][0]:.3g}, {b['d'][1]:.3g}]", f"[{_deg(b['phi'][0])}, {_deg(b['phi'][1])}]")
+        for b in largest_boxes(boxes, limit)
+    )
+    more = f" ({len(boxes) - limit} smaller boxes in report.json)" if len(boxes) > limit else ""
+    return Table(("d [m]", "phi [deg]"), rows, caption + more)
+
+
+def prepare_surface(ctx: ReportContext) -> None:
+    """Start the surface analysis in a worker process.
+
+    It is prepared last, so that the worker inherits the proofs' callables built
+    for the region analysis (:func:`fuzzytrack.reports.stability.sections.regions.prepare`).
+    """
+    submit(ctx, "surface", surface_analysis, ctx.config, ctx.quick, ctx.figures)
+
+
+def surface_analysis(config: Config, quick: bool, figures: Path) -> dict[str, Any]:
+    """The document of ``fuzzytrack check-gains`` on the report's grid, and the surface plots."""
+    doc, _ = analyse(config, LAMBDA, GRID[quick], 0.0, figures, time.perf_counter())
+    surface = sample_surface(config.controller, *default_grid(config.controller, 61, 121))
+    name = plain_text(config.fis.name)
+    if not quick:
+        plot_surface_3d(
+            surface,
+            figures / "surface_3d.png",
+            f"Control surface $\\Omega_F(d, \\varphi)$ of '{name}'",
+        )
+    plot_surface_map(
+        surface,
+        figures / "surface_map.png",
+        f"Control surface $\\Omega_F(d, \\varphi)$ of '{name}' [rad/s]",
+        config.params.d_s,
+    )
+    return doc
+
+
+def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """The surface section: Omega_F, k(d, phi), k <= 0, epsilon, Lemma 1."""
+    doc = collect(ctx, "surface")
+    grid = GRID[ctx.quick]
+    fit, lemma = doc["fit"], doc["lemma1"]
+    positive = doc["k_positive_everywhere"]
+    verdict = (
+        f"Writing the fuzzy law as Omega_F = k(d, phi) phi (k > 0 steers towards the target "
+        f"under fuzzytrack's sign convention), k ranges over [{float(doc['k_min']):.3g}, "
+        f"{float(doc['k_max']):.3g}] 1/s on a {grid[0]} x {grid[1]} grid (sampled). "
+        + (
+            "k > 0 at every node."
+            if positive
+            else f"The hypothesis k > 0 of (19) FAILS: k <= 0 on "
+            f"{100 * doc['sector_violation_fraction']:.1f} % of the domain "
+            f"({len(doc['sector_violations'])} box(es))."
+        )
+        + (
+            f" The spline model of k reproduces Omega_F to epsilon = {fit['epsilon']:.3g} rad/s "
+            "(Remark 3's approximation error, held-out nodes)."
+            if fit["epsilon"] is not None
+            else ""
+        )
+        + f" Lemma 1's conditions {'hold' if lemma['holds'] else 'do not all hold'} on the "
+        f"grid (smallest centroid denominator {lemma['centroid_denominator']['min_area']:.3g})."
+    )
+    cont = lemma["continuity"]
+    blocks: list = [
+        *([] if ctx.quick else [Figure("surface_3d.png", "The control surface Omega_F(d, phi).")]),
+        Figure("surface_map.png", "The control surface as a heat map."),
+        Figure("gain_map.png", "k(d, phi) = Omega_F / phi with the set k <= 0 outlined."),
+        Table(
+            ("quantity", "value"),
+            (
+                (
+                    "k_min [1/s]",
+                    f"{float(doc['k_min']):.4g} at d = {doc['k_min_at'][0]:.3g} m, "
+                    f"phi = {_deg(doc['k_min_at'][1])} deg",
+                ),
+                (
+                    "k_max [1/s]",
+                    f"{float(doc['k_max']):.4g} at d = {doc['k_max_at'][0]:.3g} m, "
+                    f"phi = {_deg(doc['k_max_at'][1])} deg",
+                ),
+                (
+                    "k(d, 0) = dOmega_F/dphi at phi = 0 [1/s]",
+                    f"[{float(doc['k_zero_limit']['k0_min']):.4g}, "
+                    f"{float(doc['k_zero_limit']['k0_max']):.4g}] "
+                    "(one-sided slopes of the engine)",
+                ),
+                (
+                    "fraction of the domain with k <= 0",
+                    f"{100 * doc['sector_violation_fraction']:.2f} %",
+                ),
+                (
+                    "epsilon of Remark 3 [rad/s]",
+                    f"{fit['epsilon']:.4g} (RMS {fit['epsilon_rms']:.3g}), {fit['n_holdout']} "
+                    "held-out nodes"
+                    if fit["epsilon"] is not None
+                    else str(fit["note"]),
+                ),
+                ("model of k", str(fit["model"])),
+                (
+                    "largest |Omega_F| [rad/s]",
+                    f"{doc['output_range']['max_abs_omega']:.4g} = "
+                    f"{100 * doc['output_range']['ratio']:.0f} % of K_omega x the output range",
+                ),
+                (
+                    "Lipschitz estimates [rad/s per m, per rad]",
+                    f"{cont['lipschitz_d']:.3g}, {cont['lipschitz_phi']:.3g}",
+                ),
+                ("jump at phi = +-180 deg [rad/s]", f"{cont['wrap_jump']:.3g} (the wrap of phi)"),
+            ),
+            "Sampled evidence on the analysis grid.",
+        ),
+    ]
+    if doc["sector_violations"]:
+        blocks.append(_boxes_table(doc["sector_violations"], "Boxes where k <= 0."))
+    blocks.append(
+        Table(
+            ("Lemma 1 condition", "holds", "detail"),
+            tuple(
+                (key, "yes" if c["holds"] else "NO", str(c["detail"]))
+                for key, c in lemma["conditions"].items()
+            ),
+            "Lemma 1's structural conditions, checked on the system.",
+        )
+    )
+    status = "pass" if positive and lemma["holds"] else "fail"
+    return Section("surface", "Control surface and k(d, phi)", verdict, status, blocks), doc
+
+
+def build_gains(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """The gain-bound section: the proof's k_min(d) and the corrected condition, where met."""
+    doc = ctx.results["surface"]
+    paper, corrected = doc["paper_condition"], doc["corrected_condition"]
+    p = doc["params"]
+    if not paper["applies"]:
+        verdict = (
+            f"The gain the paper's proof requires (k > k_min(d)) {paper['reason']}. Neither "
+            f"does the corrected condition on W = phi^2/2 + lambda (d - d_s)^2/2 (lambda = "
+            f"{p['lambda']:g}) apply."
+        )
+        blocks = [
+            Figure("required_gain.png", "The controller's gains (no gain is required)."),
+            Paragraph(f"Paper's condition: {paper['statement']}; {paper['reason']}."),
+            Paragraph(f"Corrected condition: {corrected['statement']}; {corrected['reason']}."),
+        ]
+        data = {"paper_condition": paper, "corrected_condition": corrected, "params": p}
+        return Section("gains", "Gain bounds of the proof", verdict, "fail", blocks), data
+    verdict = (
+        f"With nu_R = {p['nu_R']:g} m/s, nu_T = {p['nu_T']:g} m/s and lambda = {p['lambda']:g}, "
+        f"the gain the paper's proof requires (k > k_min(d), the inequality before the end of "
+        f"Theorem 1's proof) holds on {100 * paper['fraction']:.1f} % of the domain "
+        f"(k_min(d_s) = {paper['k_min_required_at_d_s']:.3g} 1/s). The corrected condition "
+        f"(worst-case derivative of W = phi^2/2 + lambda (d - d_s)^2/2 negative) holds on "
+        f"{100 * corrected['fraction']:.1f} %. Both are sampled: evidence, not proof."
+    )
+    blocks = [
+        Figure("required_gain.png", "Required gains against the controller's gains."),
+        Paragraph(f"Paper's condition: {paper['statement']}"),
+        _boxes_table(paper["failing_boxes"], "Largest boxes where the paper's condition fails."),
+        Paragraph(f"Corrected condition: {corrected['statement']}"),
+        _boxes_table(
+            corrected["failing_boxes"], "Largest boxes where the corrected condition fails."
+        ),
+    ]
+    status = "pass" if paper["holds_everywhere"] else "fail"
+    data = {"paper_condition": paper, "corrected_condition": corrected, "params": p}
+    return Section("gains", "Gain bounds of the proof", verdict, status, blocks), data
+
+
+def build_local(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """Local and sampled-time analysis: poles at the rest point, the largest stable T."""
+    local = ctx.results["surface"]["local"]
+    if "poles" not in local:
+        verdict = f"No rest point to linearise about: {'; '.join(local.get('notes', []))}."
+        return Section("local", "Local and sampled-time analysis", verdict, "fail", []), local
+    poles = ", ".join(f"{re:.3g}{im:+.3g}j" if im else f"{re:.3g}" for re, im in local["poles"])
+    eig = ", ".join(
+        f"{re:.3g}{im:+.3g}j" if im else f"{re:.3g}" for re, im in local["discrete_eigenvalues"]
+    )
+    t_max = local.get("largest_stable_T")
+    verdict = (
+        f"For a stationary target the closed loop has a rest point at d = "
+        f"{local['equilibrium']['d']:.3g} m, phi = {local['equilibrium']['phi']:.3g}; "
+        f"linearised (python-control) its poles are {poles}: {local['verdict']}. The paper's "
+        f"Euler-discretised loop (20) at T = {local['T']:g} s has eigenvalues {eig}"
+        + (f" and stays stable for T < {t_max:.3g} s." if t_max is not None else ".")
+    )
+    rows = (
+        ("A (continuous, states d, phi)", str(local["A"])),
+        ("B (inputs: target radial and lateral speed)", str(local["B"])),
+        ("poles", poles),
+        ("damping", ", ".join(f"{z:.3g}" for z in local["damping"])),
+        ("differentiable at the rest point", str(local["differentiable"])),
+        ("discrete eigenvalues at T", eig),
+        ("largest stable T [s]", f"{t_max:.4g}" if t_max is not None else "none"),
+        ("notes", "; ".join(local["notes"])),
+    )
+    blocks = [Table(("quantity", "value"), rows, "Linearisation at the rest point.")]
+    status = "pass" if local["verdict"] == "asymptotically stable" else "fail"
+    return Section("local", "Local and sampled-time analysis", verdict, status, blocks), local
+
+
+def build_lyapunov(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """Lyapunov-derivative maps (tier: sampled) of the paper's V and the corrected W."""
+    maps = ctx.results["surface"]["lyapunov"]
+    paper, corrected = maps["paper"], maps["corrected"]
+    verdict = (
+        "Tier **sampled** (grid: evidence, not proof). With the worst-case target motion, "
+        f"the paper's V = phi^2/2 + lambda d fails to decrease at nodes covering "
+        f"{100 * paper['fractions']['nonnegative']:.1f} % of the domain, the corrected "
+        f"W = phi^2/2 + lambda (d - d_s)^2/2 at {100 * corrected['fractions']['nonnegative']:.1f}"
+        " % (a candidate must decrease only outside a set around the rest point)."
+    )
+    blocks: list = [
+        Figure("vdot_paper.png", "Sign of the paper's worst-case V-dot (tier: sampled)."),
+        Paragraph(paper["statement"]),
+        Figure("vdot_corrected.png", "Sign of the corrected worst-case W-dot (tier: sampled)."),
+        Paragraph(corrected["statement"]),
+    ]
+    data = {"tier": "sampled", "paper": paper, "corrected": corrected}
+    status = "fail" if paper["fractions"]["nonnegative"] > 0 else "pass"
+    return Section("lyapunov", "Lyapunov-derivative maps", verdict, status, blocks), data

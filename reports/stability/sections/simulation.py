@@ -1,0 +1,343 @@
+"""Report sections: closed-loop simulation of the paper's scenarios, and noise robustness.
+
+Every scenario of the paper (stationary target, circle, sudden heading changes,
+spiral) is run from the same starts with the three controllers of
+:mod:`fuzzytrack.analysis.simulation.baselines` (the fuzzy controller, the reference law of Remark
+3,
+Aicardi et al.'s polar law), with the exact fuzzy engine and the paper's Euler
+map (20).  The noise study repeats the spiral with distance-dependent noise up
+to 50 % of the true values (the paper's scenario 3).
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from fuzzytrack.analysis.simulation.baselines import make_controllers
+from fuzzytrack.analysis.simulation.lookup import interpolation_error
+from fuzzytrack.analysis.simulation.metrics import MetricOptions, records
+from fuzzytrack.analysis.simulation.scenarios import (
+    SCENARIOS,
+    ScenarioRun,
+    build_scenario,
+    run_scenario,
+)
+from fuzzytrack.analysis.simulation.sensing import NoiseModel
+from fuzzytrack.analysis.simulation.simulate import TrackingConditionWarning
+from fuzzytrack.controller.config import Config
+from fuzzytrack.reports.cli.simulate import (
+    COMPARE_COLUMNS,
+    aggregate_runs,
+    compare_cells,
+    compare_rows,
+)
+from fuzzytrack.reports.plots import simulation as plots
+from fuzzytrack.reports.plots.figures import save_figure
+from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
+from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
+
+#: Starts per scenario: the four named ones, plus random ones in the full report.
+STARTS = {True: 4, False: 12}
+#: Scenarios plotted in the quick report (every scenario in the full report).
+QUICK_PLOTTED = ("circle",)
+#: Noise fractions of the robustness study (quick, full).
+NOISE_LEVELS = {True: (0.0, 0.25, 0.5), False: (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)}
+
+
+def _aggregate(sr: ScenarioRun) -> dict[str, Any]:
+    return aggregate_runs(sr.metrics)
+
+
+def _table_rows(rows: list[dict], scenario: str) -> list[tuple[str, ...]]:
+    return [(scenario, row["controller"], *compare_cells(row)) for row in rows]
+
+
+def controllers_for(config: Config, quick: bool) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The three controllers, and how the fuzzy one is evaluated.
+
+    The full report uses the exact engine; ``quick`` uses the sampled-surface fast
+    path (:class:`fuzzytrack.analysis.simulation.lookup.SampledSurface`) and states its measured
+    error.
+    """
+    controllers = make_controllers(config.controller, lookup=quick)
+    if not quick:
+        return controllers, {"engine": "exact"}
+    error = interpolation_error(controllers["fuzzy"])
+    return controllers, {"engine": "lookup (bilinear, 0.1 m x 1 deg)", "error": error}
+
+
+def _engine_note(engine: dict[str, Any]) -> Paragraph:
+    if engine["engine"] == "exact":
+        return Paragraph("The fuzzy controller is evaluated with the exact engine.")
+    err = engine["error"]
+    return Paragraph(
+        f"Quick report: the fuzzy controller is evaluated by bilinear interpolation of its "
+        f"sampled surface ({engine['engine']}), whose error against the exact engine is at "
+        f"most {err['max_abs']:.3g} rad/s ({100 * err['max_rel']:.2g} % of the largest "
+        f"|Omega_F|, RMS {err['rms']:.2g} rad/s) on 20,000 random inputs; the full report "
+        "uses the exact engine."
+    )
+
+
+@contextmanager
+def _speed_warned() -> Iterator[None]:
+    """Within the block the runs do not print the ``nu_T >= nu_R`` warning again.
+
+    ``fuzzytrack report`` prints it once (:mod:`fuzzytrack.analysis.speeds`); the runs still
+    record it in their warnings.
+    """
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "warning: nu_T", TrackingConditionWarning)
+        yield
+
+
+def run_all(config: Config, quick: bool, seed: int, controllers: dict) -> dict[str, Any]:
+    """Simulate every scenario with the controllers: ``name -> (scenario, runs)``."""
+    runs = {}
+    for name in SCENARIOS:
+        scenario = build_scenario(name, config.params, STARTS[quick], seed)
+        with _speed_warned():
+            runs[name] = (
+                scenario,
+                run_scenario(
+                    scenario,
+                    controllers,
+                    seed=seed,
+                    options=MetricOptions(window=scenario.window),
+                    progress=False,
+                ),
+            )
+    return runs
+
+
+def prepare(ctx: ReportContext) -> None:
+    """Start the scenario simulations (and their plots) in a worker process."""
+    submit(ctx, "simulation", simulation_section, ctx.config, ctx.quick, ctx.seed, ctx.figures)
+
+
+def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """The simulation section, computed by the worker :func:`prepare` started."""
+    return collect(ctx, "simulation")
+
+
+def simulation_section(
+    config: Config, quick: bool, seed: int, figures: Path
+) -> tuple[Section, dict[str, Any]]:
+    """One metrics table for all scenarios and controllers, and the paper's plots."""
+    controllers, engine = controllers_for(config, quick)
+    runs = run_all(config, quick, seed, controllers)
+    data: dict[str, Any] = {"scenarios": {}, "fuzzy_engine": engine}
+    table_rows: list[tuple[str, ...]] = []
+    blocks: list = [_engine_note(engine)]
+    for name, (scenario, by_controller) in runs.items():
+        aggregates = {c: _aggregate(sr) for c, sr in by_controller.items()}
+        rows = compare_rows(aggregates)
+        table_rows += _table_rows(rows, name)
+        data["scenarios"][name] = {
+            "title": scenario.title,
+            "paper": scenario.paper,
+            "duration_s": scenario.duration,
+            "window_s": scenario.window,
+            "starts": scenario.starts,
+            "labels": list(scenario.labels),
+            "aggregates": aggregates,
+            "runs": {c: records(sr.metrics) for c, sr in by_controller.items()},
+        }
+        if quick and name not in QUICK_PLOTTED:
+            continue
+        fuzzy = by_controller["fuzzy"].result
+        xy = f"sim_{name}_xy.png"
+        plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - fuzzy", figures / xy)
+        blocks.append(
+            Figure(xy, f"{scenario.title} ({scenario.paper}): fuzzy controller, named starts.")
+        )
+        compare = f"sim_{name}_compare.png"
+        plots.plot_compare(
+            {c: sr.result for c, sr in by_controller.items()},
+            scenario.labels,
+            f"{scenario.title}: the three controllers on the same starts",
+            figures / compare,
+        )
+        blocks.append(
+            Figure(compare, f"{scenario.title}: d and phi of each controller, same starts.")
+        )
+        if name == "circle":
+            hist = "sim_circle_time.png"
+            plots.plot_time_histories(
+                fuzzy, scenario.labels, f"{scenario.title} - fuzzy", figures / hist
+            )
+            blocks.append(Figure(hist, "Circle: d, phi, V and Omega against time (Figure 8)."))
+    header = ("scenario", "controller", *(h for _, _, h, _ in COMPARE_COLUMNS))
+    blocks.insert(
+        1,
+        Table(
+            header,
+            tuple(table_rows),
+            "Metrics per scenario and controller; steady state = second half of each run.",
+        ),
+    )
+    verdict, status = _verdict(data)
+    data["verdict"] = verdict
+    return Section("simulation", "Closed-loop simulation", verdict, status, blocks), data
+
+
+def _verdict(data: dict[str, Any]) -> tuple[str, str]:
+    parts = []
+    worst = "pass"
+    for name, sc in data["scenarios"].items():
+        agg = sc["aggregates"]["fuzzy"]
+        settled = agg["settling_time_steady"]["n_finite"]
+        offset = agg["mean_distance_offset"].get("mean")
+        violated = agg["safe_distance_violated"]["fraction"]
+        parts.append(
+            f"{name}: {settled}/{agg['n_runs']} runs settled, mean offset "
+            f"d - d_s = {offset:.2f} m, safe distance violated in {100 * violated:.0f} % of runs"
+        )
+        if violated > 0 or settled < agg["n_runs"]:
+            worst = "mixed"
+    text = (
+        "The paper's fuzzy controller against the reference law and Aicardi's law on the "
+        "same starts (exact engine, Euler map (20)): " + "; ".join(parts) + "."
+    )
+    return text, worst
+
+
+def prepare_noise(ctx: ReportContext) -> None:
+    """Start the noise study in a worker process."""
+    submit(ctx, "noise", noise_section, ctx.config, ctx.quick, ctx.seed, ctx.figures)
+
+
+def build_noise(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """The noise section, computed by the worker :func:`prepare_noise` started."""
+    return collect(ctx, "noise")
+
+
+def noise_section(
+    config: Config, quick: bool, seed: int, figures: Path
+) -> tuple[Section, dict[str, Any]]:
+    """The spiral with noise of growing amplitude, fuzzy against the baselines."""
+    params = config.params
+    controllers, engine = controllers_for(config, quick)
+    scenario = build_scenario("spiral", params, STARTS[quick], seed)
+    levels = NOISE_LEVELS[quick]
+    results: dict[str, dict[str, Any]] = {c: {} for c in controllers}
+    last = None
+    for level in levels:
+        with _speed_warned():
+            runs = run_scenario(
+                scenario,
+                controllers,
+                noise=NoiseModel.relative(level),
+                seed=seed,
+                options=MetricOptions(window=scenario.window),
+                progress=False,
+            )
+        for c, sr in runs.items():
+            results[c][f"{level:g}"] = _aggregate(sr)
+        last = runs
+    figure = "noise_spiral_inputs.png"
+    plots.plot_noise(
+        last["fuzzy"].result,
+        0,
+        scenario.labels[0],
+        f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
+        figures / figure,
+    )
+    xy = "noise_spiral_xy.png"
+    if not quick:
+        plots.plot_xy(
+            last["fuzzy"].result,
+            scenario.labels,
+            f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
+            figures / xy,
+        )
+    metric_plot = "noise_metrics.png"
+    plots_noise_metrics(results, levels, figures / metric_plot)
+    rows = []
+    for c, by_level in results.items():
+        for level in levels:
+            agg = by_level[f"{level:g}"]
+            rows.append(
+                (
+                    c,
+                    f"{100 * level:.0f}",
+                    f"{agg['rms_distance_error'].get('mean', float('nan')):.3f}",
+                    f"{agg['mean_distance_offset'].get('mean', float('nan')):.3f}",
+                    f"{agg['min_distance'].get('min_outside') or float('nan'):.2f}",
+                    f"{100 * agg['safe_distance_violated']['fraction']:.0f}",
+                    f"{np.degrees(agg['steady_state_abs_phi'].get('mean', float('nan'))):.1f}",
+                    f"{agg['effort_omega'].get('mean', float('nan')):.2f}",
+                )
+            )
+    fuzzy = results["fuzzy"]
+    clean, noisy = fuzzy[f"{levels[0]:g}"], fuzzy[f"{levels[-1]:g}"]
+    verdict = (
+        f"On the spiral, noise of {100 * levels[-1]:.0f} % raises the fuzzy controller's RMS "
+        f"distance error from {clean['rms_distance_error']['mean']:.3f} m to "
+        f"{noisy['rms_distance_error']['mean']:.3f} m, and the share of runs that violate the "
+        f"safe distance from {100 * clean['safe_distance_violated']['fraction']:.0f} % to "
+        f"{100 * noisy['safe_distance_violated']['fraction']:.0f} % "
+        f"(smallest distance {noisy['min_distance'].get('min_outside') or float('nan'):.2f} m "
+        f"against d_s = {params.d_s:g} m)."
+    )
+    status = "pass" if noisy["safe_distance_violated"]["fraction"] == 0 else "mixed"
+    blocks = [
+        Table(
+            (
+                "controller",
+                "noise [%]",
+                "RMS abs(d-d_s) [m]",
+                "offset [m]",
+                "min d [m]",
+                "violated [%]",
+                "steady abs(phi) [deg]",
+                "int abs(Omega) [rad]",
+            ),
+            tuple(rows),
+            "Spiral target with distance-dependent additive noise (uniform, amplitude = "
+            "fraction of the true d and |phi|), same starts and noise for every controller.",
+        ),
+        Figure(metric_plot, "Metrics against the noise amplitude."),
+        Figure(figure, "True and measured inputs at the largest noise (Figure 13)."),
+        *([] if quick else [Figure(xy, "Trajectories at the largest noise (Figure 14).")]),
+        _engine_note(engine),
+        Paragraph(
+            "The noise model is fuzzytrack's reading of the paper's 'distance-dependent "
+            "additive noise': the paper gives no distribution."
+        ),
+    ]
+    data = {
+        "levels": list(levels),
+        "aggregates": results,
+        "verdict": verdict,
+        "fuzzy_engine": engine,
+    }
+    return Section("noise", "Noise robustness", verdict, status, blocks), data
+
+
+def plots_noise_metrics(results: dict[str, dict[str, Any]], levels, path) -> None:
+    """RMS distance error and violation rate against the noise amplitude, per controller."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    pct = 100 * np.asarray(levels)
+    for c, by_level in results.items():
+        rms = [by_level[f"{lv:g}"]["rms_distance_error"].get("mean", np.nan) for lv in levels]
+        viol = [100 * by_level[f"{lv:g}"]["safe_distance_violated"]["fraction"] for lv in levels]
+        color = plots.CONTROLLER_COLORS.get(c)
+        axes[0].plot(pct, rms, "o-", color=color, label=c)
+        axes[1].plot(pct, viol, "o-", color=color, label=c)
+    axes[0].set_ylabel("mean RMS |d - d_s| [m]")
+    axes[1].set_ylabel("runs violating d_s [%]")
+    for ax in axes:
+        ax.set_xlabel("noise amplitude [% of true value]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Spiral target: robustness to measurement noise")
+    fig.tight_layout()
+    save_figure(fig, path)

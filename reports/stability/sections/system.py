@@ -1,0 +1,173 @@
+"""Report section 1: the system analysed (parameters, sets, rules, provenance)."""
+
+from __future__ import annotations
+
+import platform
+from dataclasses import asdict
+from importlib import metadata
+from typing import Any
+
+from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.rules import Rule
+from fuzzytrack.reports.plots.controller import plot_membership
+from fuzzytrack.reports.stability.builder import ReportContext
+from fuzzytrack.reports.stability.document import Code, Figure, Paragraph, Section, Table, literal
+
+#: Packages whose versions the report records.
+PACKAGES = ("fuzzytrack", "numpy", "scipy", "sympy", "control", "casadi", "matplotlib")
+
+PARAM_DOC = {
+    "d_s": ("m", "safe tracking distance"),
+    "nu_R": ("m/s", "robot's maximum linear speed"),
+    "nu_T": ("m/s", "bound on the target's speed, (7)"),
+    "K_omega": ("1/s", "steering gain, Omega = K_omega dtheta"),
+    "b": ("m", "velocity band, V = nu_R sat((d - d_s)/b)"),
+    "T": ("s", "sampling period of (20)"),
+    "r_w": ("m", "wheel radius"),
+    "l": ("m", "track width"),
+    "wheel_speed_max": ("rad/s", "wheel-speed limit"),
+}
+
+
+def package_versions() -> dict[str, str]:
+    """Installed versions of the packages the analysis depends on, and Python's."""
+    versions = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+def clause_text(variables, codes, joiner: str) -> str:
+    """``"d is near and phi is not rb"``: the named terms of one side of a rule."""
+    parts = []
+    for var, code in zip(variables, codes, strict=True):
+        if code:
+            negation = "not " if code < 0 else ""
+            parts.append(f"{var.name} is {negation}{var.terms[abs(code) - 1].name}")
+    return joiner.join(parts)
+
+
+def rule_text(fis: Mamdani, rule: Rule) -> tuple[str, str]:
+    """The ``if`` and ``then`` parts of a rule, in words."""
+    return (
+        clause_text(fis.inputs, rule.antecedent, f" {rule.connective} "),
+        clause_text(fis.outputs, rule.consequent, ", "),
+    )
+
+
+def rule_grid(fis: Mamdani) -> Table | None:
+    """The rule base as a grid (input-1 terms by input-2 terms), if it is one.
+
+    Names are escaped as document text (:func:`fuzzytrack.reports.stability.document.literal`).
+    Returns None unless the system has two inputs and one output and every rule
+    is an un-negated AND rule naming both inputs with weight 1, at most one per cell.
+    """
+    if len(fis.inputs) != 2 or len(fis.outputs) != 1:
+        return None
+    a, b = fis.inputs
+    out = fis.outputs[0]
+    cells: dict[tuple[int, int], str] = {}
+    for rule in fis.rules:
+        i, j = rule.antecedent
+        (c,) = rule.consequent
+        if i <= 0 or j <= 0 or c <= 0 or rule.connective != "and" or rule.weight != 1.0:
+            return None
+        if (i, j) in cells:
+            return None
+        cells[(i, j)] = literal(out.terms[c - 1].name)
+    rows = tuple(
+        (
+            literal(a.terms[i - 1].name),
+            *(cells.get((i, j), "-") for j in range(1, len(b.terms) + 1)),
+        )
+        for i in range(1, len(a.terms) + 1)
+    )
+    header = (f"{literal(a.name)} \\\\ {literal(b.name)}", *(literal(t.name) for t in b.terms))
+    return Table(
+        header, rows, f"Rule base: the {literal(out.name)} set chosen for each pair of sets."
+    )
+
+
+def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """The system section: every parameter, the sets (plotted), the rules, provenance."""
+    config = ctx.config
+    fis = config.fis
+    unit = config.controller.angle_unit
+    units = {fis.inputs[0].name: "m", fis.inputs[1].name: unit, fis.outputs[0].name: unit}
+    plot_membership(fis, units, ctx.figures / "membership.png")
+    params = asdict(config.params)
+    versions = package_versions()
+    data = {
+        "source": config.source,
+        "config_hash": config.hash(),
+        "seed": ctx.seed,
+        "quick": ctx.quick,
+        "params": params,
+        "angle_unit": unit,
+        "fis": {
+            "name": fis.name,
+            "inputs": [v.name for v in fis.inputs],
+            "outputs": [v.name for v in fis.outputs],
+            "n_rules": len(fis.rules),
+            "methods": {
+                "and": fis.and_method,
+                "or": fis.or_method,
+                "implication": fis.imp_method,
+                "aggregation": fis.agg_method,
+                "defuzzification": fis.defuzz_method,
+            },
+            "exact_defuzzification": fis.is_exact(0),
+        },
+        "versions": versions,
+    }
+    blocks: list = [
+        Table(
+            ("parameter", "value", "unit", "meaning"),
+            tuple(
+                (k, f"{v:g}", PARAM_DOC.get(k, ("", ""))[0], PARAM_DOC.get(k, ("", ""))[1])
+                for k, v in params.items()
+            ),
+            "Parameters of the tracking law and the robot.",
+        ),
+        Figure("membership.png", "Membership functions of the inputs and of the output."),
+    ]
+    grid = rule_grid(fis)
+    if grid is not None:
+        blocks.append(grid)
+    else:
+        blocks.append(
+            Table(
+                ("#", "if", "then", "weight"),
+                tuple(
+                    (str(k), *map(literal, rule_text(fis, r)), f"{r.weight:g}")
+                    for k, r in enumerate(fis.rules, 1)
+                ),
+                "Rule base.",
+            )
+        )
+    blocks += [
+        Table(
+            ("package", "version"),
+            tuple(versions.items()),
+            "Versions of the software that produced this report.",
+        ),
+        Paragraph("The fuzzy system exactly as analysed, in MATLAB .fis format:"),
+        Code(config.describe()["fis"]),
+    ]
+    exact = (
+        "exactly (closed form on the piecewise-linear aggregate)"
+        if data["fis"]["exact_defuzzification"]
+        else "by quadrature"
+    )
+    verdict = (
+        f"A {len(fis.inputs)}-input, {len(fis.outputs)}-output Mamdani system "
+        f"'{literal(fis.name)}' with {len(fis.rules)} rules "
+        f"({fis.and_method}/{fis.or_method}/{fis.imp_method}/{fis.agg_method}/"
+        f"{fis.defuzz_method}), defuzzified {exact}; safe distance d_s = "
+        f"{params['d_s']:g} m, nu_R = {params['nu_R']:g} m/s, nu_T = {params['nu_T']:g} m/s. "
+        f"Configuration hash {config.hash()[:16]}, seed {ctx.seed}."
+    )
+    return Section("system", "The system analysed", verdict, "info", blocks), data

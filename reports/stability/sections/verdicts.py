@@ -1,0 +1,289 @@
+"""Report sections that weigh the evidence: prediction against simulation, and the summary.
+
+Every sentence is assembled from computed results of the earlier sections
+(``ctx.results``); nothing here is a hand-written conclusion.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from fuzzytrack.reports.stability.builder import ReportContext
+from fuzzytrack.reports.stability.document import Paragraph, Section, Table, literal
+from fuzzytrack.reports.stability.sections.system import rule_text
+
+MOVING = ("circle", "sudden", "spiral")
+
+
+def _fuzzy(ctx: ReportContext, scenario: str) -> dict[str, Any]:
+    return ctx.results["simulation"]["scenarios"][scenario]["aggregates"]["fuzzy"]
+
+
+def _row(claim: str, source: str, prediction: str, evidence: str, agrees: bool | None) -> dict:
+    return {
+        "statement": claim,
+        "source": source,
+        "prediction": prediction,
+        "simulation": evidence,
+        "agrees": agrees,
+    }
+
+
+def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
+    """Each predicted statement with the simulated evidence beside it."""
+    p = ctx.config.params
+    rows = []
+    stationary = _fuzzy(ctx, "stationary")
+    final = stationary["final_distance_error"]["max"]
+    rows.append(
+        _row(
+            "d -> 0 and phi -> 0 (Theorem 1)",
+            "paper",
+            "the distance converges to 0",
+            f"stationary target: every run ends at |d - d_s| <= {final:.2g} m, i.e. d -> "
+            f"d_s = {p.d_s:g} m, not 0",
+            False,
+        )
+    )
+    local = ctx.results["local"]
+    if "poles" in local:
+        slowest = max(re for re, _ in local["poles"])
+        settled = stationary["settling_time_steady"]["n_finite"]
+        rows.append(
+            _row(
+                "the rest point (d_s, 0) is locally asymptotically stable",
+                "linearisation (sampled derivative of the engine)",
+                f"poles {', '.join(f'{re:.3g}' for re, _ in local['poles'])}: stable, "
+                f"time constant {-1 / slowest:.3g} s",
+                f"stationary target: {settled}/{stationary['n_runs']} runs settle, final "
+                f"|d - d_s| <= {final:.2g} m",
+                bool(settled == stationary["n_runs"] and final < 0.1 * p.d_s),
+            )
+        )
+    band = ctx.results["surface"]["corrected_condition"].get("annulus", {})
+    half = p.b * p.nu_T / p.nu_R
+    for name in MOVING:
+        agg = _fuzzy(ctx, name)
+        offset = agg["mean_distance_offset"].get("median")
+        rows.append(
+            _row(
+                f"{name}: tracking errors converge to zero (Theorem 1, Figure 8)",
+                "paper",
+                "|d - d_s| -> 0 for a moving target",
+                f"median over runs of the steady offset d - d_s = {offset:.3f} m",
+                bool(offset is not None and abs(offset) < 0.05 * p.d_s),
+            )
+        )
+        rows.append(
+            _row(
+                f"{name}: the steady offset is about b nu_T / nu_R = {half:.3g} m",
+                "velocity rule (a target receding at nu_T needs V = nu_T, i.e. "
+                "d - d_s = b nu_T / nu_R)",
+                f"median steady offset within 25 % of {half:.3g} m",
+                f"median steady offset {offset:.3f} m",
+                bool(offset is not None and abs(offset - half) <= 0.25 * half),
+            )
+        )
+        settled = agg["settling_time_steady"]["n_finite"]
+        rows.append(
+            _row(
+                f"{name}: convergence from every starting configuration (Figures 9-10)",
+                "paper",
+                "every run settles",
+                f"{settled}/{agg['n_runs']} runs settle within the horizon",
+                bool(settled == agg["n_runs"]),
+            )
+        )
+        violated = agg["safe_distance_violated"]["fraction"]
+        rows.append(
+            _row(
+                f"{name}: the prescribed safe distance is maintained (section 4)",
+                "paper",
+                "d >= d_s after the approach",
+                f"{100 * violated:.0f} % of runs come closer than d_s (min d "
+                f"{agg['min_distance'].get('min_outside') or float('nan'):.2f} m)",
+                bool(violated == 0),
+            )
+        )
+    if band.get("found"):
+        rows.append(
+            _row(
+                "trajectories are ultimately bounded in the sampled annulus of W",
+                "corrected condition, sampled",
+                f"W <= {band['c_out']:.3g} eventually (|d - d_s| <= {band['d_bound']:.3g} m)",
+                "see the regions section for the trajectories checked against it",
+                None,
+            )
+        )
+    return rows
+
+
+def build_prediction(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """Prediction against simulation, one row per predicted statement."""
+    rows = prediction_rows(ctx) + ctx.cache.get("region_predictions", [])
+    decided = [r for r in rows if r["agrees"] is not None]
+    agree = sum(bool(r["agrees"]) for r in decided)
+    verdict = (
+        f"{agree} of {len(decided)} checked statements agree with the simulations; "
+        f"{len(decided) - agree} do not: "
+        + "; ".join(r["statement"] for r in decided if not r["agrees"])
+        + "."
+    )
+    table = Table(
+        ("statement", "from", "prediction", "simulation", "agrees"),
+        tuple(
+            (
+                r["statement"],
+                r["source"],
+                r["prediction"],
+                r["simulation"],
+                {True: "yes", False: "NO", None: "-"}[r["agrees"]],
+            )
+            for r in rows
+        ),
+        "Each prediction beside the simulated evidence (fuzzy controller).",
+    )
+    status = "pass" if agree == len(decided) else "mixed"
+    return (
+        Section("prediction", "Prediction versus simulation", verdict, status, [table]),
+        {"rows": rows},
+    )
+
+
+def dead_zone_rules(ctx: ReportContext) -> list[dict[str, Any]]:
+    """The rules that fire most inside the largest box where k <= 0 (computed)."""
+    boxes = ctx.results["surface"]["sector_violations"]
+    if not boxes:
+        return []
+    box = max(boxes, key=lambda b: (b["d"][1] - b["d"][0]) * (b["phi"][1] - b["phi"][0]))
+    fis = ctx.config.fis
+    d = np.linspace(box["d"][0], box["d"][1], 9)
+    phi = np.linspace(box["phi"][0], box["phi"][1], 9)
+    dd, pp = np.meshgrid(d, phi, indexing="ij")
+    to_fis = np.degrees if ctx.config.controller.angle_unit == "deg" else np.asarray
+    x = np.stack([dd.ravel(), to_fis(pp.ravel())], axis=1)
+    firing = fis.infer(x).firing.mean(axis=0)
+    out = []
+    for index in np.argsort(-firing, kind="stable")[:4]:  # ties (mirror rules) in rule order
+        if firing[index] <= 0:
+            break
+        when, then = rule_text(fis, fis.rules[index])
+        out.append(
+            {
+                "rule": int(index) + 1,
+                "text": f"if {when} then {then}",
+                "mean_firing": float(firing[index]),
+            }
+        )
+    return out
+
+
+def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """What the paper claims, what holds, what does not, what a designer should change."""
+    r = ctx.results
+    p = ctx.config.params
+    derivation = r["derivation"]["equations"]
+    failing = [k for k, v in derivation.items() if v["verdict"] == "fails"]
+    convention = [k for k, v in derivation.items() if v["verdict"] == "convention"]
+    theorem = r["proof"]["theorem1"]["conclusion"]["verdict"]
+    surface = r["surface"]
+    predictions = [x for x in r["prediction"]["rows"] if x["source"] == "paper"]
+    claims = [
+        (
+            "the modelling and the error dynamics, (1)-(20), hold as printed",
+            "fails" if failing else "holds",
+            f"not as printed: {', '.join(failing)}; convention-dependent: {', '.join(convention)}",
+        ),
+        (
+            "Theorem 1: asymptotic stability with d -> 0, phi -> 0",
+            theorem,
+            "the rest point is (d_s, 0); see the proof section",
+        ),
+        (
+            "the fuzzy law can be written Omega_F = -k phi with k > 0, (19)",
+            "holds" if surface["k_positive_everywhere"] else "fails",
+            f"with Table 1's sign the law is +k phi; k <= 0 on "
+            f"{100 * surface['sector_violation_fraction']:.1f} % of the domain",
+        ),
+        (
+            "the proof's gain bound can be met",
+            "holds" if surface["paper_condition"]["holds_everywhere"] else "fails",
+            f"met on {100 * surface['paper_condition']['fraction']:.1f} % of the domain"
+            if surface["paper_condition"]["applies"]
+            else surface["paper_condition"]["reason"],
+        ),
+    ]
+    regions = r.get("regions")
+    if regions is not None:
+        band = regions.get("distance_band")
+        claims.append(
+            (
+                "corrected: ultimate boundedness about (d_s, 0) under bounded target motion",
+                "holds" if regions.get("ultimate_bound") is not None else "fails",
+                f"tier {regions['tier']}: "
+                + (
+                    f"|d - d_s| <= {band['distance_error']:.3g} m eventually, from W < "
+                    f"{regions['roa_level']:.3g}"
+                    if band
+                    else regions["region"]["reason"] or "no region found"
+                ),
+            )
+        )
+    held = len(derivation) - len(failing) - len(convention)
+    claims.insert(
+        1,
+        (
+            "the other numbered equations",
+            "holds",
+            f"{held} of {len(derivation)} hold as printed (see the derivation section)",
+        ),
+    )
+    claims += [
+        (x["statement"], "holds" if x["agrees"] else "fails", x["simulation"])
+        for x in predictions
+        if x["agrees"] is not None
+    ]
+    changes = []
+    rules = dead_zone_rules(ctx)
+    if rules:
+        changes.append(
+            "remove the dead zone where k <= 0: there the steering comes from "
+            + "; ".join(f"rule {x['rule']} ({x['text']})" for x in rules)
+            + ", which command no turn; give those cells a turning set"
+        )
+    shown = "; ".join(literal(change) for change in changes)
+    offsets = [
+        r["simulation"]["scenarios"][n]["aggregates"]["fuzzy"]["mean_distance_offset"].get(
+            "median"
+        )
+        for n in MOVING
+    ]
+    if any(o is not None and abs(o) > 0.05 * p.d_s for o in offsets):
+        changes.append(
+            f"the distance rule V = nu_R sat((d - d_s)/b) leaves a steady offset (up to "
+            f"{max(o for o in offsets if o is not None):.2f} m here, b nu_T/nu_R = "
+            f"{p.b * p.nu_T / p.nu_R:.2f} m): add the target's radial speed as feed-forward "
+            "or integral action"
+        )
+    if theorem == "fails":
+        changes.append(
+            "restate Theorem 1 for the safe distance: ultimate boundedness of "
+            "W = phi^2/2 + lambda (d - d_s)^2/2 under the conditions of the proof section"
+        )
+    holds = [c for c in claims if c[1] == "holds"]
+    verdict = (
+        f"Of {len(claims)} claims checked, {len(holds)} hold and {len(claims) - len(holds)} do "
+        f"not. A designer should: {shown or 'nothing'}."
+    )
+    blocks = [
+        Table(
+            ("claim", "verdict", "evidence"),
+            tuple(claims),
+            "Claims checked: the paper's, and fuzzytrack's corrected statement.",
+        ),
+        Paragraph(f"Changes the evidence points to: {shown or 'none'}."),
+    ]
+    status = "pass" if len(holds) == len(claims) else "fail"
+    data = {"claims": claims, "changes": changes, "dead_zone_rules": rules}
+    return Section("summary", "Summary", verdict, status, blocks), data
