@@ -1,7 +1,7 @@
 """Process lifetime: a child process ends with its parent; a termination signal is an exception.
 
 Every place in fuzzytrack that starts a process calls :func:`bind_to_parent`
-first thing in the child (:mod:`fuzzytrack.reports.stability.background` right after the fork, the
+first thing in the child (:mod:`fuzzytrack.controller.background` right after the fork, the
 sweep's pool workers from their initializer).  Then no child outlives the
 process that started it, however that process ends, SIGKILL included: on Linux
 the kernel sends the child SIGKILL when its parent dies

@@ -13,9 +13,9 @@ from fuzzytrack.analysis.surface.gain import gain_grid, zero_slope
 from fuzzytrack.analysis.surface.local import linearise, sampled_analysis
 from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
 from fuzzytrack.analysis.surface.sector import sector_check
+from fuzzytrack.controller.background import Background
 from fuzzytrack.controller.config import default_config
 from fuzzytrack.reports.cli.main import main
-from fuzzytrack.reports.stability.background import Background
 
 GRID = ("21", "37")
 

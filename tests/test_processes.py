@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fuzzytrack.controller.background import Background
 from fuzzytrack.controller.lifetime import Terminated, signals_as_exceptions
-from fuzzytrack.reports.stability.background import Background
 
 pytestmark = pytest.mark.skipif(
     not sys.platform.startswith("linux"), reason="reads the process table in /proc"
@@ -62,7 +62,7 @@ import sys, time
 from pathlib import Path
 import numpy as np
 from fuzzytrack.controller.config import default_config
-from fuzzytrack.reports.stability.background import Background
+from fuzzytrack.controller.background import Background
 from fuzzytrack.reports.stability.document import Section
 from fuzzytrack.reports.stability.builder import Step, build_report, collect, submit
 

@@ -33,9 +33,9 @@ from pathlib import Path
 from typing import Any
 
 from fuzzytrack.analysis import speeds
+from fuzzytrack.controller.background import Background
 from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.reports.cli.surface import add_source_arguments, check_grid_argument, prepare_out
-from fuzzytrack.reports.stability.background import Background
 
 DEFAULT_GRID = (201, 361)
 DEFAULT_LAMBDA = 1.0

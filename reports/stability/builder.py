@@ -26,12 +26,12 @@ from pathlib import Path
 from typing import Any
 
 from fuzzytrack.analysis import speeds
+from fuzzytrack.controller.background import Background
 from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.errors import FuzzyTrackError
 from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.reports import output
 from fuzzytrack.reports.plots.figures import quick_resolution
-from fuzzytrack.reports.stability.background import Background
 from fuzzytrack.reports.stability.document import Section, literal, render_html, render_markdown
 
 REPORT_TITLE = "fuzzytrack stability report"
