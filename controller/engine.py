@@ -227,12 +227,15 @@ class Mamdani:
         quadrature_points: int = DEFAULT_QUADRATURE_POINTS,
         out_of_range: str = "clip",
     ) -> Array:
-        """Evaluate the system on a batch of inputs.
+        """Evaluate the system on a batch of inputs, or on one input row.
+
+        As MATLAB's ``evalfis``: a batch of rows gives one row of outputs each, and
+        one row (a 1-D array of ``n_inputs`` values) gives its outputs as a 1-D array.
 
         Parameters
         ----------
-        x : array_like, shape (N, n_inputs)
-            Input rows, in the units of the input universes.
+        x : array_like, shape (N, n_inputs) or (n_inputs,)
+            Input rows, or one input row, in the units of the input universes.
         resolution : int, optional
             Sample each output universe at this many midpoints (at most
             :data:`MAX_RESOLUTION`) and defuzzify with FuzzyLite 6's algorithms.
@@ -245,7 +248,9 @@ class Mamdani:
 
         Returns
         -------
-        ndarray, shape (N, n_outputs)
+        ndarray, shape (N, n_outputs) or (n_outputs,)
+            The crisp outputs, in the units of the output universes; one row of them
+            for one input row.
 
         Raises
         ------
@@ -253,12 +258,20 @@ class Mamdani:
             Bad inputs or sampling parameters, or rules fired on a set that has no
             area at the samples (never a silent NaN).
         """
-        return self.infer(
-            x,
+        one_row = np.ndim(x) == 1
+        if one_row and np.shape(x)[0] != len(self.inputs):
+            raise InputError(
+                f"one input row must hold {len(self.inputs)} values, for the inputs "
+                f"{list(self.input_names)}; got {np.shape(x)[0]} (a batch has shape "
+                f"(N, {len(self.inputs)}))"
+            )
+        out = self.infer(
+            np.atleast_2d(x) if one_row else x,
             resolution=resolution,
             quadrature_points=quadrature_points,
             out_of_range=out_of_range,
         ).output
+        return out[0] if one_row else out
 
     def infer(
         self,

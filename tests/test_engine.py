@@ -38,6 +38,7 @@ from fuzzy_reference import (
     slope_variation,
     systems,
 )
+from fuzzytrack.controller.config import default_config
 from fuzzytrack.controller.engine import DEFAULT_QUADRATURE_POINTS, FUZZYLITE_EPSILON, Mamdani
 from fuzzytrack.controller.errors import FisError, InputError
 from fuzzytrack.controller.rules import Rule
@@ -909,3 +910,19 @@ def test_subnormal_output_range_with_ordinary_terms(hi, resolution) -> None:
     assert np.all((out >= 0.0) & (out <= hi)), out
     # The flat top fills the range: its centroid is the middle of the range.
     assert out[0] == pytest.approx(hi / 2, abs=hi / 4 + 5e-324)
+
+
+def test_one_input_row_gives_one_row_of_outputs() -> None:
+    fis = default_config().fis
+    batch = np.array([[3.0, 20.0], [1.0, -45.0]])
+    rows = [fis.evaluate(row) for row in batch]
+    assert [r.shape for r in rows] == [(1,), (1,)]
+    np.testing.assert_array_equal(np.stack(rows), fis.evaluate(batch))
+    assert fis.evaluate([3, 20]).shape == (1,)  # a list is a row too, as for evalfis
+
+
+@pytest.mark.parametrize("row", [[3.0], [3.0, 20.0, 1.0]])
+def test_one_input_row_of_the_wrong_length_is_refused(row: list[float]) -> None:
+    fis = default_config().fis
+    with pytest.raises(InputError, match=rf"one input row must hold 2 values.*got {len(row)}"):
+        fis.evaluate(row)

@@ -15,7 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-from fuzzytrack.analysis.sweeps.runner import Progress, open_executor, run_sweep
+from fuzzytrack.analysis.sweeps.runner import Progress, open_executor, run_points
 from fuzzytrack.analysis.sweeps.spec import load_spec
 from fuzzytrack.analysis.sweeps.store import ROWS_FILE, TABLE_FILE, SweepError, load_rows
 from fuzzytrack.analysis.sweeps.tasks import evaluate_point
@@ -36,10 +36,10 @@ duration = 6.0
 SUBPROCESS = """
 import sys
 from pathlib import Path
-from fuzzytrack.analysis.sweeps.runner import open_executor, run_sweep
+from fuzzytrack.analysis.sweeps.runner import open_executor, run_points
 from fuzzytrack.analysis.sweeps.spec import load_spec
 with open_executor(None, 1) as executor:
-    run_sweep(load_spec(sys.argv[1]), Path(sys.argv[2]), executor, progress=False)
+    run_points(load_spec(sys.argv[1]), Path(sys.argv[2]), executor, progress=False)
 """
 
 
@@ -54,7 +54,7 @@ def spec_file(tmp_path_factory) -> Path:
 def local_run(spec_file, tmp_path_factory) -> tuple[Path, dict]:
     out = tmp_path_factory.mktemp("local")
     with open_executor(None, 2) as executor:
-        summary = run_sweep(load_spec(spec_file), out, executor, progress=False)
+        summary = run_points(load_spec(spec_file), out, executor, progress=False)
     return out, summary
 
 
@@ -86,7 +86,7 @@ def test_a_rerun_skips_every_point_and_changes_nothing(local_run, spec_file):
     out, _ = local_run
     before = {name: (out / name).read_bytes() for name in (ROWS_FILE, TABLE_FILE)}
     with ThreadPoolExecutor(1) as executor:
-        summary = run_sweep(load_spec(spec_file), out, executor, progress=False)
+        summary = run_points(load_spec(spec_file), out, executor, progress=False)
     assert (summary["computed"], summary["skipped"], summary["complete"]) == (0, 4, True)
     assert {name: (out / name).read_bytes() for name in before} == before
 
@@ -104,7 +104,7 @@ def test_a_dask_local_cluster_gives_rows_identical_to_local_processes(
     ) as cluster:  # fmt: skip
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
         with open_executor(cluster.scheduler_address) as executor:
-            summary = run_sweep(load_spec(spec_file), out, executor, progress=False)
+            summary = run_points(load_spec(spec_file), out, executor, progress=False)
     assert (summary["computed"], summary["lost"], summary["complete"]) == (4, 0, True)
     local_out, _ = local_run
     assert load_rows(out) == load_rows(local_out)
@@ -131,7 +131,7 @@ def test_a_killed_sweep_resumes_to_the_same_table_with_nothing_counted_twice(
     with (out / ROWS_FILE).open("a") as f:
         f.write('{"point_id": "torn", "par')  # a row cut short by the kill
     with open_executor(None, 2) as executor:
-        summary = run_sweep(load_spec(spec_file), out, executor, progress=False)
+        summary = run_points(load_spec(spec_file), out, executor, progress=False)
     assert (summary["skipped"], summary["computed"]) == (done, 4 - done)
     ids = [row["point_id"] for row in lines(out)]
     assert len(ids) == len(set(ids)) == 4
@@ -146,7 +146,7 @@ def test_a_failing_point_records_its_error_and_the_sweep_goes_on(tmp_path):
         SPEC.replace("noise = [0.0, 0.3]", '"fuzzy.inputs.d.terms.middle.params[1]" = [2.0, 9.0]')
     )
     with ThreadPoolExecutor(2) as executor:
-        summary = run_sweep(load_spec(spec_file), tmp_path / "out", executor, progress=False)
+        summary = run_points(load_spec(spec_file), tmp_path / "out", executor, progress=False)
     assert (summary["computed"], summary["failed"], summary["complete"]) == (4, 2, True)
     rows = lines(tmp_path / "out")
     bad = [r for r in rows if r["params"]["fuzzy.inputs.d.terms.middle.params[1]"] == 9.0]
@@ -171,14 +171,14 @@ def test_executor_failures_are_lost_not_recorded_and_the_next_run_computes_them(
 ):
     spec = load_spec(spec_file)
     with ThreadPoolExecutor(2) as executor:
-        summary = run_sweep(
+        summary = run_points(
             spec, tmp_path, executor, evaluate=fail_on_second_point, progress=False
         )
     assert (summary["computed"], summary["lost"], summary["complete"]) == (3, 1, False)
     assert summary["lost_errors"][0]["error"] == "RuntimeError: worker lost"
     assert spec.points()[1].point_id not in load_rows(tmp_path)
     with ThreadPoolExecutor(2) as executor:
-        again = run_sweep(spec, tmp_path, executor, progress=False)
+        again = run_points(spec, tmp_path, executor, progress=False)
     assert (again["computed"], again["skipped"], again["complete"]) == (1, 3, True)
 
 
@@ -188,7 +188,7 @@ def test_a_damaged_rows_file_is_refused(spec_file, tmp_path):
         ThreadPoolExecutor(1) as executor,
         pytest.raises(SweepError, match=r"rows.jsonl:1: not a JSON row"),
     ):
-        run_sweep(load_spec(spec_file), tmp_path, executor, progress=False)
+        run_points(load_spec(spec_file), tmp_path, executor, progress=False)
 
 
 def test_progress_counts_points_failures_and_gives_an_eta():

@@ -3,7 +3,7 @@
 There is one code path.  :func:`open_executor` gives either a local
 ``ProcessPoolExecutor(max_workers=N)`` (the default, no setup) or, for
 ``scheduler="tcp://HOST:PORT"``, the executor of a ``distributed.Client``
-connected to an existing Dask cluster; :func:`run_sweep` submits
+connected to an existing Dask cluster; :func:`run_points` submits
 :func:`fuzzytrack.analysis.sweeps.tasks.evaluate_point` for every point that has no row
 yet, and writes each row as it arrives (:mod:`fuzzytrack.analysis.sweeps.store`).
 
@@ -258,7 +258,7 @@ def _clock(seconds: float) -> str:
     return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
 
 
-def run_sweep(
+def run_points(
     spec: SweepSpec,
     out: Path,
     executor: Executor,

@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from fuzzytrack.analysis.sweeps.runner import Evaluate, open_executor, run_sweep
+from fuzzytrack.analysis.sweeps.runner import Evaluate, open_executor, run_points
 from fuzzytrack.analysis.sweeps.spec import Point, SweepSpec, parse_spec
 from fuzzytrack.analysis.sweeps.tasks import evaluate_point
 
@@ -89,7 +89,7 @@ def _run(spec: SweepSpec, executor: Executor, evaluate: Evaluate) -> float:
     """Wall time [s] of ``spec`` on ``executor`` into a fresh folder."""
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()
-        summary = run_sweep(spec, Path(folder), executor, evaluate=evaluate, progress=False)
+        summary = run_points(spec, Path(folder), executor, evaluate=evaluate, progress=False)
         elapsed = time.perf_counter() - start
     if summary["computed"] != summary["points"]:
         raise RuntimeError(f"the benchmark sweep did not complete: {summary}")

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from fuzzytrack.analysis import speeds
 
@@ -69,73 +68,29 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _executor_name(args: argparse.Namespace) -> str:
-    from fuzzytrack.analysis.sweeps.runner import default_workers
-
-    if args.scheduler:
-        return f"dask scheduler {args.scheduler}"
-    return f"local processes ({args.workers or default_workers()})"
-
-
-def faster_targets(points: list, rows: dict) -> list[dict]:
-    """The ``config`` of every point's row with ``nu_T >= nu_R``
-    (:mod:`fuzzytrack.analysis.speeds`).
-
-    Parameters
-    ----------
-    points : list of fuzzytrack.analysis.sweeps.spec.Point
-        The sweep's points (rows of an older grid are not counted).
-    rows : dict
-        ``point_id -> row``; a row has a ``config`` unless its configuration failed.
-    """
-    configs = [rows[p.point_id].get("config") for p in points if p.point_id in rows]
-    return [c for c in configs if c and speeds.target_not_slower(c["nu_R"], c["nu_T"])]
-
-
 def run(args: argparse.Namespace) -> int:
-    from fuzzytrack.analysis.sweeps.spec import load_spec
-    from fuzzytrack.reports.output import claim_folder, lock_folder
-
-    spec = load_spec(args.spec)
-    out = claim_folder(args.out, "sweep")
-    with lock_folder(out, "sweep"):
-        return _run_locked(args, spec, out)
-
-
-def _run_locked(args: argparse.Namespace, spec, out: Path) -> int:
-    """The sweep, its figures and its summary, once ``out`` is this process's alone."""
     import json
 
-    from fuzzytrack.analysis.sweeps.question import answer
-    from fuzzytrack.analysis.sweeps.runner import open_executor, run_sweep
-    from fuzzytrack.analysis.sweeps.store import load_rows
+    from fuzzytrack.analysis.sweeps.pipeline import run_sweep
     from fuzzytrack.reports.output import write_text
     from fuzzytrack.reports.plots.sweep import sweep_figures
 
-    with open_executor(args.scheduler, args.workers) as executor:
-        summary = run_sweep(spec, out, executor)
-    points = spec.points()
-    rows = load_rows(out)
-    faster = faster_targets(points, rows)
-    if faster:
+    result = run_sweep(
+        args.spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=True
+    )
+    summary, out = result.summary, result.out
+    if result.faster:
+        first = result.faster[0]
         consequence = (
-            f"{len(faster)} of {len(points)} points have nu_T >= nu_R (this is the first); "
-            "they are computed, and their rows say which results do not apply"
+            f"{len(result.faster)} of {len(result.points)} points have nu_T >= nu_R (this is "
+            "the first); they are computed, and their rows say which results do not apply"
         )
-        warning = speeds.speed_warning(faster[0]["nu_R"], faster[0]["nu_T"], consequence)
+        warning = speeds.speed_warning(first["nu_R"], first["nu_T"], consequence)
         print(f"fuzzytrack sweep: {warning}", file=sys.stderr)
-    reply = None if spec.question is None else answer(spec.question, points, rows)
-    figures = sweep_figures(spec, points, rows, reply, out / FIGURES)
+    figures = sweep_figures(result.spec, result.points, result.rows, result.answer, out / FIGURES)
     document = {
         "spec": str(args.spec),
-        "name": spec.name,
-        "title": spec.title,
-        "executor": _executor_name(args),
-        "parameters": {p.name: list(p.values) for p in spec.parameters},
-        "work_hash": spec.work_hash(),
-        speeds.FLAG: bool(faster),
-        **summary,
-        "answer": reply,
+        **result.to_dict(),
         "figures": [str(f) for f in figures],
         "summary_json": str(out / SUMMARY_FILE),
     }
@@ -145,18 +100,18 @@ def _run_locked(args: argparse.Namespace, spec, out: Path) -> int:
         print(text)
     else:
         print(
-            f"{spec.title}: {summary['points']} points, {summary['computed']} computed now, "
-            f"{summary['skipped']} already there, {summary['failed']} failed, "
+            f"{result.spec.title}: {summary['points']} points, {summary['computed']} computed "
+            f"now, {summary['skipped']} already there, {summary['failed']} failed, "
             f"{summary['lost']} lost"
         )
-        if reply is not None:
-            print(f"answer: {reply['statement']}")
+        if result.answer is not None:
+            print(f"answer: {result.answer['statement']}")
         for f in [summary["table_csv"], summary["rows_jsonl"], *document["figures"]]:
             print(f"  {f}")
-    if summary["lost"]:
+    if result.lost:
         first = summary["lost_errors"][0]["error"]
         print(
-            f"fuzzytrack sweep: {summary['lost']} points were not computed (executor failure, "
+            f"fuzzytrack sweep: {result.lost} points were not computed (executor failure, "
             f"first: {first}); run the same command again to compute them",
             file=sys.stderr,
         )
