@@ -59,10 +59,13 @@ def test_json_prints_one_document_and_writes_the_table_and_figures(main, spec_fi
     assert len(doc["answer"]["values"]) == 2
     assert json.loads((out / "summary.json").read_text()) == doc
     assert Path(doc["table_csv"]).read_text().count("\n") == 5
-    names = {Path(f).name for f in doc["figures"]}
+    assert list(doc)[:4] == ["command", "version", "config_hash", "files"]
+    assert doc["command"] == "sweep" and doc["files"]["summary_json"] == str(out / "summary.json")
+    figures = [f for f in doc["files"].values() if f.endswith(".png")]
+    names = {Path(f).name for f in figures}
     assert {"question.png", "violation_vs_noise.png"} <= names
     assert any(n.startswith("heatmap_simulate_safe_distance_violated") for n in names)
-    assert all(Path(f).stat().st_size > 10_000 for f in doc["figures"])
+    assert all(Path(f).stat().st_size > 10_000 for f in figures)
     assert "sweep: 4/4 points (100 %)" in captured.err
 
     assert main(["sweep", str(spec_file), "--out", str(out), "--workers", "1", "--json"]) == 0

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 from fuzzytrack.reports.cli import main as cli
-from fuzzytrack.reports.cli import report as cmd_report
+from fuzzytrack.reports.stability import steps as report_steps_module
 from fuzzytrack.reports.stability.document import Paragraph, Section
 
 MANIFEST = ".fuzzytrack.json"
@@ -122,7 +122,7 @@ FAST = ("report", "surface", "fis-eval")
 @pytest.fixture
 def run(monkeypatch, capsys, inputs):
     """``run(command, out) -> (status, stderr)`` through ``fuzzytrack.reports.cli.main.main``."""
-    monkeypatch.setattr(cmd_report, "report_steps", _trivial_steps)
+    monkeypatch.setattr(report_steps_module, "report_steps", _trivial_steps)
 
     def call(command: str, out: Path | str) -> tuple[int, str]:
         status = cli.main([*_argv(command, inputs), "--out", str(out)])

@@ -53,7 +53,7 @@ def config():
 
 
 def test_writes_all_files_and_later_steps_see_earlier_results(tmp_path, config):
-    out = build_report(config, tmp_path / "r", STEPS, seed=3)
+    out = build_report(config, tmp_path / "r", STEPS, seed=3).out
     for name in ("report.md", "report.html", "report.json", "figures/line.png"):
         assert (out / name).is_file(), name
     doc = json.loads((out / "report.json").read_text())
@@ -64,19 +64,19 @@ def test_writes_all_files_and_later_steps_see_earlier_results(tmp_path, config):
 
 
 def test_json_is_reproducible_apart_from_the_run_field(tmp_path, config):
-    a = json.loads((build_report(config, tmp_path / "a", STEPS) / "report.json").read_text())
-    b = json.loads((build_report(config, tmp_path / "b", STEPS) / "report.json").read_text())
+    a = json.loads((build_report(config, tmp_path / "a", STEPS).out / "report.json").read_text())
+    b = json.loads((build_report(config, tmp_path / "b", STEPS).out / "report.json").read_text())
     a.pop("run")
     b.pop("run")
     assert a == b
     c = json.loads(
-        (build_report(config, tmp_path / "c", STEPS, seed=1) / "report.json").read_text()
+        (build_report(config, tmp_path / "c", STEPS, seed=1).out / "report.json").read_text()
     )
     assert c["sections"]["demo"]["values"] != a["sections"]["demo"]["values"]
 
 
 def test_failed_step_leaves_previous_report_and_names_the_step(tmp_path, config):
-    out = build_report(config, tmp_path / "r", STEPS)
+    out = build_report(config, tmp_path / "r", STEPS).out
     before = (out / "report.json").read_bytes()
     with pytest.raises(ReportError, match=r"step 2/2 'Broken' failed: RuntimeError: boom"):
         build_report(config, out, [STEPS[0], Step("broken", "Broken", _failing_step)])
@@ -92,7 +92,7 @@ def test_failed_first_report_leaves_nothing(tmp_path, config):
 
 
 def test_html_is_self_contained(tmp_path, config):
-    html = (build_report(config, tmp_path / "r", STEPS) / "report.html").read_text()
+    html = (build_report(config, tmp_path / "r", STEPS).out / "report.html").read_text()
     sources = re.findall(r'src="([^"]+)"', html)
     assert sources and all(s.startswith("data:image/png;base64,") for s in sources)
     assert "href='http" not in html and 'href="http' not in html
@@ -101,7 +101,7 @@ def test_html_is_self_contained(tmp_path, config):
 
 
 def test_markdown_escapes_table_pipes_and_links_figures(tmp_path, config):
-    md = (build_report(config, tmp_path / "r", STEPS) / "report.md").read_text()
+    md = (build_report(config, tmp_path / "r", STEPS).out / "report.md").read_text()
     assert "x\\|y" in md
     assert "](figures/line.png)" in md
     assert "**Verdict [PASS].**" in md

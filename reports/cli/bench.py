@@ -305,9 +305,8 @@ def check_sizes(args: argparse.Namespace, config) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
-
     from fuzzytrack.controller.config import resolve_config
+    from fuzzytrack.reports.cli.common import json_document, json_text
 
     config = resolve_config(args.config, args.fis)
     check_sizes(args, config)
@@ -316,8 +315,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"fuzzytrack bench: {name} ...", file=sys.stderr)
         results[name] = SECTIONS[name].run(args, config)
     if args.json:
-        doc = {"command": "bench", "config": config.source, "sections": results}
-        print(json.dumps(doc, indent=2, default=float))
+        body = {"config": config.source, "sections": results}
+        print(json_text(json_document("bench", body, config_hash=config.hash())))
     else:
         print("\n\n".join(SECTIONS[name].table(results[name]) for name in args.only))
     return 0

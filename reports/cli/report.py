@@ -3,11 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 from fuzzytrack.analysis import speeds
 
@@ -16,76 +13,6 @@ FASTER_TARGET = (
     "writing the report anyway: the sections on the gain bounds, the corrected statement "
     "and the regions say that they do not apply"
 )
-
-
-def _lazy(module: str, name: str) -> Callable:
-    """``module.name``, imported on the first call.
-
-    The report's steps import their modules only when they run, so the work
-    started first (the simulations, which need little) is forked before the rest
-    of the toolkit (sympy, CasADi, scipy.interpolate) has been imported.
-    """
-
-    def call(*args: Any) -> Any:
-        return getattr(importlib.import_module(module), name)(*args)
-
-    call.__qualname__ = call.__name__ = f"{module}.{name}"
-    return call
-
-
-def report_steps() -> list:
-    """The report's sections, in reading order."""
-    from fuzzytrack.reports.stability.builder import Step
-
-    system = "fuzzytrack.reports.stability.sections.system"
-    proofs = "fuzzytrack.reports.stability.sections.proofs"
-    analysis = "fuzzytrack.reports.stability.sections.analysis"
-    regions = "fuzzytrack.reports.stability.sections.regions"
-    simulation = "fuzzytrack.reports.stability.sections.simulation"
-    verdicts = "fuzzytrack.reports.stability.sections.verdicts"
-    return [
-        Step("system", "The system analysed", _lazy(system, "build")),
-        Step(
-            "derivation",
-            "The derivation check",
-            _lazy(proofs, "build_derivation"),
-            _lazy(proofs, "prepare"),
-        ),
-        Step(
-            "surface",
-            "Control surface and k(d, phi)",
-            _lazy(analysis, "build_surface"),
-            _lazy(analysis, "prepare_surface"),
-            priority=-1,
-        ),
-        Step("proof", "The proof of Theorem 1", _lazy(proofs, "build_proof")),
-        Step("gains", "Gain bounds of the proof", _lazy(analysis, "build_gains")),
-        Step("lyapunov", "Lyapunov-derivative maps", _lazy(analysis, "build_lyapunov")),
-        Step(
-            "regions",
-            "Regions and bounds",
-            _lazy(regions, "build"),
-            _lazy(regions, "prepare"),
-            priority=1,
-        ),
-        Step("local", "Local and sampled-time analysis", _lazy(analysis, "build_local")),
-        Step(
-            "simulation",
-            "Closed-loop simulation",
-            _lazy(simulation, "build"),
-            _lazy(simulation, "prepare"),
-            priority=2,
-        ),
-        Step("prediction", "Prediction versus simulation", _lazy(verdicts, "build_prediction")),
-        Step(
-            "noise",
-            "Noise robustness",
-            _lazy(simulation, "build_noise"),
-            _lazy(simulation, "prepare_noise"),
-            priority=2,
-        ),
-        Step("summary", "Summary", _lazy(verdicts, "build_summary")),
-    ]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -109,6 +36,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--quick", action="store_true", help="coarser grids and fewer starts, for a fast look"
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of every random choice (0)")
+    parser.add_argument(
+        "--json", action="store_true", help="print the report's summary as one JSON document"
+    )
     parser.set_defaults(func=run)
 
 
@@ -144,6 +74,7 @@ def check_sizes(config, quick: bool) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from fuzzytrack.controller.config import resolve_config
+    from fuzzytrack.reports.cli.common import json_document, json_text
     from fuzzytrack.reports.stability.builder import build_report
 
     config = resolve_config(args.config, args.fis)
@@ -151,5 +82,11 @@ def run(args: argparse.Namespace) -> int:
     warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)
     if warning:
         print(f"fuzzytrack report: {warning}", file=sys.stderr)
-    build_report(config, Path(args.out), report_steps(), quick=args.quick, seed=args.seed)
+    report = build_report(config, Path(args.out), quick=args.quick, seed=args.seed)
+    if args.json:
+        body = {k: v for k, v in report.to_dict().items() if k not in ("config_hash", "sections")}
+        body["summary"] = report.summary
+        print(
+            json_text(json_document("report", body, config_hash=config.hash(), files=report.files))
+        )
     return 0

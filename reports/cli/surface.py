@@ -101,11 +101,10 @@ def surface_document(config, surface, files: dict[str, str]) -> dict:
     """The JSON document of the command: grid, extremes, where no rule fired, files."""
     import numpy as np
     from fuzzytrack.analysis.surface.sector import centroid_denominator, output_range
+    from fuzzytrack.reports.cli.common import json_document
 
-    return {
-        "command": "surface",
+    body = {
         "config": config.source,
-        "config_hash": config.hash(),
         "units": {"d": "m", "phi": "rad", "omega": "rad/s"},
         "grid": {
             "nd": int(surface.d.size),
@@ -117,16 +116,16 @@ def surface_document(config, surface, files: dict[str, str]) -> dict:
         "omega_max": float(np.nanmax(surface.omega)),
         "output_range": output_range(surface, config.controller),
         "centroid_denominator": centroid_denominator(surface),
-        "files": files,
     }
+    return json_document("surface", body, config_hash=config.hash(), files=files)
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
 
     import numpy as np
     from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
     from fuzzytrack.controller.config import resolve_config
+    from fuzzytrack.reports.cli.common import json_text
     from fuzzytrack.reports.output import atomic_write, write_text
     from fuzzytrack.reports.plots.figures import plain_text
     from fuzzytrack.reports.plots.surface import plot_surface_3d, plot_surface_map
@@ -172,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
 
     atomic_write(Path(files["grid"]), write_npz)
     document = surface_document(config, surface, files)
-    text = json.dumps(document, indent=2)
+    text = json_text(document)
     write_text(files["json"], text + "\n")
     if args.json:
         print(text)

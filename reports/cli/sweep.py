@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from fuzzytrack.analysis import speeds
 
@@ -69,9 +70,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
-
     from fuzzytrack.analysis.sweeps.pipeline import run_sweep
+    from fuzzytrack.reports.cli.common import json_document, json_text
     from fuzzytrack.reports.output import write_text
     from fuzzytrack.reports.plots.sweep import sweep_figures
 
@@ -88,13 +88,14 @@ def run(args: argparse.Namespace) -> int:
         warning = speeds.speed_warning(first["nu_R"], first["nu_T"], consequence)
         print(f"fuzzytrack sweep: {warning}", file=sys.stderr)
     figures = sweep_figures(result.spec, result.points, result.rows, result.answer, out / FIGURES)
-    document = {
-        "spec": str(args.spec),
-        **result.to_dict(),
-        "figures": [str(f) for f in figures],
-        "summary_json": str(out / SUMMARY_FILE),
+    files = {
+        "summary_json": out / SUMMARY_FILE,
+        "table_csv": summary["table_csv"],
+        "rows_jsonl": summary["rows_jsonl"],
+        **{Path(f).stem: f for f in figures},
     }
-    text = json.dumps(document, indent=2)
+    document = json_document("sweep", {"spec": str(args.spec), **result.to_dict()}, files=files)
+    text = json_text(document)
     write_text(out / SUMMARY_FILE, text + "\n")
     if args.json:
         print(text)
@@ -106,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         )
         if result.answer is not None:
             print(f"answer: {result.answer['statement']}")
-        for f in [summary["table_csv"], summary["rows_jsonl"], *document["figures"]]:
+        for f in [summary["table_csv"], summary["rows_jsonl"], *map(str, figures)]:
             print(f"  {f}")
     if result.lost:
         first = summary["lost_errors"][0]["error"]

@@ -27,7 +27,7 @@ from typing import Any
 
 from fuzzytrack.analysis import speeds
 from fuzzytrack.controller.background import Background
-from fuzzytrack.controller.config import Config
+from fuzzytrack.controller.config import Config, default_config
 from fuzzytrack.controller.errors import FuzzyTrackError
 from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.reports import output
@@ -37,6 +37,10 @@ from fuzzytrack.reports.stability.document import Section, literal, render_html,
 REPORT_TITLE = "fuzzytrack stability report"
 #: The command whose output a report folder is (its manifest names it).
 COMMAND = "report"
+#: Where the report goes when no folder is given.
+DEFAULT_OUT = "out/report"
+#: The report's documents, beside its ``figures/`` folder.
+REPORT_FILES = ("report.md", "report.html", "report.json")
 
 
 class ReportError(FuzzyTrackError):
@@ -167,29 +171,64 @@ def _build_sections(
         _progress(f"[{number}/{len(steps)}] {step.title}: {_done(ctx, step, timings)}")
 
 
+@dataclass(frozen=True)
+class StabilityReport:
+    """A report written: where, what it holds and its files.
+
+    Attributes
+    ----------
+    out : Path
+        The report's folder.
+    document : dict
+        The content of ``report.json``: every section's data, the configuration's
+        hash and source, the seed, and the run's timings.
+    files : dict of str to Path
+        ``report_md``, ``report_html``, ``report_json`` and every figure (by its stem).
+    """
+
+    out: Path
+    document: dict[str, Any] = field(repr=False)
+    files: dict[str, Path] = field(repr=False)
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The summary section's data (claims, verdicts, changes), if the report has one."""
+        return self.document["sections"].get("summary", {})
+
+    def to_dict(self) -> dict[str, Any]:
+        """The content of ``report.json``."""
+        return self.document
+
+
 def build_report(
-    config: Config,
-    out: Path,
-    steps: Sequence[Step],
+    config: Config | None = None,
+    out: Path | str = DEFAULT_OUT,
+    steps: Sequence[Step] | None = None,
     *,
     quick: bool = False,
     seed: int = 0,
-) -> Path:
+) -> StabilityReport:
     """Build the report into ``out`` (``report.md``, ``report.html``, ``report.json``, figures).
 
     Parameters
     ----------
-    config : Config
-        The system to analyse.
-    out : Path
+    config : Config, optional
+        The system to analyse; default the paper's controller
+        (:func:`~fuzzytrack.controller.config.default_config`).
+    out : Path or str
         Destination folder: missing, empty, or an earlier report; replaced only
         when every step succeeded.
-    steps : sequence of Step
-        The section builders, in order.
+    steps : sequence of Step, optional
+        The section builders, in order; default every section of the stability
+        report (:func:`~fuzzytrack.reports.stability.steps.report_steps`).
     quick : bool
         Coarser settings for a fast look.
     seed : int
         Seed for every stochastic step.
+
+    Returns
+    -------
+    StabilityReport
 
     Raises
     ------
@@ -199,6 +238,12 @@ def build_report(
     ReportError
         Naming the step that failed; ``out`` is left as it was.
     """
+    if config is None:
+        config = default_config()
+    if steps is None:
+        from fuzzytrack.reports.stability.steps import report_steps
+
+        steps = report_steps()
     out = Path(out)
     target = output.whole_folder_target(out)
     cleaned = output.recover(target, out)
@@ -260,4 +305,6 @@ def build_report(
         raise
     _shutdown(ctx)
     _progress(f"report written to {out} in {time.perf_counter() - started:.1f} s")
-    return out
+    files = {name.replace(".", "_"): out / name for name in REPORT_FILES}
+    figures = sorted((out / "figures").glob("*.png"))
+    return StabilityReport(out, document, files | {f.stem: f for f in figures})
