@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
 import sys
 
@@ -74,6 +75,16 @@ def main(argv: list[str] | None = None) -> int:
     except Terminated as exc:
         print(f"fuzzytrack {args.command}: terminated by {exc}", file=sys.stderr)
         return 128 + exc.signum
+    except BrokenPipeError:  # the reader went away (``fuzzytrack ... --json | head``)
+        _quiet_stdout()
+        return 128 + signal.SIGPIPE
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's final flush stays silent."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,60 @@
+"""Tests of fuzzytrack.reports.cli.main: the entry point itself, and the --json frame."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+
+import pytest
+from fuzzytrack.reports.cli.common import FRAME, json_document
+from fuzzytrack.reports.cli.main import main
+
+import fuzzytrack
+
+
+def test_version_is_the_installed_packages(capsys):
+    try:
+        main(["--version"])
+    except SystemExit as exc:
+        assert exc.code == 0
+    assert capsys.readouterr().out.strip() == f"fuzzytrack {fuzzytrack.__version__}"
+    assert fuzzytrack.__version__[0].isdigit()
+
+
+def test_no_command_prints_the_help(capsys):
+    assert main([]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("usage: fuzzytrack") and "check-gains" in out and "report" in out
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly(tmp_path):
+    read, write = os.pipe()
+    os.close(read)  # ``fuzzytrack ... --json | head`` after head has exited
+    argv = ["surface", "--json", "--grid", "11", "11", "--out", str(tmp_path / "s")]
+    command = [sys.executable, "-m", "fuzzytrack", *argv]
+    proc = subprocess.run(command, stdout=write, stderr=subprocess.PIPE, text=True)
+    os.close(write)
+    assert proc.returncode == 128 + signal.SIGPIPE, proc.stderr
+    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr
+
+
+def test_json_document_starts_with_the_frame():
+    tmp = "o/f.png"
+    doc = json_document("x", {"a": float("inf")}, config_hash="h", files={"f": tmp})
+    assert list(doc) == [*FRAME, "a"]
+    assert doc == {
+        "command": "x",
+        "version": fuzzytrack.__version__,
+        "config_hash": "h",
+        "files": {"f": tmp},
+        "a": "inf",
+    }
+    json.dumps(doc, allow_nan=False)
+
+
+def test_json_document_refuses_a_key_of_the_frame():
+    with pytest.raises(ValueError, match="files"):
+        json_document("x", {"files": []})
