@@ -22,13 +22,7 @@ on first use, so ``import fuzzytrack`` itself is fast.
 from __future__ import annotations
 
 import importlib
-from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
-
-try:
-    __version__ = version("fuzzytrack")
-except PackageNotFoundError:  # imported from a source tree that is not installed
-    __version__ = "0+unknown"
 
 #: Public name -> the module that defines it.
 _API: dict[str, str] = {
@@ -72,6 +66,11 @@ __all__ = ["__version__", *_API]
 
 def __getattr__(name: str) -> Any:
     """Import a public name from its module on first use (PEP 562)."""
+    if name == "__version__":  # read from the installation's metadata, once
+        from fuzzytrack.controller.outfiles import version
+
+        value = globals()["__version__"] = version()
+        return value
     module = _API.get(name)
     if module is None:
         raise AttributeError(f"module 'fuzzytrack' has no attribute {name!r}")

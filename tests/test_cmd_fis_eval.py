@@ -327,3 +327,20 @@ def test_help_states_the_engines_resolution_limit(fuzzytrack, capsys) -> None:
         fuzzytrack("--help")
     text = " ".join(capsys.readouterr().out.split())
     assert f"R <= {MAX_RESOLUTION}" in text
+
+
+def test_json_has_the_frame_and_the_same_values_as_the_table(fuzzytrack, model, tmp_path) -> None:
+    import json
+
+    inputs = table(tmp_path, "Ambient\n" + "\n".join(HAND) + "\n")
+    out_file = tmp_path / "o.fld"
+    status, out, err = fuzzytrack(model, inputs, "--json", "--out", out_file)
+    assert status == 0 and err == ""
+    doc = json.loads(out)
+    assert list(doc)[:4] == ["command", "version", "config_hash", "files"]
+    assert doc["command"] == "fis-eval" and doc["files"] == {"fld": str(out_file)}
+    assert (doc["inputs"], doc["outputs"]) == (["Ambient"], ["Power"])
+    rows = out_file.read_text().splitlines()[1:]
+    table_y = [line.split()[1] for line in rows]
+    assert [x for (x,) in doc["x"]] == [float(x) for x in HAND]
+    assert [format_value(float(y)) for (y,) in doc["y"]] == table_y  # "nan" strings too

@@ -3,7 +3,7 @@
 ::
 
     fuzzytrack fis-eval MODEL.fis INPUTS [--out FILE] [--resolution R]
-                        [--out-of-range {clip,extrapolate,error}]
+                        [--out-of-range {clip,extrapolate,error}] [--json]
 
 ``INPUTS`` is a whitespace-separated table whose first line names its columns.
 Every input of the model must be a column; other columns (for instance the
@@ -15,7 +15,9 @@ The result is written in FuzzyLite's ``.fld`` layout: a header line with the
 input names (in the model's order) and the output names, then one line per
 input row with every value printed with 9 decimals, ``nan`` where no rule fired
 for an output.  As FuzzyLite does, a value that prints as zero is written
-``0.000000000`` (never ``-0.000000000``).
+``0.000000000`` (never ``-0.000000000``).  ``--json`` prints the inputs and the
+outputs as one JSON document instead (``"nan"`` where no rule fired), with or
+without ``--out``.
 
 Defuzzification is the engine's default, exact on piecewise-linear outputs and
 by quadrature otherwise; ``--resolution R`` selects FuzzyLite's scheme instead
@@ -90,6 +92,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="clip",
         help="inputs outside their range: clip to the range (default, as MATLAB), "
         "extrapolate the membership functions (as FuzzyLite), or stop with an error",
+    )
+    parser.add_argument(
+        "--json",
+        action="store_true",
+        help="print the inputs and outputs as one JSON document (nan where no rule fired)",
     )
     parser.set_defaults(func=run)
 
@@ -279,8 +286,20 @@ def run(args: argparse.Namespace) -> int:
         _check_range(fis, table, args.inputs)
     y = fis.evaluate(table.values, resolution=args.resolution, out_of_range=args.out_of_range)
     text = format_fld((*fis.input_names, *fis.output_names), np.hstack([table.values, y]))
-    if args.out is None:
+    if args.out is not None:
+        write_text(args.out, text)
+    if args.json:
+        from fuzzytrack.reports.cli.common import json_document, json_text
+
+        body = {
+            "model": str(args.model),
+            "inputs": list(fis.input_names),
+            "outputs": list(fis.output_names),
+            "x": table.values,
+            "y": y,
+        }
+        files = {} if args.out is None else {"fld": args.out}
+        print(json_text(json_document("fis-eval", body, files=files)))
+    elif args.out is None:
         sys.stdout.write(text)
-        return 0
-    write_text(args.out, text)
     return 0
