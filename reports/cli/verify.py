@@ -13,8 +13,8 @@ statement; writes the same as a Markdown appendix with LaTeX of each side to
      "corrected": {...}}
 
 ``printed`` and ``derived`` are LaTeX strings; verdicts are ``holds``,
-``fails``, ``convention`` or ``undecided``.  The computation lives in
-:mod:`proofs`; this module only arranges and writes it.
+``fails``, ``convention`` or ``undecided``.  The computation is
+:func:`fuzzytrack.proofs.check.verify_derivation`; this module only renders and writes it.
 """
 
 from __future__ import annotations
@@ -24,9 +24,13 @@ import json
 import shutil
 import sys
 import textwrap
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from fuzzytrack.proofs.check import CheckedItem, DerivationCheck
+
+__all__ = ["DEFAULT_OUT", "MARKDOWN_NAME", "register", "render_markdown", "render_table", "run"]
 
 MARKDOWN_NAME = "verify-derivation.md"
 _VERDICTS = ("holds", "fails", "convention", "undecided")
@@ -57,73 +61,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-@dataclass(frozen=True)
-class Item:
-    """One row of the report, whatever it came from.
-
-    Attributes
-    ----------
-    key, verdict, note : str
-    printed, derived : fuzzytrack.proofs.printed.Shown or None
-    """
-
-    key: str
-    verdict: str
-    printed: Any
-    derived: Any
-    note: str
-
-
-@dataclass(frozen=True)
-class Report:
-    """Everything the command shows, in order."""
-
-    equations: tuple[Item, ...]
-    relations: tuple[Item, ...]
-    hypotheses: tuple[Item, ...]
-    steps: tuple[Item, ...]
-    conclusion: Item
-    corrected: dict[str, Any]
-    json: dict[str, Any]
-
-
-def build_report() -> Report:
-    """Run the checks of :mod:`proofs` and collect them."""
-    from fuzzytrack.controller.paper import TABLE_1
-    from fuzzytrack.proofs import corrected, theorem1, verdicts
-
-    table = tuple(tuple(row) for row in TABLE_1)
-    eqs = verdicts.equations(table)
-    rels = verdicts.relations()
-    hyps = theorem1.hypotheses(table)
-    steps = theorem1.steps()
-    concl = theorem1.conclusion()
-    fixed = corrected.statement().as_dict()
-
-    def item(v: Any, key: str) -> Item:
-        return Item(key, v.verdict, v.printed, v.derived, v.note)
-
-    doc = {
-        "equations": {v.key: v.as_dict() for v in eqs},
-        "relations": {v.key: v.as_dict() for v in rels},
-        "theorem1": {
-            "hypotheses": [f.as_dict() for f in hyps],
-            "steps": [f.as_dict() for f in steps],
-            "conclusion": {"verdict": concl.verdict, "note": concl.note},
-        },
-        "corrected": fixed,
-    }
-    return Report(
-        equations=tuple(item(v, v.key) for v in eqs),
-        relations=tuple(item(v, v.key) for v in rels),
-        hypotheses=tuple(item(f, f.name) for f in hyps),
-        steps=tuple(item(f, f.name) for f in steps),
-        conclusion=item(concl, "conclusion"),
-        corrected=fixed,
-        json=doc,
-    )
-
-
 # --- the terminal table ---------------------------------------------------------------
 
 
@@ -139,38 +76,50 @@ def _cells(row: list[str], widths: list[int]) -> list[str]:
     ]
 
 
-def render_table(report: Report, width: int | None = None) -> str:
-    """The report as a plain-text table, wrapped to ``width`` columns."""
+def render_table(check: DerivationCheck, width: int | None = None) -> str:
+    """The check as a plain-text table, wrapped to ``width`` columns.
+
+    Parameters
+    ----------
+    check : DerivationCheck
+        What :func:`fuzzytrack.proofs.check.verify_derivation` returns.
+    width : int, optional
+        Characters per line; default the terminal's, clipped to 120-200.
+
+    Returns
+    -------
+    str
+        The table, one section per kind of item, ending with a newline.
+    """
     width = width or max(120, min(200, shutil.get_terminal_size((160, 40)).columns))
     fixed = [18, 10, 30, 30]
     widths = [*fixed, max(30, width - sum(fixed) - 3 * len(fixed))]
     rule = "-" * min(width, sum(widths) + 3 * len(fixed))
     lines: list[str] = []
 
-    def section(title: str, items: tuple[Item, ...]) -> None:
+    def section(title: str, items: tuple[CheckedItem, ...]) -> None:
         lines.extend(["", title, rule])
         lines.extend(_cells(["item", "verdict", "printed", "derived", "note"], widths))
         lines.append(rule)
         for it in items:
-            printed = it.printed.text if it.printed is not None else ""
-            derived = it.derived.text if it.derived is not None else ""
-            lines.extend(_cells([it.key, it.verdict, printed, derived, it.note], widths))
+            row = [it.key, it.verdict, it.printed.text, it.derived.text, it.note]
+            lines.extend(_cells(row, widths))
             lines.append(rule)
 
     lines.append("fuzzytrack verify-derivation: the paper's derivation checked with sympy")
-    section("EQUATIONS (1)-(20)", report.equations)
-    section("RELATIONS USED IN THE TEXT", report.relations)
-    section("THEOREM 1: HYPOTHESES", report.hypotheses)
-    section("THEOREM 1: PROOF STEPS", report.steps)
-    section("THEOREM 1: CONCLUSION", (report.conclusion,))
-    c = report.corrected
+    section("EQUATIONS (1)-(20)", check.equations)
+    section("RELATIONS USED IN THE TEXT", check.relations)
+    section("THEOREM 1: HYPOTHESES", check.hypotheses)
+    section("THEOREM 1: PROOF STEPS", check.steps)
+    section("THEOREM 1: CONCLUSION", (check.conclusion,))
+    c = check.corrected
     lines.extend(["", "CORRECTED STATEMENT", rule])
     for para in (
-        f"Verdict: {c['verdict']}.",
-        "Conditions: " + "; ".join(c["conditions"]),
-        "Conclusion: " + c["conclusion"],
-        "Why regional: " + c["obstruction"],
-        c["note"],
+        f"Verdict: {c.verdict}.",
+        "Conditions: " + "; ".join(c.conditions),
+        "Conclusion: " + c.conclusion,
+        "Why regional: " + c.obstruction,
+        c.note,
     ):
         lines.extend(textwrap.wrap(para, len(rule)))
         lines.append("")
@@ -217,43 +166,52 @@ def _first_sentence(note: str) -> str:
     return head.rstrip(".") + "."
 
 
-def _md_item(it: Item, level: str = "###", computed: bool = False) -> list[str]:
+def _md_item(it: CheckedItem, level: str = "###", computed: bool = False) -> list[str]:
     """One item: heading with verdict, both sides in display math, the note.
 
     ``computed`` labels the second side "Computed" (proof steps and hypotheses)
     rather than "Derived" / "Corrected (derived)" (equations and relations).
     """
+    if computed:
+        label = "Computed:"
+    else:
+        label = "Corrected (derived):" if it.corrected is not None else "Derived:"
     out = [f"{level} {it.key} — `{it.verdict}`", ""]
-    if it.printed is not None:
-        out += ["As printed:", "", "$$", it.printed.latex, "$$", ""]
-    if it.derived is not None:
-        if computed:
-            label = "Computed:"
-        else:
-            label = "Corrected (derived):" if it.verdict == "fails" else "Derived:"
-        out += [label, "", "$$", it.derived.latex, "$$", ""]
+    out += ["As printed:", "", "$$", it.printed.latex, "$$", ""]
+    out += [label, "", "$$", it.derived.latex, "$$", ""]
     out += [it.note, ""]
     return out
 
 
-def render_markdown(report: Report) -> str:
-    """The report as a referee's appendix in Markdown with LaTeX."""
+def render_markdown(check: DerivationCheck) -> str:
+    """The check as a referee's appendix in Markdown with LaTeX.
+
+    Parameters
+    ----------
+    check : DerivationCheck
+        What :func:`fuzzytrack.proofs.check.verify_derivation` returns.
+
+    Returns
+    -------
+    str
+        The appendix: summary, one subsection per item, the corrected statement.
+    """
     import sympy
 
-    everything = (*report.equations, *report.relations, *report.hypotheses, *report.steps)
+    everything = check.items()
     lines = ["# Appendix: verification of the derivation and of Theorem 1", "", _INTRO]
     lines += ["## Summary", "", "| verdict | equations | relations | hypotheses | proof steps |"]
     lines += ["|---|---|---|---|---|"]
     for v in _VERDICTS:
         row = [
             sum(1 for it in group if it.verdict == v)
-            for group in (report.equations, report.relations, report.hypotheses, report.steps)
+            for group in (check.equations, check.relations, check.hypotheses, check.steps)
         ]
         lines.append(f"| `{v}` | " + " | ".join(str(n) for n in row) + " |")
     lines += [
         "",
-        f"Theorem 1's conclusion: `{report.conclusion.verdict}`. "
-        f"Corrected statement: `{report.corrected['verdict']}`.",
+        f"Theorem 1's conclusion: `{check.conclusion.verdict}`. "
+        f"Corrected statement: `{check.corrected.verdict}`.",
         "",
         "Findings (every item that does not hold as printed):",
         "",
@@ -263,24 +221,24 @@ def render_markdown(report: Report) -> str:
             lines.append(
                 f"- **{_md_escape(it.key)}** (`{it.verdict}`): {_first_sentence(it.note)}"
             )
-    concl = report.conclusion
+    concl = check.conclusion
     lines += [f"- **Theorem 1** (`{concl.verdict}`): {_first_sentence(concl.note)}", ""]
     lines += ["## 1. Equations (1)-(20)", ""]
-    for it in report.equations:
+    for it in check.equations:
         lines += _md_item(it)
     lines += ["## 2. Relations used in the text", ""]
-    for it in report.relations:
+    for it in check.relations:
         lines += _md_item(it)
     lines += ["## 3. Theorem 1", "", "### 3.1 Hypotheses", ""]
-    for it in report.hypotheses:
+    for it in check.hypotheses:
         lines += _md_item(it, "####", computed=True)
     lines += ["### 3.2 The proof, step by step", ""]
-    for it in report.steps:
+    for it in check.steps:
         lines += _md_item(it, "####", computed=True)
-    lines += ["### 3.3 Conclusion", "", f"Verdict: `{report.conclusion.verdict}`.", ""]
-    lines += ["$$", report.conclusion.printed.latex, "$$", "", report.conclusion.note, ""]
-    c = report.corrected
-    lines += ["## 4. A corrected statement", "", f"Verdict: `{c['verdict']}`.", ""]
+    lines += ["### 3.3 Conclusion", "", f"Verdict: `{concl.verdict}`.", ""]
+    lines += ["$$", concl.printed.latex, "$$", "", concl.note, ""]
+    c = check.corrected
+    lines += ["## 4. A corrected statement", "", f"Verdict: `{c.verdict}`.", ""]
     for label, key in (
         ("Candidate", "candidate"),
         ("Velocity rule", "velocity_rule"),
@@ -292,10 +250,10 @@ def render_markdown(report: Report) -> str:
         ("Least admissible level", "level_min"),
         ("Largest admissible level", "level_max"),
     ):
-        lines += [f"{label}:", "", "$$", c[key], "$$", ""]
+        lines += [f"{label}:", "", "$$", getattr(c, key), "$$", ""]
     lines += ["**Statement.** Assume", ""]
-    lines += [f"{i}. ${cond}$" for i, cond in enumerate(c["conditions"], 1)]
-    lines += ["", "Then: " + c["conclusion"], "", c["obstruction"], "", c["note"], ""]
+    lines += [f"{i}. ${cond}$" for i, cond in enumerate(c.conditions, 1)]
+    lines += ["", "Then: " + c.conclusion, "", c.obstruction, "", c.note, ""]
     lines += [
         "---",
         "",
@@ -308,15 +266,16 @@ def render_markdown(report: Report) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run the checks, print the table or the JSON document, write the Markdown file."""
+    from fuzzytrack.proofs.check import verify_derivation
     from fuzzytrack.reports.output import claim_folder, write_text
 
     out_dir = claim_folder(args.out, "verify-derivation")
-    report = build_report()
-    target = write_text(out_dir / MARKDOWN_NAME, render_markdown(report))
+    check = verify_derivation()
+    target = write_text(out_dir / MARKDOWN_NAME, render_markdown(check))
     if args.json:
-        json.dump(report.json, sys.stdout, indent=2)
+        json.dump(check.to_dict(), sys.stdout, indent=2)
         sys.stdout.write("\n")
     else:
-        sys.stdout.write(render_table(report))
+        sys.stdout.write(render_table(check))
     print(f"fuzzytrack verify-derivation: wrote {target}", file=sys.stderr)
     return 0

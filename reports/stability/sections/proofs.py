@@ -1,7 +1,7 @@
 """Report sections: the derivation check (equations (1)-(20)) and the proof of Theorem 1.
 
-Both come from :mod:`proofs` through :func:`fuzzytrack.reports.cli.verify.build_report`, the
-same code as ``fuzzytrack verify-derivation``; the proof section also puts the
+Both come from :func:`fuzzytrack.proofs.check.verify_derivation`, the same call as
+``fuzzytrack verify-derivation``; the proof section also puts the
 theorem's hypotheses beside the actual controller (``ctx.results["surface"]``).
 The notes of :mod:`proofs` are plain text with sympy expressions (``k*phi**2``):
 they enter the document through :func:`fuzzytrack.reports.stability.document.literal`, so that
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from fuzzytrack.reports.cli.verify import build_report
+from fuzzytrack.proofs.check import verify_derivation
 from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.document import Math, Paragraph, Section, Table, literal
 
@@ -37,7 +37,7 @@ def _count_text(counts: dict[str, int]) -> str:
 
 def verification_document() -> dict[str, Any]:
     """The proofs document of ``fuzzytrack verify-derivation`` (JSON-ready)."""
-    return build_report().json
+    return verify_derivation().to_dict()
 
 
 def prepare(ctx: ReportContext) -> None:
