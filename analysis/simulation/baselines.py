@@ -24,6 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from fuzzytrack.analysis.simulation.names import CONTROLLERS
 from fuzzytrack.controller.errors import ConfigError
 from fuzzytrack.controller.tracking import (
     TrackingController,
@@ -152,10 +153,6 @@ class AicardiController:
         V = p.nu_R * sat(self.gamma * (d - p.d_s) * np.cos(phi) / p.nu_R)
         Omega = self.k * phi + divide_quietly(V * np.sin(phi), d)
         return apply_wheel_limit(V, Omega, p)
-
-
-#: Controller names understood by :func:`make_controllers` (and ``fuzzytrack simulate``).
-CONTROLLERS = ("fuzzy", "proportional", "aicardi")
 
 
 def make_controllers(

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from fuzzytrack.analysis.simulation.metrics import MetricOptions, compute_metrics
+from fuzzytrack.analysis.simulation.names import SCENARIOS
 from fuzzytrack.analysis.simulation.sensing import NoiseModel, Seed, wrap_angle
 from fuzzytrack.analysis.simulation.simulate import Controller, Trajectories, simulate
 from fuzzytrack.analysis.simulation.targets import Circle, Spiral, Stationary, Target, sudden_turns
@@ -42,9 +43,6 @@ from fuzzytrack.controller.tracking import TrackingParams
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
-
-#: Scenario names, in the order of the paper.
-SCENARIOS = ("stationary", "circle", "sudden", "spiral")
 
 #: Named starts: (label, distance / d_s, polar angle of the robot about the
 #: target relative to psi0 [deg], phi(0) [deg]).
