@@ -18,7 +18,7 @@ A row (JSON-ready)::
 task blocks hold what the simulation, gain-check and region functions return:
 
 ``simulate``
-    :func:`fuzzytrack.analysis.simulation.metrics.aggregate` over the runs of
+    :func:`fuzzytrack.analysis.simulation.pipeline.aggregate_runs` over the runs of
     :func:`fuzzytrack.analysis.simulation.scenarios.run_scenario` (``starts * seeds`` runs; noise
     from
     the point's seed, starts from the sweep's seed so they are the same at
@@ -51,7 +51,8 @@ from typing import Any
 import numpy as np
 from fuzzytrack.analysis.simulation.baselines import make_controllers
 from fuzzytrack.analysis.simulation.lookup import SampledSurface
-from fuzzytrack.analysis.simulation.metrics import MetricOptions, aggregate
+from fuzzytrack.analysis.simulation.metrics import MetricOptions
+from fuzzytrack.analysis.simulation.pipeline import aggregate_runs
 from fuzzytrack.analysis.simulation.scenarios import build_scenario, run_scenario
 from fuzzytrack.analysis.simulation.sensing import NoiseModel
 from fuzzytrack.analysis.simulation.simulate import Controller, TrackingConditionWarning
@@ -332,7 +333,9 @@ def simulate_point(task: SimulateTask, config: Config, noise: float, seed: int, 
     Returns
     -------
     metrics : dict
-        :func:`fuzzytrack.analysis.simulation.metrics.aggregate` of the ``starts * seeds`` runs.
+        :func:`fuzzytrack.analysis.simulation.pipeline.aggregate_runs` of the ``starts * seeds``
+        runs (as ``fuzzytrack simulate``: with the closest approach of the starts outside
+        ``d_s``).
     failed : tuple of str
         The paper's conditions that failed (e.g. ``nu_T >= nu_R``).
     """
@@ -353,7 +356,7 @@ def simulate_point(task: SimulateTask, config: Config, noise: float, seed: int, 
         seed=seed, method=task.integrator, progress=False, options=options,
     )  # fmt: skip
     run = runs[task.controller]
-    return aggregate(run.metrics), run.result.warnings
+    return aggregate_runs(run.metrics), run.result.warnings
 
 
 def _number(value: float) -> float | None:

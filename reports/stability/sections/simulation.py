@@ -11,31 +11,17 @@ to 50 % of the true values (the paper's scenario 3).
 
 from __future__ import annotations
 
-import warnings
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from fuzzytrack.analysis.simulation.baselines import make_controllers
 from fuzzytrack.analysis.simulation.lookup import interpolation_error
-from fuzzytrack.analysis.simulation.metrics import MetricOptions, records
-from fuzzytrack.analysis.simulation.scenarios import (
-    SCENARIOS,
-    ScenarioRun,
-    build_scenario,
-    run_scenario,
-)
-from fuzzytrack.analysis.simulation.sensing import NoiseModel
-from fuzzytrack.analysis.simulation.simulate import TrackingConditionWarning
+from fuzzytrack.analysis.simulation.metrics import records
+from fuzzytrack.analysis.simulation.names import CONTROLLERS, SCENARIOS
+from fuzzytrack.analysis.simulation.pipeline import COMPARE_COLUMNS, SimulationResult, simulate
 from fuzzytrack.controller.config import Config
-from fuzzytrack.reports.cli.simulate import (
-    COMPARE_COLUMNS,
-    aggregate_runs,
-    compare_cells,
-    compare_rows,
-)
+from fuzzytrack.reports.cli.simulate import compare_cells
 from fuzzytrack.reports.plots import simulation as plots
 from fuzzytrack.reports.plots.figures import save_figure
 from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
@@ -47,10 +33,6 @@ STARTS = {True: 4, False: 12}
 QUICK_PLOTTED = ("circle",)
 #: Noise fractions of the robustness study (quick, full).
 NOISE_LEVELS = {True: (0.0, 0.25, 0.5), False: (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)}
-
-
-def _aggregate(sr: ScenarioRun) -> dict[str, Any]:
-    return aggregate_runs(sr.metrics)
 
 
 def _table_rows(rows: list[dict], scenario: str) -> list[tuple[str, ...]]:
@@ -84,35 +66,33 @@ def _engine_note(engine: dict[str, Any]) -> Paragraph:
     )
 
 
-@contextmanager
-def _speed_warned() -> Iterator[None]:
-    """Within the block the runs do not print the ``nu_T >= nu_R`` warning again.
+def _simulate(
+    config: Config, name: str, quick: bool, seed: int, controllers: dict, noise: float = 0.0
+) -> SimulationResult:
+    """One scenario with the three controllers, from :data:`STARTS` (exact engine unless
+    ``quick``).
 
-    ``fuzzytrack report`` prints it once (:mod:`fuzzytrack.analysis.speeds`); the runs still
-    record it in their warnings.
+    Failed conditions of Theorem 1 (``nu_T >= nu_R``, which ``fuzzytrack report`` prints
+    once, :mod:`fuzzytrack.analysis.speeds`) are recorded in the result, not printed again.
     """
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", "warning: nu_T", TrackingConditionWarning)
-        yield
+    return simulate(
+        config,
+        name,
+        controllers=CONTROLLERS,
+        starts=STARTS[quick],
+        seed=seed,
+        noise=noise,
+        lookup=quick,
+        built=controllers,
+        progress=False,
+    )
 
 
-def run_all(config: Config, quick: bool, seed: int, controllers: dict) -> dict[str, Any]:
-    """Simulate every scenario with the controllers: ``name -> (scenario, runs)``."""
-    runs = {}
-    for name in SCENARIOS:
-        scenario = build_scenario(name, config.params, STARTS[quick], seed)
-        with _speed_warned():
-            runs[name] = (
-                scenario,
-                run_scenario(
-                    scenario,
-                    controllers,
-                    seed=seed,
-                    options=MetricOptions(window=scenario.window),
-                    progress=False,
-                ),
-            )
-    return runs
+def run_all(
+    config: Config, quick: bool, seed: int, controllers: dict
+) -> dict[str, SimulationResult]:
+    """Simulate every scenario with the controllers: ``name -> result``."""
+    return {name: _simulate(config, name, quick, seed, controllers) for name in SCENARIOS}
 
 
 def prepare(ctx: ReportContext) -> None:
@@ -134,10 +114,9 @@ def simulation_section(
     data: dict[str, Any] = {"scenarios": {}, "fuzzy_engine": engine}
     table_rows: list[tuple[str, ...]] = []
     blocks: list = [_engine_note(engine)]
-    for name, (scenario, by_controller) in runs.items():
-        aggregates = {c: _aggregate(sr) for c, sr in by_controller.items()}
-        rows = compare_rows(aggregates)
-        table_rows += _table_rows(rows, name)
+    for name, result in runs.items():
+        scenario = result.scenario
+        table_rows += _table_rows(result.compare(), name)
         data["scenarios"][name] = {
             "title": scenario.title,
             "paper": scenario.paper,
@@ -145,12 +124,12 @@ def simulation_section(
             "window_s": scenario.window,
             "starts": scenario.starts,
             "labels": list(scenario.labels),
-            "aggregates": aggregates,
-            "runs": {c: records(sr.metrics) for c, sr in by_controller.items()},
+            "aggregates": result.aggregates,
+            "runs": {c: records(m) for c, m in result.metrics.items()},
         }
         if quick and name not in QUICK_PLOTTED:
             continue
-        fuzzy = by_controller["fuzzy"].result
+        fuzzy = result.trajectories["fuzzy"]
         xy = f"sim_{name}_xy.png"
         plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - fuzzy", figures / xy)
         blocks.append(
@@ -158,7 +137,7 @@ def simulation_section(
         )
         compare = f"sim_{name}_compare.png"
         plots.plot_compare(
-            {c: sr.result for c, sr in by_controller.items()},
+            result.trajectories,
             scenario.labels,
             f"{scenario.title}: the three controllers on the same starts",
             figures / compare,
@@ -223,26 +202,16 @@ def noise_section(
     """The spiral with noise of growing amplitude, fuzzy against the baselines."""
     params = config.params
     controllers, engine = controllers_for(config, quick)
-    scenario = build_scenario("spiral", params, STARTS[quick], seed)
     levels = NOISE_LEVELS[quick]
     results: dict[str, dict[str, Any]] = {c: {} for c in controllers}
-    last = None
     for level in levels:
-        with _speed_warned():
-            runs = run_scenario(
-                scenario,
-                controllers,
-                noise=NoiseModel.relative(level),
-                seed=seed,
-                options=MetricOptions(window=scenario.window),
-                progress=False,
-            )
-        for c, sr in runs.items():
-            results[c][f"{level:g}"] = _aggregate(sr)
-        last = runs
+        last = _simulate(config, "spiral", quick, seed, controllers, level)
+        for c, agg in last.aggregates.items():
+            results[c][f"{level:g}"] = agg
+    scenario = last.scenario
     figure = "noise_spiral_inputs.png"
     plots.plot_noise(
-        last["fuzzy"].result,
+        last.trajectories["fuzzy"],
         0,
         scenario.labels[0],
         f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
@@ -251,7 +220,7 @@ def noise_section(
     xy = "noise_spiral_xy.png"
     if not quick:
         plots.plot_xy(
-            last["fuzzy"].result,
+            last.trajectories["fuzzy"],
             scenario.labels,
             f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
             figures / xy,
