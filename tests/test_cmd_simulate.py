@@ -174,8 +174,10 @@ def test_nu_T_at_least_nu_R_runs_warns_once_and_is_recorded(capsys, tmp_path):
     ],
 )
 def test_bad_arguments_raise_config_errors(argv, match, tmp_path):
+    out = tmp_path / "out"
     with pytest.raises(ConfigError, match=match):
-        cmd_simulate.run(parse("--scenario", "circle", "--out", str(tmp_path), *argv))
+        cmd_simulate.run(parse("--scenario", "circle", "--out", str(out), *argv))
+    assert not out.exists()  # nothing written, not even an empty folder
 
 
 @pytest.mark.parametrize(("key", "value", "match"), [("T", 0.0, "T"), ("nu_R", -1.0, "nu_R")])

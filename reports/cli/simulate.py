@@ -214,7 +214,6 @@ def run(args: argparse.Namespace) -> int:
     params = config.params
     n_controllers = len(CONTROLLERS) if args.controller == ALL_CONTROLLERS else 1
     _check_size(args, params, n_controllers)
-    out = claim_folder(args.out, "simulate")
     result = simulate(
         config,
         args.scenario,
@@ -228,6 +227,7 @@ def run(args: argparse.Namespace) -> int:
         lookup=args.lookup,
     )
     _warn(list(result.warnings), speeds.speed_warning(params.nu_R, params.nu_T, FASTER_TARGET))
+    out = claim_folder(args.out, "simulate")  # after the arguments are known good
 
     scenario = result.scenario
     tag = args.scenario + (f"_noise{round(100 * args.noise)}" if args.noise > 0 else "")
