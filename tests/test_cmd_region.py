@@ -14,8 +14,8 @@ from fuzzytrack.reports.cli.main import main
 
 
 def test_choices_match_the_analysis() -> None:
-    assert cmd_region.TIER_CHOICES == TIERS
-    assert cmd_region.DISTURBANCE_CHOICES == DISTURBANCES
+    assert cmd_region.TIERS == TIERS
+    assert cmd_region.DISTURBANCES == DISTURBANCES
 
 
 def test_certified_quick_run_prints_one_json_document(tmp_path, capsys) -> None:

@@ -1,14 +1,15 @@
-"""The region figures are written (complete PNGs) from small inputs."""
+"""The region figures are drawn and written (complete PNGs) from small inputs."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+from fuzzytrack.analysis.regions import figures as plots
 from fuzzytrack.analysis.regions.candidates import Candidate
 from fuzzytrack.analysis.regions.certify import certify
 from fuzzytrack.analysis.regions.levels import Domain, Levels
-from fuzzytrack.reports.plots import region as plots
+from fuzzytrack.reports.plots.figures import save_figure
 from region_toys import zero_controller
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -37,11 +38,11 @@ def test_sign_map_with_regions_trajectories_and_points(tmp_path) -> None:
     phi = np.linspace(-math.pi, math.pi, 37)
     D, P = np.meshgrid(d, phi, indexing="ij")
     vdot = CAND.vdot(D, P, TOY.omega(D, P))
-    out = plots.plot_sign_map(
-        d, phi, vdot, CAND, DOMAIN, LEVELS, "title [sampled]", tmp_path / "map.png",
+    fig = plots.sign_map_figure(
+        d, phi, vdot, CAND, DOMAIN, LEVELS, "title [sampled]",
         sim=_sim(), points=[{"d": 1.0, "phi": 0.0}],
     )  # fmt: skip
-    assert _png(out)
+    assert _png(save_figure(fig, tmp_path / "map.png"))
 
 
 def test_certificate_lambda_gain_and_level_figures(tmp_path) -> None:
@@ -49,7 +50,11 @@ def test_certificate_lambda_gain_and_level_figures(tmp_path) -> None:
         TOY, CAND, Domain((4.0, 6.0), phi=(0.5, 2.5), exclusion=(0, 0)),
         min_width=(0.25, 0.25), refine_levels=(0, math.inf),
     )  # fmt: skip
-    assert _png(plots.plot_certificate(cert, LEVELS, "boxes [certified]", tmp_path / "b.png"))
+    assert _png(
+        save_figure(
+            plots.certificate_figure(cert, LEVELS, "boxes [certified]"), tmp_path / "b.png"
+        )
+    )
     search = {
         "best_bound": 0.5,
         "best_region": 1.0,
@@ -59,18 +64,21 @@ def test_certificate_lambda_gain_and_level_figures(tmp_path) -> None:
             {"lambda": 2.0, "distance_band": None, "roa_area": None},
         ],
     }
-    assert _png(plots.plot_lambda_search(search, "lambda [optimised]", tmp_path / "l.png"))
+    assert _png(
+        save_figure(plots.lambda_search_figure(search, "lambda [optimised]"), tmp_path / "l.png")
+    )
     curve = {
         "nu_T": [0.0, 0.5, 0.9],
         "distance_band": [0.05, 0.9, None],
         "phi_band": [0.2, 0.6, None],
     }
-    assert _png(
-        plots.plot_gain_curve(curve, "gain [sampled]", tmp_path / "g.png", limit=(1.0, "nu_R"))
-    )
+    gain = plots.gain_curve_figure(curve, "gain [sampled]", limit=(1.0, "nu_R"))
+    assert _png(save_figure(gain, tmp_path / "g.png"))
     noise = {"fraction": [0.0, 0.1], "distance_band": [0.5, None], "phi_band": [0.4, None]}
-    assert _png(plots.plot_gain_curve(noise, "noise [sampled]", tmp_path / "n.png", x="fraction"))
-    assert _png(plots.plot_level_traces(_sim(), CAND, LEVELS, "W [sampled]", tmp_path / "w.png"))
+    noise_fig = plots.gain_curve_figure(noise, "noise [sampled]", x="fraction")
+    assert _png(save_figure(noise_fig, tmp_path / "n.png"))
+    levels_fig = plots.level_traces_figure(_sim(), CAND, LEVELS, "W [sampled]")
+    assert _png(save_figure(levels_fig, tmp_path / "w.png"))
 
 
 def test_zoom_range_covers_the_region() -> None:

@@ -33,6 +33,7 @@ from functools import cache
 import numpy as np
 import sympy as sp
 from fuzzytrack.analysis.regions.interval import LAMBDIFY_MODULE, Interval, clip, down, up
+from fuzzytrack.analysis.regions.settings import DISTURBANCES
 from fuzzytrack.controller.errors import ConfigError
 from fuzzytrack.controller.tracking import TrackingParams
 from fuzzytrack.proofs import callables as PC
@@ -44,7 +45,6 @@ from numpy.typing import ArrayLike, NDArray
 Array = NDArray[np.float64]
 
 CANDIDATES = ("corrected", "paper")
-DISTURBANCES = PCOR.DISTURBANCE_MODELS
 #: Arguments of every lambdified derivative, in order.
 _ARGS = (d, phi, Omega, lam, d_s, nu_R, nu_T, b)
 _e = sp.Symbol("e", real=True)  #: d - d_s

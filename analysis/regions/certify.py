@@ -50,6 +50,7 @@ from fuzzytrack.analysis.regions.levels import (
     level_cap,
     level_gap,
 )
+from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.controller.errors import ConfigError
 from fuzzytrack.controller.tracking import TrackingController
 from numpy.typing import NDArray
@@ -58,8 +59,8 @@ Array = NDArray[np.float64]
 
 PROVEN, COUNTEREXAMPLE, UNDECIDED, UNREFINED = "proven", "counterexample", "undecided", "unrefined"
 STATUSES = (PROVEN, COUNTEREXAMPLE, UNDECIDED, UNREFINED)
-#: Default minimum box widths (d [m], phi [rad]).
-DEFAULT_MIN_WIDTH = (1.0 / 256.0, 1.0 / 256.0)
+#: Default minimum box widths (d [m], phi [rad]) (:meth:`RegionSettings.full`).
+DEFAULT_MIN_WIDTH = RegionSettings.full().min_width
 #: Default size of the initial boxes (d [m], phi [rad]).
 DEFAULT_INITIAL_WIDTH = (0.25, math.pi / 32.0)
 DEFAULT_MAX_BOXES = 3_000_000

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from fuzzytrack.analysis.regions.levels import Domain
+from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.surface.gain import gain_grid, zero_slope
 from fuzzytrack.analysis.surface.sampling import Surface, evaluate_omega
 from fuzzytrack.controller.errors import ConfigError
@@ -50,8 +51,8 @@ Array = NDArray[np.float64]
 SURROGATE_KINDS = ("bspline", "linear")
 #: Default node spacing (d [m], phi [rad]) up to ``2 d_s``, where every sublevel set
 #: the regions use lies: 1 deg puts every knot of the default angle sets (multiples
-#: of 45 deg) on a node, 0.025 m every knot of the distance sets.
-DEFAULT_SPACING = (0.025, math.radians(1.0))
+#: of 45 deg) on a node, 0.025 m every knot of the distance sets (:meth:`RegionSettings.full`).
+DEFAULT_SPACING = RegionSettings.full().spacing
 #: Node spacing of ``d`` beyond ``2 d_s`` [m] (only the worst-case search goes there).
 COARSE_D_SPACING = 0.25
 #: Factor on the dilated cell errors of the local margin.

@@ -53,6 +53,7 @@ from fuzzytrack.analysis.regions.levels import (
     level_gap,
     sublevel_area,
 )
+from fuzzytrack.analysis.regions.settings import TIERS
 from fuzzytrack.analysis.regions.surrogate import Surrogate
 from fuzzytrack.analysis.regions.worst_case import (
     DEFAULT_LAMBDAS,
@@ -74,7 +75,6 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
-TIERS = ("sampled", "optimised", "certified")
 TIER_LABELS = {
     "sampled": "sampled (exact engine on a grid: evidence, not proof)",
     "optimised": "optimised (CasADi/IPOPT on a surrogate, local: evidence, not proof)",

@@ -44,6 +44,7 @@ from fuzzytrack.analysis.regions.levels import (
     level_gap,
     sublevel_area,
 )
+from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.regions.surrogate import Surrogate
 from fuzzytrack.controller.tracking import TrackingController
 from numpy.typing import NDArray
@@ -61,7 +62,8 @@ IPOPT_OPTIONS = {
 }
 #: IPOPT iterations per start of the level NLPs of :func:`polish_levels`.
 POLISH_ITERATIONS = 30
-DEFAULT_LAMBDAS = tuple(float(x) for x in np.geomspace(0.02, 20.0, 25))
+#: lambdas of the search by default (:meth:`RegionSettings.full`), [1/m^2].
+DEFAULT_LAMBDAS = RegionSettings.full().lambda_values()
 
 
 def conservative_vdot(surrogate: Surrogate, candidate: Candidate, d, phi) -> Array:

@@ -98,6 +98,7 @@ from typing import Any
 
 import numpy as np
 from fuzzytrack.analysis.limits import MAX_GRID_NODES, MAX_ROBOT_STEPS
+from fuzzytrack.analysis.regions.settings import DISTURBANCES, TIERS
 from fuzzytrack.analysis.simulation.baselines import CONTROLLERS
 from fuzzytrack.analysis.simulation.plant import INTEGRATORS
 from fuzzytrack.analysis.simulation.scenarios import SCENARIOS, build_scenario
@@ -146,8 +147,6 @@ _SIMULATE_KEYS = (
 )  # fmt: skip
 _GAINS_KEYS = ("lambda", "grid", "disturbance")
 _REGION_KEYS = ("tier", "lambda", "lambdas", "grid", "min_width", "disturbance")
-#: Tiers of the region task (kept equal to fuzzytrack.analysis.regions.tiers.TIERS; a test checks).
-TIERS = ("sampled", "optimised", "certified")
 _QUESTION_KEYS = ("along", "where", "metric", "at_most")
 _PLOTS_KEYS = ("heatmaps",)
 _SEGMENT = re.compile(r"([A-Za-z_][A-Za-z0-9_-]*)((?:\[\d+\])*)$")
@@ -808,7 +807,7 @@ def _region(r: _Reader, table: dict[str, Any]) -> RegionTask:
         if key in table:
             opts[key] = _pair(r, table[key], w + key)
     if "disturbance" in table:
-        opts["disturbance"] = r.choice(table["disturbance"], w + "disturbance", ("box", "disc"))
+        opts["disturbance"] = r.choice(table["disturbance"], w + "disturbance", DISTURBANCES)
     return RegionTask(**opts)
 
 

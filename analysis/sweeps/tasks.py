@@ -204,28 +204,40 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
     )
 
 
-def region_surfaces(controller: TrackingController, domain, spacing, surrogate: bool):
+def region_surfaces(controller: TrackingController, domain, spacing, tier: str):
     """The region tier's sampled surface (and surrogate), cached in this process.
 
-    :func:`fuzzytrack.analysis.surface.sampling.sample_surface` on
-    :func:`fuzzytrack.analysis.regions.surrogate.region_grid`
-    and, for the optimised and certified tiers,
-    :func:`fuzzytrack.analysis.regions.surrogate.build_surrogate`,
-    as ``fuzzytrack region`` builds them.  The grid depends on ``d_s`` through the domain.
+    :func:`fuzzytrack.analysis.regions.pipeline.region_surfaces`, as ``fuzzytrack region``
+    builds them.  The grid depends on ``d_s`` through the domain.
     """
-    from fuzzytrack.analysis.regions.surrogate import build_surrogate, region_grid
-    from fuzzytrack.analysis.surface.sampling import sample_surface
+    from fuzzytrack.analysis.regions import pipeline
 
-    def build():
-        surface = sample_surface(controller, *region_grid(controller, domain, spacing))
-        return surface, (build_surrogate(controller, surface) if surrogate else None)
-
+    surrogate = tier != "sampled"
     key = surface_key(controller, "region", domain.as_dict(), spacing, surrogate)
-    return _cached(key, build)
+    return _cached(key, lambda: pipeline.region_surfaces(controller, domain, spacing, tier))
+
+
+def region_settings(task: RegionTask, seed: int):
+    """The region settings of the task: :meth:`RegionSettings.full` with the task's grid,
+    lambdas, boxes and disturbance set, and the point's seed."""
+    from fuzzytrack.analysis.regions.settings import RegionSettings
+
+    full = RegionSettings.full()
+    return RegionSettings.full(
+        grid=full.grid if task.grid is None else task.grid,
+        lambdas=full.lambdas if task.lambdas is None else task.lambdas,
+        min_width=full.min_width if task.min_width is None else task.min_width,
+        disturbance=task.disturbance,
+        seed=seed,
+    )
 
 
 def region_point(task: RegionTask, config: Config, lam: float | None, seed: int) -> dict[str, Any]:
     """The region of the corrected candidate at one point, at the task's tier.
+
+    The steps of :func:`fuzzytrack.analysis.regions.pipeline.find_region` that give the
+    region (surfaces, lambda search, the tier's region), without its counterexample
+    search, simulation check and gain curves.
 
     Parameters
     ----------
@@ -249,40 +261,27 @@ def region_point(task: RegionTask, config: Config, lam: float | None, seed: int)
         ``roa_phi`` [rad] (at ``c*``), ``roa_area``, ``n_limiting_points`` and
         ``n_undecided_boxes``.
     """
+    from fuzzytrack.analysis.regions import pipeline
     from fuzzytrack.analysis.regions import tiers as regions
     from fuzzytrack.analysis.regions.candidates import Candidate
-    from fuzzytrack.analysis.regions.certify import DEFAULT_MIN_WIDTH
     from fuzzytrack.analysis.regions.enclosure import check_enclosable
     from fuzzytrack.analysis.regions.levels import default_domain
-    from fuzzytrack.analysis.regions.surrogate import DEFAULT_SPACING
-    from fuzzytrack.analysis.regions.worst_case import DEFAULT_LAMBDAS
 
-    controller = config.controller
+    controller, settings = config.controller, region_settings(task, seed)
     if task.tier == "certified":
         check_enclosable(controller.fis)
     domain = default_domain(controller)
-    spacing = DEFAULT_SPACING if task.grid is None else (task.grid[0], math.radians(task.grid[1]))
-    surface, surrogate = region_surfaces(controller, domain, spacing, task.tier != "sampled")
-    base = Candidate("corrected", 1.0, config.params, task.disturbance)
-    choice = "given"
+    surface, surrogate = region_surfaces(controller, domain, settings.spacing, task.tier)
+    base = Candidate("corrected", 1.0, config.params, settings.disturbance)
+    search = None
     if lam is None:
-        lambdas = DEFAULT_LAMBDAS if task.lambdas is None else tuple(np.geomspace(*task.lambdas))
-        found = regions.search(task.tier, base, domain, surface, surrogate, lambdas).best_bound
-        lam, choice = (
-            (found, "smallest guaranteed distance band of the lambda search")
-            if found is not None
-            else (1.0, "no lambda of the search gave a region; lambda = 1 shown")
-        )
-    candidate = base.with_lam(lam)
-    if task.tier == "sampled":
-        result = regions.sampled_region(candidate, domain, surface)
-    else:
-        result = regions.optimised_region(controller, surrogate, candidate, domain, seed=seed)
-        if task.tier == "certified":
-            width = DEFAULT_MIN_WIDTH if task.min_width is None else task.min_width
-            result, _ = regions.certified_region(
-                controller, candidate, domain, hint=result.levels, min_width=width
-            )
+        lambdas = settings.lambda_values()
+        search = regions.search(task.tier, base, domain, surface, surrogate, lambdas)
+    lam, choice = pipeline.choose_lambda(lam, search)
+    result, _ = pipeline.corrected_region(
+        controller, base.with_lam(lam), domain, surface, surrogate, task.tier,
+        seed=settings.seed, min_width=settings.min_width,
+    )  # fmt: skip
     full = result.as_dict()
     ultimate, roa = full["distance_band"], full["roa_band"]
     return to_jsonable(

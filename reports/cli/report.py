@@ -117,7 +117,8 @@ def check_sizes(config, quick: bool) -> None:
     :mod:`fuzzytrack.analysis.limits`.
 
     Checked before the first step: the scenario simulations (every start with the
-    three controllers) and the region analysis (:func:`fuzzytrack.reports.cli.region.check_sizes`).
+    three controllers) and the region analysis
+    (:func:`fuzzytrack.analysis.regions.pipeline.check_region_sizes`).
 
     Raises
     ------
@@ -125,9 +126,10 @@ def check_sizes(config, quick: bool) -> None:
         Naming the configuration keys, the size and the limit.
     """
     from fuzzytrack.analysis.limits import check_robot_steps
+    from fuzzytrack.analysis.regions.pipeline import check_region_sizes
+    from fuzzytrack.analysis.regions.settings import RegionSettings
     from fuzzytrack.analysis.simulation.baselines import CONTROLLERS
     from fuzzytrack.analysis.simulation.scenarios import SCENARIOS, build_scenario
-    from fuzzytrack.reports.cli.region import check_sizes as check_region_sizes
     from fuzzytrack.reports.stability.sections.simulation import STARTS
 
     starts, n = STARTS[quick], len(CONTROLLERS)
@@ -139,7 +141,7 @@ def check_sizes(config, quick: bool) -> None:
             f"the report's {name} scenario ({starts} starts x {n} controllers)",
             "a larger tracking.T in --config",
         )
-    check_region_sizes(config, quick)
+    check_region_sizes(config, RegionSettings.of(quick))
 
 
 def run(args: argparse.Namespace) -> int:

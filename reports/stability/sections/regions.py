@@ -1,39 +1,49 @@
 """Report section: certified regions, the ultimate bound and the guaranteed band.
 
-Runs the analysis of ``fuzzytrack region`` (:func:`fuzzytrack.reports.cli.region.region_document`)
-in a worker process: the full report at the **certified** tier (interval
-branch-and-bound, a proof), ``--quick`` at the **optimised** tier (CasADi, local).
+Runs the region analysis (:func:`fuzzytrack.analysis.regions.pipeline.find_region`) in a
+worker process at the tier of its settings (:attr:`RegionSettings.report_tier`): the full
+report at the **certified** tier (interval branch-and-bound, a proof), ``--quick`` at the
+**optimised** tier (CasADi, local).
 """
 
 from __future__ import annotations
 
-import argparse
 import math
 from pathlib import Path
 from typing import Any
 
+from fuzzytrack.analysis.regions.pipeline import find_region
+from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.controller.config import Config
-from fuzzytrack.reports.cli.region import region_document
+from fuzzytrack.reports.cli.region import say
+from fuzzytrack.reports.plots.region import write_region_files
 from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
 
-#: Tier of the region analysis: (quick, full).
-TIER = {True: "optimised", False: "certified"}
+__all__ = ["TIMING_KEYS", "build", "prepare", "region_analysis", "region_predictions"]
 
 
 def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> dict[str, Any]:
-    """The document of ``fuzzytrack region`` for the report's tier, figures in ``figures``."""
-    args = argparse.Namespace(
-        tier=TIER[quick],
-        disturbance="box",
-        lam=None,
-        seed=seed,
-        out=str(figures),
-        json=False,
-        quick=quick,
-    )
-    document = _without_timings(region_document(args, config, all_figures=not quick))
-    document.pop("text", None)
+    """The document of ``fuzzytrack region`` for the report's tier, figures in ``figures``.
+
+    Parameters
+    ----------
+    config : Config
+    quick : bool
+        :meth:`RegionSettings.quick` (optimised tier, without the lambda-search and
+        noise figures) or :meth:`RegionSettings.full` (certified tier).
+    seed : int
+    figures : Path
+        The report's figure folder (the figures and ``region_<tier>.json`` go there).
+
+    Returns
+    -------
+    dict
+        The document without its timings, ``files`` as bare file names.
+    """
+    settings = RegionSettings.of(quick, seed=seed)
+    analysis = find_region(config, settings, tier=settings.report_tier, progress=say)
+    document = _without_timings(write_region_files(analysis, figures, all_figures=not quick))
     document["files"] = [Path(f).name for f in document["files"]]
     return document
 
@@ -60,7 +70,7 @@ def prepare(ctx: ReportContext) -> None:
     (forked after it) inherit them instead of each re-deriving them with sympy.
     """
     import numpy as np
-    from fuzzytrack.analysis.regions import tiers  # noqa: F401  (imported before the fork, for the worker)
+    from fuzzytrack.analysis.regions import figures  # noqa: F401  (imported before the fork, for the worker)
     from fuzzytrack.analysis.regions.candidates import Candidate
     from fuzzytrack.proofs.callables import build_all
     from fuzzytrack.reports.plots import region  # noqa: F401  (imported before the fork, for the worker)
