@@ -55,6 +55,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = [
+    "NOISE_SKIPPED",
     "NO_REGION",
     "SEARCHED",
     "RegionAnalysis",
@@ -83,6 +84,13 @@ class Stages:
     ----------
     progress : callable, optional
         Called with one line per step (e.g. written to stderr); None: quiet.
+
+    Attributes
+    ----------
+    timings : dict of str to float
+        Seconds of each step so far, in order [s].
+    started : float
+        :func:`time.perf_counter` at the start [s].
     """
 
     def __init__(self, progress: Callable[[str], None] | None = None) -> None:
