@@ -43,6 +43,13 @@ _API: dict[str, str] = {
     "TrackingController": "fuzzytrack.controller.tracking",
     "TrackingParams": "fuzzytrack.controller.tracking",
     # analyses
+    "verify_derivation": "fuzzytrack.proofs.check",
+    "DerivationCheck": "fuzzytrack.proofs.check",
+    "find_region": "fuzzytrack.analysis.regions.pipeline",
+    "RegionAnalysis": "fuzzytrack.analysis.regions.pipeline",
+    "RegionSettings": "fuzzytrack.analysis.regions.settings",
+    "simulate": "fuzzytrack.analysis.simulation.pipeline",
+    "SimulationResult": "fuzzytrack.analysis.simulation.pipeline",
     "run_sweep": "fuzzytrack.analysis.sweeps.pipeline",
     "SweepResult": "fuzzytrack.analysis.sweeps.pipeline",
     "load_spec": "fuzzytrack.analysis.sweeps.spec",
@@ -80,11 +87,14 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_API))
+    return sorted(set(globals()) | set(__all__))
 
 
 if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
     from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError
+    from fuzzytrack.analysis.regions.pipeline import RegionAnalysis, find_region
+    from fuzzytrack.analysis.regions.settings import RegionSettings
+    from fuzzytrack.analysis.simulation.pipeline import SimulationResult, simulate
     from fuzzytrack.analysis.simulation.simulate import SimulationError
     from fuzzytrack.analysis.sweeps.pipeline import SweepResult, run_sweep
     from fuzzytrack.analysis.sweeps.spec import load_spec
@@ -108,4 +118,5 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from fuzzytrack.controller.rules import Rule
     from fuzzytrack.controller.tracking import TrackingController, TrackingParams
     from fuzzytrack.controller.variable import Term, Variable
+    from fuzzytrack.proofs.check import DerivationCheck, verify_derivation
     from fuzzytrack.reports.stability.builder import ReportError, StabilityReport, build_report
