@@ -8,8 +8,9 @@ manifest), so a PNG either appears complete or not at all, and drawn once at
 :func:`quick_resolution` (rendering and PNG encoding scale with the pixel count).
 
 Text a user chose (a system, variable or term name, a file name, a sweep
-title) enters a figure through :func:`plain_text`, so that matplotlib draws it
-as written instead of reading ``$...$`` in it as mathtext.
+title) enters a figure through :func:`plain_text` (defined in
+:mod:`fuzzytrack.analysis.figures`, for the analysis layer's figures too), so that
+matplotlib draws it as written instead of reading ``$...$`` in it as mathtext.
 """
 
 from __future__ import annotations
@@ -22,33 +23,16 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from fuzzytrack.analysis.figures import plain_text
 from fuzzytrack.reports.output import atomic_write
+
+__all__ = ["DPI", "QUICK_DPI", "plain_text", "quick_resolution", "resolution", "save_figure"]
 
 #: Resolution of every PNG [dots per inch]: full output, and the quick report's.
 DPI = 120
 QUICK_DPI = 72
 
 _resolution = DPI
-
-
-def plain_text(text: str) -> str:
-    """``text`` escaped so that matplotlib draws it as written, never as mathtext.
-
-    Every ``$`` becomes ``\\$``, which matplotlib draws as a dollar sign both in
-    plain labels and between the ``$...$`` parts of a mathtext label; other
-    characters (backslashes included) are drawn as they are outside ``$...$``.
-
-    Parameters
-    ----------
-    text : str
-        A user's text, e.g. the name of a ``.fis`` system, variable or term.
-
-    Returns
-    -------
-    str
-        The label to give matplotlib, alone or inside a longer label.
-    """
-    return text.replace("$", "\\$")
 
 
 def resolution() -> int:

@@ -9,14 +9,24 @@ not at all.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from fuzzytrack.analysis.figures import plain_text
+from fuzzytrack.analysis.surface.figures import (
+    PHI_TICKS,
+    d_axis,
+    gain_map_figure,
+    heat_map,
+    phi_axis,
+)
 from fuzzytrack.analysis.surface.sampling import Surface
 from fuzzytrack.analysis.surface.sector import fraction
 from fuzzytrack.reports.plots.figures import save_figure
@@ -24,52 +34,10 @@ from matplotlib.colors import BoundaryNorm, ListedColormap, TwoSlopeNorm
 from matplotlib.patches import Patch
 from numpy.typing import NDArray
 
+if TYPE_CHECKING:
+    from fuzzytrack.analysis.surface.pipeline import GainCheck
+
 Array = NDArray[np.float64]
-
-PHI_TICKS = np.arange(-180, 181, 45)
-
-
-def _phi_axis(ax: plt.Axes, phi_deg: Array) -> None:
-    ax.set_ylabel(r"line-of-sight angle $\varphi$ [deg]")
-    ticks = PHI_TICKS[(PHI_TICKS >= phi_deg[0] - 1e-9) & (PHI_TICKS <= phi_deg[-1] + 1e-9)]
-    ax.set_yticks(ticks)
-    ax.set_ylim(phi_deg[0], phi_deg[-1])
-
-
-def _d_axis(ax: plt.Axes, d: Array, d_s: float | None) -> None:
-    ax.set_xlabel("distance $d$ [m]")
-    ax.set_xlim(d[0], d[-1])
-    if d_s is not None and d[0] <= d_s <= d[-1]:
-        ax.axvline(d_s, color="k", ls="--", lw=1.0, alpha=0.7)
-        ax.annotate(
-            rf"$d_s$ = {d_s:g} m",
-            (d_s, 0.0),
-            xycoords=("data", "axes fraction"),
-            xytext=(3, 4),
-            textcoords="offset points",
-            fontsize=8,
-            bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none", "alpha": 0.8},
-        )
-
-
-def _heat(ax: plt.Axes, d: Array, phi_deg: Array, values: Array, **style):
-    """Draw ``values`` (``(nd, nphi)``) as cells centred on the nodes.
-
-    A uniform grid is drawn as an image (fast for 201 x 361 grids), any other grid with
-    ``pcolormesh``; both show each node's value over its cell.
-    """
-    uniform = all(np.allclose(np.diff(x), np.diff(x)[0], rtol=1e-9) for x in (d, phi_deg))
-    if uniform:
-        hd, hp = 0.5 * (d[1] - d[0]), 0.5 * (phi_deg[1] - phi_deg[0])
-        return ax.imshow(
-            values.T,
-            origin="lower",
-            aspect="auto",
-            interpolation="nearest",
-            extent=(d[0] - hd, d[-1] + hd, phi_deg[0] - hp, phi_deg[-1] + hp),
-            **style,
-        )
-    return ax.pcolormesh(d, phi_deg, values.T, shading="nearest", rasterized=True, **style)
 
 
 def _symmetric_norm(values: Array) -> TwoSlopeNorm:
@@ -109,14 +77,14 @@ def plot_surface_3d(surface: Surface, path: Path, title: str) -> Path:
 
 def _surface_panel(ax: plt.Axes, surface: Surface, norm: TwoSlopeNorm, d_s: float | None):
     phi_deg = np.degrees(surface.phi)
-    mesh = _heat(ax, surface.d, phi_deg, surface.omega, cmap="RdBu_r", norm=norm)
+    mesh = heat_map(ax, surface.d, phi_deg, surface.omega, cmap="RdBu_r", norm=norm)
     if np.isfinite(surface.omega).all() and np.ptp(surface.omega) > 0:
         lines = ax.contour(
             surface.d, phi_deg, surface.omega.T, levels=12, colors="k", linewidths=0.5, alpha=0.6
         )
         ax.clabel(lines, fontsize=7, fmt="%.2f")
-    _d_axis(ax, surface.d, d_s)
-    _phi_axis(ax, phi_deg)
+    d_axis(ax, surface.d, d_s)
+    phi_axis(ax, phi_deg)
     return mesh
 
 
@@ -160,41 +128,9 @@ def plot_gain_map(
     title: str,
     d_s: float | None,
 ) -> Path:
-    """k(d, phi) [1/s] as a heat map, the flagged set ``k <= bound`` hatched and outlined."""
-    phi_deg = np.degrees(phi)
-    finite = np.isfinite(k)
-    shown = np.ma.masked_invalid(k)
-    fig, ax = plt.subplots(figsize=(9.5, 6.0))
-    cmap = plt.get_cmap("viridis").with_extremes(bad="0.6")
-    # Cap the colour scale at the 99.5th percentile: a sharp peak of k near phi = 0
-    # would otherwise flatten the rest of the map.
-    top = float(np.percentile(k[finite], 99.5)) if finite.any() else 1.0
-    cap = top < float(np.max(k[finite], initial=-np.inf))
-    mesh = _heat(ax, d, phi_deg, shown, cmap=cmap, vmax=top)
-    if flagged.any() and not flagged.all():
-        field = flagged.astype(float).T
-        ax.contourf(d, phi_deg, field, levels=[0.5, 1.5], colors="none", hatches=["///"])
-        ax.contour(d, phi_deg, field, levels=[0.5], colors="red", linewidths=1.6)
-    _d_axis(ax, d, d_s)
-    _phi_axis(ax, phi_deg)
-    cbar = fig.colorbar(mesh, ax=ax, extend="max" if cap else "neither")
-    cbar.set_label(r"$k = \Omega_F / \varphi$ [1/s]  (> 0: steers towards the target)")
-    share = 100.0 * flagged.mean()
-    handles = [
-        Patch(
-            facecolor="none",
-            edgecolor="red",
-            hatch="///",
-            label=rf"$k \leq$ {bound:g} 1/s"
-            + (f" ({share:.1f}% of nodes)" if flagged.any() else ": at no node"),
-        )
-    ]
-    if not finite.all():
-        handles.append(Patch(facecolor="0.6", label="k undefined / infinite"))
-    ax.legend(handles=handles, loc="upper right", fontsize=9, framealpha=0.9)
-    ax.set_title(title, fontsize=12)
-    fig.tight_layout()
-    return save_figure(fig, path)
+    """k(d, phi) [1/s] as a heat map, the flagged set ``k <= bound`` hatched and outlined
+    (:func:`fuzzytrack.analysis.surface.figures.gain_map_figure`), written to ``path``."""
+    return save_figure(gain_map_figure(d, phi, k, flagged, bound, title, d_s), path)
 
 
 def plot_required_gain(
@@ -233,7 +169,7 @@ def plot_required_gain(
         ax.plot(d, values, lw=1.8, ls="--", label=label)
     top = max(top, 1e-3)
     ax.set_ylim(min(0.0, -0.05 * top), 1.6 * top)
-    _d_axis(ax, d, d_s)
+    d_axis(ax, d, d_s)
     ax.set_ylabel("gain [1/s]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=9, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
@@ -287,11 +223,11 @@ def plot_vdot_sign(
     cmap = ListedColormap([c for _, c, _ in VDOT_CLASSES])
     norm = BoundaryNorm([-0.5, 0.5, 1.5, 2.5], cmap.N)
     fig, ax = plt.subplots(figsize=(9.5, 6.0))
-    _heat(ax, d, phi_deg, cls, cmap=cmap, norm=norm)
+    heat_map(ax, d, phi_deg, cls, cmap=cmap, norm=norm)
     if (vdot >= 0).any() and (vdot < 0).any():
         ax.contour(d, phi_deg, vdot.T, levels=[0.0], colors="k", linewidths=1.0)
-    _d_axis(ax, d, d_s)
-    _phi_axis(ax, phi_deg)
+    d_axis(ax, d, d_s)
+    phi_axis(ax, phi_deg)
     shares = [fraction(cls == v, d, phi) for v, _, _ in VDOT_CLASSES]
     handles = [
         Patch(facecolor=c, edgecolor="k", label=f"{label.format(s=symbol)}: {100 * f:.1f} %")
@@ -308,3 +244,104 @@ def plot_vdot_sign(
     ax.set_title(title, fontsize=12)
     fig.tight_layout()
     return save_figure(fig, path)
+
+
+#: The figures of ``fuzzytrack check-gains`` (:func:`plot_gain_check`), written as ``NAME.png``.
+GAIN_CHECK_FIGURES = ("gain_map", "required_gain", "vdot_paper", "vdot_corrected")
+
+
+def gain_check_files(folder: Path) -> dict[str, Path]:
+    """The PNG of each of :data:`GAIN_CHECK_FIGURES` in ``folder``."""
+    return {name: folder / f"{name}.png" for name in GAIN_CHECK_FIGURES}
+
+
+def plot_required(check: GainCheck, path: Path) -> Path:
+    """The required-gain curves of ``check`` against the controller's k_min(d) and k_max(d).
+
+    When the conditions do not apply (``nu_T >= nu_R``) only the controller's gains
+    are drawn, and the title says why.
+    """
+    from fuzzytrack.analysis.surface.gain_bounds import achieved_gain
+    from fuzzytrack.proofs import callables as pc
+
+    config, lam = check.config, check.lam
+    surface, k = check.gains.surface, check.gains.k
+    paper, corrected = check.conditions.paper, check.conditions.corrected
+    p = config.params
+    k_pos = k[surface.d > 0]
+    lateral = (np.abs(surface.phi) > 0) & (np.abs(surface.phi) < math.pi / 2)
+    with np.errstate(invalid="ignore"):
+        corrected_max = np.max(np.where(lateral[None, :], corrected.required, -np.inf), axis=1)
+    band = pc.corrected_distance_band(nu_R=p.nu_R, nu_T=p.nu_T, b=p.b)
+    applies = paper.reason is None and corrected.reason is None
+    required = {
+        r"paper: required $k_{min}(d)$ (proof of Theorem 1)": paper.required[:, 0],
+        r"corrected: $\max_{0 < |\varphi| < 90°} k_{req}(d, \varphi)$ on the grid":
+            corrected_max,
+    } if applies else {}  # fmt: skip
+    title = (
+        f"Required gains against the gains of '{plain_text(config.fis.name)}' "
+        f"($\\nu_R$ = {p.nu_R:g} m/s, $\\nu_T$ = {p.nu_T:g} m/s, $\\lambda$ = {lam:g})"
+    )
+    if not applies:
+        title += "\nno required gain: $\\nu_T \\geq \\nu_R$, the gain conditions do not apply"
+    return plot_required_gain(
+        paper.d,
+        {
+            r"controller: $\min_{|\varphi| < 90°} k(d, \varphi)$": achieved_gain(
+                k_pos, surface.phi),
+            r"controller: $\max_{|\varphi| < 90°} k(d, \varphi)$": -achieved_gain(
+                -k_pos, surface.phi),
+        },
+        required,
+        path,
+        title,
+        p.d_s,
+        band=(p.d_s - band, p.d_s + band) if applies else None,
+        band_label=r"$|d - d_s| \leq b \nu_T / \nu_R$: near $\varphi = 0$ no gain makes "
+        r"$\dot W < 0$",
+    )  # fmt: skip
+
+
+def plot_vdot_maps(check: GainCheck, files: Mapping[str, Path]) -> None:
+    """The sign maps of both candidates' worst-case derivatives, to ``files["vdot_KEY"]``."""
+    labels = {
+        "paper": ("V", r"the paper's $V = \varphi^2/2 + \lambda d$"),
+        "corrected": ("W", r"the corrected $W = \varphi^2/2 + \lambda (d - d_s)^2/2$"),
+    }
+    name = plain_text(check.config.fis.name)
+    for key, vmap in check.vdot.items():
+        symbol, label = labels[key]
+        plot_vdot_sign(
+            vmap.d, vmap.phi, vmap.vdot, vmap.margin, files[f"vdot_{key}"],
+            f"Worst-case $\\dot {symbol}$ of {label} for '{name}'\n(target velocity "
+            f"at its bounds, worst sign; {vmap.disturbance} model)", check.config.params.d_s,
+            symbol,
+        )  # fmt: skip
+
+
+def plot_gain_check(check: GainCheck, folder: Path) -> dict[str, Path]:
+    """Write the four figures of ``fuzzytrack check-gains`` into ``folder``.
+
+    The V-dot maps are drawn in a forked child
+    (:class:`fuzzytrack.controller.background.Background`) while this process draws the
+    gain map (:meth:`fuzzytrack.analysis.surface.pipeline.GainCheck.plot`) and the
+    required gains.
+
+    Returns
+    -------
+    dict of str to Path
+        :func:`gain_check_files` of ``folder``.
+    """
+    from fuzzytrack.controller.background import Background
+
+    files = gain_check_files(folder)
+    maps = Background(plot_vdot_maps, check, files)
+    try:
+        save_figure(check.plot(), files["gain_map"])
+        plot_required(check, files["required_gain"])
+        maps.result()
+    except BaseException:
+        maps.cancel()
+        raise
+    return files
