@@ -64,6 +64,7 @@ __all__ = [
     "DEFAULT_GRID",
     "DEFAULT_K_BOUND",
     "DEFAULT_LAMBDA",
+    "STAGES",
     "FitCheck",
     "GainCheck",
     "GainConditions",
@@ -93,8 +94,20 @@ CONVENTION = (
     "from the target (see the proofs' verdict on (19))."
 )
 
-#: Wraps one named stage (``"surface"``, ``"zero_slope"``, ``"sector"``, ``"continuity"``,
-#: ``"fit"``, ``"gain_bounds"``, ``"vdot_maps"``, ``"local"``), e.g. to time it.
+#: The stages a :data:`Timer` is given, in the order of the document.
+STAGES = (
+    "surface",
+    "zero_slope",
+    "sector",
+    "continuity",
+    "fit",
+    "gain_bounds",
+    "vdot_maps",
+    "local",
+)
+
+#: Wraps one stage of :data:`STAGES` (called with its name), e.g. to time it; a stage
+#: may be entered more than once (``"gain_bounds"``: the required gains, then the maps).
 Timer = Callable[[str], AbstractContextManager[Any]]
 
 

@@ -46,7 +46,7 @@ import math
 import warnings
 from collections.abc import Callable
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from fuzzytrack.analysis.simulation.baselines import make_controllers
@@ -70,6 +70,9 @@ from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.fis import format_fis
 from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.controller.tracking import TrackingController
+
+if TYPE_CHECKING:
+    from fuzzytrack.analysis.surface.pipeline import GainSurface
 
 #: Surfaces kept per process, keyed by what they depend on (:func:`surface_key`).
 _SURFACES: dict[str, Any] = {}
@@ -107,37 +110,22 @@ def sampled_surface(controller: TrackingController) -> SampledSurface:
     return replace(surface, exact=controller)
 
 
-def gain_grid_of(controller: TrackingController, grid: tuple[int, int]):
-    """The sampled surface, its ``phi -> 0`` slopes and ``k(d, phi)``, cached in this process.
-
-    :func:`fuzzytrack.analysis.surface.sampling.sample_surface` on
-    :func:`fuzzytrack.analysis.surface.sampling.default_grid`,
-    :func:`fuzzytrack.analysis.surface.gain.zero_slope` and
-    :func:`fuzzytrack.analysis.surface.gain.gain_grid`, as
-    ``fuzzytrack check-gains`` computes them.
-
-    Returns
-    -------
-    surface : Surface
-    slope : ZeroSlope
-    k : ndarray, shape (nd, nphi)
-        [1/s]
+def gain_grid_of(controller: TrackingController, grid: tuple[int, int]) -> GainSurface:
+    """:func:`fuzzytrack.analysis.surface.pipeline.gain_surface` of ``controller``, cached in
+    this process (the sampled surface, its ``phi -> 0`` slopes and ``k(d, phi)``, as
+    ``fuzzytrack check-gains`` computes them).
     """
+    from fuzzytrack.analysis.surface.pipeline import gain_surface
 
-    from fuzzytrack.analysis.surface.gain import gain_grid, zero_slope
-    from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
-
-    def build():
-        d, phi = default_grid(controller, *grid)
-        surface = sample_surface(controller, d, phi)
-        slope = zero_slope(controller, surface.d)
-        return surface, slope, gain_grid(surface, slope)
-
-    return _cached(surface_key(controller, "gains", grid), build)
+    return _cached(surface_key(controller, "gains", grid), lambda: gain_surface(controller, grid))
 
 
 def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
     """The gain check of one point, as ``fuzzytrack check-gains`` reports it.
+
+    The surface stage is cached (:func:`gain_grid_of`); the gain conditions are
+    :func:`fuzzytrack.analysis.surface.pipeline.gain_conditions`, the stage of
+    :func:`fuzzytrack.analysis.surface.pipeline.check_gains`.
 
     Parameters
     ----------
@@ -165,23 +153,15 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
     ConfigError
         ``lambda <= 0`` (:func:`fuzzytrack.analysis.surface.gain_bounds.check_speeds`).
     """
-    from fuzzytrack.analysis.surface.gain_bounds import (
-        check_speeds,
-        corrected_condition,
-        paper_condition,
-        sampled_annulus,
-    )
+    from fuzzytrack.analysis.surface.gain_bounds import check_speeds
+    from fuzzytrack.analysis.surface.pipeline import gain_conditions
     from fuzzytrack.analysis.surface.sector import sector_check
 
     p = config.params
     check_speeds(p.nu_R, p.nu_T, lam)
-    surface, slope, k = gain_grid_of(config.controller, task.grid)
-    sector = sector_check(surface, k, slope, 0.0)
-    keep = surface.d > 0
-    d, phi, k_pos = surface.d[keep], surface.phi, k[keep]
-    paper = paper_condition(k_pos, d, phi, p.nu_R, p.nu_T, lam)
-    corrected = corrected_condition(k_pos, d, phi, p.d_s, p.b, p.nu_R, p.nu_T, lam,
-                                    task.disturbance)  # fmt: skip
+    gains = gain_grid_of(config.controller, task.grid)
+    sector = sector_check(gains.surface, gains.k, gains.slope, 0.0)
+    conditions = gain_conditions(gains, config, lam, task.disturbance)
 
     def condition(c) -> dict[str, Any]:
         full = c.as_dict()
@@ -190,7 +170,6 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
             for key in ("applies", "reason", "fraction", "fraction_in_scope", "holds_everywhere")
         } | {"n_failing_boxes": len(full["failing_boxes"])}
 
-    annulus = sampled_annulus(corrected, p.d_s, p.b, p.nu_R, p.nu_T, lam)
     return to_jsonable(
         {
             "lambda": lam,
@@ -198,8 +177,9 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
             "k_max": sector.k_max,
             "k_positive_everywhere": sector.holds_everywhere,
             "sector_violation_fraction": sector.fraction,
-            "paper_condition": condition(paper),
-            "corrected_condition": condition(corrected) | {"annulus": annulus},
+            "paper_condition": condition(conditions.paper),
+            "corrected_condition": condition(conditions.corrected)
+            | {"annulus": conditions.annulus},
         }
     )
 

@@ -15,22 +15,23 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
 
+from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, DEFAULT_LAMBDA, STAGES, check_gains
 from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.lifetime import run_bound
 
 
-def _timed(fn: Callable[[], Any]) -> tuple[Any, dict[str, float]]:
-    wall, cpu = time.perf_counter(), time.process_time()
-    value = fn()
-    return value, {"wall": time.perf_counter() - wall, "cpu": time.process_time() - cpu}
-
-
-def bench_stages(config: Config, grid: tuple[int, int] = (201, 361), lam: float = 1.0) -> dict:
+def bench_stages(
+    config: Config, grid: tuple[int, int] = DEFAULT_GRID, lam: float = DEFAULT_LAMBDA
+) -> dict:
     """Time each analysis stage of ``check-gains`` in this process.
+
+    Runs :func:`fuzzytrack.analysis.surface.pipeline.check_gains` without overlap
+    (``overlap=False``), timing each of its
+    :data:`~fuzzytrack.analysis.surface.pipeline.STAGES`.
 
     Parameters
     ----------
@@ -47,45 +48,30 @@ def bench_stages(config: Config, grid: tuple[int, int] = (201, 361), lam: float 
         Per stage ``{"wall": s, "cpu": s}``; ``evaluations`` (engine points of the
         grid) and ``us_per_evaluation`` of the surface stage.
     """
-    from fuzzytrack.analysis.surface import gain_bounds as gb
-    from fuzzytrack.analysis.surface import lyapunov_maps as lm
-    from fuzzytrack.analysis.surface import sector
-    from fuzzytrack.analysis.surface.gain import fit_gain, fit_residuals, gain_grid, zero_slope
-    from fuzzytrack.analysis.surface.local import linearise, sampled_analysis
-    from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
+    spent = {name: {"wall": 0.0, "cpu": 0.0} for name in STAGES}
 
-    ctl, p = config.controller, config.params
-    d, phi = default_grid(ctl, *grid)
-    stages: dict[str, dict[str, float]] = {}
-    surface, stages["surface"] = _timed(lambda: sample_surface(ctl, d, phi))
-    slope, stages["zero_slope"] = _timed(lambda: zero_slope(ctl, d))
-    k = gain_grid(surface, slope)
-    _, stages["sector"] = _timed(lambda: sector.sector_check(surface, k, slope))
-    _, stages["continuity"] = _timed(lambda: sector.continuity(ctl, surface))
-    _, stages["fit"] = _timed(lambda: fit_residuals(fit_gain(surface, k), surface, k))
-    keep = d > 0
-    _, stages["gain_bounds"] = _timed(
-        lambda: (
-            gb.paper_condition(k[keep], d[keep], phi, p.nu_R, p.nu_T, lam),
-            gb.corrected_condition(k[keep], d[keep], phi, p.d_s, p.b, p.nu_R, p.nu_T, lam),
-        )
-    )
-    _, stages["vdot_maps"] = _timed(
-        lambda: (lm.paper_vdot_map(surface, ctl, lam), lm.corrected_vdot_map(surface, ctl, lam))
-    )
-    _, stages["local"] = _timed(lambda: sampled_analysis(ctl, linearise(ctl)))
-    n = int(d.size * phi.size)
+    @contextmanager
+    def timer(name: str) -> Iterator[None]:
+        wall, cpu = time.perf_counter(), time.process_time()
+        try:
+            yield
+        finally:
+            spent[name]["wall"] += time.perf_counter() - wall
+            spent[name]["cpu"] += time.process_time() - cpu
+
+    check = check_gains(config, grid=grid, lam=lam, overlap=False, timer=timer)
+    n = int(check.gains.surface.d.size * check.gains.surface.phi.size)
     return {
         "grid": list(grid),
-        "stages": stages,
-        "total": {key: sum(s[key] for s in stages.values()) for key in ("wall", "cpu")},
+        "stages": spent,
+        "total": {key: sum(s[key] for s in spent.values()) for key in ("wall", "cpu")},
         "evaluations": n,
-        "us_per_evaluation": 1e6 * stages["surface"]["wall"] / n,
+        "us_per_evaluation": 1e6 * spent["surface"]["wall"] / n,
     }
 
 
 def bench_command(
-    grid: tuple[int, int] = (201, 361), args: tuple[str, ...] = (), repeat: int = 1
+    grid: tuple[int, int] = DEFAULT_GRID, args: tuple[str, ...] = (), repeat: int = 1
 ) -> dict:
     """Wall time of ``fuzzytrack check-gains --json`` in a fresh interpreter.
 
@@ -126,7 +112,7 @@ def bench_command(
 
 
 def bench_check_gains(
-    config: Config | None = None, grid: tuple[int, int] = (201, 361), repeat: int = 1
+    config: Config | None = None, grid: tuple[int, int] = DEFAULT_GRID, repeat: int = 1
 ) -> dict:
     """The stages in-process, then the command end to end (see the module docstring).
 

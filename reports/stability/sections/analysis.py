@@ -1,30 +1,29 @@
 """Report sections: the control surface and k(d, phi), the gain bounds, local analysis.
 
-All numbers come from :func:`fuzzytrack.reports.cli.check_gains.analyse` (the same code as
-``fuzzytrack check-gains``) run once; the later sections read its document from
-``ctx.results["surface"]``.
+All numbers come from :func:`fuzzytrack.analysis.surface.pipeline.check_gains` (the same code
+as ``fuzzytrack check-gains``) run once; the later sections read its document
+(:meth:`~fuzzytrack.analysis.surface.pipeline.GainCheck.to_dict`) from ``ctx.results["surface"]``.
 """
 
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 from typing import Any
 
+from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, DEFAULT_LAMBDA, check_gains
 from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
 from fuzzytrack.analysis.surface.sector import largest_boxes
 from fuzzytrack.controller.config import Config
-from fuzzytrack.reports.cli.check_gains import analyse
 from fuzzytrack.reports.plots.figures import plain_text
-from fuzzytrack.reports.plots.surface import plot_surface_3d, plot_surface_map
+from fuzzytrack.reports.plots.surface import plot_gain_check, plot_surface_3d, plot_surface_map
 from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
 
 #: Sampling grid (n_d, n_phi) of the surface analysis: (quick, full).
-GRID = {True: (101, 181), False: (201, 361)}
+GRID = {True: (101, 181), False: DEFAULT_GRID}
 #: Lyapunov weight lambda of both candidates.
-LAMBDA = 1.0
+LAMBDA = DEFAULT_LAMBDA
 
 
 def _deg(rad: float) -> str:
@@ -51,7 +50,9 @@ def prepare_surface(ctx: ReportContext) -> None:
 
 def surface_analysis(config: Config, quick: bool, figures: Path) -> dict[str, Any]:
     """The document of ``fuzzytrack check-gains`` on the report's grid, and the surface plots."""
-    doc, _ = analyse(config, LAMBDA, GRID[quick], 0.0, figures, time.perf_counter())
+    check = check_gains(config, grid=GRID[quick], lam=LAMBDA)
+    plot_gain_check(check, figures)
+    doc = check.to_dict()
     surface = sample_surface(config.controller, *default_grid(config.controller, 61, 121))
     name = plain_text(config.fis.name)
     if not quick:
