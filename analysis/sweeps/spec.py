@@ -102,6 +102,7 @@ from fuzzytrack.analysis.simulation.baselines import CONTROLLERS
 from fuzzytrack.analysis.simulation.plant import INTEGRATORS
 from fuzzytrack.analysis.simulation.scenarios import SCENARIOS, build_scenario
 from fuzzytrack.analysis.simulation.sensing import DISTRIBUTIONS
+from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, DEFAULT_LAMBDA
 from fuzzytrack.controller.config import (
     DEFAULT_CONFIG,
     Config,
@@ -336,8 +337,8 @@ class GainsTask:
         Model of the target's motion in the corrected condition: ``"box"`` or ``"disc"``.
     """
 
-    lam: float = 1.0
-    grid: tuple[int, int] = (201, 361)
+    lam: float = DEFAULT_LAMBDA
+    grid: tuple[int, int] = DEFAULT_GRID
     disturbance: str = "box"
 
 
