@@ -275,6 +275,9 @@ class GainCheck:
         lambda of both candidates.
     k_bound : float
         Bound of the flagged set ``k <= k_bound`` [1/s].
+    disturbance : str
+        Disturbance model of the corrected condition and the V-dot maps (``"box"``,
+        ``"disc"``).
     gains : GainSurface
         ``Omega_F``, the ``phi -> 0`` slopes and ``k`` on the grid.
     sector : SectorCheck
@@ -294,6 +297,7 @@ class GainCheck:
     config: Config
     lam: float
     k_bound: float
+    disturbance: str
     gains: GainSurface
     sector: SectorCheck
     fit: FitCheck
@@ -442,7 +446,9 @@ def _fit(gains: GainSurface) -> FitCheck:
     )
 
 
-def _engine_stage(config: Config, grid: tuple[int, int], k_bound: float, timer: Timer) -> tuple:
+def _engine_stage(
+    config: Config, grid: tuple[int, int], k_bound: float, timer: Timer
+) -> tuple[GainSurface, SectorCheck, Lemma1Check, dict[str, Any], FitCheck]:
     """Everything that needs only the engine (the forked child's work)."""
     from fuzzytrack.analysis.surface import sector
 
@@ -461,7 +467,9 @@ def _engine_stage(config: Config, grid: tuple[int, int], k_bound: float, timer: 
     return gains, sc, lemma1, output, fit
 
 
-def _required(config: Config, grid: tuple[int, int], lam: float, disturbance: str) -> tuple:
+def _required(
+    config: Config, grid: tuple[int, int], lam: float, disturbance: str
+) -> tuple[Array, Array]:
     """The required gains on the grid's ``d > 0`` part (needs only the grid).
 
     This is where the sympy expressions behind :mod:`fuzzytrack.proofs.callables` are
@@ -586,7 +594,7 @@ def check_gains(
     progress : callable, optional
         Called with a line of text as the main stages start.
     timer : Timer, optional
-        Wraps each named stage run in this process (use ``overlap=False`` to time all).
+        Wraps each of :data:`STAGES` run in this process (``overlap=False``: all of them).
 
     Returns
     -------
@@ -626,7 +634,9 @@ def check_gains(
         if bounds is not None:
             bounds.cancel()
         raise
-    return GainCheck(config, lam, k_bound, gains, sc, fit, lemma1, output, conditions, maps, local)
+    return GainCheck(
+        config, lam, k_bound, disturbance, gains, sc, fit, lemma1, output, conditions, maps, local
+    )
 
 
 class _Inline:

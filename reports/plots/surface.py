@@ -3,8 +3,10 @@
 Every figure has ``d`` [m] on the horizontal axis and, where it is a map, the
 line-of-sight angle ``phi`` on the vertical axis **in degrees** (the analysis
 itself is in radians; degrees read better on a plot).  Figures are written
-atomically (:func:`fuzzytrack.reports.plots.figures.save_figure`): a PNG either appears complete or
-not at all.
+atomically (:func:`fuzzytrack.reports.plots.figures.save_figure`): a PNG either appears complete
+or not at all.  :func:`plot_gain_check` writes the four figures of ``fuzzytrack check-gains``
+from its result (the gain map is drawn by
+:func:`fuzzytrack.analysis.surface.figures.gain_map_figure`).
 """
 
 from __future__ import annotations
