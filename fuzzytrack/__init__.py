@@ -43,6 +43,8 @@ _API: dict[str, str] = {
     "TrackingController": "fuzzytrack.controller.tracking",
     "TrackingParams": "fuzzytrack.controller.tracking",
     # analyses
+    "check_gains": "fuzzytrack.analysis.surface.pipeline",
+    "GainCheck": "fuzzytrack.analysis.surface.pipeline",
     "verify_derivation": "fuzzytrack.proofs.check",
     "DerivationCheck": "fuzzytrack.proofs.check",
     "find_region": "fuzzytrack.analysis.regions.pipeline",
@@ -95,6 +97,7 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from fuzzytrack.analysis.regions.pipeline import RegionAnalysis, find_region
     from fuzzytrack.analysis.regions.settings import RegionSettings
     from fuzzytrack.analysis.simulation.pipeline import SimulationResult, simulate
+    from fuzzytrack.analysis.surface.pipeline import GainCheck, check_gains
     from fuzzytrack.analysis.simulation.simulate import SimulationError
     from fuzzytrack.analysis.sweeps.pipeline import SweepResult, run_sweep
     from fuzzytrack.analysis.sweeps.spec import load_spec
