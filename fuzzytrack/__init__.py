@@ -97,8 +97,8 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from fuzzytrack.analysis.regions.pipeline import RegionAnalysis, find_region
     from fuzzytrack.analysis.regions.settings import RegionSettings
     from fuzzytrack.analysis.simulation.pipeline import SimulationResult, simulate
-    from fuzzytrack.analysis.surface.pipeline import GainCheck, check_gains
     from fuzzytrack.analysis.simulation.simulate import SimulationError
+    from fuzzytrack.analysis.surface.pipeline import GainCheck, check_gains
     from fuzzytrack.analysis.sweeps.pipeline import SweepResult, run_sweep
     from fuzzytrack.analysis.sweeps.spec import load_spec
     from fuzzytrack.analysis.sweeps.store import SweepError
