@@ -9,8 +9,8 @@ import subprocess
 import sys
 
 import pytest
-from fuzzytrack.reports.cli.common import FRAME, json_document
 from fuzzytrack.reports.cli.main import main
+from fuzzytrack.reports.jsondoc import FRAME, json_document
 
 import fuzzytrack
 
@@ -58,3 +58,23 @@ def test_json_document_starts_with_the_frame():
 def test_json_document_refuses_a_key_of_the_frame():
     with pytest.raises(ValueError, match="files"):
         json_document("x", {"files": []})
+
+
+def test_report_json_prints_the_frame_and_the_summary(monkeypatch, capsys, tmp_path):
+    from fuzzytrack.reports.stability import steps
+    from fuzzytrack.reports.stability.builder import Step
+    from fuzzytrack.reports.stability.document import Paragraph, Section
+
+    def build(ctx):
+        section = Section("summary", "Summary", "A trivial summary.", "info", [Paragraph("x")])
+        return section, {"claims": [["c", "holds", "why"]]}
+
+    monkeypatch.setattr(steps, "report_steps", lambda: [Step("summary", "Summary", build)])
+    out = tmp_path / "r"
+    assert main(["report", "--quick", "--json", "--out", str(out)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert list(doc)[:4] == list(FRAME)
+    assert doc["command"] == "report" and doc["quick"] is True
+    assert doc["summary"] == {"claims": [["c", "holds", "why"]]}
+    assert doc["files"]["report_json"] == str(out / "report.json")
+    assert json.loads((out / "report.json").read_text())["sections"]["summary"] == doc["summary"]

@@ -42,7 +42,9 @@ def test_certified_quick_run_prints_one_json_document(tmp_path, capsys) -> None:
     assert doc["counterexamples"] and all(c["vdot"] >= 0 for c in doc["counterexamples"])
     assert doc["paper_claim"]["tier"] == "certified"
     assert doc["wheel_saturation"]["never_saturates"] is True
-    for f in doc["files"]:
+    assert list(doc)[:4] == ["command", "version", "config_hash", "files"]
+    assert doc["command"] == "region" and doc["files"]["region_certified"].endswith(".json")
+    for f in doc["files"].values():
         assert (tmp_path / f.split("/")[-1]).exists()
     assert json.loads((tmp_path / "region_certified.json").read_text()) == doc
 

@@ -84,6 +84,8 @@ def test_json_document_compares_all_three_controllers(capsys, tmp_path):
     table = (tmp_path / "circle_compare.md").read_text()
     assert "| proportional |" in table and "| aicardi |" in table
     assert json.loads((tmp_path / "circle.json").read_text()) == doc
+    assert list(doc)[:4] == ["command", "version", "config_hash", "files"]
+    assert doc["command"] == "simulate" and doc["files"]["circle"] == str(tmp_path / "circle.json")
 
 
 def test_noise_plot_and_gif(capsys, tmp_path):

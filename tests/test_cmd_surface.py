@@ -56,6 +56,8 @@ def test_surface_json_files_and_grid(tmp_path, capsys):
     doc = json.loads(captured.out)  # stdout is exactly one JSON document
     assert "sampling" in captured.err
     assert doc["grid"]["nd"] == 11 and doc["grid"]["nphi"] == 13
+    assert list(doc)[:4] == ["command", "version", "config_hash", "files"]
+    assert doc["command"] == "surface" and doc["config_hash"] == default_config().hash()
     for key in ("surface_3d", "surface_map", "grid", "json"):
         assert (tmp_path / "s" / doc["files"][key].split("/")[-1]).exists()
     data = np.load(out / "surface.npz")

@@ -27,6 +27,7 @@ from fuzzytrack.analysis.sweeps.spec import GainsTask
 from fuzzytrack.analysis.sweeps.tasks import gains_point
 from fuzzytrack.controller.config import default_config
 from fuzzytrack.controller.errors import ConfigError, InputError
+from fuzzytrack.controller.outfiles import version as ft_version
 from fuzzytrack.reports.cli.main import main
 from matplotlib.figure import Figure
 
@@ -80,8 +81,15 @@ def test_to_dict_is_the_commands_document(check, tmp_path):
     assert set(command.pop("files")) == {
         "gain_map", "required_gain", "vdot_paper", "vdot_corrected", "json",
     }  # fmt: skip
-    assert command == doc
-    assert list(command) == list(doc)
+    frame = {k: command.pop(k) for k in ("command", "version", "config_hash")}
+    assert frame == {
+        "command": "check-gains",
+        "version": ft_version(),
+        "config_hash": doc["config_hash"],
+    }
+    body = {k: v for k, v in doc.items() if k not in frame}
+    assert command == body
+    assert list(command) == list(body)
 
 
 def test_the_stages_give_the_same_result_in_one_process(check, config):

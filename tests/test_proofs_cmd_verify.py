@@ -37,11 +37,16 @@ def json_run(tmp_path_factory):
     return rc, stdout, out
 
 
-def test_json_document_has_the_keys_of_the_issue(json_run):
+def test_json_document_has_the_frame_and_every_check(json_run):
     rc, stdout, _ = json_run
     assert rc == 0
     doc = json.loads(stdout)  # one document and nothing else
-    assert set(doc) == {"equations", "relations", "theorem1", "corrected"}
+    assert list(doc)[:4] == ["command", "version", "config_hash", "files"]
+    assert doc["command"] == "verify-derivation" and doc["config_hash"] is None
+    assert set(doc["files"]) == {"markdown"}
+    assert set(doc) - {"command", "version", "config_hash", "files"} == {
+        "equations", "relations", "theorem1", "corrected"
+    }  # fmt: skip
     assert list(doc["equations"]) == [f"({i})" for i in range(1, 21)]
     for entry in [*doc["equations"].values(), *doc["relations"].values()]:
         assert set(entry) == {"verdict", "printed", "derived", "note"}

@@ -306,7 +306,7 @@ def check_sizes(args: argparse.Namespace, config) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from fuzzytrack.controller.config import resolve_config
-    from fuzzytrack.reports.cli.common import json_document, json_text
+    from fuzzytrack.reports.jsondoc import json_document, json_text
 
     config = resolve_config(args.config, args.fis)
     check_sizes(args, config)

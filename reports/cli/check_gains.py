@@ -35,7 +35,6 @@ import time
 
 from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, DEFAULT_K_BOUND, DEFAULT_LAMBDA
-from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.reports.cli.surface import add_source_arguments, check_grid_argument, prepare_out
 
 #: Boxes printed per set in the text verdict (the JSON has them all).
@@ -272,9 +271,9 @@ def verdict_text(doc: dict) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
 
     from fuzzytrack.analysis.surface.pipeline import check_gains
+    from fuzzytrack.reports.jsondoc import framed, json_text
     from fuzzytrack.reports.output import write_text
     from fuzzytrack.reports.plots.surface import plot_gain_check
 
@@ -295,8 +294,8 @@ def run(args: argparse.Namespace) -> int:
     _progress("plotting", start)
     files = {key: str(path) for key, path in plot_gain_check(check, out).items()}
     files["json"] = str(out / "check_gains.json")
-    document = to_jsonable(check.to_dict() | {"files": files})
-    text = json.dumps(document, indent=2, allow_nan=False)
+    document = framed("check-gains", check.to_dict(), files)
+    text = json_text(document)
     write_text(files["json"], text + "\n")
     _progress("done", start)
     print(text if args.json else verdict_text(document))

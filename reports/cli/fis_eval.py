@@ -289,7 +289,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         write_text(args.out, text)
     if args.json:
-        from fuzzytrack.reports.cli.common import json_document, json_text
+        from fuzzytrack.reports.jsondoc import json_document, json_text
 
         body = {
             "model": str(args.model),

@@ -94,7 +94,6 @@ def _config(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    import json
     import math
 
     from fuzzytrack.analysis.regions.pipeline import (
@@ -103,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
         find_region,
     )
     from fuzzytrack.analysis.regions.settings import RegionSettings
+    from fuzzytrack.reports.jsondoc import json_text
     from fuzzytrack.reports.output import claim_folder
     from fuzzytrack.reports.plots.region import write_region_files
 
@@ -119,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
     )
     document = write_region_files(analysis, Path(args.out))
     if args.json:
-        print(json.dumps(document, indent=2, allow_nan=False))
+        print(json_text(document))
         return 0
     region, paper, sim = document["region"], document["paper_claim"], document["simulation"]
     print(region["statement"])
@@ -135,6 +135,6 @@ def run(args: argparse.Namespace) -> int:
     if sim.get("checked") and not sim["violations"]:
         print("Simulation check: every statement held along the simulated runs.")
     print(f"done in {document['elapsed_seconds']:.1f} s; wrote:")
-    for f in document["files"]:
+    for f in document["files"].values():
         print(f"  {f}")
     return 0

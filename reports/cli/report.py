@@ -76,7 +76,7 @@ def check_sizes(config, quick: bool) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from fuzzytrack.controller.config import resolve_config
-    from fuzzytrack.reports.cli.common import json_document, json_text
+    from fuzzytrack.reports.jsondoc import json_document, json_text
     from fuzzytrack.reports.stability.builder import build_report
 
     config = resolve_config(args.config, args.fis)

@@ -203,10 +203,10 @@ def compare_markdown(rows: list[dict], caption: str) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate, write the figures, the comparison and the JSON document, print one of them."""
-    import json
 
     from fuzzytrack.analysis.simulation.pipeline import simulate
     from fuzzytrack.analysis.simulation.simulate import FASTER_TARGET
+    from fuzzytrack.reports.jsondoc import framed, json_text
     from fuzzytrack.reports.output import atomic_write, claim_folder, write_text
     from fuzzytrack.reports.plots import simulation as plots
 
@@ -276,17 +276,15 @@ def run(args: argparse.Namespace) -> int:
     table = compare_markdown(rows, caption)
     if len(result.controllers) > 1:
         files.append(write_text(out / f"{tag}_compare.md", table))
-    document = {
-        **result.to_dict(),
-        "files": [str(f) for f in files] + [str(out / f"{tag}.json")],
-    }
-    text = json.dumps(document, indent=2)
+    written = [*files, out / f"{tag}.json"]
+    document = framed("simulate", result.to_dict(), {Path(f).stem: f for f in written})
+    text = json_text(document)
     write_text(out / f"{tag}.json", text + "\n")
     if args.json:
         print(text)
     else:
         print(table)
         print(f"simulated in {result.elapsed_seconds:.1f} s; wrote:")
-        for f in document["files"]:
+        for f in document["files"].values():
             print(f"  {f}")
     return 0

@@ -101,7 +101,7 @@ def surface_document(config, surface, files: dict[str, str]) -> dict:
     """The JSON document of the command: grid, extremes, where no rule fired, files."""
     import numpy as np
     from fuzzytrack.analysis.surface.sector import centroid_denominator, output_range
-    from fuzzytrack.reports.cli.common import json_document
+    from fuzzytrack.reports.jsondoc import json_document
 
     body = {
         "config": config.source,
@@ -125,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
     from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
     from fuzzytrack.controller.config import resolve_config
-    from fuzzytrack.reports.cli.common import json_text
+    from fuzzytrack.reports.jsondoc import json_text
     from fuzzytrack.reports.output import atomic_write, write_text
     from fuzzytrack.reports.plots.figures import plain_text
     from fuzzytrack.reports.plots.surface import plot_surface_3d, plot_surface_map

@@ -71,7 +71,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from fuzzytrack.analysis.sweeps.pipeline import run_sweep
-    from fuzzytrack.reports.cli.common import json_document, json_text
+    from fuzzytrack.reports.jsondoc import json_document, json_text
     from fuzzytrack.reports.output import write_text
     from fuzzytrack.reports.plots.sweep import sweep_figures
 

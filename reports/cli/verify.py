@@ -20,7 +20,6 @@ statement; writes the same as a Markdown appendix with LaTeX of each side to
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import sys
 import textwrap
@@ -267,14 +266,14 @@ def render_markdown(check: DerivationCheck) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run the checks, print the table or the JSON document, write the Markdown file."""
     from fuzzytrack.proofs.check import verify_derivation
+    from fuzzytrack.reports.jsondoc import framed, json_text
     from fuzzytrack.reports.output import claim_folder, write_text
 
     out_dir = claim_folder(args.out, "verify-derivation")
     check = verify_derivation()
     target = write_text(out_dir / MARKDOWN_NAME, render_markdown(check))
     if args.json:
-        json.dump(check.to_dict(), sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        print(json_text(framed("verify-derivation", check.to_dict(), {"markdown": target})))
     else:
         sys.stdout.write(render_table(check))
     print(f"fuzzytrack verify-derivation: wrote {target}", file=sys.stderr)

@@ -9,13 +9,13 @@ region`` and the report alike.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from fuzzytrack.analysis.regions.pipeline import RegionAnalysis
+from fuzzytrack.reports.jsondoc import framed, json_text
 from fuzzytrack.reports.output import write_text
 from fuzzytrack.reports.plots.figures import save_figure
 from matplotlib.figure import Figure
@@ -98,7 +98,8 @@ def write_region_files(
     plots = time.perf_counter() - started
     document["timings"]["plots"] = plots
     document["elapsed_seconds"] = analysis.elapsed_seconds + plots
-    document["files"] = [str(f) for f in files] + [str(out / f"{analysis.tag}.json")]
-    text = json.dumps(document, indent=2, allow_nan=False)
+    written = [*files, out / f"{analysis.tag}.json"]
+    document = framed("region", document, {Path(f).stem: f for f in written})
+    text = json_text(document)
     write_text(out / f"{analysis.tag}.json", text + "\n")
     return document

@@ -21,7 +21,7 @@ from fuzzytrack.controller.jsonable import to_jsonable
 
 from fuzzytrack import __version__
 
-__all__ = ["FRAME", "json_document", "json_text"]
+__all__ = ["FRAME", "framed", "json_document", "json_text"]
 
 #: The keys every ``--json`` document starts with, in this order.
 FRAME = ("command", "version", "config_hash", "files")
@@ -83,3 +83,27 @@ def json_text(document: Mapping[str, Any]) -> str:
         The text, without a final newline.
     """
     return json.dumps(document, indent=2, allow_nan=False)
+
+
+def framed(
+    command: str, document: Mapping[str, Any], files: Mapping[str, str | Path] | None = None
+) -> dict[str, Any]:
+    """A result's document in the frame: its ``config_hash`` moved into the frame.
+
+    Parameters
+    ----------
+    command : str
+        The subcommand.
+    document : mapping
+        A result's ``to_dict()``; its own ``command``, ``config_hash`` and ``files``
+        keys, if any, are replaced by the frame's.
+    files : mapping of str to path, optional
+        Every file written, by a short name.
+
+    Returns
+    -------
+    dict
+        As :func:`json_document`.
+    """
+    body = {k: v for k, v in document.items() if k not in FRAME}
+    return json_document(command, body, config_hash=document.get("config_hash"), files=files)
