@@ -118,6 +118,7 @@ def xy_figure(result: Trajectories, labels: Sequence[str], title: str) -> Figure
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    fig.set_layout_engine("constrained")  # the legend outside the axes stays on the figure
     return fig
 
 
