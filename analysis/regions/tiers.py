@@ -67,6 +67,7 @@ from fuzzytrack.analysis.regions.worst_case import (
 from fuzzytrack.analysis.simulation.scenarios import start_from
 from fuzzytrack.analysis.simulation.simulate import simulate
 from fuzzytrack.analysis.simulation.targets import Circle, Stationary, sudden_turns
+from fuzzytrack.analysis.surface.pipeline import DEFAULT_LAMBDA as PAPER_LAMBDA
 from fuzzytrack.analysis.surface.sampling import Surface
 from fuzzytrack.analysis.surface.sector import node_cells
 from fuzzytrack.controller.errors import ConfigError
@@ -83,8 +84,6 @@ TIER_LABELS = {
 #: Grid (d [m], phi [rad]) and lambdas of :func:`noise_gain_curve`.
 NOISE_GRID = (0.05, math.radians(2.0))
 NOISE_LAMBDAS = tuple(float(x) for x in np.geomspace(0.05, 5.0, 13))
-#: lambda of the paper's V_L in the counterexample search (any lambda > 0 fails, see docs).
-PAPER_LAMBDA = 1.0
 
 
 def check_tier(tier: str) -> str:

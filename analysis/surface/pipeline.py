@@ -82,7 +82,8 @@ Array = NDArray[np.float64]
 
 #: Nodes ``(n_d, n_phi)`` of the default grid: 0.1 m by 1 deg on the paper's ranges.
 DEFAULT_GRID = (201, 361)
-#: Default weight lambda of both Lyapunov candidates.
+#: Default weight lambda of both Lyapunov candidates, the paper's V_L = phi^2/2 + lambda d
+#: and the corrected W (the paper leaves it open; any lambda > 0 gives V_L's counterexamples).
 DEFAULT_LAMBDA = 1.0
 #: Default bound of the flagged set ``k <= k_bound`` [1/s] (0: where (19) fails).
 DEFAULT_K_BOUND = 0.0

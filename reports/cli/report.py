@@ -57,12 +57,12 @@ def check_sizes(config, quick: bool) -> None:
     """
     from fuzzytrack.analysis.limits import check_robot_steps
     from fuzzytrack.analysis.regions.pipeline import check_region_sizes
-    from fuzzytrack.analysis.regions.settings import RegionSettings
     from fuzzytrack.analysis.simulation.baselines import CONTROLLERS
     from fuzzytrack.analysis.simulation.scenarios import SCENARIOS, build_scenario
-    from fuzzytrack.reports.stability.sections.simulation import STARTS
+    from fuzzytrack.reports.stability.settings import ReportSettings
 
-    starts, n = STARTS[quick], len(CONTROLLERS)
+    settings = ReportSettings.of(quick)
+    starts, n = settings.starts, len(CONTROLLERS)
     for name in SCENARIOS:
         check_robot_steps(
             starts * n,
@@ -71,7 +71,7 @@ def check_sizes(config, quick: bool) -> None:
             f"the report's {name} scenario ({starts} starts x {n} controllers)",
             "a larger tracking.T in --config",
         )
-    check_region_sizes(config, RegionSettings.of(quick))
+    check_region_sizes(config, settings.region)
 
 
 def run(args: argparse.Namespace) -> int:

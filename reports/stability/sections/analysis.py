@@ -11,7 +11,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, DEFAULT_LAMBDA, check_gains
+from fuzzytrack.analysis.surface.pipeline import check_gains
 from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
 from fuzzytrack.analysis.surface.sector import largest_boxes
 from fuzzytrack.controller.config import Config
@@ -19,11 +19,7 @@ from fuzzytrack.reports.plots.figures import plain_text
 from fuzzytrack.reports.plots.surface import plot_gain_check, plot_surface_3d, plot_surface_map
 from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
-
-#: Sampling grid (n_d, n_phi) of the surface analysis: (quick, full).
-GRID = {True: (101, 181), False: DEFAULT_GRID}
-#: Lyapunov weight lambda of both candidates.
-LAMBDA = DEFAULT_LAMBDA
+from fuzzytrack.reports.stability.settings import ReportSettings
 
 
 def _deg(rad: float) -> str:
@@ -50,7 +46,8 @@ def prepare_surface(ctx: ReportContext) -> None:
 
 def surface_analysis(config: Config, quick: bool, figures: Path) -> dict[str, Any]:
     """The document of ``fuzzytrack check-gains`` on the report's grid, and the surface plots."""
-    check = check_gains(config, grid=GRID[quick], lam=LAMBDA)
+    settings = ReportSettings.of(quick)
+    check = check_gains(config, grid=settings.gains_grid, lam=settings.lam)
     plot_gain_check(check, figures)
     doc = check.to_dict()
     surface = sample_surface(config.controller, *default_grid(config.controller, 61, 121))
@@ -73,7 +70,7 @@ def surface_analysis(config: Config, quick: bool, figures: Path) -> dict[str, An
 def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """The surface section: Omega_F, k(d, phi), k <= 0, epsilon, Lemma 1."""
     doc = collect(ctx, "surface")
-    grid = GRID[ctx.quick]
+    grid = ReportSettings.of(ctx.quick).gains_grid
     fit, lemma = doc["fit"], doc["lemma1"]
     positive = doc["k_positive_everywhere"]
     verdict = (

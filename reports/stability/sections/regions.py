@@ -13,12 +13,13 @@ from pathlib import Path
 from typing import Any
 
 from fuzzytrack.analysis.regions.pipeline import find_region
-from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.controller.config import Config
 from fuzzytrack.reports.cli.region import say
+from fuzzytrack.reports.jsondoc import FRAME
 from fuzzytrack.reports.plots.region import write_region_files
 from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
+from fuzzytrack.reports.stability.settings import ReportSettings
 
 __all__ = ["TIMING_KEYS", "build", "prepare", "region_analysis", "region_predictions"]
 
@@ -41,10 +42,13 @@ def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> di
     dict
         The document without its timings, ``files`` as bare file names.
     """
-    settings = RegionSettings.of(quick, seed=seed)
+    settings = ReportSettings.of(quick, seed).region
     analysis = find_region(config, settings, tier=settings.report_tier, progress=say)
-    document = _without_timings(write_region_files(analysis, figures, all_figures=not quick))
-    document["files"] = [Path(f).name for f in document["files"]]
+    written = write_region_files(analysis, figures, all_figures=not quick)
+    document = _without_timings({k: v for k, v in written.items() if k not in FRAME})
+    document["files"] = [Path(f).name for f in written["files"].values()]
+    if written["config_hash"] is not None:
+        document["config_hash"] = written["config_hash"]
     return document
 
 

@@ -26,13 +26,7 @@ from fuzzytrack.reports.plots import simulation as plots
 from fuzzytrack.reports.plots.figures import save_figure
 from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
-
-#: Starts per scenario: the four named ones, plus random ones in the full report.
-STARTS = {True: 4, False: 12}
-#: Scenarios plotted in the quick report (every scenario in the full report).
-QUICK_PLOTTED = ("circle",)
-#: Noise fractions of the robustness study (quick, full).
-NOISE_LEVELS = {True: (0.0, 0.25, 0.5), False: (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)}
+from fuzzytrack.reports.stability.settings import ReportSettings
 
 
 def _table_rows(rows: list[dict], scenario: str) -> list[tuple[str, ...]]:
@@ -69,7 +63,7 @@ def _engine_note(engine: dict[str, Any]) -> Paragraph:
 def _simulate(
     config: Config, name: str, quick: bool, seed: int, controllers: dict, noise: float = 0.0
 ) -> SimulationResult:
-    """One scenario with the three controllers, from :data:`STARTS` (exact engine unless
+    """One scenario with the three controllers, from ``ReportSettings.starts`` (exact engine unless
     ``quick``).
 
     Failed conditions of Theorem 1 (``nu_T >= nu_R``, which ``fuzzytrack report`` prints
@@ -79,7 +73,7 @@ def _simulate(
         config,
         name,
         controllers=CONTROLLERS,
-        starts=STARTS[quick],
+        starts=ReportSettings.of(quick).starts,
         seed=seed,
         noise=noise,
         lookup=quick,
@@ -127,7 +121,8 @@ def simulation_section(
             "aggregates": result.aggregates,
             "runs": {c: records(m) for c, m in result.metrics.items()},
         }
-        if quick and name not in QUICK_PLOTTED:
+        plotted = ReportSettings.of(quick).plotted
+        if plotted is not None and name not in plotted:
             continue
         fuzzy = result.trajectories["fuzzy"]
         xy = f"sim_{name}_xy.png"
@@ -202,7 +197,7 @@ def noise_section(
     """The spiral with noise of growing amplitude, fuzzy against the baselines."""
     params = config.params
     controllers, engine = controllers_for(config, quick)
-    levels = NOISE_LEVELS[quick]
+    levels = ReportSettings.of(quick).noise_levels
     results: dict[str, dict[str, Any]] = {c: {} for c in controllers}
     for level in levels:
         last = _simulate(config, "spiral", quick, seed, controllers, level)

@@ -1,0 +1,104 @@
+"""The stability report's settings, quick and full, in one place."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from fuzzytrack.analysis.regions.settings import RegionSettings
+from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, DEFAULT_LAMBDA
+
+__all__ = ["ReportSettings"]
+
+
+@dataclass(frozen=True)
+class ReportSettings:
+    """How finely the report looks: ``ReportSettings.quick()`` or ``ReportSettings.full()``.
+
+    Attributes
+    ----------
+    name : {"quick", "full"}
+        Which of the two.
+    gains_grid : tuple of int
+        Nodes ``(n_d, n_phi)`` of the surface and gain analysis.
+    lam : float
+        Weight lambda of both Lyapunov candidates in the gain analysis [1/m^2].
+    starts : int
+        Starts per simulated scenario: the four named ones, plus random ones.
+    plotted : tuple of str or None
+        Scenarios whose figures the report shows; None: every scenario.
+    noise_levels : tuple of float
+        Noise fractions of the robustness study.
+    region : RegionSettings
+        The region analysis (its tier for the report: ``region.report_tier``).
+    """
+
+    name: str
+    gains_grid: tuple[int, int]
+    lam: float
+    starts: int
+    plotted: tuple[str, ...] | None
+    noise_levels: tuple[float, ...]
+    region: RegionSettings
+
+    @classmethod
+    def full(cls, seed: int = 0) -> ReportSettings:
+        """The full report: the command's grid, 12 starts, six noise levels, certified regions.
+
+        Parameters
+        ----------
+        seed : int
+            Seed of the region analysis' random choices.
+
+        Returns
+        -------
+        ReportSettings
+        """
+        return cls(
+            "full",
+            DEFAULT_GRID,
+            DEFAULT_LAMBDA,
+            12,
+            None,
+            (0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
+            RegionSettings.full(seed=seed),
+        )
+
+    @classmethod
+    def quick(cls, seed: int = 0) -> ReportSettings:
+        """A fast look: a coarser grid, the four named starts, three noise levels.
+
+        Parameters
+        ----------
+        seed : int
+            Seed of the region analysis' random choices.
+
+        Returns
+        -------
+        ReportSettings
+        """
+        return cls(
+            "quick",
+            (101, 181),
+            DEFAULT_LAMBDA,
+            4,
+            ("circle",),
+            (0.0, 0.25, 0.5),
+            RegionSettings.quick(seed=seed),
+        )
+
+    @classmethod
+    def of(cls, quick: bool, seed: int = 0) -> ReportSettings:
+        """:meth:`quick` or :meth:`full`.
+
+        Parameters
+        ----------
+        quick : bool
+            Which of the two.
+        seed : int
+            Seed of the region analysis' random choices.
+
+        Returns
+        -------
+        ReportSettings
+        """
+        return cls.quick(seed) if quick else cls.full(seed)
