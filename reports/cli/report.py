@@ -42,45 +42,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def check_sizes(config, quick: bool) -> None:
-    """Refuse a configuration whose report would be over the limits of
-    :mod:`fuzzytrack.analysis.limits`.
-
-    Checked before the first step: the scenario simulations (every start with the
-    three controllers) and the region analysis
-    (:func:`fuzzytrack.analysis.regions.pipeline.check_region_sizes`).
-
-    Raises
-    ------
-    ConfigError
-        Naming the configuration keys, the size and the limit.
-    """
-    from fuzzytrack.analysis.limits import check_robot_steps
-    from fuzzytrack.analysis.regions.pipeline import check_region_sizes
-    from fuzzytrack.analysis.simulation.baselines import CONTROLLERS
-    from fuzzytrack.analysis.simulation.scenarios import SCENARIOS, build_scenario
-    from fuzzytrack.reports.stability.settings import ReportSettings
-
-    settings = ReportSettings.of(quick)
-    starts, n = settings.starts, len(CONTROLLERS)
-    for name in SCENARIOS:
-        check_robot_steps(
-            starts * n,
-            build_scenario(name, config.params, 1).duration,
-            config.params.T,
-            f"the report's {name} scenario ({starts} starts x {n} controllers)",
-            "a larger tracking.T in --config",
-        )
-    check_region_sizes(config, settings.region)
-
-
 def run(args: argparse.Namespace) -> int:
     from fuzzytrack.controller.config import resolve_config
     from fuzzytrack.reports.jsondoc import json_document, json_text
     from fuzzytrack.reports.stability.builder import build_report
 
     config = resolve_config(args.config, args.fis)
-    check_sizes(config, args.quick)
     warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)
     if warning:
         print(f"fuzzytrack report: {warning}", file=sys.stderr)

@@ -241,8 +241,10 @@ def build_report(
     if config is None:
         config = default_config()
     if steps is None:
+        from fuzzytrack.reports.stability.settings import ReportSettings, check_sizes
         from fuzzytrack.reports.stability.steps import report_steps
 
+        check_sizes(config, ReportSettings.of(quick, seed))
         steps = report_steps()
     out = Path(out)
     target = output.whole_folder_target(out)

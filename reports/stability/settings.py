@@ -6,8 +6,9 @@ from dataclasses import dataclass
 
 from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, DEFAULT_LAMBDA
+from fuzzytrack.controller.config import Config
 
-__all__ = ["ReportSettings"]
+__all__ = ["ReportSettings", "check_sizes"]
 
 
 @dataclass(frozen=True)
@@ -102,3 +103,40 @@ class ReportSettings:
         ReportSettings
         """
         return cls.quick(seed) if quick else cls.full(seed)
+
+
+def check_sizes(config: Config, settings: ReportSettings) -> None:
+    """Refuse a configuration whose report would be over the limits of
+    :mod:`fuzzytrack.analysis.limits`.
+
+    Checked before the first step: the scenario simulations (every start with the
+    three controllers) and the region analysis
+    (:func:`fuzzytrack.analysis.regions.pipeline.check_region_sizes`).
+
+    Parameters
+    ----------
+    config : Config
+        The system to report on.
+    settings : ReportSettings
+        The report's settings.
+
+    Raises
+    ------
+    ConfigError
+        Naming the configuration keys, the size and the limit.
+    """
+    from fuzzytrack.analysis.limits import check_robot_steps
+    from fuzzytrack.analysis.regions.pipeline import check_region_sizes
+    from fuzzytrack.analysis.simulation.baselines import CONTROLLERS
+    from fuzzytrack.analysis.simulation.scenarios import SCENARIOS, build_scenario
+
+    starts, n = settings.starts, len(CONTROLLERS)
+    for name in SCENARIOS:
+        check_robot_steps(
+            starts * n,
+            build_scenario(name, config.params, 1).duration,
+            config.params.T,
+            f"the report's {name} scenario ({starts} starts x {n} controllers)",
+            "a larger tracking.T in --config",
+        )
+    check_region_sizes(config, settings.region)
