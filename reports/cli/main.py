@@ -26,8 +26,7 @@ import sys
 
 from fuzzytrack.controller.errors import FuzzyTrackError
 from fuzzytrack.controller.lifetime import Terminated, signals_as_exceptions
-
-from fuzzytrack import __version__
+from fuzzytrack.controller.outfiles import version
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMAND_MODULES = (
@@ -49,7 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="fuzzytrack",
         description="Stability analysis of Mamdani fuzzy tracking controllers.",
     )
-    parser.add_argument("--version", action="version", version=f"fuzzytrack {__version__}")
+    parser.add_argument("--version", action="version", version=f"fuzzytrack {version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(sub)
