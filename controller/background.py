@@ -23,6 +23,10 @@ from typing import Any
 
 from fuzzytrack.controller.lifetime import bind_to_parent
 
+__all__ = [
+    "Background",
+]
+
 #: The children of this process still running, in the order they were started.
 _running: list[Background] = []
 

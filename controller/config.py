@@ -46,6 +46,19 @@ from fuzzytrack.controller.textfile import excerpt, label, names, read_limited, 
 from fuzzytrack.controller.tracking import ANGLE_UNITS, TrackingController, TrackingParams
 from fuzzytrack.controller.variable import Term, Variable
 
+__all__ = [
+    "DEFAULT_CONFIG",
+    "Config",
+    "default_config",
+    "file_name",
+    "load_config",
+    "load_fis_config",
+    "parse_config",
+    "parse_toml",
+    "read_toml",
+    "resolve_config",
+]
+
 DEFAULT_CONFIG = "default.toml"
 #: Largest TOML file read (configuration or sweep specification) [bytes].
 MAX_TOML_BYTES = 2_000_000

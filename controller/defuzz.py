@@ -31,6 +31,27 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+__all__ = [
+    "DEFUZZIFIERS",
+    "Defuzzifier",
+    "Segments",
+    "bisector_exact",
+    "bisector_fuzzylite",
+    "bisector_sampled",
+    "centroid_exact",
+    "centroid_fuzzylite",
+    "centroid_sampled",
+    "lom_exact",
+    "lom_fuzzylite",
+    "lom_sampled",
+    "mom_exact",
+    "mom_fuzzylite",
+    "mom_sampled",
+    "som_exact",
+    "som_fuzzylite",
+    "som_sampled",
+]
+
 Array = NDArray[np.float64]
 
 #: Relative tolerance for "equal to the maximum" in mom/som/lom.

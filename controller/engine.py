@@ -87,6 +87,14 @@ from fuzzytrack.controller.rules import Rule, check_rules, rule_matrices
 from fuzzytrack.controller.variable import Variable
 from numpy.typing import ArrayLike, NDArray
 
+__all__ = [
+    "DEFAULT_QUADRATURE_POINTS",
+    "FUZZYLITE_EPSILON",
+    "MAX_RESOLUTION",
+    "Inference",
+    "Mamdani",
+]
+
 Array = NDArray[np.float64]
 
 OUT_OF_RANGE_POLICIES = ("clip", "extrapolate", "error")

@@ -8,6 +8,14 @@ without a traceback.
 
 from __future__ import annotations
 
+__all__ = [
+    "ConfigError",
+    "FisError",
+    "FuzzyTrackError",
+    "InputError",
+    "OutputError",
+]
+
 
 class FuzzyTrackError(Exception):
     """Base class of all errors fuzzytrack raises on purpose."""

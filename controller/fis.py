@@ -44,6 +44,14 @@ from fuzzytrack.controller.rules import Rule
 from fuzzytrack.controller.textfile import excerpt, names, read_limited
 from fuzzytrack.controller.variable import Term, Variable
 
+__all__ = [
+    "METHOD_CHOICES",
+    "format_fis",
+    "parse_fis",
+    "read_fis",
+    "write_fis",
+]
+
 _WORD = re.compile(r"\w+")
 _MF = re.compile(r"'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[([^\]]*)\]")
 _RULE_ENTRIES = re.compile(r"[-\d.\s]+")

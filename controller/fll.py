@@ -78,6 +78,16 @@ from fuzzytrack.controller.errors import FisError
 from fuzzytrack.controller.variable import Term, Variable
 from numpy.typing import ArrayLike, NDArray
 
+__all__ = [
+    "FLL_TERMS",
+    "fll_rule",
+    "fll_term",
+    "format_fld",
+    "format_fll",
+    "parse_fld",
+    "write_fll",
+]
+
 #: FuzzyLite term and, for each of its parameters, the index of the MATLAB parameter.
 FLL_TERMS: dict[str, tuple[str, tuple[int, ...]]] = {
     "trimf": ("Triangle", (0, 1, 2)),

@@ -30,6 +30,14 @@ from contextlib import contextmanager
 from functools import partial
 from typing import Any
 
+__all__ = [
+    "Terminated",
+    "bind_to_parent",
+    "interrupts_held",
+    "run_bound",
+    "signals_as_exceptions",
+]
+
 #: ``prctl`` option: the signal the kernel sends this process when its parent dies.
 PR_SET_PDEATHSIG = 1
 #: Signals that end the command cleanly, by raising :class:`Terminated`.

@@ -22,6 +22,23 @@ import numpy as np
 from fuzzytrack.controller.errors import FisError
 from numpy.typing import ArrayLike, NDArray
 
+__all__ = [
+    "SHAPES",
+    "Shape",
+    "dsigmf",
+    "gauss2mf",
+    "gaussmf",
+    "gbellmf",
+    "pimf",
+    "psigmf",
+    "sigmf",
+    "smf",
+    "trapmf",
+    "trimf",
+    "validate_shape",
+    "zmf",
+]
+
 FloatArray = NDArray[np.float64]
 
 

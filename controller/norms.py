@@ -23,6 +23,17 @@ import numpy as np
 from fuzzytrack.controller.errors import FisError
 from numpy.typing import NDArray
 
+__all__ = [
+    "AGG_METHODS",
+    "AND_METHODS",
+    "IMP_METHODS",
+    "OR_METHODS",
+    "SNORMS",
+    "TNORMS",
+    "Norm",
+    "lookup",
+]
+
 Array = NDArray[np.float64]
 
 

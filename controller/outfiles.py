@@ -45,6 +45,24 @@ from typing import IO
 from fuzzytrack.controller.errors import OutputError
 from fuzzytrack.controller.textfile import label
 
+__all__ = [
+    "BOOKKEEPING",
+    "MANIFEST",
+    "Manifest",
+    "atomic_write",
+    "claim_file",
+    "claim_folder",
+    "lock_folder",
+    "make_folder",
+    "open_append",
+    "os_error",
+    "read_manifest",
+    "shown",
+    "version",
+    "write_manifest",
+    "write_text",
+]
+
 #: Name of the manifest in every folder fuzzytrack writes to.
 MANIFEST = ".fuzzytrack.json"
 #: Name of the lock file a command holds while it writes a folder (:func:`lock_folder`).

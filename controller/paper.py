@@ -14,6 +14,14 @@ from collections.abc import Sequence
 from fuzzytrack.controller.rules import Rule, rule_from_names
 from fuzzytrack.controller.variable import Variable
 
+__all__ = [
+    "MIRROR_ANGLE",
+    "MIRROR_STEERING",
+    "TABLE_1",
+    "paper_rules",
+    "paper_table",
+]
+
 #: Table 1 as printed: (distance, target angle (LOS), steering output).
 TABLE_1: tuple[tuple[str, str, str], ...] = (
     # distance  angle  steering

@@ -17,6 +17,13 @@ from fuzzytrack.controller.errors import FisError
 from fuzzytrack.controller.textfile import excerpt
 from fuzzytrack.controller.variable import Variable
 
+__all__ = [
+    "Rule",
+    "check_rules",
+    "rule_from_names",
+    "rule_matrices",
+]
+
 
 @dataclass(frozen=True)
 class Rule:

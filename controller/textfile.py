@@ -17,6 +17,14 @@ from pathlib import Path
 
 from fuzzytrack.controller.errors import FuzzyTrackError
 
+__all__ = [
+    "excerpt",
+    "label",
+    "names",
+    "read_limited",
+    "suggest",
+]
+
 #: Characters of a user's text that an error message quotes.
 EXCERPT = 60
 #: No "did you mean" hint for a key or a list of candidates longer than this.

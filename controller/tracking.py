@@ -26,6 +26,20 @@ import numpy as np
 from fuzzytrack.controller.engine import Mamdani
 from numpy.typing import ArrayLike, NDArray
 
+__all__ = [
+    "ANGLE_UNITS",
+    "TrackingController",
+    "TrackingParams",
+    "apply_wheel_limit",
+    "body_speeds",
+    "broadcast_pair",
+    "peak_wheel_speed",
+    "sat",
+    "saturate_wheels",
+    "velocity_rule",
+    "wheel_speeds",
+]
+
 Array = NDArray[np.float64]
 
 ANGLE_UNITS = ("deg", "rad")

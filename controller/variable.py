@@ -16,6 +16,11 @@ from fuzzytrack.controller.membership import SHAPES, validate_shape
 from fuzzytrack.controller.textfile import excerpt, names
 from numpy.typing import ArrayLike, NDArray
 
+__all__ = [
+    "Term",
+    "Variable",
+]
+
 
 @dataclass(frozen=True)
 class Term:

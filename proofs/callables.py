@@ -62,6 +62,28 @@ from fuzzytrack.proofs.symbols import (
 )
 from numpy.typing import ArrayLike, NDArray
 
+__all__ = [
+    "CASADI_NAMES",
+    "build_all",
+    "casadi_function",
+    "corrected_distance_band",
+    "corrected_k_required",
+    "corrected_levels",
+    "corrected_lyapunov",
+    "corrected_vdot",
+    "corrected_vdot_worst",
+    "d_dot",
+    "los_disturbances",
+    "paper_kmin",
+    "paper_lyapunov",
+    "paper_vdot",
+    "paper_vdot_bound",
+    "paper_vdot_printed",
+    "phi_dot",
+    "to_casadi",
+    "velocity_rule",
+]
+
 Array = NDArray[np.float64]
 
 _phi_max = sp.Symbol("phi_max", positive=True)  #: range of |phi| in paper_kmin

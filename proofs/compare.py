@@ -36,6 +36,14 @@ from fuzzytrack.proofs.symbols import (
     to_text,
 )
 
+__all__ = [
+    "Comparison",
+    "at",
+    "compare",
+    "format_point",
+    "sample",
+]
+
 #: Sampling ranges ``(low, high)`` of the symbols that need one; any other real
 #: symbol is drawn from (-2, 2) and any other positive one from (1/10, 3).
 DOMAIN: dict[sp.Symbol, tuple[Fraction, Fraction]] = {

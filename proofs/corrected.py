@@ -45,6 +45,22 @@ from fuzzytrack.proofs.symbols import (
     w_t,
 )
 
+__all__ = [
+    "DISTURBANCE_MODELS",
+    "DistanceBand",
+    "Statement",
+    "distance_band",
+    "k_required",
+    "level_max",
+    "level_min",
+    "lyapunov",
+    "obstruction",
+    "statement",
+    "velocity_rule",
+    "wdot",
+    "wdot_worst",
+]
+
 DISTURBANCE_MODELS = ("box", "disc")
 
 

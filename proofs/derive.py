@@ -63,6 +63,26 @@ from fuzzytrack.proofs.symbols import (
     y_T,
 )
 
+__all__ = [
+    "CartesianRates",
+    "EulerStep",
+    "PolarRates",
+    "WheelKinematics",
+    "bearing",
+    "cartesian_rates",
+    "disturbance_norm",
+    "euler_step",
+    "lateral_disturbance_bound",
+    "left_side_phi",
+    "lie_bracket_determinant",
+    "los_components",
+    "los_velocity",
+    "nonholonomic_constraint",
+    "polar_rates",
+    "unicycle",
+    "wheel_kinematics",
+]
+
 
 @dataclass(frozen=True)
 class WheelKinematics:

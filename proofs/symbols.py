@@ -24,6 +24,38 @@ import sympy as sp
 from sympy.printing.latex import LatexPrinter
 from sympy.printing.str import StrPrinter
 
+__all__ = [
+    "V_L",
+    "Omega",
+    "Omega_F",
+    "Omega_T",
+    "Omega_max",
+    "T",
+    "V",
+    "Vdot_L",
+    "b",
+    "beta",
+    "d",
+    "d_s",
+    "ell",
+    "k",
+    "k_min",
+    "lam",
+    "nu",
+    "nu_R",
+    "nu_T",
+    "nuhat_T",
+    "phi",
+    "psi",
+    "r_w",
+    "t",
+    "theta_T",
+    "to_latex",
+    "to_text",
+    "w_r",
+    "w_t",
+]
+
 # --- time ---------------------------------------------------------------------------
 t = sp.Symbol("t", real=True)  #: time [s]
 T = sp.Symbol("T", positive=True)  #: sampling period of (20) [s]

@@ -53,6 +53,22 @@ from fuzzytrack.proofs.symbols import (
     w_t,
 )
 
+__all__ = [
+    "Finding",
+    "bound_printed",
+    "conclusion",
+    "final_bound_counterexample",
+    "hypotheses",
+    "kmin_paper",
+    "lyapunov_paper",
+    "pursuit_sign",
+    "rest_point_with_velocity_rule",
+    "steps",
+    "vdot_from_printed_18_19",
+    "vdot_paper_true",
+    "vdot_printed",
+]
+
 #: Linguistic sides of Table 1's sets: +1 for the robot's left, -1 for its right.
 ANGLE_SET_SIDE = {"rb": -1, "r": -1, "rf": -1, "f": 0, "lf": 1, "l": 1, "lb": 1}
 STEERING_SET_SIDE = {"vr": -1, "r": -1, "z": 0, "l": 1, "vl": 1}

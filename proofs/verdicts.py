@@ -70,6 +70,13 @@ from fuzzytrack.proofs.symbols import (
 )
 from fuzzytrack.proofs.theorem1 import pursuit_sign
 
+__all__ = [
+    "VERDICTS",
+    "Verdict",
+    "equations",
+    "relations",
+]
+
 VERDICTS = ("holds", "fails", "convention", "undecided")
 
 
