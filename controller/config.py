@@ -298,7 +298,27 @@ def _method(table: dict[str, Any], key: str, path: str) -> str:
 
 
 def file_name(value: Any, where: str, path: str) -> str:
-    """A file path given in a TOML file: a string of one line, at most :data:`MAX_PATH_CHARS`."""
+    """A file path given in a TOML file: a string of one line, at most :data:`MAX_PATH_CHARS`.
+
+    Parameters
+    ----------
+    value : object
+        The value read from the file.
+    where : str
+        The key it was read from, for the error message.
+    path : str
+        Name of the TOML file, for the error message.
+
+    Returns
+    -------
+    str
+        ``value``, checked.
+
+    Raises
+    ------
+    ConfigError
+        If ``value`` is not a non-empty printable string of at most :data:`MAX_PATH_CHARS`.
+    """
     if not (isinstance(value, str) and value and value.isprintable()):
         raise ConfigError(f"{path}: {where} must be a file path on one line, got {_shown(value)}")
     if len(value) > MAX_PATH_CHARS:
@@ -318,7 +338,22 @@ def _two_input_fis(fis: Mamdani, path: str) -> Mamdani:
 
 
 def parse_config(data: dict[str, Any], path: str, base_dir: Path | None = None) -> Config:
-    """Build a :class:`Config` from parsed TOML ``data`` (``path`` names it in errors)."""
+    """Build a :class:`Config` from parsed TOML ``data`` (``path`` names it in errors).
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document.
+    path : str
+        Name of the document, for error messages.
+    base_dir : Path, optional
+        Folder that relative file names in ``data`` are read from (the current folder if None).
+
+    Returns
+    -------
+    Config
+        The configuration.
+    """
     _check_keys(data, ("tracking", "robot", "fuzzy"), "", path)
     tracking = _table(data, "tracking", "", path)
     robot = _table(data, "robot", "", path)
@@ -397,6 +432,18 @@ def _check_key_parts(text: str, path: str) -> None:
 def parse_toml(text: str, path: str) -> dict[str, Any]:
     """Parse TOML ``text`` (``path`` names it in errors).
 
+    Parameters
+    ----------
+    text : str
+        The TOML text.
+    path : str
+        Name of the document, for error messages.
+
+    Returns
+    -------
+    dict
+        The parsed document.
+
     Raises
     ------
     ConfigError
@@ -426,6 +473,16 @@ def parse_toml(text: str, path: str) -> dict[str, Any]:
 def read_toml(path: str | Path) -> dict[str, Any]:
     """Read and parse a TOML file: UTF-8, at most :data:`MAX_TOML_BYTES` bytes.
 
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file.
+
+    Returns
+    -------
+    dict
+        The parsed document.
+
     Raises
     ------
     ConfigError
@@ -446,7 +503,13 @@ def read_toml(path: str | Path) -> dict[str, Any]:
 
 
 def default_config() -> Config:
-    """The shipped default: the paper's controller (``controller/default.toml``)."""
+    """The shipped default: the paper's controller (``controller/default.toml``).
+
+    Returns
+    -------
+    Config
+        The configuration of ``controller/default.toml``.
+    """
     text = (
         resources.files("fuzzytrack.controller")
         .joinpath(DEFAULT_CONFIG)
@@ -456,7 +519,18 @@ def default_config() -> Config:
 
 
 def load_config(path: str | Path) -> Config:
-    """Load a user's TOML configuration (same layout as the shipped default)."""
+    """Load a user's TOML configuration (same layout as the shipped default).
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file; relative file names in it are read from its folder.
+
+    Returns
+    -------
+    Config
+        The configuration.
+    """
     p = Path(path)
     return parse_config(read_toml(p), str(p), p.parent)
 
@@ -466,6 +540,18 @@ def load_fis_config(fis_path: str | Path, base: Config | None = None) -> Config:
 
     The ``.fis`` inputs are taken as (distance [m], angle [deg]) and its output as a
     steering correction [deg], as in the paper.
+
+    Parameters
+    ----------
+    fis_path : str or Path
+        The MATLAB ``.fis`` file: two inputs (distance [m], angle) and one output (steering).
+    base : Config, optional
+        The configuration whose tracking law is kept; the shipped default if None.
+
+    Returns
+    -------
+    Config
+        ``base`` with the fuzzy system of ``fis_path``.
     """
     base = base or default_config()
     fis = _two_input_fis(read_fis(fis_path), str(fis_path))
@@ -474,7 +560,20 @@ def load_fis_config(fis_path: str | Path, base: Config | None = None) -> Config:
 
 
 def resolve_config(config: str | None = None, fis: str | None = None) -> Config:
-    """The configuration a command was asked for: ``--config FILE``, ``--fis FILE`` or default."""
+    """The configuration a command was asked for: ``--config FILE``, ``--fis FILE`` or default.
+
+    Parameters
+    ----------
+    config : str, optional
+        A TOML configuration file (``--config``).
+    fis : str, optional
+        A two-input ``.fis`` file (``--fis``), with the default tracking law.
+
+    Returns
+    -------
+    Config
+        The configuration of ``config``, else of ``fis``, else the shipped default.
+    """
     if config and fis:
         raise ConfigError("give --config or --fis, not both")
     if config:

@@ -66,6 +66,17 @@ class Segments:
     ``f(x) = fm[n, k] + s[n, k] * (x - xm[n, k])`` for ``|x - xm| < w / 2``.
     The midpoint form makes every formula below mirror-symmetric in floating
     point: a mirrored aggregate gives the exactly negated centroid.
+
+    Attributes
+    ----------
+    xm : ndarray, shape (N, M)
+        Midpoint of each segment (output units).
+    w : ndarray, shape (N, M)
+        Width of each segment (output units).
+    fm : ndarray, shape (N, M)
+        Value of the aggregate at the midpoint (a grade in [0, 1]).
+    s : ndarray, shape (N, M)
+        Slope of the aggregate on the segment [1 / output unit].
     """
 
     xm: Array
@@ -125,6 +136,18 @@ def centroid_exact(seg: Segments) -> tuple[Array, Array]:
     """Centroid ``int x f dx / int f dx``, closed form per linear segment.
 
     On a segment, ``int f = w fm`` and ``int x f = xm w fm + s w^3 / 12``.
+
+    Parameters
+    ----------
+    seg : Segments
+        The aggregates, ``(N, M)`` segments each.
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Area under each aggregate; 0 where nothing fired.
     """
     area_k = seg.areas()
     moment_k = seg.xm * area_k + seg.s * seg.w**3 / 12.0
@@ -135,7 +158,20 @@ def centroid_exact(seg: Segments) -> tuple[Array, Array]:
 
 
 def bisector_exact(seg: Segments) -> tuple[Array, Array]:
-    """The abscissa that splits the area in two equal halves (solved per segment)."""
+    """The abscissa that splits the area in two equal halves (solved per segment).
+
+    Parameters
+    ----------
+    seg : Segments
+        The aggregates, ``(N, M)`` segments each.
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Area under each aggregate; 0 where nothing fired.
+    """
     area_k = seg.areas()
     cum = np.cumsum(area_k, axis=-1)
     area = cum[:, -1]
@@ -170,19 +206,58 @@ def _maxima_exact(seg: Segments) -> tuple[Array, Array, Array]:
 
 
 def som_exact(seg: Segments) -> tuple[Array, Array]:
-    """Smallest abscissa at which the aggregate reaches its maximum."""
+    """Smallest abscissa at which the aggregate reaches its maximum.
+
+    Parameters
+    ----------
+    seg : Segments
+        The aggregates, ``(N, M)`` segments each.
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Area under each aggregate; 0 where nothing fired.
+    """
     small, _, area = _maxima_exact(seg)
     return small, area
 
 
 def lom_exact(seg: Segments) -> tuple[Array, Array]:
-    """Largest abscissa at which the aggregate reaches its maximum."""
+    """Largest abscissa at which the aggregate reaches its maximum.
+
+    Parameters
+    ----------
+    seg : Segments
+        The aggregates, ``(N, M)`` segments each.
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Area under each aggregate; 0 where nothing fired.
+    """
     _, large, area = _maxima_exact(seg)
     return large, area
 
 
 def mom_exact(seg: Segments) -> tuple[Array, Array]:
-    """Midpoint of the smallest and largest maximisers (not FuzzyLite's first plateau)."""
+    """Midpoint of the smallest and largest maximisers (not FuzzyLite's first plateau).
+
+    Parameters
+    ----------
+    seg : Segments
+        The aggregates, ``(N, M)`` segments each.
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Area under each aggregate; 0 where nothing fired.
+    """
     small, large, area = _maxima_exact(seg)
     return (small + large) / 2.0, area
 
@@ -191,7 +266,22 @@ def mom_exact(seg: Segments) -> tuple[Array, Array]:
 
 
 def centroid_sampled(x: Array, y: Array) -> tuple[Array, Array]:
-    """Centroid on midpoint samples: ``sum(y x) / sum(y)``, summed left to right."""
+    """Centroid on midpoint samples: ``sum(y x) / sum(y)``, summed left to right.
+
+    Parameters
+    ----------
+    x : ndarray, shape (R,)
+        Midpoints of the uniform grid of the output universe.
+    y : ndarray, shape (N, R)
+        The aggregates at ``x``.
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Sum of the samples; 0 where nothing fired.
+    """
     area = _total(y)
     with np.errstate(invalid="ignore", divide="ignore"):
         value = _total(y * x) / area
@@ -199,7 +289,22 @@ def centroid_sampled(x: Array, y: Array) -> tuple[Array, Array]:
 
 
 def bisector_sampled(x: Array, y: Array) -> tuple[Array, Array]:
-    """Bisector on midpoint samples: the first sample where the running area reaches half."""
+    """Bisector on midpoint samples: the first sample where the running area reaches half.
+
+    Parameters
+    ----------
+    x : ndarray, shape (R,)
+        Midpoints of the uniform grid of the output universe.
+    y : ndarray, shape (N, R)
+        The aggregates at ``x``.
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Sum of the samples; 0 where nothing fired.
+    """
     cum = np.cumsum(y, axis=-1)
     area = cum[:, -1]
     k = np.minimum((cum < (area / 2.0)[:, None]).sum(axis=-1), y.shape[1] - 1)
@@ -215,19 +320,64 @@ def _maxima_sampled(x: Array, y: Array) -> tuple[Array, Array, Array]:
 
 
 def som_sampled(x: Array, y: Array) -> tuple[Array, Array]:
-    """Smallest sample at which the aggregate reaches its maximum."""
+    """Smallest sample at which the aggregate reaches its maximum.
+
+    Parameters
+    ----------
+    x : ndarray, shape (R,)
+        Midpoints of the uniform grid of the output universe.
+    y : ndarray, shape (N, R)
+        The aggregates at ``x``.
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Sum of the samples; 0 where nothing fired.
+    """
     small, _, area = _maxima_sampled(x, y)
     return small, area
 
 
 def lom_sampled(x: Array, y: Array) -> tuple[Array, Array]:
-    """Largest sample at which the aggregate reaches its maximum."""
+    """Largest sample at which the aggregate reaches its maximum.
+
+    Parameters
+    ----------
+    x : ndarray, shape (R,)
+        Midpoints of the uniform grid of the output universe.
+    y : ndarray, shape (N, R)
+        The aggregates at ``x``.
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Sum of the samples; 0 where nothing fired.
+    """
     _, large, area = _maxima_sampled(x, y)
     return large, area
 
 
 def mom_sampled(x: Array, y: Array) -> tuple[Array, Array]:
-    """Midpoint of the smallest and largest maximising samples."""
+    """Midpoint of the smallest and largest maximising samples.
+
+    Parameters
+    ----------
+    x : ndarray, shape (R,)
+        Midpoints of the uniform grid of the output universe.
+    y : ndarray, shape (N, R)
+        The aggregates at ``x``.
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Sum of the samples; 0 where nothing fired.
+    """
     small, large, area = _maxima_sampled(x, y)
     return (small + large) / 2.0, area
 
@@ -298,13 +448,47 @@ def _last_rise(y: Array) -> NDArray[np.intp]:
 
 
 def centroid_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Array]:
-    """FuzzyLite's Centroid: ``sum(y x) / sum(y)``, left to right (:func:`centroid_sampled`)."""
+    """FuzzyLite's Centroid: ``sum(y x) / sum(y)``, left to right (:func:`centroid_sampled`).
+
+    Parameters
+    ----------
+    x : ndarray, shape (R,)
+        Midpoints of the uniform grid of the output universe.
+    y : ndarray, shape (N, R)
+        The aggregates at ``x``.
+    lo, hi : float
+        Ends of the output universe (FuzzyLite's signature; not every method uses them).
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Sum of the samples; 0 where nothing fired.
+    """
     return centroid_sampled(x, y)
 
 
 def som_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Array]:
     """FuzzyLite's SmallestOfMaximum: the sample where the running maximum last rose by
-    more than the tolerance (see :func:`_last_rise`)."""
+    more than the tolerance (see :func:`_last_rise`).
+
+    Parameters
+    ----------
+    x : ndarray, shape (R,)
+        Midpoints of the uniform grid of the output universe.
+    y : ndarray, shape (N, R)
+        The aggregates at ``x``.
+    lo, hi : float
+        Ends of the output universe (FuzzyLite's signature; not every method uses them).
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Sum of the samples; 0 where nothing fired.
+    """
     return x[_last_rise(y)], _total(y)
 
 
@@ -314,6 +498,22 @@ def lom_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Arra
     ``ymax`` may drift down through values equal within the tolerance; the scan
     ends at the first sample that every later sample is below by the tolerance
     (the chain of updates cannot jump over that sample, and stops there).
+
+    Parameters
+    ----------
+    x : ndarray, shape (R,)
+        Midpoints of the uniform grid of the output universe.
+    y : ndarray, shape (N, R)
+        The aggregates at ``x``.
+    lo, hi : float
+        Ends of the output universe (FuzzyLite's signature; not every method uses them).
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Sum of the samples; 0 where nothing fired.
     """
     later = np.full_like(y, -np.inf)
     later[:, :-1] = np.maximum.accumulate(y[:, ::-1], axis=1)[:, ::-1][:, 1:]
@@ -327,6 +527,22 @@ def mom_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Arra
     :func:`som_fuzzylite`) and runs while the samples stay equal to it within the
     tolerance.  (MATLAB and the exact mode average the smallest and largest
     maximisers instead; the two differ when the maximum is reached on disjoint pieces.)
+
+    Parameters
+    ----------
+    x : ndarray, shape (R,)
+        Midpoints of the uniform grid of the output universe.
+    y : ndarray, shape (N, R)
+        The aggregates at ``x``.
+    lo, hi : float
+        Ends of the output universe (FuzzyLite's signature; not every method uses them).
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Sum of the samples; 0 where nothing fired.
     """
     r = y.shape[1]
     rows = np.arange(y.shape[0])
@@ -345,6 +561,22 @@ def bisector_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array,
     ``(A_l x_r + A_r x_l) / (A_l + A_r)`` with ``x_l``, ``x_r`` the last samples taken.
     This is a merge of the two running sums: the ``i``-th left sample is taken
     after the right samples ``j`` with ``not isLE(L_i, R_j)``, a prefix of them.
+
+    Parameters
+    ----------
+    x : ndarray, shape (R,)
+        Midpoints of the uniform grid of the output universe.
+    y : ndarray, shape (N, R)
+        The aggregates at ``x``.
+    lo, hi : float
+        Ends of the output universe (FuzzyLite's signature; not every method uses them).
+
+    Returns
+    -------
+    value : ndarray, shape (N,)
+        The defuzzified output (nan where nothing fired).
+    area : ndarray, shape (N,)
+        Sum of the samples; 0 where nothing fired.
     """
     n, r = y.shape
     zeros = np.zeros((n, 1))
@@ -367,7 +599,19 @@ def bisector_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array,
 
 @dataclass(frozen=True)
 class Defuzzifier:
-    """A defuzzification method in its exact and sampled forms."""
+    """A defuzzification method in its exact and sampled forms.
+
+    Attributes
+    ----------
+    name : str
+        MATLAB's name of the method (``"centroid"``, ``"bisector"``, ...).
+    exact : callable
+        ``exact(seg) -> (value, area)`` on piecewise-linear aggregates.
+    sampled : callable
+        ``sampled(x, y) -> (value, area)`` on midpoint samples.
+    resolution : callable
+        ``resolution(x, y, lo, hi) -> (value, area)``: FuzzyLite's algorithm on samples.
+    """
 
     name: str
     exact: Callable[[Segments], tuple[Array, Array]]

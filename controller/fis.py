@@ -359,6 +359,11 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
     path : str
         Name used in error messages.
 
+    Returns
+    -------
+    Mamdani
+        The system.
+
     Raises
     ------
     FisError
@@ -448,6 +453,16 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
 def read_fis(path: str | Path) -> Mamdani:
     """Read a MATLAB ``.fis`` file (UTF-8; an undecodable byte reads as U+FFFD).
 
+    Parameters
+    ----------
+    path : str or Path
+        The ``.fis`` file.
+
+    Returns
+    -------
+    Mamdani
+        The system.
+
     Raises
     ------
     FisError
@@ -480,7 +495,18 @@ def _variable_lines(kind: str, number: int, var: Variable) -> list[str]:
 
 
 def format_fis(fis: Mamdani) -> str:
-    """The MATLAB ``.fis`` text of a system; :func:`parse_fis` reads it back to an equal one."""
+    """The MATLAB ``.fis`` text of a system; :func:`parse_fis` reads it back to an equal one.
+
+    Parameters
+    ----------
+    fis : Mamdani
+        The system.
+
+    Returns
+    -------
+    str
+        The ``.fis`` text.
+    """
     lines = [
         "[System]",
         f"Name='{fis.name}'",
@@ -510,5 +536,13 @@ def format_fis(fis: Mamdani) -> str:
 
 
 def write_fis(fis: Mamdani, path: str | Path) -> None:
-    """Write a system as a MATLAB ``.fis`` file."""
+    """Write a system as a MATLAB ``.fis`` file.
+
+    Parameters
+    ----------
+    fis : Mamdani
+        The system.
+    path : str or Path
+        The file written (UTF-8).
+    """
     Path(path).write_text(format_fis(fis), encoding="utf-8")

@@ -150,6 +150,16 @@ def _check_name(name: str, what: str) -> str:
 def fll_term(term: Term) -> str:
     """The FuzzyLite term of a MATLAB term: ``"name Class p1 p2 ..."``.
 
+    Parameters
+    ----------
+    term : Term
+        A MATLAB membership function.
+
+    Returns
+    -------
+    str
+        FuzzyLite's term line (without ``term:``).
+
     Raises
     ------
     FisError
@@ -198,6 +208,18 @@ def _proposition(var: Variable, code: int) -> str:
 
 def fll_rule(fis: Mamdani, number: int) -> str:
     """The FuzzyLite text of rule ``number`` (0-based): ``"if ... then ... [with w]"``.
+
+    Parameters
+    ----------
+    fis : Mamdani
+        The system.
+    number : int
+        Index of the rule in ``fis.rules``.
+
+    Returns
+    -------
+    str
+        The rule in FuzzyLite's language.
 
     Raises
     ------
@@ -283,7 +305,24 @@ def write_fll(
     resolution: int = DEFAULT_RESOLUTION,
     clip_inputs: bool = True,
 ) -> Path:
-    """Write a system as a FuzzyLite ``.fll`` file (see :func:`format_fll`); returns the path."""
+    """Write a system as a FuzzyLite ``.fll`` file (see :func:`format_fll`); returns the path.
+
+    Parameters
+    ----------
+    fis : Mamdani
+        The system.
+    path : str or Path
+        The file written.
+    resolution : int, optional
+        FuzzyLite's defuzzifier resolution (samples of the output universe).
+    clip_inputs : bool, optional
+        Whether inputs outside their range are clipped to it (``lock-range``).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     p = Path(path)
     p.write_text(format_fll(fis, resolution=resolution, clip_inputs=clip_inputs), encoding="utf-8")
     return p
@@ -294,6 +333,18 @@ def format_fld(names: Sequence[str], values: ArrayLike) -> str:
 
     Values are written with 17 significant digits, so FuzzyLite reads back the
     very same doubles.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Column names (the variables).
+    values : array_like, shape (N, len(names))
+        One row per data point.
+
+    Returns
+    -------
+    str
+        The ``.fld`` text.
     """
     rows = np.asarray(values, dtype=float)
     if rows.ndim != 2 or rows.shape[1] != len(names):
@@ -307,6 +358,20 @@ def parse_fld(text: str, path: str = "<string>") -> tuple[list[str], NDArray[np.
     """Read a FuzzyLite data set: ``(names, values)`` with ``values`` of shape (N, len(names)).
 
     Lines starting with ``#`` are skipped; ``nan`` reads as NaN.
+
+    Parameters
+    ----------
+    text : str
+        The ``.fld`` text.
+    path : str, optional
+        Name of the document, for error messages.
+
+    Returns
+    -------
+    names : list of str
+        Column names.
+    values : ndarray, shape (N, len(names))
+        The data, one row per line.
 
     Raises
     ------

@@ -112,6 +112,11 @@ def run_bound(command: Sequence[str], **options: Any) -> subprocess.CompletedPro
         The program and its arguments.
     **options
         Passed to :func:`subprocess.run` (``capture_output``, ``timeout``, ...).
+
+    Returns
+    -------
+    subprocess.CompletedProcess
+        What :func:`subprocess.run` returns.
     """
     if os.name == "posix":
         options["preexec_fn"] = partial(_bind_before_exec, os.getpid(), _prctl())

@@ -67,13 +67,39 @@ def _halved(x: FloatArray, a: float, b: float) -> FloatArray:
 
 
 def trimf(x: ArrayLike, a: float, b: float, c: float) -> FloatArray:
-    """Triangle with feet ``a``, ``c`` and peak ``b`` (a <= b <= c)."""
+    """Triangle with feet ``a``, ``c`` and peak ``b`` (a <= b <= c).
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    a, b, c : float
+        Left foot, peak and right foot (units of ``x``).
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
+    """
     x = np.asarray(x, dtype=float)
     return np.minimum(_ramp_up(x, a, b), _ramp_down(x, b, c))
 
 
 def trapmf(x: ArrayLike, a: float, b: float, c: float, d: float) -> FloatArray:
-    """Trapezoid with feet ``a``, ``d`` and shoulders ``b``, ``c`` (a <= b <= c <= d)."""
+    """Trapezoid with feet ``a``, ``d`` and shoulders ``b``, ``c`` (a <= b <= c <= d).
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    a, b, c, d : float
+        Left foot, left and right shoulders, right foot (units of ``x``).
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
+    """
     x = np.asarray(x, dtype=float)
     return np.minimum(_ramp_up(x, a, b), _ramp_down(x, c, d))
 
@@ -84,6 +110,20 @@ def gaussmf(x: ArrayLike, sigma: float, c: float) -> FloatArray:
     Evaluated as ``exp(-z^2 / 2)`` with ``z = (x - c) / sigma``, so that a sigma whose
     square underflows (1e-200) or overflows (1e200) still gives 1 at the centre and the
     exact degree elsewhere (``z`` overflowing to infinity gives exactly 0).
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    sigma : float
+        Standard deviation (units of ``x``).
+    c : float
+        Centre (units of ``x``).
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
     """
     x = np.asarray(x, dtype=float)
     with np.errstate(over="ignore"):
@@ -95,6 +135,20 @@ def gauss2mf(x: ArrayLike, sig1: float, c1: float, sig2: float, c2: float) -> Fl
     """Left Gaussian (sig1, c1) below c1, right Gaussian (sig2, c2) above c2, 1 between.
 
     When c1 > c2 the two halves overlap and, as in MATLAB, their product is returned.
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    sig1, c1 : float
+        Standard deviation and centre of the left Gaussian (units of ``x``).
+    sig2, c2 : float
+        Standard deviation and centre of the right Gaussian (units of ``x``).
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
     """
     x = np.asarray(x, dtype=float)
     left = np.where(x <= c1, gaussmf(x, sig1, c1), 1.0)
@@ -103,7 +157,24 @@ def gauss2mf(x: ArrayLike, sig1: float, c1: float, sig2: float, c2: float) -> Fl
 
 
 def gbellmf(x: ArrayLike, a: float, b: float, c: float) -> FloatArray:
-    """Generalised bell ``1 / (1 + |(x - c) / a|^(2 b))``."""
+    """Generalised bell ``1 / (1 + |(x - c) / a|^(2 b))``.
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    a : float
+        Half width (units of ``x``).
+    b : float
+        Slope exponent.
+    c : float
+        Centre (units of ``x``).
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
+    """
     x = np.asarray(x, dtype=float)
     # |x - c| / a overflowing (a tiny width) or its power over/underflowing gives the
     # exact limits 0 and 1; 0 ** (negative 2b) is +inf, whose degree 0 is the limit too.
@@ -112,7 +183,22 @@ def gbellmf(x: ArrayLike, a: float, b: float, c: float) -> FloatArray:
 
 
 def sigmf(x: ArrayLike, a: float, c: float) -> FloatArray:
-    """Sigmoid ``1 / (1 + exp(-a (x - c)))``."""
+    """Sigmoid ``1 / (1 + exp(-a (x - c)))``.
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    a : float
+        Slope [1 / units of ``x``]; negative opens to the left.
+    c : float
+        Crossover point, grade 1/2 (units of ``x``).
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
+    """
     x = np.asarray(x, dtype=float)
     if a == 0.0:  # flat: also where x - c overflows, which would give 0 * inf
         return np.full(x.shape, 0.5)
@@ -122,17 +208,60 @@ def sigmf(x: ArrayLike, a: float, c: float) -> FloatArray:
 
 
 def dsigmf(x: ArrayLike, a1: float, c1: float, a2: float, c2: float) -> FloatArray:
-    """Absolute difference of two sigmoids, ``|sigmf(a1, c1) - sigmf(a2, c2)|``."""
+    """Absolute difference of two sigmoids, ``|sigmf(a1, c1) - sigmf(a2, c2)|``.
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    a1, c1 : float
+        Slope and crossover of the first sigmoid.
+    a2, c2 : float
+        Slope and crossover of the second sigmoid.
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
+    """
     return np.abs(sigmf(x, a1, c1) - sigmf(x, a2, c2))
 
 
 def psigmf(x: ArrayLike, a1: float, c1: float, a2: float, c2: float) -> FloatArray:
-    """Product of two sigmoids, ``sigmf(a1, c1) * sigmf(a2, c2)``."""
+    """Product of two sigmoids, ``sigmf(a1, c1) * sigmf(a2, c2)``.
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    a1, c1 : float
+        Slope and crossover of the first sigmoid.
+    a2, c2 : float
+        Slope and crossover of the second sigmoid.
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
+    """
     return sigmf(x, a1, c1) * sigmf(x, a2, c2)
 
 
 def smf(x: ArrayLike, a: float, b: float) -> FloatArray:
-    """S-shaped spline from 0 at ``a`` to 1 at ``b`` (a step at (a+b)/2 when a >= b)."""
+    """S-shaped spline from 0 at ``a`` to 1 at ``b`` (a step at (a+b)/2 when a >= b).
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    a, b : float
+        Where the curve leaves 0 and where it reaches 1 (units of ``x``).
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
+    """
     x = np.asarray(x, dtype=float)
     if a >= b:
         return (x >= 0.5 * a + 0.5 * b).astype(float)
@@ -144,7 +273,20 @@ def smf(x: ArrayLike, a: float, b: float) -> FloatArray:
 
 
 def zmf(x: ArrayLike, a: float, b: float) -> FloatArray:
-    """Z-shaped spline from 1 at ``a`` to 0 at ``b`` (a step at (a+b)/2 when a >= b)."""
+    """Z-shaped spline from 1 at ``a`` to 0 at ``b`` (a step at (a+b)/2 when a >= b).
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    a, b : float
+        Where the curve leaves 1 and where it reaches 0 (units of ``x``).
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
+    """
     x = np.asarray(x, dtype=float)
     if a >= b:
         return (x <= 0.5 * a + 0.5 * b).astype(float)
@@ -156,7 +298,22 @@ def zmf(x: ArrayLike, a: float, b: float) -> FloatArray:
 
 
 def pimf(x: ArrayLike, a: float, b: float, c: float, d: float) -> FloatArray:
-    """Pi-shaped curve, ``smf(a, b) * zmf(c, d)``."""
+    """Pi-shaped curve, ``smf(a, b) * zmf(c, d)``.
+
+    Parameters
+    ----------
+    x : array_like
+        Points of the universe, any shape.
+    a, b : float
+        Feet and shoulder of the rising side (units of ``x``).
+    c, d : float
+        Shoulder and foot of the falling side (units of ``x``).
+
+    Returns
+    -------
+    ndarray of float
+        Membership grades in [0, 1], of the shape of ``x``.
+    """
     return smf(x, a, b) * zmf(x, c, d)
 
 
@@ -256,6 +413,11 @@ def validate_shape(shape: str, params: tuple[float, ...], where: str) -> Shape:
         Parameters in MATLAB order.
     where : str
         Human-readable location used in the error message (``"term 'near' of input 'd'"``).
+
+    Returns
+    -------
+    Shape
+        The entry of :data:`SHAPES` for ``shape``.
 
     Raises
     ------

@@ -85,7 +85,29 @@ AGG_METHODS = ("max", "sum", "probor")
 
 
 def lookup(table: dict[str, Norm], allowed: tuple[str, ...], name: str, role: str) -> Norm:
-    """Return the norm ``name`` for ``role`` (e.g. ``"AndMethod"``) or raise a clear error."""
+    """Return the norm ``name`` for ``role`` (e.g. ``"AndMethod"``) or raise a clear error.
+
+    Parameters
+    ----------
+    table : dict of str to Norm
+        The norms by name (:data:`TNORMS` or :data:`SNORMS`).
+    allowed : tuple of str
+        The names accepted for ``role``.
+    name : str
+        The name asked for.
+    role : str
+        The ``.fis`` key, for the error message.
+
+    Returns
+    -------
+    Norm
+        ``table[name]``.
+
+    Raises
+    ------
+    FisError
+        If ``name`` is not in ``allowed``.
+    """
     if name not in allowed:
         raise FisError(f"{role} {name!r} is not supported (choose one of {', '.join(allowed)})")
     return table[name]

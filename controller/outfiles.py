@@ -79,7 +79,13 @@ _file_claims: dict[Path, str] = {}
 
 @cache
 def version() -> str:
-    """The installed fuzzytrack version (``unknown`` when run from an uninstalled tree)."""
+    """The installed fuzzytrack version (``unknown`` when run from an uninstalled tree).
+
+    Returns
+    -------
+    str
+        The version string.
+    """
     try:
         return metadata.version("fuzzytrack")
     except metadata.PackageNotFoundError:
@@ -129,13 +135,39 @@ def advice(exc: OSError) -> str:
 
 
 def os_error(path: Path | str, action: str, exc: OSError) -> OutputError:
-    """``exc`` as an :class:`OutputError`: ``PATH: cannot ACTION (reason); what to do``."""
+    """``exc`` as an :class:`OutputError`: ``PATH: cannot ACTION (reason); what to do``.
+
+    Parameters
+    ----------
+    path : Path or str
+        The file or folder concerned.
+    action : str
+        What was tried (``"write the file"``, ``"create the folder"``).
+    exc : OSError
+        The error.
+
+    Returns
+    -------
+    OutputError
+        The error to raise, with advice for the common ``errno`` values.
+    """
     reason = exc.strerror or str(exc)
     return OutputError(f"{path}: cannot {action} ({reason}); {advice(exc)}")
 
 
 def read_manifest(folder: Path | str) -> Manifest | None:
-    """The manifest of ``folder``, or None if it has none (or one fuzzytrack cannot read)."""
+    """The manifest of ``folder``, or None if it has none (or one fuzzytrack cannot read).
+
+    Parameters
+    ----------
+    folder : Path or str
+        An output folder.
+
+    Returns
+    -------
+    Manifest or None
+        Its manifest.
+    """
     try:
         data = json.loads((Path(folder) / MANIFEST).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
@@ -154,6 +186,13 @@ def read_manifest(folder: Path | str) -> Manifest | None:
 
 def make_folder(folder: Path | str, label: str | None = None) -> None:
     """Create ``folder`` and its parents if needed.
+
+    Parameters
+    ----------
+    folder : Path or str
+        The folder.
+    label : str, optional
+        What the folder is, for the error message (the folder's name if None).
 
     Raises
     ------
@@ -186,7 +225,15 @@ def _replace_with(path: Path, write: Callable[[Path], None]) -> None:
 
 
 def write_manifest(folder: Path | str, manifest: Manifest) -> None:
-    """Write ``folder``'s manifest atomically (OSError passes through)."""
+    """Write ``folder``'s manifest atomically (OSError passes through).
+
+    Parameters
+    ----------
+    folder : Path or str
+        The output folder.
+    manifest : Manifest
+        What it holds.
+    """
     text = json.dumps(manifest.as_dict(), indent=2) + "\n"
     _replace_with(Path(folder) / MANIFEST, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
@@ -236,6 +283,16 @@ def shown(names: list[str]) -> str:
 
     Each name as :func:`fuzzytrack.controller.textfile.label` shows it, so a file name holding a
     newline or a very long one still gives a one-line message.
+
+    Parameters
+    ----------
+    names : list of str
+        File names.
+
+    Returns
+    -------
+    str
+        E.g. ``a, b, c, and 2 more``.
     """
     more = f", and {len(names) - NAMES_SHOWN} more" if len(names) > NAMES_SHOWN else ""
     return ", ".join(label(name) for name in names[:NAMES_SHOWN]) + more
@@ -307,6 +364,13 @@ def claim_file(file: Path | str, command: str) -> Path:
     Path
         ``file``, as given.
 
+    Parameters
+    ----------
+    file : Path or str
+        The output file.
+    command : str
+        The command that writes it (named in refusals).
+
     Raises
     ------
     OutputError
@@ -372,7 +436,20 @@ def atomic_write(path: Path | str, write: Callable[[Path], None]) -> Path:
 
 
 def write_text(path: Path | str, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` with :func:`atomic_write`."""
+    """Write ``text`` (UTF-8) to ``path`` with :func:`atomic_write`.
+
+    Parameters
+    ----------
+    path : Path or str
+        The file.
+    text : str
+        Its new content.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return atomic_write(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
 
 
@@ -380,6 +457,16 @@ def open_append(path: Path | str) -> IO[str]:
     """``path`` opened for appending text, with the ownership check of :func:`atomic_write`.
 
     For files that grow as results arrive (a sweep's rows); the caller closes it.
+
+    Parameters
+    ----------
+    path : Path or str
+        The file (created if missing).
+
+    Returns
+    -------
+    file object
+        Text stream open for appending (UTF-8); the caller closes it.
 
     Raises
     ------
@@ -409,6 +496,13 @@ def lock_folder(folder: Path | str, command: str) -> Iterator[None]:
 
     The lock (``fcntl.flock`` on :data:`LOCK`) is released when the block ends or
     the process dies; the file holds the holder's process id for the message.
+
+    Parameters
+    ----------
+    folder : Path or str
+        The output folder (created if needed).
+    command : str
+        The command that holds it (named in the lock file and in refusals).
 
     Raises
     ------

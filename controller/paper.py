@@ -45,7 +45,13 @@ MIRROR_STEERING = {"vr": "vl", "r": "l", "z": "z"}
 
 
 def paper_table() -> list[tuple[str, str, str]]:
-    """Table 1 followed by its mirror image (front rules are not repeated): 21 rows."""
+    """Table 1 followed by its mirror image (front rules are not repeated): 21 rows.
+
+    Returns
+    -------
+    list of tuple of str
+        ``(distance set, angle set, steering set)`` per rule.
+    """
     mirrored = [
         (dist, MIRROR_ANGLE[angle], MIRROR_STEERING[steer])
         for dist, angle, steer in TABLE_1
@@ -59,6 +65,18 @@ def paper_rules(inputs: Sequence[Variable], outputs: Sequence[Variable]) -> list
 
     ``inputs`` are (distance, angle) and ``outputs`` is (steering,); their term
     names must be those of the paper (near/middle/far, rb..lb, vr..vl).
+
+    Parameters
+    ----------
+    inputs : sequence of Variable
+        The distance [m] and angle variables.
+    outputs : sequence of Variable
+        The steering variable.
+
+    Returns
+    -------
+    list of Rule
+        One rule per row of :func:`paper_table`.
     """
     dist, angle = inputs[0].name, inputs[1].name
     steer = outputs[0].name

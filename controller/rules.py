@@ -110,6 +110,26 @@ def rule_from_names(
 
     A label prefixed with ``"not "`` is negated; an input not named is "don't care".
 
+    Parameters
+    ----------
+    when : mapping of str to str
+        Input name -> term name of the antecedent (inputs left out do not matter).
+    then : mapping of str to str
+        Output name -> term name of the consequent.
+    inputs : sequence of Variable
+        The system's inputs.
+    outputs : sequence of Variable
+        The system's outputs.
+    weight : float, optional
+        Rule weight in [0, 1].
+    connective : str, optional
+        ``"and"`` or ``"or"``.
+
+    Returns
+    -------
+    Rule
+        The rule, with 1-based term indices as in ``.fis`` files.
+
     Raises
     ------
     FisError
@@ -147,6 +167,11 @@ def rule_matrices(rules: Sequence[Rule]) -> tuple[np.ndarray, np.ndarray, np.nda
     consequent : ndarray of int, shape (R, n_outputs)
     weight : ndarray of float, shape (R,)
     is_or : ndarray of bool, shape (R,)
+
+    Parameters
+    ----------
+    rules : sequence of Rule
+        The rules, all over the same inputs and outputs.
     """
     antecedent = np.array([r.antecedent for r in rules], dtype=int)
     consequent = np.array([r.consequent for r in rules], dtype=int)

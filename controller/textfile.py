@@ -36,6 +36,20 @@ def excerpt(text: str, width: int = EXCERPT, *, quote: bool = True) -> str:
 
     A cut text is followed by its length: ``'[Input1111'... (1000006 characters)``.
     With ``quote=False`` the text is shown as it is.
+
+    Parameters
+    ----------
+    text : str
+        The text.
+    width : int, optional
+        Most characters shown [characters].
+    quote : bool, optional
+        Whether the text is shown as its ``repr`` (False: as it is).
+
+    Returns
+    -------
+    str
+        The excerpt, on one line.
     """
     show = repr if quote else str
     if len(text) <= width:
@@ -49,6 +63,18 @@ def label(name: str, width: int = EXCERPT) -> str:
     A short name of printable characters is shown as it is (``near``); any
     other (longer than ``width``, or holding a newline or another control
     character) as :func:`excerpt` shows it, so a message stays one short line.
+
+    Parameters
+    ----------
+    name : str
+        The name.
+    width : int, optional
+        Most characters shown [characters].
+
+    Returns
+    -------
+    str
+        ``name`` if it is a short printable word, else :func:`excerpt` of it.
     """
     if len(name) <= width and name.isprintable():
         return name
@@ -60,6 +86,20 @@ def names(items: Iterable[str], width: int = EXCERPT, *, quote: bool = False) ->
 
     Each name is shown as :func:`label` shows it, or with ``quote=True`` as
     :func:`excerpt` does (always quoted).
+
+    Parameters
+    ----------
+    items : iterable of str
+        The names.
+    width : int, optional
+        Most characters shown [characters].
+    quote : bool, optional
+        Whether each name is shown as its ``repr``.
+
+    Returns
+    -------
+    str
+        The names, on one line.
     """
     show = excerpt if quote else label
     return excerpt(", ".join(show(str(item), width) for item in items), width, quote=False)
@@ -105,6 +145,11 @@ def read_limited(
         The largest size accepted [bytes].
     error : callable
         Makes the error to raise from a reason (the caller names the file).
+
+    Returns
+    -------
+    bytes
+        The file's content.
 
     Raises
     ------

@@ -87,6 +87,16 @@ def broadcast_pair(a: ArrayLike, b: ArrayLike) -> tuple[Array, Array]:
 
     Inputs of one shape (the simulator's case) are returned as they are:
     broadcasting them would cost more than a small batch's arithmetic.
+
+    Parameters
+    ----------
+    a, b : array_like
+        The inputs.
+
+    Returns
+    -------
+    a, b : ndarray of float
+        Both of the broadcast shape.
     """
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
@@ -97,7 +107,18 @@ def broadcast_pair(a: ArrayLike, b: ArrayLike) -> tuple[Array, Array]:
 
 
 def sat(u: ArrayLike) -> Array:
-    """Unit saturation ``clip(u, -1, 1)``."""
+    """Unit saturation ``clip(u, -1, 1)``.
+
+    Parameters
+    ----------
+    u : array_like
+        Any shape.
+
+    Returns
+    -------
+    ndarray
+        ``u`` clipped to [-1, 1].
+    """
     return np.asarray(u, dtype=float).clip(-1.0, 1.0)
 
 
@@ -110,6 +131,11 @@ def velocity_rule(d: ArrayLike, d_s: float, nu_R: float, b: float) -> Array:
         Distance to the target [m].
     d_s, nu_R, b : float
         Safe distance [m], maximum speed [m/s], band [m].
+
+    Returns
+    -------
+    ndarray
+        ``V`` [m/s], of the shape of ``d``.
     """
     return nu_R * sat((np.asarray(d, dtype=float) - d_s) / b)
 
@@ -119,6 +145,22 @@ def wheel_speeds(V: ArrayLike, Omega: ArrayLike, r_w: float, l: float) -> tuple[
 
     Inverts ``V = r_w/2 (omega_L + omega_R)``, ``Omega = r_w/l (omega_R - omega_L)``:
     ``omega_L = (V - Omega l / 2) / r_w`` and ``omega_R = (V + Omega l / 2) / r_w``.
+
+    Parameters
+    ----------
+    V : array_like
+        Linear velocity [m/s].
+    Omega : array_like
+        Angular velocity [rad/s], broadcast against ``V``.
+    r_w : float
+        Wheel radius [m].
+    l : float
+        Track width [m] (distance between the wheels).
+
+    Returns
+    -------
+    omega_L, omega_R : ndarray
+        Left and right wheel angular speeds [rad/s].
     """
     V = np.asarray(V, dtype=float)
     turn = np.asarray(Omega, dtype=float) * l / 2.0  # ground speed of a wheel from Omega [m/s]
@@ -133,6 +175,22 @@ def peak_wheel_speed(V: ArrayLike, Omega: ArrayLike, r_w: float, l: float) -> Ar
     larger of ``|V - Omega l / 2|`` and ``|V + Omega l / 2|`` rounds exactly like
     ``|V| + |Omega l / 2|``.  (Only for ``V`` and ``Omega`` both infinite is it
     ``inf`` where the two wheel speeds would give NaN.)
+
+    Parameters
+    ----------
+    V : array_like
+        Linear velocity [m/s].
+    Omega : array_like
+        Angular velocity [rad/s], broadcast against ``V``.
+    r_w : float
+        Wheel radius [m].
+    l : float
+        Track width [m] (distance between the wheels).
+
+    Returns
+    -------
+    ndarray
+        The faster wheel's angular speed [rad/s], of the broadcast shape.
     """
     turn = np.asarray(Omega, dtype=float) * l / 2.0
     return (np.abs(V) + np.abs(turn)) / r_w
@@ -141,7 +199,24 @@ def peak_wheel_speed(V: ArrayLike, Omega: ArrayLike, r_w: float, l: float) -> Ar
 def body_speeds(
     omega_L: ArrayLike, omega_R: ArrayLike, r_w: float, l: float
 ) -> tuple[Array, Array]:
-    """Body speeds ``(V, Omega)`` [m/s, rad/s] from wheel speeds, (1)-(2) with theta CCW."""
+    """Body speeds ``(V, Omega)`` [m/s, rad/s] from wheel speeds, (1)-(2) with theta CCW.
+
+    Parameters
+    ----------
+    omega_L, omega_R : array_like
+        Left and right wheel angular speeds [rad/s].
+    r_w : float
+        Wheel radius [m].
+    l : float
+        Track width [m].
+
+    Returns
+    -------
+    V : ndarray
+        Linear velocity [m/s].
+    Omega : ndarray
+        Angular velocity [rad/s].
+    """
     omega_L = np.asarray(omega_L, dtype=float)
     omega_R = np.asarray(omega_R, dtype=float)
     return r_w / 2.0 * (omega_L + omega_R), r_w / l * (omega_R - omega_L)
@@ -161,6 +236,19 @@ def saturate_wheels(
         The commands after saturation.
     saturated : ndarray of bool
         Where the limit was active.
+
+    Parameters
+    ----------
+    V : array_like
+        Linear velocity [m/s].
+    Omega : array_like
+        Angular velocity [rad/s], broadcast against ``V``.
+    r_w : float
+        Wheel radius [m].
+    l : float
+        Track width [m] (distance between the wheels).
+    wheel_speed_max : float
+        Largest wheel angular speed [rad/s].
     """
     V, Omega = broadcast_pair(V, Omega)
     peak = peak_wheel_speed(V, Omega, r_w, l)
@@ -178,6 +266,20 @@ def apply_wheel_limit(V: Array, Omega: Array, params: TrackingParams) -> tuple[A
     For the ``command`` methods, which own the arrays ``V`` and ``Omega`` they
     computed: where no wheel saturates (the common case) they are returned as
     they are, without the copies :func:`saturate_wheels` makes.
+
+    Parameters
+    ----------
+    V : ndarray
+        Linear velocity [m/s].
+    Omega : ndarray
+        Angular velocity [rad/s], shape of ``V``.
+    params : TrackingParams
+        Wheel radius, track width and wheel speed limit.
+
+    Returns
+    -------
+    V, Omega : ndarray
+        The commands the wheels can follow [m/s, rad/s].
     """
     p = params
     limit_active = peak_wheel_speed(V, Omega, p.r_w, p.l) > p.wheel_speed_max

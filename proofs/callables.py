@@ -291,6 +291,11 @@ def velocity_rule(d: ArrayLike, *, d_s: float, nu_R: float, b: float) -> Array:
         Maximum speed [m/s].
     b : float
         Velocity band [m], > 0.
+
+    Returns
+    -------
+    ndarray
+        ``V`` [m/s], of the shape of ``d``.
     """
     _positive("b", b, "the velocity band divides d - d_s")
     return _numpy("velocity_rule")(d, d_s, nu_R, b)[0]
@@ -310,6 +315,11 @@ def paper_lyapunov(d: ArrayLike, phi: ArrayLike, *, lam: float) -> Array:
         LOS angle [rad].
     lam : float
         Weight lambda [rad^2/m], > 0.
+
+    Returns
+    -------
+    ndarray
+        ``V_L`` at each point, of the broadcast shape of ``d`` and ``phi``.
     """
     return _numpy("paper_lyapunov")(d, phi, lam)[0]
 
@@ -369,6 +379,11 @@ def paper_vdot_printed(
         Weight lambda.
     nu_R : float
         Robot's maximum speed [m/s].
+
+    Returns
+    -------
+    ndarray
+        The printed V-dot [1/s] at each point, of the broadcast shape of the inputs.
     """
     _positive("d", d)
     return _numpy("paper_vdot_printed")(d, phi, k, Omega_T, nuhat_T, lam, nu_R)[0]
@@ -389,6 +404,11 @@ def paper_vdot_bound(
         Lower bound of k [1/s].
     lam, nu_R, nu_T : float
         Weight lambda, maximum robot speed and target speed bound [m/s].
+
+    Returns
+    -------
+    ndarray
+        The bound [1/s] at each point, of the broadcast shape of ``d`` and ``phi``.
     """
     _positive("d", d)
     return _numpy("paper_vdot_bound")(d, phi, k_min, lam, nu_R, nu_T)[0]
@@ -437,6 +457,11 @@ def corrected_lyapunov(d: ArrayLike, phi: ArrayLike, *, lam: float, d_s: float) 
         Weight lambda [rad^2/m^2], > 0.
     d_s : float
         Safe distance [m].
+
+    Returns
+    -------
+    ndarray
+        ``W`` [rad^2] at each point, of the broadcast shape of ``d`` and ``phi``.
     """
     return _numpy("corrected_lyapunov")(d, phi, lam, d_s)[0]
 
@@ -465,6 +490,11 @@ def corrected_vdot(
         Target velocity, radial and tangential [m/s] (:func:`los_disturbances`).
     lam, d_s, nu_R, b : float
         Weight [rad^2/m^2], safe distance [m], maximum speed [m/s], band [m].
+
+    Returns
+    -------
+    ndarray
+        ``dW/dt`` [rad^2/s] at each point, of the broadcast shape of the inputs.
     """
     _positive("d", d)
     return _numpy("corrected_vdot")(d, phi, Omega, w_r, w_t, lam, d_s, nu_R, b)[0]

@@ -130,7 +130,23 @@ def sample(
     rng: np.random.Generator,
     domain: Mapping[sp.Symbol, tuple[Fraction, Fraction]] | None = None,
 ) -> dict[sp.Symbol, sp.Rational]:
-    """A random rational point (denominator 997) for ``symbols``, within ``domain``."""
+    """A random rational point (denominator 997) for ``symbols``, within ``domain``.
+
+    Parameters
+    ----------
+    symbols : iterable of sympy.Symbol
+        The symbols to give values.
+    rng : numpy.random.Generator
+        The random source.
+    domain : mapping of sympy.Symbol to (Fraction, Fraction), optional
+        Interval of each symbol; :data:`DOMAIN` if None.  A symbol not in it is drawn
+        in [1/10, 3] if positive, else in [-2, 2].
+
+    Returns
+    -------
+    dict of sympy.Symbol to sympy.Rational
+        The point.
+    """
     domain = DOMAIN if domain is None else domain
     point = {}
     for s in sorted(symbols, key=sp.default_sort_key):
@@ -226,13 +242,37 @@ def _numeric(
 
 
 def at(expr: sp.Basic, point: Mapping[sp.Symbol, sp.Basic]) -> sp.Basic:
-    """``expr`` evaluated exactly at ``point`` and simplified (rows kept as a tuple)."""
+    """``expr`` evaluated exactly at ``point`` and simplified (rows kept as a tuple).
+
+    Parameters
+    ----------
+    expr : sympy.Basic
+        An expression, or a tuple of rows.
+    point : mapping of sympy.Symbol to sympy.Basic
+        Exact values of its symbols.
+
+    Returns
+    -------
+    sympy.Basic or tuple of sympy.Basic
+        The value (one per row for a tuple).
+    """
     rows = _rows(expr)
     values = tuple(sp.nsimplify(sp.simplify(sp.sympify(r).subs(point))) for r in rows)
     return values if len(values) > 1 else values[0]
 
 
 def format_point(point: Mapping[sp.Symbol, sp.Basic]) -> str:
-    """``name = value, ...`` in sympy's plain-text notation, sorted by name."""
+    """``name = value, ...`` in sympy's plain-text notation, sorted by name.
+
+    Parameters
+    ----------
+    point : mapping of sympy.Symbol to sympy.Basic
+        Values of symbols.
+
+    Returns
+    -------
+    str
+        The point on one line.
+    """
     items = sorted(point.items(), key=lambda kv: kv[0].name)
     return ", ".join(f"{s.name} = {to_text(v)}" for s, v in items)

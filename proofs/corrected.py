@@ -70,12 +70,24 @@ def sat(u: sp.Expr) -> sp.Expr:
 
 
 def velocity_rule() -> sp.Expr:
-    """The controller's linear velocity ``nu_R sat((d - d_s)/b)`` [m/s]."""
+    """The controller's linear velocity ``nu_R sat((d - d_s)/b)`` [m/s].
+
+    Returns
+    -------
+    sympy.Expr
+        ``V`` in ``d``.
+    """
     return nu_R * sat((d - d_s) / b)
 
 
 def lyapunov() -> sp.Expr:
-    """The corrected candidate ``W = phi^2/2 + lambda/2 (d - d_s)^2`` (lambda [1/m^2])."""
+    """The corrected candidate ``W = phi^2/2 + lambda/2 (d - d_s)^2`` (lambda [1/m^2]).
+
+    Returns
+    -------
+    sympy.Expr
+        ``W`` in ``d`` and ``phi``.
+    """
     return phi**2 / 2 + lam / 2 * (d - d_s) ** 2
 
 
@@ -93,6 +105,11 @@ def wdot() -> sp.Expr:
     """``dW/dt`` along (12), (16) with the velocity rule; ``Omega`` left free.
 
     A function of ``d, phi, Omega, w_r, w_t, lambda, d_s, nu_R, b``.
+
+    Returns
+    -------
+    sympy.Expr
+        ``dW/dt`` in ``(d, phi, Omega, w_r, w_t)`` and the parameters.
     """
     return wdot_any_speed().subs(V, velocity_rule())
 
@@ -143,6 +160,17 @@ def k_required(model: str = "box") -> sp.Expr:
     With ``Omega = k phi`` the worst case is ``A(d, phi) - k phi^2`` (checked), so
     for ``phi != 0`` it is negative iff ``k > A / phi^2``.  At ``phi = 0`` no gain
     matters: the result is ``-oo`` where ``A(d, 0) < 0`` and ``+oo`` otherwise.
+
+    Parameters
+    ----------
+    model : {"box", "disc"}, optional
+        The bound on the target's velocity: ``|w_r|, |w_t| <= nu_T`` or
+        ``w_r^2 + w_t^2 <= nu_T^2`` (:data:`DISTURBANCE_MODELS`).
+
+    Returns
+    -------
+    sympy.Expr
+        ``k_req(d, phi)`` [rad/s per rad], piecewise in ``phi``.
     """
     return _threshold(wdot_worst(model))
 
@@ -187,6 +215,11 @@ def distance_band() -> DistanceBand:
     ``lambda |e| nu_T - lambda e nu_R sat(e/b)`` with ``e = d - d_s``.  Writing
     ``e = s u`` with ``s = +-1`` and ``u = |e| >= 0``, the two regions give
     polynomials in ``u``.
+
+    Returns
+    -------
+    DistanceBand
+        Its half width and the worst cases on either side of the saturation.
     """
     u = sp.Symbol("u", positive=True)
     A0 = _worst_any_speed("box").subs({phi: 0, Omega: 0})
@@ -209,13 +242,24 @@ def level_max() -> sp.Expr:
     ``W`` restricted to ``d = 0`` is ``phi^2/2 + lambda d_s^2/2``, minimal at
     ``phi = 0``.  Capped at ``pi^2/2`` so that the sublevel set stays in
     ``|phi| < pi``, away from the wrap.
+
+    Returns
+    -------
+    sympy.Expr
+        ``c_max = min(pi^2/2, lambda d_s^2/2)``.
     """
     on_collision = lyapunov().subs(d, 0)
     return sp.Min(sp.minimum(on_collision, phi), sp.pi**2 / 2)
 
 
 def level_min() -> sp.Expr:
-    """The least level whose sublevel set contains the band of :func:`distance_band`."""
+    """The least level whose sublevel set contains the band of :func:`distance_band`.
+
+    Returns
+    -------
+    sympy.Expr
+        ``c_min = lambda (b nu_T / nu_R)^2 / 2``.
+    """
     return lyapunov().subs({phi: 0, d: d_s + distance_band().half_width})
 
 
@@ -225,6 +269,11 @@ def obstruction() -> sp.Expr:
     At ``phi = pi`` (target behind) the robot drives away at full speed, and the
     worst case grows like ``lambda (nu_R + nu_T) (d - d_s)``, while ``k phi^2`` with
     ``|Omega| = k pi <= Omega_max`` is bounded.
+
+    Returns
+    -------
+    sympy.Expr
+        The limit (positive: the worst case grows with ``d``).
     """
     saturated = _worst_any_speed("box").subs(V, nu_R)  # d - d_s >= b: V = nu_R
     A = saturated.subs({Omega: 0, phi: sp.pi})
@@ -233,7 +282,35 @@ def obstruction() -> sp.Expr:
 
 @dataclass(frozen=True)
 class Statement:
-    """The corrected result and the derived quantities it uses (LaTeX and text)."""
+    """The corrected result and the derived quantities it uses (LaTeX and text).
+
+    Attributes
+    ----------
+    candidate : str
+        The Lyapunov candidate ``W = ...`` (LaTeX).
+    velocity_rule : str
+        The linear velocity rule ``V = ...`` (LaTeX).
+    wdot : str
+        ``dW/dt`` along the correct dynamics (LaTeX).
+    wdot_worst_box, wdot_worst_disc : str
+        Its supremum over the box and the disc models of the target's velocity (LaTeX).
+    k_required : str
+        The gain above which the worst case decreases (LaTeX).
+    distance_band : str
+        The band in ``d`` where the worst case at ``phi = 0`` is not negative (LaTeX).
+    level_min, level_max : str
+        The least and largest admissible levels of ``W`` (LaTeX).
+    conditions : tuple of str
+        The hypotheses of the corrected result (LaTeX).
+    conclusion : str
+        What the result asserts (text).
+    obstruction : str
+        Why the result cannot be global (text).
+    verdict : str
+        ``"holds"``.
+    note : str
+        How it was derived (text).
+    """
 
     candidate: str
     velocity_rule: str
@@ -262,7 +339,13 @@ def _readable(expr: sp.Expr) -> sp.Expr:
 
 @cache
 def statement() -> Statement:
-    """The corrected statement, with every quantity derived above."""
+    """The corrected statement, with every quantity derived above.
+
+    Returns
+    -------
+    Statement
+        The corrected result (cached).
+    """
     band = distance_band()
     c_min, c_max = level_min(), level_max()
     growth = obstruction()

@@ -145,12 +145,24 @@ def _pythagoras(expr: sp.Expr, angle: sp.Symbol) -> sp.Expr:
 
 
 def unicycle() -> sp.Matrix:
-    """The unicycle field (4) ``(xdot, ydot, thetadot)`` in terms of ``(theta, V, Omega)``."""
+    """The unicycle field (4) ``(xdot, ydot, thetadot)`` in terms of ``(theta, V, Omega)``.
+
+    Returns
+    -------
+    sympy.Matrix
+        The column ``(xdot, ydot, thetadot)``.
+    """
     return sp.Matrix([V * sp.cos(theta), V * sp.sin(theta), Omega])
 
 
 def nonholonomic_constraint() -> sp.Expr:
-    """``-sin(theta) xdot + cos(theta) ydot`` along (4), simplified (the derived (6))."""
+    """``-sin(theta) xdot + cos(theta) ydot`` along (4), simplified (the derived (6)).
+
+    Returns
+    -------
+    sympy.Expr
+        Zero when (4) satisfies (6).
+    """
     xdot_, ydot_, _ = unicycle()
     return sp.simplify(-sp.sin(theta) * xdot_ + sp.cos(theta) * ydot_)
 
@@ -162,6 +174,11 @@ def lie_bracket_determinant() -> sp.Expr:
     coordinates ``(x, y, theta)``.  A non-zero determinant everywhere means the
     distribution they span is not involutive, so by Frobenius' theorem the
     constraint (6) cannot be integrated to a holonomic one.
+
+    Returns
+    -------
+    sympy.Expr
+        The determinant (nonzero: the system is controllable).
     """
     q = sp.Matrix(sp.symbols("q_x q_y", real=True)).col_join(sp.Matrix([theta]))
     g1 = sp.Matrix([sp.cos(theta), sp.sin(theta), 0])
@@ -233,6 +250,11 @@ def los_velocity() -> dict[sp.Symbol, sp.Expr]:
     ``(w_r, w_t)`` are the components along ``(cos psi, sin psi)`` (robot -> target)
     and along ``(-sin psi, cos psi)`` (90 deg CCW from it), with ``psi = theta + phi``.
     The map is a rotation, so it is invertible and keeps the norm.
+
+    Returns
+    -------
+    dict of sympy.Symbol to sympy.Expr
+        ``{nu_x: ..., nu_y: ...}`` [m/s] in ``(w_r, w_t)`` and the bearing ``phi + theta``.
     """
     psi_ = theta + phi
     return {
@@ -242,7 +264,13 @@ def los_velocity() -> dict[sp.Symbol, sp.Expr]:
 
 
 def los_components() -> tuple[sp.Expr, sp.Expr]:
-    """``(w_r, w_t)`` from ``(nu_x, nu_y)`` and the bearing ``psi``: the inverse rotation."""
+    """``(w_r, w_t)`` from ``(nu_x, nu_y)`` and the bearing ``psi``: the inverse rotation.
+
+    Returns
+    -------
+    w_r, w_t : sympy.Expr
+        The radial and tangential components [m/s].
+    """
     return (
         nu_x * sp.cos(psi) + nu_y * sp.sin(psi),
         -nu_x * sp.sin(psi) + nu_y * sp.cos(psi),
@@ -255,6 +283,11 @@ def disturbance_norm() -> sp.Expr:
 
     It simplifies to zero: the target's line-of-sight components have the norm of
     its velocity, so (7) bounds each by ``nu_T``.
+
+    Returns
+    -------
+    sympy.Expr
+        Zero when simplified (the rotation keeps the norm).
     """
     wr_, wt_ = los_components()
     return _pythagoras(wr_**2 + wt_**2 - (nu_x**2 + nu_y**2), psi)
@@ -321,6 +354,11 @@ def lateral_disturbance_bound() -> sp.Expr:
 
     The target's contribution to ``phidot`` is linear in ``w_t`` alone; its
     coefficient is returned, so ``|Omega_T| <= nu_T |coefficient|``.
+
+    Returns
+    -------
+    sympy.Expr
+        ``1/d`` [1/m].
     """
     target = polar_rates().target_phidot
     if sp.diff(target, w_t, 2) != 0 or sp.diff(target, w_r) != 0:
@@ -334,6 +372,11 @@ def left_side_phi() -> sp.Expr:
     Robot at the origin heading along x (theta = 0); in a CCW frame its left is the
     +y direction, so the target is at (0, 1).  The result (pi/2 > 0) fixes the
     sign convention: ``phi > 0`` means the target is on the left.
+
+    Returns
+    -------
+    sympy.Expr
+        ``phi`` [rad] (``pi/2`` in a CCW frame).
     """
     return bearing().subs({x: 0, y: 0, x_T: 0, y_T: 1}) - 0
 
@@ -387,5 +430,10 @@ def bearing() -> sp.Expr:
 
     This is ``psi`` of (11) (``phi = psi - theta``), written in the robot and target
     coordinates.
+
+    Returns
+    -------
+    sympy.Expr
+        ``psi`` [rad] in the robot's and the target's positions.
     """
     return sp.atan2(y_T - y, x_T - x)

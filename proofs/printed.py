@@ -137,6 +137,13 @@ class Shown:
     """A formula for display: LaTeX (Markdown, JSON) and plain text (terminal).
 
     ``a + b`` concatenates both forms.
+
+    Attributes
+    ----------
+    latex : str
+        The LaTeX form.
+    text : str
+        The plain-text form, on one line.
     """
 
     latex: str
@@ -216,7 +223,20 @@ class Printed:
 
 
 def shown_rows(lhs: Sequence[sp.Basic], rhs: Sequence[sp.Basic], rel: str = "=") -> Shown:
-    """Display rows ``lhs[i] rel rhs[i]`` (stacked with ``aligned`` if more than one)."""
+    """Display rows ``lhs[i] rel rhs[i]`` (stacked with ``aligned`` if more than one).
+
+    Parameters
+    ----------
+    lhs, rhs : sequence of sympy.Basic
+        Left and right sides, one per row (of one length).
+    rel : {"=", "<=", ">=", "in"}, optional
+        The relation of every row.
+
+    Returns
+    -------
+    Shown
+        The rows in LaTeX and in text.
+    """
     rows = [Row(a, rel, c) for a, c in zip(lhs, rhs, strict=True)]
     return Printed("", tuple(rows), "", "").shown()
 

@@ -133,7 +133,18 @@ class _Latex(LatexPrinter):
 
 
 def to_latex(expr: sp.Basic) -> str:
-    """LaTeX of ``expr`` as the paper writes it (``\\varphi``, ``\\operatorname{atan2}``)."""
+    """LaTeX of ``expr`` as the paper writes it (``\\varphi``, ``\\operatorname{atan2}``).
+
+    Parameters
+    ----------
+    expr : sympy.Basic
+        The expression.
+
+    Returns
+    -------
+    str
+        Its LaTeX.
+    """
     names = {phi: r"\varphi", phidot: r"\dot{\varphi}"}
     return _Latex({"symbol_names": names}).doprint(expr)
 
@@ -160,5 +171,16 @@ class _Text(StrPrinter):
 
 
 def to_text(expr: sp.Basic) -> str:
-    """``expr`` in sympy's plain-text notation on one line."""
+    """``expr`` in sympy's plain-text notation on one line.
+
+    Parameters
+    ----------
+    expr : sympy.Basic
+        The expression.
+
+    Returns
+    -------
+    str
+        Its plain text.
+    """
     return _Text().doprint(expr)

@@ -129,6 +129,16 @@ def pursuit_sign(table: Sequence[tuple[str, str, str]]) -> int:
     (11) in a CCW frame (:func:`fuzzytrack.proofs.derive.left_side_phi`), and turning left
     is ``Omega > 0`` by (4) (``thetadot = Omega``, theta CCW).  So a row's
     ``sign(Omega_F) * sign(phi)`` is the product of the sides.
+
+    Parameters
+    ----------
+    table : sequence of (str, str, str)
+        The rule table, ``(distance set, angle set, steering set)`` per row.
+
+    Returns
+    -------
+    int
+        +1, -1 or 0.
     """
     phi_left = int(sp.sign(left_side_phi()))  # +1: left is phi > 0
     omega_left = 1  # (4): thetadot = Omega, theta CCW, so a left turn has Omega > 0
@@ -150,6 +160,11 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
     ----------
     table : sequence of (str, str, str)
         The rows of Table 1, e.g. :data:`fuzzytrack.controller.paper.TABLE_1`.
+
+    Returns
+    -------
+    tuple of Finding
+        One per hypothesis, checked.
     """
     sign = pursuit_sign(table)
     zero_rows = [
@@ -254,19 +269,37 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
 
 
 def lyapunov_paper() -> sp.Expr:
-    """The paper's candidate ``V_L = phi^2/2 + lambda d`` (dimensionless weight lambda [1/m])."""
+    """The paper's candidate ``V_L = phi^2/2 + lambda d`` (dimensionless weight lambda [1/m]).
+
+    Returns
+    -------
+    sympy.Expr
+        ``V_L`` in ``d`` and ``phi``.
+    """
     return P.PROOF_CANDIDATE.rows[0].rhs
 
 
 def vdot_paper_true() -> sp.Expr:
-    """``d V_L / dt`` along the correct dynamics, in ``(d, phi, V, Omega, w_r, w_t, lambda)``."""
+    """``d V_L / dt`` along the correct dynamics, in ``(d, phi, V, Omega, w_r, w_t, lambda)``.
+
+    Returns
+    -------
+    sympy.Expr
+        The true derivative of ``V_L``.
+    """
     rates = polar_rates()
     chain = P.PROOF_VDOT_CHAIN.rows[0].rhs
     return sp.expand(chain.subs({phidot: rates.phidot, ddot: rates.ddot}))
 
 
 def vdot_from_printed_18_19() -> sp.Expr:
-    """``phi phidot + lambda ddot`` with the printed (18) and ``Omega = Omega_F`` of (19)."""
+    """``phi phidot + lambda ddot`` with the printed (18) and ``Omega = Omega_F`` of (19).
+
+    Returns
+    -------
+    sympy.Expr
+        The derivative as the printed (18)-(19) give it.
+    """
     ddot_18, phidot_18 = P.EQ18.rhs()
     omega_19 = P.EQ19.rows[0].rhs
     chain = P.PROOF_VDOT_CHAIN.rows[0].rhs
@@ -279,12 +312,24 @@ def _disturbances() -> dict[sp.Symbol, sp.Expr]:
 
 
 def vdot_printed() -> sp.Expr:
-    """The proof's printed ``V_L``-dot with ``nuhat_T = w_r`` and ``Omega_T = w_t / d``."""
+    """The proof's printed ``V_L``-dot with ``nuhat_T = w_r`` and ``Omega_T = w_t / d``.
+
+    Returns
+    -------
+    sympy.Expr
+        The printed derivative in the symbols of the paper.
+    """
     return P.PROOF_VDOT.rows[0].rhs.subs(_disturbances())
 
 
 def bound_printed() -> sp.Expr:
-    """The right side of the proof's bound, a function of ``(d, phi, k_min, lambda, ...)``."""
+    """The right side of the proof's bound, a function of ``(d, phi, k_min, lambda, ...)``.
+
+    Returns
+    -------
+    sympy.Expr
+        The bound the proof prints.
+    """
     return P.PROOF_BOUND.rows[0].rhs
 
 
@@ -433,6 +478,11 @@ def final_bound_counterexample() -> dict[sp.Symbol, sp.Basic]:
     Steering is bounded (|Omega_F| = k |phi| <= Omega_max); at ``phi = 1`` and the
     worst disturbances the printed V-dot is at least
     ``(nu_R/d) sin 1 - Omega_max + (nu_T/d) - lambda nu_R cos 1 + lambda nu_T``.
+
+    Returns
+    -------
+    dict of sympy.Symbol to sympy.Basic
+        Exact values of the symbols at that point.
     """
     return {
         d: sp.Rational(1, 10),
@@ -547,7 +597,13 @@ def _vdot_steps() -> tuple[Finding, ...]:
 
 @cache
 def steps() -> tuple[Finding, ...]:
-    """Every step of the proof, checked, in the paper's order."""
+    """Every step of the proof, checked, in the paper's order.
+
+    Returns
+    -------
+    tuple of Finding
+        One per step.
+    """
     return (
         Finding(
             "Lyapunov candidate",
@@ -571,7 +627,13 @@ def steps() -> tuple[Finding, ...]:
 
 
 def rest_point_with_velocity_rule() -> tuple[sp.Expr, sp.Expr]:
-    """``(ddot, phidot)`` at ``(d_s, 0)`` under ``V = nu_R sat((d - d_s)/b)``, target still."""
+    """``(ddot, phidot)`` at ``(d_s, 0)`` under ``V = nu_R sat((d - d_s)/b)``, target still.
+
+    Returns
+    -------
+    ddot, phidot : sympy.Expr
+        The rates at the rest point [m/s, rad/s].
+    """
     rates = polar_rates()
     sat = sp.Min(1, sp.Max(-1, (d - d_s) / b))
     subs = {V: nu_R * sat, Omega: k * phi, w_r: 0, w_t: 0}
@@ -581,7 +643,13 @@ def rest_point_with_velocity_rule() -> tuple[sp.Expr, sp.Expr]:
 
 
 def conclusion() -> Finding:
-    """Theorem 1's conclusion ``d -> 0, phi -> 0``."""
+    """Theorem 1's conclusion ``d -> 0, phi -> 0``.
+
+    Returns
+    -------
+    Finding
+        The verdict on the conclusion.
+    """
     rest = rest_point_with_velocity_rule()
     return Finding(
         "conclusion",

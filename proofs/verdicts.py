@@ -875,6 +875,11 @@ def equations(table: tuple[tuple[str, str, str], ...]) -> tuple[Verdict, ...]:
     ----------
     table : tuple of (str, str, str)
         Table 1's rows (:data:`fuzzytrack.controller.paper.TABLE_1`), needed by (19).
+
+    Returns
+    -------
+    tuple of Verdict
+        One per equation.
     """
     return (
         eq1(), eq2(), eq3(), eq4(), eq5(), eq6(), eq7(), eq8(), eq9(), eq10(),
@@ -884,7 +889,13 @@ def equations(table: tuple[tuple[str, str, str], ...]) -> tuple[Verdict, ...]:
 
 @cache
 def relations() -> tuple[Verdict, ...]:
-    """Verdicts on the relations the text uses, in the paper's order."""
+    """Verdicts on the relations the text uses, in the paper's order.
+
+    Returns
+    -------
+    tuple of Verdict
+        One per relation.
+    """
     return (
         rel_phi_range(),
         rel_nonintegrable(),
