@@ -145,7 +145,7 @@ def centroid_exact(seg: Segments) -> tuple[Array, Array]:
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The centroid, exact (nan where nothing fired).
     area : ndarray, shape (N,)
         Area under each aggregate; 0 where nothing fired.
     """
@@ -168,7 +168,7 @@ def bisector_exact(seg: Segments) -> tuple[Array, Array]:
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The bisector, exact (nan where nothing fired).
     area : ndarray, shape (N,)
         Area under each aggregate; 0 where nothing fired.
     """
@@ -216,7 +216,7 @@ def som_exact(seg: Segments) -> tuple[Array, Array]:
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The smallest of maximum, exact (nan where nothing fired).
     area : ndarray, shape (N,)
         Area under each aggregate; 0 where nothing fired.
     """
@@ -235,7 +235,7 @@ def lom_exact(seg: Segments) -> tuple[Array, Array]:
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The largest of maximum, exact (nan where nothing fired).
     area : ndarray, shape (N,)
         Area under each aggregate; 0 where nothing fired.
     """
@@ -254,7 +254,7 @@ def mom_exact(seg: Segments) -> tuple[Array, Array]:
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The mean of maximum, exact (nan where nothing fired).
     area : ndarray, shape (N,)
         Area under each aggregate; 0 where nothing fired.
     """
@@ -278,7 +278,7 @@ def centroid_sampled(x: Array, y: Array) -> tuple[Array, Array]:
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The centroid, on the samples (nan where nothing fired).
     area : ndarray, shape (N,)
         Sum of the samples; 0 where nothing fired.
     """
@@ -301,7 +301,7 @@ def bisector_sampled(x: Array, y: Array) -> tuple[Array, Array]:
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The bisector, on the samples (nan where nothing fired).
     area : ndarray, shape (N,)
         Sum of the samples; 0 where nothing fired.
     """
@@ -332,7 +332,7 @@ def som_sampled(x: Array, y: Array) -> tuple[Array, Array]:
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The smallest of maximum, on the samples (nan where nothing fired).
     area : ndarray, shape (N,)
         Sum of the samples; 0 where nothing fired.
     """
@@ -353,7 +353,7 @@ def lom_sampled(x: Array, y: Array) -> tuple[Array, Array]:
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The largest of maximum, on the samples (nan where nothing fired).
     area : ndarray, shape (N,)
         Sum of the samples; 0 where nothing fired.
     """
@@ -374,7 +374,7 @@ def mom_sampled(x: Array, y: Array) -> tuple[Array, Array]:
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The mean of maximum, on the samples (nan where nothing fired).
     area : ndarray, shape (N,)
         Sum of the samples; 0 where nothing fired.
     """
@@ -462,7 +462,7 @@ def centroid_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array,
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The centroid, as FuzzyLite computes it (nan where nothing fired).
     area : ndarray, shape (N,)
         Sum of the samples; 0 where nothing fired.
     """
@@ -485,7 +485,7 @@ def som_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Arra
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The smallest of maximum, as FuzzyLite computes it (nan where nothing fired).
     area : ndarray, shape (N,)
         Sum of the samples; 0 where nothing fired.
     """
@@ -511,7 +511,7 @@ def lom_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Arra
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The largest of maximum, as FuzzyLite computes it (nan where nothing fired).
     area : ndarray, shape (N,)
         Sum of the samples; 0 where nothing fired.
     """
@@ -540,7 +540,7 @@ def mom_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array, Arra
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The mean of maximum, as FuzzyLite computes it (nan where nothing fired).
     area : ndarray, shape (N,)
         Sum of the samples; 0 where nothing fired.
     """
@@ -574,7 +574,7 @@ def bisector_fuzzylite(x: Array, y: Array, lo: float, hi: float) -> tuple[Array,
     Returns
     -------
     value : ndarray, shape (N,)
-        The defuzzified output (nan where nothing fired).
+        The bisector, as FuzzyLite computes it (nan where nothing fired).
     area : ndarray, shape (N,)
         Sum of the samples; 0 where nothing fired.
     """

@@ -235,9 +235,9 @@ def psigmf(x: ArrayLike, a1: float, c1: float, a2: float, c2: float) -> FloatArr
     x : array_like
         Points of the universe, any shape.
     a1, c1 : float
-        Slope and crossover of the first sigmoid.
+        Slope [1 / units of ``x``] and crossover of the first factor.
     a2, c2 : float
-        Slope and crossover of the second sigmoid.
+        Slope and crossover of the second factor.
 
     Returns
     -------

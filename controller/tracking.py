@@ -148,14 +148,10 @@ def wheel_speeds(V: ArrayLike, Omega: ArrayLike, r_w: float, l: float) -> tuple[
 
     Parameters
     ----------
-    V : array_like
-        Linear velocity [m/s].
-    Omega : array_like
-        Angular velocity [rad/s], broadcast against ``V``.
-    r_w : float
-        Wheel radius [m].
-    l : float
-        Track width [m] (distance between the wheels).
+    V, Omega : array_like
+        Linear [m/s] and angular [rad/s] velocity, broadcast together.
+    r_w, l : float
+        Wheel radius and track width [m].
 
     Returns
     -------
@@ -179,13 +175,13 @@ def peak_wheel_speed(V: ArrayLike, Omega: ArrayLike, r_w: float, l: float) -> Ar
     Parameters
     ----------
     V : array_like
-        Linear velocity [m/s].
+        Commanded linear velocity [m/s].
     Omega : array_like
-        Angular velocity [rad/s], broadcast against ``V``.
+        Commanded angular velocity [rad/s], broadcast against ``V``.
     r_w : float
         Wheel radius [m].
     l : float
-        Track width [m] (distance between the wheels).
+        Track width [m].
 
     Returns
     -------
@@ -239,14 +235,12 @@ def saturate_wheels(
 
     Parameters
     ----------
-    V : array_like
-        Linear velocity [m/s].
-    Omega : array_like
-        Angular velocity [rad/s], broadcast against ``V``.
+    V, Omega : array_like
+        Body speeds [m/s, rad/s], broadcast together.
     r_w : float
         Wheel radius [m].
     l : float
-        Track width [m] (distance between the wheels).
+        Distance between the wheels [m].
     wheel_speed_max : float
         Largest wheel angular speed [rad/s].
     """

@@ -176,11 +176,11 @@ def to_text(expr: sp.Basic) -> str:
     Parameters
     ----------
     expr : sympy.Basic
-        The expression.
+        An expression, matrix or interval.
 
     Returns
     -------
     str
-        Its plain text.
+        One line, e.g. ``[a; b]`` for a column.
     """
     return _Text().doprint(expr)
