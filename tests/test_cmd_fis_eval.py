@@ -13,43 +13,9 @@ from pathlib import Path
 
 import fuzzytrack.reports.cli.main as cli
 import pytest
+from fis_text import DIMMER
 from fuzzytrack.reports.cli import fis_eval as cmd_fis_eval
 from fuzzytrack.reports.cli.fis_eval import format_fld, format_value
-
-DIMMER = """\
-[System]
-Name='dimmer'
-Type='mamdani'
-NumInputs=1
-NumOutputs=1
-NumRules=3
-AndMethod='min'
-OrMethod='max'
-ImpMethod='min'
-AggMethod='max'
-DefuzzMethod='centroid'
-
-[Input1]
-Name='Ambient'
-Range=[0 1]
-NumMFs=3
-MF1='DARK':'trimf',[0 0.25 0.5]
-MF2='MEDIUM':'trimf',[0.25 0.5 0.75]
-MF3='BRIGHT':'trimf',[0.5 0.75 1]
-
-[Output1]
-Name='Power'
-Range=[0 1]
-NumMFs=3
-MF1='LOW':'trimf',[0 0.25 0.5]
-MF2='MEDIUM':'trimf',[0.25 0.5 0.75]
-MF3='HIGH':'trimf',[0.5 0.75 1]
-
-[Rules]
-1, 3 (1) : 1
-2, 2 (1) : 1
-3, 1 (1) : 1
-"""
 
 # Hand values: at 0.25 only DARK fires (fully) -> HIGH, a symmetric triangle: 0.75.
 # At 0.5 only MEDIUM -> 0.5; at 0.75 only BRIGHT -> 0.25.  At 0.375 DARK = MEDIUM = 1/2:

@@ -6,47 +6,21 @@ import json
 
 import numpy as np
 import pytest
+from fis_text import fis_text
 from fuzzytrack.analysis.limits import MAX_GRID_NODES
 from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
 from fuzzytrack.controller.config import default_config
 from fuzzytrack.reports.cli.main import main
 
-TWO_INPUT_FIS = """[System]
-Name='tiny'
-Type='mamdani'
-NumInputs=2
-NumOutputs=1
-NumRules=2
-AndMethod='min'
-OrMethod='max'
-ImpMethod='min'
-AggMethod='max'
-DefuzzMethod='centroid'
-
-[Input1]
-Name='d'
-Range=[1 10]
-NumMFs=1
-MF1='any':'trapmf',[1 1 10 10]
-
-[Input2]
-Name='phi'
-Range=[-180 180]
-NumMFs=2
-MF1='R':'trimf',[-180 -180 180]
-MF2='L':'trimf',[-180 180 180]
-
-[Output1]
-Name='steer'
-Range=[-45 45]
-NumMFs=2
-MF1='r':'trimf',[-30 -15 0]
-MF2='l':'trimf',[0 15 30]
-
-[Rules]
-1 1, 1 (1) : 1
-1 2, 2 (1) : 1
-"""
+TWO_INPUT_FIS = fis_text(
+    "tiny",
+    [
+        ("d", "1 10", ("'any':'trapmf',[1 1 10 10]",)),
+        ("phi", "-180 180", ("'R':'trimf',[-180 -180 180]", "'L':'trimf',[-180 180 180]")),
+    ],
+    [("steer", "-45 45", ("'r':'trimf',[-30 -15 0]", "'l':'trimf',[0 15 30]"))],
+    ["1 1, 1 (1) : 1", "1 2, 2 (1) : 1"],
+)
 
 
 def test_surface_json_files_and_grid(tmp_path, capsys):

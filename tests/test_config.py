@@ -35,6 +35,14 @@ def edited(old: str, new: str) -> str:
     return DEFAULT_TEXT.replace(old, new)
 
 
+def refusal(tmp_path: Path, edit: tuple[str, str]) -> tuple[Path, str]:
+    """The default with ``edit = (old, new)`` made, written, and the ConfigError's message."""
+    path = write(tmp_path, edited(*edit))
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    return path, str(info.value)
+
+
 def test_default_loads_with_the_documented_values() -> None:
     cfg = default_config()
     p = cfg.params
@@ -177,10 +185,7 @@ SPELLING = [
 def test_bad_toml_names_file_field_and_reason(
     tmp_path: Path, edit: tuple[str, str], reason: str
 ) -> None:
-    path = write(tmp_path, edited(*edit))
-    with pytest.raises(ConfigError) as info:
-        load_config(path)
-    message = str(info.value)
+    path, message = refusal(tmp_path, edit)
     assert message.startswith(f"{path}: "), message
     assert re.search(reason, message), message
 
@@ -357,10 +362,7 @@ HUGE_INT = "1" + "0" * 400  # 1e400 written as an integer: beyond any float
 def test_numbers_beyond_a_float_are_refused(
     tmp_path: Path, edit: tuple[str, str], reason: str
 ) -> None:
-    path = write(tmp_path, edited(*edit))
-    with pytest.raises(ConfigError) as info:
-        load_config(path)
-    message = str(info.value)
+    path, message = refusal(tmp_path, edit)
     assert message.startswith(f"{path}: "), message[:300]
     assert re.search(reason, message), message[:300]
     assert len(message) < 300, message[:300]
@@ -499,10 +501,8 @@ LONG = "x" * 300
 def test_messages_quote_user_text_briefly_on_one_line(
     tmp_path: Path, edit: tuple[str, str], reason: str
 ) -> None:
-    path = write(tmp_path, edited(*edit))
-    with pytest.raises(ConfigError) as info:
-        load_config(path)
-    assert re.search(reason, clean(str(info.value))), str(info.value)[:600]
+    _, message = refusal(tmp_path, edit)
+    assert re.search(reason, clean(message)), message[:600]
 
 
 #: Dotted parts of the pathological keys (tomllib takes time quadratic in the parts).

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from fis_text import fis_text
 from fuzzytrack.analysis.sweeps.spec import load_spec
 from fuzzytrack.controller.config import load_config
 from fuzzytrack.controller.errors import FuzzyTrackError
@@ -50,48 +51,29 @@ FUZZ = settings(
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
 
-FIS_SEED = """\
-[System]
-Name='seed'
-Type='mamdani'
-NumInputs=2
-NumOutputs=1
-NumRules=4
-AndMethod='min'
-OrMethod='max'
-ImpMethod='min'
-AggMethod='max'
-DefuzzMethod='centroid'
-
-[Input1]
-Name='d'
-Range=[0 20]
-NumMFs=3
-MF1='near':'trapmf',[0 0 0.5 2]
-MF2='middle':'trimf',[0.5 2 3.5]
-MF3='far':'gaussmf',[4 20]
-
-[Input2]
-Name='phi'
-Range=[-180 180]
-NumMFs=2
-MF1='right':'trapmf',[-180 -180 -90 0]
-MF2='left':'trimf',[0 90 180]
-
-[Output1]
-Name='dtheta'
-Range=[-45 45]
-NumMFs=3
-MF1='r':'trimf',[-45 -30 0]
-MF2='z':'trimf',[-15 0 15]
-MF3='l':'trimf',[0 30 45]
-
-[Rules]
-1 1, 1 (1) : 1
-2 0, 2 (1) : 1
-3 2, 3 (0.5) : 2
--1 2, 3 (1) : 1
-"""
+FIS_SEED = fis_text(
+    "seed",
+    [
+        (
+            "d",
+            "0 20",
+            (
+                "'near':'trapmf',[0 0 0.5 2]",
+                "'middle':'trimf',[0.5 2 3.5]",
+                "'far':'gaussmf',[4 20]",
+            ),
+        ),
+        ("phi", "-180 180", ("'right':'trapmf',[-180 -180 -90 0]", "'left':'trimf',[0 90 180]")),
+    ],
+    [
+        (
+            "dtheta",
+            "-45 45",
+            ("'r':'trimf',[-45 -30 0]", "'z':'trimf',[-15 0 15]", "'l':'trimf',[0 30 45]"),
+        )
+    ],
+    ["1 1, 1 (1) : 1", "2 0, 2 (1) : 1", "3 2, 3 (0.5) : 2", "-1 2, 3 (1) : 1"],
+)
 
 EXTREME_NUMBERS = (
     "0", "-0", "-0.0", "1e-200", "-1e-200", "5e-324", "1e308", "-1e308",

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from fis_text import fis_text
 from fuzzytrack.analysis.simulation.simulate import simulate
 from fuzzytrack.analysis.simulation.targets import Stationary
 from fuzzytrack.analysis.surface.gain import zero_slope
@@ -176,45 +177,29 @@ def test_no_rest_point_is_a_clear_error():
         equilibrium(ctl)
 
 
-ASYMMETRIC_FIS = """[System]
-Name='asym'
-Type='mamdani'
-NumInputs=2
-NumOutputs=1
-NumRules=3
-AndMethod='min'
-OrMethod='max'
-ImpMethod='min'
-AggMethod='max'
-DefuzzMethod='centroid'
-
-[Input1]
-Name='d'
-Range=[0 20]
-NumMFs=1
-MF1='any':'trapmf',[0 0 20 20]
-
-[Input2]
-Name='phi'
-Range=[-180 180]
-NumMFs=3
-MF1='right':'trimf',[-180 -180 0]
-MF2='front':'trimf',[-90 0 90]
-MF3='left':'trimf',[0 180 180]
-
-[Output1]
-Name='steer'
-Range=[-45 45]
-NumMFs=3
-MF1='r':'trimf',[-30 -15 0]
-MF2='z':'trimf',[-15 0 15]
-MF3='l':'trimf',[0 30 45]
-
-[Rules]
-1 1, 1 (1) : 1
-1 2, 2 (1) : 1
-1 3, 3 (1) : 1
-"""
+ASYMMETRIC_FIS = fis_text(
+    "asym",
+    [
+        ("d", "0 20", ("'any':'trapmf',[0 0 20 20]",)),
+        (
+            "phi",
+            "-180 180",
+            (
+                "'right':'trimf',[-180 -180 0]",
+                "'front':'trimf',[-90 0 90]",
+                "'left':'trimf',[0 180 180]",
+            ),
+        ),
+    ],
+    [
+        (
+            "steer",
+            "-45 45",
+            ("'r':'trimf',[-30 -15 0]", "'z':'trimf',[-15 0 15]", "'l':'trimf',[0 30 45]"),
+        )
+    ],
+    ["1 1, 1 (1) : 1", "1 2, 2 (1) : 1", "1 3, 3 (1) : 1"],
+)
 
 
 def test_no_rule_at_the_safe_distance_is_a_clear_error():

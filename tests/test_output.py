@@ -21,6 +21,7 @@ import threading
 from pathlib import Path
 
 import pytest
+from fis_text import DIMMER
 from fuzzytrack.reports.cli import main as cli
 from fuzzytrack.reports.stability import steps as report_steps_module
 from fuzzytrack.reports.stability.document import Paragraph, Section
@@ -39,38 +40,6 @@ starts = 1
 duration = 1.0
 """
 
-MODEL = """\
-[System]
-Name='dimmer'
-Type='mamdani'
-NumInputs=1
-NumOutputs=1
-NumRules=2
-AndMethod='min'
-OrMethod='max'
-ImpMethod='min'
-AggMethod='max'
-DefuzzMethod='centroid'
-
-[Input1]
-Name='Ambient'
-Range=[0 1]
-NumMFs=2
-MF1='DARK':'trimf',[0 0 1]
-MF2='BRIGHT':'trimf',[0 1 1]
-
-[Output1]
-Name='Power'
-Range=[0 1]
-NumMFs=2
-MF1='LOW':'trimf',[0 0 1]
-MF2='HIGH':'trimf',[0 1 1]
-
-[Rules]
-1, 2 (1) : 1
-2, 1 (1) : 1
-"""
-
 
 def _trivial_steps() -> list:
     from fuzzytrack.reports.stability.builder import Step
@@ -86,7 +55,7 @@ def inputs(tmp_path_factory) -> dict[str, Path]:
     """A sweep spec, a .fis model and an input table, outside every test's --out."""
     folder = tmp_path_factory.mktemp("inputs")
     (folder / "spec.toml").write_text(SPEC)
-    (folder / "model.fis").write_text(MODEL)
+    (folder / "model.fis").write_text(DIMMER)
     (folder / "inputs.txt").write_text("Ambient\n0.25\n0.75\n")
     return {name: folder / name for name in ("spec.toml", "model.fis", "inputs.txt")}
 

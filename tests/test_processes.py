@@ -275,6 +275,23 @@ def _last_line(text: str) -> str:
     return lines[-1] if lines else ""
 
 
+def _assert_ended_by(command, sig: int, program: str) -> None:
+    """``fuzzytrack PROGRAM``'s main process died of ``sig`` (SIGKILL) or ended on it cleanly.
+
+    Ending cleanly: exit status ``128 + sig``, no traceback, and a last line of
+    ``fuzzytrack PROGRAM: terminated`` (SIGTERM) or ``...: interrupted`` (SIGINT).
+    """
+    status = command.reap()
+    if sig == signal.SIGKILL:
+        assert status == -signal.SIGKILL
+        return
+    err = command.stderr()
+    assert status == 128 + sig, err
+    assert "Traceback" not in err
+    name = "terminated" if sig == signal.SIGTERM else "interrupted"
+    assert _last_line(err).startswith(f"fuzzytrack {program}: {name}"), err
+
+
 @pytest.mark.parametrize(
     ("sig", "moment"),
     [
@@ -291,16 +308,9 @@ def test_report_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path
     command.wait_for(reached, f"the report's {moment}")
     os.kill(command.proc.pid, sig)
     assert command.remaining() == {}
-    status = command.reap()
-    if sig == signal.SIGKILL:
-        assert status == -signal.SIGKILL
-        return
-    err = command.stderr()
-    assert status == 128 + sig, err
-    assert "Traceback" not in err
-    name = "terminated" if sig == signal.SIGTERM else "interrupted"
-    assert _last_line(err).startswith(f"fuzzytrack report: {name}"), err
-    assert _folders(tmp_path) == [], "the report's temporary folder is left"
+    _assert_ended_by(command, sig, "report")
+    if sig != signal.SIGKILL:
+        assert _folders(tmp_path) == [], "the report's temporary folder is left"
 
 
 def test_report_interrupted_from_a_terminal_ends_cleanly(run, tmp_path):
@@ -336,13 +346,7 @@ def test_sweep_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path,
         command.wait_for(lambda _: _rows(out) > 0, "the first row")
     os.kill(command.proc.pid, sig)
     assert command.remaining() == {}
-    status = command.reap()
-    if sig != signal.SIGKILL:
-        err = command.stderr()
-        assert status == 128 + sig, err
-        assert "Traceback" not in err
-        name = "terminated" if sig == signal.SIGTERM else "interrupted"
-        assert _last_line(err).startswith(f"fuzzytrack sweep: {name}"), err
+    _assert_ended_by(command, sig, "sweep")
 
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM, signal.SIGINT])
@@ -352,15 +356,7 @@ def test_bench_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path,
     command.wait_for(_grandchild(command.proc.pid), "the benchmarked report's workers")
     os.kill(command.proc.pid, sig)
     assert command.remaining() == {}
-    status = command.reap()
-    if sig == signal.SIGKILL:
-        assert status == -signal.SIGKILL
-        return
-    err = command.stderr()
-    assert status == 128 + sig, err
-    assert "Traceback" not in err
-    name = "terminated" if sig == signal.SIGTERM else "interrupted"
-    assert _last_line(err).startswith(f"fuzzytrack bench: {name}"), err
+    _assert_ended_by(command, sig, "bench")
 
 
 @pytest.mark.parametrize("delay", [0.1, 0.3, 0.5])
