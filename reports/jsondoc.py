@@ -18,8 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from fuzzytrack.controller.jsonable import to_jsonable
-
-from fuzzytrack import __version__
+from fuzzytrack.controller.outfiles import version
 
 __all__ = ["FRAME", "framed", "json_document", "json_text"]
 
@@ -62,7 +61,7 @@ def json_document(
         raise ValueError(f"the document's own keys repeat the frame's: {clash}")
     frame = {
         "command": command,
-        "version": __version__,
+        "version": version(),
         "config_hash": config_hash,
         "files": {name: str(path) for name, path in (files or {}).items()},
     }
