@@ -8,24 +8,20 @@ from pathlib import Path
 
 import pytest
 from fuzzytrack.reports.cli import main as cli
+from toml_text import sweep_spec
 
-SPEC = """
-[sweep]
-title = "tiny CLI sweep"
-seed = 9
-[parameters]
-nu_T_ratio = [0.3, 0.6]
-noise = [0.0, 0.3]
-[simulate]
-scenario = "circle"
-starts = 2
-duration = 5.0
-[question]
-along = "nu_T_ratio"
-where = { noise = 0.3 }
-metric = "simulate.safe_distance_violated.fraction"
-at_most = 0.0
-"""
+SPEC = sweep_spec(
+    9,
+    {"nu_T_ratio": [0.3, 0.6], "noise": [0.0, 0.3]},
+    {"scenario": "circle", "starts": 2, "duration": 5.0},
+    title="tiny CLI sweep",
+    question={
+        "along": "nu_T_ratio",
+        "where": {"noise": 0.3},
+        "metric": "simulate.safe_distance_violated.fraction",
+        "at_most": 0.0,
+    },
+)
 
 
 @pytest.fixture

@@ -25,20 +25,16 @@ from fis_text import DIMMER
 from fuzzytrack.reports.cli import main as cli
 from fuzzytrack.reports.stability import steps as report_steps_module
 from fuzzytrack.reports.stability.document import Paragraph, Section
+from toml_text import sweep_spec
 
 MANIFEST = ".fuzzytrack.json"
 
-SPEC = """
-[sweep]
-title = "tiny output sweep"
-seed = 1
-[parameters]
-nu_T_ratio = [0.3]
-[simulate]
-scenario = "stationary"
-starts = 1
-duration = 1.0
-"""
+SPEC = sweep_spec(
+    1,
+    {"nu_T_ratio": [0.3]},
+    {"scenario": "stationary", "starts": 1, "duration": 1.0},
+    title="tiny output sweep",
+)
 
 
 def _trivial_steps() -> list:

@@ -26,6 +26,7 @@ import numpy as np
 import pytest
 from fuzzytrack.controller.background import Background
 from fuzzytrack.controller.lifetime import Terminated, signals_as_exceptions
+from toml_text import sweep_spec
 
 pytestmark = pytest.mark.skipif(
     not sys.platform.startswith("linux"), reason="reads the process table in /proc"
@@ -40,18 +41,12 @@ GONE_S = 2.0
 #: Longest wait for the killed command's main process to exit [s].
 EXIT_S = 30.0
 
-SWEEP_SPEC = """
-[sweep]
-title = "process test sweep"
-seed = 3
-[parameters]
-nu_T_ratio = [0.2, 0.4, 0.6, 0.8]
-noise = [0.0, 0.2, 0.4]
-[simulate]
-scenario = "circle"
-starts = 4
-duration = 60.0
-"""
+SWEEP_SPEC = sweep_spec(
+    3,
+    {"nu_T_ratio": [0.2, 0.4, 0.6, 0.8], "noise": [0.0, 0.2, 0.4]},
+    {"scenario": "circle", "starts": 4, "duration": 60.0},
+    title="process test sweep",
+)
 
 #: A report whose first step waits in a worker for a worker of its own (which
 #: writes a figure late and returns more than a pipe buffer holds), while the

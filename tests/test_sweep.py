@@ -19,18 +19,13 @@ from fuzzytrack.analysis.sweeps.runner import Progress, open_executor, run_point
 from fuzzytrack.analysis.sweeps.spec import load_spec
 from fuzzytrack.analysis.sweeps.store import ROWS_FILE, TABLE_FILE, SweepError, load_rows
 from fuzzytrack.analysis.sweeps.tasks import evaluate_point
+from toml_text import sweep_spec
 
-SPEC = """
-[sweep]
-seed = 5
-[parameters]
-nu_T_ratio = [0.3, 0.7]
-noise = [0.0, 0.3]
-[simulate]
-scenario = "circle"
-starts = 2
-duration = 6.0
-"""
+SPEC = sweep_spec(
+    5,
+    {"nu_T_ratio": [0.3, 0.7], "noise": [0.0, 0.3]},
+    {"scenario": "circle", "starts": 2, "duration": 6.0},
+)
 
 #: The interrupted sweep: run in a subprocess with one worker, killed after its first rows.
 SUBPROCESS = """

@@ -1,4 +1,4 @@
-"""TOML text of parsed data, for the fuzzing campaign and the readers' property tests.
+"""TOML text of parsed data, for the fuzzing campaign, the readers' property tests and sweeps.
 
 The inverse of :func:`tomllib.loads` for the documents they mutate: top-level
 tables as ``[headers]``, deeper tables inline, every float written so that it
@@ -56,3 +56,17 @@ def toml_dump(data: dict[str, Any]) -> str:
             lines.append(f"\n[{toml_key(key)}]")
             lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in value.items()]
     return "\n".join(lines) + "\n"
+
+
+def sweep_spec(
+    seed: int,
+    parameters: dict[str, list[Any]],
+    simulate: dict[str, Any],
+    *,
+    title: str | None = None,
+    question: dict[str, Any] | None = None,
+) -> str:
+    """The TOML text of a sweep specification (tables ``sweep``, ``parameters``, ...)."""
+    sweep = {"seed": seed} if title is None else {"title": title, "seed": seed}
+    data = {"sweep": sweep, "parameters": parameters, "simulate": simulate}
+    return toml_dump(data if question is None else {**data, "question": question})
