@@ -200,11 +200,9 @@ def body_speeds(
     Parameters
     ----------
     omega_L, omega_R : array_like
-        Left and right wheel angular speeds [rad/s].
-    r_w : float
-        Wheel radius [m].
-    l : float
-        Track width [m].
+        Left and right wheel angular speeds [rad/s], broadcast together.
+    r_w, l : float
+        Wheel radius and track width [m].
 
     Returns
     -------
