@@ -56,8 +56,9 @@ _API: dict[str, str] = {
     "SweepResult": "fuzzytrack.analysis.sweeps.pipeline",
     "load_spec": "fuzzytrack.analysis.sweeps.spec",
     # the report
-    "build_report": "fuzzytrack.reports.stability.builder",
-    "StabilityReport": "fuzzytrack.reports.stability.builder",
+    "build_report": "fuzzytrack.reports.stability.report",
+    "StabilityReport": "fuzzytrack.reports.stability.assembly.builder",
+    "ReportSettings": "fuzzytrack.reports.stability.assembly.settings",
     # errors
     "FuzzyTrackError": "fuzzytrack.controller.errors",
     "ConfigError": "fuzzytrack.controller.errors",
@@ -67,7 +68,7 @@ _API: dict[str, str] = {
     "SimulationError": "fuzzytrack.analysis.simulation.simulate",
     "SweepError": "fuzzytrack.analysis.sweeps.store",
     "UnsupportedSystemError": "fuzzytrack.analysis.regions.enclosure",
-    "ReportError": "fuzzytrack.reports.stability.builder",
+    "ReportError": "fuzzytrack.reports.stability.assembly.builder",
 }
 
 __all__ = ["__version__", *_API]
@@ -122,4 +123,6 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from fuzzytrack.controller.tracking import TrackingController, TrackingParams
     from fuzzytrack.controller.variable import Term, Variable
     from fuzzytrack.proofs.check import DerivationCheck, verify_derivation
-    from fuzzytrack.reports.stability.builder import ReportError, StabilityReport, build_report
+    from fuzzytrack.reports.stability.assembly.builder import ReportError, StabilityReport
+    from fuzzytrack.reports.stability.assembly.settings import ReportSettings
+    from fuzzytrack.reports.stability.report import build_report

@@ -61,9 +61,9 @@ def test_json_document_refuses_a_key_of_the_frame():
 
 
 def test_report_json_prints_the_frame_and_the_summary(monkeypatch, capsys, tmp_path):
-    from fuzzytrack.reports.stability import steps
-    from fuzzytrack.reports.stability.builder import Step
-    from fuzzytrack.reports.stability.document import Paragraph, Section
+    from fuzzytrack.reports.stability import report as steps
+    from fuzzytrack.reports.stability.assembly.builder import Step
+    from fuzzytrack.reports.stability.assembly.document import Paragraph, Section
 
     def build(ctx):
         section = Section("summary", "Summary", "A trivial summary.", "info", [Paragraph("x")])

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from fuzzytrack.analysis.limits import MAX_ROBOT_STEPS
 from fuzzytrack.reports.cli.main import main
-from fuzzytrack.reports.stability.steps import report_steps
+from fuzzytrack.reports.stability.report import report_steps
 
 CHROMIUM_FLAGS = (
     "--headless",

@@ -23,8 +23,8 @@ from pathlib import Path
 import pytest
 from fis_text import DIMMER
 from fuzzytrack.reports.cli import main as cli
-from fuzzytrack.reports.stability import steps as report_steps_module
-from fuzzytrack.reports.stability.document import Paragraph, Section
+from fuzzytrack.reports.stability import report as report_steps_module
+from fuzzytrack.reports.stability.assembly.document import Paragraph, Section
 from toml_text import sweep_spec
 
 MANIFEST = ".fuzzytrack.json"
@@ -38,7 +38,7 @@ SPEC = sweep_spec(
 
 
 def _trivial_steps() -> list:
-    from fuzzytrack.reports.stability.builder import Step
+    from fuzzytrack.reports.stability.assembly.builder import Step
 
     def build(ctx):
         return Section("only", "Only", "A trivial section.", "info", [Paragraph("x")]), {"x": 1}

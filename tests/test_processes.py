@@ -58,8 +58,8 @@ from pathlib import Path
 import numpy as np
 from fuzzytrack.controller.config import default_config
 from fuzzytrack.controller.background import Background
-from fuzzytrack.reports.stability.document import Section
-from fuzzytrack.reports.stability.builder import Step, build_report, collect, submit
+from fuzzytrack.reports.stability.assembly.document import Section
+from fuzzytrack.reports.stability.assembly.builder import Step, collect, submit, write_report
 
 mode, out, pids = sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3])
 
@@ -94,7 +94,7 @@ def build_failing(ctx):
 steps = [Step("first", "first", build_first, prepare)]
 if mode == "main":
     steps.insert(0, Step("failing", "failing", build_failing))
-build_report(default_config(), out, steps, quick=True)
+write_report(default_config(), out, steps, quick=True)
 """
 
 

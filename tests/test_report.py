@@ -12,8 +12,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from fuzzytrack.controller.config import default_config
-from fuzzytrack.reports.stability.builder import ReportError, Step, build_report
-from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
+from fuzzytrack.reports.stability.assembly.builder import ReportError, Step, write_report
+from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
 
 
 def _figure_step(ctx):
@@ -53,7 +53,7 @@ def config():
 
 
 def test_writes_all_files_and_later_steps_see_earlier_results(tmp_path, config):
-    out = build_report(config, tmp_path / "r", STEPS, seed=3).out
+    out = write_report(config, tmp_path / "r", STEPS, seed=3).out
     for name in ("report.md", "report.html", "report.json", "figures/line.png"):
         assert (out / name).is_file(), name
     doc = json.loads((out / "report.json").read_text())
@@ -64,22 +64,22 @@ def test_writes_all_files_and_later_steps_see_earlier_results(tmp_path, config):
 
 
 def test_json_is_reproducible_apart_from_the_run_field(tmp_path, config):
-    a = json.loads((build_report(config, tmp_path / "a", STEPS).out / "report.json").read_text())
-    b = json.loads((build_report(config, tmp_path / "b", STEPS).out / "report.json").read_text())
+    a = json.loads((write_report(config, tmp_path / "a", STEPS).out / "report.json").read_text())
+    b = json.loads((write_report(config, tmp_path / "b", STEPS).out / "report.json").read_text())
     a.pop("run")
     b.pop("run")
     assert a == b
     c = json.loads(
-        (build_report(config, tmp_path / "c", STEPS, seed=1).out / "report.json").read_text()
+        (write_report(config, tmp_path / "c", STEPS, seed=1).out / "report.json").read_text()
     )
     assert c["sections"]["demo"]["values"] != a["sections"]["demo"]["values"]
 
 
 def test_failed_step_leaves_previous_report_and_names_the_step(tmp_path, config):
-    out = build_report(config, tmp_path / "r", STEPS).out
+    out = write_report(config, tmp_path / "r", STEPS).out
     before = (out / "report.json").read_bytes()
     with pytest.raises(ReportError, match=r"step 2/2 'Broken' failed: RuntimeError: boom"):
-        build_report(config, out, [STEPS[0], Step("broken", "Broken", _failing_step)])
+        write_report(config, out, [STEPS[0], Step("broken", "Broken", _failing_step)])
     assert (out / "report.json").read_bytes() == before
     leftovers = [p.name for p in tmp_path.iterdir() if p.name != "r"]
     assert leftovers == []
@@ -87,12 +87,12 @@ def test_failed_step_leaves_previous_report_and_names_the_step(tmp_path, config)
 
 def test_failed_first_report_leaves_nothing(tmp_path, config):
     with pytest.raises(ReportError):
-        build_report(config, tmp_path / "r", [Step("broken", "Broken", _failing_step)])
+        write_report(config, tmp_path / "r", [Step("broken", "Broken", _failing_step)])
     assert list(tmp_path.iterdir()) == []
 
 
 def test_html_is_self_contained(tmp_path, config):
-    html = (build_report(config, tmp_path / "r", STEPS).out / "report.html").read_text()
+    html = (write_report(config, tmp_path / "r", STEPS).out / "report.html").read_text()
     sources = re.findall(r'src="([^"]+)"', html)
     assert sources and all(s.startswith("data:image/png;base64,") for s in sources)
     assert "href='http" not in html and 'href="http' not in html
@@ -101,7 +101,7 @@ def test_html_is_self_contained(tmp_path, config):
 
 
 def test_markdown_escapes_table_pipes_and_links_figures(tmp_path, config):
-    md = (build_report(config, tmp_path / "r", STEPS).out / "report.md").read_text()
+    md = (write_report(config, tmp_path / "r", STEPS).out / "report.md").read_text()
     assert "x\\|y" in md
     assert "](figures/line.png)" in md
     assert "**Verdict [PASS].**" in md

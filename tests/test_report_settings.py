@@ -1,10 +1,10 @@
-"""Tests of fuzzytrack.reports.stability.settings: the quick and the full report."""
+"""Tests of fuzzytrack.reports.stability.assembly.settings: the quick and the full report."""
 
 from __future__ import annotations
 
 from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID
-from fuzzytrack.reports.stability.settings import ReportSettings
+from fuzzytrack.reports.stability.assembly.settings import ReportSettings
 
 
 def test_quick_is_coarser_than_full_in_every_respect():

@@ -4,7 +4,7 @@ A valid ``.fis`` may name its system, variables and terms with characters that
 matplotlib (``$...$`` is mathtext), Markdown (``*``, ``_``, ``<b>``, ``|``,
 ``[``) or HTML would interpret.  Each medium has one escaping helper
 (:func:`fuzzytrack.reports.plots.figures.plain_text`,
-:func:`fuzzytrack.reports.stability.document.literal`, and the
+:func:`fuzzytrack.reports.stability.assembly.document.literal`, and the
 HTML renderer's escaping); the report must print such names as written.
 """
 
@@ -26,7 +26,7 @@ from fuzzytrack.controller.config import default_config
 from fuzzytrack.controller.fis import format_fis
 from fuzzytrack.reports.cli.main import main
 from fuzzytrack.reports.plots.figures import plain_text
-from fuzzytrack.reports.stability.document import (
+from fuzzytrack.reports.stability.assembly.document import (
     Code,
     Paragraph,
     Section,

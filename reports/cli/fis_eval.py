@@ -247,7 +247,7 @@ def _check_range(fis: Mamdani, table: Table, path: str) -> None:
         var = fis.inputs[k]
         raise InputError(
             f"{path}:{table.lines[row]}: column {table.columns[k]} ({var.name}): "
-            f"{table.values[row, k]!r} is "
+            f"{float(table.values[row, k])!r} is "
             f"outside the range [{var.lo:g}, {var.hi:g}] of input {var.name!r} "
             "(--out-of-range error)"
         )

@@ -25,14 +25,17 @@ sign with the regions and simulated trajectories), ``region_<tier>_paper.png``
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.regions.settings import DISTURBANCES, TIERS
 from fuzzytrack.reports.cli.surface import add_source_arguments
+from fuzzytrack.reports.text import progress_printer
 
-__all__ = ["FASTER_TARGET", "register", "run", "say"]
+__all__ = ["FASTER_TARGET", "register", "run"]
+
+#: Progress lines on stderr.
+say = progress_printer("region")
 
 #: What region does when nu_T >= nu_R (:mod:`fuzzytrack.analysis.speeds`).
 FASTER_TARGET = (
@@ -78,11 +81,6 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="coarse settings (grid, lambda search, boxes, simulation) for a first look",
     )
     parser.set_defaults(func=run)
-
-
-def say(message: str) -> None:
-    """One progress line on stderr, ``fuzzytrack region: <message>``."""
-    print(f"fuzzytrack region: {message}", file=sys.stderr, flush=True)
 
 
 def _config(args: argparse.Namespace):

@@ -45,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from fuzzytrack.controller.config import resolve_config
     from fuzzytrack.reports.jsondoc import json_document, json_text
-    from fuzzytrack.reports.stability.builder import build_report
+    from fuzzytrack.reports.stability.report import build_report
 
     config = resolve_config(args.config, args.fis)
     warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)

@@ -31,12 +31,11 @@ from fuzzytrack.analysis.simulation.names import (
     INTEGRATORS,
     SCENARIOS,
 )
+from fuzzytrack.reports.text import compare_markdown
 
 __all__ = [
     "CONTROLLER_CHOICES",
     "SCENARIO_CHOICES",
-    "compare_cells",
-    "compare_markdown",
     "register",
     "run",
 ]
@@ -149,56 +148,6 @@ def _warn(messages: list[str], faster_target: str | None) -> None:
             continue
         bar = "!" * 78
         print(f"{bar}\nfuzzytrack simulate: WARNING: {message}\n{bar}", file=sys.stderr)
-
-
-def compare_cells(row: dict) -> list[str]:
-    """The cells of one comparison row, in the order of the comparison's columns.
-
-    Parameters
-    ----------
-    row : dict
-        One row of :func:`fuzzytrack.analysis.simulation.pipeline.compare_rows`.
-
-    Returns
-    -------
-    list of str
-        Each statistic at its display scale and 3 significant digits, ``-`` if missing;
-        the settling time with ``(settled/runs)``.
-    """
-    from fuzzytrack.analysis.simulation.pipeline import COMPARE_COLUMNS
-
-    cells = []
-    for metric, stat, _, scale in COMPARE_COLUMNS:
-        value = row[f"{stat}_{metric}"]
-        cell = "-" if value is None else f"{scale * value:.3g}"
-        if metric.startswith("settling"):
-            cell += f" ({row[f'n_finite_{metric}']}/{row['n_runs']})"
-        cells.append(cell)
-    return cells
-
-
-def compare_markdown(rows: list[dict], caption: str) -> str:
-    """The comparison as a Markdown table (``-`` for a value that does not exist).
-
-    Parameters
-    ----------
-    rows : list of dict
-        :func:`fuzzytrack.analysis.simulation.pipeline.compare_rows`.
-    caption : str
-        The line above the table.
-
-    Returns
-    -------
-    str
-        Caption, blank line, table, final newline.
-    """
-    from fuzzytrack.analysis.simulation.pipeline import COMPARE_COLUMNS
-
-    header = ["controller", *[h for _, _, h, _ in COMPARE_COLUMNS]]
-    lines = [caption, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for row in rows:
-        lines.append("| " + " | ".join([row["controller"], *compare_cells(row)]) + " |")
-    return "\n".join(lines) + "\n"
 
 
 def run(args: argparse.Namespace) -> int:

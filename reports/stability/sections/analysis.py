@@ -17,9 +17,9 @@ from fuzzytrack.analysis.surface.sector import largest_boxes
 from fuzzytrack.controller.config import Config
 from fuzzytrack.reports.plots.figures import plain_text
 from fuzzytrack.reports.plots.surface import plot_gain_check, plot_surface_3d, plot_surface_map
-from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
-from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
-from fuzzytrack.reports.stability.settings import ReportSettings
+from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
+from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
+from fuzzytrack.reports.stability.assembly.settings import ReportSettings
 
 
 def _deg(rad: float) -> str:

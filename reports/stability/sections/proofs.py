@@ -4,7 +4,8 @@ Both come from :func:`fuzzytrack.proofs.check.verify_derivation`, the same call 
 ``fuzzytrack verify-derivation``; the proof section also puts the
 theorem's hypotheses beside the actual controller (``ctx.results["surface"]``).
 The notes of :mod:`proofs` are plain text with sympy expressions (``k*phi**2``):
-they enter the document through :func:`fuzzytrack.reports.stability.document.literal`, so that
+they enter the document through :func:`fuzzytrack.reports.stability.assembly.document.literal`, so
+that
 ``**`` and ``*`` in them are not read as emphasis.
 """
 
@@ -13,8 +14,8 @@ from __future__ import annotations
 from typing import Any
 
 from fuzzytrack.proofs.check import verify_derivation
-from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
-from fuzzytrack.reports.stability.document import Math, Paragraph, Section, Table, literal
+from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
+from fuzzytrack.reports.stability.assembly.document import Math, Paragraph, Section, Table, literal
 
 
 def _first_sentence(note: str, limit: int = 260) -> str:

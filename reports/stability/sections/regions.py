@@ -14,12 +14,12 @@ from typing import Any
 
 from fuzzytrack.analysis.regions.pipeline import find_region
 from fuzzytrack.controller.config import Config
-from fuzzytrack.reports.cli.region import say
 from fuzzytrack.reports.jsondoc import FRAME
 from fuzzytrack.reports.plots.region import write_region_files
-from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
-from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
-from fuzzytrack.reports.stability.settings import ReportSettings
+from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
+from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
+from fuzzytrack.reports.stability.assembly.settings import ReportSettings
+from fuzzytrack.reports.text import progress_printer
 
 __all__ = ["TIMING_KEYS", "build", "prepare", "region_analysis", "region_predictions"]
 
@@ -43,7 +43,9 @@ def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> di
         The document without its timings, ``files`` as bare file names.
     """
     settings = ReportSettings.of(quick, seed).region
-    analysis = find_region(config, settings, tier=settings.report_tier, progress=say)
+    analysis = find_region(
+        config, settings, tier=settings.report_tier, progress=progress_printer("region")
+    )
     written = write_region_files(analysis, figures, all_figures=not quick)
     document = _without_timings({k: v for k, v in written.items() if k not in FRAME})
     document["files"] = [Path(f).name for f in written["files"].values()]

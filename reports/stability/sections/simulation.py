@@ -21,12 +21,12 @@ from fuzzytrack.analysis.simulation.metrics import records
 from fuzzytrack.analysis.simulation.names import CONTROLLERS, SCENARIOS
 from fuzzytrack.analysis.simulation.pipeline import COMPARE_COLUMNS, SimulationResult, simulate
 from fuzzytrack.controller.config import Config
-from fuzzytrack.reports.cli.simulate import compare_cells
 from fuzzytrack.reports.plots import simulation as plots
 from fuzzytrack.reports.plots.figures import save_figure
-from fuzzytrack.reports.stability.builder import ReportContext, collect, submit
-from fuzzytrack.reports.stability.document import Figure, Paragraph, Section, Table
-from fuzzytrack.reports.stability.settings import ReportSettings
+from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
+from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
+from fuzzytrack.reports.stability.assembly.settings import ReportSettings
+from fuzzytrack.reports.text import compare_cells
 
 
 def _table_rows(rows: list[dict], scenario: str) -> list[tuple[str, ...]]:

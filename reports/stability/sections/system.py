@@ -10,8 +10,15 @@ from typing import Any
 from fuzzytrack.controller.engine import Mamdani
 from fuzzytrack.controller.rules import Rule
 from fuzzytrack.reports.plots.controller import plot_membership
-from fuzzytrack.reports.stability.builder import ReportContext
-from fuzzytrack.reports.stability.document import Code, Figure, Paragraph, Section, Table, literal
+from fuzzytrack.reports.stability.assembly.builder import ReportContext
+from fuzzytrack.reports.stability.assembly.document import (
+    Code,
+    Figure,
+    Paragraph,
+    Section,
+    Table,
+    literal,
+)
 
 #: Packages whose versions the report records.
 PACKAGES = ("fuzzytrack", "numpy", "scipy", "sympy", "control", "casadi", "matplotlib")
@@ -61,7 +68,8 @@ def rule_text(fis: Mamdani, rule: Rule) -> tuple[str, str]:
 def rule_grid(fis: Mamdani) -> Table | None:
     """The rule base as a grid (input-1 terms by input-2 terms), if it is one.
 
-    Names are escaped as document text (:func:`fuzzytrack.reports.stability.document.literal`).
+    Names are escaped as document text
+    (:func:`fuzzytrack.reports.stability.assembly.document.literal`).
     Returns None unless the system has two inputs and one output and every rule
     is an un-negated AND rule naming both inputs with weight 1, at most one per cell.
     """

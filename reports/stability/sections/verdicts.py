@@ -9,8 +9,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from fuzzytrack.reports.stability.builder import ReportContext
-from fuzzytrack.reports.stability.document import Paragraph, Section, Table, literal
+from fuzzytrack.reports.stability.assembly.builder import ReportContext
+from fuzzytrack.reports.stability.assembly.document import Paragraph, Section, Table, literal
 from fuzzytrack.reports.stability.sections.system import rule_text
 
 MOVING = ("circle", "sudden", "spiral")

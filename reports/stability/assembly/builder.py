@@ -1,6 +1,6 @@
 """The stability report: steps, progress, atomic output.
 
-:func:`build_report` runs each section builder in turn (printing progress and
+:func:`write_report` runs each section builder in turn (printing progress and
 timings on stderr), collects every computed number in ``report.json``, and
 renders ``report.md`` and a self-contained ``report.html``.  Everything is
 written to a temporary folder beside the destination and swapped into place at
@@ -27,18 +27,21 @@ from typing import Any
 
 from fuzzytrack.analysis import speeds
 from fuzzytrack.controller.background import Background
-from fuzzytrack.controller.config import Config, default_config
+from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.errors import FuzzyTrackError
 from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.reports import output
 from fuzzytrack.reports.plots.figures import quick_resolution
-from fuzzytrack.reports.stability.document import Section, literal, render_html, render_markdown
+from fuzzytrack.reports.stability.assembly.document import (
+    Section,
+    literal,
+    render_html,
+    render_markdown,
+)
 
 REPORT_TITLE = "fuzzytrack stability report"
 #: The command whose output a report folder is (its manifest names it).
 COMMAND = "report"
-#: Where the report goes when no folder is given.
-DEFAULT_OUT = "out/report"
 #: The report's documents, beside its ``figures/`` folder.
 REPORT_FILES = ("report.md", "report.html", "report.json")
 
@@ -200,10 +203,10 @@ class StabilityReport:
         return self.document
 
 
-def build_report(
-    config: Config | None = None,
-    out: Path | str = DEFAULT_OUT,
-    steps: Sequence[Step] | None = None,
+def write_report(
+    config: Config,
+    out: Path | str,
+    steps: Sequence[Step],
     *,
     quick: bool = False,
     seed: int = 0,
@@ -212,15 +215,13 @@ def build_report(
 
     Parameters
     ----------
-    config : Config, optional
-        The system to analyse; default the paper's controller
-        (:func:`~fuzzytrack.controller.config.default_config`).
+    config : Config
+        The system to analyse.
     out : Path or str
         Destination folder: missing, empty, or an earlier report; replaced only
         when every step succeeded.
-    steps : sequence of Step, optional
-        The section builders, in order; default every section of the stability
-        report (:func:`~fuzzytrack.reports.stability.steps.report_steps`).
+    steps : sequence of Step
+        The section builders, in order.
     quick : bool
         Coarser settings for a fast look.
     seed : int
@@ -238,14 +239,6 @@ def build_report(
     ReportError
         Naming the step that failed; ``out`` is left as it was.
     """
-    if config is None:
-        config = default_config()
-    if steps is None:
-        from fuzzytrack.reports.stability.settings import ReportSettings, check_sizes
-        from fuzzytrack.reports.stability.steps import report_steps
-
-        check_sizes(config, ReportSettings.of(quick, seed))
-        steps = report_steps()
     out = Path(out)
     target = output.whole_folder_target(out)
     cleaned = output.recover(target, out)

@@ -1,14 +1,64 @@
-"""The stability report's steps: its sections in reading order, each imported when it runs."""
+"""The stability report: :func:`build_report`, its sections in reading order.
+
+Each section is imported when its step runs (:func:`report_steps`).
+"""
 
 from __future__ import annotations
 
 import importlib
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
-from fuzzytrack.reports.stability.builder import Step
+from fuzzytrack.controller.config import Config, default_config
+from fuzzytrack.reports.stability.assembly.builder import StabilityReport, Step, write_report
+from fuzzytrack.reports.stability.assembly.settings import ReportSettings, check_sizes
 
-__all__ = ["report_steps"]
+__all__ = ["DEFAULT_OUT", "build_report", "report_steps"]
+
+#: Where the report goes when no folder is given.
+DEFAULT_OUT = "out/report"
+
+
+def build_report(
+    config: Config | None = None,
+    out: Path | str = DEFAULT_OUT,
+    *,
+    quick: bool = False,
+    seed: int = 0,
+) -> StabilityReport:
+    """The stability report of ``config``: ``report.md``, ``report.html``, ``report.json``,
+    figures.
+
+    Parameters
+    ----------
+    config : Config, optional
+        The system to analyse; default the paper's controller
+        (:func:`~fuzzytrack.controller.config.default_config`).
+    out : Path or str
+        Destination folder: missing, empty, or an earlier report; replaced only when
+        every section has been built.
+    quick : bool
+        :meth:`ReportSettings.quick` instead of :meth:`ReportSettings.full`.
+    seed : int
+        Seed of every random choice.
+
+    Returns
+    -------
+    StabilityReport
+
+    Raises
+    ------
+    ConfigError
+        A configuration whose report would be over the size limits (before any work).
+    OutputError
+        If ``out`` holds anything but an earlier report, or cannot be written.
+    ReportError
+        Naming the section that failed; ``out`` is left as it was.
+    """
+    config = default_config() if config is None else config
+    check_sizes(config, ReportSettings.of(quick, seed))
+    return write_report(config, out, report_steps(), quick=quick, seed=seed)
 
 
 def _lazy(module: str, name: str) -> Callable:
