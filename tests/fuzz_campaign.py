@@ -155,7 +155,7 @@ class Seed:
 def _test_fis_texts() -> list[tuple[str, str]]:
     """String constants of the test files that look like whole ``.fis`` files."""
     found = []
-    for path in sorted((REPO / "tests").glob("test_*.py")):
+    for path in sorted((REPO / "tests").rglob("test_*.py")):
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if isinstance(node, ast.Constant) and isinstance(node.value, str):

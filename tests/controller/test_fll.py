@@ -41,7 +41,7 @@ PEER_TOL = 1e-9  # of the output range: same arithmetic, different summation ord
 def shared_dir() -> Path | None:
     """``$FUZZYTRACK_SHARED``, else ``../shared`` beside the clone; None if absent."""
     env = os.environ.get("FUZZYTRACK_SHARED")
-    path = Path(env) if env else Path(__file__).resolve().parents[2] / "shared"
+    path = Path(env) if env else Path(__file__).resolve().parents[3] / "shared"
     return path if path.is_dir() else None
 
 

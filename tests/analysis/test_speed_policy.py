@@ -17,7 +17,7 @@ from fuzzytrack.analysis.speeds import FLAG, HELP, speed_warning
 from fuzzytrack.analysis.surface import gain_bounds as gb
 from fuzzytrack.reports.cli.main import main
 
-DEFAULT_TOML = Path(__file__).resolve().parents[1] / "controller" / "default.toml"
+DEFAULT_TOML = Path(__file__).resolve().parents[2] / "controller" / "default.toml"
 #: The default's nu_R [m/s] and a faster target bound [m/s].
 NU_R, NU_T = 1.0, 1.2
 WARNING = "warning: nu_T = 1.2 m/s >= nu_R = 1 m/s: Theorem 1 assumes nu_T < nu_R; "

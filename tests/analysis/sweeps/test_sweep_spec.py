@@ -38,7 +38,7 @@ def spec_of(text: str, name: str = "spec.toml"):
 
 
 def default_text() -> str:
-    return (Path(__file__).parents[1] / "controller" / "default.toml").read_text()
+    return (Path(__file__).parents[3] / "controller" / "default.toml").read_text()
 
 
 def default_data() -> dict:
@@ -58,7 +58,7 @@ def test_example_spec_asks_how_fast_a_noisy_target_may_move():
     assert q.metric == "simulate.safe_distance_violated.fraction"
     assert spec.simulate.scenario == "spiral"
     file_spec = load_spec(
-        Path(__file__).parents[1] / "analysis" / "sweeps" / "specs" / "speed_noise.toml"
+        Path(__file__).parents[3] / "analysis" / "sweeps" / "specs" / "speed_noise.toml"
     )
     assert file_spec.work_hash() == spec.work_hash()
 
@@ -232,7 +232,7 @@ def test_load_spec_reports_unreadable_and_invalid_files(tmp_path):
 
 
 def test_config_relative_to_the_spec_file(tmp_path):
-    text = (Path(__file__).parents[1] / "controller" / "default.toml").read_text()
+    text = (Path(__file__).parents[3] / "controller" / "default.toml").read_text()
     (tmp_path / "mine.toml").write_text(text.replace("d_s = 2.0", "d_s = 3.0"))
     spec_file = tmp_path / "s.toml"
     spec_file.write_text(BASE.replace("seed = 11", 'seed = 11\nconfig = "mine.toml"'))

@@ -80,7 +80,7 @@ def test_report_bad_config_is_a_clear_error(tmp_path, capsys):
 
 
 def test_a_sampling_period_over_the_robot_step_limit_is_refused_before_any_step(tmp_path, capsys):
-    text = (Path(__file__).parents[1] / "controller" / "default.toml").read_text()
+    text = (Path(__file__).parents[3] / "controller" / "default.toml").read_text()
     assert "T = 0.05 " in text
     config = tmp_path / "tiny_T.toml"
     config.write_text(text.replace("T = 0.05 ", "T = 1e-12 ", 1))

@@ -99,6 +99,6 @@ def test_registered_and_light_to_import():
         capture_output=True,
         text=True,
         check=True,
-        cwd=Path(__file__).resolve().parents[1],
+        cwd=Path(__file__).resolve().parents[3],
     )
     assert result.stdout.strip() == "False"
