@@ -68,7 +68,24 @@ INSIDE_COLOUR, OUTSIDE_COLOUR = "#1b7837", "#d95f02"
 
 
 def zoom_range(candidate: Candidate, domain: Domain, levels: Levels) -> tuple[float, float]:
-    """Distance range [m] of the maps: the domain's lower end to a little past the region."""
+    """Distance range [m] of the maps: the domain's lower end to a little past the region.
+
+    Parameters
+    ----------
+    candidate : Candidate
+        The Lyapunov candidate (its ``d_s`` [m] and ``lambda`` [1/m^2] size the region).
+    domain : Domain
+        The analysed domain; the range never leaves its distance interval.
+    levels : Levels
+        ``(b*, c*)``; without a region the range ends at ``2 d_s + 0.5`` m.
+
+    Returns
+    -------
+    (float, float)
+        ``(d_lo, d_hi)`` [m]: ``domain.d[0]`` to 0.5 m past ``max(2 d_s, d_s + 1.3 r)``
+        (``r = sqrt(2 c* / lambda)``, the region's half-width in ``d``), capped at
+        ``domain.d[1]``.
+    """
     d_s = candidate.params.d_s
     hi = 2.0 * d_s
     if levels.exists:
@@ -192,8 +209,17 @@ def sign_map_figure(
     sim : dict, optional
         :func:`fuzzytrack.analysis.regions.tiers.simulation_check` output; its ``target`` runs are
         drawn.
+    target : str
+        Which target's simulated runs of ``sim`` to draw (``"circle"`` by default).
     points : list of dict, optional
-        Points ``{"d", "phi", ...}`` to mark (counterexamples).
+        Points ``{"d", "phi", ...}`` to mark (counterexamples) [m], [rad].
+
+    Returns
+    -------
+    Figure
+        One map of ``vdot`` over ``d`` [m] and ``phi`` [deg] (zoomed on the region for the
+        corrected candidate), with its zero contour, the level curves, the excluded box,
+        the trajectories and the points.
     """
     d_range = zoom_range(candidate, domain, levels) if candidate.name == "corrected" else domain.d
     fig = Figure(figsize=(8.2, 7.0))
@@ -232,7 +258,26 @@ def sign_map_figure(
 def certificate_figure(
     cert: Certificate, levels: Levels, title: str, sim: dict | None = None
 ) -> Figure:
-    """The branch-and-bound boxes coloured by status, with the region and trajectories."""
+    """The branch-and-bound boxes coloured by status, with the region and trajectories.
+
+    Parameters
+    ----------
+    cert : Certificate
+        The branch-and-bound result: its boxes, their status, candidate and domain.
+    levels : Levels
+        ``(b*, c*)`` whose level curves are drawn.
+    title : str
+        Must carry the tier label.
+    sim : dict, optional
+        :func:`fuzzytrack.analysis.regions.tiers.simulation_check` output; its ``"circle"``
+        runs are drawn.
+
+    Returns
+    -------
+    Figure
+        One map over ``d`` [m] and ``phi`` [deg], the boxes filled by status (the legend
+        counts the boxes of each), zoomed on the region for the corrected candidate.
+    """
     cand = cert.candidate
     d_range = zoom_range(cand, cert.domain, levels) if cand.name == "corrected" else cert.domain.d
     fig = Figure(figsize=(8.2, 7.0))
@@ -265,7 +310,23 @@ def certificate_figure(
 
 
 def lambda_search_figure(search: dict, title: str) -> Figure:
-    """Guaranteed distance band and region area against lambda (log axis)."""
+    """Guaranteed distance band and region area against lambda (log axis).
+
+    Parameters
+    ----------
+    search : dict
+        The lambda search: ``"grid"``, a list of ``{"lambda" [1/m^2], "distance_band" [m]
+        or None, "roa_area" [m rad] or None}``, and optionally ``"best_bound"`` and
+        ``"best_region"`` (the lambdas marked by vertical lines).
+    title : str
+        Must carry the tier label.
+
+    Returns
+    -------
+    Figure
+        The distance band (left axis) and the area (right axis) against lambda; lambdas
+        without a region are marked by crosses at zero.
+    """
     grid = search["grid"]
     lam = np.array([r["lambda"] for r in grid])
     dist = np.array([np.nan if r["distance_band"] is None else r["distance_band"] for r in grid])
@@ -319,10 +380,18 @@ def gain_curve_figure(
     curve : dict
         :func:`fuzzytrack.analysis.regions.tiers.gain_curve` or
         :func:`fuzzytrack.analysis.regions.tiers.noise_gain_curve`.
+    title : str
+        Must carry the tier label.
     x, x_label : str
         The key of the abscissa and its axis label.
     limit : (float, str), optional
         A vertical line and its label (``nu_R`` for the speed curve).
+
+    Returns
+    -------
+    Figure
+        The distance band [m] (left axis) and the angle band [deg] (right axis) against
+        ``curve[x]``; points without a region are marked by crosses at zero.
     """
     xs = np.array(curve[x])
     dist = np.array([np.nan if v is None else v for v in curve["distance_band"]])
@@ -353,7 +422,26 @@ def gain_curve_figure(
 
 
 def level_traces_figure(sim: dict, candidate: Candidate, levels: Levels, title: str) -> Figure:
-    """``W(t)`` along the simulated runs of every target, with ``b*`` and ``c*``."""
+    """``W(t)`` along the simulated runs of every target, with ``b*`` and ``c*``.
+
+    Parameters
+    ----------
+    sim : dict
+        :func:`fuzzytrack.analysis.regions.tiers.simulation_check` output: per target, the
+        times ``"t"`` [s], the runs' ``"d"`` [m] and ``"phi"`` [rad], and the number
+        ``"inside"`` of runs started inside the region (listed first).
+    candidate : Candidate
+        The Lyapunov candidate ``W`` evaluated along the runs.
+    levels : Levels
+        ``(b*, c*)``, drawn as horizontal lines.
+    title : str
+        Must carry the tier label.
+
+    Returns
+    -------
+    Figure
+        One panel per target: ``W`` (log axis, floored at 1e-8) against time [s].
+    """
     targets = list(sim["trajectories"])
     fig = Figure(figsize=(4.2 * len(targets), 3.8))
     axes = fig.subplots(1, len(targets), squeeze=False)

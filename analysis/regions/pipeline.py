@@ -125,6 +125,11 @@ def check_lambda(lam: float | None, name: str = "lambda") -> float | None:
     name : str
         How the message names it (``"--lambda"`` on the command line).
 
+    Returns
+    -------
+    float or None
+        ``lam`` unchanged.
+
     Raises
     ------
     ConfigError

@@ -35,6 +35,16 @@ GAIN_CURVE_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.99)
 def check_disturbance(disturbance: str) -> str:
     """``disturbance`` if it is one of :data:`DISTURBANCES`.
 
+    Parameters
+    ----------
+    disturbance : str
+        The target-motion set of the worst case: ``"box"`` or ``"disc"``.
+
+    Returns
+    -------
+    str
+        ``disturbance`` unchanged.
+
     Raises
     ------
     ConfigError

@@ -71,6 +71,21 @@ class SimulationError(FuzzyTrackError):
         That run's ``[x, y, theta]``.
     d, phi : float
         The measured inputs the controller was given [m, rad].
+
+    Parameters
+    ----------
+    time : float
+        Time of the failing sample [s].
+    step : int
+        Its index ``k``.
+    run : int
+        The first failing run of the batch.
+    state : ndarray, shape (3,)
+        That run's ``[x, y, theta]`` [m, m, rad].
+    d, phi : float
+        The measured inputs the controller was given [m, rad].
+    n_bad : int
+        How many runs of the batch got a non-finite command (in the message only).
     """
 
     def __init__(

@@ -25,7 +25,15 @@ PHI_TICKS = np.arange(-180, 181, 45)
 
 
 def phi_axis(ax: Axes, phi_deg: Array) -> None:
-    """Label and limit the vertical axis to the angles ``phi_deg`` (nphi,) [deg]."""
+    """Label and limit the vertical axis to the angles ``phi_deg`` (nphi,) [deg].
+
+    Parameters
+    ----------
+    ax : Axes
+        The axes to label; ticks every 45 deg within the range.
+    phi_deg : ndarray, (nphi,)
+        Increasing angles of the grid [deg]; the axis spans its first to last.
+    """
     ax.set_ylabel(r"line-of-sight angle $\varphi$ [deg]")
     ticks = PHI_TICKS[(PHI_TICKS >= phi_deg[0] - 1e-9) & (PHI_TICKS <= phi_deg[-1] + 1e-9)]
     ax.set_yticks(ticks)
@@ -33,7 +41,18 @@ def phi_axis(ax: Axes, phi_deg: Array) -> None:
 
 
 def d_axis(ax: Axes, d: Array, d_s: float | None) -> None:
-    """Label and limit the horizontal axis to ``d`` (nd,) [m]; mark ``d_s`` [m] if given."""
+    """Label and limit the horizontal axis to ``d`` (nd,) [m]; mark ``d_s`` [m] if given.
+
+    Parameters
+    ----------
+    ax : Axes
+        The axes to label.
+    d : ndarray, (nd,)
+        Increasing distances of the grid [m]; the axis spans its first to last.
+    d_s : float or None
+        Desired distance [m], drawn as a dashed vertical line with a label when inside
+        the range; None draws nothing.
+    """
     ax.set_xlabel("distance $d$ [m]")
     ax.set_xlim(d[0], d[-1])
     if d_s is not None and d[0] <= d_s <= d[-1]:
@@ -53,8 +72,25 @@ def heat_map(ax: Axes, d: Array, phi_deg: Array, values: Array, **style):
     """Draw ``values`` (nd, nphi) as cells centred on the nodes ``d`` [m], ``phi_deg`` [deg].
 
     A uniform grid is drawn as an image (fast for 201 x 361 grids), any other grid with
-    ``pcolormesh``; both show each node's value over its cell.  Returns the artist
-    (for a colour bar).
+    ``pcolormesh``; both show each node's value over its cell.
+
+    Parameters
+    ----------
+    ax : Axes
+        The axes to draw on.
+    d : ndarray, (nd,)
+        Increasing distances of the nodes [m].
+    phi_deg : ndarray, (nphi,)
+        Increasing angles of the nodes [deg].
+    values : ndarray, (nd, nphi)
+        The value at each node (any unit).
+    **style
+        Passed to ``imshow`` / ``pcolormesh`` (``cmap``, ``norm``, ``vmin``, ...).
+
+    Returns
+    -------
+    AxesImage or QuadMesh
+        The artist drawn (for a colour bar).
     """
     uniform = all(np.allclose(np.diff(x), np.diff(x)[0], rtol=1e-9) for x in (d, phi_deg))
     if uniform:

@@ -392,6 +392,16 @@ class GainCheck:
 def check_grid(grid: tuple[int, int]) -> tuple[int, int]:
     """``grid`` as a pair ``(n_d, n_phi)`` of integers, each at least 2, within the limit.
 
+    Parameters
+    ----------
+    grid : (int, int)
+        Number of nodes along ``d`` and along ``phi`` (Python or numpy integers).
+
+    Returns
+    -------
+    (int, int)
+        ``(n_d, n_phi)`` as Python integers.
+
     Raises
     ------
     InputError
@@ -420,6 +430,12 @@ def gain_surface(
         Nodes along ``d`` (the distance input's range) and ``phi`` (``[-pi, pi]``).
     timer : Timer, optional
         Wraps the stages ``"surface"`` and ``"zero_slope"``.
+
+    Returns
+    -------
+    GainSurface
+        ``Omega_F`` [rad/s] on the grid, the slopes ``k(d, 0)`` [1/s] and
+        ``k(d, phi)`` (nd, nphi) [1/s].
     """
     from fuzzytrack.analysis.surface.gain import gain_grid, zero_slope
 
@@ -507,6 +523,12 @@ def gain_conditions(
         Disturbance model of the corrected condition.
     required : (ndarray (nd+,), ndarray (nd+, nphi)), optional
         ``k_min(d)`` and ``k_req(d, phi)`` [1/s] on the ``d > 0`` rows, if computed.
+
+    Returns
+    -------
+    GainConditions
+        The paper's condition ``k > k_min(d)``, the corrected ``k > k_req(d, phi)``, the
+        sampled annulus of the latter and ``k_min(d_s)`` [1/s].
 
     Raises
     ------

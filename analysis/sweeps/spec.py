@@ -1037,6 +1037,17 @@ def spec_path(name: str | Path) -> Path:
 def load_spec(path: str | Path) -> SweepSpec:
     """Read and validate a sweep specification file (or a shipped one, by name).
 
+    Parameters
+    ----------
+    path : str or Path
+        A TOML file, or the name (no suffix) of a shipped spec when no such file exists
+        (:func:`spec_path`).
+
+    Returns
+    -------
+    SweepSpec
+        The validated spec; its ``sweep.config`` is taken relative to the file's folder.
+
     Raises
     ------
     ConfigError
