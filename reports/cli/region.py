@@ -45,6 +45,14 @@ FASTER_TARGET = (
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``region`` subcommand.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommands of the ``fuzzytrack`` parser; ``region`` is added to them, its
+        ``func`` default set to :func:`run`.
+    """
     parser = sub.add_parser(
         "region",
         help="certified regions: ROA and ultimate-bound estimates, counterexamples",
@@ -92,6 +100,18 @@ def _config(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
+    """Find the region at the chosen tier, write its files, print the summary or the JSON.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (the options :func:`register` adds).
+
+    Returns
+    -------
+    int
+        The exit status, 0: a failure raises (``fuzzytrack``'s main gives its status).
+    """
     import math
 
     from fuzzytrack.analysis.regions.pipeline import (

@@ -46,6 +46,14 @@ CONTROLLER_CHOICES = CONTROLLERS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``simulate`` subcommand.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The subcommands of the ``fuzzytrack`` parser; ``simulate`` is added to them, its
+        ``func`` default set to :func:`run`.
+    """
     parser = sub.add_parser(
         "simulate",
         help="simulate the paper's scenarios in closed loop (plots, metrics, baselines)",
@@ -151,7 +159,18 @@ def _warn(messages: list[str], faster_target: str | None) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Simulate, write the figures, the comparison and the JSON document, print one of them."""
+    """Simulate, write the figures, the comparison and the JSON document, print one of them.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (the options :func:`register` adds).
+
+    Returns
+    -------
+    int
+        The exit status, 0: a failure raises (``fuzzytrack``'s main gives its status).
+    """
 
     from fuzzytrack.analysis.simulation.pipeline import simulate
     from fuzzytrack.analysis.simulation.simulate import FASTER_TARGET

@@ -37,7 +37,14 @@ DEFAULT_OUT = Path("out") / "verify"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``verify-derivation`` subcommand."""
+    """Add the ``verify-derivation`` subcommand.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The subcommands of the ``fuzzytrack`` parser; ``verify-derivation`` is added to them, its
+        ``func`` default set to :func:`run`.
+    """
     parser = subparsers.add_parser(
         "verify-derivation",
         help="check the paper's equations (1)-(20) and the proof of Theorem 1 symbolically",
@@ -264,7 +271,18 @@ def render_markdown(check: DerivationCheck) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the checks, print the table or the JSON document, write the Markdown file."""
+    """Run the checks, print the table or the JSON document, write the Markdown file.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (the options :func:`register` adds).
+
+    Returns
+    -------
+    int
+        The exit status, 0: a failure raises (``fuzzytrack``'s main gives its status).
+    """
     from fuzzytrack.proofs.check import verify_derivation
     from fuzzytrack.reports.jsondoc import framed, json_text
     from fuzzytrack.reports.output import claim_folder, write_text
