@@ -77,6 +77,16 @@ def whole_folder_target(out: Path | str) -> Path:
 
     Links are resolved (the folder they point to is replaced, not the link).
 
+    Parameters
+    ----------
+    out : Path or str
+        ``--out`` as the user gave it.
+
+    Returns
+    -------
+    Path
+        The absolute path of ``out`` with every link resolved.
+
     Raises
     ------
     OutputError
@@ -113,6 +123,15 @@ def check_replaceable(target: Path, out: Path | str, command: str) -> None:
 
     Allowed: ``target`` missing, an empty folder (empty subfolders included), or
     a folder whose manifest names ``command`` and lists every file in it.
+
+    Parameters
+    ----------
+    target : Path
+        The folder to be replaced (:func:`whole_folder_target` of ``out``).
+    out : Path or str
+        ``--out`` as the user gave it, for messages.
+    command : str
+        The subcommand whose output replaces it (``"report"``).
 
     Raises
     ------
@@ -154,6 +173,23 @@ def _staging_name(target: Path, kind: str, pid: int) -> Path:
 def stage(target: Path, out: Path | str, command: str) -> Path:
     """A new temporary folder ``.NAME.tmp-PID`` beside ``target``, marked as ``command``'s.
 
+    A leftover of that name owned by fuzzytrack is removed first; the parent of
+    ``target`` is created if missing.
+
+    Parameters
+    ----------
+    target : Path
+        The folder the output will replace (``NAME`` is its name).
+    out : Path or str
+        ``--out`` as the user gave it, for messages.
+    command : str
+        The subcommand the manifest names.
+
+    Returns
+    -------
+    Path
+        The new, empty folder (its manifest aside).
+
     Raises
     ------
     OutputError
@@ -172,7 +208,20 @@ def stage(target: Path, out: Path | str, command: str) -> Path:
 
 
 def seal(folder: Path, command: str) -> None:
-    """Write ``folder``'s manifest listing every file in it as ``command``'s."""
+    """Write ``folder``'s manifest listing every file in it as ``command``'s.
+
+    Parameters
+    ----------
+    folder : Path
+        The staged output (from :func:`stage`), complete.
+    command : str
+        The subcommand the manifest names as the writer of every file.
+
+    Raises
+    ------
+    OutputError
+        If the manifest cannot be written.
+    """
     try:
         write_manifest(folder, Manifest(command, dict.fromkeys(_files(folder), command)))
     except OSError as exc:
@@ -184,6 +233,17 @@ def remove_owned(folder: Path) -> bool:
 
     The manifest is deleted last, so a removal cut short still carries it and the
     next :func:`recover` finishes the job.  Links are removed, never followed.
+
+    Parameters
+    ----------
+    folder : Path
+        The folder to delete; a link or a non-folder is left alone.
+
+    Returns
+    -------
+    bool
+        True if ``folder`` was deleted, False if it was left (a link, missing, not a
+        folder, or without the manifest and not empty).
     """
     if os.path.islink(folder) or not folder.is_dir():
         return False
@@ -306,6 +366,14 @@ def recover(target: Path, out: Path | str) -> str | None:
     (``.NAME.old-PID``), it is put back; every other leftover carrying
     fuzzytrack's manifest (or empty) is deleted.  Leftovers of running processes
     and folders without the manifest are not touched.
+
+    Parameters
+    ----------
+    target : Path
+        The output folder whose ``.NAME.tmp-PID`` / ``.NAME.old-PID`` siblings are
+        looked for.
+    out : Path or str
+        ``--out`` as the user gave it, for the message and errors.
 
     Returns
     -------
