@@ -36,13 +36,31 @@ _resolution = DPI
 
 
 def resolution() -> int:
-    """The resolution figures are written at now [dots per inch]."""
+    """The resolution figures are written at now [dots per inch].
+
+    Returns
+    -------
+    int
+        :data:`DPI`, or :data:`QUICK_DPI` inside :func:`quick_resolution`.
+    """
     return _resolution
 
 
 @contextmanager
 def quick_resolution(quick: bool = True) -> Iterator[int]:
-    """Write figures at :data:`QUICK_DPI` inside the block (when ``quick``)."""
+    """Write figures at :data:`QUICK_DPI` inside the block (when ``quick``).
+
+    Parameters
+    ----------
+    quick : bool
+        Lower the resolution; False keeps the current one (the block changes nothing).
+
+    Yields
+    ------
+    int
+        The resolution inside the block [dots per inch]; the previous one is restored
+        on leaving it.
+    """
     global _resolution
     previous = _resolution
     _resolution = QUICK_DPI if quick else previous
@@ -64,6 +82,11 @@ def save_figure(fig: plt.Figure, path: Path, *, crop: bool = False) -> Path:
         Crop to the drawn artists (``bbox_inches="tight"``), for figures with a
         legend outside the axes.  It costs a layout pass, so figures laid out with
         ``tight_layout`` leave it off.
+
+    Returns
+    -------
+    Path
+        ``path``, as given.
     """
     options = {"bbox_inches": "tight"} if crop else {}
     try:

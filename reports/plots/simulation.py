@@ -120,7 +120,29 @@ def plot_compare(
 def animate(
     result: Trajectories, run: int, label: str, title: str, path: Path, frames: int = 120
 ) -> Path:
-    """A GIF of one run: the robot (with its heading), the target and its safe circle."""
+    """A GIF of one run: the robot (with its heading), the target and its safe circle.
+
+    Parameters
+    ----------
+    result : Trajectories
+        The simulated batch (times [s], states ``[x, y, theta]`` [m, m, rad] per run,
+        target positions [m], ``d_s`` [m] from its parameters).
+    run : int
+        Index of the run in the batch to animate.
+    label : str
+        The run's name in the legend (``"far"``, ``"near"``, ...).
+    title : str
+        First line of every frame's title; the second gives ``t`` [s] and ``d`` [m].
+    path : Path
+        Destination GIF (15 frames per second); its folder is created if missing.
+    frames : int, optional
+        Roughly how many frames: every ``max(1, len(t) // frames)``-th sample is one.
+
+    Returns
+    -------
+    Path
+        ``path``, as given.
+    """
     d_s = result.params.d_s
     xy = result.state[:, run, :2]
     every = max(1, len(result.t) // frames)
