@@ -77,7 +77,15 @@ def _lazy(module: str, name: str) -> Callable:
 
 
 def report_steps() -> list:
-    """The report's sections, in reading order."""
+    """The report's sections, in reading order.
+
+    Returns
+    -------
+    list of Step
+        One :class:`~fuzzytrack.reports.stability.assembly.builder.Step` per section, from
+        "The system analysed" to "Summary"; each step's ``build`` and ``prepare`` import
+        their section module on their first call.
+    """
     system = "fuzzytrack.reports.stability.sections.system"
     proofs = "fuzzytrack.reports.stability.sections.proofs"
     analysis = "fuzzytrack.reports.stability.sections.analysis"

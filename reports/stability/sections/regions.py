@@ -74,6 +74,12 @@ def prepare(ctx: ReportContext) -> None:
     imports, the proofs' numerical callables and both candidates' symbolic
     derivatives.  The region worker and the derivation and surface workers
     (forked after it) inherit them instead of each re-deriving them with sympy.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built: its configuration, ``quick``, seed and figure folder;
+        the work is submitted under the key ``"regions"``.
     """
     import numpy as np
     from fuzzytrack.analysis.regions import figures  # noqa: F401  (imported before the fork, for the worker)
@@ -98,7 +104,20 @@ def _band_text(band: dict | None) -> str:
 
 
 def region_predictions(doc: dict[str, Any]) -> list[dict[str, Any]]:
-    """The region's predictions with the simulated evidence (for the prediction section)."""
+    """The region's predictions with the simulated evidence (for the prediction section).
+
+    Parameters
+    ----------
+    doc : dict
+        What :func:`region_analysis` returns.
+
+    Returns
+    -------
+    list of dict
+        Empty when the simulation check did not run, else one row ``{"statement",
+        "source", "prediction", "simulation", "agrees"}``: runs started in ``W <= c*``
+        stay in it and enter ``W <= b*``; ``agrees`` is True when no run violated it.
+    """
     sim = doc["simulation"]
     if not sim.get("checked"):
         return []
@@ -118,7 +137,23 @@ def region_predictions(doc: dict[str, Any]) -> list[dict[str, Any]]:
 
 
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """The regions section: tier-labelled region, bound, band, counterexamples, plots."""
+    """The regions section: tier-labelled region, bound, band, counterexamples, plots.
+
+    Collects the work :func:`prepare` started and keeps its predictions in
+    ``ctx.cache["region_predictions"]`` (:func:`region_predictions`).
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built.
+
+    Returns
+    -------
+    (Section, dict)
+        The section (status ``"pass"`` when an ultimate bound was found, else ``"fail"``)
+        and its JSON data: the region document with ``undecided_boxes`` replaced by their
+        count ``n_undecided_boxes``.
+    """
     doc = collect(ctx, "regions")
     ctx.cache["region_predictions"] = region_predictions(doc)
     paper = doc["paper_claim"]
