@@ -500,7 +500,7 @@ def test_non_finite_inputs_name_input_and_row(bad: float) -> None:
         system().evaluate(x)
 
 
-@pytest.mark.parametrize("shape", [(3,), (3, 1), (3, 3), (2, 2, 2)])
+@pytest.mark.parametrize("shape", [(3, 1), (3, 3), (2, 2, 2)])  # (3,): one row, tested below
 def test_wrong_shapes(shape: tuple[int, ...]) -> None:
     with pytest.raises(
         InputError, match=rf"shape \(N, 2\) for inputs \['x1', 'x2'\], got shape \({shape[0]}"
