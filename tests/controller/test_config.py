@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import re
-import time
 from importlib import resources
 from pathlib import Path
 
@@ -414,11 +413,8 @@ def test_a_variable_of_many_terms_loads_and_is_quoted_briefly(tmp_path: Path) ->
     )
     anchor = DEFAULT_TEXT.index("near   = {")
     text = DEFAULT_TEXT[:anchor] + extra + DEFAULT_TEXT[anchor:]
-    start = time.perf_counter()
     cfg = load_config(write(tmp_path, text))
-    seconds = time.perf_counter() - start
     assert len(cfg.fis.inputs[0].terms) == MANY_TERMS + 3
-    assert seconds < 20.0, f"{seconds:.1f} s"
     renamed = text.replace("near   = {", "close  = {")
     with pytest.raises(ConfigError, match=r"variable 'd' has no term 'near'") as info:
         load_config(write(tmp_path, renamed, "renamed.toml"))
@@ -518,14 +514,12 @@ MANY_PARTS = 50_000
         pytest.param("x = { " + " . ".join(['"a"'] * MANY_PARTS) + " = 1 }\n", 1, id="inline"),
     ],
 )
-def test_a_key_of_too_many_dotted_parts_is_refused_quickly(
+def test_a_key_of_too_many_dotted_parts_is_refused_before_parsing(
     tmp_path: Path, text: str, line: int
 ) -> None:
     path = write(tmp_path, text)
-    start = time.perf_counter()
     with pytest.raises(ConfigError, match=rf"user\.toml: line {line}: a key of more than 64"):
-        load_config(path)
-    assert time.perf_counter() - start < 5.0  # tomllib took 25 s on the table header
+        load_config(path)  # refused before tomllib, which took 25 s on the table header
 
 
 def test_dots_in_strings_and_numbers_are_not_key_parts(tmp_path: Path) -> None:

@@ -9,7 +9,6 @@ raise nothing but :class:`FisError`, and engine -> .fis -> engine is the identit
 from __future__ import annotations
 
 import re
-import time
 
 import numpy as np
 import pytest
@@ -506,43 +505,43 @@ def test_mutated_files_raise_only_fis_error_or_round_trip(text: str) -> None:
 
 # --- linear time, bounded numbers, short quotes ------------------------------------------
 
-#: Size of the pathological inputs [characters]; the reader used to be quadratic in it.
+#: Size of the pathological inputs [characters]; the reader used to be quadratic in it
+#: (hours).  How long they take is measured by ``tests/bench_readers.py``, not here.
 HUGE = 1_000_000
-#: Generous bound for a linear reader on HUGE characters [s] (it used to take hours).
-LINEAR_SECONDS = 5.0
 
 
-def _parse_timed(text: str) -> tuple[FisError, float]:
-    start = time.perf_counter()
+def _refused(text: str) -> FisError:
     with pytest.raises(FisError) as info:
         parse_fis(text, "bad.fis")
-    return info.value, time.perf_counter() - start
+    return info.value
+
+
+#: Lines the reader once took hours on: (name, text, what the refusal says).
+PATHOLOGICAL = (
+    ("open header", "[Input" + "1" * HUGE + "x", r"expected a section header"),
+    (
+        "rule with spaces",
+        VALID.replace("2 0, -1 (1) : 2", "1" + " " * HUGE + "x"),
+        r"a rule must look like",
+    ),
+    (
+        "rule with spaces and a comma",
+        VALID.replace("2 0, -1 (1) : 2", "1" + " " * HUGE + ", 1 (1) : 1 x"),
+        r"a rule must look like",
+    ),
+    (
+        "open MF name",
+        VALID.replace("MF1='slow':'trapmf',[0 0 2 6]", "MF1='slow'" + " " * HUGE + ":x"),
+        r"MF1 must look like",
+    ),
+)
 
 
 @pytest.mark.parametrize(
-    ("text", "reason"),
-    [
-        pytest.param("[Input" + "1" * HUGE + "x", r"expected a section header", id="open header"),
-        pytest.param(
-            VALID.replace("2 0, -1 (1) : 2", "1" + " " * HUGE + "x"),
-            r"a rule must look like",
-            id="rule with spaces",
-        ),
-        pytest.param(
-            VALID.replace("2 0, -1 (1) : 2", "1" + " " * HUGE + ", 1 (1) : 1 x"),
-            r"a rule must look like",
-            id="rule with spaces and a comma",
-        ),
-        pytest.param(
-            VALID.replace("MF1='slow':'trapmf',[0 0 2 6]", "MF1='slow'" + " " * HUGE + ":x"),
-            r"MF1 must look like",
-            id="open MF name",
-        ),
-    ],
+    ("text", "reason"), [pytest.param(t, r, id=name) for name, t, r in PATHOLOGICAL]
 )
-def test_pathological_lines_are_read_in_linear_time(text: str, reason: str) -> None:
-    err, seconds = _parse_timed(text)
-    assert seconds < LINEAR_SECONDS, f"{seconds:.1f} s for {len(text)} characters"
+def test_pathological_lines_are_refused_with_a_short_excerpt(text: str, reason: str) -> None:
+    err = _refused(text)
     assert re.search(reason, str(err)), str(err)[:300]
     assert len(str(err)) < 400, "the message must quote a short excerpt, not the whole line"
     assert "..." in str(err)
@@ -664,8 +663,7 @@ def test_a_variable_of_many_terms_with_a_repeated_name() -> None:
     text = VALID.replace(
         "NumMFs=2\nMF1='low':'trimf',[0 0.25 0.5]\nMF2='high':'trimf',[0.5 0.75 1]\n", body
     )
-    err, seconds = _parse_timed(text)
-    assert seconds < LINEAR_SECONDS, f"{seconds:.1f} s"
+    err = _refused(text)
     assert re.search(r"variable 'power': duplicate term names \['t7'\]$", str(err)), str(err)[:300]
 
 
