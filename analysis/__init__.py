@@ -1,0 +1,1 @@
+"""The analyses of a fuzzy tracking controller: surface and gain, regions, simulation, sweeps."""

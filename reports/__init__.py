@@ -1,0 +1,1 @@
+"""What fuzzytrack writes and prints: the command line, the report, figures, benchmarks."""

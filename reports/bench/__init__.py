@@ -1,0 +1,1 @@
+"""Benchmarks (timings, not tests), run by ``fuzzytrack bench``."""

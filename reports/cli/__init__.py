@@ -1,0 +1,1 @@
+"""The ``fuzzytrack`` command line: ``main.py`` and one thin module per command."""

@@ -1,0 +1,1 @@
+"""The stability report (:func:`~fuzzytrack.reports.stability.report.build_report`)."""

@@ -1,0 +1,1 @@
+"""The stability report's sections, one module per concern, each reading result objects."""
