@@ -26,6 +26,7 @@ from fuzzytrack.analysis.regions.certify import (
     Certificate,
 )
 from fuzzytrack.analysis.regions.levels import Domain, Levels
+from fuzzytrack.analysis.surface.figures import PHI_TICKS
 from matplotlib.collections import PolyCollection
 from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
@@ -37,7 +38,6 @@ from numpy.typing import NDArray
 __all__ = [
     "INSIDE_COLOUR",
     "OUTSIDE_COLOUR",
-    "PHI_TICKS",
     "STATUS_COLOURS",
     "STATUS_LABELS",
     "certificate_figure",
@@ -50,8 +50,6 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-#: Ticks of the angle axis [deg].
-PHI_TICKS = np.arange(-180, 181, 45)
 STATUS_COLOURS = {
     PROVEN: "#4daf4a",
     COUNTEREXAMPLE: "#e41a1c",
