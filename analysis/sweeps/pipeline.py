@@ -11,14 +11,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.sweeps.question import answer
 from fuzzytrack.analysis.sweeps.runner import default_workers, open_executor, run_points
 from fuzzytrack.analysis.sweeps.spec import Point, SweepSpec, load_spec
-from fuzzytrack.analysis.sweeps.store import load_rows
+from fuzzytrack.analysis.sweeps.store import SweepError, load_rows, table
 from fuzzytrack.controller.outfiles import claim_folder, lock_folder
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["DEFAULT_OUT", "SweepResult", "faster_targets", "run_sweep"]
 
@@ -65,6 +68,42 @@ class SweepResult:
     def lost(self) -> int:
         """Points the executor lost in this run (a new run computes them)."""
         return int(self.summary["lost"])
+
+    def plot(self) -> Figure:
+        """The answer to the spec's question, or a heat map of its first metric.
+
+        Returns
+        -------
+        Figure
+            :func:`~fuzzytrack.analysis.sweeps.figures.question_figure` when the spec
+            asks a question; otherwise the first metric of its first task over the
+            first two swept parameters
+            (:func:`~fuzzytrack.analysis.sweeps.figures.heatmap_figure`).
+
+        Raises
+        ------
+        SweepError
+            Without a question, if fewer than two parameters are swept or no point
+            has a row yet.
+        """
+        from fuzzytrack.analysis.sweeps.figures import (
+            DEFAULT_METRICS,
+            heatmap_figure,
+            question_figure,
+        )
+
+        if self.answer is not None:
+            return question_figure(self.answer, self.spec.title)
+        swept = self.spec.swept
+        flat = table(self.points, self.rows)
+        tasks = [t for t in DEFAULT_METRICS if getattr(self.spec, t) is not None]
+        if len(swept) < 2 or not flat or not tasks:
+            raise SweepError(
+                f"sweep {self.spec.name!r}: nothing to draw (no question, "
+                f"{len(swept)} swept parameters, {len(flat)} rows)"
+            )
+        metric = DEFAULT_METRICS[tasks[0]][0]
+        return heatmap_figure(flat, swept[0], swept[1], metric, self.spec.title, swept[2:])
 
     def to_dict(self) -> dict[str, Any]:
         """The sweep's summary document (``summary.json`` without its file list)."""

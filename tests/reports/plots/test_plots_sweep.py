@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from fuzzytrack.reports.plots.sweep import cell_edges, metric_label, parameter_label, pivot
+from fuzzytrack.analysis.sweeps.figures import cell_edges, metric_label, parameter_label, pivot
 
 
 def test_pivot_averages_other_parameters_and_leaves_missing_cells_nan():
