@@ -41,6 +41,7 @@ from typing import Any
 from fuzzytrack.controller.engine import Mamdani
 from fuzzytrack.controller.errors import ConfigError, FisError
 from fuzzytrack.controller.fis import METHOD_CHOICES, format_fis, read_fis
+from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.controller.paper import paper_rules
 from fuzzytrack.controller.textfile import excerpt, label, names, read_limited, suggest
 from fuzzytrack.controller.tracking import ANGLE_UNITS, TrackingController, TrackingParams
@@ -103,7 +104,7 @@ class Config:
 
     def describe(self) -> dict[str, Any]:
         """Every parameter as plain data (JSON-ready), the fuzzy system as ``.fis`` text."""
-        params = {k: _json_number(v) for k, v in asdict(self.params).items()}
+        params = to_jsonable(asdict(self.params))
         return {
             "source": self.source,
             "params": params,
@@ -126,10 +127,6 @@ class Config:
         _check_params(params, "parameter override")
         controller = replace(self.controller, params=params)
         return Config(controller, self.source)
-
-
-def _json_number(value: float) -> float | str:
-    return value if math.isfinite(value) else str(value)
 
 
 def _shown(value: Any) -> str:

@@ -44,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from fuzzytrack.controller.config import resolve_config
-    from fuzzytrack.reports.jsondoc import json_document, json_text
+    from fuzzytrack.reports.jsondoc import framed, json_text
     from fuzzytrack.reports.stability.report import build_report
 
     config = resolve_config(args.config, args.fis)
@@ -53,9 +53,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"fuzzytrack report: {warning}", file=sys.stderr)
     report = build_report(config, Path(args.out), quick=args.quick, seed=args.seed)
     if args.json:
-        body = {k: v for k, v in report.to_dict().items() if k not in ("config_hash", "sections")}
-        body["summary"] = report.summary
-        print(
-            json_text(json_document("report", body, config_hash=config.hash(), files=report.files))
-        )
+        body = {k: v for k, v in report.to_dict().items() if k != "sections"}
+        print(json_text(framed("report", body | {"summary": report.summary}, report.files)))
     return 0

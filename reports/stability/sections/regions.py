@@ -14,7 +14,6 @@ from typing import Any
 
 from fuzzytrack.analysis.regions.pipeline import find_region
 from fuzzytrack.controller.config import Config
-from fuzzytrack.reports.jsondoc import FRAME
 from fuzzytrack.reports.plots.region import write_region_files
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
@@ -47,10 +46,8 @@ def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> di
         config, settings, tier=settings.report_tier, progress=progress_printer("region")
     )
     written = write_region_files(analysis, figures, all_figures=not quick)
-    document = _without_timings({k: v for k, v in written.items() if k not in FRAME})
+    document = _without_timings(analysis.to_dict())
     document["files"] = [Path(f).name for f in written["files"].values()]
-    if written["config_hash"] is not None:
-        document["config_hash"] = written["config_hash"]
     return document
 
 
