@@ -1,17 +1,29 @@
 """Configuration: the shipped default (TOML), a user's TOML, or a user's ``.fis``.
 
-A configuration file has three tables, documented in the shipped default
+A configuration file has up to four tables, documented in the shipped default
 ``controller/default.toml``:
 
 ``[tracking]``  d_s, nu_R, nu_T, K_omega, b, T
-``[robot]``     r_w, l, wheel_speed_max
+``[robot]``     r_w, l, wheel_speed_max, plant (``"unicycle"`` or ``"bicycle"``),
+                wheelbase (the bicycle's L [m])
 ``[fuzzy]``     name, angle_unit, the five methods, ``inputs.d``, ``inputs.phi``,
                 ``output.dtheta`` (each a ``range`` and its ``terms``), or instead
                 ``fis = "path/to/model.fis"`` (relative to the TOML file).
+``[roles]``     for a ``fuzzy.fis`` system: which input is the distance and which
+                the bearing, which output steers and which sets the speed, their
+                units and signs, and values for other inputs
+                (:data:`fuzzytrack.controller.roles.ROLE_KEYS`); what is not given
+                is inferred (:func:`fuzzytrack.controller.roles.infer_wiring`).
+
+A file gives only what differs from the shipped default: a missing key of
+``[tracking]`` or ``[robot]`` keeps its default, a missing ``[fuzzy]`` the
+paper's fuzzy system; in a ``[fuzzy]`` table without ``fis``, a missing method,
+name or unit keeps the default's, and ``inputs`` and ``output`` replace the
+default's as a whole when given.
 
 The rule base of a TOML configuration is the paper's Table 1 (with its mirror
 image), so the term names must be the paper's.  A ``.fis`` file brings its own
-rules.  Every key is checked: a missing, misspelt or ill-typed key raises
+rules.  Every key is checked: a misspelt or ill-typed key raises
 :class:`~fuzzytrack.controller.errors.ConfigError` naming the file, the key and the reason.
 
 Limits: a TOML file (configuration or sweep specification, :func:`read_toml`)
@@ -33,7 +45,9 @@ import math
 import re
 import sys
 import tomllib
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields, replace
+from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -43,8 +57,10 @@ from fuzzytrack.controller.errors import ConfigError, FisError
 from fuzzytrack.controller.fis import METHOD_CHOICES, format_fis, read_fis
 from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.controller.paper import paper_rules
+from fuzzytrack.controller.roles import Wiring, infer_wiring, paper_wiring
 from fuzzytrack.controller.textfile import excerpt, label, names, read_limited, suggest
 from fuzzytrack.controller.tracking import ANGLE_UNITS, TrackingController, TrackingParams
+from fuzzytrack.controller.units import PLANTS, ROLE_KEYS
 from fuzzytrack.controller.variable import Term, Variable
 
 __all__ = [
@@ -71,6 +87,7 @@ MAX_PATH_CHARS = 200
 
 _TRACKING_KEYS = ("d_s", "nu_R", "nu_T", "K_omega", "b", "T")
 _ROBOT_KEYS = ("r_w", "l", "wheel_speed_max")
+_PLANT_KEYS = ("plant", "wheelbase")
 _METHOD_KEYS = ("and_method", "or_method", "imp_method", "agg_method", "defuzz_method")
 #: The ``.fis`` name of each method key.
 _FIS_METHOD_KEYS = dict(zip(_METHOD_KEYS, ("AndMethod", "OrMethod", "ImpMethod", "AggMethod",
@@ -96,21 +113,36 @@ class Config:
 
     @property
     def params(self) -> TrackingParams:
+        """The tracking law's and the robot's parameters."""
         return self.controller.params
 
     @property
     def fis(self) -> Mamdani:
+        """The fuzzy system."""
         return self.controller.fis
+
+    @property
+    def is_default(self) -> bool:
+        """True for the shipped default (the paper's controller)."""
+        return self.source == "default"
 
     def describe(self) -> dict[str, Any]:
         """Every parameter as plain data (JSON-ready), the fuzzy system as ``.fis`` text."""
         params = to_jsonable(asdict(self.params))
+        ctl = self.controller
         return {
             "source": self.source,
             "params": params,
-            "angle_unit": self.controller.angle_unit,
+            "angle_unit": ctl.angle_unit,
+            "roles": ctl.wiring.describe(self.fis.inputs, self.fis.outputs),
+            "plant": {"plant": ctl.plant, "wheelbase": to_jsonable(ctl.wheelbase)},
             "fis": format_fis(self.fis),
         }
+
+    @property
+    def inferred(self) -> tuple[str, ...]:
+        """What was inferred about the wiring rather than declared, one sentence each."""
+        return self.controller.wiring.notes
 
     def hash(self) -> str:
         """SHA-256 of :meth:`describe` without the source: equal systems, equal hashes."""
@@ -242,19 +274,25 @@ def _single(table: dict[str, Any], where: str, path: str) -> tuple[str, dict[str
     return name, body
 
 
-def _fuzzy(table: dict[str, Any], path: str, base_dir: Path) -> tuple[Mamdani, str]:
+def _fuzzy(
+    table: dict[str, Any], roles: dict[str, Any], plant: str, path: str, base_dir: Path
+) -> tuple[Mamdani, Wiring]:
     _check_keys(table, _FUZZY_KEYS, "fuzzy", path)
-    unit = table.get("angle_unit", "deg")
-    if unit not in ANGLE_UNITS:
-        raise ConfigError(
-            f"{path}: fuzzy.angle_unit must be one of {ANGLE_UNITS}, got {_shown(unit)}"
-        )
     if "fis" in table:
         extra = sorted(set(table) - {"fis", "angle_unit"})
         if extra:
             raise ConfigError(f"{path}: fuzzy.fis is given, so fuzzy.{extra[0]} must not be")
+        if "angle_unit" in table:  # the unit of both angles, unless [roles] says otherwise
+            unit = _angle_unit(table, path)
+            roles = {"bearing_unit": unit, "steer_unit": unit} | roles
         fis_path = base_dir / file_name(table["fis"], "fuzzy.fis", path)
-        return _two_input_fis(read_fis(fis_path), str(fis_path)), unit
+        return _wired(read_fis(fis_path), roles, plant, str(fis_path))
+    if roles:
+        raise ConfigError(
+            f"{path}: [roles] applies to a fuzzy system read from a .fis file (fuzzy.fis); "
+            "a [fuzzy] table defines the paper's inputs d, phi and one steering output"
+        )
+    unit = _angle_unit(table, path)
     inputs_table = _table(table, "inputs", "fuzzy.", path)
     if list(inputs_table) != ["d", "phi"]:
         raise ConfigError(
@@ -275,7 +313,21 @@ def _fuzzy(table: dict[str, Any], path: str, base_dir: Path) -> tuple[Mamdani, s
         fis = Mamdani(inputs, (output,), rules, name=name, **methods)
     except FisError as exc:
         raise ConfigError(f"{path}: [fuzzy]: {exc}") from None
-    return fis, unit
+    if plant != "unicycle":
+        raise ConfigError(
+            f"{path}: the paper's [fuzzy] system steers by a heading correction, which does "
+            f"not fit the {plant} plant: give a .fis whose output is a wheel angle (fuzzy.fis)"
+        )
+    return fis, paper_wiring(unit)
+
+
+def _angle_unit(table: dict[str, Any], path: str) -> str:
+    unit = table.get("angle_unit", "deg")
+    if unit not in ANGLE_UNITS:
+        raise ConfigError(
+            f"{path}: fuzzy.angle_unit must be one of {ANGLE_UNITS}, got {_shown(unit)}"
+        )
+    return unit
 
 
 def _method(table: dict[str, Any], key: str, path: str) -> str:
@@ -325,17 +377,22 @@ def file_name(value: Any, where: str, path: str) -> str:
     return value
 
 
-def _two_input_fis(fis: Mamdani, path: str) -> Mamdani:
-    if len(fis.inputs) != 2 or len(fis.outputs) != 1:
-        raise ConfigError(
-            f"{path}: a tracking controller needs 2 inputs (distance, angle) and 1 output "
-            f"(steering), this system has {len(fis.inputs)} inputs and {len(fis.outputs)} outputs"
-        )
-    return fis
+def _wired(fis: Mamdani, roles: dict[str, Any], plant: str, path: str) -> tuple[Mamdani, Wiring]:
+    """``fis`` and its wiring (:func:`~fuzzytrack.controller.roles.infer_wiring`).
+
+    Errors name ``path``.
+    """
+    try:
+        return fis, infer_wiring(fis, roles, plant, path)
+    except ConfigError as exc:
+        text = str(exc)
+        raise ConfigError(text if text.startswith(path) else f"{path}: {text}") from None
 
 
 def parse_config(data: dict[str, Any], path: str, base_dir: Path | None = None) -> Config:
     """Build a :class:`Config` from parsed TOML ``data`` (``path`` names it in errors).
+
+    What ``data`` does not give is the shipped default's (see the module docstring).
 
     Parameters
     ----------
@@ -351,17 +408,69 @@ def parse_config(data: dict[str, Any], path: str, base_dir: Path | None = None) 
     Config
         The configuration.
     """
-    _check_keys(data, ("tracking", "robot", "fuzzy"), "", path)
-    tracking = _table(data, "tracking", "", path)
-    robot = _table(data, "robot", "", path)
+    _check_keys(data, ("tracking", "robot", "fuzzy", "roles"), "", path)
+    data = _over_default(data, path)
+    tracking, robot, roles = data["tracking"], data["robot"], data["roles"]
     _check_keys(tracking, _TRACKING_KEYS, "tracking", path)
-    _check_keys(robot, _ROBOT_KEYS, "robot", path)
+    _check_keys(robot, _ROBOT_KEYS + _PLANT_KEYS, "robot", path)
+    _check_keys(roles, ROLE_KEYS, "roles", path)
     values = {k: _float(tracking, k, "tracking", path) for k in _TRACKING_KEYS}
     values |= {k: _float(robot, k, "robot", path) for k in _ROBOT_KEYS}
     params = TrackingParams(**values)
     _check_params(params, path)
-    fis, unit = _fuzzy(_table(data, "fuzzy", "", path), path, base_dir or Path("."))
-    return Config(TrackingController(fis, params, unit), path)
+    plant, wheelbase = _plant(robot, path)
+    fis, wiring = _fuzzy(data["fuzzy"], roles, plant, path, base_dir or Path("."))
+    try:
+        controller = TrackingController(fis, params, wiring, plant, wheelbase)
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+    return Config(controller, path)
+
+
+def _plant(robot: dict[str, Any], path: str) -> tuple[str, float]:
+    """The robot model ``[robot] plant`` and its wheelbase [m] (NaN for a unicycle)."""
+    plant = robot.get("plant", "unicycle")
+    if plant not in PLANTS:
+        raise ConfigError(
+            f"{path}: robot.plant must be one of {', '.join(PLANTS)}, got {_shown(plant)}"
+        )
+    if plant == "unicycle":
+        if "wheelbase" in robot:
+            raise ConfigError(f'{path}: robot.wheelbase is for plant = "bicycle" only')
+        return plant, math.nan
+    if "wheelbase" not in robot:
+        raise ConfigError(f'{path}: plant = "bicycle" needs robot.wheelbase, L [m]')
+    wheelbase = _float(robot, "wheelbase", "robot", path)
+    if not 0.0 < wheelbase < math.inf:
+        raise ConfigError(f"{path}: robot.wheelbase = {wheelbase} must be positive and finite")
+    return plant, wheelbase
+
+
+@cache
+def _default_text() -> str:
+    return (
+        resources.files("fuzzytrack.controller")
+        .joinpath(DEFAULT_CONFIG)
+        .read_text(encoding="utf-8")
+    )
+
+
+def _over_default(data: dict[str, Any], path: str) -> dict[str, Any]:
+    """``data`` completed by the shipped default, table by table (module docstring)."""
+    default = parse_toml(_default_text(), "default")
+    merged = {"roles": dict(_table(data, "roles", "", path)) if "roles" in data else {}}
+    for key in ("tracking", "robot"):
+        mine = _table(data, key, "", path) if key in data else {}
+        merged[key] = default[key] | mine
+    if "fuzzy" not in data:
+        merged["fuzzy"] = default["fuzzy"]
+        return merged
+    fuzzy = _table(data, "fuzzy", "", path)
+    if "fis" in fuzzy:
+        merged["fuzzy"] = fuzzy
+    else:
+        merged["fuzzy"] = default["fuzzy"] | fuzzy
+    return merged
 
 
 class _FloatOverflow(Exception):
@@ -507,21 +616,24 @@ def default_config() -> Config:
     Config
         The configuration of ``controller/default.toml``.
     """
-    text = (
-        resources.files("fuzzytrack.controller")
-        .joinpath(DEFAULT_CONFIG)
-        .read_text(encoding="utf-8")
-    )
-    return parse_config(parse_toml(text, "default"), "default")
+    return parse_config(parse_toml(_default_text(), "default"), "default")
 
 
-def load_config(path: str | Path) -> Config:
-    """Load a user's TOML configuration (same layout as the shipped default).
+def load_config(
+    path: str | Path,
+    roles: Mapping[str, Any] | None = None,
+    robot: Mapping[str, Any] | None = None,
+) -> Config:
+    """Load a user's TOML configuration (only what differs from the shipped default).
 
     Parameters
     ----------
     path : str or Path
         The TOML file; relative file names in it are read from its folder.
+    roles : mapping, optional
+        ``[roles]`` keys that replace the file's (the command-line options).
+    robot : mapping, optional
+        ``[robot]`` keys that replace the file's (``plant``, ``wheelbase``).
 
     Returns
     -------
@@ -529,21 +641,48 @@ def load_config(path: str | Path) -> Config:
         The configuration.
     """
     p = Path(path)
-    return parse_config(read_toml(p), str(p), p.parent)
+    data = read_toml(p)
+    data = _with_overrides(data, roles, robot, str(p))
+    return parse_config(data, str(p), p.parent)
 
 
-def load_fis_config(fis_path: str | Path, base: Config | None = None) -> Config:
-    """A user's two-input ``.fis`` as the fuzzy part, with the default (or ``base``) tracking law.
+def _with_overrides(
+    data: dict[str, Any],
+    roles: Mapping[str, Any] | None,
+    robot: Mapping[str, Any] | None,
+    path: str,
+) -> dict[str, Any]:
+    data = dict(data)
+    for key, given in (("roles", roles), ("robot", robot)):
+        given = {k: v for k, v in (given or {}).items() if v is not None}
+        if given:
+            table = _table(data, key, "", path) if key in data else {}
+            data[key] = table | given
+    return data
 
-    The ``.fis`` inputs are taken as (distance [m], angle [deg]) and its output as a
-    steering correction [deg], as in the paper.
+
+def load_fis_config(
+    fis_path: str | Path,
+    base: Config | None = None,
+    roles: Mapping[str, Any] | None = None,
+    robot: Mapping[str, Any] | None = None,
+) -> Config:
+    """A user's ``.fis`` as the fuzzy part, with the default (or ``base``) tracking law.
+
+    The roles, units and signs of its inputs and outputs are ``roles`` where given,
+    and inferred otherwise (:func:`fuzzytrack.controller.roles.infer_wiring`,
+    which records why in :attr:`Config.inferred`).
 
     Parameters
     ----------
     fis_path : str or Path
-        The MATLAB ``.fis`` file: two inputs (distance [m], angle) and one output (steering).
+        The MATLAB ``.fis`` file.
     base : Config, optional
-        The configuration whose tracking law is kept; the shipped default if None.
+        The configuration whose tracking law and robot are kept; the shipped default if None.
+    roles : mapping, optional
+        ``[roles]`` keys (:data:`fuzzytrack.controller.roles.ROLE_KEYS`).
+    robot : mapping, optional
+        ``plant`` and ``wheelbase`` of the robot (a unicycle if not given).
 
     Returns
     -------
@@ -551,12 +690,23 @@ def load_fis_config(fis_path: str | Path, base: Config | None = None) -> Config:
         ``base`` with the fuzzy system of ``fis_path``.
     """
     base = base or default_config()
-    fis = _two_input_fis(read_fis(fis_path), str(fis_path))
-    controller = TrackingController(fis, base.params, "deg")
+    robot = {k: v for k, v in (robot or {}).items() if v is not None}
+    plant, wheelbase = _plant(robot, str(fis_path))
+    roles = {k: v for k, v in (roles or {}).items() if v is not None}
+    fis, wiring = _wired(read_fis(fis_path), roles, plant, str(fis_path))
+    try:
+        controller = TrackingController(fis, base.params, wiring, plant, wheelbase)
+    except ConfigError as exc:
+        raise ConfigError(f"{fis_path}: {exc}") from None
     return Config(controller, str(fis_path))
 
 
-def resolve_config(config: str | None = None, fis: str | None = None) -> Config:
+def resolve_config(
+    config: str | None = None,
+    fis: str | None = None,
+    roles: Mapping[str, Any] | None = None,
+    robot: Mapping[str, Any] | None = None,
+) -> Config:
     """The configuration a command was asked for: ``--config FILE``, ``--fis FILE`` or default.
 
     Parameters
@@ -564,7 +714,12 @@ def resolve_config(config: str | None = None, fis: str | None = None) -> Config:
     config : str, optional
         A TOML configuration file (``--config``).
     fis : str, optional
-        A two-input ``.fis`` file (``--fis``), with the default tracking law.
+        A ``.fis`` file (``--fis``), with the default tracking law.
+    roles : mapping, optional
+        Roles, units and signs given on the command line (``--distance-input`` ...);
+        they replace the configuration's ``[roles]`` keys.
+    robot : mapping, optional
+        ``plant`` and ``wheelbase`` given on the command line.
 
     Returns
     -------
@@ -574,7 +729,13 @@ def resolve_config(config: str | None = None, fis: str | None = None) -> Config:
     if config and fis:
         raise ConfigError("give --config or --fis, not both")
     if config:
-        return load_config(config)
+        return load_config(config, roles, robot)
     if fis:
-        return load_fis_config(fis)
+        return load_fis_config(fis, roles=roles, robot=robot)
+    declared = sorted(k for k, v in {**(roles or {}), **(robot or {})}.items() if v is not None)
+    if declared:
+        raise ConfigError(
+            f"{', '.join(declared)}: roles and the robot model apply to a controller given by "
+            "--fis FILE or --config FILE (the shipped default is the paper's)"
+        )
     return default_config()

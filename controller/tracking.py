@@ -1,12 +1,16 @@
 """The tracking law around the fuzzy system: Omega, V and the wheel speeds.
 
-The fuzzy system maps the measured distance ``d`` [m] and line-of-sight angle
-``phi`` (in the system's angle unit, degrees for the paper) to a steering
-correction ``dtheta`` (same unit).  Around it:
+The fuzzy system maps the measured distance ``d`` and line-of-sight angle
+``phi`` to a steering command (and, optionally, a forward speed), each in its own
+units; the wiring (:mod:`fuzzytrack.controller.roles`) converts to and from SI at
+the system's boundary.  Around it:
 
-* angular velocity  ``Omega = K_omega * dtheta``           [rad/s], dtheta in rad;
-* linear velocity   ``V = nu_R * sat((d - d_s) / b)``      [m/s], reverse allowed,
-  so the robot backs off when the target comes closer than the safe distance;
+* angular velocity ``Omega``: ``K_omega * dtheta`` [rad/s] for the paper's heading
+  correction dtheta (in rad), the output itself for a turn-rate command, or
+  ``V tan(gamma) / L`` for a car-like robot's wheel angle gamma;
+* linear velocity ``V``: the fuzzy speed output if there is one, else the rule
+  ``V = nu_R * sat((d - d_s) / b)`` [m/s], reverse allowed, so the robot backs off
+  when the target comes closer than the safe distance;
 * wheel speeds by (1)-(2), with theta counter-clockwise (docs/design.md):
   ``V = r_w / 2 (omega_L + omega_R)`` and ``Omega = r_w / l (omega_R - omega_L)``.
 
@@ -15,19 +19,25 @@ correction ``dtheta`` (same unit).  Around it:
   faster, which is backwards; the sign here is the one that matches (4)
   (the proofs module checks it).
 
-Degrees appear only at the fuzzy system's boundary (:meth:`TrackingController.steering`).
+Units other than SI appear only at the fuzzy system's boundary
+(:meth:`TrackingController.values`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 
 import numpy as np
 from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.errors import ConfigError
+from fuzzytrack.controller.roles import Signal, Wiring, paper_wiring
+from fuzzytrack.controller.units import PLANTS
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "ANGLE_UNITS",
+    "LoopValues",
     "TrackingController",
     "TrackingParams",
     "apply_wheel_limit",
@@ -282,48 +292,238 @@ def apply_wheel_limit(V: Array, Omega: Array, params: TrackingParams) -> tuple[A
 
 
 @dataclass(frozen=True)
+class LoopValues:
+    """The controller's commands at ``N`` points, with where its rules fired.
+
+    Attributes
+    ----------
+    omega : ndarray
+        ``Omega_F`` [rad/s], before wheel saturation (NaN where no steering rule fired).
+    velocity : ndarray
+        ``V`` [m/s] (NaN where a fuzzy speed output has no rule firing).
+    fired : ndarray of bool
+        Where the steering output (and a fuzzy speed output) had a rule firing.
+    area : ndarray
+        The steering output's centroid denominator (area of the aggregated set;
+        the sum of firing strengths for a Sugeno system).
+    """
+
+    omega: Array
+    velocity: Array
+    fired: NDArray[np.bool_]
+    area: Array
+
+
+@dataclass(frozen=True)
 class TrackingController:
-    """The paper's controller: a fuzzy steering law and the distance rule for V.
+    """A fuzzy tracking controller: a fuzzy system wired into the tracking law.
 
     Parameters
     ----------
     fis : Mamdani
-        Two inputs (distance [m], angle [``angle_unit``]) and one output
-        (steering correction [``angle_unit``]).
+        The fuzzy system, its inputs and outputs in their own units.
     params : TrackingParams
-    angle_unit : {"deg", "rad"}
-        Unit of the fuzzy system's angle input and steering output.
+    wiring : Wiring or str
+        Which input is the distance and which the bearing, which output steers
+        (and which sets the speed), with units and signs
+        (:mod:`fuzzytrack.controller.roles`).  An angle unit (``"deg"``,
+        ``"rad"``) stands for the paper's wiring in that unit.
+    plant : {"unicycle", "bicycle"}
+        The robot.  A unicycle (differential drive) turns at ``Omega``; a bicycle
+        (car-like, reference point on the rear axle) steers a front wheel by
+        ``gamma`` and turns at ``Omega = V tan(gamma) / L``.
+    wheelbase : float
+        ``L`` [m], the bicycle's distance between its axles (NaN for a unicycle).
+
+    Notes
+    -----
+    Around the fuzzy system, everything is SI and follows the conventions of
+    ``docs/design.md``: ``phi > 0`` when the target is on the robot's left, and
+    ``Omega > 0`` turns left.  The steering command becomes ``Omega`` by its kind:
+    ``K_omega * dtheta`` (heading correction, the paper's), the output itself
+    (turn rate), or ``V tan(gamma) / L`` (wheel angle).  The forward speed is the
+    fuzzy speed output when the wiring names one, else the velocity rule
+    ``V = nu_R sat((d - d_s) / b)``.
     """
 
     fis: Mamdani
     params: TrackingParams
-    angle_unit: str = "deg"
+    wiring: Wiring | str = "deg"
+    plant: str = "unicycle"
+    wheelbase: float = math.nan
+
+    def __post_init__(self) -> None:
+        if isinstance(self.wiring, str):
+            object.__setattr__(self, "wiring", paper_wiring(self.wiring))
+        if self.plant not in PLANTS:
+            raise ConfigError(f"plant {self.plant!r} is not one of {', '.join(PLANTS)}")
+        if self.plant == "bicycle" and not (0.0 < self.wheelbase < math.inf):
+            raise ConfigError(f"a bicycle needs a positive wheelbase L, got {self.wheelbase}")
+        if (self.wiring.steer_kind == "wheel_angle") != (self.plant == "bicycle"):
+            raise ConfigError(
+                f"a {self.wiring.steer_kind.replace('_', ' ')} steering output does not fit "
+                f"the {self.plant} plant (a bicycle steers by a wheel angle)"
+            )
+        if self.plant == "bicycle" and not self.steer_limit < math.pi / 2:
+            raise ConfigError(
+                f"a wheel angle must stay below 90 deg, but the steering output's range "
+                f"reaches {math.degrees(self.steer_limit):.4g} deg"
+            )
+
+    @property
+    def angle_unit(self) -> str:
+        """Unit of the bearing input (``"deg"`` or ``"rad"``)."""
+        return self.wiring.bearing.unit
+
+    @property
+    def uses_speed_rule(self) -> bool:
+        """True when ``V`` is the velocity rule, False for a fuzzy speed output."""
+        return self.wiring.speed is None
+
+    def _speed_size(self) -> float:
+        speed = self.wiring.speed
+        return self.params.nu_R if speed.unit == "nu_R" else speed.size
+
+    def values(self, d: ArrayLike, phi: ArrayLike) -> LoopValues:
+        """The commands at ``(d, phi)`` [m, rad] (broadcast together), one fuzzy evaluation.
+
+        Parameters
+        ----------
+        d, phi : array_like
+            Distance [m] and line-of-sight angle [rad].
+
+        Returns
+        -------
+        LoopValues
+            Each of the broadcast shape.
+        """
+        d, phi = broadcast_pair(d, phi)
+        w = self.wiring
+        inference = self.fis.infer(w.fis_inputs(d, phi))
+        steer = w.steer.to_si(inference.output[:, w.steer.index])
+        fired = inference.fired[:, w.steer.index]
+        if w.speed is None:
+            p = self.params
+            V = velocity_rule(d.ravel(), p.d_s, p.nu_R, p.b)
+        else:
+            V = self._speed_size() * inference.output[:, w.speed.index]
+            fired = fired & inference.fired[:, w.speed.index]
+        omega = self._turn(steer, V)
+        return LoopValues(
+            omega.reshape(d.shape),
+            V.reshape(d.shape),
+            fired.reshape(d.shape),
+            inference.area[:, w.steer.index].reshape(d.shape),
+        )
+
+    def _turn(self, steer: Array, V: Array) -> Array:
+        """``Omega`` [rad/s] from the steering command in SI, by its kind."""
+        kind = self.wiring.steer_kind
+        if kind == "heading":
+            return self.params.K_omega * steer
+        if kind == "turn_rate":
+            return steer
+        return V * np.tan(steer) / self.wheelbase
 
     def steering(self, d: ArrayLike, phi: ArrayLike) -> Array:
-        """Fuzzy steering correction ``dtheta`` [rad] (NaN where no rule fires).
+        """The steering command in SI [rad, or rad/s for a turn rate] (NaN where no rule fires).
 
         Parameters
         ----------
         d, phi : array_like, same shape
             Distance [m] and line-of-sight angle [rad].
+
+        Returns
+        -------
+        ndarray
+            Of the broadcast shape, sign as the loop's (positive turns left).
         """
         d, phi = broadcast_pair(d, phi)
-        to_fis = np.degrees if self.angle_unit == "deg" else np.asarray
-        x = np.stack([d.ravel(), to_fis(phi).ravel()], axis=1)
-        out = self.fis.evaluate(x)[:, 0]
-        from_fis = np.radians if self.angle_unit == "deg" else np.asarray
-        return from_fis(out).reshape(d.shape)
+        w = self.wiring
+        out = self.fis.evaluate(w.fis_inputs(d, phi))[:, w.steer.index]
+        return w.steer.to_si(out).reshape(d.shape)
 
     def omega(self, d: ArrayLike, phi: ArrayLike) -> Array:
-        """Fuzzy angular velocity ``Omega_F = K_omega * dtheta`` [rad/s], before saturation."""
-        return self.params.K_omega * self.steering(d, phi)
+        """Fuzzy angular velocity ``Omega_F`` [rad/s], before saturation."""
+        if self.wiring.steer_kind == "heading":
+            return self.params.K_omega * self.steering(d, phi)
+        return self.values(d, phi).omega
 
     def velocity(self, d: ArrayLike, phi: ArrayLike) -> Array:
-        """Linear velocity from the distance rule [m/s] (independent of ``phi``)."""
-        d, _ = broadcast_pair(d, phi)
-        p = self.params
-        return velocity_rule(d, p.d_s, p.nu_R, p.b)
+        """Linear velocity ``V`` [m/s]: the velocity rule, or the fuzzy speed output."""
+        d, phi = broadcast_pair(d, phi)
+        if self.wiring.speed is None:
+            p = self.params
+            return velocity_rule(d, p.d_s, p.nu_R, p.b)
+        return self.values(d, phi).velocity
 
     def command(self, d: ArrayLike, phi: ArrayLike) -> tuple[Array, Array]:
         """Commands ``(V, Omega)`` [m/s, rad/s] after wheel-speed saturation."""
-        return apply_wheel_limit(self.velocity(d, phi), self.omega(d, phi), self.params)
+        if self.uses_speed_rule and self.wiring.steer_kind == "heading":
+            V, Omega = self.velocity(d, phi), self.omega(d, phi)
+        else:
+            values = self.values(d, phi)
+            V, Omega = values.velocity, values.omega
+        return apply_wheel_limit(V, Omega, self.wheel_params)
+
+    @property
+    def wheel_params(self) -> TrackingParams:
+        """The parameters the wheel limit sees: a bicycle's driven wheels share one speed.
+
+        A bicycle has no differential steering, so its wheel speed is ``|V| / r_w``:
+        the track width is taken as 0 (:func:`peak_wheel_speed`).
+        """
+        return self.params if self.plant == "unicycle" else replace(self.params, l=0.0)
+
+    # -- ranges in SI ---------------------------------------------------------
+
+    @property
+    def distance_range(self) -> tuple[float, float]:
+        """The distance input's universe [m]."""
+        var, sig = self.fis.inputs[self.wiring.distance.index], self.wiring.distance
+        return _si_range(var.lo, var.hi, sig)
+
+    @property
+    def bearing_range(self) -> tuple[float, float]:
+        """The bearing input's universe [rad], in the loop's sign."""
+        var, sig = self.fis.inputs[self.wiring.bearing.index], self.wiring.bearing
+        return _si_range(var.lo, var.hi, sig)
+
+    @property
+    def steer_limit(self) -> float:
+        """The largest ``|steering command|`` the output's universe allows [rad or rad/s]."""
+        var, sig = self.fis.outputs[self.wiring.steer.index], self.wiring.steer
+        return sig.size * max(abs(var.lo), abs(var.hi))
+
+    @property
+    def speed_limit(self) -> float:
+        """The largest ``|V|`` [m/s]: ``nu_R`` for the rule, else the speed output's universe."""
+        if self.wiring.speed is None:
+            return self.params.nu_R
+        var = self.fis.outputs[self.wiring.speed.index]
+        return self._speed_size() * max(abs(var.lo), abs(var.hi))
+
+    @property
+    def omega_limit(self) -> float:
+        """A bound on ``|Omega_F|`` over every input [rad/s] (from the output universes)."""
+        kind, top = self.wiring.steer_kind, self.steer_limit
+        if kind == "heading":
+            return self.params.K_omega * top
+        if kind == "turn_rate":
+            return top
+        return self.speed_limit * math.tan(min(top, math.pi / 2)) / self.wheelbase
+
+    @property
+    def omega_span(self) -> float:
+        """The width of ``Omega_F``'s possible range [rad/s], a scale for tolerances."""
+        var, sig = self.fis.outputs[self.wiring.steer.index], self.wiring.steer
+        width = sig.size * (var.hi - var.lo)
+        kind = self.wiring.steer_kind
+        if kind == "heading":
+            return self.params.K_omega * width
+        return width if kind == "turn_rate" else 2.0 * self.omega_limit
+
+
+def _si_range(lo: float, hi: float, signal: Signal) -> tuple[float, float]:
+    a, b = signal.to_si(lo), signal.to_si(hi)
+    return float(min(a, b)), float(max(a, b))

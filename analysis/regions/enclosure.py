@@ -67,6 +67,7 @@ from fuzzytrack.analysis.regions.interval import (
 )
 from fuzzytrack.controller.engine import Mamdani
 from fuzzytrack.controller.errors import FuzzyTrackError
+from fuzzytrack.controller.roles import Signal
 from fuzzytrack.controller.rules import rule_matrices
 from fuzzytrack.controller.tracking import TrackingController
 from fuzzytrack.controller.variable import Term, Variable
@@ -626,16 +627,69 @@ def enclose_fis(fis: Mamdani, lo: ArrayLike, hi: ArrayLike, output: int = 0) -> 
     return Enclosure(out, area > 0.0)
 
 
-def _to_fis_angle(phi: Interval, unit: str) -> Interval:
-    """Angle boxes [rad] in the fuzzy system's unit, covering ``np.degrees``'s rounding."""
-    if unit == "rad":
-        return phi
-    deg = Interval(np.degrees(phi.lo), np.degrees(phi.hi))
-    return Interval(down(down(deg.lo)), up(up(deg.hi)))
+def check_controller(controller: TrackingController) -> None:
+    """Raise :class:`UnsupportedSystemError` unless the controller's outputs can be enclosed.
+
+    Parameters
+    ----------
+    controller : TrackingController
+        Its steering output, and its speed output if it has one, are checked by
+        :func:`check_enclosable`.
+
+    Returns
+    -------
+    None
+    """
+    w = controller.wiring
+    check_enclosable(controller.fis, w.steer.index)
+    if w.speed is not None:
+        check_enclosable(controller.fis, w.speed.index)
 
 
-def enclose_omega(controller: TrackingController, d: Interval, phi: Interval) -> Enclosure:
-    """Enclosure of the fuzzy angular velocity ``Omega_F = K_omega * dtheta`` [rad/s].
+def _to_fis(x: Interval, signal: Signal) -> Interval:
+    """Boxes of an SI quantity in the fuzzy system's unit and sign (outward rounded).
+
+    ``np.degrees`` rounds to nearest, so a degree box is widened by two ulps on each
+    side (as the engine converts, its value lies inside); an exact unit (m, rad) is
+    passed through.
+    """
+    factor = signal.per_si
+    if factor == 1.0:
+        return x
+    if factor < 0:
+        x, factor = -x, -factor
+    scaled = Interval(factor * x.lo, factor * x.hi)
+    return Interval(down(down(scaled.lo)), up(up(scaled.hi)))
+
+
+def _to_si(y: Interval, signal: Signal, size: float) -> Interval:
+    """An output's enclosure in SI: times ``sign * size`` (outward rounded)."""
+    if size != 1.0:
+        y = y * Interval(down(size), up(size))
+    return -y if signal.sign < 0 else y
+
+
+def _enclose_output(
+    controller: TrackingController, d: Interval, phi: Interval, output: int
+) -> Enclosure:
+    """The raw enclosure of one output of the fuzzy system over the boxes ``(d, phi)``."""
+    w = controller.wiring
+    dist, bearing = _to_fis(d, w.distance), _to_fis(phi, w.bearing)
+    lo = np.empty((d.lo.size, w.n_inputs))
+    hi = np.empty((d.lo.size, w.n_inputs))
+    lo[:, w.distance.index], hi[:, w.distance.index] = dist.lo, dist.hi
+    lo[:, w.bearing.index], hi[:, w.bearing.index] = bearing.lo, bearing.hi
+    for index, value in w.held:
+        lo[:, index] = hi[:, index] = value
+    return enclose_fis(controller.fis, lo, hi, output)
+
+
+def enclose_velocity(controller: TrackingController, d: Interval, phi: Interval) -> Enclosure:
+    """Enclosure of the linear velocity ``V`` [m/s] over boxes of ``(d, phi)``.
+
+    The velocity rule ``nu_R sat((d - d_s) / b)`` is non-decreasing in ``d``, so its
+    range over a box is that of its ends (outward rounded); a fuzzy speed output is
+    enclosed by :func:`enclose_fis`.
 
     Parameters
     ----------
@@ -648,15 +702,51 @@ def enclose_omega(controller: TrackingController, d: Interval, phi: Interval) ->
     Returns
     -------
     Enclosure
-        ``output`` in rad/s (before wheel saturation, as
-        :meth:`~fuzzytrack.controller.tracking.TrackingController.omega`).
+        ``output`` in m/s; ``always_fires`` True everywhere for the rule.
     """
-    a = _to_fis_angle(phi, controller.angle_unit)
-    lo = np.stack([d.lo, a.lo], axis=1)
-    hi = np.stack([d.hi, a.hi], axis=1)
-    enc = enclose_fis(controller.fis, lo, hi)
-    steering = enc.output
-    if controller.angle_unit == "deg":
-        per_degree = np.radians(1.0)
-        steering = steering * Interval(down(per_degree), up(per_degree))
-    return Enclosure(steering * controller.params.K_omega, enc.always_fires)
+    w, p = controller.wiring, controller.params
+    if w.speed is None:
+        ends = (d - p.d_s) / p.b
+        ratio = Interval(np.clip(ends.lo, -1.0, 1.0), np.clip(ends.hi, -1.0, 1.0))
+        return Enclosure(ratio * p.nu_R, np.ones(d.lo.shape, dtype=bool))
+    enc = _enclose_output(controller, d, phi, w.speed.index)
+    size = p.nu_R if w.speed.unit == "nu_R" else w.speed.size
+    return Enclosure(_to_si(enc.output, w.speed, size), enc.always_fires)
+
+
+def _itan(x: Interval) -> Interval:
+    """``tan`` of angle boxes inside ``(-pi/2, pi/2)`` (increasing there), padded two ulps."""
+    return Interval(down(down(np.tan(x.lo))), up(up(np.tan(x.hi))))
+
+
+def enclose_omega(controller: TrackingController, d: Interval, phi: Interval) -> Enclosure:
+    """Enclosure of the fuzzy angular velocity ``Omega_F`` [rad/s] over boxes of ``(d, phi)``.
+
+    ``K_omega`` times the heading correction, the turn rate itself, or, for a
+    bicycle, ``V tan(gamma) / L`` with ``V`` from :func:`enclose_velocity`, as
+    :meth:`~fuzzytrack.controller.tracking.TrackingController.values` computes it.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    d : Interval, shape (N,)
+        Distance boxes [m].
+    phi : Interval, shape (N,)
+        Line-of-sight angle boxes [rad].
+
+    Returns
+    -------
+    Enclosure
+        ``output`` in rad/s (before wheel saturation); ``always_fires`` where every
+        output used fires throughout the box.
+    """
+    w = controller.wiring
+    enc = _enclose_output(controller, d, phi, w.steer.index)
+    steer = _to_si(enc.output, w.steer, w.steer.size)
+    if w.steer_kind == "heading":
+        return Enclosure(steer * controller.params.K_omega, enc.always_fires)
+    if w.steer_kind == "turn_rate":
+        return enc if steer is enc.output else Enclosure(steer, enc.always_fires)
+    speed = enclose_velocity(controller, d, phi)
+    omega = speed.output * _itan(steer) / controller.wheelbase
+    return Enclosure(omega, enc.always_fires & speed.always_fires)

@@ -106,7 +106,7 @@ class Domain:
 
 def default_domain(controller: TrackingController) -> Domain:
     """``d`` from ``0.1 d_s`` to the top of the fuzzy distance universe, all of ``phi``."""
-    d_hi = float(controller.fis.inputs[0].hi)
+    d_hi = controller.distance_range[1]
     d_lo = DEFAULT_D_MIN_FRACTION * controller.params.d_s
     return Domain((d_lo, d_hi))
 

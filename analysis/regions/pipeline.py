@@ -35,7 +35,7 @@ from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.regions import tiers as R
 from fuzzytrack.analysis.regions.candidates import Candidate
 from fuzzytrack.analysis.regions.certify import Certificate
-from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError, check_enclosable
+from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError, check_controller
 from fuzzytrack.analysis.regions.levels import Domain, Levels, default_domain
 from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.regions.surrogate import (
@@ -172,7 +172,7 @@ def check_region_sizes(config: Config, settings: RegionSettings) -> None:
     split = min(max(2.0 * params.d_s, d_lo), d_hi)
     n_d = _nodes(d_lo, split, spacing[0]) + _nodes(split, d_hi, max(COARSE_D_SPACING, spacing[0]))
     n_phi = _nodes(*domain.phi, math.radians(spacing[1]))
-    name = config.controller.fis.inputs[0].name
+    name = config.fis.inputs[config.controller.wiring.distance.index].name
     check_grid_nodes(
         n_d,
         n_phi,
@@ -231,10 +231,8 @@ def wheel_saturation(controller: TrackingController) -> WheelSaturation:
     WheelSaturation
     """
     p = controller.params
-    out = controller.fis.outputs[0]
-    top = max(abs(out.lo), abs(out.hi))
-    omega_max = p.K_omega * (math.radians(top) if controller.angle_unit == "deg" else top)
-    bound = (p.nu_R + omega_max * p.l / 2.0) / p.r_w
+    track = controller.wheel_params.l  # 0 for a bicycle, whose driven wheels share one speed
+    bound = (controller.speed_limit + controller.omega_limit * track / 2.0) / p.r_w
     return WheelSaturation(bound, p.wheel_speed_max, bool(bound <= p.wheel_speed_max))
 
 
@@ -645,7 +643,7 @@ def find_region(
     stages = Stages(progress)
     controller, params = config.controller, config.params
     if tier == "certified":
-        check_enclosable(controller.fis)
+        check_controller(controller)
     domain = default_domain(controller)
     stages.say("deriving the Lyapunov derivatives (proofs) ...")
     base = Candidate("corrected", 1.0, params, settings.disturbance)
@@ -684,7 +682,7 @@ def find_region(
     if settings.noise_fractions:
         stages.say("gain curve against bounded measurement noise ...")
         try:
-            check_enclosable(controller.fis)
+            check_controller(controller)
             noise_curve = R.noise_gain_curve(
                 controller, base, domain, np.array(settings.noise_fractions)
             )

@@ -64,9 +64,9 @@ def fitted_gain(controller: TrackingController, n_d: int = 41, n_phi: int = 73) 
     universe and ``phi`` in ``[-pi, pi]``: ``k = sum(Omega_F phi) / sum(phi^2)``,
     the proportional law closest to the fuzzy surface (Remark 3).
     """
-    d_var = controller.fis.inputs[0]
+    d_lo, d_hi = controller.distance_range
     d, phi = np.meshgrid(
-        np.linspace(d_var.lo, d_var.hi, n_d), np.linspace(-np.pi, np.pi, n_phi), indexing="ij"
+        np.linspace(d_lo, d_hi, n_d), np.linspace(-np.pi, np.pi, n_phi), indexing="ij"
     )
     omega = controller.omega(d, phi)
     fired = np.isfinite(omega)

@@ -90,10 +90,10 @@ class SampledSurface:
             raise ConfigError(
                 f"lookup steps must be > 0, got d_step = {d_step}, phi_step_deg = {phi_step_deg}"
             )
-        universe = controller.fis.inputs[0]
-        n_d = int(np.ceil((universe.hi - universe.lo) / d_step)) + 1
+        d_lo, d_hi = controller.distance_range
+        n_d = int(np.ceil((d_hi - d_lo) / d_step)) + 1
         n_phi = int(np.ceil(360.0 / phi_step_deg)) + 1
-        d_grid = np.linspace(universe.lo, universe.hi, n_d)
+        d_grid = np.linspace(d_lo, d_hi, n_d)
         phi_grid = np.linspace(-np.pi, np.pi, n_phi)
         d, phi = (g.ravel() for g in np.meshgrid(d_grid, phi_grid, indexing="ij"))
         table = np.concatenate(

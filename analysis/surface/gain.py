@@ -115,11 +115,11 @@ def angle_breakpoint(controller: TrackingController) -> float:
     Falls back to ``pi / 4`` when no term is piecewise linear (smooth shapes have no
     kink of their own).
     """
-    var = controller.fis.inputs[1]
+    bearing = controller.wiring.bearing
+    var = controller.fis.inputs[bearing.index]
     knots = [abs(x) for t in var.terms if t.is_piecewise_linear for x in t.knots()[0]]
     nonzero = [x for x in knots if x > 0]
-    gap = min(nonzero) if nonzero else (45.0 if controller.angle_unit == "deg" else math.pi / 4)
-    return math.radians(gap) if controller.angle_unit == "deg" else float(gap)
+    return bearing.size * min(nonzero) if nonzero else math.pi / 4
 
 
 def _richardson(q: Array) -> tuple[Array, Array]:
@@ -162,11 +162,7 @@ def zero_slope(controller: TrackingController, d: Array) -> ZeroSlope:
     minus = omega[n + n * m :].reshape(n, m)
     right, err_r = _richardson((plus - omega0[:, None]) / h)
     left, err_l = _richardson((minus - omega0[:, None]) / -h)
-    out = controller.fis.outputs[0]
-    scale = controller.params.K_omega * (out.hi - out.lo)
-    if controller.angle_unit == "deg":
-        scale = math.radians(scale)
-    nonzero = np.abs(omega0) > OMEGA0_TOLERANCE * scale
+    nonzero = np.abs(omega0) > OMEGA0_TOLERANCE * controller.omega_span
     k0 = np.where(nonzero, -np.inf, np.minimum(right, left))
     k0 = np.where(fired[:n], k0, np.nan)
     return ZeroSlope(

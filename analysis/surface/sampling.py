@@ -116,8 +116,8 @@ def default_grid(controller: TrackingController, nd: int, nphi: int) -> tuple[Ar
     for name, n in (("nd", nd), ("nphi", nphi)):
         if not isinstance(n, int | np.integer) or n < 2:
             raise InputError(f"grid size {name} must be an integer >= 2, got {n!r}")
-    dist = controller.fis.inputs[0]
-    d = np.linspace(max(dist.lo, 0.0), dist.hi, int(nd))
+    d_lo, d_hi = controller.distance_range
+    d = np.linspace(max(d_lo, 0.0), d_hi, int(nd))
     phi = np.linspace(-math.pi, math.pi, int(nphi))
     phi = 0.5 * (phi - phi[::-1])  # exactly antisymmetric, so mirror images are nodes
     return d, phi
@@ -153,18 +153,8 @@ def evaluate_omega(
     area : ndarray
         Area of the aggregated output set (centroid denominator).
     """
-    d, phi = np.broadcast_arrays(np.asarray(d, dtype=float), np.asarray(phi, dtype=float))
-    deg = controller.angle_unit == "deg"
-    x = np.stack([d.ravel(), (np.degrees(phi) if deg else phi).ravel()], axis=1)
-    inference = controller.fis.infer(x)
-    dtheta = inference.output[:, 0]
-    dtheta = np.radians(dtheta) if deg else dtheta
-    omega = controller.params.K_omega * dtheta
-    return (
-        omega.reshape(d.shape),
-        inference.fired[:, 0].reshape(d.shape),
-        inference.area[:, 0].reshape(d.shape),
-    )
+    values = controller.values(d, phi)
+    return values.omega, values.fired, values.area
 
 
 def sample_surface(controller: TrackingController, d: ArrayLike, phi: ArrayLike) -> Surface:

@@ -392,10 +392,7 @@ def continuity(
         )
     a, b, wa, wb = (np.concatenate(parts) for parts in zip(*pairs, strict=True))
     a, b, jump = _bisect(controller, a, b, wa, wb, bisections)
-    out = controller.fis.outputs[0]
-    scale = controller.params.K_omega * (out.hi - out.lo)
-    scale = math.radians(scale) if controller.angle_unit == "deg" else scale
-    found = jump > 1e-6 * scale
+    found = jump > 1e-6 * controller.omega_span
     mid = 0.5 * (a + b)
     w_pi, _, _ = evaluate_omega(controller, d, np.full(d.size, math.pi))
     w_mpi, _, _ = evaluate_omega(controller, d, np.full(d.size, -math.pi))
@@ -425,9 +422,7 @@ def output_range(surface: Surface, controller: TrackingController) -> dict[str, 
         ``range_limit`` = ``K_omega * max(|lo|, |hi|)`` of the steering output [rad/s],
         and ``ratio`` of the two (a centroid never reaches the range's ends).
     """
-    out = controller.fis.outputs[0]
-    limit = controller.params.K_omega * max(abs(out.lo), abs(out.hi))
-    limit = math.radians(limit) if controller.angle_unit == "deg" else limit
+    limit = controller.omega_limit
     mag = np.abs(surface.omega)
     idx = np.unravel_index(int(np.argmax(np.where(np.isnan(mag), -np.inf, mag))), surface.shape)
     D, P = surface.mesh()

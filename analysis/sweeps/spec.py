@@ -866,7 +866,7 @@ def _check_region_grid(
     """
     if task.grid is None:
         return
-    d_hi = float(base.fis.inputs[0].hi)
+    d_hi = base.controller.distance_range[1]
     n_d = math.ceil(
         max(d_hi, 2.0 * max(_values_of("d_s", parameters, base.params.d_s))) / task.grid[0]
     )

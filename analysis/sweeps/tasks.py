@@ -81,12 +81,14 @@ _SURFACES_MAX = 8
 
 
 def surface_key(controller: TrackingController, *extra: object) -> str:
-    """What ``Omega_F(d, phi)`` depends on: the fuzzy system, ``K_omega``, the angle unit."""
-    parts = (
-        format_fis(controller.fis),
-        repr(controller.params.K_omega),
-        controller.angle_unit,
-    )
+    """What ``Omega_F(d, phi)`` depends on: the fuzzy system, its wiring, the plant, the law.
+
+    ``K_omega`` scales a heading correction; a bicycle's ``Omega = V tan(gamma) / L``
+    also depends on the speed law, so all parameters count.
+    """
+    ctl = controller
+    law = repr(ctl.params) if ctl.plant == "bicycle" else repr(ctl.params.K_omega)
+    parts = (format_fis(ctl.fis), law, repr(ctl.wiring), ctl.plant, repr(ctl.wheelbase))
     text = "|".join((*parts, *map(repr, extra)))
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -245,12 +247,12 @@ def region_point(task: RegionTask, config: Config, lam: float | None, seed: int)
     from fuzzytrack.analysis.regions import pipeline
     from fuzzytrack.analysis.regions import tiers as regions
     from fuzzytrack.analysis.regions.candidates import Candidate
-    from fuzzytrack.analysis.regions.enclosure import check_enclosable
+    from fuzzytrack.analysis.regions.enclosure import check_controller
     from fuzzytrack.analysis.regions.levels import default_domain
 
     controller, settings = config.controller, region_settings(task, seed)
     if task.tier == "certified":
-        check_enclosable(controller.fis)
+        check_controller(controller)
     domain = default_domain(controller)
     surface, surrogate = region_surfaces(controller, domain, settings.spacing, task.tier)
     base = Candidate("corrected", 1.0, config.params, settings.disturbance)

@@ -26,7 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from fuzzytrack.reports.cli.surface import add_source_arguments
+from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
 
 
 @dataclass(frozen=True)
@@ -305,10 +305,9 @@ def check_sizes(args: argparse.Namespace, config) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from fuzzytrack.controller.config import resolve_config
     from fuzzytrack.reports.jsondoc import json_document, json_text
 
-    config = resolve_config(args.config, args.fis)
+    config = config_from_args(args)
     check_sizes(args, config)
     results: dict[str, dict] = {}
     for name in args.only:

@@ -35,7 +35,8 @@ import time
 
 from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, DEFAULT_K_BOUND, DEFAULT_LAMBDA
-from fuzzytrack.reports.cli.surface import add_source_arguments, check_grid_argument, prepare_out
+from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
+from fuzzytrack.reports.cli.surface import check_grid_argument, prepare_out
 
 #: Boxes printed per set in the text verdict (the JSON has them all).
 BOXES_SHOWN = 4
@@ -111,10 +112,9 @@ def _progress(message: str, start: float) -> None:
 
 def _configure(args: argparse.Namespace):
     """The configuration with ``--nu-r``/``--nu-t`` applied (checked again by ``check_gains``)."""
-    from fuzzytrack.controller.config import resolve_config
     from fuzzytrack.controller.errors import ConfigError
 
-    config = resolve_config(args.config, args.fis)
+    config = config_from_args(args)
     nu_R = config.params.nu_R if args.nu_r is None else args.nu_r
     nu_T = config.params.nu_T if args.nu_t is None else args.nu_t
     checked = (

@@ -29,7 +29,7 @@ from pathlib import Path
 
 from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.regions.settings import DISTURBANCES, TIERS
-from fuzzytrack.reports.cli.surface import add_source_arguments
+from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
 from fuzzytrack.reports.text import progress_printer
 
 __all__ = ["FASTER_TARGET", "register", "run"]
@@ -92,11 +92,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _config(args: argparse.Namespace):
-    from fuzzytrack.controller.config import resolve_config
-
-    if args.config and args.config.lower().endswith(".fis"):
-        return resolve_config(None, args.config)
-    return resolve_config(args.config, args.fis)
+    return config_from_args(args)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from fuzzytrack.analysis import speeds
+from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
 
 #: What the report does when nu_T >= nu_R (:mod:`fuzzytrack.analysis.speeds`).
 FASTER_TARGET = (
@@ -26,9 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         ),
         epilog=speeds.HELP,
     )
-    source = parser.add_mutually_exclusive_group()
-    source.add_argument("--config", metavar="FILE", help="a fuzzytrack TOML configuration")
-    source.add_argument("--fis", metavar="FILE", help="a two-input MATLAB .fis as the fuzzy part")
+    add_source_arguments(parser)
     parser.add_argument(
         "--out", metavar="DIR", default="out/report", help="output folder (default: out/report)"
     )
@@ -43,11 +42,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from fuzzytrack.controller.config import resolve_config
     from fuzzytrack.reports.jsondoc import framed, json_text
     from fuzzytrack.reports.stability.report import build_report
 
-    config = resolve_config(args.config, args.fis)
+    config = config_from_args(args)
     warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)
     if warning:
         print(f"fuzzytrack report: {warning}", file=sys.stderr)

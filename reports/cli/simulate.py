@@ -31,6 +31,7 @@ from fuzzytrack.analysis.simulation.names import (
     INTEGRATORS,
     SCENARIOS,
 )
+from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
 from fuzzytrack.reports.text import compare_markdown
 
 __all__ = [
@@ -87,11 +88,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="fuzzy (the paper's), proportional (Remark 3: Omega = k phi), aicardi "
         "(Aicardi et al. 1995), or all three on the same runs (default: fuzzy)",
     )
-    source = parser.add_mutually_exclusive_group()
-    source.add_argument(
-        "--config", metavar="FILE", help="a fuzzytrack TOML configuration (or a .fis file)"
-    )
-    source.add_argument("--fis", metavar="FILE", help="a two-input MATLAB .fis as the fuzzy part")
+    add_source_arguments(parser)
     parser.add_argument(
         "--out", metavar="DIR", default="out/simulate", help="output folder (out/simulate)"
     )
@@ -122,11 +119,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _config(args: argparse.Namespace):
-    from fuzzytrack.controller.config import resolve_config
-
-    if args.config and args.config.lower().endswith(".fis"):
-        return resolve_config(None, args.config)
-    return resolve_config(args.config, args.fis)
+    return config_from_args(args)
 
 
 def _check_size(args: argparse.Namespace, params, n_controllers: int) -> None:

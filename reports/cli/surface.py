@@ -19,19 +19,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
+
 DEFAULT_GRID = (101, 181)
-
-
-def add_source_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--config FILE | --fis FILE``, shared with ``check-gains``."""
-    source = parser.add_mutually_exclusive_group()
-    source.add_argument("--config", metavar="FILE", help="a fuzzytrack TOML configuration")
-    source.add_argument(
-        "--fis",
-        metavar="FILE",
-        help="a two-input MATLAB .fis (inputs: distance [m], angle [deg]; output: steering "
-        "[deg]) with the default tracking law",
-    )
 
 
 def check_grid_argument(grid: list[int]) -> tuple[int, int]:
@@ -124,13 +114,12 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
     from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
-    from fuzzytrack.controller.config import resolve_config
     from fuzzytrack.reports.jsondoc import json_text
     from fuzzytrack.reports.output import atomic_write, write_text
     from fuzzytrack.reports.plots.figures import plain_text
     from fuzzytrack.reports.plots.surface import plot_surface_3d, plot_surface_map
 
-    config = resolve_config(args.config, args.fis)
+    config = config_from_args(args)
     nd, nphi = check_grid_argument(args.grid)
     d, phi = default_grid(config.controller, nd, nphi)
     out = prepare_out(args.out, "surface")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
@@ -82,7 +83,6 @@ def test_user_toml_identical_to_default_loads_equal(tmp_path: Path) -> None:
 
 
 BAD_TOML = [
-    ("missing key", ("T = 0.05 ", "# T removed "), r"missing key tracking\.T"),
     (
         "misspelt key",
         ("K_omega = 2.0 ", "K_omgea = 2.0 "),
@@ -189,12 +189,25 @@ def test_bad_toml_names_file_field_and_reason(
     assert re.search(reason, message), message
 
 
-def test_missing_table_and_unreadable_file(tmp_path: Path) -> None:
+def test_missing_table_or_key_keeps_the_default(tmp_path: Path) -> None:
     start = DEFAULT_TEXT.index("[robot]")
     end = DEFAULT_TEXT.index("[fuzzy]")
-    path = write(tmp_path, DEFAULT_TEXT[:start] + DEFAULT_TEXT[end:])
-    with pytest.raises(ConfigError, match=r"missing table \[robot\]"):
-        load_config(path)
+    no_robot = load_config(write(tmp_path, DEFAULT_TEXT[:start] + DEFAULT_TEXT[end:]))
+    assert no_robot.hash() == default_config().hash()
+    no_t = load_config(write(tmp_path, edited("T = 0.05 ", "# T removed ")))
+    assert no_t.params == default_config().params
+
+
+def test_partial_toml_gives_only_what_differs(tmp_path: Path) -> None:
+    cfg = load_config(write(tmp_path, "[tracking]\nnu_T = 0.3\n"))
+    assert cfg.params == replace(default_config().params, nu_T=0.3)
+    assert cfg.fis == default_config().fis
+    methods = load_config(write(tmp_path, '[fuzzy]\ndefuzz_method = "bisector"\n'))
+    assert methods.fis.defuzz_method == "bisector"
+    assert methods.fis.inputs == default_config().fis.inputs
+
+
+def test_unreadable_file(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="cannot read"):
         load_config(tmp_path / "absent.toml")
 
@@ -276,9 +289,19 @@ def test_three_input_fis_is_rejected(tmp_path: Path) -> None:
     path = write(tmp_path, three, "three.fis")
     with pytest.raises(
         ConfigError,
-        match=r"three\.fis: a tracking controller needs 2 inputs .* has 3 inputs and 1 outputs",
+        match=r"three\.fis: the system has 3 input\(s\) \('dist', 'bearing', 'extra'\).*"
+        r"declare them \(--distance-input, --bearing-input, and --hold NAME=VALUE",
     ):
         load_fis_config(path)
+    roles = {"distance": "dist", "bearing": "bearing"}
+    with pytest.raises(ConfigError, match=r"'extra' have no role in tracking: hold each"):
+        load_fis_config(path, roles=roles)
+    held = load_fis_config(path, roles=roles | {"hold": {"extra": 0.5}}).controller
+    assert held.wiring.held == ((2, 0.5),)
+    d, phi = np.array([1.0, 3.0]), np.array([0.2, -0.4])
+    x = np.column_stack([d, np.degrees(phi), np.full(2, 0.5)])
+    expected = default_config().params.K_omega * np.radians(held.fis.evaluate(x)[:, 0])
+    assert np.array_equal(held.omega(d, phi), expected)
 
 
 def test_toml_may_point_at_a_fis(tmp_path: Path) -> None:

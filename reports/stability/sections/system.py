@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import platform
 from dataclasses import asdict
 from importlib import metadata
@@ -99,12 +100,73 @@ def rule_grid(fis: Mamdani) -> Table | None:
     )
 
 
+def wiring_table(roles: dict[str, Any], plant: str, wheelbase: float) -> Table:
+    """How the fuzzy system sits in the loop: each role, its variable, unit and sign.
+
+    Parameters
+    ----------
+    roles : dict
+        :meth:`fuzzytrack.controller.roles.Wiring.describe`.
+    plant : str
+        ``"unicycle"`` or ``"bicycle"``.
+    wheelbase : float
+        The bicycle's ``L`` [m] (NaN for a unicycle).
+
+    Returns
+    -------
+    Table
+        One row per role, then the plant.
+    """
+    kind = roles["steer_kind"].replace("_", " ")
+    rows = [
+        ("distance d", literal(roles["distance"]), roles["distance_unit"], ""),
+        (
+            "bearing phi",
+            literal(roles["bearing"]),
+            roles["bearing_unit"],
+            f"positive: target on the robot's {roles['bearing_sign']}",
+        ),
+        (
+            f"steering ({kind})",
+            literal(roles["steer"]),
+            roles["steer_unit"],
+            f"positive: turns {roles['steer_sign']}",
+        ),
+        (
+            "speed V",
+            literal(roles["speed"]) if roles["speed"] else "(velocity rule)",
+            roles["speed_unit"] or "m/s",
+            "fuzzy speed output" if roles["speed"] else "V = nu_R sat((d - d_s) / b)",
+        ),
+    ]
+    rows += [(f"held input {literal(k)}", f"{v:g}", "", "") for k, v in roles["hold"].items()]
+    robot = "unicycle (differential drive)" if plant == "unicycle" else "bicycle (car-like)"
+    rows.append(("plant", robot, "m" if plant == "bicycle" else "", _wheelbase(wheelbase)))
+    return Table(
+        ("role", "variable", "unit", "convention"),
+        tuple(rows),
+        "How the fuzzy system is wired into the tracking loop.",
+    )
+
+
+def _wheelbase(wheelbase: float) -> str:
+    return "" if math.isnan(wheelbase) else f"wheelbase L = {wheelbase:g} m"
+
+
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """The system section: every parameter, the sets (plotted), the rules, provenance."""
     config = ctx.config
     fis = config.fis
-    unit = config.controller.angle_unit
-    units = {fis.inputs[0].name: "m", fis.inputs[1].name: unit, fis.outputs[0].name: unit}
+    controller = config.controller
+    unit = controller.angle_unit
+    roles = controller.wiring.describe(fis.inputs, fis.outputs)
+    units = {
+        roles["distance"]: roles["distance_unit"],
+        roles["bearing"]: roles["bearing_unit"],
+        roles["steer"]: roles["steer_unit"],
+    }
+    if roles["speed"] is not None:
+        units[roles["speed"]] = roles["speed_unit"]
     plot_membership(fis, units, ctx.figures / "membership.png")
     params = asdict(config.params)
     versions = package_versions()
@@ -115,6 +177,9 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         "quick": ctx.quick,
         "params": params,
         "angle_unit": unit,
+        "roles": roles,
+        "inferred": list(config.inferred),
+        "plant": {"plant": controller.plant, "wheelbase": controller.wheelbase},
         "fis": {
             "name": fis.name,
             "inputs": [v.name for v in fis.inputs],
@@ -141,7 +206,16 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             "Parameters of the tracking law and the robot.",
         ),
         Figure("membership.png", "Membership functions of the inputs and of the output."),
+        wiring_table(roles, controller.plant, controller.wheelbase),
     ]
+    if config.inferred:
+        blocks.append(
+            Paragraph(
+                "Inferred, not declared (declare a role with its command-line option or "
+                "the [roles] table to change it): "
+                + " ".join(f"{literal(note)}." for note in config.inferred)
+            )
+        )
     grid = rule_grid(fis)
     if grid is not None:
         blocks.append(grid)

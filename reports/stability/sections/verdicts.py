@@ -161,8 +161,7 @@ def dead_zone_rules(ctx: ReportContext) -> list[dict[str, Any]]:
     d = np.linspace(box["d"][0], box["d"][1], 9)
     phi = np.linspace(box["phi"][0], box["phi"][1], 9)
     dd, pp = np.meshgrid(d, phi, indexing="ij")
-    to_fis = np.degrees if ctx.config.controller.angle_unit == "deg" else np.asarray
-    x = np.stack([dd.ravel(), to_fis(pp.ravel())], axis=1)
+    x = ctx.config.controller.wiring.fis_inputs(dd.ravel(), pp.ravel())
     firing = fis.infer(x).firing.mean(axis=0)
     out = []
     for index in np.argsort(-firing, kind="stable")[:4]:  # ties (mirror rules) in rule order
