@@ -269,11 +269,11 @@ def _distance_unit(var: Variable) -> tuple[str, str]:
         if unit in tokens and unit != "m":
             return unit, f"the distance input '{var.name}' is named in {unit}"
     where = f"the distance input '{var.name}' spans [{var.lo:g}, {var.hi:g}]"
-    if var.hi <= 50.0:
-        return "m", f"{where}: read as metres (a range above 50 would be read as cm)"
-    if var.hi <= 2000.0:
-        return "cm", f"{where}: read as centimetres (above 50, at most 2000)"
-    return "mm", f"{where}: read as millimetres (above 2000)"
+    if var.hi <= 100.0:
+        return "m", f"{where}: read as metres (a range above 100 would be read as cm)"
+    if var.hi <= 5000.0:
+        return "cm", f"{where}: read as centimetres (above 100, at most 5000)"
+    return "mm", f"{where}: read as millimetres (above 5000)"
 
 
 def _named(variables: tuple[Variable, ...], words: tuple[str, ...], skip: set[int]) -> list[int]:
@@ -284,7 +284,13 @@ def _pick_inputs(inputs: tuple[Variable, ...], given: dict[str, int]) -> tuple[i
     """Indices of the distance and bearing inputs, and why (empty when declared)."""
     if "distance" in given and "bearing" in given:
         return given["distance"], given["bearing"], ""
-    if len(inputs) != 2 and not ("distance" in given and "bearing" in given):
+    if len(inputs) < 2:
+        raise ConfigError(
+            f"not a tracking controller: it has {len(inputs)} input "
+            f"({names([v.name for v in inputs], quote=True)}), and a tracking controller "
+            "needs two, a distance and a bearing"
+        )
+    if len(inputs) != 2:
         raise ConfigError(
             f"the system has {len(inputs)} input(s) "
             f"({names([v.name for v in inputs], quote=True)}); a tracking controller has a "
@@ -311,11 +317,18 @@ def _pick_inputs(inputs: tuple[Variable, ...], given: dict[str, int]) -> tuple[i
     by_name = _named(inputs, _DISTANCE_NAMES, set()), _named(inputs, _BEARING_NAMES, set())
     if len(by_name[0]) == 1 and len(by_name[1]) == 1 and by_name[0] != by_name[1]:
         return by_name[0][0], by_name[1][0], "their names"
-    if len(nonneg) == 2 or len(symmetric) == 2 or (not nonneg and not symmetric):
+    listed = names([v.name for v in inputs], quote=True)
+    if len(nonneg) == 2:
         raise ConfigError(
-            f"which input is the distance and which the bearing cannot be told from the "
-            f"ranges of {names([v.name for v in inputs], quote=True)}: declare them "
-            f"(--distance-input, --bearing-input)"
+            f"no input is a bearing: the ranges of {listed} are both non-negative (a bearing "
+            "spans both signs); if one is a bearing, declare it (--distance-input, "
+            "--bearing-input)"
+        )
+    if len(symmetric) == 2 or (not nonneg and not symmetric):
+        raise ConfigError(
+            f"which input is the distance cannot be told: the ranges of {listed} both "
+            "span both signs (a distance is non-negative); declare them (--distance-input, "
+            "--bearing-input)"
         )
     raise ConfigError(
         f"the inputs {names([v.name for v in inputs], quote=True)} do not look like a distance "
@@ -335,6 +348,13 @@ def _pick_outputs(
     if len(outputs) == 1:
         if speed not in (-1, None):
             raise ConfigError("the system has one output: it cannot both steer and set the speed")
+        var = outputs[0]
+        if steer is None and not var.lo < 0 < var.hi:
+            raise ConfigError(
+                f"its only output '{var.name}' spans [{var.lo:g}, {var.hi:g}], one sign "
+                "only, so it cannot steer both ways (a steering output spans both signs); "
+                "if it steers, declare it (--steer-output)"
+            )
         return 0, None, "" if steer is not None else "the only output"
     if len(outputs) > 2 and (steer is None or speed == -1):
         raise ConfigError(
@@ -346,11 +366,17 @@ def _pick_outputs(
         return steer, 1 - steer, "the other output"
     if speed not in (-1, None):
         return 1 - speed, speed, "the other output"
+    symmetric = [i for i, v in enumerate(outputs) if v.lo < 0 < v.hi]
+    if not symmetric:
+        raise ConfigError(
+            f"no output can steer both ways: the ranges of "
+            f"{names([v.name for v in outputs], quote=True)} are one-signed (a steering "
+            "output spans both signs); if one steers, declare it (--steer-output)"
+        )
     steer_named = _named(outputs, _STEER_NAMES, set())
     speed_named = _named(outputs, _SPEED_NAMES, set(steer_named))
-    if len(steer_named) == 1 and len(speed_named) == 1:
+    if len(steer_named) == 1 and len(speed_named) == 1 and steer_named == symmetric[:1]:
         return steer_named[0], speed_named[0], "their names"
-    symmetric = [i for i, v in enumerate(outputs) if v.lo < 0 < v.hi]
     if len(symmetric) == 1:
         s = symmetric[0]
         return (
@@ -452,11 +478,12 @@ def infer_wiring(
         for k in ("distance", "bearing")
         if k in roles
     }
+    no_speed = roles.get("speed") in ("none", "rule")
     given_out: dict[str, Any] = {
-        k: _index(k, roles[k], outputs, "output", path) for k in ("steer", "speed") if k in roles
+        k: None if k == "speed" and no_speed else _index(k, roles[k], outputs, "output", path)
+        for k in ("steer", "speed")
+        if k in roles
     }
-    if roles.get("speed") in ("none", "rule"):
-        given_out["speed"] = None
     d_i, p_i, why = _pick_inputs(inputs, given)
     if why:
         notes.append(
@@ -498,6 +525,9 @@ def infer_wiring(
                 if kind == "turn_rate"
                 else "(the bicycle plant steers by a wheel angle)"
                 if plant == "bicycle"
+                else "(the paper's heading correction; its name suggests a wheel angle: "
+                "--plant bicycle --wheelbase L if it is one)"
+                if _tokens(outputs[s_i].name) & {"gamma", "delta", "wheel"}
                 else "(the paper's heading correction; --steer-kind turn_rate if it is Omega)"
             )
         )
@@ -522,15 +552,24 @@ def infer_wiring(
         if s_sign is not None:
             notes.append(
                 f"positive '{outputs[s_i].name}' turns {'left' if s_sign > 0 else 'right'}: "
-                "its 'left' terms lie on that side"
+                f"its 'left' terms lie at {'positive' if s_sign > 0 else 'negative'} values"
             )
+            towards = _rule_sign(fis, p_i, s_i, p_sign)
+            if towards is not None and towards != s_sign:
+                notes.append(
+                    f"read by these names the rules turn away from the target (a bearing "
+                    f"on the left concludes '{outputs[s_i].name}' to the right); if 'left' "
+                    "and 'right' mean something else here (a heading error), declare "
+                    "--bearing-sign or --steer-sign"
+                )
         else:
             s_sign = _rule_sign(fis, p_i, s_i, p_sign)
             if s_sign is not None:
                 notes.append(
                     f"positive '{outputs[s_i].name}' turns {'left' if s_sign > 0 else 'right'}: "
-                    "its terms name no side, so the rules fix it (bearings on the left "
-                    "steer that way, towards the target)"
+                    "its terms name no side, so the rules fix it, assuming the controller "
+                    "steers towards the target (rules with a bearing on the left conclude "
+                    "that side); declare --steer-sign if it steers away"
                 )
             else:
                 s_sign = 1
@@ -577,7 +616,8 @@ def _declared_or_inferred_sign(
         return 1
     notes.append(
         f"a positive {role} '{var.name}' means the target is on the robot's "
-        f"{'left' if sign > 0 else 'right'}: its 'left' terms lie on that side"
+        f"{'left' if sign > 0 else 'right'}: its 'left' terms lie at "
+        f"{'positive' if sign > 0 else 'negative'} values"
     )
     return sign
 

@@ -105,7 +105,8 @@ def test_declared_roles_win_over_inference() -> None:
     fis = rewritten(angle_factor=-1.0)
     declared = infer_wiring(fis, {"bearing_sign": "left", "distance_unit": "cm"})
     assert declared.bearing.sign == 1 and declared.distance.unit == "cm"
-    assert not any("bearing" in note and "right" in note for note in declared.notes)
+    assert not any(note.startswith("a positive bearing") for note in declared.notes)
+    assert any("the rules turn away from the target" in note for note in declared.notes)
 
 
 def test_steering_sign_from_the_rules_when_its_terms_name_no_side() -> None:
@@ -172,7 +173,7 @@ def test_what_cannot_be_inferred_is_asked_for() -> None:
 def test_a_one_input_system_is_refused_with_a_reason() -> None:
     d = PAPER.fis.inputs[0]
     one = Mamdani((d,), PAPER.fis.outputs, (Rule((1,), (1,)),), name="tank")
-    with pytest.raises(ConfigError, match=r"the system has 1 input\(s\) \('d'\); a tracking"):
+    with pytest.raises(ConfigError, match=r"not a tracking controller: it has 1 input \('d'\)"):
         infer_wiring(one, {})
 
 
