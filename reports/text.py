@@ -4,8 +4,67 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
+from typing import Any
 
-__all__ = ["compare_cells", "compare_markdown", "progress_printer"]
+__all__ = ["compare_cells", "compare_markdown", "num", "num3", "num4", "progress_printer"]
+
+
+def num(value: Any, spec: str = "g") -> str:
+    """A number of a result for text, whatever form it has.
+
+    The JSON form of a result (:func:`fuzzytrack.controller.jsonable.to_jsonable`)
+    writes non-finite floats as ``"inf"``, ``"-inf"`` and ``"nan"``; those, and any
+    other text, are shown as they are, and None as ``"n/a"``.
+
+    Parameters
+    ----------
+    value : float, int, str or None
+        The number.
+    spec : str
+        A format specification for a number (``"g"``, ``".4g"``).
+
+    Returns
+    -------
+    str
+        ``format(value, spec)`` for a number; non-finite floats as ``inf``, ``-inf``, ``nan``.
+    """
+    if value is None:
+        return "n/a"
+    if isinstance(value, str):
+        return value
+    return format(value, spec)
+
+
+def num3(value: Any) -> str:
+    """:func:`num` with three significant digits.
+
+    Parameters
+    ----------
+    value : float, int, str or None
+        The number.
+
+    Returns
+    -------
+    str
+        The number as text.
+    """
+    return num(value, ".3g")
+
+
+def num4(value: Any) -> str:
+    """:func:`num` with four significant digits.
+
+    Parameters
+    ----------
+    value : float, int, str or None
+        The number.
+
+    Returns
+    -------
+    str
+        The number as text.
+    """
+    return num(value, ".4g")
 
 
 def progress_printer(command: str) -> Callable[[str], None]:

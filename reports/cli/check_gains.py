@@ -37,6 +37,7 @@ from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, DEFAULT_K_BOUND, DEFAULT_LAMBDA
 from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
 from fuzzytrack.reports.cli.surface import check_grid_argument, prepare_out
+from fuzzytrack.reports.text import num, num3, num4
 
 #: Boxes printed per set in the text verdict (the JSON has them all).
 BOXES_SHOWN = 4
@@ -133,11 +134,11 @@ def _configure(args: argparse.Namespace):
 
 def _zs(values: list[list[float]]) -> str:
     """Complex numbers given as ``[re, im]`` pairs, compactly."""
-    return ", ".join(f"{re:.4g}{im:+.4g}j" if im else f"{re:.4g}" for re, im in values)
+    return ", ".join(f"{num4(re)}{im:+.4g}j" if im else f"{num4(re)}" for re, im in values)
 
 
 def _deg(x: float) -> str:
-    return f"{math.degrees(x):.4g} deg"
+    return f"{x if isinstance(x, str) else num4(math.degrees(x))} deg"
 
 
 def _box_lines(bxs: list[dict], indent: str = "    ") -> list[str]:
@@ -145,8 +146,8 @@ def _box_lines(bxs: list[dict], indent: str = "    ") -> list[str]:
     from fuzzytrack.analysis.surface.sector import largest_boxes
 
     lines = [
-        f"{indent}d in [{b['d'][0]:.4g}, {b['d'][1]:.4g}] m, phi in "
-        f"[{math.degrees(b['phi'][0]):.4g}, {math.degrees(b['phi'][1]):.4g}] deg"
+        f"{indent}d in [{num4(b['d'][0])}, {num4(b['d'][1])}] m, phi in "
+        f"[{num4(math.degrees(b['phi'][0]))}, {num4(math.degrees(b['phi'][1]))}] deg"
         for b in largest_boxes(bxs, BOXES_SHOWN)
     ]
     if len(bxs) > BOXES_SHOWN:
@@ -159,15 +160,16 @@ def verdict_text(doc: dict) -> str:
     p, g = doc["params"], doc["grid"]
     yes = {True: "yes", False: "NO"}
     lines = [
-        f"check-gains: '{doc['config']}', nu_R = {p['nu_R']:g} m/s, nu_T = {p['nu_T']:g} m/s, "
-        f"lambda = {p['lambda']:g}; grid {g['nd']} x {g['nphi']} (excluded: {g['excluded']}).",
+        f"check-gains: '{doc['config']}', nu_R = {num(p['nu_R'])} m/s, "
+        f"nu_T = {num(p['nu_T'])} m/s, "
+        f"lambda = {num(p['lambda'])}; grid {g['nd']} x {g['nphi']} (excluded: {g['excluded']}).",
         f"Convention: {doc['convention']}",
         "",
         f"(19) k > 0 everywhere: {yes[doc['k_positive_everywhere']]}. k_min = "
-        f"{float(doc['k_min']):.4g} 1/s at (d, phi) = ({doc['k_min_at'][0]:.4g} m, "
-        f"{_deg(doc['k_min_at'][1])}); k_max = {float(doc['k_max']):.4g} 1/s at "
-        f"({doc['k_max_at'][0]:.4g} m, {_deg(doc['k_max_at'][1])}).",
-        f"  k <= {doc['k_bound']:g} (or undefined: no rule fires) on "
+        f"{num4(float(doc['k_min']))} 1/s at (d, phi) = ({num4(doc['k_min_at'][0])} m, "
+        f"{_deg(doc['k_min_at'][1])}); k_max = {num4(float(doc['k_max']))} 1/s at "
+        f"({num4(doc['k_max_at'][0])} m, {_deg(doc['k_max_at'][1])}).",
+        f"  k <= {num(doc['k_bound'])} (or undefined: no rule fires) on "
         f"{100 * doc['sector_violation_fraction']:.1f}% of the domain, "
         f"{len(doc['sector_violations'])} box(es):",
         *_box_lines(doc["sector_violations"]),
@@ -175,10 +177,10 @@ def verdict_text(doc: dict) -> str:
     zero = doc["k_zero_limit"]
     lines.append(
         f"  phi -> 0 (the slope dOmega_F/dphi, not a division): k(d, 0) in "
-        f"[{float(zero['k0_min']):.4g}, {float(zero['k0_max']):.4g}] 1/s; k(d, 0) <= 0 for "
+        f"[{num4(float(zero['k0_min']))}, {num4(float(zero['k0_max']))}] 1/s; k(d, 0) <= 0 for "
         + (
             ", ".join(
-                f"d in [{b['d'][0]:.4g}, {b['d'][1]:.4g}] m"
+                f"d in [{num4(b['d'][0])}, {num4(b['d'][1])}] m"
                 for b in zero["k0_nonpositive_for_d_in"]
             )
             or "no d"
@@ -195,7 +197,8 @@ def verdict_text(doc: dict) -> str:
     fit = doc["fit"]
     if fit["epsilon"] is not None:
         lines.append(
-            f"Remark 3: epsilon = {fit['epsilon']:.4g} rad/s (RMS {fit['epsilon_rms']:.3g}) on "
+            f"Remark 3: epsilon = {num4(fit['epsilon'])} rad/s "
+            f"(RMS {num3(fit['epsilon_rms'])}) on "
             f"{fit['n_holdout']} held-out nodes; model: {fit['model']}."
         )
     else:
@@ -207,14 +210,14 @@ def verdict_text(doc: dict) -> str:
         f"Lemma 1: {'holds on the grid' if lem['holds'] else 'FAILS'}; conditions 1-5 "
         + ("hold" if not failed else "fail: " + "; ".join(failed))
         + f"; no rule fires at {lem['centroid_denominator']['n_not_fired']} nodes (min "
-        f"centroid denominator {lem['centroid_denominator']['min_area']:.4g}); "
+        f"centroid denominator {num4(lem['centroid_denominator']['min_area'])}); "
         + ("no jump found" if cont["holds"] else f"{len(cont['discontinuities'])} jump(s) found")
         + f" ({cont['pairs_tested']} steepest neighbour pairs bisected {cont['bisections']} "
-        f"times). On the circle, Omega_F jumps by {cont['wrap_jump']:.4g} rad/s at phi = "
+        f"times). On the circle, Omega_F jumps by {num4(cont['wrap_jump'])} rad/s at phi = "
         "+-180 deg (target straight behind), a point Lemma 1 (inputs in R^n) does not see.",
-        f"Output: max |Omega_F| = {doc['output_range']['max_abs_omega']:.4g} rad/s, "
+        f"Output: max |Omega_F| = {num4(doc['output_range']['max_abs_omega'])} rad/s, "
         f"{100 * doc['output_range']['ratio']:.0f}% of K_omega x the output range "
-        f"({doc['output_range']['range_limit']:.4g} rad/s).",
+        f"({num4(doc['output_range']['range_limit'])} rad/s).",
         "",
     ]
     for key, title in (("paper_condition", "Paper's gain bound"),
@@ -235,13 +238,14 @@ def verdict_text(doc: dict) -> str:
         lines.append(f"  corrected statement on the grid: {ann['reason']}.")
     else:
         lines.append(
-            f"  corrected statement on the grid (needs c_min = {ann['c_min']:.4g} < c_in <= W <= "
-            f"c_out <= c_max = {ann['c_max']:.4g}): the largest W at a failing node below c_max "
-            f"is {ann['c_in']:.4g}, "
+            f"  corrected statement on the grid (needs c_min = {num4(ann['c_min'])} "
+            "< c_in <= W <= "
+            f"c_out <= c_max = {num4(ann['c_max'])}): the largest W at a failing node below c_max "
+            f"is {num4(ann['c_in'])}, "
             + (
-                f"so the grid supports the annulus [{ann['c_in']:.4g}, {ann['c_out']:.4g}]: "
-                f"solutions from W <= {ann['c_out']:.4g} would end in W <= {ann['c_in']:.4g} "
-                f"(|phi| <= {_deg(ann['phi_bound'])}, |d - d_s| <= {ann['d_bound']:.4g} m)."
+                f"so the grid supports the annulus [{num4(ann['c_in'])}, {num4(ann['c_out'])}]: "
+                f"solutions from W <= {num4(ann['c_out'])} would end in W <= {num4(ann['c_in'])} "
+                f"(|phi| <= {_deg(ann['phi_bound'])}, |d - d_s| <= {num4(ann['d_bound'])} m)."
                 if ann["found"]
                 else "so no annulus is free of failing nodes: the corrected statement is not "
                 "supported for this lambda."
@@ -256,12 +260,12 @@ def verdict_text(doc: dict) -> str:
         t_max = loc["largest_stable_T"]
         left = "" if loc["differentiable"] else f" (phi, d decreasing: {_zs(loc['poles_left'])})"
         lines += [
-            f"Local: rest point (d, phi) = ({loc['equilibrium']['d']:g} m, "
+            f"Local: rest point (d, phi) = ({num(loc['equilibrium']['d'])} m, "
             f"{_deg(loc['equilibrium']['phi'])}), poles {_zs(loc['poles'])} 1/s{left}, damping "
-            f"{', '.join(f'{z:.3g}' for z in loc['damping'])}: {loc['verdict']}.",
-            f"Euler loop (20) at T = {loc['T']:g} s: eigenvalues "
+            f"{', '.join(f'{num3(z)}' for z in loc['damping'])}: {loc['verdict']}.",
+            f"Euler loop (20) at T = {num(loc['T'])} s: eigenvalues "
             f"{_zs(loc['discrete_eigenvalues'])}; "
-            + (f"stable for T < {t_max:.4g} s." if t_max else "no stable T."),
+            + (f"stable for T < {num4(t_max)} s." if t_max else "no stable T."),
             *[f"  note: {n}" for n in loc["notes"]],
         ]
     else:

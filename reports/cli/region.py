@@ -30,7 +30,7 @@ from pathlib import Path
 from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.regions.settings import DISTURBANCES, TIERS
 from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
-from fuzzytrack.reports.text import progress_printer
+from fuzzytrack.reports.text import num3, progress_printer
 
 __all__ = ["FASTER_TARGET", "register", "run"]
 
@@ -140,8 +140,8 @@ def run(args: argparse.Namespace) -> int:
     if paper["counterexamples"]:
         worst = max(paper["counterexamples"], key=lambda c: c["vdot"])
         print(
-            f"Paper's Theorem 1 fails [{analysis.tier_label}]: dV_L/dt = {worst['vdot']:.3g} "
-            f">= 0 at d = {worst['d']:.3g} m, phi = {math.degrees(worst['phi']):.3g} deg "
+            f"Paper's Theorem 1 fails [{analysis.tier_label}]: dV_L/dt = {num3(worst['vdot'])} "
+            f">= 0 at d = {num3(worst['d'])} m, phi = {num3(math.degrees(worst['phi']))} deg "
             f"({paper['count']} counterexample points/boxes found)."
         )
     for v in sim.get("violations", []):

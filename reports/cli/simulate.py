@@ -32,7 +32,7 @@ from fuzzytrack.analysis.simulation.names import (
     SCENARIOS,
 )
 from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
-from fuzzytrack.reports.text import compare_markdown
+from fuzzytrack.reports.text import compare_markdown, num
 
 __all__ = [
     "CONTROLLER_CHOICES",
@@ -232,7 +232,7 @@ def run(args: argparse.Namespace) -> int:
     rows = result.compare()
     caption = (
         f"{scenario.title} ({scenario.paper}), {scenario.starts.shape[0]} starts, "
-        f"{scenario.duration:g} s{noise_text}; steady state = t >= {scenario.window:g} s"
+        f"{num(scenario.duration)} s{noise_text}; steady state = t >= {num(scenario.window)} s"
     )
     table = compare_markdown(rows, caption)
     if len(result.controllers) > 1:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import pytest
 from fuzzytrack.analysis.limits import MAX_GRID_NODES
@@ -217,7 +218,22 @@ def test_fis_with_three_inputs_is_refused(tmp_path, capsys):
     fis.write_text(THREE_INPUT_FIS)
     assert main(["check-gains", "--fis", str(fis), "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
-    assert "needs 2 inputs" in err and "has 3 inputs" in err and "Traceback" not in err
+    assert "has 3 input(s)" in err and "--distance-input" in err and "Traceback" not in err
+
+
+CORPUS = Path(__file__).resolve().parents[2] / "corpus"
+
+
+@pytest.mark.parametrize("name", ["auvsl_controller.fis", "wentaobi_ts.fis"])
+def test_real_radian_controllers_get_their_text(tmp_path, capsys, name):
+    """Two real radian controllers whose results hold infinities and NaNs in JSON form."""
+    out = tmp_path / "out"
+    assert main(["check-gains", "--fis", str(CORPUS / name), "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert "inferred: the bearing input" in captured.err and "read as rad" in captured.err
+    assert "Local: rest point" in captured.out and "Traceback" not in captured.err
+    doc = json.loads((out / "check_gains.json").read_text())
+    assert doc["config"] == str(CORPUS / name)
 
 
 def test_background_returns_values_and_raises_errors():
