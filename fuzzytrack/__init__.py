@@ -42,6 +42,8 @@ _API: dict[str, str] = {
     "load_fis_config": "fuzzytrack.controller.config",
     "TrackingController": "fuzzytrack.controller.tracking",
     "TrackingParams": "fuzzytrack.controller.tracking",
+    "Wiring": "fuzzytrack.controller.roles",
+    "infer_wiring": "fuzzytrack.controller.roles",
     # analyses
     "check_gains": "fuzzytrack.analysis.surface.pipeline",
     "GainCheck": "fuzzytrack.analysis.surface.pipeline",
@@ -119,6 +121,7 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     )
     from fuzzytrack.controller.fis import format_fis, read_fis, write_fis
     from fuzzytrack.controller.fll import write_fll
+    from fuzzytrack.controller.roles import Wiring, infer_wiring
     from fuzzytrack.controller.rules import Rule
     from fuzzytrack.controller.tracking import TrackingController, TrackingParams
     from fuzzytrack.controller.variable import Term, Variable

@@ -29,8 +29,9 @@ def test_the_python_api_example_runs_and_draws_its_figures(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
-    assert lines[1] == "k > 0 everywhere: False"
-    assert "lambda =" in lines[2]
+    assert lines[1] == "positive 'dtheta' turns left: its 'left' terms lie at positive values"
+    assert lines[2] == "k > 0 everywhere: False"
+    assert "lambda =" in lines[3]
     for name in ("paper.fis", "gain_map.png", "region.png", "circle.png"):
         assert (tmp_path / name).stat().st_size > 1000, name
 

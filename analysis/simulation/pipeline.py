@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from fuzzytrack.analysis import speeds
+from fuzzytrack.analysis.figures import plain_text
 from fuzzytrack.analysis.limits import check_robot_steps
 from fuzzytrack.analysis.simulation.baselines import make_controllers
 from fuzzytrack.analysis.simulation.metrics import MetricOptions, aggregate, records
@@ -312,8 +313,27 @@ class SimulationResult:
         if name not in self.trajectories:
             run = ", ".join(self.controllers)
             raise ConfigError(f"controller {name!r} was not simulated (choose from {run})")
-        title = f"{self.scenario.title} - {name} controller{self.noise_text()}"
+        title = f"{self.scenario.title} - {self.controller_label(name)}{self.noise_text()}"
         return xy_figure(self.trajectories[name], self.scenario.labels, title)
+
+    def controller_label(self, name: str) -> str:
+        """How figures name a controller: the fuzzy one by its system's name and plant.
+
+        Parameters
+        ----------
+        name : str
+            One of :attr:`controllers`.
+
+        Returns
+        -------
+        str
+            ``"fuzzy controller"`` for the paper's; ``"fuzzy 'NAME' (bicycle)"`` for another.
+        """
+        ctl = self.config.controller
+        if name != "fuzzy" or self.config.source == "default":
+            return f"{name} controller"
+        plant = "" if ctl.plant == "unicycle" else f" ({ctl.plant}, L = {ctl.wheelbase:g} m)"
+        return f"fuzzy '{plain_text(ctl.fis.name)}'{plant}"
 
     def noise_text(self) -> str:
         """``", noise 30 %"`` when noise is on, else ``""`` (for titles and captions)."""

@@ -89,7 +89,10 @@ def add_source_arguments(parser: argparse.ArgumentParser) -> None:
         "wiring of a .fis controller (also [roles] and [robot] keys of a configuration)"
     )
     for option, key, choices, text in _ROLE_OPTIONS:
-        wiring.add_argument(option, dest=f"role_{key}", choices=choices, help=text)
+        metavar = "NAME" if choices is None else None
+        wiring.add_argument(
+            option, dest=f"role_{key}", choices=choices, metavar=metavar, help=text
+        )
     wiring.add_argument(
         "--hold",
         metavar="NAME=VALUE",
