@@ -93,6 +93,10 @@ __all__ = [
     "MAX_RESOLUTION",
     "Inference",
     "Mamdani",
+    "check_row",
+    "check_sampling",
+    "fire_rules",
+    "prepare_inputs",
 ]
 
 Array = NDArray[np.float64]
@@ -266,13 +270,7 @@ class Mamdani:
             Bad inputs or sampling parameters, or rules fired on a set that has no
             area at the samples (never a silent NaN).
         """
-        one_row = np.ndim(x) == 1
-        if one_row and np.shape(x)[0] != len(self.inputs):
-            raise InputError(
-                f"one input row must hold {len(self.inputs)} values, for the inputs "
-                f"{list(self.input_names)}; got {np.shape(x)[0]} (a batch has shape "
-                f"(N, {len(self.inputs)}))"
-            )
+        one_row = check_row(x, self.inputs)
         out = self.infer(
             np.atleast_2d(x) if one_row else x,
             resolution=resolution,
@@ -294,14 +292,7 @@ class Mamdani:
         Parameters are those of :meth:`evaluate`.
         """
         xs = self._prepare(x, out_of_range)
-        for name, value in (("resolution", resolution), ("quadrature_points", quadrature_points)):
-            if value is not None and (not isinstance(value, int | np.integer) or value < 1):
-                raise InputError(f"{name} must be a positive integer, got {value!r}")
-            if value is not None and value > MAX_RESOLUTION:
-                raise InputError(
-                    f"{name} must be at most {MAX_RESOLUTION} midpoints per output range, "
-                    f"got {value}"
-                )
+        check_sampling(resolution, quadrature_points)
         firing = self.firing(xs)
         if resolution is not None:
             firing = np.where(firing < FUZZYLITE_EPSILON, 0.0, firing)
@@ -332,33 +323,7 @@ class Mamdani:
 
     def firing(self, x: Array) -> Array:
         """Firing strength of every rule, ``(N, n_rules)``, for prepared inputs ``x``."""
-        antecedent, _, weight, is_or = self._rule_arrays
-        # degrees[i, :, r]: membership of input i in rule r's term (1 - mu for NOT; for
-        # "don't care" 1 under AND, 0 under OR).  The norms then reduce the leading axis:
-        # the same operations in the same order as over a trailing axis, but numpy is
-        # much faster at it than at reducing a short last axis.
-        degrees = np.empty((len(self.inputs), x.shape[0], len(self.rules)))
-        for i, var in enumerate(self.inputs):
-            mu = np.stack([t.membership(x[:, i]) for t in var.terms], axis=1)
-            codes = antecedent[:, i]
-            degrees[i] = mu[:, np.maximum(np.abs(codes) - 1, 0)]
-            negated = codes < 0
-            if negated.any():
-                degrees[i][:, negated] = 1.0 - degrees[i][:, negated]
-            dont_care = codes == 0
-            if dont_care.any():
-                degrees[i][:, dont_care] = np.where(is_or[dont_care], 0.0, 1.0)
-        if not is_or.any():
-            strength = TNORMS[self.and_method].reduce(degrees, axis=0)
-        elif is_or.all():
-            strength = SNORMS[self.or_method].reduce(degrees, axis=0)
-        else:
-            strength = np.where(
-                is_or,
-                SNORMS[self.or_method].reduce(degrees, axis=0),
-                TNORMS[self.and_method].reduce(degrees, axis=0),
-            )
-        return strength * weight
+        return fire_rules(self.inputs, self._rule_arrays, self.and_method, self.or_method, x)
 
     @cached_property
     def _rule_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -390,40 +355,7 @@ class Mamdani:
     # --- internals ---------------------------------------------------------------------
 
     def _prepare(self, x: ArrayLike, out_of_range: str) -> Array:
-        try:
-            xs = np.asarray(x, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"inputs must be numeric, got {type(x).__name__}: {exc}") from None
-        if xs.ndim != 2 or xs.shape[1] != len(self.inputs):
-            raise InputError(
-                f"inputs must have shape (N, {len(self.inputs)}) for inputs "
-                f"{list(self.input_names)}, got shape {xs.shape}"
-            )
-        bad = ~np.isfinite(xs)
-        if bad.any():
-            row, col = np.argwhere(bad)[0]
-            raise InputError(
-                f"input {self.inputs[col].name!r} is {xs[row, col]} at row {row}: "
-                "inputs must be finite"
-            )
-        if out_of_range not in OUT_OF_RANGE_POLICIES:
-            raise InputError(
-                f"out_of_range must be one of {OUT_OF_RANGE_POLICIES}, got {out_of_range!r}"
-            )
-        lo = np.array([v.lo for v in self.inputs])
-        hi = np.array([v.hi for v in self.inputs])
-        if out_of_range == "error":
-            outside = (xs < lo) | (xs > hi)
-            if outside.any():
-                row, col = np.argwhere(outside)[0]
-                var = self.inputs[col]
-                raise InputError(
-                    f"input {var.name!r} = {xs[row, col]} at row {row} is outside its range "
-                    f"[{var.lo}, {var.hi}]"
-                )
-        if out_of_range == "clip":
-            xs = np.clip(xs, lo, hi)
-        return xs
+        return prepare_inputs(self.inputs, x, out_of_range)
 
     @cached_property
     def _unit_layout(self) -> tuple[tuple[_Unit, ...], ...]:
@@ -519,6 +451,165 @@ class Mamdani:
             else:
                 value[rows], area[rows] = defuzzifier.resolution(grid, y, lo, hi)
         return np.ldexp(value, e), np.ldexp(area * dx, e), area > 0
+
+
+# --- shared by the Mamdani and Sugeno engines --------------------------------------------
+
+
+def check_row(x: ArrayLike, inputs: tuple[Variable, ...]) -> bool:
+    """True if ``x`` is one input row (1-D) rather than a batch; a 1-D ``x`` of the
+    wrong length raises :class:`~fuzzytrack.controller.errors.InputError`.
+
+    Parameters
+    ----------
+    x : array_like
+        What :meth:`Mamdani.evaluate` was given.
+    inputs : tuple of Variable
+        The system's inputs.
+
+    Returns
+    -------
+    bool
+        Whether ``x`` is one row.
+    """
+    one_row = np.ndim(x) == 1
+    if one_row and np.shape(x)[0] != len(inputs):
+        raise InputError(
+            f"one input row must hold {len(inputs)} values, for the inputs "
+            f"{[v.name for v in inputs]}; got {np.shape(x)[0]} (a batch has shape "
+            f"(N, {len(inputs)}))"
+        )
+    return one_row
+
+
+def check_sampling(resolution: int | None, quadrature_points: int | None) -> None:
+    """Raise :class:`~fuzzytrack.controller.errors.InputError` unless both sampling
+    parameters are None or positive integers of at most :data:`MAX_RESOLUTION`.
+
+    Parameters
+    ----------
+    resolution, quadrature_points : int or None
+        The parameters of :meth:`Mamdani.evaluate`.
+    """
+    for name, value in (("resolution", resolution), ("quadrature_points", quadrature_points)):
+        if value is not None and (not isinstance(value, int | np.integer) or value < 1):
+            raise InputError(f"{name} must be a positive integer, got {value!r}")
+        if value is not None and value > MAX_RESOLUTION:
+            raise InputError(
+                f"{name} must be at most {MAX_RESOLUTION} midpoints per output range, got {value}"
+            )
+
+
+def prepare_inputs(inputs: tuple[Variable, ...], x: ArrayLike, out_of_range: str) -> Array:
+    """Inputs as a float array ``(N, n_inputs)``, checked and handled by ``out_of_range``.
+
+    Parameters
+    ----------
+    inputs : tuple of Variable
+        The system's inputs.
+    x : array_like, shape (N, n_inputs)
+        Input rows.
+    out_of_range : {"clip", "extrapolate", "error"}
+        Policy for inputs outside their range (see the module docstring).
+
+    Returns
+    -------
+    ndarray, shape (N, n_inputs)
+        The inputs, clipped to their ranges under ``"clip"``.
+
+    Raises
+    ------
+    InputError
+        Non-numeric, wrongly shaped or non-finite inputs, an unknown policy, or
+        (``"error"``) an input outside its range.
+    """
+    try:
+        xs = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"inputs must be numeric, got {type(x).__name__}: {exc}") from None
+    if xs.ndim != 2 or xs.shape[1] != len(inputs):
+        raise InputError(
+            f"inputs must have shape (N, {len(inputs)}) for inputs "
+            f"{[v.name for v in inputs]}, got shape {xs.shape}"
+        )
+    bad = ~np.isfinite(xs)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise InputError(
+            f"input {inputs[col].name!r} is {xs[row, col]} at row {row}: inputs must be finite"
+        )
+    if out_of_range not in OUT_OF_RANGE_POLICIES:
+        raise InputError(
+            f"out_of_range must be one of {OUT_OF_RANGE_POLICIES}, got {out_of_range!r}"
+        )
+    lo = np.array([v.lo for v in inputs])
+    hi = np.array([v.hi for v in inputs])
+    if out_of_range == "error":
+        outside = (xs < lo) | (xs > hi)
+        if outside.any():
+            row, col = np.argwhere(outside)[0]
+            var = inputs[col]
+            raise InputError(
+                f"input {var.name!r} = {xs[row, col]} at row {row} is outside its range "
+                f"[{var.lo}, {var.hi}]"
+            )
+    if out_of_range == "clip":
+        xs = np.clip(xs, lo, hi)
+    return xs
+
+
+def fire_rules(
+    inputs: tuple[Variable, ...],
+    rule_arrays: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    and_method: str,
+    or_method: str,
+    x: Array,
+) -> Array:
+    """Firing strength of every rule for prepared inputs (step 2 of the module docstring).
+
+    Parameters
+    ----------
+    inputs : tuple of Variable
+        The system's inputs.
+    rule_arrays : tuple of ndarray
+        :func:`~fuzzytrack.controller.rules.rule_matrices` of the rules.
+    and_method, or_method : str
+        The AND and OR operators (``"min"``/``"prod"``, ``"max"``/``"probor"``).
+    x : ndarray, shape (N, n_inputs)
+        Inputs, as :func:`prepare_inputs` returns them.
+
+    Returns
+    -------
+    ndarray, shape (N, n_rules)
+        Firing strengths, after the rule weights, in [0, 1].
+    """
+    antecedent, _, weight, is_or = rule_arrays
+    # degrees[i, :, r]: membership of input i in rule r's term (1 - mu for NOT; for
+    # "don't care" 1 under AND, 0 under OR).  The norms then reduce the leading axis:
+    # the same operations in the same order as over a trailing axis, but numpy is
+    # much faster at it than at reducing a short last axis.
+    degrees = np.empty((len(inputs), x.shape[0], antecedent.shape[0]))
+    for i, var in enumerate(inputs):
+        mu = np.stack([t.membership(x[:, i]) for t in var.terms], axis=1)
+        codes = antecedent[:, i]
+        degrees[i] = mu[:, np.maximum(np.abs(codes) - 1, 0)]
+        negated = codes < 0
+        if negated.any():
+            degrees[i][:, negated] = 1.0 - degrees[i][:, negated]
+        dont_care = codes == 0
+        if dont_care.any():
+            degrees[i][:, dont_care] = np.where(is_or[dont_care], 0.0, 1.0)
+    if not is_or.any():
+        strength = TNORMS[and_method].reduce(degrees, axis=0)
+    elif is_or.all():
+        strength = SNORMS[or_method].reduce(degrees, axis=0)
+    else:
+        strength = np.where(
+            is_or,
+            SNORMS[or_method].reduce(degrees, axis=0),
+            TNORMS[and_method].reduce(degrees, axis=0),
+        )
+    return strength * weight
 
 
 def geometry_exponent(lo: float, hi: float) -> int:

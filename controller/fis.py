@@ -1,4 +1,4 @@
-"""MATLAB ``.fis`` files (Mamdani): read and write.
+"""MATLAB ``.fis`` files (Mamdani and Sugeno): read and write.
 
 The format is MATLAB's classic text format, as FuzzyLite also writes it::
 
@@ -19,6 +19,14 @@ The format is MATLAB's classic text format, as FuzzyLite also writes it::
 A rule line lists the term index of each input (0 = don't care, negative =
 NOT), a comma, the term index of each output, the weight in parentheses, and
 after the colon the connective (1 = AND, 2 = OR).
+
+``Type='sugeno'`` files give a :class:`~fuzzytrack.controller.sugeno.Sugeno`
+system.  Their output MFs are ``'constant'`` with one parameter ``[c]`` or
+``'linear'`` with one coefficient per input and then the constant
+``[a_1 ... a_n c]``; ``DefuzzMethod`` is ``'wtaver'`` or ``'wtsum'``.
+``ImpMethod`` and ``AggMethod`` are read and written back (MATLAB writes
+``'prod'`` and ``'sum'``, the defaults when they are absent) but do not enter
+the inference, as in MATLAB.  The input MFs are those of a Mamdani file.
 
 Every problem is reported as :class:`~fuzzytrack.controller.errors.FisError` naming the
 file, the line and what was expected, quoting at most a short excerpt of the
@@ -41,6 +49,15 @@ from fuzzytrack.controller.engine import Mamdani
 from fuzzytrack.controller.errors import FisError
 from fuzzytrack.controller.norms import AGG_METHODS, AND_METHODS, IMP_METHODS, OR_METHODS
 from fuzzytrack.controller.rules import Rule
+from fuzzytrack.controller.sugeno import (
+    CONSEQUENT_SHAPES,
+    SUGENO_DEFUZZ_METHODS,
+    Consequent,
+    FuzzySystem,
+    Sugeno,
+    SugenoOutput,
+    check_consequent,
+)
 from fuzzytrack.controller.textfile import excerpt, names, read_limited
 from fuzzytrack.controller.variable import Term, Variable
 
@@ -79,6 +96,16 @@ _SYSTEM_DEFAULTS = {
     "AggMethod": "max",
     "DefuzzMethod": "centroid",
 }
+#: MATLAB's defaults for a Sugeno system (``sugfis``).
+_SUGENO_DEFAULTS = {
+    "AndMethod": "prod",
+    "OrMethod": "probor",
+    "ImpMethod": "prod",
+    "AggMethod": "sum",
+    "DefuzzMethod": "wtaver",
+}
+#: The names each method of a Sugeno ``[System]`` section may take.
+_SUGENO_CHOICES = METHOD_CHOICES | {"DefuzzMethod": SUGENO_DEFUZZ_METHODS}
 
 
 @dataclass
@@ -220,7 +247,10 @@ def _require(section: _Section, key: str, path: str) -> tuple[str, int]:
     return section.values[key]
 
 
-def _variable(section: _Section, path: str) -> Variable:
+def _variable(section: _Section, path: str, sugeno_inputs: int | None = None) -> Variable:
+    """The variable of an ``[InputN]``/``[OutputN]`` section; with ``sugeno_inputs`` (the
+    system's number of inputs) an output of a Sugeno system, whose MFs are
+    :class:`~fuzzytrack.controller.sugeno.Consequent` functions."""
     label = f"{section.kind.lower()} {section.number}"
     name = _string(*_require(section, "Name", path), "Name", path)
     range_value, range_line = _require(section, "Range", path)
@@ -248,12 +278,26 @@ def _variable(section: _Section, path: str) -> Variable:
             raise FisError(
                 f"MF{k} must look like 'name':'trimf',[a b c], got {excerpt(text)}", path, line
             )
+        if sugeno_inputs is not None and mf.group(2) not in CONSEQUENT_SHAPES:
+            raise FisError(
+                f"{label} ({excerpt(name)}), MF{k}: {excerpt(mf.group(2))} is not a Sugeno "
+                f"output function (choose one of {', '.join(CONSEQUENT_SHAPES)})",
+                path,
+                line,
+            )
         params = [_number(p, line, f"MF{k}", path) for p in mf.group(3).replace(",", " ").split()]
         try:
-            terms.append(Term(mf.group(1), mf.group(2), tuple(params)))
+            if sugeno_inputs is None:
+                terms.append(Term(mf.group(1), mf.group(2), tuple(params)))
+            else:
+                term = Consequent(mf.group(1), mf.group(2), tuple(params))
+                check_consequent(term, sugeno_inputs, name)
+                terms.append(term)
         except FisError as exc:
             raise FisError(f"{label} ({excerpt(name)}), MF{k}: {exc}", path, line) from None
     try:
+        if sugeno_inputs is not None:
+            return SugenoOutput(name, bounds[0], bounds[1], tuple(terms))
         return Variable(name, bounds[0], bounds[1], tuple(terms))
     except FisError as exc:
         raise FisError(str(exc), path, range_line) from None
@@ -348,9 +392,10 @@ def _rule(
         raise FisError(str(exc), path, line) from None
 
 
-def parse_fis(text: str, path: str = "<string>") -> Mamdani:
+def parse_fis(text: str, path: str = "<string>") -> FuzzySystem:
     """Parse the text of a MATLAB ``.fis`` file into a
-    :class:`~fuzzytrack.controller.engine.Mamdani`.
+    :class:`~fuzzytrack.controller.engine.Mamdani` or
+    :class:`~fuzzytrack.controller.sugeno.Sugeno` system (by its ``Type``).
 
     Parameters
     ----------
@@ -361,7 +406,7 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
 
     Returns
     -------
-    Mamdani
+    Mamdani or Sugeno
         The system.
 
     Raises
@@ -376,16 +421,19 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
     system = systems[0]
     kind_value, kind_line = system.values.get("Type", ("'mamdani'", system.line))
     kind = _string(kind_value, kind_line, "Type", path).lower()
-    if kind != "mamdani":
+    if kind not in ("mamdani", "sugeno"):
         raise FisError(
-            f"only Type='mamdani' systems are supported, got {excerpt(kind)}", path, kind_line
+            f"only Type='mamdani' and Type='sugeno' systems are supported, got {excerpt(kind)}",
+            path,
+            kind_line,
         )
+    sugeno = kind == "sugeno"
     n_in = _count(*_require(system, "NumInputs", path), "NumInputs", path)
     n_out = _count(*_require(system, "NumOutputs", path), "NumOutputs", path)
     n_rules_value, n_rules_line = _require(system, "NumRules", path)
     n_rules = _count(n_rules_value, n_rules_line, "NumRules", path)
 
-    def variables(kind: str, count: int) -> tuple[Variable, ...]:
+    def variables(kind: str, count: int, sugeno_inputs: int | None = None) -> tuple[Variable, ...]:
         found: dict[int, _Section] = {}
         for s in sections:
             if s.kind == kind and s.number in found:
@@ -399,10 +447,10 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
                 path,
                 system.line,
             )
-        return tuple(_variable(found[k], path) for k in range(1, count + 1))
+        return tuple(_variable(found[k], path, sugeno_inputs) for k in range(1, count + 1))
 
     inputs = variables("Input", n_in)
-    outputs = variables("Output", n_out)
+    outputs = variables("Output", n_out, n_in if sugeno else None)
     rule_sections = [s for s in sections if s.kind == "Rules"]
     if len(rule_sections) != 1:
         raise FisError(f"expected one [Rules] section, found {len(rule_sections)}", path, 1)
@@ -418,20 +466,22 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
         for number, (text, line) in enumerate(rule_lines, start=1)
     )
     methods = {}
-    for key, default in _SYSTEM_DEFAULTS.items():
+    defaults, choices = (_SUGENO_DEFAULTS, _SUGENO_CHOICES) if sugeno else (
+        _SYSTEM_DEFAULTS, METHOD_CHOICES)  # fmt: skip
+    for key, default in defaults.items():
         value, line = system.values.get(key, (f"'{default}'", system.line))
         method = _string(value, line, key, path)
-        if method not in METHOD_CHOICES[key]:
+        if method not in choices[key]:
             raise FisError(
-                f"{key} {excerpt(method)} is not supported "
-                f"(choose one of {', '.join(METHOD_CHOICES[key])})",
+                f"{key} {excerpt(method)} is not supported{' for a Sugeno system' * sugeno} "
+                f"(choose one of {', '.join(choices[key])})",
                 path,
                 line,
             )
         methods[key] = (method, line)
     name = _string(*system.values.get("Name", ("'fis'", system.line)), "Name", path)
     try:
-        return Mamdani(
+        return (Sugeno if sugeno else Mamdani)(
             inputs=inputs,
             outputs=outputs,
             rules=rules,
@@ -445,12 +495,19 @@ def parse_fis(text: str, path: str = "<string>") -> Mamdani:
     except FisError as exc:
         line = next(
             (ln for key, (_, ln) in methods.items() if str(exc).startswith(f"{key} ")),
-            system.line,
+            next(
+                (
+                    ln
+                    for number, (_, ln) in enumerate(rule_lines, start=1)
+                    if str(exc).startswith(f"rule {number}:")
+                ),
+                system.line,
+            ),
         )
         raise FisError(str(exc), path, line) from None
 
 
-def read_fis(path: str | Path) -> Mamdani:
+def read_fis(path: str | Path) -> FuzzySystem:
     """Read a MATLAB ``.fis`` file (UTF-8; an undecodable byte reads as U+FFFD).
 
     Parameters
@@ -460,7 +517,7 @@ def read_fis(path: str | Path) -> Mamdani:
 
     Returns
     -------
-    Mamdani
+    Mamdani or Sugeno
         The system.
 
     Raises
@@ -494,12 +551,12 @@ def _variable_lines(kind: str, number: int, var: Variable) -> list[str]:
     return [*lines, ""]
 
 
-def format_fis(fis: Mamdani) -> str:
+def format_fis(fis: FuzzySystem) -> str:
     """The MATLAB ``.fis`` text of a system; :func:`parse_fis` reads it back to an equal one.
 
     Parameters
     ----------
-    fis : Mamdani
+    fis : Mamdani or Sugeno
         The system.
 
     Returns
@@ -510,7 +567,7 @@ def format_fis(fis: Mamdani) -> str:
     lines = [
         "[System]",
         f"Name='{fis.name}'",
-        "Type='mamdani'",
+        f"Type='{'sugeno' if isinstance(fis, Sugeno) else 'mamdani'}'",
         "Version=2.0",
         f"NumInputs={len(fis.inputs)}",
         f"NumOutputs={len(fis.outputs)}",
@@ -535,12 +592,12 @@ def format_fis(fis: Mamdani) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_fis(fis: Mamdani, path: str | Path) -> None:
+def write_fis(fis: FuzzySystem, path: str | Path) -> None:
     """Write a system as a MATLAB ``.fis`` file.
 
     Parameters
     ----------
-    fis : Mamdani
+    fis : Mamdani or Sugeno
         The system.
     path : str or Path
         The file written (UTF-8).

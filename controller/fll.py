@@ -1,4 +1,4 @@
-"""FuzzyLite language (``.fll``): write a :class:`~fuzzytrack.controller.engine.Mamdani` system.
+"""FuzzyLite language (``.fll``): write a Mamdani or Sugeno system.
 
 The text is read by the C++ FuzzyLite tool (Debian's ``fuzzylite`` 6) and by
 pyfuzzylite 8, so a system built here can be evaluated by both peers::
@@ -53,6 +53,16 @@ LargestOfMaximum, each with the sampling ``resolution``.  Rules: a negated
 antecedent is written ``is not``, a weight other than 1 as ``with w``, a
 "don't care" input is left out, OR rules use ``or``.
 
+A :class:`~fuzzytrack.controller.sugeno.Sugeno` system is written as FuzzyLite's
+importer writes a MATLAB Sugeno ``.fis``: output terms ``Constant c`` and
+``Linear a_1 ... a_n c`` (the same order as MATLAB's), ``defuzzifier:
+WeightedAverage Automatic`` (``wtaver``) or ``WeightedSum Automatic``
+(``wtsum``), and the aggregation and implication of ``AggMethod`` and
+``ImpMethod`` (``UnboundedSum``, ``AlgebraicProduct`` for MATLAB's
+``sum``/``prod``).  FuzzyLite 6's weighted defuzzifiers use neither (checked
+with the C++ tool: ``Maximum``, ``UnboundedSum`` and ``none`` give the same
+numbers when two rules conclude one term), so its results are MATLAB's.
+
 Known differences between the peers and fuzzytrack (none affects the paper's
 controller or the conformance systems):
 
@@ -73,8 +83,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from fuzzytrack.controller.engine import Mamdani
 from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.sugeno import Consequent, FuzzySystem, Sugeno
 from fuzzytrack.controller.variable import Term, Variable
 from numpy.typing import ArrayLike, NDArray
 
@@ -114,6 +124,9 @@ FLL_DEFUZZIFIERS = {
     "som": "SmallestOfMaximum",
     "lom": "LargestOfMaximum",
 }
+#: FuzzyLite class of each MATLAB Sugeno defuzzification method and output function.
+FLL_SUGENO_DEFUZZIFIERS = {"wtaver": "WeightedAverage", "wtsum": "WeightedSum"}
+FLL_CONSEQUENTS = {"constant": "Constant", "linear": "Linear"}
 #: Default number of samples of the output range (pyfuzzylite's default resolution).
 DEFAULT_RESOLUTION = 1000
 
@@ -147,13 +160,14 @@ def _check_name(name: str, what: str) -> str:
     return name
 
 
-def fll_term(term: Term) -> str:
+def fll_term(term: Term | Consequent) -> str:
     """The FuzzyLite term of a MATLAB term: ``"name Class p1 p2 ..."``.
 
     Parameters
     ----------
-    term : Term
-        A MATLAB membership function.
+    term : Term or Consequent
+        A MATLAB membership function, or a Sugeno output function (``Constant c``,
+        ``Linear a_1 ... a_n c``).
 
     Returns
     -------
@@ -166,6 +180,8 @@ def fll_term(term: Term) -> str:
         If the name cannot be written or the shape has no FuzzyLite equivalent.
     """
     _check_name(term.name, "term")
+    if isinstance(term, Consequent):
+        return " ".join([term.name, FLL_CONSEQUENTS[term.shape], *(_fmt(p) for p in term.params)])
     if term.shape not in FLL_TERMS:
         raise FisError(f"term {term.name!r}: {term.shape} has no FuzzyLite equivalent")
     cls, order = FLL_TERMS[term.shape]
@@ -186,15 +202,19 @@ def _input_lines(var: Variable, clip_inputs: bool) -> list[str]:
     return lines + [f"  term: {fll_term(t)}" for t in var.terms]
 
 
-def _output_lines(fis: Mamdani, o: int, resolution: int) -> list[str]:
+def _output_lines(fis: FuzzySystem, o: int, resolution: int) -> list[str]:
     var = fis.outputs[o]
+    if isinstance(fis, Sugeno):
+        defuzzifier = f"{FLL_SUGENO_DEFUZZIFIERS[fis.defuzz_method]} Automatic"
+    else:
+        defuzzifier = f"{FLL_DEFUZZIFIERS[fis.defuzz_method]} {resolution}"
     lines = [
         f"OutputVariable: {_check_name(var.name, 'output variable')}",
         "  enabled: true",
         f"  range: {_fmt(var.lo)} {_fmt(var.hi)}",
         "  lock-range: false",
         f"  aggregation: {FLL_SNORMS[fis.agg_method]}",
-        f"  defuzzifier: {FLL_DEFUZZIFIERS[fis.defuzz_method]} {resolution}",
+        f"  defuzzifier: {defuzzifier}",
         f"  default: {_fmt(fis.defaults[o])}",
         "  lock-previous: false",
     ]
@@ -206,12 +226,12 @@ def _proposition(var: Variable, code: int) -> str:
     return f"{var.name} is {'not ' if code < 0 else ''}{term}"
 
 
-def fll_rule(fis: Mamdani, number: int) -> str:
+def fll_rule(fis: FuzzySystem, number: int) -> str:
     """The FuzzyLite text of rule ``number`` (0-based): ``"if ... then ... [with w]"``.
 
     Parameters
     ----------
-    fis : Mamdani
+    fis : Mamdani or Sugeno
         The system.
     number : int
         Index of the rule in ``fis.rules``.
@@ -250,18 +270,19 @@ def fll_rule(fis: Mamdani, number: int) -> str:
 
 
 def format_fll(
-    fis: Mamdani, *, resolution: int = DEFAULT_RESOLUTION, clip_inputs: bool = True
+    fis: FuzzySystem, *, resolution: int = DEFAULT_RESOLUTION, clip_inputs: bool = True
 ) -> str:
-    """The FuzzyLite language text of a Mamdani system.
+    """The FuzzyLite language text of a Mamdani or Sugeno system.
 
     Parameters
     ----------
-    fis : Mamdani
+    fis : Mamdani or Sugeno
         The system.
     resolution : int
         Samples of each output range used by FuzzyLite's defuzzifier (midpoint
         rule); fuzzytrack's ``evaluate(..., resolution=resolution)`` computes the
-        same numbers.
+        same numbers.  Checked, but not written, for a Sugeno system (its
+        weighted defuzzifiers sample nothing).
     clip_inputs : bool
         Write ``lock-range: true`` for the inputs, so FuzzyLite clips inputs to
         their range as fuzzytrack does by default (``out_of_range="clip"``); with
@@ -299,7 +320,7 @@ def format_fll(
 
 
 def write_fll(
-    fis: Mamdani,
+    fis: FuzzySystem,
     path: str | Path,
     *,
     resolution: int = DEFAULT_RESOLUTION,
@@ -309,7 +330,7 @@ def write_fll(
 
     Parameters
     ----------
-    fis : Mamdani
+    fis : Mamdani or Sugeno
         The system.
     path : str or Path
         The file written.

@@ -21,8 +21,10 @@ def fis_text(
     rules: Sequence[str],
     *,
     defuzz: str = "centroid",
+    kind: str = "mamdani",
+    methods: Sequence[str] = ("min", "max", "min", "max"),
 ) -> str:
-    """The text of a Mamdani ``.fis`` file (min/max/min/max, as MATLAB's default).
+    """The text of a ``.fis`` file (Mamdani, min/max/min/max, as MATLAB's default).
 
     Parameters
     ----------
@@ -34,6 +36,10 @@ def fis_text(
         The rule lines (``"1 2, 1 (1) : 1"``).
     defuzz : str, optional
         The defuzzification method.
+    kind : str, optional
+        The ``Type`` (``"sugeno"`` for a Sugeno system).
+    methods : sequence of str, optional
+        AndMethod, OrMethod, ImpMethod and AggMethod.
 
     Returns
     -------
@@ -43,14 +49,16 @@ def fis_text(
     lines = [
         "[System]",
         f"Name='{name}'",
-        "Type='mamdani'",
+        f"Type='{kind}'",
         f"NumInputs={len(inputs)}",
         f"NumOutputs={len(outputs)}",
         f"NumRules={len(rules)}",
-        "AndMethod='min'",
-        "OrMethod='max'",
-        "ImpMethod='min'",
-        "AggMethod='max'",
+        *(
+            f"{key}='{value}'"
+            for key, value in zip(
+                ("AndMethod", "OrMethod", "ImpMethod", "AggMethod"), methods, strict=True
+            )
+        ),
         f"DefuzzMethod='{defuzz}'",
     ]
     for kind, variables in (("Input", inputs), ("Output", outputs)):
