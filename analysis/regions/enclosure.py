@@ -1,4 +1,4 @@
-"""A sound enclosure of a Mamdani system's output over a box of inputs.
+"""A sound enclosure of a Mamdani or Sugeno system's output over a box of inputs.
 
 For a box ``[lo_1, hi_1] x ... x [lo_n, hi_n]`` of inputs, :func:`enclose_fis`
 returns an interval that contains the centroid output at *every* point of the
@@ -46,6 +46,23 @@ outward-rounded interval arithmetic (:mod:`fuzzytrack.analysis.regions.interval`
 Only the operators above are supported: :func:`check_enclosable` raises
 :class:`UnsupportedSystemError` for anything else (other membership shapes,
 sum/probor aggregation, another defuzzifier, negated consequents).
+
+Sugeno systems
+--------------
+For a :class:`~fuzzytrack.controller.sugeno.Sugeno` system :func:`enclose_fis`
+calls :func:`enclose_sugeno`: steps 1 and 2 as above give each rule's strength
+``w_r`` in ``[wl_r, wh_r]``; each consequent ``z_r`` is enclosed over the
+(clipped) box, a linear one as ``sum_i a_i [lo_i, hi_i] + c`` in outward-rounded
+arithmetic, in ``[zl_r, zh_r]``.  ``wtsum`` is then the interval sum of
+``w_r z_r``.  For ``wtaver``, ``sum w z / sum w`` is smallest with every ``z_r``
+at ``zl_r`` and, over the box of strengths, at a Karnik-Mendel switch point:
+with the rules sorted by ``zl``, the ``k`` smallest take ``wh`` and the others
+``wl``.  :func:`weighted_average_range` evaluates every switch point (``R + 1``
+of them) in interval arithmetic and keeps the smallest lower bound; the maximum
+is the mirror image (``zh``, the largest ``z`` take ``wh``).  The range is exact
+in real arithmetic; only the engine's own rounding is padded for.  Input terms
+must be ``trimf``/``trapmf``; the output's terms (constant, linear) are all
+supported.  ``always_fires`` is ``sum wl > 0``: a rule fires everywhere in the box.
 """
 
 from __future__ import annotations
@@ -68,6 +85,7 @@ from fuzzytrack.analysis.regions.interval import (
 from fuzzytrack.controller.engine import Mamdani
 from fuzzytrack.controller.errors import FuzzyTrackError
 from fuzzytrack.controller.rules import rule_matrices
+from fuzzytrack.controller.sugeno import FuzzySystem, Sugeno
 from fuzzytrack.controller.tracking import TrackingController
 from fuzzytrack.controller.variable import Term, Variable
 from numpy.typing import ArrayLike, NDArray
@@ -84,13 +102,30 @@ class UnsupportedSystemError(FuzzyTrackError, ValueError):
     """The fuzzy system uses an operator or shape the enclosure cannot bound."""
 
 
-def check_enclosable(fis: Mamdani, output: int = 0) -> None:
+def check_enclosable(fis: FuzzySystem, output: int = 0) -> None:
     """Raise :class:`UnsupportedSystemError` unless output ``output`` can be enclosed.
 
     Supported: inputs and outputs of ``trimf``/``trapmf`` terms, AND min/prod,
     OR max/probor, NOT in antecedents, implication min/prod, max aggregation,
-    centroid defuzzification, consequents without NOT.
+    centroid defuzzification, consequents without NOT.  A Sugeno system: inputs
+    of ``trimf``/``trapmf`` terms and at least one rule concluding the output
+    (its constant and linear consequents and both defuzzifiers are supported).
+
+    Parameters
+    ----------
+    fis : Mamdani or Sugeno
+        The system.
+    output : int
+        Index of the output.
+
+    Raises
+    ------
+    UnsupportedSystemError
+        Naming the system and everything that cannot be enclosed.
     """
+    if isinstance(fis, Sugeno):
+        _check_sugeno(fis, output)
+        return
     problems = []
     if fis.defuzz_method != "centroid":
         problems.append(f"DefuzzMethod {fis.defuzz_method!r} (only 'centroid')")
@@ -176,12 +211,12 @@ def _probor(a: Interval, b: Interval) -> Interval:
     return 1.0 - (1.0 - a) * (1.0 - b)
 
 
-def firing_range(fis: Mamdani, lo: Array, hi: Array) -> Interval:
+def firing_range(fis: FuzzySystem, lo: Array, hi: Array) -> Interval:
     """Enclosures of every rule's firing strength over a batch of input boxes.
 
     Parameters
     ----------
-    fis : Mamdani
+    fis : Mamdani or Sugeno
     lo, hi : ndarray, shape (N, n_inputs)
         Box corners in the units of the input universes.
 
@@ -592,13 +627,25 @@ class Enclosure:
     always_fires: NDArray[np.bool_]
 
 
-def enclose_fis(fis: Mamdani, lo: ArrayLike, hi: ArrayLike, output: int = 0) -> Enclosure:
+def _boxes(fis: FuzzySystem, lo: ArrayLike, hi: ArrayLike) -> tuple[Array, Array]:
+    """Box corners as ``(N, n_inputs)`` arrays, checked."""
+    lo = np.atleast_2d(np.asarray(lo, dtype=float))
+    hi = np.atleast_2d(np.asarray(hi, dtype=float))
+    if lo.shape != hi.shape or lo.shape[1] != len(fis.inputs):
+        raise ValueError(f"lo and hi must both have shape (N, {len(fis.inputs)})")
+    if not (lo <= hi).all():
+        raise ValueError("every box needs lo <= hi")
+    return lo, hi
+
+
+def enclose_fis(fis: FuzzySystem, lo: ArrayLike, hi: ArrayLike, output: int = 0) -> Enclosure:
     """Enclose output ``output`` of ``fis`` over the boxes ``[lo, hi]``.
 
     Parameters
     ----------
-    fis : Mamdani
-        A system accepted by :func:`check_enclosable`.
+    fis : Mamdani or Sugeno
+        A system accepted by :func:`check_enclosable` (a Sugeno system goes to
+        :func:`enclose_sugeno`).
     lo, hi : array_like, shape (N, n_inputs)
         Box corners, in the units of the input universes (clipped to them).
     output : int
@@ -607,13 +654,10 @@ def enclose_fis(fis: Mamdani, lo: ArrayLike, hi: ArrayLike, output: int = 0) -> 
     -------
     Enclosure
     """
+    if isinstance(fis, Sugeno):
+        return enclose_sugeno(fis, lo, hi, output)
     check_enclosable(fis, output)
-    lo = np.atleast_2d(np.asarray(lo, dtype=float))
-    hi = np.atleast_2d(np.asarray(hi, dtype=float))
-    if lo.shape != hi.shape or lo.shape[1] != len(fis.inputs):
-        raise ValueError(f"lo and hi must both have shape (N, {len(fis.inputs)})")
-    if not (lo <= hi).all():
-        raise ValueError("every box needs lo <= hi")
+    lo, hi = _boxes(fis, lo, hi)
     var = fis.outputs[output]
     terms, alpha = unit_levels(fis, firing_range(fis, lo, hi), output)
     pieces = output_pieces(var, terms)
@@ -624,6 +668,166 @@ def enclose_fis(fis: Mamdani, lo: ArrayLike, hi: ArrayLike, output: int = 0) -> 
         np.clip(up(centroid.hi + pad), var.lo, var.hi),
     )
     return Enclosure(out, area > 0.0)
+
+
+# --- Sugeno systems ------------------------------------------------------------------
+
+
+def _check_sugeno(fis: Sugeno, output: int) -> None:
+    problems = []
+    for var in fis.inputs:
+        for term in var.terms:
+            if term.shape not in SUPPORTED_SHAPES:
+                problems.append(
+                    f"term {term.name!r} of {var.name!r} is {term.shape} "
+                    f"(only {', '.join(SUPPORTED_SHAPES)})"
+                )
+    _, consequent, _, _ = rule_matrices(fis.rules)
+    if not (consequent[:, output] != 0).any():
+        problems.append(f"no rule concludes output {fis.outputs[output].name!r}")
+    if problems:
+        raise UnsupportedSystemError(
+            f"Sugeno system {fis.name!r} cannot be enclosed soundly: " + "; ".join(problems)
+        )
+
+
+def consequent_range(fis: Sugeno, lo: Array, hi: Array, output: int = 0) -> Interval:
+    """Enclosure of each rule's consequent ``z_r`` over a batch of input boxes.
+
+    Parameters
+    ----------
+    fis : Sugeno
+        The system.
+    lo, hi : ndarray, shape (N, n_inputs)
+        Box corners, clipped to the input universes as the engine clips inputs.
+    output : int
+        Index of the output.
+
+    Returns
+    -------
+    Interval, shape (N, R_o)
+        ``[zl_r, zh_r]`` for the ``R_o`` rules that conclude the output, in rule order.
+    """
+    box = [
+        Interval(np.clip(lo[:, i], v.lo, v.hi), np.clip(hi[:, i], v.lo, v.hi))
+        for i, v in enumerate(fis.inputs)
+    ]
+    codes = rule_matrices(fis.rules)[1][:, output]
+    values = []
+    for term in fis.outputs[output].terms:
+        z = Interval.point(np.zeros(lo.shape[0]))
+        for x, a in zip(box, term.coefficients, strict=False):
+            z = z + x * a
+        values.append(z + term.constant)
+    chosen = [values[c - 1] for c in codes[codes != 0]]
+    return Interval(
+        np.stack([z.lo for z in chosen], axis=1), np.stack([z.hi for z in chosen], axis=1)
+    )
+
+
+def _least_average(wl: Array, wh: Array, z: Array) -> Array:
+    """Lower bound of ``min sum w z / sum w`` over ``wl <= w <= wh`` (rows), ``z`` fixed.
+
+    Karnik-Mendel: sorted by ``z``, the minimum is at a switch point ``k``: the
+    ``k`` smallest ``z`` weighted by ``wh``, the others by ``wl``.  Every switch
+    point is evaluated in interval arithmetic; switch points whose weights are all
+    zero (no rule fires) are skipped.  ``inf`` where every switch point is skipped.
+    """
+    order = np.argsort(z, axis=1, kind="stable")
+    z, wl, wh = (np.take_along_axis(a, order, axis=1) for a in (z, wl, wh))
+    zero = np.zeros((z.shape[0], 1))
+
+    def prefix(w: Array) -> tuple[Interval, Interval]:
+        """Sums over the first k rules, k = 0 .. R: of ``w z`` and of ``w``."""
+        moment = cumsum(Interval.point(w) * Interval.point(z), axis=1)
+        weight = cumsum(Interval.point(w), axis=1)
+        return tuple(
+            Interval(np.hstack([zero, s.lo]), np.hstack([zero, s.hi])) for s in (moment, weight)
+        )
+
+    high_m, high_w = prefix(wh)
+    low_m, low_w = prefix(wl)
+    # Suffix sums of the wl terms: total minus prefix (enclosed).
+    tail_m = Interval(low_m.lo[:, -1:], low_m.hi[:, -1:]) - low_m
+    tail_w = Interval(low_w.lo[:, -1:], low_w.hi[:, -1:]) - low_w
+    moment, weight = high_m + tail_m, high_w + tail_w
+    # Switch point k has a positive weight unless every strength it takes is 0.
+    count_high = np.hstack([zero, np.cumsum(wh > 0, axis=1)])
+    count_low = np.hstack([zero, np.cumsum(wl > 0, axis=1)])
+    positive = (count_high > 0) | (count_low < count_low[:, -1:])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # The smallest moment / weight over the enclosures (weight > 0): the lower
+        # moment over the largest weight if it is non-negative, else the smallest.
+        den = np.where(moment.lo >= 0.0, weight.hi, weight.lo)
+        ratio = np.where(den > 0.0, down(moment.lo / den), -np.inf)
+    return np.where(positive, ratio, np.inf).min(axis=1)
+
+
+def weighted_average_range(w: Interval, z: Interval) -> Interval:
+    """The range of ``sum w z / sum w`` over ``w`` in ``[wl, wh]`` and ``z`` in ``[zl, zh]``.
+
+    Parameters
+    ----------
+    w : Interval, shape (N, R)
+        Rule strengths (non-negative).
+    z : Interval, shape (N, R)
+        Rule outputs.
+
+    Returns
+    -------
+    Interval, shape (N,)
+        Contains the weighted average at every ``w`` (with ``sum w > 0``) and ``z``
+        of the intervals; exact up to outward rounding.  ``[inf, -inf]`` (empty)
+        where no ``w`` in the box has ``sum w > 0``.
+    """
+    lo = _least_average(w.lo, w.hi, z.lo)
+    hi = -_least_average(w.lo, w.hi, -z.hi)
+    return Interval(lo, hi)
+
+
+def enclose_sugeno(fis: Sugeno, lo: ArrayLike, hi: ArrayLike, output: int = 0) -> Enclosure:
+    """Enclose output ``output`` of a Sugeno system over the boxes ``[lo, hi]``.
+
+    Parameters
+    ----------
+    fis : Sugeno
+        A system accepted by :func:`check_enclosable`.
+    lo, hi : array_like, shape (N, n_inputs)
+        Box corners, in the units of the input universes (clipped to them).
+    output : int
+        Index of the output.
+
+    Returns
+    -------
+    Enclosure
+        ``output`` contains the engine's output wherever a rule fires in the box
+        (not clipped to the output's range: the engine does not clip it either);
+        ``always_fires`` where ``sum wl > 0``.
+    """
+    check_enclosable(fis, output)
+    lo, hi = _boxes(fis, lo, hi)
+    codes = rule_matrices(fis.rules)[1][:, output]
+    firing = firing_range(fis, lo, hi)[:, np.flatnonzero(codes != 0)]
+    z = consequent_range(fis, lo, hi, output)
+    if fis.defuzz_method == "wtsum":
+        total = Interval(np.zeros(lo.shape[0]), np.zeros(lo.shape[0]))
+        for r in range(z.shape[1]):
+            total = total + firing[:, r] * z[:, r]
+        value = total
+    else:
+        value = weighted_average_range(firing, z)
+        # Where no rule can fire anywhere in the box the range is empty: any interval
+        # is sound there; the hull of the consequents keeps it finite.
+        empty = value.lo > value.hi
+        value = Interval(
+            np.where(empty, z.lo.min(axis=1), value.lo),
+            np.where(empty, z.hi.max(axis=1), value.hi),
+        )
+    var = fis.outputs[output]
+    scale_ = np.maximum(var.hi - var.lo, np.maximum(np.abs(z.lo), np.abs(z.hi)).max(axis=1))
+    pad = ENGINE_PAD_RELATIVE * scale_
+    out = Interval(down(value.lo - pad), up(value.hi + pad))
+    return Enclosure(out, firing.lo.sum(axis=1) > 0.0)
 
 
 def _to_fis_angle(phi: Interval, unit: str) -> Interval:
