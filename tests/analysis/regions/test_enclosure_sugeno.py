@@ -103,12 +103,17 @@ def test_point_boxes_are_tight(name) -> None:
     value = got.output[fired, 0]
     assert np.all(enc.output[fired].contains(value))
     np.testing.assert_array_equal(enc.always_fires, fired)
-    # Tight: the width is the engine pad, a few ulps beyond it at most.
+    # Tight: the width is twice the engine pad (relative to the output range or the
+    # largest consequent value), a few ulps beyond it at most.
     var = fis.outputs[0]
-    scale = max(var.hi - var.lo, 3 * max(abs(t.constant) for t in var.terms))
+    reach = [max(abs(v.lo), abs(v.hi)) for v in fis.inputs]
+    largest = max(
+        abs(t.constant) + sum(abs(a) * r for a, r in zip(t.coefficients, reach, strict=True))
+        for t in var.terms
+        if t.shape == "constant" or len(t.coefficients) == len(reach)
+    )
     width = enc.output.hi[fired] - enc.output.lo[fired]
-    linear = sum(abs(a) * abs(v.hi) for t in var.terms for a, v in zip(t.coefficients, fis.inputs))
-    assert width.max() <= 2.5 * ENGINE_PAD_RELATIVE * (scale + linear)
+    assert width.max() <= 2.5 * ENGINE_PAD_RELATIVE * max(var.hi - var.lo, largest)
 
 
 def test_wide_boxes_give_the_hull_of_the_consequents() -> None:
