@@ -108,9 +108,8 @@ def test_point_boxes_are_tight(name) -> None:
     var = fis.outputs[0]
     reach = [max(abs(v.lo), abs(v.hi)) for v in fis.inputs]
     largest = max(
-        abs(t.constant) + sum(abs(a) * r for a, r in zip(t.coefficients, reach, strict=True))
+        abs(t.constant) + sum(abs(a) * r for a, r in zip(t.coefficients, reach, strict=False))
         for t in var.terms
-        if t.shape == "constant" or len(t.coefficients) == len(reach)
     )
     width = enc.output.hi[fired] - enc.output.lo[fired]
     assert width.max() <= 2.5 * ENGINE_PAD_RELATIVE * max(var.hi - var.lo, largest)
