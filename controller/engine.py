@@ -225,6 +225,27 @@ class Mamdani:
     def output_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.outputs)
 
+    def output_bounds(self, output: int = 0) -> tuple[float, float]:
+        """An interval holding every value output ``output`` takes where a rule fires.
+
+        A defuzzified value lies in the output's range, so this is ``(lo, hi)`` (widened
+        to a finite ``default``, the value where nothing fires, if it lies outside).
+
+        Parameters
+        ----------
+        output : int
+            Index of the output.
+
+        Returns
+        -------
+        tuple of float
+            ``(lower, upper)`` in the output's units.
+        """
+        var, default = self.outputs[output], self.defaults[output]
+        if math.isnan(default):
+            return var.lo, var.hi
+        return min(var.lo, default), max(var.hi, default)
+
     def is_exact(self, output: int = 0) -> bool:
         """True if ``output`` is defuzzified in closed form (piecewise-linear aggregate)."""
         return self.agg_method in ("max", "sum") and all(

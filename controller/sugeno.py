@@ -289,6 +289,48 @@ class Sugeno:
         """0 if every consequent is a constant (or a linear one with zero coefficients), else 1."""
         return int(any(any(t.coefficients) for var in self.outputs for t in var.terms))
 
+    def output_bounds(self, output: int = 0) -> tuple[float, float]:
+        """An interval holding every value output ``output`` takes, inputs clipped to
+        their ranges (``out_of_range="clip"``, the default).
+
+        Not the output's ``Range``, which a linear consequent can leave: each rule's
+        consequent ranges over ``[zl_r, zh_r]`` on the box of input ranges; a weighted
+        average lies in ``[min zl_r, max zh_r]``, a weighted sum (strengths in
+        [0, 1]) in ``[sum min(zl_r, 0), sum max(zh_r, 0)]``.  Widened by a relative
+        1e-12 for rounding, and to a finite ``default``.
+
+        Parameters
+        ----------
+        output : int
+            Index of the output.
+
+        Returns
+        -------
+        tuple of float
+            ``(lower, upper)`` in the output's units.
+        """
+        codes = self._rule_arrays[1][:, output]
+        terms = self.outputs[output].terms
+        zl, zh = [], []
+        for code in codes[codes != 0]:
+            term = terms[code - 1]
+            low = high = term.constant
+            for a, var in zip(term.coefficients, self.inputs, strict=True):
+                low += min(a * var.lo, a * var.hi)
+                high += max(a * var.lo, a * var.hi)
+            zl.append(low)
+            zh.append(high)
+        if self.defuzz_method == "wtaver":
+            lo, hi = min(zl), max(zh)
+        else:
+            lo, hi = sum(min(z, 0.0) for z in zl), sum(max(z, 0.0) for z in zh)
+        margin = 1e-12 * max(abs(lo), abs(hi), self.outputs[output].hi - self.outputs[output].lo)
+        lo, hi = lo - margin, hi + margin
+        default = self.defaults[output]
+        if math.isnan(default):
+            return lo, hi
+        return min(lo, default), max(hi, default)
+
     def is_exact(self, output: int = 0) -> bool:
         """Always True: a Sugeno output is computed in closed form (nothing is sampled)."""
         return True

@@ -222,6 +222,10 @@ class WheelSaturation:
 def wheel_saturation(controller: TrackingController) -> WheelSaturation:
     """The bound on the wheel speeds of ``controller`` against its limit.
 
+    ``|Omega_F|`` is bounded by the steering output's
+    :meth:`~fuzzytrack.controller.engine.Mamdani.output_bounds` (its range for a
+    Mamdani system; for a Sugeno system the range of its consequents).
+
     Parameters
     ----------
     controller : TrackingController
@@ -231,8 +235,7 @@ def wheel_saturation(controller: TrackingController) -> WheelSaturation:
     WheelSaturation
     """
     p = controller.params
-    out = controller.fis.outputs[0]
-    top = max(abs(out.lo), abs(out.hi))
+    top = max(abs(b) for b in controller.fis.output_bounds(0))
     omega_max = p.K_omega * (math.radians(top) if controller.angle_unit == "deg" else top)
     bound = (p.nu_R + omega_max * p.l / 2.0) / p.r_w
     return WheelSaturation(bound, p.wheel_speed_max, bool(bound <= p.wheel_speed_max))

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 from fuzzytrack.analysis.surface.gain import PHI_ZERO, ZeroSlope
 from fuzzytrack.analysis.surface.sampling import Surface, evaluate_omega
-from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.sugeno import FuzzySystem, Sugeno
 from fuzzytrack.controller.tracking import TrackingController
 from fuzzytrack.controller.variable import Term, Variable
 from numpy.typing import NDArray
@@ -229,11 +229,19 @@ def _step_points(shape: str, p: tuple[float, ...]) -> list[float]:
     return []
 
 
-def lemma1_structure(fis: Mamdani) -> dict[str, dict[str, Any]]:
+def lemma1_structure(fis: FuzzySystem) -> dict[str, dict[str, Any]]:
     """Lemma 1's conditions 1-5 read off the system's definition.
 
     Condition 5's "denominator non-zero" part needs the grid
     (:func:`centroid_denominator`); here it checks the defuzzifier only.
+    Lemma 1 is about Mamdani inference: for a Sugeno system conditions 3-5 do not
+    hold (it has no implied sets, no aggregation and no centroid), and say so;
+    condition 1 reads its input membership functions only.
+
+    Parameters
+    ----------
+    fis : Mamdani or Sugeno
+        The system.
 
     Returns
     -------
@@ -242,11 +250,17 @@ def lemma1_structure(fis: Mamdani) -> dict[str, dict[str, Any]]:
     """
     steps = [
         f"{var.name}.{t.name} jumps at {x:g}"
-        for var in (*fis.inputs, *fis.outputs)
+        for var in (*fis.inputs, *(() if isinstance(fis, Sugeno) else fis.outputs))
         for t in var.terms
         for x in _steps(t, var)
     ]
     n_or = sum(r.connective == "or" for r in fis.rules)
+    sugeno = (
+        f"Sugeno system ({fis.defuzz_method}): rule outputs are functions of the inputs, "
+        "not sets; Lemma 1 covers Mamdani inference only"
+        if isinstance(fis, Sugeno)
+        else None
+    )
     return {
         "1": {
             "holds": not steps,
@@ -260,13 +274,16 @@ def lemma1_structure(fis: Mamdani) -> dict[str, dict[str, Any]]:
             + (f"; {n_or} rules use OR, which Lemma 1 does not cover" if n_or else ""),
         },
         "3": {
-            "holds": fis.imp_method in ("min", "prod"),
-            "detail": f"Mamdani implication = {fis.imp_method}",
+            "holds": sugeno is None and fis.imp_method in ("min", "prod"),
+            "detail": sugeno or f"Mamdani implication = {fis.imp_method}",
         },
-        "4": {"holds": fis.agg_method == "max", "detail": f"aggregation = {fis.agg_method}"},
+        "4": {
+            "holds": sugeno is None and fis.agg_method == "max",
+            "detail": sugeno or f"aggregation = {fis.agg_method}",
+        },
         "5": {
             "holds": fis.defuzz_method == "centroid",
-            "detail": f"defuzzification = {fis.defuzz_method}",
+            "detail": sugeno or f"defuzzification = {fis.defuzz_method}",
         },
     }
 
@@ -422,11 +439,12 @@ def output_range(surface: Surface, controller: TrackingController) -> dict[str, 
     -------
     dict
         ``max_abs_omega`` [rad/s] and where (``at``: d [m], phi [rad]),
-        ``range_limit`` = ``K_omega * max(|lo|, |hi|)`` of the steering output [rad/s],
+        ``range_limit`` = ``K_omega * max(|lo|, |hi|)`` of the steering output's
+        :meth:`~fuzzytrack.controller.engine.Mamdani.output_bounds` [rad/s] (its range
+        for a Mamdani system),
         and ``ratio`` of the two (a centroid never reaches the range's ends).
     """
-    out = controller.fis.outputs[0]
-    limit = controller.params.K_omega * max(abs(out.lo), abs(out.hi))
+    limit = controller.params.K_omega * max(abs(b) for b in controller.fis.output_bounds(0))
     limit = math.radians(limit) if controller.angle_unit == "deg" else limit
     mag = np.abs(surface.omega)
     idx = np.unravel_index(int(np.argmax(np.where(np.isnan(mag), -np.inf, mag))), surface.shape)

@@ -1,4 +1,5 @@
-"""``fuzzytrack fis-eval``: evaluate a MATLAB ``.fis`` model on a table of inputs.
+"""``fuzzytrack fis-eval``: evaluate a MATLAB ``.fis`` model (Mamdani or Sugeno) on a
+table of inputs.
 
 ::
 
@@ -25,6 +26,12 @@ by quadrature otherwise; ``--resolution R`` selects FuzzyLite's scheme instead
 with 200).  ``R`` is at most 1000000 (:data:`fuzzytrack.controller.engine.MAX_RESOLUTION`);
 rows are evaluated in blocks, so memory stays bounded at any ``R``.
 
+A Sugeno model (``Type='sugeno'``) is evaluated in closed form (weighted average
+or sum of its constant and linear rule outputs, not clipped to the output range);
+``--resolution`` samples nothing there but selects FuzzyLite's scheme all the
+same (rules weaker than 1e-6 are not activated), which reproduces the C++
+``fuzzylite`` tool's numbers.
+
 Inputs outside a variable's range follow ``--out-of-range``: ``clip`` (the
 default, as MATLAB and the engine do), ``extrapolate`` (evaluate the membership
 functions at the raw value, as FuzzyLite does) or ``error``.  For the shipped
@@ -44,7 +51,7 @@ from fuzzytrack.controller.errors import InputError
 
 if TYPE_CHECKING:
     import numpy as np
-    from fuzzytrack.controller.engine import Mamdani
+    from fuzzytrack.controller.sugeno import FuzzySystem
 
 #: Decimals of FuzzyLite's ``.fld`` values.
 FLD_DECIMALS = 9
@@ -65,9 +72,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "fis-eval",
         help="evaluate a .fis model on a table of inputs, write FuzzyLite's .fld layout",
         description=(
-            "Evaluate a MATLAB .fis (Mamdani) model on a whitespace-separated table whose "
-            "header names the model's inputs (other columns are ignored, so a FuzzyLite .fld "
-            "file is a valid table), and write the input columns with the outputs appended "
+            "Evaluate a MATLAB .fis (Mamdani or Sugeno) model on a whitespace-separated table "
+            "whose header names the model's inputs (other columns are ignored, so a FuzzyLite "
+            ".fld file is a valid table), and write the input columns with the outputs appended "
             "in FuzzyLite's .fld layout (9 decimals, nan where no rule fired)."
         ),
     )
@@ -84,7 +91,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="sample each output range at R midpoints, 1 <= R <= 1000000, as FuzzyLite 6 "
         "does: centroid, bisector, mom, som and lom follow its algorithms, so values "
         "match its to rounding (default: exact defuzzification, quadrature for non "
-        "piecewise-linear outputs)",
+        "piecewise-linear outputs); a Sugeno model samples nothing, but R drops its rules "
+        "weaker than 1e-6, as FuzzyLite does",
     )
     parser.add_argument(
         "--out-of-range",
@@ -235,7 +243,7 @@ def read_table(path: str, names: tuple[str, ...]) -> Table:
     return Table(values, lines, [c + 1 for c in columns])
 
 
-def _check_range(fis: Mamdani, table: Table, path: str) -> None:
+def _check_range(fis: FuzzySystem, table: Table, path: str) -> None:
     """Raise naming file/line/column for the first input outside its variable's range."""
     import numpy as np
 

@@ -9,7 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.sugeno import FuzzySystem, SugenoOutput
 from fuzzytrack.controller.variable import Variable
 from fuzzytrack.reports.plots.figures import plain_text, save_figure
 
@@ -46,18 +46,23 @@ def _plot_variable(ax: plt.Axes, var: Variable, unit: str, role: str) -> None:
     ax.grid(alpha=0.3)
 
 
-def plot_membership(fis: Mamdani, units: dict[str, str], path: Path) -> Path:
+def plot_membership(fis: FuzzySystem, units: dict[str, str], path: Path) -> Path:
     """One panel per variable (inputs then outputs) with all its terms.
+
+    The outputs of a Sugeno system have no membership functions (their terms are
+    functions of the inputs), so only its inputs are drawn.
 
     Parameters
     ----------
-    fis : Mamdani
+    fis : Mamdani or Sugeno
     units : dict
         Unit label per variable name (missing names get no unit).
     path : Path
         PNG to write.
     """
-    variables = [("input", v) for v in fis.inputs] + [("output", v) for v in fis.outputs]
+    variables = [("input", v) for v in fis.inputs] + [
+        ("output", v) for v in fis.outputs if not isinstance(v, SugenoOutput)
+    ]
     fig, axes = plt.subplots(len(variables), 1, figsize=(8, 2.6 * len(variables)))
     for ax, (role, var) in zip(np.atleast_1d(axes), variables, strict=True):
         _plot_variable(ax, var, units.get(var.name, ""), role)

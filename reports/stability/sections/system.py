@@ -7,8 +7,8 @@ from dataclasses import asdict
 from importlib import metadata
 from typing import Any
 
-from fuzzytrack.controller.engine import Mamdani
 from fuzzytrack.controller.rules import Rule
+from fuzzytrack.controller.sugeno import FuzzySystem, Sugeno
 from fuzzytrack.reports.plots.controller import plot_membership
 from fuzzytrack.reports.stability.assembly.builder import ReportContext
 from fuzzytrack.reports.stability.assembly.document import (
@@ -57,7 +57,7 @@ def clause_text(variables, codes, joiner: str) -> str:
     return joiner.join(parts)
 
 
-def rule_text(fis: Mamdani, rule: Rule) -> tuple[str, str]:
+def rule_text(fis: FuzzySystem, rule: Rule) -> tuple[str, str]:
     """The ``if`` and ``then`` parts of a rule, in words."""
     return (
         clause_text(fis.inputs, rule.antecedent, f" {rule.connective} "),
@@ -65,7 +65,37 @@ def rule_text(fis: Mamdani, rule: Rule) -> tuple[str, str]:
     )
 
 
-def rule_grid(fis: Mamdani) -> Table | None:
+def consequent_table(fis: Sugeno) -> Table:
+    """The output functions of a Sugeno system: ``z = a_1 x_1 + ... + a_n x_n + c``.
+
+    Parameters
+    ----------
+    fis : Sugeno
+        The system.
+
+    Returns
+    -------
+    Table
+        One row per output term: output, term, kind and the function in words.
+    """
+    rows = []
+    for var in fis.outputs:
+        for term in var.terms:
+            parts = [
+                f"{a:g} {literal(x.name)}"
+                for a, x in zip(term.coefficients, fis.inputs, strict=True)
+                if a != 0
+            ]
+            formula = " + ".join([*parts, f"{term.constant:g}"])
+            rows.append((literal(var.name), literal(term.name), term.shape, formula))
+    return Table(
+        ("output", "term", "kind", "value"),
+        tuple(rows),
+        "Output functions of the Sugeno system (its rules' consequents).",
+    )
+
+
+def rule_grid(fis: FuzzySystem) -> Table | None:
     """The rule base as a grid (input-1 terms by input-2 terms), if it is one.
 
     Names are escaped as document text
@@ -105,6 +135,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     fis = config.fis
     unit = config.controller.angle_unit
     units = {fis.inputs[0].name: "m", fis.inputs[1].name: unit, fis.outputs[0].name: unit}
+    sugeno = isinstance(fis, Sugeno)
     plot_membership(fis, units, ctx.figures / "membership.png")
     params = asdict(config.params)
     versions = package_versions()
@@ -128,6 +159,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
                 "defuzzification": fis.defuzz_method,
             },
             "exact_defuzzification": fis.is_exact(0),
+            "type": "sugeno" if sugeno else "mamdani",
         },
         "versions": versions,
     }
@@ -140,8 +172,15 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             ),
             "Parameters of the tracking law and the robot.",
         ),
-        Figure("membership.png", "Membership functions of the inputs and of the output."),
+        Figure(
+            "membership.png",
+            "Membership functions of the inputs."
+            if sugeno
+            else "Membership functions of the inputs and of the output.",
+        ),
     ]
+    if sugeno:
+        blocks.append(consequent_table(fis))
     grid = rule_grid(fis)
     if grid is not None:
         blocks.append(grid)
@@ -166,12 +205,17 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         Code(config.describe()["fis"]),
     ]
     exact = (
-        "exactly (closed form on the piecewise-linear aggregate)"
+        "as the weighted "
+        + ("average" if fis.defuzz_method == "wtaver" else "sum")
+        + " of the rule outputs"
+        if sugeno
+        else "exactly (closed form on the piecewise-linear aggregate)"
         if data["fis"]["exact_defuzzification"]
         else "by quadrature"
     )
+    kind = f"Sugeno (order {fis.order})" if sugeno else "Mamdani"
     verdict = (
-        f"A {len(fis.inputs)}-input, {len(fis.outputs)}-output Mamdani system "
+        f"A {len(fis.inputs)}-input, {len(fis.outputs)}-output {kind} system "
         f"'{literal(fis.name)}' with {len(fis.rules)} rules "
         f"({fis.and_method}/{fis.or_method}/{fis.imp_method}/{fis.agg_method}/"
         f"{fis.defuzz_method}), defuzzified {exact}; safe distance d_s = "

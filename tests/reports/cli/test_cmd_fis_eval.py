@@ -310,3 +310,65 @@ def test_json_has_the_frame_and_the_same_values_as_the_table(fuzzytrack, model, 
     table_y = [line.split()[1] for line in rows]
     assert [x for (x,) in doc["x"]] == [float(x) for x in HAND]
     assert [format_value(float(y)) for (y,) in doc["y"]] == table_y  # "nan" strings too
+
+
+# --- Sugeno models ---------------------------------------------------------------------
+
+
+def test_sugeno_model_hand_values(fuzzytrack, tmp_path) -> None:
+    """Only rule 1 of the first-order system fires at (e, de) = (-1, 0): z = 2 e - de + 0.5;
+    e = -3 is clipped to -1 (in the memberships and in the linear function).  Extrapolated,
+    e = -3 lies outside 'neg': only rule 4 (NOT neg, function a) fires, at the raw value."""
+    from sugeno_systems import FIRST
+
+    model = tmp_path / "first.fis"
+    model.write_text(FIRST)
+    inputs = table(tmp_path, "e de\n-1 0\n-3 0\n")
+    status, out, err = fuzzytrack(model, inputs)
+    assert status == 0 and err == ""
+    assert out.splitlines() == [
+        "e de u",
+        "-1.000000000 0.000000000 -1.500000000",
+        "-3.000000000 0.000000000 -1.500000000",
+    ]
+    status, out, _ = fuzzytrack(model, inputs, "--out-of-range", "extrapolate")
+    assert out.splitlines()[2] == "-3.000000000 0.000000000 -5.500000000"
+
+
+@pytest.mark.parametrize("name", ["zero", "first", "wtsum", "tipper", "mixed"])
+def test_sugeno_model_matches_the_fuzzylite_tool(fuzzytrack, tmp_path, name) -> None:
+    """fis-eval --resolution 200 on 300 rows prints what ``fuzzylite`` prints for the same
+    .fis (imported by FuzzyLite itself), digit for digit, nan where no rule fired."""
+    import shutil
+    import subprocess
+
+    import numpy as np
+    from fuzzytrack.controller.fis import parse_fis
+    from sugeno_systems import SYSTEMS
+
+    exe = shutil.which("fuzzylite")
+    if exe is None:
+        pytest.skip("the C++ FuzzyLite tool 'fuzzylite' is not on the PATH (Debian: fuzzylite)")
+    model = tmp_path / "model.fis"
+    model.write_text(SYSTEMS[name])
+    fis = parse_fis(SYSTEMS[name])
+    rng = np.random.default_rng(21)
+    lo = np.array([v.lo for v in fis.inputs])
+    hi = np.array([v.hi for v in fis.inputs])
+    x = rng.uniform(lo, hi, (300, lo.size))
+    inputs = table(tmp_path, format_fld(fis.input_names, x), "inputs.fld")
+    status, out, err = fuzzytrack(model, inputs, "--resolution", "200")
+    assert status == 0 and err == ""
+    command = [exe, "-i", "model.fis", "-if", "fis", "-of", "fld", "-d", "inputs.fld"]
+    subprocess.run(
+        [*command, "-o", "ref.fld", "-decimals", "9"],
+        cwd=tmp_path,
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
+    ref = (tmp_path / "ref.fld").read_text().split("\n")
+    n = len(fis.inputs)
+    got = [line.split()[n:] for line in out.splitlines()]
+    want = [line.split()[n:] for line in ref if line.strip()]
+    assert got == want
