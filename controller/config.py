@@ -43,6 +43,7 @@ from fuzzytrack.controller.errors import ConfigError, FisError
 from fuzzytrack.controller.fis import METHOD_CHOICES, format_fis, read_fis
 from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.controller.paper import paper_rules
+from fuzzytrack.controller.sugeno import FuzzySystem
 from fuzzytrack.controller.textfile import excerpt, label, names, read_limited, suggest
 from fuzzytrack.controller.tracking import ANGLE_UNITS, TrackingController, TrackingParams
 from fuzzytrack.controller.variable import Term, Variable
@@ -99,7 +100,7 @@ class Config:
         return self.controller.params
 
     @property
-    def fis(self) -> Mamdani:
+    def fis(self) -> FuzzySystem:
         return self.controller.fis
 
     def describe(self) -> dict[str, Any]:
@@ -242,7 +243,7 @@ def _single(table: dict[str, Any], where: str, path: str) -> tuple[str, dict[str
     return name, body
 
 
-def _fuzzy(table: dict[str, Any], path: str, base_dir: Path) -> tuple[Mamdani, str]:
+def _fuzzy(table: dict[str, Any], path: str, base_dir: Path) -> tuple[FuzzySystem, str]:
     _check_keys(table, _FUZZY_KEYS, "fuzzy", path)
     unit = table.get("angle_unit", "deg")
     if unit not in ANGLE_UNITS:
@@ -325,7 +326,7 @@ def file_name(value: Any, where: str, path: str) -> str:
     return value
 
 
-def _two_input_fis(fis: Mamdani, path: str) -> Mamdani:
+def _two_input_fis(fis: FuzzySystem, path: str) -> FuzzySystem:
     if len(fis.inputs) != 2 or len(fis.outputs) != 1:
         raise ConfigError(
             f"{path}: a tracking controller needs 2 inputs (distance, angle) and 1 output "

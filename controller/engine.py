@@ -61,6 +61,14 @@ No rule fired
 If no rule contributes to an output (its aggregate has zero area), the output
 is the variable's ``default`` (NaN unless configured, FuzzyLite's behaviour);
 :meth:`Mamdani.infer` also returns the mask of such rows.
+
+Sugeno systems
+--------------
+Zero- and first-order Sugeno systems (constant and linear consequents,
+``wtaver``/``wtsum``) are evaluated by :class:`fuzzytrack.controller.sugeno.Sugeno`,
+which has this class's interface (``evaluate``, ``infer`` returning an
+:class:`Inference` whose ``area`` is the sum of the firing strengths) and shares
+its input handling (:func:`prepare_inputs`) and rule firing (:func:`fire_rules`).
 """
 
 from __future__ import annotations

@@ -168,6 +168,17 @@ class Consequent:
 class SugenoOutput(Variable):
     """An output of a Sugeno system: a name, MATLAB's ``Range`` and its :class:`Consequent` terms.
 
+    Parameters
+    ----------
+    name : str
+        Variable name.
+    lo, hi : float
+        MATLAB's ``Range`` of the output, ``lo < hi``, finite.
+    terms : tuple of Consequent
+        At least one output function; names must be unique.
+
+    Notes
+    -----
     The range ``[lo, hi]`` is kept as the file gives it (MATLAB writes one); the
     engine does not clip its output to it.  Validation is that of
     :class:`~fuzzytrack.controller.variable.Variable` (finite ``lo < hi``, at least
@@ -315,7 +326,7 @@ class Sugeno:
         for code in codes[codes != 0]:
             term = terms[code - 1]
             low = high = term.constant
-            for a, var in zip(term.coefficients, self.inputs, strict=True):
+            for a, var in zip(term.coefficients, self.inputs, strict=False):
                 low += min(a * var.lo, a * var.hi)
                 high += max(a * var.lo, a * var.hi)
             zl.append(low)

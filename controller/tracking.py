@@ -23,7 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from fuzzytrack.controller.engine import Mamdani
+from fuzzytrack.controller.sugeno import FuzzySystem
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
@@ -287,7 +287,7 @@ class TrackingController:
 
     Parameters
     ----------
-    fis : Mamdani
+    fis : Mamdani or Sugeno
         Two inputs (distance [m], angle [``angle_unit``]) and one output
         (steering correction [``angle_unit``]).
     params : TrackingParams
@@ -295,7 +295,7 @@ class TrackingController:
         Unit of the fuzzy system's angle input and steering output.
     """
 
-    fis: Mamdani
+    fis: FuzzySystem
     params: TrackingParams
     angle_unit: str = "deg"
 

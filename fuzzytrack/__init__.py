@@ -29,6 +29,9 @@ _API: dict[str, str] = {
     # fuzzy systems and configurations
     "Mamdani": "fuzzytrack.controller.engine",
     "Inference": "fuzzytrack.controller.engine",
+    "Sugeno": "fuzzytrack.controller.sugeno",
+    "Consequent": "fuzzytrack.controller.sugeno",
+    "SugenoOutput": "fuzzytrack.controller.sugeno",
     "Variable": "fuzzytrack.controller.variable",
     "Term": "fuzzytrack.controller.variable",
     "Rule": "fuzzytrack.controller.rules",
@@ -120,6 +123,7 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from fuzzytrack.controller.fis import format_fis, read_fis, write_fis
     from fuzzytrack.controller.fll import write_fll
     from fuzzytrack.controller.rules import Rule
+    from fuzzytrack.controller.sugeno import Consequent, Sugeno, SugenoOutput
     from fuzzytrack.controller.tracking import TrackingController, TrackingParams
     from fuzzytrack.controller.variable import Term, Variable
     from fuzzytrack.proofs.check import DerivationCheck, verify_derivation

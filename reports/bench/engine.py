@@ -51,6 +51,7 @@ from fuzzytrack.controller.engine import Mamdani
 from fuzzytrack.controller.errors import FisError
 from fuzzytrack.controller.fll import format_fld, format_fll, parse_fld
 from fuzzytrack.controller.lifetime import run_bound
+from fuzzytrack.controller.sugeno import FuzzySystem, Sugeno
 
 #: Nodes along the two inputs (41 x 73: 0.5 m and 5 deg steps over the default universes).
 DEFAULT_GRID = (41, 73)
@@ -77,7 +78,7 @@ REFERENCE_SECONDS = {"fuzzylite-cli": 19e-6, "pyfuzzylite": 75e-6, "scikit-fuzzy
 _CLI_TIMEOUT = 600.0
 
 
-def grid_inputs(fis: Mamdani, grid: tuple[int, int] = DEFAULT_GRID) -> np.ndarray:
+def grid_inputs(fis: FuzzySystem, grid: tuple[int, int] = DEFAULT_GRID) -> np.ndarray:
     """The ``(n1 * n2, 2)`` input rows of a uniform grid over both input ranges.
 
     Rows run over the second input fastest (``d`` major, ``phi`` minor for the paper).
@@ -143,7 +144,7 @@ def _installed(module: str) -> bool:
     return importlib.util.find_spec(module) is not None
 
 
-def pyfuzzylite_engine(fis: Mamdani, resolution: int):
+def pyfuzzylite_engine(fis: FuzzySystem, resolution: int):
     """The system as a pyfuzzylite ``Engine`` (imported from its ``.fll`` text)."""
     import fuzzylite as fl
 
@@ -157,7 +158,9 @@ def pyfuzzylite_evaluate(engine, x: np.ndarray) -> np.ndarray:
     return np.asarray(engine.output_values, dtype=float).reshape(x.shape[0], -1)
 
 
-def _skfuzzy_unsupported(fis: Mamdani) -> str | None:
+def _skfuzzy_unsupported(fis: FuzzySystem) -> str | None:
+    if isinstance(fis, Sugeno):
+        return "scikit-fuzzy's control API has no Sugeno systems"
     if fis.imp_method != "min" or fis.agg_method != "max":
         return "scikit-fuzzy's control API implies by min and aggregates by max only"
     if any(r.weight != 1.0 for r in fis.rules):
@@ -279,7 +282,7 @@ def _run(cmd: list[str], cwd: Path) -> subprocess.CompletedProcess:
 
 
 def fuzzylite_cli(
-    fis: Mamdani,
+    fis: FuzzySystem,
     x: np.ndarray,
     resolution: int,
     repeats: int,
@@ -337,7 +340,7 @@ def _row(name: str, **fields: Any) -> dict[str, Any]:
 
 
 def bench_engine(
-    fis: Mamdani | None = None,
+    fis: FuzzySystem | None = None,
     *,
     grid: tuple[int, int] = DEFAULT_GRID,
     resolution: int = DEFAULT_RESOLUTION,

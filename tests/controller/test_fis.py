@@ -292,11 +292,18 @@ MALFORMED = [
         r"MF1 must look like",
     ),
     (
-        "not mamdani",
+        "neither mamdani nor sugeno",
+        "Type='mamdani'",
+        "Type='tsk2'",
+        "Type='tsk2'",
+        r"only Type='mamdani' and Type='sugeno' systems are supported",
+    ),
+    (
+        "sugeno with a Mamdani output set",
         "Type='mamdani'",
         "Type='sugeno'",
-        "Type='sugeno'",
-        r"only Type='mamdani' systems are supported",
+        "MF1='low':'trimf'",
+        r"'trimf' is not a Sugeno output function",
     ),
     (
         "AndMethod",

@@ -252,3 +252,24 @@ def test_mamdani_systems_are_still_mamdani() -> None:
                     .replace("'constant',[-2]", "'trimf',[0 5 10]"))  # fmt: skip
     assert isinstance(fis, Mamdani)
     assert "Type='mamdani'" in format_fis(fis)
+
+
+@pytest.mark.parametrize("name", sorted(SYSTEMS))
+def test_output_bounds_hold_every_output(name) -> None:
+    fis = parse_fis(SYSTEMS[name])
+    x = random_rows(fis, np.random.default_rng(4), outside=0.25)
+    y = fis.evaluate(x)
+    for o in range(len(fis.outputs)):
+        lo, hi = fis.output_bounds(o)
+        values = y[~np.isnan(y[:, o]), o]
+        assert lo <= values.min() and values.max() <= hi
+
+
+def test_output_bounds_leave_the_range_with_a_linear_consequent() -> None:
+    e = Variable("e", -1, 1, (Term("any", "trimf", (-1, 0, 1)),))
+    big = SugenoOutput("u", -1, 1, (Consequent("k", "linear", (100, 0)),))
+    lo, hi = Sugeno((e,), (big,), (Rule((1,), (1,)),)).output_bounds()
+    assert lo == pytest.approx(-100, rel=1e-11) and lo <= -100
+    assert hi == pytest.approx(100, rel=1e-11) and hi >= 100
+    summed = Sugeno((e,), (big,), (Rule((1,), (1,)), Rule((1,), (1,))), defuzz_method="wtsum")
+    assert summed.output_bounds()[1] >= 200

@@ -83,7 +83,7 @@ def consequent_table(fis: Sugeno) -> Table:
         for term in var.terms:
             parts = [
                 f"{a:g} {literal(x.name)}"
-                for a, x in zip(term.coefficients, fis.inputs, strict=True)
+                for a, x in zip(term.coefficients, fis.inputs, strict=False)
                 if a != 0
             ]
             formula = " + ".join([*parts, f"{term.constant:g}"])
