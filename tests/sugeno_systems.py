@@ -15,6 +15,8 @@
 from __future__ import annotations
 
 from fis_text import fis_text
+from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.sugeno import Consequent, Sugeno, SugenoOutput
 
 SUGENO = ("prod", "probor", "prod", "sum")
 
@@ -126,3 +128,17 @@ MIXED = fis_text(
 
 #: Every system, by name.
 SYSTEMS = {"zero": ZERO, "first": FIRST, "wtsum": WTSUM, "tipper": TIPPER, "mixed": MIXED}
+
+
+def paper_like(order: int) -> Sugeno:
+    """The paper's controller with each output set replaced by its peak (order 0), or by
+    the peak plus a small linear term in d and phi (order 1): a real-looking system."""
+    mamdani = default_config().fis
+    out = mamdani.outputs[0]
+    terms = []
+    for k, t in enumerate(out.terms):
+        peak = 0.5 * (t.params[1] + t.params[-2])
+        params = (peak,) if order == 0 else (0.1 * (k - 3), -0.05 + 0.02 * k, peak)
+        terms.append(Consequent(t.name, "constant" if order == 0 else "linear", params))
+    output = SugenoOutput(out.name, out.lo, out.hi, tuple(terms))
+    return Sugeno(mamdani.inputs, (output,), mamdani.rules, and_method="min", name="paper_tsk")

@@ -14,26 +14,10 @@ from fuzzytrack.analysis.regions.enclosure import (
     weighted_average_range,
 )
 from fuzzytrack.analysis.regions.interval import Interval
-from fuzzytrack.controller.config import default_config
 from fuzzytrack.controller.fis import parse_fis
 from fuzzytrack.controller.rules import Rule
 from fuzzytrack.controller.sugeno import Consequent, Sugeno, SugenoOutput
-from sugeno_systems import FIRST, MIXED, WTSUM, ZERO
-
-MAMDANI = default_config().fis
-
-
-def paper_like(order: int) -> Sugeno:
-    """The paper's controller with each output set replaced by its peak (order 0), or by
-    the peak plus a small linear term in d and phi (order 1): a real-looking system."""
-    out = MAMDANI.outputs[0]
-    terms = []
-    for k, t in enumerate(out.terms):
-        peak = 0.5 * (t.params[1] + t.params[-2])
-        params = (peak,) if order == 0 else (0.1 * (k - 3), -0.05 + 0.02 * k, peak)
-        terms.append(Consequent(t.name, "constant" if order == 0 else "linear", params))
-    output = SugenoOutput(out.name, out.lo, out.hi, tuple(terms))
-    return Sugeno(MAMDANI.inputs, (output,), MAMDANI.rules, and_method="min", name="paper_tsk")
+from sugeno_systems import FIRST, MIXED, WTSUM, ZERO, paper_like
 
 
 def trapezoids(text: str) -> str:
