@@ -285,6 +285,13 @@ def _variable(section: _Section, path: str, sugeno_inputs: int | None = None) ->
                 path,
                 line,
             )
+        if sugeno_inputs is None and section.kind == "Output" and mf.group(2) in CONSEQUENT_SHAPES:
+            raise FisError(
+                f"{label} ({excerpt(name)}), MF{k}: {mf.group(2)} is a Sugeno output function, "
+                "but the system's Type is 'mamdani' (write Type='sugeno')",
+                path,
+                line,
+            )
         params = [_number(p, line, f"MF{k}", path) for p in mf.group(3).replace(",", " ").split()]
         try:
             if sugeno_inputs is None:

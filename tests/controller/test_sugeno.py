@@ -229,8 +229,15 @@ def test_a_constant_mf_in_a_mamdani_file_is_refused() -> None:
     text = FIRST.replace("Type='sugeno'", "Type='mamdani'").replace(
         "DefuzzMethod='wtaver'", "DefuzzMethod='centroid'"
     )
-    with pytest.raises(FisError, match="unknown membership function 'linear'"):
+    with pytest.raises(FisError, match="linear is a Sugeno output function, but the system's"):
         parse_fis(text)
+
+
+def test_a_sugeno_function_as_an_input_set_is_an_unknown_membership_function() -> None:
+    text = FIRST.replace("'neg':'trimf',[-1 -1 0.2]", "'neg':'constant',[1]")
+    with pytest.raises(FisError, match="unknown membership function 'constant'") as info:
+        parse_fis(text, "model.fis")
+    assert info.value.line == line_of(text, "'neg':'constant'")
 
 
 def test_fll_text_is_fuzzylites_import_of_the_fis() -> None:
