@@ -123,7 +123,7 @@ SAMPLE_BLOCK = 1 << 20
 
 @dataclass(frozen=True)
 class Inference:
-    """The result of :meth:`Mamdani.infer` for ``N`` input rows.
+    """The result of :meth:`Mamdani.infer` (or ``Sugeno.infer``) for ``N`` input rows.
 
     Attributes
     ----------
@@ -134,7 +134,9 @@ class Inference:
     fired : ndarray of bool, shape (N, n_outputs)
         True where at least one rule contributed to that output.
     area : ndarray, shape (N, n_outputs)
-        Area of the aggregated output set (the centroid's denominator).
+        Area of the aggregated output set (the centroid's denominator); for a
+        Sugeno system the sum of the firing strengths of the rules that conclude
+        the output (the weighted average's denominator).
     """
 
     output: Array
