@@ -2,9 +2,10 @@
 with the C++ ``fuzzylite`` tool.
 
 The systems are those of ``tests/sugeno_systems.py``.  FuzzyLite evaluates each one
-twice: from fuzzytrack's ``.fll`` text (inputs clipped, ``lock-range: true``) on 400
-random rows, a quarter of them outside the input ranges, and from the ``.fis`` file
-through FuzzyLite's own importer (which does not clip) on 400 rows inside the ranges.
+from fuzzytrack's ``.fll`` text on 400 random rows, each input outside its range a
+fifth of the time (clipped with ``lock-range: true``, or extrapolated), and from the
+``.fis`` file through FuzzyLite's own importer (which does not clip) on 400 rows
+inside the ranges.
 fuzzytrack's ``resolution`` mode (FuzzyLite's epsilon) must agree within 1e-12 of the
 output range, NaN in the same rows.
 """
@@ -73,14 +74,17 @@ def largest_difference(fis: Sugeno, y: np.ndarray, ref: np.ndarray) -> float:
 
 
 @pytest.mark.parametrize("name", sorted(SYSTEMS))
-def test_fuzzylite_agrees_through_the_fll_writer(name, tmp_path) -> None:
+@pytest.mark.parametrize("policy", ["clip", "extrapolate"])
+def test_fuzzylite_agrees_through_the_fll_writer(name, policy, tmp_path) -> None:
+    """Inputs outside their ranges: clipped (``lock-range: true``) or extrapolated, in the
+    memberships and in the linear consequents alike."""
     exe = need_cli()
     fis = parse_fis(SYSTEMS[name])
     model = tmp_path / "model.fll"
-    model.write_text(format_fll(fis))
+    model.write_text(format_fll(fis, clip_inputs=policy == "clip"))
     x = random_rows(fis, np.random.default_rng(7), outside=0.125)
     ref = fuzzylite_outputs(exe, fis, model, "fll", x)
-    y = fis.evaluate(x, resolution=200)
+    y = fis.evaluate(x, resolution=200, out_of_range=policy)
     assert largest_difference(fis, y, ref) <= TOLERANCE, name
     assert np.isfinite(ref).any()
 
