@@ -409,10 +409,7 @@ def continuity(
         )
     a, b, wa, wb = (np.concatenate(parts) for parts in zip(*pairs, strict=True))
     a, b, jump = _bisect(controller, a, b, wa, wb, bisections)
-    out = controller.fis.outputs[0]
-    scale = controller.params.K_omega * (out.hi - out.lo)
-    scale = math.radians(scale) if controller.angle_unit == "deg" else scale
-    found = jump > 1e-6 * scale
+    found = jump > 1e-6 * controller.omega_span
     mid = 0.5 * (a + b)
     w_pi, _, _ = evaluate_omega(controller, d, np.full(d.size, math.pi))
     w_mpi, _, _ = evaluate_omega(controller, d, np.full(d.size, -math.pi))
@@ -439,13 +436,12 @@ def output_range(surface: Surface, controller: TrackingController) -> dict[str, 
     -------
     dict
         ``max_abs_omega`` [rad/s] and where (``at``: d [m], phi [rad]),
-        ``range_limit`` = ``K_omega * max(|lo|, |hi|)`` of the steering output's
-        :meth:`~fuzzytrack.controller.engine.Mamdani.output_bounds` [rad/s] (its range
-        for a Mamdani system),
-        and ``ratio`` of the two (a centroid never reaches the range's ends).
+        ``range_limit`` = the controller's ``omega_limit`` [rad/s] (from the steering
+        output's :meth:`~fuzzytrack.controller.engine.Mamdani.output_bounds`: its range
+        for a Mamdani system), and ``ratio`` of the two (a centroid never reaches the
+        range's ends).
     """
-    limit = controller.params.K_omega * max(abs(b) for b in controller.fis.output_bounds(0))
-    limit = math.radians(limit) if controller.angle_unit == "deg" else limit
+    limit = controller.omega_limit
     mag = np.abs(surface.omega)
     idx = np.unravel_index(int(np.argmax(np.where(np.isnan(mag), -np.inf, mag))), surface.shape)
     D, P = surface.mesh()
