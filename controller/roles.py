@@ -409,9 +409,10 @@ def _side(var: Variable) -> int | None:
 
 
 def _centre(term, var: Variable) -> float:
-    """The centroid of a term's membership over the universe (a constant's value)."""
-    if term.shape == "constant":
-        return float(term.params[0])
+    """The centroid of a term's membership over the universe; for a Sugeno output
+    function its constant (a linear one's value where its inputs are 0)."""
+    if term.shape in ("constant", "linear"):
+        return float(term.params[-1])
     x = np.linspace(var.lo, var.hi, 401)
     mu = np.asarray(term.membership(x), dtype=float)
     return float(np.sum(x * mu) / np.sum(mu)) if np.sum(mu) > 0 else float(np.mean(x))

@@ -29,6 +29,9 @@ _API: dict[str, str] = {
     # fuzzy systems and configurations
     "Mamdani": "fuzzytrack.controller.engine",
     "Inference": "fuzzytrack.controller.engine",
+    "Sugeno": "fuzzytrack.controller.sugeno",
+    "Consequent": "fuzzytrack.controller.sugeno",
+    "SugenoOutput": "fuzzytrack.controller.sugeno",
     "Variable": "fuzzytrack.controller.variable",
     "Term": "fuzzytrack.controller.variable",
     "Rule": "fuzzytrack.controller.rules",
@@ -123,6 +126,7 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from fuzzytrack.controller.fll import write_fll
     from fuzzytrack.controller.roles import Wiring, infer_wiring
     from fuzzytrack.controller.rules import Rule
+    from fuzzytrack.controller.sugeno import Consequent, Sugeno, SugenoOutput
     from fuzzytrack.controller.tracking import TrackingController, TrackingParams
     from fuzzytrack.controller.variable import Term, Variable
     from fuzzytrack.proofs.check import DerivationCheck, verify_derivation

@@ -222,6 +222,10 @@ class WheelSaturation:
 def wheel_saturation(controller: TrackingController) -> WheelSaturation:
     """The bound on the wheel speeds of ``controller`` against its limit.
 
+    ``|Omega_F|`` is bounded by the steering output's
+    :meth:`~fuzzytrack.controller.engine.Mamdani.output_bounds` (its range for a
+    Mamdani system; for a Sugeno system the range of its consequents).
+
     Parameters
     ----------
     controller : TrackingController

@@ -20,7 +20,10 @@
     that is FuzzyLite's sampling step, 0.01, not an error of the exact value.)
 
   Rows where no rule fires for an output must be ``nan`` in both.  Sugeno files
-  are compared with the default evaluation at ``1e-6`` (nothing is sampled).
+  are compared with ``--resolution 100`` at ``1e-6``: nothing is sampled, but the
+  option drops the rules weaker than FuzzyLite's epsilon (1e-6) as FuzzyLite does;
+  the default evaluation keeps them, as MATLAB does, and differs by about their
+  weight (1.3e-6 of the range for ``cpowei_controlModel_trained.fis``).
 
 FuzzyLite is given every integral defuzzifier's resolution through its FLL
 format: the ``.fis`` is exported to FLL with 17 decimals and the resolutions in
@@ -211,7 +214,7 @@ def compare_cases():
             for mode in MAMDANI_MODES:
                 cases.append(pytest.param(path, *mode.values, id=f"{path.name}-{mode.id}"))
         elif kind == "sugeno":
-            cases.append(pytest.param(path, None, None, 1e-6, id=f"{path.name}-exact"))
+            cases.append(pytest.param(path, 100, None, 1e-6, id=f"{path.name}-resolution"))
     return cases
 
 
