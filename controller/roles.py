@@ -60,6 +60,8 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
+#: A bearing's range reaches at least this fraction as far on one side of 0 as on the other.
+BALANCE = 0.5
 #: Largest angle range still read as radians (a little over 2 pi).
 _RAD_MAX = 6.3
 #: Smallest angle range read as degrees.
@@ -306,12 +308,20 @@ def _pick_inputs(inputs: tuple[Variable, ...], given: dict[str, int]) -> tuple[i
     nonneg = [i for i, v in enumerate(inputs) if v.lo >= 0]
     if len(nonneg) == 1 and len(symmetric) == 1:
         d, p = nonneg[0], symmetric[0]
+        var = inputs[p]
+        if min(-var.lo, var.hi) < BALANCE * max(-var.lo, var.hi):
+            raise ConfigError(
+                f"'{var.name}' spans [{var.lo:g}, {var.hi:g}], not centred on 0 as a bearing "
+                "is (0: the target straight ahead, as far to the left as to the right), so "
+                "this does not look like a tracking controller; if it is one, declare the "
+                "roles (--distance-input, --bearing-input)"
+            )
         return (
             d,
             p,
             (
                 f"'{inputs[d].name}' is the distance (its range is non-negative) and "
-                f"'{inputs[p].name}' the bearing (its range spans both signs)"
+                f"'{var.name}' the bearing (its range spans both signs)"
             ),
         )
     by_name = _named(inputs, _DISTANCE_NAMES, set()), _named(inputs, _BEARING_NAMES, set())

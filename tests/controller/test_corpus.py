@@ -50,11 +50,6 @@ CORPUS = Path(__file__).resolve().parents[1] / "corpus"
 README = CORPUS / "README.md"
 FILES = sorted(CORPUS.glob("*.fis"))
 
-#: The reason Sugeno files are skipped while the reader takes Mamdani systems only.
-SUGENO_SKIP = "Sugeno systems are not supported by this version"
-#: The reader's current refusal of a Sugeno file (a part of its FisError).
-MAMDANI_ONLY = "only Type='mamdani'"
-
 FUZZYLITE = os.environ.get("FUZZYLITE") or shutil.which("fuzzylite")
 NO_FUZZYLITE = (
     "FuzzyLite's command-line tool is not installed: put fuzzylite on PATH or set FUZZYLITE"
@@ -121,16 +116,6 @@ def test_readme_lists_exactly_the_corpus_files_and_their_types() -> None:
         assert path.stat().st_size < 50_000, path.name
 
 
-def load(path: Path):
-    """:func:`read_fis`, skipping a Sugeno file while the reader refuses it as such."""
-    try:
-        return read_fis(path)
-    except FisError as exc:
-        if declared_type(path) == "sugeno" and MAMDANI_ONLY in str(exc):
-            pytest.skip(SUGENO_SKIP)
-        raise
-
-
 # --- reading -----------------------------------------------------------------------------
 
 
@@ -143,7 +128,7 @@ def test_read_or_refused_as_recorded_and_round_trips(path: Path) -> None:
         assert str(path) in str(info.value)
         assert reason in str(info.value)
         return
-    fis = load(path)
+    fis = read_fis(path)
     text = format_fis(fis)
     again = parse_fis(text, path.name)
     assert again == fis
@@ -224,7 +209,7 @@ def test_fis_eval_matches_fuzzylite(
 ) -> None:
     if FUZZYLITE is None:
         pytest.skip(NO_FUZZYLITE)
-    fis = load(path)
+    fis = read_fis(path)
     monkeypatch.setattr(cli, "COMMAND_MODULES", ("fuzzytrack.reports.cli.fis_eval",))
     rows = input_rows(fis, path.name)
     table = tmp_path / "inputs.txt"

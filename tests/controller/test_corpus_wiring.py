@@ -41,6 +41,11 @@ REFUSED = {
     "dhruv2423_FCproject.fis": r"has 4 input\(s\).*declare them \(--distance-input, --bearing",
     "montjoile_mobile_robot.fis": r"has 3 input\(s\) \('FOD', 'ROD', 'LOD'\)",
     "cpowei_truck_fuzzyParameter_model.fis": r"sigma must be non-zero",
+    "cpowei_controlModel_trained.fis": r"'Phi' spans \[-90, 270\], not centred on 0",
+    "firiusz123_fuzzy_controller.fis": r"no input is a bearing: the ranges of 'Velocity_diff",
+    "jwarcholc_robot.fis": r"has 4 input\(s\) \('dist_left', 'dist_right'",
+    "thesidjway_part1.fis": r"no output can steer both ways: the ranges of 'VR', 'VL'",
+    "aidanob_FuzzyController.fis": r"no output can steer both ways: the ranges of 'speed', 'tu",
 }
 
 
