@@ -72,10 +72,10 @@ def test_report_json_is_reproducible(report_dir, tmp_path):
 
 def test_report_bad_config_is_a_clear_error(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
-    bad.write_text("[tracking]\nd_s = 2.0\n")
+    bad.write_text("[tracking]\nd_s = -2.0\n")  # the rest is the default's
     assert main(["report", "--quick", "--config", str(bad), "--out", str(tmp_path / "r")]) == 2
     err = capsys.readouterr().err
-    assert "bad.toml" in err and "error" in err
+    assert "bad.toml: d_s = -2.0 must be positive" in err and "error" in err
     assert not (tmp_path / "r").exists()
 
 
