@@ -59,6 +59,7 @@ __all__ = [
     "velocity_rule",
     "wdot",
     "wdot_worst",
+    "worst_case",
 ]
 
 DISTURBANCE_MODELS = ("box", "disc")
@@ -114,13 +115,37 @@ def wdot() -> sp.Expr:
     return wdot_any_speed().subs(V, velocity_rule())
 
 
-def disturbance_coefficients() -> tuple[sp.Expr, sp.Expr]:
-    """``(dW/dt)`` is affine in ``(w_r, w_t)``: return their coefficients (checked)."""
-    expr = wdot_any_speed()
+def disturbance_coefficients(expr: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """``expr`` (a ``dW/dt``) is affine in ``(w_r, w_t)``: return their coefficients (checked)."""
     c_r, c_t = sp.diff(expr, w_r), sp.diff(expr, w_t)
     if any(sp.diff(c, w) != 0 for c in (c_r, c_t) for w in (w_r, w_t)):
         raise ValueError("dW/dt is not affine in the disturbances")
     return sp.simplify(c_r), sp.simplify(c_t)
+
+
+def worst_case(expr: sp.Expr, model: str = "box") -> sp.Expr:
+    """Supremum of ``expr``, affine in ``(w_r, w_t)``, over the target's admissible velocities.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        A derivative ``dW/dt`` along (12), (16): affine in ``(w_r, w_t)`` [m/s] (checked).
+    model : {"box", "disc"}
+        ``"box"``: ``|w_r| <= nu_T`` and ``|w_t| <= nu_T`` separately (the paper's
+        bounds); ``"disc"``: ``w_r^2 + w_t^2 <= nu_T^2`` (the exact set of (7)).
+
+    Returns
+    -------
+    sympy.Expr
+        ``expr`` at ``w = 0`` plus ``nu_T`` times the dual norm of its coefficients.
+    """
+    if model not in DISTURBANCE_MODELS:
+        raise ValueError(f"model {model!r} is not one of {DISTURBANCE_MODELS}")
+    nominal = expr.subs({w_r: 0, w_t: 0})
+    c_r, c_t = disturbance_coefficients(expr)
+    if model == "box":  # a linear function's supremum over a box: |c_r| + |c_t|
+        return nominal + nu_T * (sp.Abs(c_r) + sp.Abs(c_t))
+    return nominal + nu_T * sp.sqrt(c_r**2 + c_t**2)  # Cauchy-Schwarz on the disc
 
 
 @cache
@@ -144,13 +169,7 @@ def wdot_worst(model: str = "box") -> sp.Expr:
 @cache
 def _worst_any_speed(model: str) -> sp.Expr:
     """:func:`wdot_worst` before the velocity rule is substituted for ``V``."""
-    if model not in DISTURBANCE_MODELS:
-        raise ValueError(f"model {model!r} is not one of {DISTURBANCE_MODELS}")
-    nominal = wdot_any_speed().subs({w_r: 0, w_t: 0})
-    c_r, c_t = disturbance_coefficients()
-    if model == "box":  # a linear function's supremum over a box: |c_r| + |c_t|
-        return nominal + nu_T * (sp.Abs(c_r) + sp.Abs(c_t))
-    return nominal + nu_T * sp.sqrt(c_r**2 + c_t**2)  # Cauchy-Schwarz on the disc
+    return worst_case(wdot_any_speed(), model)
 
 
 @cache

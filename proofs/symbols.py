@@ -25,7 +25,10 @@ from sympy.printing.latex import LatexPrinter
 from sympy.printing.str import StrPrinter
 
 __all__ = [
+    "V_F",
     "V_L",
+    "K_omega",
+    "L",
     "Omega",
     "Omega_F",
     "Omega_T",
@@ -37,7 +40,9 @@ __all__ = [
     "beta",
     "d",
     "d_s",
+    "dtheta_F",
     "ell",
+    "gamma_F",
     "k",
     "k_min",
     "lam",
@@ -45,6 +50,7 @@ __all__ = [
     "nu_R",
     "nu_T",
     "nuhat_T",
+    "omega_F",
     "phi",
     "psi",
     "r_w",
@@ -109,6 +115,15 @@ Vdot_L = sp.Symbol("Vdot_L", real=True)  #: its derivative
 d_s = sp.Symbol("d_s", positive=True)  #: safe distance [m]
 b = sp.Symbol("b", positive=True)  #: velocity band of V = nu_R sat((d - d_s)/b) [m]
 Omega_max = sp.Symbol("Omega_max", positive=True)  #: bound on |Omega_F| [rad/s]
+
+# --- the user's controller: laws of a wired fuzzy system ----------------------------
+K_omega = sp.Symbol("K_omega", positive=True)  #: steering gain of Omega = K_omega dtheta [1/s]
+L = sp.Symbol("L", positive=True)  #: a bicycle's wheelbase [m]
+#: Undefined functions of ``(d, phi)``: the fuzzy system's outputs, in SI, left general.
+dtheta_F = sp.Function("Delta_theta_F", real=True)  #: heading correction [rad] (the paper's)
+omega_F = sp.Function("Omega_F", real=True)  #: turn-rate command [rad/s]
+gamma_F = sp.Function("gamma_F", real=True)  #: front-wheel angle [rad], |gamma_F| < pi/2
+V_F = sp.Function("V_F", real=True)  #: fuzzy forward speed [m/s]
 
 # --- discrete time (20) --------------------------------------------------------------
 x_k, y_k, theta_k = sp.symbols("x_k y_k theta_k", real=True)  #: state at step k
