@@ -208,6 +208,44 @@ class RestPoint:
         """Both conditions hold: ``(d_s, 0)`` is a rest point of the loop."""
         return self.speed_zero and self.turn_zero
 
+    @property
+    def note(self) -> str:
+        """The check in words: each condition, its value, and where the robot stops."""
+
+        def condition(shown: Formula, built: bool, value: float, tol: float, unit: str) -> str:
+            if built:
+                return f"{shown.text} by construction"
+            state = "holds" if abs(value) <= tol else "FAILS"
+            return (
+                f"{shown.text} is a condition on the fuzzy system: at the controller "
+                f"{value + 0.0:.6g} {unit} (tolerance {tol:.2g} {unit}), {state}"  # no -0
+            )
+
+        where = ", ".join(
+            f"d = {s.d:.6g} m (Omega there {s.turn + 0.0:.3g} rad/s)"
+            if s.lo == s.hi
+            else f"d in [{s.lo:.6g}, {s.hi:.6g}] m (Omega at {s.d:.6g} m: "
+            f"{s.turn + 0.0:.3g} rad/s)"
+            for s in self.stops
+        )
+        verdict = "is" if self.holds else "is NOT"
+        speed = condition(
+            self.speed, self.speed_by_construction, self.speed_value, self.speed_tolerance, "m/s"
+        )
+        turn = condition(
+            self.turn, self.turn_by_construction, self.turn_value, self.turn_tolerance, "rad/s"
+        )
+        return (
+            f"{speed}; {turn}. So (d_s, 0) = ({self.d_s:g} m, 0) {verdict} a rest point of "
+            "the loop. "
+            + (
+                f"On the line of sight (phi = 0) the robot stops at {where}."
+                if self.stops
+                else "On the line of sight (phi = 0) V(d, 0) never vanishes on the distance "
+                "range: the robot does not stop there."
+            )
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """The JSON form.
 
@@ -215,7 +253,7 @@ class RestPoint:
         -------
         dict
             Every field (formulas as ``{"latex", "text"}``), ``speed_zero``,
-            ``turn_zero`` and ``holds``.
+            ``turn_zero``, ``holds`` and ``note``.
         """
         return {
             "d_s": self.d_s,
@@ -231,6 +269,7 @@ class RestPoint:
             "turn_zero": self.turn_zero,
             "holds": self.holds,
             "stops": [s.to_dict() for s in self.stops],
+            "note": self.note,
         }
 
 

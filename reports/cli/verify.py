@@ -15,6 +15,14 @@ statement; writes the same as a Markdown appendix with LaTeX of each side to
 ``printed`` and ``derived`` are LaTeX strings; verdicts are ``holds``,
 ``fails``, ``convention`` or ``undecided``.  The computation is
 :func:`fuzzytrack.proofs.check.verify_derivation`; this module only renders and writes it.
+
+With ``--fis FILE`` or ``--config FILE`` (and the wiring options of
+:mod:`fuzzytrack.reports.cli.source`) the closed loop of that controller follows:
+its laws ``V`` and ``Omega``, the error dynamics (12), (16) and ``dW/dt`` in them, and
+the rest-point check at ``(d_s, 0)`` (:func:`fuzzytrack.proofs.closed_loop.closed_loop`);
+the JSON document then has ``"config_hash"`` and a ``"closed_loop"`` key
+(``{"source", "plant", "steer_kind", "speed_source", "formulas", "rest_point",
+"turn_with_speed"}``).
 """
 
 from __future__ import annotations
@@ -26,8 +34,11 @@ import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
+
 if TYPE_CHECKING:
     from fuzzytrack.proofs.check import CheckedItem, DerivationCheck
+    from fuzzytrack.proofs.closed_loop import ClosedLoop
 
 __all__ = ["DEFAULT_OUT", "MARKDOWN_NAME", "register", "render_markdown", "render_table", "run"]
 
@@ -51,9 +62,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description=(
             "Derive the error dynamics from the unicycle kinematics with sympy, compare them "
             "equation by equation with the paper, check the proof of Theorem 1 step by step "
-            f"and write a Markdown appendix to DIR/{MARKDOWN_NAME}."
+            f"and write a Markdown appendix to DIR/{MARKDOWN_NAME}. With --fis or --config, "
+            "also derive the closed loop of that controller in its own laws (speed, steering "
+            "kind, robot) and check its rest point at the safe distance."
         ),
     )
+    add_source_arguments(parser)
     parser.add_argument(
         "--json", action="store_true", help="print one JSON document on stdout, nothing else"
     )
@@ -82,7 +96,12 @@ def _cells(row: list[str], widths: list[int]) -> list[str]:
     ]
 
 
-def render_table(check: DerivationCheck, width: int | None = None) -> str:
+def render_table(
+    check: DerivationCheck,
+    width: int | None = None,
+    loop: ClosedLoop | None = None,
+    source: str = "",
+) -> str:
     """The check as a plain-text table, wrapped to ``width`` columns.
 
     Parameters
@@ -91,6 +110,10 @@ def render_table(check: DerivationCheck, width: int | None = None) -> str:
         What :func:`fuzzytrack.proofs.check.verify_derivation` returns.
     width : int, optional
         Characters per line; default the terminal's, clipped to 120-200.
+    loop : ClosedLoop, optional
+        The closed loop of an analysed controller, shown after the check.
+    source : str, optional
+        Where that controller came from (a file name).
 
     Returns
     -------
@@ -129,7 +152,30 @@ def render_table(check: DerivationCheck, width: int | None = None) -> str:
     ):
         lines.extend(textwrap.wrap(para, len(rule)))
         lines.append("")
+    if loop is not None:
+        lines += _loop_table(loop, source, rule, widths[0])
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _kind_text(loop: ClosedLoop) -> str:
+    speed = "the velocity rule" if loop.speed_source == "rule" else "a fuzzy speed output"
+    return f"{loop.plant}, {loop.steer_kind.replace('_', '-')} steering, {speed}"
+
+
+def _loop_table(loop: ClosedLoop, source: str, rule: str, key_width: int) -> list[str]:
+    """The closed loop's section of the terminal table."""
+    lines = ["", f"CLOSED LOOP OF {source} ({_kind_text(loop)})", rule]
+    text_width = len(rule) - key_width - 3
+    for name, formula in loop.formulas():
+        lines.extend(_cells([name, formula.text], [key_width, text_width]))
+    lines.extend(["", "REST POINT (d_s, 0)", rule])
+    notes = [loop.rest.note]
+    if loop.turn_with_speed is not None:
+        notes.append(loop.turn_with_speed.note)
+    for para in notes:
+        lines.extend(textwrap.wrap(para, len(rule)))
+        lines.append("")
+    return lines
 
 
 # --- the Markdown appendix ------------------------------------------------------------------
@@ -189,18 +235,25 @@ def _md_item(it: CheckedItem, level: str = "###", computed: bool = False) -> lis
     return out
 
 
-def render_markdown(check: DerivationCheck) -> str:
+def render_markdown(
+    check: DerivationCheck, loop: ClosedLoop | None = None, source: str = ""
+) -> str:
     """The check as a referee's appendix in Markdown with LaTeX.
 
     Parameters
     ----------
     check : DerivationCheck
         What :func:`fuzzytrack.proofs.check.verify_derivation` returns.
+    loop : ClosedLoop, optional
+        The closed loop of an analysed controller: a section 5 after the check.
+    source : str, optional
+        Where that controller came from (a file name).
 
     Returns
     -------
     str
-        The appendix: summary, one subsection per item, the corrected statement.
+        The appendix: summary, one subsection per item, the corrected statement (and the
+        closed loop).
     """
     import sympy
 
@@ -260,6 +313,8 @@ def render_markdown(check: DerivationCheck) -> str:
     lines += ["**Statement.** Assume", ""]
     lines += [f"{i}. ${cond}$" for i, cond in enumerate(c.conditions, 1)]
     lines += ["", "Then: " + c.conclusion, "", c.obstruction, "", c.note, ""]
+    if loop is not None:
+        lines += _loop_markdown(loop, source)
     lines += [
         "---",
         "",
@@ -268,6 +323,42 @@ def render_markdown(check: DerivationCheck) -> str:
         "",
     ]
     return "\n".join(lines)
+
+
+_LOOP_LABELS = {
+    "V": "Speed",
+    "Omega": "Turn rate",
+    "ddot": "Distance, (12)",
+    "phidot": "Line-of-sight angle, (16)",
+    "Wdot": "Derivative of W along them",
+    "Wdot_worst_box": "Worst case, the paper's bounds (box)",
+    "Wdot_worst_disc": "Worst case, the exact bound of (7) (disc)",
+}
+
+
+def _loop_markdown(loop: ClosedLoop, source: str) -> list[str]:
+    """Section 5 of the appendix: the analysed controller's closed loop."""
+    lines = [
+        f"## 5. The closed loop of `{_md_escape(source)}`",
+        "",
+        f"The controller: {_kind_text(loop)}. The error dynamics (12), (16) derived from "
+        "(4) and (11) with its laws substituted, and the derivative of the corrected "
+        "candidate W along them"
+        + (" (V in them stands for the velocity rule):" if loop.speed_source == "rule" else ":"),
+        "",
+    ]
+    for name, formula in loop.formulas():
+        lines += [f"{_LOOP_LABELS[name]}:", "", "$$", formula.latex, "$$", ""]
+    rest = loop.rest
+    lines += ["**Rest point.**", "", "$$", rf"{rest.speed.latex}, \quad {rest.turn.latex}"]
+    lines += ["$$", "", rest.note, ""]
+    turning = loop.turn_with_speed
+    if turning is not None:
+        lines += ["**A bicycle turns only while it moves.**", ""]
+        for formula in (turning.gain, turning.gain_at_rest, turning.phidot_at_rest):
+            lines += ["$$", formula.latex, "$$", ""]
+        lines += [turning.note, ""]
+    return lines
 
 
 def run(args: argparse.Namespace) -> int:
@@ -287,12 +378,22 @@ def run(args: argparse.Namespace) -> int:
     from fuzzytrack.reports.jsondoc import framed, json_text
     from fuzzytrack.reports.output import claim_folder, write_text
 
+    config = config_from_args(args)
     out_dir = claim_folder(args.out, "verify-derivation")
     check = verify_derivation()
-    target = write_text(out_dir / MARKDOWN_NAME, render_markdown(check))
+    doc = check.to_dict()
+    loop = None
+    if not config.is_default:
+        from fuzzytrack.proofs.closed_loop import closed_loop
+
+        loop = closed_loop(config.controller)
+        doc["config_hash"] = config.hash()
+        doc["closed_loop"] = {"source": config.source, **loop.to_dict()}
+    markdown = render_markdown(check, loop, config.source)
+    target = write_text(out_dir / MARKDOWN_NAME, markdown)
     if args.json:
-        print(json_text(framed("verify-derivation", check.to_dict(), {"markdown": target})))
+        print(json_text(framed("verify-derivation", doc, {"markdown": target})))
     else:
-        sys.stdout.write(render_table(check))
+        sys.stdout.write(render_table(check, loop=loop, source=config.source))
     print(f"fuzzytrack verify-derivation: wrote {target}", file=sys.stderr)
     return 0

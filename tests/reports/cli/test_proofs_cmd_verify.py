@@ -102,3 +102,64 @@ def test_registered_and_light_to_import():
         cwd=Path(__file__).resolve().parents[3],
     )
     assert result.stdout.strip() == "False"
+
+
+def _speed_fis(tmp_path: Path) -> Path:
+    """The paper's system with a speed output that stops at 2.75 m (not at d_s = 2 m)."""
+    from dataclasses import replace
+
+    from fuzzytrack.controller.config import default_config
+    from fuzzytrack.controller.fis import write_fis
+    from fuzzytrack.controller.variable import Term, Variable
+
+    fis = default_config().fis
+    speed = Variable(
+        "speed", -1.0, 1.0,
+        (Term("back", "trimf", (-1.0, -0.5, 0.0)), Term("go", "trimf", (0.0, 0.5, 1.0))),
+    )  # fmt: skip
+    by_distance = {1: 1, 2: 1, 3: 2}  # near, middle -> back; far -> go
+    rules = tuple(
+        replace(r, consequent=(*r.consequent, by_distance[r.antecedent[0]])) for r in fis.rules
+    )
+    path = tmp_path / "in" / "speed.fis"
+    path.parent.mkdir()
+    write_fis(replace(fis, outputs=(*fis.outputs, speed), rules=rules, defaults=()), path)
+    return path
+
+
+def test_closed_loop_of_a_fis_in_json_and_markdown(tmp_path):
+    fis = _speed_fis(tmp_path)
+    rc, stdout = _run(
+        ["verify-derivation", "--json", "--fis", str(fis), "--out", str(tmp_path / "out")]
+    )
+    assert rc == 0
+    doc = json.loads(stdout)
+    assert doc["config_hash"] is not None
+    assert {"equations", "relations", "theorem1", "corrected", "closed_loop"} <= set(doc)
+    loop = doc["closed_loop"]
+    assert loop["source"] == str(fis) and loop["speed_source"] == "fuzzy"
+    assert loop["formulas"]["V"]["text"] == "V = V_F(d, phi)"
+    rest = loop["rest_point"]
+    assert rest["holds"] is False and rest["speed_value"] == pytest.approx(-0.5)
+    assert [s["d"] for s in rest["stops"]] == [pytest.approx(2.75, abs=1e-9)]
+    text = (tmp_path / "out" / cmd_verify.MARKDOWN_NAME).read_text(encoding="utf-8")
+    assert "## 5. The closed loop of" in text and "is NOT a rest point" in text
+
+
+def test_closed_loop_of_a_bicycle_in_the_table(tmp_path):
+    fis = _speed_fis(tmp_path)
+    argv = ["verify-derivation", "--fis", str(fis), "--plant", "bicycle", "--wheelbase", "0.5"]
+    rc, stdout = _run([*argv, "--steer-kind", "wheel_angle", "--out", str(tmp_path / "out")])
+    assert rc == 0
+    assert "CLOSED LOOP OF" in stdout and "bicycle, wheel-angle steering" in stdout
+    assert "phidot = (sin(phi)/d - tan(gamma_F(d, phi))/L)*V_F(d, phi) + w_t/d" in stdout
+    assert "Wherever V_F(d, phi) = 0 the same holds" in " ".join(stdout.split())
+
+
+def test_the_default_has_no_closed_loop_and_roles_need_a_controller(tmp_path):
+    from fuzzytrack.controller.errors import ConfigError
+
+    rc, stdout = _run(["verify-derivation", "--out", str(tmp_path / "out")])
+    assert rc == 0 and "CLOSED LOOP" not in stdout
+    with pytest.raises(ConfigError, match="apply to a controller given by --fis"):
+        _run(["verify-derivation", "--plant", "bicycle", "--out", str(tmp_path / "out")])
