@@ -2,7 +2,10 @@
 
 Both come from :func:`fuzzytrack.proofs.check.verify_derivation`, the same call as
 ``fuzzytrack verify-derivation``; the proof section also puts the
-theorem's hypotheses beside the actual controller (``ctx.results["surface"]``).
+theorem's hypotheses beside the actual controller (``ctx.results["surface"]``) and,
+for a controller other than the shipped default, shows its closed loop
+(:func:`fuzzytrack.proofs.closed_loop.closed_loop`: its laws, (12), (16) and ``dW/dt``
+in them, and the rest-point check at ``(d_s, 0)``).
 The notes of :mod:`proofs` are plain text with sympy expressions (``k*phi**2``):
 they enter the document through :func:`fuzzytrack.reports.stability.assembly.document.literal`, so
 that
@@ -41,9 +44,81 @@ def verification_document() -> dict[str, Any]:
     return verify_derivation().to_dict()
 
 
+def closed_loop_document(controller: Any) -> dict[str, Any]:
+    """The closed loop of ``controller`` (a ``TrackingController``), JSON-ready."""
+    from fuzzytrack.proofs.closed_loop import closed_loop
+
+    return closed_loop(controller).to_dict()
+
+
 def prepare(ctx: ReportContext) -> None:
-    """Start the symbolic checks in a worker process."""
+    """Start the symbolic checks (and a user's controller's closed loop) in worker processes."""
     submit(ctx, "derivation", verification_document)
+    if not ctx.config.is_default:
+        submit(ctx, "closed_loop", closed_loop_document, ctx.config.controller)
+
+
+def _closed_loop(ctx: ReportContext) -> dict[str, Any]:
+    """The closed loop of the analysed controller, from its worker (or computed here)."""
+    if "closed_loop" not in ctx.work:
+        return closed_loop_document(ctx.config.controller)
+    return collect(ctx, "closed_loop")
+
+
+_LOOP_ROWS = (
+    ("V", "speed"),
+    ("Omega", "turn rate"),
+    ("ddot", "distance, (12)"),
+    ("phidot", "line-of-sight angle, (16)"),
+    ("Wdot", "dW/dt, W = phi^2/2 + lambda/2 (d - d_s)^2"),
+    ("Wdot_worst_box", "worst case over |w_r|, |w_t| <= nu_T"),
+)
+
+
+def _code(text: str) -> str:
+    """``text`` as an inline code span (formulas in plain text)."""
+    return f"`{text}`"
+
+
+def _loop_blocks(loop: dict[str, Any]) -> list:
+    """The closed loop's table, its rest-point check and, for a bicycle, its note."""
+    speed = "the velocity rule" if loop["speed_source"] == "rule" else "a fuzzy speed output"
+    kind = f"{loop['plant']}, {loop['steer_kind'].replace('_', '-')} steering, {speed}"
+    formulas, rest = loop["formulas"], loop["rest_point"]
+    blocks: list = [
+        Paragraph(
+            f"**The closed loop of the analysed controller** ({literal(kind)}): its laws "
+            "substituted into the error dynamics derived from (4) and (11)"
+            + (", V standing for the velocity rule." if loop["speed_source"] == "rule" else ".")
+        ),
+        Table(
+            ("quantity", "derived"),
+            tuple((what, _code(formulas[key]["text"])) for key, what in _LOOP_ROWS),
+            "The analysed controller's closed loop (LaTeX of each, and the disc worst case, "
+            "in report.json).",
+        ),
+    ]
+    checks = []
+    for cond in ("speed", "turn"):
+        unit = "m/s" if cond == "speed" else "rad/s"
+        built = rest[f"{cond}_by_construction"]
+        value = "0 (identically)" if built else f"{rest[f'{cond}_value'] + 0.0:.6g} {unit}"
+        state = "holds" if rest[f"{cond}_zero"] else "fails"
+        tol = f"{rest[f'{cond}_tolerance']:.2g} {unit}"
+        checks.append((_code(rest[cond]["text"]), value, tol, state))
+    stops = ", ".join(f"{s['d']:.6g} m" for s in rest["stops"]) or "nowhere"
+    checks.append((_code("V(d, 0) = 0"), f"at d = {stops}", "", "where the robot stops"))
+    blocks += [
+        Table(
+            ("rest-point condition", "at the controller", "tolerance", "verdict"),
+            tuple(checks),
+            "The tracking point (d_s, 0) as a rest point of the loop.",
+        ),
+        Paragraph(literal(rest["note"])),
+    ]
+    if loop["turn_with_speed"] is not None:
+        blocks.append(Paragraph(literal(loop["turn_with_speed"]["note"])))
+    return blocks
 
 
 def verification(ctx: ReportContext) -> dict[str, Any]:
@@ -142,4 +217,15 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             blocks += [Paragraph(f"{key.replace('_', ' ')}:"), Math(value)]
     status = "fail" if theorem["conclusion"]["verdict"] == "fails" else "pass"
     data = {"theorem1": theorem, "corrected": corrected}
+    if not ctx.config.is_default:
+        loop = _closed_loop(ctx)
+        rest = loop["rest_point"]
+        where = ", ".join(f"{stop['d']:.4g} m" for stop in rest["stops"])
+        verdict += (
+            f" The analysed controller's closed loop: (d_s, 0) "
+            f"{'is' if rest['holds'] else 'is NOT'} a rest point; on the line of sight it "
+            + (f"stops at d = {where}." if where else "never stops.")
+        )
+        blocks += _loop_blocks(loop)
+        data["closed_loop"] = loop
     return Section("proof", "The proof of Theorem 1", verdict, status, blocks), data
