@@ -75,11 +75,6 @@ _LOOP_ROWS = (
 )
 
 
-def _code(text: str) -> str:
-    """``text`` as an inline code span (formulas in plain text)."""
-    return f"`{text}`"
-
-
 def _loop_blocks(loop: dict[str, Any]) -> list:
     """The closed loop's table, its rest-point check and, for a bicycle, its note."""
     speed = "the velocity rule" if loop["speed_source"] == "rule" else "a fuzzy speed output"
@@ -93,7 +88,7 @@ def _loop_blocks(loop: dict[str, Any]) -> list:
         ),
         Table(
             ("quantity", "derived"),
-            tuple((what, _code(formulas[key]["text"])) for key, what in _LOOP_ROWS),
+            tuple((literal(what), literal(formulas[key]["text"])) for key, what in _LOOP_ROWS),
             "The analysed controller's closed loop (LaTeX of each, and the disc worst case, "
             "in report.json).",
         ),
@@ -105,14 +100,14 @@ def _loop_blocks(loop: dict[str, Any]) -> list:
         value = "0 (identically)" if built else f"{rest[f'{cond}_value'] + 0.0:.6g} {unit}"
         state = "holds" if rest[f"{cond}_zero"] else "fails"
         tol = f"{rest[f'{cond}_tolerance']:.2g} {unit}"
-        checks.append((_code(rest[cond]["text"]), value, tol, state))
+        checks.append((literal(rest[cond]["text"]), value, tol, state))
     stops = ", ".join(f"{s['d']:.6g} m" for s in rest["stops"]) or "nowhere"
-    checks.append((_code("V(d, 0) = 0"), f"at d = {stops}", "", "where the robot stops"))
+    checks.append((literal("V(d, 0) = 0"), f"at d = {stops}", "", "where the robot stops"))
     blocks += [
         Table(
             ("rest-point condition", "at the controller", "tolerance", "verdict"),
             tuple(checks),
-            "The tracking point (d_s, 0) as a rest point of the loop.",
+            literal("The tracking point (d_s, 0) as a rest point of the loop."),
         ),
         Paragraph(literal(rest["note"])),
     ]
@@ -221,7 +216,7 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         loop = _closed_loop(ctx)
         rest = loop["rest_point"]
         where = ", ".join(f"{stop['d']:.4g} m" for stop in rest["stops"])
-        verdict += (
+        verdict += literal(
             f" The analysed controller's closed loop: (d_s, 0) "
             f"{'is' if rest['holds'] else 'is NOT'} a rest point; on the line of sight it "
             + (f"stops at d = {where}." if where else "never stops.")

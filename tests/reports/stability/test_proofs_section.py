@@ -10,7 +10,7 @@ from fuzzytrack.controller.config import default_config, load_fis_config
 from fuzzytrack.controller.fis import write_fis
 from fuzzytrack.controller.variable import Term, Variable
 from fuzzytrack.reports.stability.assembly.builder import ReportContext
-from fuzzytrack.reports.stability.assembly.document import Table, render_markdown
+from fuzzytrack.reports.stability.assembly.document import Table, literal, render_markdown
 from fuzzytrack.reports.stability.sections import proofs
 
 
@@ -41,14 +41,14 @@ def test_a_users_controller_gets_its_closed_loop(speed_config, tmp_path):
     section, data = proofs.build_proof(ctx)
     loop = data["closed_loop"]
     assert loop["speed_source"] == "fuzzy" and not loop["rest_point"]["holds"]
-    assert "(d_s, 0) is NOT a rest point" in section.verdict
-    assert "stops at d = 2.75 m" in section.verdict
+    assert literal("(d_s, 0) is NOT a rest point") in section.verdict
+    assert literal("stops at d = 2.75 m.") in section.verdict
     tables = [b for b in section.blocks if isinstance(b, Table)]
     laws, rest = tables[-2], tables[-1]
     assert [row[0] for row in laws.rows][:4] == [
-        "speed", "turn rate", "distance, (12)", "line-of-sight angle, (16)"
-    ]  # fmt: skip
-    assert laws.rows[0][1] == "`V = V_F(d, phi)`"
+        literal(w) for w in ("speed", "turn rate", "distance, (12)", "line-of-sight angle, (16)")
+    ]
+    assert laws.rows[0][1] == literal("V = V_F(d, phi)")
     assert rest.rows[0][1] == "-0.5 m/s" and rest.rows[0][3] == "fails"
     assert rest.rows[1][3] == "holds" and rest.rows[2][1] == "at d = 2.75 m"
     text = render_markdown("t", "", [section])
