@@ -434,7 +434,6 @@ class ClosedLoop:
 class _Symbolic:
     """The controller-independent part of :class:`ClosedLoop`."""
 
-    laws: Laws
     formulas: tuple[Formula, ...]
     rest_speed: Formula
     rest_turn: Formula
@@ -463,7 +462,10 @@ def _symbolic(steer_kind: str, fuzzy_speed: bool) -> _Symbolic:
         sp.diff(W, phi) * shown(rates.phidot) + sp.diff(W, d) * shown(rates.ddot)
     )
     worst = {m: worst_case(wdot_shown, m) for m in ("box", "disc")}
-    sup_box, sup_disc = r"\sup_{|w_r|, |w_t| \leq \nu_T} \dot{W}", r"\sup_{|w|\leq\nu_T} \dot{W}"
+    sup_box, sup_disc = (
+        r"\sup_{|w_r|, |w_t| \leq \nu_T} \dot{W}",
+        r"\sup_{w_r^2 + w_t^2 \leq \nu_T^2} \dot{W}",
+    )
     pairs = (
         ((r"V", "V"), laws_.speed, laws_.speed),
         ((r"\Omega", "Omega"), shown(Omega), full(Omega)),
@@ -480,7 +482,7 @@ def _symbolic(steer_kind: str, fuzzy_speed: bool) -> _Symbolic:
     rest_speed = _formula((r"V(d_s, 0)", "V(d_s, 0)"), speed_rest, speed_rest)
     rest_turn = _formula((r"\Omega(d_s, 0)", "Omega(d_s, 0)"), turn_rest, turn_rest)
     bicycle = _turn_with_speed(laws_, full) if steer_kind == "wheel_angle" else None
-    return _Symbolic(laws_, formulas, rest_speed, rest_turn, bicycle)
+    return _Symbolic(formulas, rest_speed, rest_turn, bicycle)
 
 
 def _turn_with_speed(laws_: Laws, full: Any) -> TurnWithSpeed:

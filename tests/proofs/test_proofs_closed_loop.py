@@ -31,6 +31,7 @@ from fuzzytrack.proofs.symbols import (
     dtheta_F,
     gamma_F,
     nu_R,
+    omega_F,
     phi,
     w_r,
     w_t,
@@ -202,3 +203,17 @@ def test_unknown_steer_kind_is_refused() -> None:
         laws("rudder", False)
     assert laws("turn_rate", True).shown_speed == V_F(d, phi)
     assert laws("heading", False).shown_speed == V
+
+
+def test_a_turn_rate_command_enters_phidot_as_itself() -> None:
+    fis = PAPER.fis
+    rate = replace(fis, outputs=(replace(fis.outputs[0], name="omega"),))
+    wiring = infer_wiring(rate, {"steer_kind": "turn_rate", "steer_unit": "deg/s"})
+    loop = closed_loop(TrackingController(rate, PAPER.params, wiring))
+    rule, command = C.velocity_rule(), omega_F(d, phi)
+    assert sp.simplify(loop.turn.expr - command) == 0
+    assert sp.simplify(loop.phidot.expr - (rule * sp.sin(phi) / d - command + w_t / d)) == 0
+    assert sp.simplify(loop.wdot.expr - C.wdot().subs(Omega, command)) == 0
+    rest = loop.rest
+    assert rest.speed_by_construction and not rest.turn_by_construction
+    assert rest.turn.expr == omega_F(d_s, 0) and rest.holds
