@@ -58,6 +58,7 @@ from fuzzytrack.controller.fis import METHOD_CHOICES, format_fis, read_fis
 from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.controller.paper import paper_rules
 from fuzzytrack.controller.roles import Wiring, infer_wiring, paper_wiring
+from fuzzytrack.controller.sugeno import FuzzySystem
 from fuzzytrack.controller.textfile import excerpt, label, names, read_limited, suggest
 from fuzzytrack.controller.tracking import ANGLE_UNITS, TrackingController, TrackingParams
 from fuzzytrack.controller.units import PLANTS, ROLE_KEYS
@@ -117,8 +118,8 @@ class Config:
         return self.controller.params
 
     @property
-    def fis(self) -> Mamdani:
-        """The fuzzy system."""
+    def fis(self) -> FuzzySystem:
+        """The fuzzy system (Mamdani or Sugeno)."""
         return self.controller.fis
 
     @property
@@ -276,7 +277,7 @@ def _single(table: dict[str, Any], where: str, path: str) -> tuple[str, dict[str
 
 def _fuzzy(
     table: dict[str, Any], roles: dict[str, Any], plant: str, path: str, base_dir: Path
-) -> tuple[Mamdani, Wiring]:
+) -> tuple[FuzzySystem, Wiring]:
     _check_keys(table, _FUZZY_KEYS, "fuzzy", path)
     if "fis" in table:
         extra = sorted(set(table) - {"fis", "angle_unit"})
@@ -377,7 +378,9 @@ def file_name(value: Any, where: str, path: str) -> str:
     return value
 
 
-def _wired(fis: Mamdani, roles: dict[str, Any], plant: str, path: str) -> tuple[Mamdani, Wiring]:
+def _wired(
+    fis: FuzzySystem, roles: dict[str, Any], plant: str, path: str
+) -> tuple[FuzzySystem, Wiring]:
     """``fis`` and its wiring (:func:`~fuzzytrack.controller.roles.infer_wiring`).
 
     Errors name ``path``.

@@ -29,9 +29,9 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from fuzzytrack.controller.engine import Mamdani
 from fuzzytrack.controller.errors import ConfigError
 from fuzzytrack.controller.roles import Signal, Wiring, paper_wiring
+from fuzzytrack.controller.sugeno import FuzzySystem
 from fuzzytrack.controller.units import PLANTS
 from numpy.typing import ArrayLike, NDArray
 
@@ -320,7 +320,7 @@ class TrackingController:
 
     Parameters
     ----------
-    fis : Mamdani
+    fis : Mamdani or Sugeno
         The fuzzy system, its inputs and outputs in their own units.
     params : TrackingParams
     wiring : Wiring or str
@@ -346,7 +346,7 @@ class TrackingController:
     ``V = nu_R sat((d - d_s) / b)``.
     """
 
-    fis: Mamdani
+    fis: FuzzySystem
     params: TrackingParams
     wiring: Wiring | str = "deg"
     plant: str = "unicycle"
@@ -491,17 +491,19 @@ class TrackingController:
 
     @property
     def steer_limit(self) -> float:
-        """The largest ``|steering command|`` the output's universe allows [rad or rad/s]."""
-        var, sig = self.fis.outputs[self.wiring.steer.index], self.wiring.steer
-        return sig.size * max(abs(var.lo), abs(var.hi))
+        """The largest ``|steering command|`` the output allows [rad or rad/s]: its
+        universe, or for a Sugeno system the range of its consequents
+        (:meth:`~fuzzytrack.controller.engine.Mamdani.output_bounds`)."""
+        sig = self.wiring.steer
+        return sig.size * max(abs(b) for b in self.fis.output_bounds(sig.index))
 
     @property
     def speed_limit(self) -> float:
         """The largest ``|V|`` [m/s]: ``nu_R`` for the rule, else the speed output's universe."""
         if self.wiring.speed is None:
             return self.params.nu_R
-        var = self.fis.outputs[self.wiring.speed.index]
-        return self._speed_size() * max(abs(var.lo), abs(var.hi))
+        bounds = self.fis.output_bounds(self.wiring.speed.index)
+        return self._speed_size() * max(abs(b) for b in bounds)
 
     @property
     def omega_limit(self) -> float:
@@ -516,8 +518,9 @@ class TrackingController:
     @property
     def omega_span(self) -> float:
         """The width of ``Omega_F``'s possible range [rad/s], a scale for tolerances."""
-        var, sig = self.fis.outputs[self.wiring.steer.index], self.wiring.steer
-        width = sig.size * (var.hi - var.lo)
+        sig = self.wiring.steer
+        lo, hi = self.fis.output_bounds(sig.index)
+        width = sig.size * (hi - lo)
         kind = self.wiring.steer_kind
         if kind == "heading":
             return self.params.K_omega * width
