@@ -73,9 +73,10 @@ __all__ = [
 
 #: Tolerance of the rest-point check, relative to the output's bound (``speed_limit``,
 #: ``omega_limit``).  The exact centroid of a piecewise-linear aggregate rounds at
-#: about 1e-15 of the range; the sampled one (4096 midpoints) errs by about
-#: (1/4096)^2 = 6e-8 of it; a residual speed of 1e-6 nu_R moves the robot less than
-#: a millimetre in a thousand seconds at nu_R = 1 m/s.
+#: about 1e-15 of the range, as does a Sugeno system's weighted average; the sampled
+#: centroid (4096 midpoints) errs by about (1/4096)^2 = 6e-8 of it; a residual speed
+#: of 1e-6 nu_R moves the robot less than a millimetre in a thousand seconds at
+#: nu_R = 1 m/s.
 REST_TOLERANCE = 1e-6
 #: Samples of ``V(d, 0)`` along the distance range for the stop search.
 STOP_SAMPLES = 2001

@@ -36,6 +36,7 @@ from fuzzytrack.proofs.symbols import (
     w_r,
     w_t,
 )
+from sugeno_systems import paper_like
 
 PAPER = default_config()
 WHEELBASE = 0.5
@@ -217,3 +218,15 @@ def test_a_turn_rate_command_enters_phidot_as_itself() -> None:
     rest = loop.rest
     assert rest.speed_by_construction and not rest.turn_by_construction
     assert rest.turn.expr == omega_F(d_s, 0) and rest.holds
+
+
+def test_a_first_order_sugeno_misses_the_rest_point_by_its_linear_term() -> None:
+    system = paper_like(1)
+    ctl = TrackingController(system, PAPER.params, infer_wiring(system, {}))
+    rest = closed_loop(ctl).rest
+    # At (2 m, 0) only the rule (middle, f) -> z fires; z's consequent is
+    # -0.1 d - 0.01 phi + 0 [deg], so dtheta = -0.2 deg and Omega = K_omega * that.
+    expected = PAPER.params.K_omega * math.radians(-0.1 * 2.0)
+    assert rest.turn_value == pytest.approx(expected, rel=1e-12)
+    assert rest.speed_zero and not rest.turn_zero and not rest.holds
+    assert "FAILS" in rest.note
