@@ -14,8 +14,10 @@ same tools, is derived here for the controller as built:
 :func:`wdot` is its derivative along the correct dynamics (12), (16) of
 :mod:`fuzzytrack.proofs.derive`; :func:`wdot_worst` its supremum over the disturbance
 bounds (a box, as the paper states them, or the exact disc
-``w_r^2 + w_t^2 <= nu_T^2``); :func:`k_required` the gain above which the
-worst case is negative.  :func:`statement` assembles the result.
+``w_r^2 + w_t^2 <= nu_T^2``), computed by :func:`worst_case` for any derivative
+affine in the disturbances (also the closed loops of :mod:`fuzzytrack.proofs.closed_loop`);
+:func:`k_required` the gain above which the worst case is negative.
+:func:`statement` assembles the result.
 """
 
 from __future__ import annotations
