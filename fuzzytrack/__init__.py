@@ -51,6 +51,8 @@ _API: dict[str, str] = {
     "check_gains": "fuzzytrack.analysis.surface.pipeline",
     "GainCheck": "fuzzytrack.analysis.surface.pipeline",
     "verify_derivation": "fuzzytrack.proofs.check",
+    "ClosedLoop": "fuzzytrack.proofs.closed_loop",
+    "closed_loop": "fuzzytrack.proofs.closed_loop",
     "DerivationCheck": "fuzzytrack.proofs.check",
     "find_region": "fuzzytrack.analysis.regions.pipeline",
     "RegionAnalysis": "fuzzytrack.analysis.regions.pipeline",
@@ -130,6 +132,7 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from fuzzytrack.controller.tracking import TrackingController, TrackingParams
     from fuzzytrack.controller.variable import Term, Variable
     from fuzzytrack.proofs.check import DerivationCheck, verify_derivation
+    from fuzzytrack.proofs.closed_loop import ClosedLoop, closed_loop
     from fuzzytrack.reports.stability.assembly.builder import ReportError, StabilityReport
     from fuzzytrack.reports.stability.assembly.settings import ReportSettings
     from fuzzytrack.reports.stability.report import build_report
