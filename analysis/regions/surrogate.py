@@ -36,8 +36,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from fuzzytrack.analysis.findings import ControllerFinding
 from fuzzytrack.analysis.regions.levels import Domain
 from fuzzytrack.analysis.regions.settings import RegionSettings
+from fuzzytrack.analysis.surface.coverage import gain_finding
 from fuzzytrack.analysis.surface.gain import gain_grid, zero_slope
 from fuzzytrack.analysis.surface.sampling import Surface, evaluate_omega
 from fuzzytrack.controller.errors import ConfigError
@@ -221,15 +223,23 @@ def build_surrogate(
     Returns
     -------
     Surrogate
+
+    Raises
+    ------
+    ControllerFinding
+        ``k`` is not finite on the grid: no rule fires somewhere, or
+        ``Omega_F(d, 0) != 0``; the message says which and where
+        (:func:`fuzzytrack.analysis.surface.coverage.gain_finding`).
     """
     if kind not in SURROGATE_KINDS:
         raise ConfigError(f"surrogate kind must be one of {SURROGATE_KINDS}, got {kind!r}")
     d, phi = surface.d, surface.phi
-    k = gain_grid(surface, zero_slope(controller, d))
-    if not np.isfinite(k).all():
-        raise ConfigError(
-            "the fuzzy gain k = Omega_F / phi is not finite on the surrogate grid (no rule "
-            "fires somewhere, or Omega_F(d, 0) != 0): no surrogate of the form phi * k"
+    slope = zero_slope(controller, d)
+    k = gain_grid(surface, slope)
+    finding = gain_finding(controller, surface, slope, k)
+    if finding is not None:
+        raise ControllerFinding(
+            f"no surrogate of the form phi * k on the region grid: {finding}", finding.where
         )
     cd, cp = _check_grid(d, phi)
     exact, _, _ = evaluate_omega(controller, cd, cp)

@@ -85,7 +85,9 @@ class SimulationError(FuzzyTrackError):
     d, phi : float
         The measured inputs the controller was given [m, rad].
     n_bad : int
-        How many runs of the batch got a non-finite command (in the message only).
+        How many runs of the batch got a non-finite command.
+    where : str
+        The inputs and the time, in words (for a report's section).
     """
 
     def __init__(
@@ -100,6 +102,16 @@ class SimulationError(FuzzyTrackError):
             f"state x = {x:.6g} m, y = {y:.6g} m, theta = {theta:.6g} rad; "
             f"inputs d = {d:.6g} m, phi = {phi:.6g} rad ({math.degrees(phi):.4g} deg)"
         )
+        self.n_bad = n_bad
+        self.where = (
+            f"d = {d:.4g} m, phi = {math.degrees(phi):.4g} deg ({phi:.4g} rad), at t = "
+            f"{time:.4g} s of run {run}"
+        )
+
+    def __reduce__(self):
+        """Pickle with every argument (the error crosses from a worker process)."""
+        args = (self.time, self.step, self.run, self.state, self.d, self.phi, self.n_bad)
+        return (type(self), args)
 
 
 #: What a simulation does when nu_T >= nu_R (:mod:`fuzzytrack.analysis.speeds`).

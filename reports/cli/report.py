@@ -16,6 +16,30 @@ FASTER_TARGET = (
 )
 
 
+#: Exit status of a report written with sections its system does not allow computed.
+PARTIAL = 3
+
+EXIT_HELP = (
+    "Exit status: 0 when the report was written with every section computed; "
+    f"{PARTIAL} when it was written but N sections were not computed, because the system "
+    "does not allow their analysis (FAIL: a finding against the controller, e.g. a region "
+    "where no rule fires; UNDECIDED: the analysis cannot decide, e.g. a membership shape "
+    "the certified tier cannot bound) or because they need such a section: the last line "
+    "on stderr names report.html and says how many, and report.json lists them under "
+    "not_computed with their reasons; 2 for bad input or an error, with nothing written "
+    "(an earlier report is left as it was)."
+)
+
+
+class _Paragraphs(argparse.HelpFormatter):
+    """Fills each blank-line-separated paragraph of the epilog on its own."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        return "\n\n".join(
+            super(_Paragraphs, self)._fill_text(part, width, indent) for part in text.split("\n\n")
+        )
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     parser = sub.add_parser(
         "report",
@@ -25,7 +49,8 @@ def register(sub: argparse._SubParsersAction) -> None:
             "DIR/report.html (self-contained), DIR/report.json and DIR/figures/*.png. "
             "Without --config/--fis the paper's controller is analysed."
         ),
-        epilog=speeds.HELP,
+        epilog=EXIT_HELP + "\n\n" + speeds.HELP,
+        formatter_class=_Paragraphs,
     )
     add_source_arguments(parser)
     parser.add_argument(
@@ -53,4 +78,15 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         body = {k: v for k, v in report.to_dict().items() if k != "sections"}
         print(json_text(framed("report", body | {"summary": report.summary}, report.files)))
-    return 0
+    missing = report.not_computed
+    print(
+        f"fuzzytrack report: wrote {report.files['report_html']}; "
+        + (
+            f"{len(missing)} of {report.n_sections} sections not computed "
+            f"({', '.join(f['key'] for f in missing)}): see not_computed in report.json"
+            if missing
+            else f"all {report.n_sections} sections computed"
+        ),
+        file=sys.stderr,
+    )
+    return PARTIAL if missing else 0

@@ -37,6 +37,7 @@ from matplotlib.patches import Patch
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
+    from fuzzytrack.analysis.surface.coverage import Coverage
     from fuzzytrack.analysis.surface.pipeline import GainCheck
 
 Array = NDArray[np.float64]
@@ -117,6 +118,64 @@ def plot_surface_map(surface: Surface, path: Path, title: str, d_s: float | None
     cbar = fig.colorbar(mesh, ax=axes)
     cbar.set_label(r"$\Omega_F$ [rad/s]  (> 0: turn left, towards $\varphi > 0$)")
     fig.suptitle(title, fontsize=12)
+    return save_figure(fig, path)
+
+
+#: Boxes labelled with their missing rules on the coverage figure (the largest ones).
+LABELLED_BOXES = 6
+
+
+def plot_coverage(
+    coverage: Coverage, surface: Surface, path: Path, title: str, d_s: float | None
+) -> Path:
+    """Where no rule fires: the unfired cells shaded, each large box labelled with the
+    antecedent combinations that would cover it.
+
+    Parameters
+    ----------
+    coverage : Coverage
+        :func:`fuzzytrack.analysis.surface.coverage.coverage` of ``surface``.
+    surface : Surface
+        The sampled surface (its grid: ``d`` [m], ``phi`` [rad]).
+    path : Path
+        The PNG to write.
+    title : str
+    d_s : float or None
+        Safe distance [m], marked on the axis.
+
+    Returns
+    -------
+    Path
+    """
+    phi_deg = np.degrees(surface.phi)
+    fig, ax = plt.subplots(figsize=(9.5, 6.0), layout="constrained")
+    heat_map(
+        ax,
+        surface.d,
+        phi_deg,
+        coverage.mask.astype(float),
+        cmap=ListedColormap(["#f4f4f4", "#c62828"]),
+        vmin=0.0,
+        vmax=1.0,
+    )
+    for box in coverage.boxes[:LABELLED_BOXES]:
+        rules = box["rules"][:3] + (["..."] if len(box["rules"]) > 3 else [])
+        ax.annotate(
+            "\n".join(plain_text(r) for r in rules) or "no term non-zero",
+            (0.5 * sum(box["d"]), math.degrees(0.5 * sum(box["phi"]))),
+            ha="center",
+            va="center",
+            fontsize=8,
+            bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": "#c62828", "alpha": 0.9},
+        )
+    d_axis(ax, surface.d, d_s)
+    phi_axis(ax, phi_deg)
+    ax.legend(
+        handles=[Patch(color="#c62828", label="no rule fires (labels: the rules it lacks)")],
+        loc="upper right",
+        fontsize=8,
+    )
+    ax.set_title(title, fontsize=12)
     return save_figure(fig, path)
 
 

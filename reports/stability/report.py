@@ -54,7 +54,10 @@ def build_report(
     OutputError
         If ``out`` holds anything but an earlier report, or cannot be written.
     ReportError
-        Naming the section that failed; ``out`` is left as it was.
+        Naming the section that failed with an error that is not the system's (a
+        programming error); ``out`` is left as it was.  A section whose analysis the
+        system does not allow is written as not computed instead
+        (:attr:`StabilityReport.not_computed`).
     """
     config = default_config() if config is None else config
     check_sizes(config, ReportSettings.of(quick, seed))
@@ -84,7 +87,9 @@ def report_steps() -> list:
     list of Step
         One :class:`~fuzzytrack.reports.stability.assembly.builder.Step` per section, from
         "The system analysed" to "Summary"; each step's ``build`` and ``prepare`` import
-        their section module on their first call.
+        their section module on their first call.  Each step names the earlier steps
+        it ``needs`` (not computed without them) and ``uses`` (computed partly
+        without them, saying what is missing).
     """
     system = "fuzzytrack.reports.stability.sections.system"
     proofs = "fuzzytrack.reports.stability.sections.proofs"
@@ -107,9 +112,25 @@ def report_steps() -> list:
             _lazy(analysis, "prepare_surface"),
             priority=-1,
         ),
-        Step("proof", "The proof of Theorem 1", _lazy(proofs, "build_proof")),
-        Step("gains", "Gain bounds of the proof", _lazy(analysis, "build_gains")),
-        Step("lyapunov", "Lyapunov-derivative maps", _lazy(analysis, "build_lyapunov")),
+        Step(
+            "proof",
+            "The proof of Theorem 1",
+            _lazy(proofs, "build_proof"),
+            needs=("derivation",),
+            uses=("surface",),
+        ),
+        Step(
+            "gains",
+            "Gain bounds of the proof",
+            _lazy(analysis, "build_gains"),
+            needs=("surface",),
+        ),
+        Step(
+            "lyapunov",
+            "Lyapunov-derivative maps",
+            _lazy(analysis, "build_lyapunov"),
+            needs=("surface",),
+        ),
         Step(
             "regions",
             "Regions and bounds",
@@ -117,7 +138,12 @@ def report_steps() -> list:
             _lazy(regions, "prepare"),
             priority=1,
         ),
-        Step("local", "Local and sampled-time analysis", _lazy(analysis, "build_local")),
+        Step(
+            "local",
+            "Local and sampled-time analysis",
+            _lazy(analysis, "build_local"),
+            needs=("surface",),
+        ),
         Step(
             "simulation",
             "Closed-loop simulation",
@@ -125,7 +151,13 @@ def report_steps() -> list:
             _lazy(simulation, "prepare"),
             priority=2,
         ),
-        Step("prediction", "Prediction versus simulation", _lazy(verdicts, "build_prediction")),
+        Step(
+            "prediction",
+            "Prediction versus simulation",
+            _lazy(verdicts, "build_prediction"),
+            needs=("simulation",),
+            uses=("surface", "regions", "local"),
+        ),
         Step(
             "noise",
             "Noise robustness",
@@ -133,5 +165,10 @@ def report_steps() -> list:
             _lazy(simulation, "prepare_noise"),
             priority=2,
         ),
-        Step("summary", "Summary", _lazy(verdicts, "build_summary")),
+        Step(
+            "summary",
+            "Summary",
+            _lazy(verdicts, "build_summary"),
+            uses=("derivation", "proof", "surface", "regions", "simulation", "prediction"),
+        ),
     ]

@@ -26,14 +26,17 @@ from pathlib import Path
 from typing import Any
 
 from fuzzytrack.analysis import speeds
+from fuzzytrack.analysis.findings import ControllerFinding
+from fuzzytrack.analysis.simulation.simulate import SimulationError
 from fuzzytrack.controller.background import Background
 from fuzzytrack.controller.config import Config
-from fuzzytrack.controller.errors import FuzzyTrackError
+from fuzzytrack.controller.errors import FuzzyTrackError, OutputError
 from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.reports import output
 from fuzzytrack.reports.plots.figures import quick_resolution
 from fuzzytrack.reports.stability.assembly.document import (
     Section,
+    Table,
     literal,
     render_html,
     render_markdown,
@@ -48,6 +51,92 @@ REPORT_FILES = ("report.md", "report.html", "report.json")
 
 class ReportError(FuzzyTrackError):
     """A report step failed; the previous report (if any) is left in place."""
+
+
+#: Errors that are a finding against the controller (the section says FAIL): it lacks a
+#: property the analysis needs, or it returned no command in a simulation.
+FINDINGS = (ControllerFinding, SimulationError)
+
+
+def failure_status(exc: BaseException) -> str | None:
+    """How a section whose analysis raised ``exc`` is shown, or None if the report must stop.
+
+    Parameters
+    ----------
+    exc : BaseException
+        What a step's ``prepare`` or ``build`` raised.
+
+    Returns
+    -------
+    {"fail", "undecided"} or None
+        ``"fail"`` for a finding against the controller (:data:`FINDINGS`),
+        ``"undecided"`` for any other error fuzzytrack raises on purpose (the system
+        does not allow the analysis, e.g. an unsupported membership shape); None for
+        an output error, an interruption or a programming error (a bare exception),
+        which stop the report.
+    """
+    if not isinstance(exc, FuzzyTrackError) or isinstance(exc, OutputError | ReportError):
+        return None
+    return "fail" if isinstance(exc, FINDINGS) else "undecided"
+
+
+@dataclass(frozen=True)
+class NotComputed:
+    """A section that was not computed, and why.
+
+    Attributes
+    ----------
+    key, title : str
+        The step's.
+    status : {"fail", "undecided"}
+        Its badge: a finding against the controller, or an analysis that cannot decide.
+    reason : str
+        Why, in words.
+    where : str
+        Where: the part of the (d, phi) plane, or the analysis that stopped.
+    needs : str or None
+        The key of the failed step it needed (None when its own analysis failed).
+    error : str or None
+        The type of the error its analysis raised.
+    """
+
+    key: str
+    title: str
+    status: str
+    reason: str
+    where: str
+    needs: str | None = None
+    error: str | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain data for ``report.json``."""
+        return {
+            "key": self.key,
+            "title": self.title,
+            "status": self.status,
+            "reason": self.reason,
+            "where": self.where,
+            "needs": self.needs,
+            "error": self.error,
+        }
+
+    def section(self) -> Section:
+        """The section as written: the badge, the reason and where."""
+        verdict = (
+            f"Not computed: {literal(self.reason)}"
+            if self.needs is not None
+            else f"Not computed: this system does not allow the analysis: {literal(self.reason)}"
+        )
+        rows = (("reason", literal(self.reason)), ("where", literal(self.where)))
+        if self.error is not None:
+            rows += (("error", self.error),)
+        return Section(
+            self.key,
+            self.title,
+            verdict,
+            self.status,
+            [Table(("", ""), rows, "Why this section was not computed.")],
+        )
 
 
 @dataclass
@@ -82,13 +171,28 @@ class ReportContext:
     cache: dict[str, Any] = field(default_factory=dict)
     work: dict[str, Background] = field(default_factory=dict)
     worker_seconds: dict[str, float] = field(default_factory=dict)
+    not_computed: dict[str, NotComputed] = field(default_factory=dict)
+
+    def missing(self, key: str) -> str | None:
+        """Why the result of step ``key`` is not there, or None if it is.
+
+        ``"not computed: needs 'Regions and bounds', which failed: <reason>"``, for a
+        section that reads the result where it exists and says so where it does not.
+        """
+        if key in self.results:
+            return None
+        failed = self.not_computed.get(key)
+        if failed is None:
+            return f"not computed: needs '{key}', which has not run"
+        return f"not computed: needs '{failed.title}', which failed: {_root_reason(failed)}"
 
 
 @dataclass(frozen=True)
 class Step:
     """One section of the report: ``build(ctx) -> (section, json_data)``.
 
-    ``prepare(ctx)``, if given, runs before any section is built; a step uses it
+    A step runs after the steps it ``needs`` and ``uses`` (they come earlier in the
+    list).  ``prepare(ctx)``, if given, runs before any section is built; a step uses it
     to start its heavy work in a worker process (:func:`submit`) and collects
     the result in ``build``, so independent steps use both cores.  Steps with a
     higher ``priority`` are prepared first: work that needs nothing shared starts
@@ -101,6 +205,12 @@ class Step:
     build: Callable[[ReportContext], tuple[Section, dict[str, Any]]]
     prepare: Callable[[ReportContext], None] | None = None
     priority: int = 0
+    #: Earlier steps whose results ``build`` cannot do without: when one was not
+    #: computed, this one is not either (its section says which and why).
+    needs: tuple[str, ...] = ()
+    #: Earlier steps whose results ``build`` reads where they exist; without one, it
+    #: computes what it can and says what is missing (:meth:`ReportContext.missing`).
+    uses: tuple[str, ...] = ()
 
 
 def submit(ctx: ReportContext, key: str, fn: Callable[..., Any], *args: Any) -> None:
@@ -138,10 +248,53 @@ def _progress(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
+def _root_reason(failed: NotComputed) -> str:
+    """The reason of the step that failed first in a chain of unmet needs."""
+    return failed.reason.split("which failed: ", 1)[-1] if failed.needs else failed.reason
+
+
+def _failed(
+    ctx: ReportContext, number: int, steps: Sequence[Step], exc: Exception, verb: str
+) -> None:
+    """Record step ``number``'s failure, or raise :class:`ReportError` if it must stop the
+    report (:func:`failure_status`)."""
+    step = steps[number - 1]
+    status = failure_status(exc)
+    if status is None:
+        raise ReportError(
+            f"step {number}/{len(steps)} '{step.title}' {verb}: {type(exc).__name__}: {exc}"
+        ) from exc
+    where = getattr(exc, "where", None) or f"step {number}/{len(steps)} '{step.title}'"
+    ctx.not_computed[step.key] = NotComputed(
+        step.key, step.title, status, str(exc), where, error=type(exc).__name__
+    )
+    _progress(f"[{number}/{len(steps)}] {step.title}: not computed ({status}): {exc}")
+
+
+def _unmet(ctx: ReportContext, step: Step) -> NotComputed | None:
+    """The section of a step one of whose ``needs`` was not computed, or None."""
+    for key in step.needs:
+        failed = ctx.not_computed.get(key)
+        if failed is not None:
+            return NotComputed(
+                step.key,
+                step.title,
+                "undecided",
+                f"needs '{failed.title}', which failed: {_root_reason(failed)}",
+                failed.where,
+                needs=key,
+            )
+    return None
+
+
 def _build_sections(
     ctx: ReportContext, steps: Sequence[Step], sections: list[Section], timings: dict[str, float]
 ) -> None:
-    """Prepare every step (highest priority first), then build each in order, with progress."""
+    """Prepare every step (highest priority first), then build each in order, with progress.
+
+    A step whose analysis the system does not allow (:func:`failure_status`), and every
+    step that needs it, is written as a section saying so (:class:`NotComputed`).
+    """
     ranked = sorted(enumerate(steps, 1), key=lambda item: -item[1].priority)
     for number, step in ranked:
         if step.prepare is not None:
@@ -150,24 +303,29 @@ def _build_sections(
             try:
                 step.prepare(ctx)
             except Exception as exc:
-                raise ReportError(
-                    f"step {number}/{len(steps)} '{step.title}' failed to start: "
-                    f"{type(exc).__name__}: {exc}"
-                ) from exc
+                _failed(ctx, number, steps, exc, "failed to start")
+                continue
             timings[f"{step.key}.prepare"] = round(time.perf_counter() - t0, 3)
             _progress(
                 f"[{number}/{len(steps)}] {step.title}: started in "
                 f"{timings[f'{step.key}.prepare']:.1f} s"
             )
     for number, step in enumerate(steps, 1):
+        unmet = ctx.not_computed.get(step.key) or _unmet(ctx, step)
+        if unmet is not None:
+            if step.key not in ctx.not_computed:
+                ctx.not_computed[step.key] = unmet
+                _progress(f"[{number}/{len(steps)}] {step.title}: not computed: {unmet.reason}")
+            sections.append(unmet.section())
+            continue
         _progress(f"[{number}/{len(steps)}] {step.title} ...")
         t0 = time.perf_counter()
         try:
             section, data = step.build(ctx)
         except Exception as exc:
-            raise ReportError(
-                f"step {number}/{len(steps)} '{step.title}' failed: {type(exc).__name__}: {exc}"
-            ) from exc
+            _failed(ctx, number, steps, exc, "failed")
+            sections.append(ctx.not_computed[step.key].section())
+            continue
         ctx.results[step.key] = to_jsonable(data)
         sections.append(section)
         timings[step.key] = round(time.perf_counter() - t0, 3)
@@ -183,8 +341,9 @@ class StabilityReport:
     out : Path
         The report's folder.
     document : dict
-        The content of ``report.json``: every section's data, the configuration's
-        hash and source, the seed, and the run's timings.
+        The content of ``report.json``: every section's data (a section not computed
+        holds its :meth:`NotComputed.as_dict`), ``not_computed`` (the list of those),
+        the configuration's hash and source, the seed, and the run's timings.
     files : dict of str to Path
         ``report_md``, ``report_html``, ``report_json`` and every figure (by its stem).
     """
@@ -192,6 +351,17 @@ class StabilityReport:
     out: Path
     document: dict[str, Any] = field(repr=False)
     files: dict[str, Path] = field(repr=False)
+
+    @property
+    def not_computed(self) -> list[dict[str, Any]]:
+        """The sections not computed, with their reasons (``report.json``'s
+        ``not_computed``), in reading order."""
+        return self.document["not_computed"]
+
+    @property
+    def n_sections(self) -> int:
+        """How many sections the report has, computed or not."""
+        return len(self.document["sections"])
 
     @property
     def summary(self) -> dict[str, Any]:
@@ -219,7 +389,7 @@ def write_report(
         The system to analyse.
     out : Path or str
         Destination folder: missing, empty, or an earlier report; replaced only
-        when every step succeeded.
+        when every step has been built or written as not computed.
     steps : sequence of Step
         The section builders, in order.
     quick : bool
@@ -237,7 +407,8 @@ def write_report(
         If ``out`` holds anything but an earlier report, or cannot be written;
         ``out`` is left as it was.
     ReportError
-        Naming the step that failed; ``out`` is left as it was.
+        Naming the step that failed with an error that is not the system's
+        (:func:`failure_status`); ``out`` is left as it was.
     """
     out = Path(out)
     target = output.whole_folder_target(out)
@@ -274,7 +445,10 @@ def write_report(
             speeds.FLAG: speeds.target_not_slower(config.params.nu_R, config.params.nu_T),
             "seed": seed,
             "quick": quick,
-            "sections": ctx.results,
+            "sections": ctx.results | {k: f.as_dict() for k, f in ctx.not_computed.items()},
+            "not_computed": [
+                ctx.not_computed[s.key].as_dict() for s in steps if s.key in ctx.not_computed
+            ],
             "run": {
                 "timestamp": datetime.now(UTC).isoformat(timespec="seconds"),
                 "timings_s": timings,

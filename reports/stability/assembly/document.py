@@ -74,8 +74,9 @@ class Section:
     title : str
     verdict : str
         One paragraph, generated from computed results.
-    status : {"pass", "fail", "mixed", "info"}
-        Shown as a badge beside the verdict.
+    status : {"pass", "fail", "mixed", "info", "undecided"}
+        Shown as a badge beside the verdict (``"undecided"``: the analysis could not
+        decide, e.g. a section not computed because the system does not allow it).
     blocks : list of Block
     """
 
@@ -151,7 +152,13 @@ def _md_block(block: Block) -> str:
     raise TypeError(f"unknown block {block!r}")
 
 
-_BADGE = {"pass": "PASS", "fail": "FAIL", "mixed": "MIXED", "info": "INFO"}
+_BADGE = {
+    "pass": "PASS",
+    "fail": "FAIL",
+    "mixed": "MIXED",
+    "info": "INFO",
+    "undecided": "UNDECIDED",
+}
 
 
 def render_markdown(title: str, preamble: str, sections: list[Section]) -> str:
@@ -176,10 +183,11 @@ h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2.2em; }
 .verdict.pass { border-color: #2e7d32; background: #eef7ee; }
 .verdict.fail { border-color: #c62828; background: #fbeeee; }
 .verdict.mixed { border-color: #ef6c00; background: #fdf3e8; }
+.verdict.undecided { border-color: #6a1b9a; background: #f5eef8; }
 .badge { font-weight: bold; font-size: .85em; padding: .1em .5em; border-radius: .3em;
          color: white; background: #888; margin-right: .5em; }
 .pass .badge { background: #2e7d32; } .fail .badge { background: #c62828; }
-.mixed .badge { background: #ef6c00; }
+.mixed .badge { background: #ef6c00; } .undecided .badge { background: #6a1b9a; }
 table { border-collapse: collapse; margin: 1em 0; font-size: .92em; }
 th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: left; vertical-align: top; }
 th { background: #eee; }

@@ -11,15 +11,32 @@ import math
 from pathlib import Path
 from typing import Any
 
+from fuzzytrack.analysis.surface.coverage import box_text, coverage
 from fuzzytrack.analysis.surface.pipeline import check_gains
 from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
 from fuzzytrack.analysis.surface.sector import largest_boxes
 from fuzzytrack.controller.config import Config
 from fuzzytrack.reports.plots.figures import plain_text
-from fuzzytrack.reports.plots.surface import plot_gain_check, plot_surface_3d, plot_surface_map
+from fuzzytrack.reports.plots.surface import (
+    plot_coverage,
+    plot_gain_check,
+    plot_surface_3d,
+    plot_surface_map,
+)
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
-from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
+from fuzzytrack.reports.stability.assembly.document import (
+    Figure,
+    Paragraph,
+    Section,
+    Table,
+    literal,
+)
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings
+from fuzzytrack.reports.stability.sections.system import (
+    is_paper_system,
+    system_name,
+    variables_text,
+)
 
 
 def _deg(rad: float) -> str:
@@ -52,6 +69,16 @@ def surface_analysis(config: Config, quick: bool, figures: Path) -> dict[str, An
     doc = check.to_dict()
     surface = sample_surface(config.controller, *default_grid(config.controller, 61, 121))
     name = plain_text(config.fis.name)
+    found = coverage(config.controller, check.gains.surface)
+    doc["coverage"] = found.as_dict()
+    if not found.complete:
+        plot_coverage(
+            found,
+            check.gains.surface,
+            figures / "coverage.png",
+            f"Where no rule of '{name}' fires",
+            config.params.d_s,
+        )
     if not quick:
         plot_surface_3d(
             surface,
@@ -93,8 +120,13 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         + f" Lemma 1's conditions {'hold' if lemma['holds'] else 'do not all hold'} on the "
         f"grid (smallest centroid denominator {lemma['centroid_denominator']['min_area']:.3g})."
     )
+    cover = doc["coverage"]
+    if not cover["complete"]:
+        verdict += " " + _uncovered_text(cover, ctx.config)
+    verdict = _system_prefix(ctx.config) + verdict
     cont = lemma["continuity"]
     blocks: list = [
+        *_coverage_blocks(cover, ctx.config),
         *([] if ctx.quick else [Figure("surface_3d.png", "The control surface Omega_F(d, phi).")]),
         Figure("surface_map.png", "The control surface as a heat map."),
         Figure("gain_map.png", "k(d, phi) = Omega_F / phi with the set k <= 0 outlined."),
@@ -155,8 +187,86 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             "Lemma 1's structural conditions, checked on the system.",
         )
     )
-    status = "pass" if positive and lemma["holds"] else "fail"
+    status = "pass" if positive and lemma["holds"] and cover["complete"] else "fail"
     return Section("surface", "Control surface and k(d, phi)", verdict, status, blocks), doc
+
+
+def _system_prefix(config: Config) -> str:
+    """``"For 'gappy' (d = input 'Distance' [m], ...): "`` before a user's system's verdict,
+    nothing for the paper's."""
+    if is_paper_system(config):
+        return ""
+    return f"For {system_name(config)} ({variables_text(config)}): "
+
+
+def _uncovered_text(cover: dict[str, Any], config: Config) -> str:
+    """The finding that no rule fires somewhere, where, and the rules that would cover it."""
+    unit = config.controller.angle_unit
+    shown = "; ".join(box_text(b, unit) for b in cover["boxes"][:3])
+    more = len(cover["boxes"]) - 3
+    rules = cover["missing_rules"]
+    return literal(
+        f"No rule fires on {100 * cover['fraction']:.2f} % of the domain "
+        f"({cover['n_unfired_nodes']} nodes): {shown}"
+        + (f" and {more} smaller box(es)" if more > 0 else "")
+        + ". There the system has no output (Lemma 1 condition 5 fails); "
+        + (
+            "the rule base lacks "
+            + "; ".join(f"'if {m['text']}'" for m in rules[:6])
+            + (f" and {len(rules) - 6} more" if len(rules) > 6 else "")
+            + "."
+            if rules
+            else "no AND rule can cover it: an input has no non-zero term there."
+        )
+    )
+
+
+def _coverage_blocks(cover: dict[str, Any], config: Config) -> list:
+    """The coverage figure and tables of a system with an unfired region (none otherwise)."""
+    if cover["complete"]:
+        return []
+    unit = config.controller.angle_unit
+    blocks: list = [
+        Figure(
+            "coverage.png",
+            "Where no rule fires (shaded), labelled with the antecedent combinations "
+            "that would cover it.",
+        ),
+        Table(
+            ("d [m]", "phi [deg]", "phi [rad]", "missing rules"),
+            tuple(
+                (
+                    f"[{b['d'][0]:.4g}, {b['d'][1]:.4g}]",
+                    f"[{_deg(b['phi'][0])}, {_deg(b['phi'][1])}]",
+                    f"[{b['phi'][0]:.4g}, {b['phi'][1]:.4g}]",
+                    literal("; ".join(b["rules"])) or "none (an input has no non-zero term)",
+                )
+                for b in cover["boxes"][:8]
+            ),
+            f"Boxes where no rule fires (cells of a grid of {cover['resolution'][0]:.3g} m x "
+            f"{_deg(cover['resolution'][1])} deg; {len(cover['boxes'])} in all, every one in "
+            "report.json).",
+        ),
+    ]
+    if cover["missing_rules"]:
+        blocks.append(
+            Table(
+                ("if (no rule with a non-zero weight)", "unfired nodes"),
+                tuple((literal(m["text"]), str(m["nodes"])) for m in cover["missing_rules"]),
+                "The antecedent combinations the rule base lacks where no rule fires.",
+            )
+        )
+    for name, gaps in cover["term_gaps"].items():
+        blocks.append(
+            Paragraph(
+                literal(
+                    f"No term of {name} is non-zero at "
+                    + "; ".join(box_text(b, unit) for b in gaps[:3])
+                    + ": no rule can fire there until a term covers it."
+                )
+            )
+        )
+    return blocks
 
 
 def build_gains(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:

@@ -93,7 +93,7 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """Theorem 1 step by step, its hypotheses against the actual controller, the fix."""
     theorem = verification(ctx)["theorem1"]
     corrected = verification(ctx)["corrected"]
-    surface = ctx.results.get("surface", {})
+    surface = ctx.results.get("surface")
     steps, hypotheses = theorem["steps"], theorem["hypotheses"]
     failed_steps = [s["name"] for s in steps if s["verdict"] == "fails"]
     actual = []
@@ -108,6 +108,10 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             f"the proof's gain bound holds on {100 * gain['fraction']:.1f} %"
             if gain["applies"]
             else f"the proof's gain bound {gain['reason']}"
+        )
+    else:
+        actual.append(
+            f"the hypotheses on the actual controller: {literal(ctx.missing('surface'))}"
         )
     verdict = (
         f"Theorem 1's conclusion {theorem['conclusion']['verdict']}: "

@@ -26,6 +26,7 @@ from fuzzytrack.reports.plots.figures import save_figure
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings
+from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
 from fuzzytrack.reports.text import compare_cells
 
 
@@ -47,12 +48,19 @@ def controllers_for(config: Config, quick: bool) -> tuple[dict[str, Any], dict[s
     return controllers, {"engine": "lookup (bilinear, 0.1 m x 1 deg)", "error": error}
 
 
-def _engine_note(engine: dict[str, Any]) -> Paragraph:
+def _controller(config: Config) -> str:
+    """``"the fuzzy controller"``, or ``"the fuzzy controller 'gappy'"`` for a user's."""
+    return "the fuzzy controller" + ("" if is_paper_system(config) else f" {system_name(config)}")
+
+
+def _engine_note(engine: dict[str, Any], config: Config) -> Paragraph:
+    subject = _controller(config)
+    subject = subject[0].upper() + subject[1:]
     if engine["engine"] == "exact":
-        return Paragraph("The fuzzy controller is evaluated with the exact engine.")
+        return Paragraph(f"{subject} is evaluated with the exact engine.")
     err = engine["error"]
     return Paragraph(
-        f"Quick report: the fuzzy controller is evaluated by bilinear interpolation of its "
+        f"Quick report: {_controller(config)} is evaluated by bilinear interpolation of its "
         f"sampled surface ({engine['engine']}), whose error against the exact engine is at "
         f"most {err['max_abs']:.3g} rad/s ({100 * err['max_rel']:.2g} % of the largest "
         f"|Omega_F|, RMS {err['rms']:.2g} rad/s) on 20,000 random inputs; the full report "
@@ -107,7 +115,7 @@ def simulation_section(
     runs = run_all(config, quick, seed, controllers)
     data: dict[str, Any] = {"scenarios": {}, "fuzzy_engine": engine}
     table_rows: list[tuple[str, ...]] = []
-    blocks: list = [_engine_note(engine)]
+    blocks: list = [_engine_note(engine, config)]
     for name, result in runs.items():
         scenario = result.scenario
         table_rows += _table_rows(result.compare(), name)
@@ -155,12 +163,12 @@ def simulation_section(
             "Metrics per scenario and controller; steady state = second half of each run.",
         ),
     )
-    verdict, status = _verdict(data)
+    verdict, status = _verdict(data, config)
     data["verdict"] = verdict
     return Section("simulation", "Closed-loop simulation", verdict, status, blocks), data
 
 
-def _verdict(data: dict[str, Any]) -> tuple[str, str]:
+def _verdict(data: dict[str, Any], config: Config) -> tuple[str, str]:
     parts = []
     worst = "pass"
     for name, sc in data["scenarios"].items():
@@ -175,7 +183,12 @@ def _verdict(data: dict[str, Any]) -> tuple[str, str]:
         if violated > 0 or settled < agg["n_runs"]:
             worst = "mixed"
     text = (
-        "The paper's fuzzy controller against the reference law and Aicardi's law on the "
+        (
+            "The paper's fuzzy controller"
+            if is_paper_system(config)
+            else f"The fuzzy controller {system_name(config)}"
+        )
+        + " against the reference law and Aicardi's law on the "
         "same starts (exact engine, Euler map (20)): " + "; ".join(parts) + "."
     )
     return text, worst
@@ -241,7 +254,7 @@ def noise_section(
     fuzzy = results["fuzzy"]
     clean, noisy = fuzzy[f"{levels[0]:g}"], fuzzy[f"{levels[-1]:g}"]
     verdict = (
-        f"On the spiral, noise of {100 * levels[-1]:.0f} % raises the fuzzy controller's RMS "
+        f"On the spiral, noise of {100 * levels[-1]:.0f} % raises {_controller(config)}'s RMS "
         f"distance error from {clean['rms_distance_error']['mean']:.3f} m to "
         f"{noisy['rms_distance_error']['mean']:.3f} m, and the share of runs that violate the "
         f"safe distance from {100 * clean['safe_distance_violated']['fraction']:.0f} % to "
@@ -269,7 +282,7 @@ def noise_section(
         Figure(metric_plot, "Metrics against the noise amplitude."),
         Figure(figure, "True and measured inputs at the largest noise (Figure 13)."),
         *([] if quick else [Figure(xy, "Trajectories at the largest noise (Figure 14).")]),
-        _engine_note(engine),
+        _engine_note(engine, config),
         Paragraph(
             "The noise model is fuzzytrack's reading of the paper's 'distance-dependent "
             "additive noise': the paper gives no distribution."

@@ -1,13 +1,20 @@
-"""Report section 1: the system analysed (parameters, sets, rules, provenance)."""
+"""Report section 1: the system analysed (parameters, sets, rules, provenance).
+
+Also how the report names the system: :func:`is_paper_system` tells the shipped
+default from a user's system, whose text names it (:func:`system_name`,
+:func:`of_system`) and its variables (:func:`variables_text`).
+"""
 
 from __future__ import annotations
 
 import math
 import platform
 from dataclasses import asdict
+from functools import cache
 from importlib import metadata
 from typing import Any
 
+from fuzzytrack.controller.config import Config, default_config
 from fuzzytrack.controller.rules import Rule
 from fuzzytrack.controller.sugeno import FuzzySystem, Sugeno
 from fuzzytrack.reports.plots.controller import plot_membership
@@ -46,6 +53,81 @@ def package_versions() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             versions[name] = "not installed"
     return versions
+
+
+@cache
+def _paper_fis() -> str:
+    """The shipped default's fuzzy system as ``.fis`` text."""
+    return default_config().describe()["fis"]
+
+
+def is_paper_system(config: Config) -> bool:
+    """Whether ``config``'s fuzzy system is the paper's (the shipped default's).
+
+    The report's text says "the paper's fuzzy controller" for it and names the
+    system (its ``.fis`` name and variables) for any other.
+
+    Parameters
+    ----------
+    config : Config
+        The configuration analysed (its tracking parameters may differ).
+
+    Returns
+    -------
+    bool
+        True when its fuzzy system, written as ``.fis`` text, is the default's.
+    """
+    return config.describe()["fis"] == _paper_fis()
+
+
+def system_name(config: Config) -> str:
+    """The fuzzy system's name as document text, quoted: ``'gappy'``.
+
+    Parameters
+    ----------
+    config : Config
+
+    Returns
+    -------
+    str
+        Escaped (:func:`~fuzzytrack.reports.stability.assembly.document.literal`).
+    """
+    return f"'{literal(config.fis.name)}'"
+
+
+def of_system(config: Config) -> str:
+    """``""`` for the paper's system, else ``" of 'gappy'"`` (to follow a noun).
+
+    Parameters
+    ----------
+    config : Config
+
+    Returns
+    -------
+    str
+    """
+    return "" if is_paper_system(config) else f" of {system_name(config)}"
+
+
+def variables_text(config: Config) -> str:
+    """Which of the system's variables play d, phi and dtheta, with their units.
+
+    Parameters
+    ----------
+    config : Config
+
+    Returns
+    -------
+    str
+        ``"d = input 'Distance' [m], phi = input 'Angle' [deg], dtheta = output 'Steer'
+        [deg]"`` as document text.
+    """
+    fis, unit = config.fis, config.controller.angle_unit
+    (a, b), out = fis.inputs[:2], fis.outputs[0]
+    return (
+        f"d = input '{literal(a.name)}' [m], phi = input '{literal(b.name)}' [{unit}], "
+        f"dtheta = output '{literal(out.name)}' [{unit}]"
+    )
 
 
 def clause_text(variables, codes, joiner: str) -> str:
@@ -296,4 +378,6 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         f"{params['d_s']:g} m, nu_R = {params['nu_R']:g} m/s, nu_T = {params['nu_T']:g} m/s. "
         f"Configuration hash {config.hash()[:16]}, seed {ctx.seed}."
     )
+    if not is_paper_system(config):
+        verdict += f" The tracking law reads its variables as {variables_text(config)}."
     return Section("system", "The system analysed", verdict, "info", blocks), data

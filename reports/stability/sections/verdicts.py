@@ -11,7 +11,12 @@ from typing import Any
 import numpy as np
 from fuzzytrack.reports.stability.assembly.builder import ReportContext
 from fuzzytrack.reports.stability.assembly.document import Paragraph, Section, Table, literal
-from fuzzytrack.reports.stability.sections.system import rule_text
+from fuzzytrack.reports.stability.sections.system import (
+    is_paper_system,
+    of_system,
+    rule_text,
+    system_name,
+)
 
 MOVING = ("circle", "sudden", "spiral")
 
@@ -46,7 +51,17 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
             False,
         )
     )
-    local = ctx.results["local"]
+    local = ctx.results.get("local", {})
+    if "local" not in ctx.results:
+        rows.append(
+            _row(
+                "the rest point (d_s, 0) is locally asymptotically stable",
+                "linearisation (sampled derivative of the engine)",
+                ctx.missing("local"),
+                "-",
+                None,
+            )
+        )
     if "poles" in local:
         slowest = max(re for re, _ in local["poles"])
         settled = stationary["settling_time_steady"]["n_finite"]
@@ -61,7 +76,7 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
                 bool(settled == stationary["n_runs"] and final < 0.1 * p.d_s),
             )
         )
-    band = ctx.results["surface"]["corrected_condition"].get("annulus", {})
+    band = ctx.results.get("surface", {}).get("corrected_condition", {}).get("annulus", {})
     half = p.b * p.nu_T / p.nu_R
     for name in MOVING:
         agg = _fuzzy(ctx, name)
@@ -122,6 +137,16 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
 def build_prediction(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """Prediction against simulation, one row per predicted statement."""
     rows = prediction_rows(ctx) + ctx.cache.get("region_predictions", [])
+    if "regions" in ctx.not_computed:
+        rows.append(
+            _row(
+                "runs started in the ROA estimate stay in it and enter the ultimate bound",
+                "region analysis",
+                ctx.missing("regions"),
+                "-",
+                None,
+            )
+        )
     decided = [r for r in rows if r["agrees"] is not None]
     agree = sum(bool(r["agrees"]) for r in decided)
     verdict = (
@@ -136,13 +161,18 @@ def build_prediction(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             (
                 r["statement"],
                 r["source"],
-                r["prediction"],
+                literal(r["prediction"]) if r["agrees"] is None else r["prediction"],
                 r["simulation"],
                 {True: "yes", False: "NO", None: "-"}[r["agrees"]],
             )
             for r in rows
         ),
-        "Each prediction beside the simulated evidence (fuzzy controller).",
+        "Each prediction beside the simulated evidence "
+        + (
+            "(fuzzy controller)."
+            if is_paper_system(ctx.config)
+            else f"(fuzzy controller {system_name(ctx.config)})."
+        ),
     )
     status = "pass" if agree == len(decided) else "mixed"
     return (
@@ -178,47 +208,77 @@ def dead_zone_rules(ctx: ReportContext) -> list[dict[str, Any]]:
     return out
 
 
-def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """What the paper claims, what holds, what does not, what a designer should change."""
+def _claims(ctx: ReportContext) -> list[tuple[str, str, str]]:
+    """The claims checked, each ``(claim, verdict, evidence)``; a claim whose evidence was
+    not computed is ``undecided`` and says why (:meth:`ReportContext.missing`)."""
     r = ctx.results
-    p = ctx.config.params
-    derivation = r["derivation"]["equations"]
-    failing = [k for k, v in derivation.items() if v["verdict"] == "fails"]
-    convention = [k for k, v in derivation.items() if v["verdict"] == "convention"]
-    theorem = r["proof"]["theorem1"]["conclusion"]["verdict"]
-    surface = r["surface"]
-    predictions = [x for x in r["prediction"]["rows"] if x["source"] == "paper"]
-    claims = [
-        (
-            "the modelling and the error dynamics, (1)-(20), hold as printed",
-            "fails" if failing else "holds",
-            f"not as printed: {', '.join(failing)}; convention-dependent: {', '.join(convention)}",
-        ),
-        (
-            "Theorem 1: asymptotic stability with d -> 0, phi -> 0",
-            theorem,
-            "the rest point is (d_s, 0); see the proof section",
-        ),
-        (
-            "the fuzzy law can be written Omega_F = -k phi with k > 0, (19)",
-            "holds" if surface["k_positive_everywhere"] else "fails",
-            f"with Table 1's sign the law is +k phi; k <= 0 on "
-            f"{100 * surface['sector_violation_fraction']:.1f} % of the domain",
-        ),
-        (
-            "the proof's gain bound can be met",
-            "holds" if surface["paper_condition"]["holds_everywhere"] else "fails",
-            f"met on {100 * surface['paper_condition']['fraction']:.1f} % of the domain"
-            if surface["paper_condition"]["applies"]
-            else surface["paper_condition"]["reason"],
-        ),
-    ]
+    claims: list[tuple[str, str, str]] = []
+    if "derivation" in r:
+        derivation = r["derivation"]["equations"]
+        failing = [k for k, v in derivation.items() if v["verdict"] == "fails"]
+        convention = [k for k, v in derivation.items() if v["verdict"] == "convention"]
+        held = len(derivation) - len(failing) - len(convention)
+        claims += [
+            (
+                "the modelling and the error dynamics, (1)-(20), hold as printed",
+                "fails" if failing else "holds",
+                f"not as printed: {', '.join(failing)}; convention-dependent: "
+                f"{', '.join(convention)}",
+            ),
+            (
+                "the other numbered equations",
+                "holds",
+                f"{held} of {len(derivation)} hold as printed (see the derivation section)",
+            ),
+        ]
+    else:
+        claims.append(
+            (
+                "the modelling and the error dynamics, (1)-(20), hold as printed",
+                "undecided",
+                ctx.missing("derivation"),
+            )
+        )
+    theorem = "Theorem 1: asymptotic stability with d -> 0, phi -> 0"
+    if "proof" in r:
+        claims.append(
+            (
+                theorem,
+                r["proof"]["theorem1"]["conclusion"]["verdict"],
+                "the rest point is (d_s, 0); see the proof section",
+            )
+        )
+    else:
+        claims.append((theorem, "undecided", ctx.missing("proof")))
+    law = f"the fuzzy law{of_system(ctx.config)} can be written Omega_F = -k phi with k > 0, (19)"
+    bound = "the proof's gain bound can be met"
+    surface = r.get("surface")
+    if surface is not None:
+        sign = "Table 1's sign" if is_paper_system(ctx.config) else "the sign of its rules"
+        claims += [
+            (
+                law,
+                "holds" if surface["k_positive_everywhere"] else "fails",
+                f"with {sign} the law is +k phi; k <= 0 on "
+                f"{100 * surface['sector_violation_fraction']:.1f} % of the domain",
+            ),
+            (
+                bound,
+                "holds" if surface["paper_condition"]["holds_everywhere"] else "fails",
+                f"met on {100 * surface['paper_condition']['fraction']:.1f} % of the domain"
+                if surface["paper_condition"]["applies"]
+                else surface["paper_condition"]["reason"],
+            ),
+        ]
+    else:
+        claims += [(c, "undecided", ctx.missing("surface")) for c in (law, bound)]
+    corrected = "corrected: ultimate boundedness about (d_s, 0) under bounded target motion"
     regions = r.get("regions")
     if regions is not None:
         band = regions.get("distance_band")
         claims.append(
             (
-                "corrected: ultimate boundedness about (d_s, 0) under bounded target motion",
+                corrected,
                 "holds" if regions.get("ultimate_bound") is not None else "fails",
                 f"tier {regions['tier']}: "
                 + (
@@ -229,58 +289,94 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
                 ),
             )
         )
-    held = len(derivation) - len(failing) - len(convention)
-    claims.insert(
-        1,
-        (
-            "the other numbered equations",
-            "holds",
-            f"{held} of {len(derivation)} hold as printed (see the derivation section)",
-        ),
-    )
-    claims += [
-        (x["statement"], "holds" if x["agrees"] else "fails", x["simulation"])
-        for x in predictions
-        if x["agrees"] is not None
-    ]
+    elif "regions" in ctx.not_computed:
+        claims.append((corrected, "undecided", ctx.missing("regions")))
+    if "prediction" in r:
+        claims += [
+            (x["statement"], "holds" if x["agrees"] else "fails", x["simulation"])
+            for x in r["prediction"]["rows"]
+            if x["source"] == "paper" and x["agrees"] is not None
+        ]
+    else:
+        claims.append(
+            ("the paper's claims checked in simulation", "undecided", ctx.missing("prediction"))
+        )
+    return claims
+
+
+def _changes(ctx: ReportContext) -> tuple[list[str], list[dict[str, Any]], str]:
+    """What a designer should change: ``(changes, dead-zone rules, the dead-zone change
+    as document text)``, from the results that were computed."""
+    r = ctx.results
+    p = ctx.config.params
     changes = []
-    rules = dead_zone_rules(ctx)
+    rules = dead_zone_rules(ctx) if "surface" in r else []
     if rules:
         changes.append(
             "remove the dead zone where k <= 0: there the steering comes from "
             + "; ".join(f"rule {x['rule']} ({x['text']})" for x in rules)
             + ", which command no turn; give those cells a turning set"
         )
-    shown = "; ".join(literal(change) for change in changes)
-    offsets = [
-        r["simulation"]["scenarios"][n]["aggregates"]["fuzzy"]["mean_distance_offset"].get(
-            "median"
-        )
-        for n in MOVING
-    ]
-    if any(o is not None and abs(o) > 0.05 * p.d_s for o in offsets):
+    cover = r.get("surface", {}).get("coverage", {"complete": True})
+    if not cover["complete"]:
         changes.append(
-            f"the distance rule V = nu_R sat((d - d_s)/b) leaves a steady offset (up to "
-            f"{max(o for o in offsets if o is not None):.2f} m here, b nu_T/nu_R = "
-            f"{p.b * p.nu_T / p.nu_R:.2f} m): add the target's radial speed as feed-forward "
-            "or integral action"
+            "cover the region where no rule fires: add rules for "
+            + "; ".join(f"'if {m['text']}'" for m in cover["missing_rules"])
+            if cover["missing_rules"]
+            else "cover the region where no rule fires: the inputs' terms leave a gap there"
         )
-    if theorem == "fails":
+    shown = "; ".join(literal(change) for change in changes)
+    if "simulation" in r:
+        offsets = [
+            r["simulation"]["scenarios"][n]["aggregates"]["fuzzy"]["mean_distance_offset"].get(
+                "median"
+            )
+            for n in MOVING
+        ]
+        if any(o is not None and abs(o) > 0.05 * p.d_s for o in offsets):
+            changes.append(
+                f"the distance rule V = nu_R sat((d - d_s)/b) leaves a steady offset (up to "
+                f"{max(o for o in offsets if o is not None):.2f} m here, b nu_T/nu_R = "
+                f"{p.b * p.nu_T / p.nu_R:.2f} m): add the target's radial speed as feed-forward "
+                "or integral action"
+            )
+    if "proof" in r and r["proof"]["theorem1"]["conclusion"]["verdict"] == "fails":
         changes.append(
             "restate Theorem 1 for the safe distance: ultimate boundedness of "
             "W = phi^2/2 + lambda (d - d_s)^2/2 under the conditions of the proof section"
         )
+    return changes, rules, shown
+
+
+def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """What the paper claims, what holds, what does not, what a designer should change.
+
+    Every claim whose evidence was not computed is listed as ``undecided`` with the
+    reason, and the verdict counts the sections not computed.
+    """
+    claims = _claims(ctx)
+    changes, rules, shown = _changes(ctx)
     holds = [c for c in claims if c[1] == "holds"]
     verdict = (
-        f"Of {len(claims)} claims checked, {len(holds)} hold and {len(claims) - len(holds)} do "
-        f"not. A designer should: {shown or 'nothing'}."
+        f"Of {len(claims)} claims checked"
+        + ("" if is_paper_system(ctx.config) else f" for {system_name(ctx.config)}")
+        + f", {len(holds)} hold and "
+        f"{len(claims) - len(holds)} do not. A designer should: {shown or 'nothing'}."
+    )
+    if ctx.not_computed:
+        verdict += (
+            f" {len(ctx.not_computed)} section(s) not computed: "
+            + "; ".join(f"{f.title} ({f.status})" for f in ctx.not_computed.values())
+            + "."
+        )
+    caption = "Claims checked: the paper's, and fuzzytrack's corrected statement" + (
+        "." if is_paper_system(ctx.config) else f", for {system_name(ctx.config)}."
+    )
+    shown_claims = tuple(
+        (c, v, literal(evidence) if v == "undecided" else evidence) for c, v, evidence in claims
     )
     blocks = [
-        Table(
-            ("claim", "verdict", "evidence"),
-            tuple(claims),
-            "Claims checked: the paper's, and fuzzytrack's corrected statement.",
-        ),
+        Table(("claim", "verdict", "evidence"), shown_claims, caption),
         Paragraph(f"Changes the evidence points to: {shown or 'none'}."),
     ]
     status = "pass" if len(holds) == len(claims) else "fail"
