@@ -120,6 +120,12 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         + f" Lemma 1's conditions {'hold' if lemma['holds'] else 'do not all hold'} on the "
         f"grid (smallest centroid denominator {lemma['centroid_denominator']['min_area']:.3g})."
     )
+    pole = doc["k_zero_limit"]["omega0_nonzero_at_d"]
+    if pole:
+        verdict += (
+            f" Omega_F(d, 0) != 0 at {len(pole)} distance node(s) in [{min(pole):.3g}, "
+            f"{max(pole):.3g}] m: the law is not of the form k phi there (k(d, 0) = -inf)."
+        )
     cover = doc["coverage"]
     if not cover["complete"]:
         verdict += " " + _uncovered_text(cover, ctx.config)

@@ -25,6 +25,12 @@ def _fuzzy(ctx: ReportContext, scenario: str) -> dict[str, Any]:
     return ctx.results["simulation"]["scenarios"][scenario]["aggregates"]["fuzzy"]
 
 
+def _shown(text: str) -> str:
+    """``text`` as document text: a "not computed: ..." reason (which quotes errors and
+    the user's names) escaped (:func:`literal`), the sections' own text as it is."""
+    return literal(text) if text.startswith("not computed:") else text
+
+
 def _row(claim: str, source: str, prediction: str, evidence: str, agrees: bool | None) -> dict:
     return {
         "statement": claim,
@@ -161,7 +167,7 @@ def build_prediction(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             (
                 r["statement"],
                 r["source"],
-                literal(r["prediction"]) if r["agrees"] is None else r["prediction"],
+                _shown(r["prediction"]),
                 r["simulation"],
                 {True: "yes", False: "NO", None: "-"}[r["agrees"]],
             )
@@ -372,9 +378,7 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     caption = "Claims checked: the paper's, and fuzzytrack's corrected statement" + (
         "." if is_paper_system(ctx.config) else f", for {system_name(ctx.config)}."
     )
-    shown_claims = tuple(
-        (c, v, literal(evidence) if v == "undecided" else evidence) for c, v, evidence in claims
-    )
+    shown_claims = tuple((c, v, _shown(evidence)) for c, v, evidence in claims)
     blocks = [
         Table(("claim", "verdict", "evidence"), shown_claims, caption),
         Paragraph(f"Changes the evidence points to: {shown or 'none'}."),

@@ -11,8 +11,16 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from fuzzytrack.analysis.findings import ControllerFinding
+from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError
 from fuzzytrack.controller.config import default_config
-from fuzzytrack.reports.stability.assembly.builder import ReportError, Step, write_report
+from fuzzytrack.controller.errors import ConfigError, OutputError
+from fuzzytrack.reports.stability.assembly.builder import (
+    ReportError,
+    Step,
+    failure_status,
+    write_report,
+)
 from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
 
 
@@ -105,3 +113,102 @@ def test_markdown_escapes_table_pipes_and_links_figures(tmp_path, config):
     assert "x\\|y" in md
     assert "](figures/line.png)" in md
     assert "**Verdict [PASS].**" in md
+
+
+# --- sections the system does not allow -------------------------------------------------------
+
+
+def _finding_step(ctx):
+    raise ControllerFinding("no rule fires at d in [3, 4] m", "d in [3, 4] m")
+
+
+def _unsupported_step(ctx):
+    raise UnsupportedSystemError("term 'g' of 'phi' is gaussmf (only trimf, trapmf)")
+
+
+def _needs_step(ctx):
+    raise AssertionError("a step whose need failed must not be built")
+
+
+def _uses_step(ctx):
+    missing = ctx.missing("finding")
+    return Section("uses", "Uses", f"partly: {missing}", "info"), {"missing": missing}
+
+
+def _failing_prepare(ctx):
+    raise UnsupportedSystemError("cannot start")
+
+
+PARTIAL_STEPS = [
+    STEPS[0],
+    Step("finding", "Finding", _finding_step),
+    Step("needs", "Needs", _needs_step, needs=("finding",)),
+    Step("uses", "Uses", _uses_step, uses=("finding",)),
+    Step("undecided", "Undecided", _unsupported_step),
+    Step("unstarted", "Unstarted", _needs_step, prepare=_failing_prepare),
+]
+
+
+def test_a_section_the_system_does_not_allow_is_written_with_badge_and_reason(tmp_path, config):
+    report = write_report(config, tmp_path / "r", PARTIAL_STEPS)
+    doc = json.loads((report.out / "report.json").read_text())
+    listed = {f["key"]: f for f in doc["not_computed"]}
+    assert list(listed) == ["finding", "needs", "undecided", "unstarted"]
+    assert report.not_computed == doc["not_computed"] and report.n_sections == 6
+    assert listed["finding"]["status"] == "fail"
+    assert listed["finding"]["where"] == "d in [3, 4] m"
+    assert listed["finding"]["error"] == "ControllerFinding"
+    assert listed["undecided"]["status"] == "undecided"
+    assert "gaussmf" in listed["undecided"]["reason"]
+    assert listed["unstarted"]["reason"] == "cannot start"
+    needs = listed["needs"]
+    assert needs["needs"] == "finding" and needs["status"] == "undecided"
+    assert needs["reason"] == "needs 'Finding', which failed: no rule fires at d in [3, 4] m"
+    assert doc["sections"]["uses"]["missing"] == (
+        "not computed: needs 'Finding', which failed: no rule fires at d in [3, 4] m"
+    )
+    assert doc["sections"]["demo"]["values"]  # the sections before are computed
+    assert doc["sections"]["finding"] == listed["finding"]
+    md = (report.out / "report.md").read_text()
+    assert "**Verdict [FAIL].** Not computed: this system does not allow the analysis" in md
+    assert "**Verdict [UNDECIDED].** Not computed: needs 'Finding', which failed" in md
+    html = (report.out / "report.html").read_text()
+    assert "class='verdict undecided'" in html and "<span class='badge'>UNDECIDED</span>" in html
+
+
+def test_a_programming_error_still_stops_the_report(tmp_path, config):
+    with pytest.raises(ReportError, match=r"step 3/3 'Broken' failed: RuntimeError: boom"):
+        write_report(
+            config,
+            tmp_path / "r",
+            [STEPS[0], PARTIAL_STEPS[1], Step("broken", "Broken", _failing_step)],
+        )
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("exc", "status"),
+    [
+        (ControllerFinding("x", "y"), "fail"),
+        (UnsupportedSystemError("x"), "undecided"),
+        (ConfigError("x"), "undecided"),
+        (OutputError("x"), None),
+        (RuntimeError("x"), None),
+        (KeyboardInterrupt(), None),
+    ],
+)
+def test_failure_status(exc, status):
+    assert failure_status(exc) == status
+
+
+def test_findings_cross_from_a_worker_process():
+    import pickle
+
+    from fuzzytrack.analysis.simulation.simulate import SimulationError
+
+    finding = pickle.loads(pickle.dumps(ControllerFinding("no rule fires", "d in [3, 4] m")))
+    assert (str(finding), finding.where) == ("no rule fires", "d in [3, 4] m")
+    error = SimulationError(1.5, 30, 2, np.array([1.0, 2.0, 0.5]), 3.7, -3.1, 1)
+    again = pickle.loads(pickle.dumps(error))
+    assert str(again) == str(error) and again.where == error.where
+    assert failure_status(again) == "fail"
