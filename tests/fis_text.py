@@ -97,3 +97,67 @@ DIMMER = fis_text(
     ],
     ["1, 3 (1) : 1", "2, 2 (1) : 1", "3, 1 (1) : 1"],
 )
+
+
+#: The paper's variables (``controller/default.toml``): distance [m], angle [deg] in,
+#: steering [deg] out.
+PAPER_INPUTS: tuple[Variable, ...] = (
+    (
+        "d",
+        "0 20",
+        (
+            "'near':'trapmf',[0 0 0.5 2]",
+            "'middle':'trimf',[0.5 2 3.5]",
+            "'far':'trapmf',[2 3.5 20 20]",
+        ),
+    ),
+    (
+        "phi",
+        "-180 180",
+        (
+            "'rb':'trapmf',[-180 -180 -135 -90]",
+            "'r':'trimf',[-135 -90 -45]",
+            "'rf':'trimf',[-90 -45 0]",
+            "'f':'trimf',[-45 0 45]",
+            "'lf':'trimf',[0 45 90]",
+            "'l':'trimf',[45 90 135]",
+            "'lb':'trapmf',[90 135 180 180]",
+        ),
+    ),
+)
+PAPER_OUTPUTS: tuple[Variable, ...] = (
+    (
+        "dtheta",
+        "-45 45",
+        (
+            "'vr':'trapmf',[-45 -45 -30 -15]",
+            "'r':'trimf',[-30 -15 0]",
+            "'z':'trimf',[-15 0 15]",
+            "'l':'trimf',[0 15 30]",
+            "'vl':'trapmf',[15 30 45 45]",
+        ),
+    ),
+)
+#: Table 1 and its mirror image, as rule lines over :data:`PAPER_INPUTS`.
+PAPER_RULES: tuple[str, ...] = tuple(
+    f"{d} {phi}, {out} (1) : 1"
+    for d, phi, out in (
+        (1, 1, 1), (1, 2, 1), (1, 3, 2), (1, 4, 3), (2, 1, 1), (2, 2, 2), (2, 3, 2),
+        (2, 4, 3), (3, 1, 1), (3, 2, 2), (3, 3, 3), (3, 4, 3), (1, 7, 5), (1, 6, 5),
+        (1, 5, 4), (2, 7, 5), (2, 6, 4), (2, 5, 4), (3, 7, 5), (3, 6, 4), (3, 5, 3),
+    )
+)  # fmt: skip
+
+#: The paper's system without its rule "far and rb -> vr": no rule fires where d > 3.5 m
+#: (only "far" is non-zero) and phi <= -135 deg (only "rb" is).
+GAPPY = fis_text(
+    "gappy", PAPER_INPUTS, PAPER_OUTPUTS, [r for r in PAPER_RULES if r != "3 1, 1 (1) : 1"]
+)
+
+#: The paper's system with "near and f -> l" (not "z"): Omega_F(d, 0) != 0 for d < 2 m.
+LEANING = fis_text(
+    "leaning",
+    PAPER_INPUTS,
+    PAPER_OUTPUTS,
+    ["1 4, 4 (1) : 1" if r == "1 4, 3 (1) : 1" else r for r in PAPER_RULES],
+)

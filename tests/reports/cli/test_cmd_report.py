@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
+from fis_text import GAPPY, LEANING
 from fuzzytrack.analysis.limits import MAX_ROBOT_STEPS
 from fuzzytrack.reports.cli.main import main
+from fuzzytrack.reports.cli.report import PARTIAL
 from fuzzytrack.reports.stability.report import report_steps
 
 CHROMIUM_FLAGS = (
@@ -118,3 +123,124 @@ def test_html_renders_in_chromium(report_dir, tmp_path):
     assert check["images"] > 0
     assert check["loaded"] == check["images"], check
     assert set(check["verdicts"]) == {s.key for s in report_steps()}
+
+
+# --- a system that does not allow every analysis ---------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def gappy_report(tmp_path_factory) -> tuple[Path, str]:
+    """The quick report of :data:`fis_text.GAPPY` (no rule fires where d > 3.5 m and
+    phi <= -135 deg), and the command's stderr."""
+    folder = tmp_path_factory.mktemp("gappy")
+    fis = folder / "gappy.fis"
+    fis.write_text(GAPPY)
+    out = folder / "report"
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "fuzzytrack",
+            "report",
+            "--quick",
+            *("--fis", str(fis)),
+            "--out",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert result.returncode == PARTIAL, result.stderr[-3000:]
+    return out, result.stderr
+
+
+def test_an_uncovered_region_gives_a_complete_report_and_exit_3(gappy_report):
+    out, err = gappy_report
+    doc = json.loads((out / "report.json").read_text())
+    keys = [s.key for s in report_steps()]
+    assert set(doc["sections"]) == set(keys)
+    missing = {f["key"]: f for f in doc["not_computed"]}
+    assert "regions" in missing and "summary" not in missing and "surface" not in missing
+    regions = missing["regions"]
+    assert regions["status"] == "fail" and regions["error"] == "ControllerFinding"
+    found = re.search(
+        r"no rule fires at d in \[([\d.]+), 20\] m, phi in \[-180, (-[\d.]+)\] deg \(\[",
+        regions["reason"],
+    )
+    assert found, regions["reason"]
+    # within a cell of the region grid (0.1 m x 2 deg in quick mode) of the exact region
+    assert abs(float(found.group(1)) - 3.5) <= 0.1 and abs(float(found.group(2)) + 135) <= 2
+    assert "'d is far and phi is rb'" in regions["reason"]
+    assert "Omega_F(d, 0)" not in regions["reason"]
+    assert regions["where"] in regions["reason"]
+    assert all(f["status"] in ("fail", "undecided") and f["reason"] for f in missing.values())
+    assert all(doc["sections"][k] == f for k, f in missing.items())
+    last = err.strip().splitlines()[-1]
+    assert last == (
+        f"fuzzytrack report: wrote {out / 'report.html'}; {len(missing)} of {len(keys)} "
+        f"sections not computed ({', '.join(missing)}): see not_computed in report.json"
+    )
+    md = (out / "report.md").read_text()
+    assert "**Verdict [FAIL].** Not computed: this system does not allow the analysis" in md
+    assert "](figures/coverage.png)" in md and (out / "figures/coverage.png").stat().st_size > 1000
+    assert "the paper's fuzzy controller" not in md.lower()
+    assert "The fuzzy controller 'gappy' against the reference law" in md
+    summary = doc["sections"]["summary"]
+    undecided = [c for c in summary["claims"] if c[1] == "undecided"]
+    assert any("needs 'Regions and bounds', which failed" in c[2] for c in undecided)
+    assert any("'if d is far and phi is rb'" in change for change in summary["changes"])
+
+
+def test_the_unfired_region_in_report_json_is_where_the_engine_fires_nothing(gappy_report):
+    from fuzzytrack.analysis.surface.sampling import evaluate_omega
+    from fuzzytrack.controller.config import load_fis_config
+
+    out, _ = gappy_report
+    cover = json.loads((out / "report.json").read_text())["sections"]["surface"]["coverage"]
+    assert not cover["complete"] and len(cover["boxes"]) == 1
+    (box,) = cover["boxes"]
+    hd, hp = cover["resolution"]
+    assert box["rules"] == ["d is far and phi is rb"]
+    assert [m["terms"] for m in cover["missing_rules"]] == [{"d": "far", "phi": "rb"}]
+    ctl = load_fis_config(out.parent / "gappy.fis").controller
+    d = np.linspace(box["d"][0] - hd, box["d"][1], 60)
+    phi = np.linspace(box["phi"][0], box["phi"][1] + hp, 60)
+    D, P = np.meshgrid(d, phi, indexing="ij")
+    fired = evaluate_omega(ctl, D, P)[1]
+    inside = (D > box["d"][0] + hd) & (P < box["phi"][1] - hp)
+    outside = (D < box["d"][0] - hd / 2) | (P > box["phi"][1] + hp / 2)
+    assert not fired[inside].any() and fired[outside].all()
+    # the exact region is d > 3.5 m, phi <= -135 deg: the box is within a cell of it
+    assert abs(box["d"][0] - 3.5) <= hd and abs(box["phi"][1] - math.radians(-135)) <= hp
+
+
+def test_omega_at_zero_angle_is_named_as_the_cause(tmp_path, capsys):
+    fis = tmp_path / "leaning.fis"
+    fis.write_text(LEANING)
+    out = tmp_path / "r"
+    assert main(["report", "--quick", "--fis", str(fis), "--out", str(out)]) == PARTIAL
+    doc = json.loads((out / "report.json").read_text())
+    regions = {f["key"]: f for f in doc["not_computed"]}["regions"]
+    assert regions["status"] == "fail"
+    assert "Omega_F(d, 0) != 0" in regions["reason"] and "no rule fires" not in regions["reason"]
+    assert regions["where"].startswith("phi = 0, d in [")
+    assert doc["sections"]["surface"]["coverage"]["complete"]
+    assert "report.html" in capsys.readouterr().err.strip().splitlines()[-1]
+
+
+def test_the_default_report_computes_every_section(report_dir):
+    doc = json.loads((report_dir / "report.json").read_text())
+    assert doc["not_computed"] == []
+    assert doc["sections"]["surface"]["coverage"]["complete"]
+    assert "not computed" not in (report_dir / "report.md").read_text()
+
+
+def test_exit_statuses_are_in_the_help(capsys):
+    with pytest.raises(SystemExit):
+        main(["report", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "Exit status: 0 when the report was written with every section computed; 3 when" in (
+        text
+    )
+    assert "2 for bad input or an error, with nothing written" in text
