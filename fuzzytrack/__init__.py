@@ -73,6 +73,7 @@ _API: dict[str, str] = {
     "SimulationError": "fuzzytrack.analysis.simulation.simulate",
     "SweepError": "fuzzytrack.analysis.sweeps.store",
     "UnsupportedSystemError": "fuzzytrack.analysis.regions.enclosure",
+    "ControllerFinding": "fuzzytrack.analysis.findings",
     "ReportError": "fuzzytrack.reports.stability.assembly.builder",
 }
 
@@ -99,6 +100,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
+    from fuzzytrack.analysis.findings import ControllerFinding
     from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError
     from fuzzytrack.analysis.regions.pipeline import RegionAnalysis, find_region
     from fuzzytrack.analysis.regions.settings import RegionSettings

@@ -16,6 +16,7 @@ from typing import Any
 from fuzzytrack.proofs.check import verify_derivation
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import Math, Paragraph, Section, Table, literal
+from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
 
 
 def _first_sentence(note: str, limit: int = 260) -> str:
@@ -89,6 +90,11 @@ def build_derivation(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     return Section("derivation", "The derivation check", verdict, status, blocks), data
 
 
+def _actual(ctx: ReportContext) -> str:
+    """``"the actual controller"``, or the user's system by name (``"'gappy'"``)."""
+    return "the actual controller" if is_paper_system(ctx.config) else system_name(ctx.config)
+
+
 def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """Theorem 1 step by step, its hypotheses against the actual controller, the fix."""
     theorem = verification(ctx)["theorem1"]
@@ -100,7 +106,7 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     if surface:
         positive = "holds" if surface["k_positive_everywhere"] else "FAILS"
         actual.append(
-            f"on the actual controller k > 0 {positive}"
+            f"on {_actual(ctx)} k > 0 {positive}"
             f" (k <= 0 on {100 * surface['sector_violation_fraction']:.1f} % of the domain)"
         )
         gain = surface["paper_condition"]
@@ -110,9 +116,7 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             else f"the proof's gain bound {gain['reason']}"
         )
     else:
-        actual.append(
-            f"the hypotheses on the actual controller: {literal(ctx.missing('surface'))}"
-        )
+        actual.append(f"the hypotheses on {_actual(ctx)}: {literal(ctx.missing('surface'))}")
     verdict = (
         f"Theorem 1's conclusion {theorem['conclusion']['verdict']}: "
         f"{_first_sentence(theorem['conclusion']['note'])} "

@@ -254,8 +254,13 @@ def noise_section(
     fuzzy = results["fuzzy"]
     clean, noisy = fuzzy[f"{levels[0]:g}"], fuzzy[f"{levels[-1]:g}"]
     verdict = (
-        f"On the spiral, noise of {100 * levels[-1]:.0f} % raises {_controller(config)}'s RMS "
-        f"distance error from {clean['rms_distance_error']['mean']:.3f} m to "
+        f"On the spiral, noise of {100 * levels[-1]:.0f} % raises "
+        + (
+            "the fuzzy controller's RMS distance error"
+            if is_paper_system(config)
+            else f"the RMS distance error of the fuzzy controller {system_name(config)}"
+        )
+        + f" from {clean['rms_distance_error']['mean']:.3f} m to "
         f"{noisy['rms_distance_error']['mean']:.3f} m, and the share of runs that violate the "
         f"safe distance from {100 * clean['safe_distance_violated']['fraction']:.0f} % to "
         f"{100 * noisy['safe_distance_violated']['fraction']:.0f} % "
