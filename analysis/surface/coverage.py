@@ -4,11 +4,13 @@ A Mamdani system whose rules leave part of its input space uncovered has no
 output there (the engine returns NaN, Lemma 1 condition 5 fails): that is a
 finding against the controller, not a failure of the analysis.  :func:`coverage`
 finds it on a sampled surface (its ``fired`` mask), as boxes of grid cells, and
-names what would cover it: at an unfired point every term of ``d`` and every term of
-``phi`` with a non-zero membership there is known, and any AND rule naming one of
-each would fire, so each such pair is an antecedent combination the rule base
-lacks (:class:`MissingRule`).  Where one input has no non-zero term at all, no rule
-can cover the point: the input's terms leave a gap (``gaps``).
+names what would cover it: at an unfired point every term of the distance input and
+every term of the bearing input (:class:`~fuzzytrack.controller.roles.Wiring`; other
+inputs are held at their values) with a non-zero membership there is known, and any
+AND rule naming one of each would fire, so each such pair is an antecedent
+combination the rule base lacks (:class:`MissingRule`).  Where one input has no
+non-zero term at all, no rule can cover the point: the input's terms leave a gap
+(``gaps``).
 
 :func:`gain_finding` says why ``k = Omega_F / phi`` is not finite (no rule fires
 somewhere, ``Omega_F(d, 0) != 0``) as a
@@ -20,14 +22,14 @@ written in SI units and, where they differ, in the system's own
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from fuzzytrack.analysis.findings import ControllerFinding
 from fuzzytrack.analysis.surface.gain import PHI_ZERO, ZeroSlope
 from fuzzytrack.analysis.surface.sampling import Surface
 from fuzzytrack.analysis.surface.sector import Box, boxes, fraction, largest_boxes, line_boxes
+from fuzzytrack.controller.roles import Signal, Wiring
 from fuzzytrack.controller.tracking import TrackingController
 from numpy.typing import NDArray
 
@@ -89,8 +91,8 @@ class Coverage:
         Input name -> boxes where none of its terms is non-zero (no rule can cover them).
     resolution : (float, float)
         Largest grid spacing ``(d [m], phi [rad])``: the boxes' edges are within it.
-    angle_unit : {"deg", "rad"}
-        The system's angle unit (for :func:`box_text`).
+    wiring : Wiring
+        The controller's (its inputs' units, for :func:`box_text`).
     """
 
     boxes: list[Box]
@@ -99,7 +101,7 @@ class Coverage:
     missing: list[MissingRule]
     gaps: dict[str, list[Box]]
     resolution: tuple[float, float]
-    angle_unit: str
+    wiring: Wiring = field(repr=False)
 
     @property
     def complete(self) -> bool:
@@ -108,7 +110,7 @@ class Coverage:
 
     def where(self) -> str:
         """The largest boxes in words (SI and the system's units), and how many more."""
-        shown = "; ".join(box_text(b, self.angle_unit) for b in self.boxes[:SHOWN_BOXES])
+        shown = "; ".join(box_text(b, self.wiring) for b in self.boxes[:SHOWN_BOXES])
         more = len(self.boxes) - SHOWN_BOXES
         return shown + (f" and {more} smaller box(es)" if more > 0 else "")
 
@@ -126,54 +128,69 @@ class Coverage:
         }
 
 
-def range_text(name: str, lo: float, hi: float, unit: str) -> str:
-    """``"phi in [-180, -135] deg ([-3.142, -2.356] rad)"``: a range [SI] in words.
+def range_text(name: str, lo: float, hi: float, si_unit: str, signal: Signal) -> str:
+    """``"phi in [-180, -135] deg ([-3.142, -2.356] rad)"``: a range in words.
 
     Parameters
     ----------
     name : str
         The quantity (``"d"``, ``"phi"``).
     lo, hi : float
-        The range in SI units (m, rad).
-    unit : {"m", "deg", "rad"}
-        The system's unit of the quantity; an angle in degrees is written in both.
+        The range in SI units.
+    si_unit : str
+        ``"m"`` or ``"rad"``.
+    signal : Signal
+        The fuzzy-system input that receives it (:class:`~fuzzytrack.controller.roles.Wiring`):
+        the range is written in its unit and sign first, then in SI where they differ.
 
     Returns
     -------
     str
     """
-    if unit == "deg":
-        return (
-            f"{name} in [{math.degrees(lo):.4g}, {math.degrees(hi):.4g}] deg "
-            f"([{lo:.4g}, {hi:.4g}] rad)"
-        )
-    return f"{name} in [{lo:.4g}, {hi:.4g}] {unit}"
+    own = sorted(float(v) for v in signal.from_si([lo, hi]))
+    si = f"[{lo:.4g}, {hi:.4g}] {si_unit}"
+    if signal.unit == si_unit and own == [lo, hi]:
+        return f"{name} in {si}"
+    return f"{name} in [{own[0]:.4g}, {own[1]:.4g}] {signal.unit} ({si})"
 
 
-def box_text(box: Box, angle_unit: str) -> str:
+def box_text(box: Box, wiring: Wiring) -> str:
     """``"d in [3.5, 20] m, phi in [-180, -135] deg ([-3.142, -2.356] rad)"``.
 
     Parameters
     ----------
     box : dict
         ``{"d": [lo, hi], "phi": [lo, hi]}`` [m, rad].
-    angle_unit : {"deg", "rad"}
-        The system's angle unit.
+    wiring : Wiring
+        The controller's (its distance and bearing inputs' units and signs).
 
     Returns
     -------
     str
     """
-    return f"{range_text('d', *box['d'], 'm')}, {range_text('phi', *box['phi'], angle_unit)}"
+    return (
+        f"{range_text('d', *box['d'], 'm', wiring.distance)}, "
+        f"{range_text('phi', *box['phi'], 'rad', wiring.bearing)}"
+    )
+
+
+def _inputs(controller: TrackingController, d: Array, phi: Array):
+    """The distance and bearing variables and their values at ``d`` [m], ``phi`` [rad]."""
+    w = controller.wiring
+    x = w.fis_inputs(np.ravel(d), np.ravel(phi))
+    fis = controller.fis
+    return (
+        (fis.inputs[w.distance.index], x[:, w.distance.index]),
+        (fis.inputs[w.bearing.index], x[:, w.bearing.index]),
+    )
 
 
 def _missing(controller: TrackingController, d: Array, phi: Array) -> list[MissingRule]:
     """The antecedent pairs non-zero at unfired points ``d`` [m], ``phi`` [rad] (n,),
     most points first."""
-    a, b = controller.fis.inputs[:2]
-    x = np.degrees(phi) if controller.angle_unit == "deg" else phi
-    on_d = np.stack([t.membership(d) > 0 for t in a.terms], axis=1)
-    on_p = np.stack([t.membership(x) > 0 for t in b.terms], axis=1)
+    (a, xa), (b, xb) = _inputs(controller, d, phi)
+    on_d = np.stack([t.membership(xa) > 0 for t in a.terms], axis=1)
+    on_p = np.stack([t.membership(xb) > 0 for t in b.terms], axis=1)
     counts = on_d.T.astype(np.int64) @ on_p.astype(np.int64)
     pairs = sorted(np.argwhere(counts > 0).tolist(), key=lambda ij: (-counts[ij[0], ij[1]], ij))
     return [
@@ -189,13 +206,12 @@ def _missing(controller: TrackingController, d: Array, phi: Array) -> list[Missi
 def _gaps(controller: TrackingController, surface: Surface, mask: NDArray[np.bool_]):
     """Input name -> boxes of unfired nodes where none of its terms is non-zero."""
     D, P = surface.mesh()
-    x = {0: D, 1: np.degrees(P) if controller.angle_unit == "deg" else P}
     gaps = {}
-    for index, var in enumerate(controller.fis.inputs[:2]):
-        on = np.zeros(surface.shape, dtype=bool)
+    for var, x in _inputs(controller, D, P):
+        on = np.zeros(D.size, dtype=bool)
         for term in var.terms:
-            on |= term.membership(x[index]) > 0
-        dead = mask & ~on
+            on |= term.membership(x) > 0
+        dead = mask & ~on.reshape(surface.shape)
         if dead.any():
             gaps[var.name] = largest_boxes(boxes(dead, surface.d, surface.phi))
     return gaps
@@ -235,7 +251,7 @@ def coverage(controller: TrackingController, surface: Surface) -> Coverage:
         missing=_missing(controller, D[mask], P[mask]),
         gaps=_gaps(controller, surface, mask),
         resolution=(float(np.max(np.diff(surface.d))), float(np.max(np.diff(surface.phi)))),
-        angle_unit=controller.angle_unit,
+        wiring=controller.wiring,
     )
 
 
@@ -276,7 +292,9 @@ def gain_finding(
     pole = np.isneginf(slope.k0)
     if pole.any():
         lines = line_boxes(pole, surface.d)
-        where = "; ".join(range_text("d", *b["d"], "m") for b in lines[:SHOWN_BOXES])
+        where = "; ".join(
+            range_text("d", *b["d"], "m", controller.wiring.distance) for b in lines[:SHOWN_BOXES]
+        )
         causes.append(
             f"Omega_F(d, 0) != 0 (up to {float(np.max(np.abs(slope.omega0[pole]))):.3g} "
             f"rad/s) at phi = 0, {where}: the law is not of the form k phi there"
@@ -284,9 +302,7 @@ def gain_finding(
         places.append(f"phi = 0, {where}")
         bad[pole, :] &= np.abs(surface.phi) > PHI_ZERO
     if bad.any():
-        where = box_text(
-            largest_boxes(boxes(bad, surface.d, surface.phi))[0], controller.angle_unit
-        )
+        where = box_text(largest_boxes(boxes(bad, surface.d, surface.phi))[0], controller.wiring)
         causes.append(f"k is not finite at {where}")
         places.append(where)
     return ControllerFinding(

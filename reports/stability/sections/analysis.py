@@ -207,8 +207,8 @@ def _system_prefix(config: Config) -> str:
 
 def _uncovered_text(cover: dict[str, Any], config: Config) -> str:
     """The finding that no rule fires somewhere, where, and the rules that would cover it."""
-    unit = config.controller.angle_unit
-    shown = "; ".join(box_text(b, unit) for b in cover["boxes"][:3])
+    wiring = config.controller.wiring
+    shown = "; ".join(box_text(b, wiring) for b in cover["boxes"][:3])
     more = len(cover["boxes"]) - 3
     rules = cover["missing_rules"]
     return literal(
@@ -231,7 +231,7 @@ def _coverage_blocks(cover: dict[str, Any], config: Config) -> list:
     """The coverage figure and tables of a system with an unfired region (none otherwise)."""
     if cover["complete"]:
         return []
-    unit = config.controller.angle_unit
+    wiring = config.controller.wiring
     blocks: list = [
         Figure(
             "coverage.png",
@@ -267,7 +267,7 @@ def _coverage_blocks(cover: dict[str, Any], config: Config) -> list:
             Paragraph(
                 literal(
                     f"No term of {name} is non-zero at "
-                    + "; ".join(box_text(b, unit) for b in gaps[:3])
+                    + "; ".join(box_text(b, wiring) for b in gaps[:3])
                     + ": no rule can fire there until a term covers it."
                 )
             )

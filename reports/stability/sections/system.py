@@ -119,14 +119,17 @@ def variables_text(config: Config) -> str:
     Returns
     -------
     str
-        ``"d = input 'Distance' [m], phi = input 'Angle' [deg], dtheta = output 'Steer'
-        [deg]"`` as document text.
+        ``"d = input 'Distance' [m], phi = input 'Angle' [deg], steering = output 'Steer'
+        [deg]"`` as document text (the wiring's roles and units).
     """
-    fis, unit = config.fis, config.controller.angle_unit
-    (a, b), out = fis.inputs[:2], fis.outputs[0]
+    fis, w = config.fis, config.controller.wiring
+    (a, b), out = (
+        (fis.inputs[w.distance.index], fis.inputs[w.bearing.index]),
+        fis.outputs[w.steer.index],
+    )
     return (
-        f"d = input '{literal(a.name)}' [m], phi = input '{literal(b.name)}' [{unit}], "
-        f"dtheta = output '{literal(out.name)}' [{unit}]"
+        f"d = input '{literal(a.name)}' [{w.distance.unit}], phi = input '{literal(b.name)}' "
+        f"[{w.bearing.unit}], steering = output '{literal(out.name)}' [{w.steer.unit}]"
     )
 
 

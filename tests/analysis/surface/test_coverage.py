@@ -13,6 +13,7 @@ from fuzzytrack.analysis.surface.coverage import box_text, coverage, gain_findin
 from fuzzytrack.analysis.surface.gain import gain_grid, zero_slope
 from fuzzytrack.analysis.surface.sampling import default_grid, evaluate_omega, sample_surface
 from fuzzytrack.controller.config import default_config, load_fis_config
+from fuzzytrack.controller.roles import Signal, paper_wiring
 
 
 def _controller(tmp_path, text, name):
@@ -88,9 +89,15 @@ def test_the_surrogate_names_omega_at_zero_angle(tmp_path):
     assert gain_finding(ctl, surface, slope, gain_grid(surface, slope)) is not None
 
 
-def test_ranges_in_words():
-    assert range_text("d", 3.5, 20.0, "m") == "d in [3.5, 20] m"
-    assert range_text("phi", -math.pi, 0.0, "deg") == "phi in [-180, 0] deg ([-3.142, 0] rad)"
-    assert range_text("phi", -1.0, 0.5, "rad") == "phi in [-1, 0.5] rad"
+def test_ranges_in_words_in_the_systems_units_and_si():
+    deg, rad, cm = paper_wiring("deg"), paper_wiring("rad"), Signal(0, "cm", 0.01)
+    assert range_text("d", 3.5, 20.0, "m", deg.distance) == "d in [3.5, 20] m"
+    assert range_text("d", 0.5, 2.0, "m", cm) == "d in [50, 200] cm ([0.5, 2] m)"
+    assert range_text("phi", -math.pi, 0.0, "rad", deg.bearing) == (
+        "phi in [-180, 0] deg ([-3.142, 0] rad)"
+    )
+    assert range_text("phi", -1.0, 0.5, "rad", rad.bearing) == "phi in [-1, 0.5] rad"
+    flipped = Signal(1, "rad", 1.0, -1)  # a bearing positive to the right
+    assert range_text("phi", -1.0, 0.5, "rad", flipped) == "phi in [-0.5, 1] rad ([-1, 0.5] rad)"
     box = {"d": [1.0, 2.0], "phi": [0.0, math.pi / 2]}
-    assert box_text(box, "deg") == "d in [1, 2] m, phi in [0, 90] deg ([0, 1.571] rad)"
+    assert box_text(box, deg) == "d in [1, 2] m, phi in [0, 90] deg ([0, 1.571] rad)"
