@@ -15,8 +15,7 @@ non-zero term at all, no rule can cover the point: the input's terms leave a gap
 :func:`gain_finding` says why ``k = Omega_F / phi`` is not finite (no rule fires
 somewhere, ``Omega_F(d, 0) != 0``) as a
 :class:`~fuzzytrack.analysis.findings.ControllerFinding` naming the place in the plane.
-Ranges are
-written in SI units and, where they differ, in the system's own
+Ranges are written in the inputs' own units and signs and, where they differ, in SI
 (:func:`range_text`).
 """
 
