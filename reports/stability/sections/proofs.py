@@ -19,6 +19,7 @@ from typing import Any
 from fuzzytrack.proofs.check import verify_derivation
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import Math, Paragraph, Section, Table, literal
+from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
 
 
 def _first_sentence(note: str, limit: int = 260) -> str:
@@ -159,18 +160,23 @@ def build_derivation(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     return Section("derivation", "The derivation check", verdict, status, blocks), data
 
 
+def _actual(ctx: ReportContext) -> str:
+    """``"the actual controller"``, or the user's system by name (``"'gappy'"``)."""
+    return "the actual controller" if is_paper_system(ctx.config) else system_name(ctx.config)
+
+
 def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """Theorem 1 step by step, its hypotheses against the actual controller, the fix."""
     theorem = verification(ctx)["theorem1"]
     corrected = verification(ctx)["corrected"]
-    surface = ctx.results.get("surface", {})
+    surface = ctx.results.get("surface")
     steps, hypotheses = theorem["steps"], theorem["hypotheses"]
     failed_steps = [s["name"] for s in steps if s["verdict"] == "fails"]
     actual = []
     if surface:
         positive = "holds" if surface["k_positive_everywhere"] else "FAILS"
         actual.append(
-            f"on the actual controller k > 0 {positive}"
+            f"on {_actual(ctx)} k > 0 {positive}"
             f" (k <= 0 on {100 * surface['sector_violation_fraction']:.1f} % of the domain)"
         )
         gain = surface["paper_condition"]
@@ -179,6 +185,8 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             if gain["applies"]
             else f"the proof's gain bound {gain['reason']}"
         )
+    else:
+        actual.append(f"the hypotheses on {_actual(ctx)}: {literal(ctx.missing('surface'))}")
     verdict = (
         f"Theorem 1's conclusion {theorem['conclusion']['verdict']}: "
         f"{_first_sentence(theorem['conclusion']['note'])} "
