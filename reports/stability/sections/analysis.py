@@ -37,15 +37,24 @@ from fuzzytrack.reports.stability.sections.system import (
     system_name,
     variables_text,
 )
+from fuzzytrack.reports.text import num, num3, num4
+
+
+def _complex(re: float | str, im: float | str) -> str:
+    """A complex number of a result for text (its parts may be JSON's "inf" or "nan")."""
+    if isinstance(im, str) or im:
+        sign = "" if isinstance(im, str) or im < 0 else "+"
+        return f"{num3(re)}{sign}{num3(im)}j"
+    return num3(re)
 
 
 def _deg(rad: float) -> str:
-    return f"{math.degrees(rad):.3g}"
+    return f"{num3(math.degrees(rad))}"
 
 
 def _boxes_table(boxes: list[dict], caption: str, limit: int = 8) -> Table:
     rows = tuple(
-        (f"[{b['d'][0]:.3g}, {b['d'][1]:.3g}]", f"[{_deg(b['phi'][0])}, {_deg(b['phi'][1])}]")
+        (f"[{num3(b['d'][0])}, {num3(b['d'][1])}]", f"[{_deg(b['phi'][0])}, {_deg(b['phi'][1])}]")
         for b in largest_boxes(boxes, limit)
     )
     more = f" ({len(boxes) - limit} smaller boxes in report.json)" if len(boxes) > limit else ""
@@ -102,8 +111,8 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     positive = doc["k_positive_everywhere"]
     verdict = (
         f"Writing the fuzzy law as Omega_F = k(d, phi) phi (k > 0 steers towards the target "
-        f"under fuzzytrack's sign convention), k ranges over [{float(doc['k_min']):.3g}, "
-        f"{float(doc['k_max']):.3g}] 1/s on a {grid[0]} x {grid[1]} grid (sampled). "
+        f"under fuzzytrack's sign convention), k ranges over [{num3(float(doc['k_min']))}, "
+        f"{num3(float(doc['k_max']))}] 1/s on a {grid[0]} x {grid[1]} grid (sampled). "
         + (
             "k > 0 at every node."
             if positive
@@ -112,19 +121,19 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             f"({len(doc['sector_violations'])} box(es))."
         )
         + (
-            f" The spline model of k reproduces Omega_F to epsilon = {fit['epsilon']:.3g} rad/s "
+            f" The spline model of k reproduces Omega_F to epsilon = {num3(fit['epsilon'])} rad/s "
             "(Remark 3's approximation error, held-out nodes)."
             if fit["epsilon"] is not None
             else ""
         )
         + f" Lemma 1's conditions {'hold' if lemma['holds'] else 'do not all hold'} on the "
-        f"grid (smallest centroid denominator {lemma['centroid_denominator']['min_area']:.3g})."
+        f"grid (smallest centroid denominator {num3(lemma['centroid_denominator']['min_area'])})."
     )
     pole = doc["k_zero_limit"]["omega0_nonzero_at_d"]
     if pole:
         verdict += (
-            f" Omega_F(d, 0) != 0 at {len(pole)} distance node(s) in [{min(pole):.3g}, "
-            f"{max(pole):.3g}] m: the law is not of the form k phi there (k(d, 0) = -inf)."
+            f" Omega_F(d, 0) != 0 at {len(pole)} distance node(s) in [{num3(min(pole))}, "
+            f"{num3(max(pole))}] m: the law is not of the form k phi there (k(d, 0) = -inf)."
         )
     cover = doc["coverage"]
     if not cover["complete"]:
@@ -141,18 +150,18 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             (
                 (
                     "k_min [1/s]",
-                    f"{float(doc['k_min']):.4g} at d = {doc['k_min_at'][0]:.3g} m, "
+                    f"{num4(float(doc['k_min']))} at d = {num3(doc['k_min_at'][0])} m, "
                     f"phi = {_deg(doc['k_min_at'][1])} deg",
                 ),
                 (
                     "k_max [1/s]",
-                    f"{float(doc['k_max']):.4g} at d = {doc['k_max_at'][0]:.3g} m, "
+                    f"{num4(float(doc['k_max']))} at d = {num3(doc['k_max_at'][0])} m, "
                     f"phi = {_deg(doc['k_max_at'][1])} deg",
                 ),
                 (
                     "k(d, 0) = dOmega_F/dphi at phi = 0 [1/s]",
-                    f"[{float(doc['k_zero_limit']['k0_min']):.4g}, "
-                    f"{float(doc['k_zero_limit']['k0_max']):.4g}] "
+                    f"[{num4(float(doc['k_zero_limit']['k0_min']))}, "
+                    f"{num4(float(doc['k_zero_limit']['k0_max']))}] "
                     "(one-sided slopes of the engine)",
                 ),
                 (
@@ -161,7 +170,7 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
                 ),
                 (
                     "epsilon of Remark 3 [rad/s]",
-                    f"{fit['epsilon']:.4g} (RMS {fit['epsilon_rms']:.3g}), {fit['n_holdout']} "
+                    f"{num4(fit['epsilon'])} (RMS {num3(fit['epsilon_rms'])}), {fit['n_holdout']} "
                     "held-out nodes"
                     if fit["epsilon"] is not None
                     else str(fit["note"]),
@@ -169,14 +178,17 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
                 ("model of k", str(fit["model"])),
                 (
                     "largest |Omega_F| [rad/s]",
-                    f"{doc['output_range']['max_abs_omega']:.4g} = "
+                    f"{num4(doc['output_range']['max_abs_omega'])} = "
                     f"{100 * doc['output_range']['ratio']:.0f} % of K_omega x the output range",
                 ),
                 (
                     "Lipschitz estimates [rad/s per m, per rad]",
-                    f"{cont['lipschitz_d']:.3g}, {cont['lipschitz_phi']:.3g}",
+                    f"{num3(cont['lipschitz_d'])}, {num3(cont['lipschitz_phi'])}",
                 ),
-                ("jump at phi = +-180 deg [rad/s]", f"{cont['wrap_jump']:.3g} (the wrap of phi)"),
+                (
+                    "jump at phi = +-180 deg [rad/s]",
+                    f"{num3(cont['wrap_jump'])} (the wrap of phi)",
+                ),
             ),
             "Sampled evidence on the analysis grid.",
         ),
@@ -242,14 +254,14 @@ def _coverage_blocks(cover: dict[str, Any], config: Config) -> list:
             ("d [m]", "phi [deg]", "phi [rad]", "missing rules"),
             tuple(
                 (
-                    f"[{b['d'][0]:.4g}, {b['d'][1]:.4g}]",
+                    f"[{num4(b['d'][0])}, {num4(b['d'][1])}]",
                     f"[{_deg(b['phi'][0])}, {_deg(b['phi'][1])}]",
-                    f"[{b['phi'][0]:.4g}, {b['phi'][1]:.4g}]",
+                    f"[{num4(b['phi'][0])}, {num4(b['phi'][1])}]",
                     literal("; ".join(b["rules"])) or "none (an input has no non-zero term)",
                 )
                 for b in cover["boxes"][:8]
             ),
-            f"Boxes where no rule fires (cells of a grid of {cover['resolution'][0]:.3g} m x "
+            f"Boxes where no rule fires (cells of a grid of {num3(cover['resolution'][0])} m x "
             f"{_deg(cover['resolution'][1])} deg; {len(cover['boxes'])} in all, every one in "
             "report.json).",
         ),
@@ -284,7 +296,7 @@ def build_gains(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         verdict = (
             f"The gain the paper's proof requires (k > k_min(d)) {paper['reason']}. Neither "
             f"does the corrected condition on W = phi^2/2 + lambda (d - d_s)^2/2 (lambda = "
-            f"{p['lambda']:g}) apply."
+            f"{num(p['lambda'])}) apply."
         )
         blocks = [
             Figure("required_gain.png", "The controller's gains (no gain is required)."),
@@ -294,10 +306,11 @@ def build_gains(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         data = {"paper_condition": paper, "corrected_condition": corrected, "params": p}
         return Section("gains", "Gain bounds of the proof", verdict, "fail", blocks), data
     verdict = (
-        f"With nu_R = {p['nu_R']:g} m/s, nu_T = {p['nu_T']:g} m/s and lambda = {p['lambda']:g}, "
+        f"With nu_R = {num(p['nu_R'])} m/s, nu_T = {num(p['nu_T'])} m/s and "
+        f"lambda = {num(p['lambda'])}, "
         f"the gain the paper's proof requires (k > k_min(d), the inequality before the end of "
         f"Theorem 1's proof) holds on {100 * paper['fraction']:.1f} % of the domain "
-        f"(k_min(d_s) = {paper['k_min_required_at_d_s']:.3g} 1/s). The corrected condition "
+        f"(k_min(d_s) = {num3(paper['k_min_required_at_d_s'])} 1/s). The corrected condition "
         f"(worst-case derivative of W = phi^2/2 + lambda (d - d_s)^2/2 negative) holds on "
         f"{100 * corrected['fraction']:.1f} %. Both are sampled: evidence, not proof."
     )
@@ -321,26 +334,24 @@ def build_local(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     if "poles" not in local:
         verdict = f"No rest point to linearise about: {'; '.join(local.get('notes', []))}."
         return Section("local", "Local and sampled-time analysis", verdict, "fail", []), local
-    poles = ", ".join(f"{re:.3g}{im:+.3g}j" if im else f"{re:.3g}" for re, im in local["poles"])
-    eig = ", ".join(
-        f"{re:.3g}{im:+.3g}j" if im else f"{re:.3g}" for re, im in local["discrete_eigenvalues"]
-    )
+    poles = ", ".join(_complex(re, im) for re, im in local["poles"])
+    eig = ", ".join(_complex(re, im) for re, im in local["discrete_eigenvalues"])
     t_max = local.get("largest_stable_T")
     verdict = (
         f"For a stationary target the closed loop has a rest point at d = "
-        f"{local['equilibrium']['d']:.3g} m, phi = {local['equilibrium']['phi']:.3g}; "
+        f"{num3(local['equilibrium']['d'])} m, phi = {num3(local['equilibrium']['phi'])}; "
         f"linearised (python-control) its poles are {poles}: {local['verdict']}. The paper's "
-        f"Euler-discretised loop (20) at T = {local['T']:g} s has eigenvalues {eig}"
-        + (f" and stays stable for T < {t_max:.3g} s." if t_max is not None else ".")
+        f"Euler-discretised loop (20) at T = {num(local['T'])} s has eigenvalues {eig}"
+        + (f" and stays stable for T < {num3(t_max)} s." if t_max is not None else ".")
     )
     rows = (
         ("A (continuous, states d, phi)", str(local["A"])),
         ("B (inputs: target radial and lateral speed)", str(local["B"])),
         ("poles", poles),
-        ("damping", ", ".join(f"{z:.3g}" for z in local["damping"])),
+        ("damping", ", ".join(f"{num3(z)}" for z in local["damping"])),
         ("differentiable at the rest point", str(local["differentiable"])),
         ("discrete eigenvalues at T", eig),
-        ("largest stable T [s]", f"{t_max:.4g}" if t_max is not None else "none"),
+        ("largest stable T [s]", f"{num4(t_max)}" if t_max is not None else "none"),
         ("notes", "; ".join(local["notes"])),
     )
     blocks = [Table(("quantity", "value"), rows, "Linearisation at the rest point.")]

@@ -20,6 +20,7 @@ from fuzzytrack.proofs.check import verify_derivation
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import Math, Paragraph, Section, Table, literal
 from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
+from fuzzytrack.reports.text import num4
 
 
 def _first_sentence(note: str, limit: int = 260) -> str:
@@ -223,7 +224,7 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     if not ctx.config.is_default:
         loop = _closed_loop(ctx)
         rest = loop["rest_point"]
-        where = ", ".join(f"{stop['d']:.4g} m" for stop in rest["stops"])
+        where = ", ".join(f"{num4(stop['d'])} m" for stop in rest["stops"])
         verdict += literal(
             f" The analysed controller's closed loop: (d_s, 0) "
             f"{'is' if rest['holds'] else 'is NOT'} a rest point; on the line of sight it "

@@ -18,7 +18,7 @@ from fuzzytrack.reports.plots.region import write_region_files
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings
-from fuzzytrack.reports.text import progress_printer
+from fuzzytrack.reports.text import num3, num4, progress_printer
 
 __all__ = ["TIMING_KEYS", "build", "prepare", "region_analysis", "region_predictions"]
 
@@ -95,8 +95,8 @@ def _band_text(band: dict | None) -> str:
     if not band:
         return "none"
     return (
-        f"d in [{band['d'][0]:.3g}, {band['d'][1]:.3g}] m (|d - d_s| <= "
-        f"{band['distance_error']:.3g} m), |phi| <= {math.degrees(band['phi'][1]):.3g} deg"
+        f"d in [{num3(band['d'][0])}, {num3(band['d'][1])}] m (|d - d_s| <= "
+        f"{num3(band['distance_error'])} m), |phi| <= {num3(math.degrees(band['phi'][1]))} deg"
     )
 
 
@@ -158,8 +158,8 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     proof = "a proof" if doc["is_proof"] else "not a proof"
     verdict = f"Tier **{doc['tier']}** ({proof}): {doc['statement']} " + (
         f"The paper's V_L = phi^2/2 + lambda d does not decrease everywhere: "
-        f"{paper['count']} counterexample(s), the worst dV_L/dt = {worst['vdot']:.3g} at "
-        f"d = {worst['d']:.3g} m, phi = {math.degrees(worst['phi']):.3g} deg (re-evaluated "
+        f"{paper['count']} counterexample(s), the worst dV_L/dt = {num3(worst['vdot'])} at "
+        f"d = {num3(worst['d'])} m, phi = {num3(math.degrees(worst['phi']))} deg (re-evaluated "
         "with the exact engine)."
         if worst
         else ""
@@ -170,7 +170,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             ("quantity", "value"),
             (
                 ("tier", doc["tier_label"]),
-                ("lambda", f"{doc['lambda']:.4g} ({doc['lambda_choice']})"),
+                ("lambda", f"{num4(doc['lambda'])} ({doc['lambda_choice']})"),
                 ("ROA level c*", str(doc["roa_level"])),
                 ("ultimate bound b*", str(doc["ultimate_bound"])),
                 ("guaranteed band", _band_text(doc["distance_band"])),
@@ -200,11 +200,11 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
                 "The analysis ignores wheel saturation; "
                 + (
                     "that is exact here: the wheel speeds are bounded by "
-                    f"{wheel['wheel_speed_bound']:.3g} rad/s < the limit "
-                    f"{wheel['wheel_speed_max']:.3g} rad/s."
+                    f"{num3(wheel['wheel_speed_bound'])} rad/s < the limit "
+                    f"{num3(wheel['wheel_speed_max'])} rad/s."
                     if wheel["never_saturates"]
-                    else f"the wheel speeds can reach {wheel['wheel_speed_bound']:.3g} rad/s, "
-                    f"above the limit {wheel['wheel_speed_max']:.3g} rad/s: where the limit "
+                    else f"the wheel speeds can reach {num3(wheel['wheel_speed_bound'])} rad/s, "
+                    f"above the limit {num3(wheel['wheel_speed_max'])} rad/s: where the limit "
                     "acts the analysis does not apply."
                 )
             )

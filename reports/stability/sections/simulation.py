@@ -27,7 +27,7 @@ from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect
 from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings
 from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
-from fuzzytrack.reports.text import compare_cells
+from fuzzytrack.reports.text import compare_cells, num, num3
 
 
 def _table_rows(rows: list[dict], scenario: str) -> list[tuple[str, ...]]:
@@ -62,7 +62,7 @@ def _engine_note(engine: dict[str, Any], config: Config) -> Paragraph:
     return Paragraph(
         f"Quick report: {_controller(config)} is evaluated by bilinear interpolation of its "
         f"sampled surface ({engine['engine']}), whose error against the exact engine is at "
-        f"most {err['max_abs']:.3g} rad/s ({100 * err['max_rel']:.2g} % of the largest "
+        f"most {num3(err['max_abs'])} rad/s ({100 * err['max_rel']:.2g} % of the largest "
         f"|Omega_F|, RMS {err['rms']:.2g} rad/s) on 20,000 random inputs; the full report "
         "uses the exact engine."
     )
@@ -215,7 +215,7 @@ def noise_section(
     for level in levels:
         last = _simulate(config, "spiral", quick, seed, controllers, level)
         for c, agg in last.aggregates.items():
-            results[c][f"{level:g}"] = agg
+            results[c][f"{num(level)}"] = agg
     scenario = last.scenario
     figure = "noise_spiral_inputs.png"
     plots.plot_noise(
@@ -238,7 +238,7 @@ def noise_section(
     rows = []
     for c, by_level in results.items():
         for level in levels:
-            agg = by_level[f"{level:g}"]
+            agg = by_level[f"{num(level)}"]
             rows.append(
                 (
                     c,
@@ -252,7 +252,7 @@ def noise_section(
                 )
             )
     fuzzy = results["fuzzy"]
-    clean, noisy = fuzzy[f"{levels[0]:g}"], fuzzy[f"{levels[-1]:g}"]
+    clean, noisy = fuzzy[f"{num(levels[0])}"], fuzzy[f"{num(levels[-1])}"]
     verdict = (
         f"On the spiral, noise of {100 * levels[-1]:.0f} % raises "
         + (
@@ -265,7 +265,7 @@ def noise_section(
         f"safe distance from {100 * clean['safe_distance_violated']['fraction']:.0f} % to "
         f"{100 * noisy['safe_distance_violated']['fraction']:.0f} % "
         f"(smallest distance {noisy['min_distance'].get('min_outside') or float('nan'):.2f} m "
-        f"against d_s = {params.d_s:g} m)."
+        f"against d_s = {num(params.d_s)} m)."
     )
     status = "pass" if noisy["safe_distance_violated"]["fraction"] == 0 else "mixed"
     blocks = [

@@ -27,6 +27,7 @@ from fuzzytrack.reports.stability.assembly.document import (
     Table,
     literal,
 )
+from fuzzytrack.reports.text import num
 
 #: Packages whose versions the report records.
 PACKAGES = ("fuzzytrack", "numpy", "scipy", "sympy", "control", "casadi", "matplotlib")
@@ -168,11 +169,11 @@ def consequent_table(fis: Sugeno) -> Table:
     for var in fis.outputs:
         for term in var.terms:
             parts = [
-                f"{a:g} {literal(x.name)}"
+                f"{num(a)} {literal(x.name)}"
                 for a, x in zip(term.coefficients, fis.inputs, strict=False)
                 if a != 0
             ]
-            formula = " + ".join([*parts, f"{term.constant:g}"])
+            formula = " + ".join([*parts, f"{num(term.constant)}"])
             rows.append((literal(var.name), literal(term.name), term.shape, formula))
     return Table(
         ("output", "term", "kind", "value"),
@@ -254,7 +255,7 @@ def wiring_table(roles: dict[str, Any], plant: str, wheelbase: float) -> Table:
             "fuzzy speed output" if roles["speed"] else "V = nu_R sat((d - d_s) / b)",
         ),
     ]
-    rows += [(f"held input {literal(k)}", f"{v:g}", "", "") for k, v in roles["hold"].items()]
+    rows += [(f"held input {literal(k)}", f"{num(v)}", "", "") for k, v in roles["hold"].items()]
     robot = "unicycle (differential drive)" if plant == "unicycle" else "bicycle (car-like)"
     rows.append(("plant", robot, "m" if plant == "bicycle" else "", _wheelbase(wheelbase)))
     return Table(
@@ -265,7 +266,7 @@ def wiring_table(roles: dict[str, Any], plant: str, wheelbase: float) -> Table:
 
 
 def _wheelbase(wheelbase: float) -> str:
-    return "" if math.isnan(wheelbase) else f"wheelbase L = {wheelbase:g} m"
+    return "" if math.isnan(wheelbase) else f"wheelbase L = {num(wheelbase)} m"
 
 
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
@@ -317,7 +318,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         Table(
             ("parameter", "value", "unit", "meaning"),
             tuple(
-                (k, f"{v:g}", PARAM_DOC.get(k, ("", ""))[0], PARAM_DOC.get(k, ("", ""))[1])
+                (k, f"{num(v)}", PARAM_DOC.get(k, ("", ""))[0], PARAM_DOC.get(k, ("", ""))[1])
                 for k, v in params.items()
             ),
             "Parameters of the tracking law and the robot.",
@@ -348,7 +349,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             Table(
                 ("#", "if", "then", "weight"),
                 tuple(
-                    (str(k), *map(literal, rule_text(fis, r)), f"{r.weight:g}")
+                    (str(k), *map(literal, rule_text(fis, r)), f"{num(r.weight)}")
                     for k, r in enumerate(fis.rules, 1)
                 ),
                 "Rule base.",
@@ -378,7 +379,8 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         f"'{literal(fis.name)}' with {len(fis.rules)} rules "
         f"({fis.and_method}/{fis.or_method}/{fis.imp_method}/{fis.agg_method}/"
         f"{fis.defuzz_method}), defuzzified {exact}; safe distance d_s = "
-        f"{params['d_s']:g} m, nu_R = {params['nu_R']:g} m/s, nu_T = {params['nu_T']:g} m/s. "
+        f"{num(params['d_s'])} m, nu_R = {num(params['nu_R'])} m/s, "
+        f"nu_T = {num(params['nu_T'])} m/s. "
         f"Configuration hash {config.hash()[:16]}, seed {ctx.seed}."
     )
     if not is_paper_system(config):

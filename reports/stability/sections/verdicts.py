@@ -17,6 +17,7 @@ from fuzzytrack.reports.stability.sections.system import (
     rule_text,
     system_name,
 )
+from fuzzytrack.reports.text import num, num3
 
 MOVING = ("circle", "sudden", "spiral")
 
@@ -53,7 +54,7 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
             "paper",
             "the distance converges to 0",
             f"stationary target: every run ends at |d - d_s| <= {final:.2g} m, i.e. d -> "
-            f"d_s = {p.d_s:g} m, not 0",
+            f"d_s = {num(p.d_s)} m, not 0",
             False,
         )
     )
@@ -75,8 +76,8 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
             _row(
                 "the rest point (d_s, 0) is locally asymptotically stable",
                 "linearisation (sampled derivative of the engine)",
-                f"poles {', '.join(f'{re:.3g}' for re, _ in local['poles'])}: stable, "
-                f"time constant {-1 / slowest:.3g} s",
+                f"poles {', '.join(f'{num3(re)}' for re, _ in local['poles'])}: stable, "
+                f"time constant {num3(-1 / slowest)} s",
                 f"stationary target: {settled}/{stationary['n_runs']} runs settle, final "
                 f"|d - d_s| <= {final:.2g} m",
                 bool(settled == stationary["n_runs"] and final < 0.1 * p.d_s),
@@ -98,10 +99,10 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
         )
         rows.append(
             _row(
-                f"{name}: the steady offset is about b nu_T / nu_R = {half:.3g} m",
+                f"{name}: the steady offset is about b nu_T / nu_R = {num3(half)} m",
                 "velocity rule (a target receding at nu_T needs V = nu_T, i.e. "
                 "d - d_s = b nu_T / nu_R)",
-                f"median steady offset within 25 % of {half:.3g} m",
+                f"median steady offset within 25 % of {num3(half)} m",
                 f"median steady offset {offset:.3f} m",
                 bool(offset is not None and abs(offset - half) <= 0.25 * half),
             )
@@ -132,7 +133,7 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
             _row(
                 "trajectories are ultimately bounded in the sampled annulus of W",
                 "corrected condition, sampled",
-                f"W <= {band['c_out']:.3g} eventually (|d - d_s| <= {band['d_bound']:.3g} m)",
+                f"W <= {num3(band['c_out'])} eventually (|d - d_s| <= {num3(band['d_bound'])} m)",
                 "see the regions section for the trajectories checked against it",
                 None,
             )
@@ -288,8 +289,8 @@ def _claims(ctx: ReportContext) -> list[tuple[str, str, str]]:
                 "holds" if regions.get("ultimate_bound") is not None else "fails",
                 f"tier {regions['tier']}: "
                 + (
-                    f"|d - d_s| <= {band['distance_error']:.3g} m eventually, from W < "
-                    f"{regions['roa_level']:.3g}"
+                    f"|d - d_s| <= {num3(band['distance_error'])} m eventually, from W < "
+                    f"{num3(regions['roa_level'])}"
                     if band
                     else regions["region"]["reason"] or "no region found"
                 ),
