@@ -145,6 +145,24 @@ class Config:
         """What was inferred about the wiring rather than declared, one sentence each."""
         return self.controller.wiring.notes
 
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """What in the configuration is probably not what was meant, one sentence each.
+
+        The safe distance outside the fuzzy distance universe: the fuzzy system sees
+        every larger distance as the universe's top, so the analyses around ``d_s``
+        describe the clipped controller.
+        """
+        lo, hi = self.controller.distance_range
+        d_s = self.params.d_s
+        if lo <= d_s <= hi:
+            return ()
+        return (
+            f"the safe distance d_s = {d_s:g} m lies outside the distance input's range "
+            f"[{lo:g}, {hi:g}] m (the fuzzy system sees every distance beyond it as the end "
+            "of its range); give tracking.d_s in a configuration file if that is not meant",
+        )
+
     def hash(self) -> str:
         """SHA-256 of :meth:`describe` without the source: equal systems, equal hashes."""
         data = {k: v for k, v in self.describe().items() if k != "source"}

@@ -559,6 +559,12 @@ def simulation_check(
         return {"checked": False, "reason": "no region to check", "violations": []}
     cand, lv = result.candidate, result.levels
     inside = _level_starts(cand, result.domain, 0.95 * lv.roa_level, n_starts)
+    if not len(inside):
+        return {
+            "checked": False,
+            "reason": "no start found inside the region (it is smaller than the start search)",
+            "violations": [],
+        }
     outside_level = 1.1 * lv.roa_level
     outside = (
         _level_starts(cand, result.domain, outside_level, max(2, n_starts // 3))

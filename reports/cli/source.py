@@ -139,7 +139,8 @@ def config_from_args(args: argparse.Namespace) -> Any:
     -------
     Config
         From :func:`fuzzytrack.controller.config.resolve_config`; what was inferred
-        about the wiring is printed on stderr, one ``inferred:`` line each.
+        about the wiring is printed on stderr, one ``inferred:`` line each, and
+        :attr:`~fuzzytrack.controller.config.Config.warnings` as ``warning:`` lines.
     """
     from fuzzytrack.controller.config import resolve_config
 
@@ -152,4 +153,6 @@ def config_from_args(args: argparse.Namespace) -> Any:
     resolved = resolve_config(config, fis, roles, robot)
     for note in resolved.inferred:
         print(f"inferred: {note}", file=sys.stderr)
+    for warning in resolved.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     return resolved

@@ -202,3 +202,16 @@ def test_toml_roles_and_bicycle(tmp_path: Path) -> None:
         ConfigError, match=r"\[roles\] applies to a fuzzy system read from a \.fis"
     ):
         load_config(tmp_path / "paper.toml")
+
+
+def test_a_safe_distance_outside_the_distance_range_is_a_warning() -> None:
+    d, phi = PAPER.fis.inputs
+    short = replace(PAPER.fis, inputs=(scaled(d, 0.25), phi))  # d in [0, 5] m
+    ctl = TrackingController(short, PAPER.params, infer_wiring(short, {}))
+    config = replace(PAPER, controller=ctl, source="short.fis")
+    assert ctl.distance_range == (0.0, 5.0)
+    assert PAPER.warnings == ()
+    assert config.warnings == ()
+    far = replace(config, controller=replace(ctl, params=replace(PAPER.params, d_s=6.0)))
+    (warning,) = far.warnings
+    assert "d_s = 6 m lies outside the distance input's range [0, 5] m" in warning

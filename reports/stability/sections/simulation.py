@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from fuzzytrack.analysis.simulation.baselines import make_controllers
+from fuzzytrack.analysis.simulation.baselines import fitted_gain, make_controllers
 from fuzzytrack.analysis.simulation.lookup import interpolation_error
 from fuzzytrack.analysis.simulation.metrics import records
 from fuzzytrack.analysis.simulation.names import CONTROLLERS, SCENARIOS
@@ -37,15 +37,28 @@ def _table_rows(rows: list[dict], scenario: str) -> list[tuple[str, ...]]:
 def controllers_for(config: Config, quick: bool) -> tuple[dict[str, Any], dict[str, Any]]:
     """The three controllers, and how the fuzzy one is evaluated.
 
+    The baselines take the fuzzy surface's least-squares gain
+    (:func:`~fuzzytrack.analysis.simulation.baselines.fitted_gain`); when it is not
+    positive, only the fuzzy controller is run, and ``engine["baselines"]`` says why.
+
     The full report uses the exact engine; ``quick`` uses the sampled-surface fast
     path (:class:`fuzzytrack.analysis.simulation.lookup.SampledSurface`) and states its measured
     error.
     """
-    controllers = make_controllers(config.controller, lookup=quick)
-    if not quick:
-        return controllers, {"engine": "exact"}
-    error = interpolation_error(controllers["fuzzy"])
-    return controllers, {"engine": "lookup (bilinear, 0.1 m x 1 deg)", "error": error}
+    gain = fitted_gain(config.controller)
+    names = CONTROLLERS if gain > 0 else ("fuzzy",)
+    controllers = make_controllers(config.controller, names, k=gain, lookup=quick)
+    engine: dict[str, Any] = {"engine": "exact"}
+    if quick:
+        error = interpolation_error(controllers["fuzzy"])
+        engine = {"engine": "lookup (bilinear, 0.1 m x 1 deg)", "error": error}
+    if not gain > 0:
+        engine["baselines"] = (
+            f"the baselines are not run: the least-squares gain of Omega_F ~ k phi is "
+            f"k = {num3(gain)} 1/s, not positive (the fuzzy law turns away from the target "
+            "on average), and both baselines need k > 0"
+        )
+    return controllers, engine
 
 
 def _controller(config: Config) -> str:
@@ -56,15 +69,20 @@ def _controller(config: Config) -> str:
 def _engine_note(engine: dict[str, Any], config: Config) -> Paragraph:
     subject = _controller(config)
     subject = subject[0].upper() + subject[1:]
+    baselines = f" Note: {engine['baselines']}." if "baselines" in engine else ""
+    return Paragraph(_engine_text(engine, subject) + baselines)
+
+
+def _engine_text(engine: dict[str, Any], subject: str) -> str:
     if engine["engine"] == "exact":
-        return Paragraph(f"{subject} is evaluated with the exact engine.")
+        return f"{subject} is evaluated with the exact engine."
     err = engine["error"]
-    return Paragraph(
-        f"Quick report: {_controller(config)} is evaluated by bilinear interpolation of its "
-        f"sampled surface ({engine['engine']}), whose error against the exact engine is at "
-        f"most {num3(err['max_abs'])} rad/s ({100 * err['max_rel']:.2g} % of the largest "
-        f"|Omega_F|, RMS {err['rms']:.2g} rad/s) on 20,000 random inputs; the full report "
-        "uses the exact engine."
+    return (
+        f"Quick report: {subject[0].lower() + subject[1:]} is evaluated by bilinear "
+        f"interpolation of its sampled surface ({engine['engine']}), whose error against the "
+        f"exact engine is at most {num3(err['max_abs'])} rad/s ({100 * err['max_rel']:.2g} % of "
+        f"the largest |Omega_F|, RMS {err['rms']:.2g} rad/s) on 20,000 random inputs; the "
+        "full report uses the exact engine."
     )
 
 
@@ -80,7 +98,7 @@ def _simulate(
     return simulate(
         config,
         name,
-        controllers=CONTROLLERS,
+        controllers=tuple(controllers),
         starts=ReportSettings.of(quick).starts,
         seed=seed,
         noise=noise,
@@ -138,16 +156,17 @@ def simulation_section(
         blocks.append(
             Figure(xy, f"{scenario.title} ({scenario.paper}): fuzzy controller, named starts.")
         )
-        compare = f"sim_{name}_compare.png"
-        plots.plot_compare(
-            result.trajectories,
-            scenario.labels,
-            f"{scenario.title}: the three controllers on the same starts",
-            figures / compare,
-        )
-        blocks.append(
-            Figure(compare, f"{scenario.title}: d and phi of each controller, same starts.")
-        )
+        if len(result.trajectories) > 1:
+            compare = f"sim_{name}_compare.png"
+            plots.plot_compare(
+                result.trajectories,
+                scenario.labels,
+                f"{scenario.title}: the three controllers on the same starts",
+                figures / compare,
+            )
+            blocks.append(
+                Figure(compare, f"{scenario.title}: d and phi of each controller, same starts.")
+            )
         if name == "circle":
             hist = "sim_circle_time.png"
             plots.plot_time_histories(

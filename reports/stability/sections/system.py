@@ -296,6 +296,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         "angle_unit": unit,
         "roles": roles,
         "inferred": list(config.inferred),
+        "warnings": list(config.warnings),
         "plant": {"plant": controller.plant, "wheelbase": controller.wheelbase},
         "fis": {
             "name": fis.name,
@@ -333,6 +334,8 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     ]
     if sugeno:
         blocks.append(consequent_table(fis))
+    if config.warnings:
+        blocks.append(Paragraph("Warning: " + " ".join(f"{literal(w)}." for w in config.warnings)))
     if config.inferred:
         blocks.append(
             Paragraph(
