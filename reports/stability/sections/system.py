@@ -269,6 +269,12 @@ def _wheelbase(wheelbase: float) -> str:
     return "" if math.isnan(wheelbase) else f"wheelbase L = {num(wheelbase)} m"
 
 
+def _inferred_row(note: str) -> tuple[str, str]:
+    """A note of :attr:`Config.inferred` as (what, why), split at its first colon."""
+    what, _, why = note.partition(": ")
+    return literal(what), literal(why[:1].upper() + why[1:]) + "."
+
+
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """The system section: every parameter, the sets (plotted), the rules, provenance."""
     config = ctx.config
@@ -338,10 +344,11 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         blocks.append(Paragraph("Warning: " + " ".join(f"{literal(w)}." for w in config.warnings)))
     if config.inferred:
         blocks.append(
-            Paragraph(
-                "Inferred, not declared (declare a role with its command-line option or "
-                "the [roles] table to change it): "
-                + " ".join(f"{literal(note)}." for note in config.inferred)
+            Table(
+                ("inferred, not declared", "why"),
+                tuple(_inferred_row(note) for note in config.inferred),
+                "What fuzzytrack inferred about the wiring: declare a role with its "
+                "command-line option or a [roles] key to change it.",
             )
         )
     grid = rule_grid(fis)
