@@ -1,7 +1,8 @@
 """The Lyapunov candidates of the region analysis, evaluated on points, CasADi and boxes.
 
-Two candidates, both with the controller as built (the velocity rule
-``V = nu_R sat((d - d_s)/b)``, the fuzzy ``Omega_F``) and the worst case over
+Two candidates, both with the controller as built (its linear velocity ``V``: the
+velocity rule ``V = nu_R sat((d - d_s)/b)`` in closed form, or the values of a
+fuzzy speed output passed in; the fuzzy ``Omega_F``) and the worst case over
 the target's admissible velocities (the ``"box"`` bounds ``|w_r|, |w_t| <= nu_T``
 of the paper, or the exact ``"disc"`` ``w_r^2 + w_t^2 <= nu_T^2`` of (7)):
 
@@ -21,7 +22,10 @@ boxes, the sympy expression is rewritten (exactly, and checked) in the
 variables ``d``, ``e = d - d_s`` and ``s = sat(e / b)``, collected in ``s``, and
 evaluated with the outward-rounded interval arithmetic of
 :mod:`fuzzytrack.analysis.regions.interval`; this keeps the dependency loss of the natural interval
-extension small near ``d = d_s``.
+extension small near ``d = d_s``.  The worst cases are affine in ``V`` (checked), so
+the same form with ``s = V / nu_R`` for an enclosure of a fuzzy ``V`` is the
+natural interval extension in the independent variables ``(d, e, s, phi, Omega)``:
+sound for every ``s``, not only ``|s| <= 1``.
 """
 
 from __future__ import annotations
@@ -47,6 +51,8 @@ Array = NDArray[np.float64]
 CANDIDATES = ("corrected", "paper")
 #: Arguments of every lambdified derivative, in order.
 _ARGS = (d, phi, Omega, lam, d_s, nu_R, nu_T, b)
+#: Arguments of the derivatives for any linear velocity ``V``, in order.
+_ARGS_ANY_SPEED = (d, phi, V, Omega, lam, d_s, nu_T)
 _e = sp.Symbol("e", real=True)  #: d - d_s
 _s = sp.Symbol("s", real=True)  #: sat((d - d_s)/b)
 
@@ -74,6 +80,28 @@ def vdot_expression(name: str, model: str) -> sp.Expr:
     if name == "corrected":
         return PCOR.wdot_worst(model)
     return _supremum(T1.vdot_paper_true(), model).subs(V, PCOR.velocity_rule())
+
+
+@cache
+def vdot_any_speed_expression(name: str, model: str) -> sp.Expr:
+    """Worst-case derivative of candidate ``name`` for any linear velocity ``V``.
+
+    Parameters
+    ----------
+    name : {"corrected", "paper"}
+    model : {"box", "disc"}
+
+    Returns
+    -------
+    sympy.Expr
+        In :data:`_ARGS_ANY_SPEED`, affine in ``V`` and ``Omega`` (checked); with
+        ``V`` the velocity rule it is :func:`vdot_expression`.
+    """
+    derivative = PCOR.wdot_any_speed() if name == "corrected" else T1.vdot_paper_true()
+    expr = _supremum(derivative, model)
+    if any(sp.diff(expr, x, 2) != 0 for x in (V, Omega)):
+        raise ValueError(f"the {name} derivative is not affine in V and Omega")
+    return expr
 
 
 @cache
@@ -111,6 +139,8 @@ def _interval_function(name: str, model: str) -> Callable[..., Interval]:
     back = form.xreplace({_s: sat_d}).subs(_e, d - d_s)
     if not _same_function(back, expr, _ARGS):
         raise ValueError(f"interval form of the {name} derivative is not the original")
+    if form.atoms(sp.Min, sp.Max):
+        raise ValueError(f"interval form of the {name} derivative still holds a saturation")
     _check_dyadic(form)
     return sp.lambdify((d, _e, _s, phi, Omega, lam, d_s, nu_R, nu_T, b), form, [LAMBDIFY_MODULE])
 
@@ -173,9 +203,37 @@ class Candidate:
             return PC.corrected_lyapunov(d_, phi_, lam=self.lam, d_s=self.params.d_s)
         return PC.paper_lyapunov(d_, phi_, lam=self.lam)
 
-    def vdot(self, d_: ArrayLike, phi_: ArrayLike, omega: ArrayLike) -> Array:
-        """Worst-case derivative at points, for turn rates ``omega`` [rad/s]; ``d > 0``."""
+    def vdot(
+        self,
+        d_: ArrayLike,
+        phi_: ArrayLike,
+        omega: ArrayLike,
+        velocity: ArrayLike | None = None,
+    ) -> Array:
+        """Worst-case derivative at points [1/s]; ``d > 0``.
+
+        Parameters
+        ----------
+        d_, phi_ : array_like
+            Distance [m] and angle [rad], broadcast together.
+        omega : array_like
+            The turn rate ``Omega_F`` there [rad/s].
+        velocity : array_like, optional
+            The linear velocity ``V`` there [m/s] (a fuzzy speed output); None:
+            the velocity rule, in closed form.
+
+        Returns
+        -------
+        ndarray
+            Of the broadcast shape.
+        """
         p = self.params
+        if velocity is not None:
+            f = _any_speed_function(self.name, self.disturbance)
+            args = np.broadcast_arrays(d_, phi_, velocity, omega)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out = f(*args, self.lam, p.d_s, p.nu_T)
+            return np.asarray(np.broadcast_to(out, args[0].shape), dtype=float)
         if self.name == "corrected":
             return PC.corrected_vdot_worst(
                 d_, phi_, omega, lam=self.lam, d_s=p.d_s, nu_R=p.nu_R, nu_T=p.nu_T, b=p.b,
@@ -227,6 +285,7 @@ class Candidate:
         phi_: Interval,
         omega: Interval,
         measured_d: Interval | None = None,
+        velocity: Interval | None = None,
     ) -> Interval:
         """Enclosure of the worst-case derivative over boxes, for ``omega`` enclosing ``Omega_F``.
 
@@ -240,11 +299,23 @@ class Candidate:
             Enclosure of the turn rate over each box [rad/s].
         measured_d : Interval, optional
             The distances the velocity rule sees [m] (noisy measurements); default ``d_``.
+        velocity : Interval, optional
+            Enclosure of a fuzzy speed output ``V`` over each box [m/s] (from what
+            the controller measures); None: the velocity rule.  When given,
+            ``measured_d`` is not used.
+
+        Returns
+        -------
+        Interval, shape (N,)
+            Contains the worst-case derivative at every point of each box [1/s].
         """
         p = self.params
         e = Interval(down(d_.lo - p.d_s), up(d_.hi - p.d_s))
-        seen = e if measured_d is None else measured_d - p.d_s
-        s = clip(seen / p.b, -1.0, 1.0)
+        if velocity is not None:
+            s = velocity / p.nu_R  # the form is in s = V / nu_R (module docstring)
+        else:
+            seen = e if measured_d is None else measured_d - p.d_s
+            s = clip(seen / p.b, -1.0, 1.0)
         f = _interval_function(self.name, self.disturbance)
         out = f(d_, e, s, phi_, omega, *self._param_values())
         return out if isinstance(out, Interval) else Interval.point(np.broadcast_to(out, d_.shape))
@@ -259,3 +330,8 @@ def _abs_range(x: Interval) -> Interval:
 @cache
 def _numpy_function(name: str, model: str) -> Callable[..., Array]:
     return sp.lambdify(_ARGS, vdot_expression(name, model), "numpy")
+
+
+@cache
+def _any_speed_function(name: str, model: str) -> Callable[..., Array]:
+    return sp.lambdify(_ARGS_ANY_SPEED, vdot_any_speed_expression(name, model), "numpy")

@@ -6,8 +6,10 @@ set, and ``d = 0``, which the domain never contains):
 1. enclose the *actual* fuzzy turn rate ``Omega_F`` over the box
    (:func:`fuzzytrack.analysis.regions.enclosure.enclose_omega`: interval firing strengths and the
    Karnik-Mendel extreme centroids, outward rounded);
-2. enclose the candidate's worst-case derivative (the actual velocity rule, the
-   worst admissible target motion) with interval arithmetic
+2. enclose the candidate's worst-case derivative (the controller's actual linear
+   velocity: the velocity rule, or the enclosure of a fuzzy speed output by
+   :func:`fuzzytrack.analysis.regions.enclosure.enclose_velocity`; the worst
+   admissible target motion) with interval arithmetic
    (:meth:`fuzzytrack.analysis.regions.candidates.Candidate.vdot_range`);
 3. if its upper bound is negative the box is **proven**; otherwise the exact
    engine evaluates the derivative at the box's centre, and a value ``>= 0``
@@ -41,7 +43,7 @@ from itertools import pairwise
 
 import numpy as np
 from fuzzytrack.analysis.regions.candidates import Candidate
-from fuzzytrack.analysis.regions.enclosure import enclose_omega
+from fuzzytrack.analysis.regions.enclosure import enclose_omega, enclose_velocity
 from fuzzytrack.analysis.regions.interval import Interval
 from fuzzytrack.analysis.regions.levels import (
     Domain,
@@ -230,14 +232,49 @@ class Certificate:
 def vdot_enclosure(
     controller: TrackingController, candidate: Candidate, boxes: Boxes
 ) -> tuple[Interval, NDArray[np.bool_]]:
-    """Enclosure of the worst-case derivative on each box, and where a rule surely fires."""
+    """Enclosure of the worst-case derivative on each box, and where the outputs surely fire.
+
+    Parameters
+    ----------
+    controller : TrackingController
+        ``Omega_F`` and, with a fuzzy speed output, ``V`` are enclosed over the boxes.
+    candidate : Candidate
+    boxes : Boxes
+
+    Returns
+    -------
+    vdot : Interval, shape (N,)
+        Contains the worst-case derivative at every point of each box [1/s].
+    fires : ndarray of bool, shape (N,)
+        Where every output used is proven to fire throughout the box.
+    """
     enc = enclose_omega(controller, boxes.d, boxes.phi)
-    return candidate.vdot_range(boxes.d, boxes.phi, enc.output), enc.always_fires
+    if controller.uses_speed_rule:
+        return candidate.vdot_range(boxes.d, boxes.phi, enc.output), enc.always_fires
+    speed = enclose_velocity(controller, boxes.d, boxes.phi)
+    vdot = candidate.vdot_range(boxes.d, boxes.phi, enc.output, velocity=speed.output)
+    return vdot, enc.always_fires & speed.always_fires
 
 
 def exact_vdot(controller: TrackingController, candidate: Candidate, d, phi) -> Array:
-    """The worst-case derivative at points with the exact engine's ``Omega_F``."""
-    return candidate.vdot(d, phi, controller.omega(d, phi))
+    """The worst-case derivative at points with the exact engine's ``Omega_F`` and ``V``.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    candidate : Candidate
+    d, phi : array_like
+        Points [m, rad], broadcast together, ``d > 0``.
+
+    Returns
+    -------
+    ndarray
+        The derivative [1/s] (NaN where no rule fires), of the broadcast shape.
+    """
+    if controller.uses_speed_rule:
+        return candidate.vdot(d, phi, controller.omega(d, phi))
+    values = controller.values(d, phi)
+    return candidate.vdot(d, phi, values.omega, values.velocity)
 
 
 def _check_widths(name: str, width: tuple[float, float]) -> tuple[float, float]:

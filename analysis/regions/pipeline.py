@@ -43,6 +43,7 @@ from fuzzytrack.analysis.regions.surrogate import (
     Surrogate,
     build_surrogate,
     region_grid,
+    surrogate_unavailable,
 )
 from fuzzytrack.analysis.regions.worst_case import LambdaSearch
 from fuzzytrack.analysis.surface.sampling import Surface, sample_surface
@@ -266,13 +267,22 @@ def region_surfaces(
         :func:`fuzzytrack.analysis.surface.sampling.sample_surface` on
         :func:`fuzzytrack.analysis.regions.surrogate.region_grid`.
     surrogate : Surrogate or None
-        :func:`fuzzytrack.analysis.regions.surrogate.build_surrogate`; None for ``"sampled"``.
+        :func:`fuzzytrack.analysis.regions.surrogate.build_surrogate`; None for ``"sampled"``,
+        and for ``"certified"`` on a controller with a fuzzy speed output
+        (:func:`fuzzytrack.analysis.regions.surrogate.surrogate_unavailable`).
+
+    Raises
+    ------
+    ConfigError
+        ``"optimised"`` on a controller with a fuzzy speed output.
     """
     stages = Stages() if stages is None else stages
     stages.say("sampling the fuzzy surface with the exact engine ...")
     surface = sample_surface(controller, *region_grid(controller, domain, spacing))
     stages.lap("surface")
     if R.check_tier(tier) == "sampled":
+        return surface, None
+    if tier == "certified" and surrogate_unavailable(controller) is not None:
         return surface, None
     stages.say("building the surrogate ...")
     surrogate = build_surrogate(controller, surface)
@@ -328,7 +338,9 @@ def corrected_region(
     ``"optimised"``: :func:`fuzzytrack.analysis.regions.tiers.optimised_region` on
     ``surrogate``; ``"certified"``: the optimised levels, then
     :func:`fuzzytrack.analysis.regions.tiers.certified_region` refined around them (their
-    ``b*`` and ``c*`` kept in ``details["optimised_hint"]``).
+    ``b*`` and ``c*`` kept in ``details["optimised_hint"]``).  Without a surrogate (a
+    fuzzy speed output) the certified tier refines around the sampled levels instead
+    (``details["sampled_hint"]``, and ``details["surrogate"]`` says why).
 
     Parameters
     ----------
@@ -338,7 +350,7 @@ def corrected_region(
     domain : Domain
     surface : Surface
     surrogate : Surrogate or None
-        Needed above the sampled tier.
+        Needed by the optimised tier.
     tier : str
     seed : int
         Seed of the optimised tier's multi-start search.
@@ -356,6 +368,11 @@ def corrected_region(
     stages = Stages() if stages is None else stages
     if R.check_tier(tier) == "sampled":
         return R.sampled_region(candidate, domain, surface), None
+    if surrogate is None:
+        reason = surrogate_unavailable(controller) or "the optimised tier needs a surrogate"
+        if tier == "optimised":
+            raise ConfigError(reason)
+        return _certified_from_sampled(controller, candidate, domain, surface, reason, min_width)
     stages.say(f"optimised levels at lambda = {candidate.lam:.4g} ...")
     optimised = R.optimised_region(controller, surrogate, candidate, domain, seed=seed)
     if tier == "optimised":
@@ -369,6 +386,27 @@ def corrected_region(
         "ultimate_bound": optimised.levels.ultimate_bound,
         "roa_level": optimised.levels.roa_level,
     }
+    return result, cert
+
+
+def _certified_from_sampled(
+    controller: TrackingController,
+    candidate: Candidate,
+    domain: Domain,
+    surface: Surface,
+    reason: str,
+    min_width: tuple[float, float],
+) -> tuple[R.RegionResult, Certificate]:
+    """The certified tier refined around the sampled levels (no surrogate: ``reason``)."""
+    sampled = R.sampled_region(candidate, domain, surface)
+    result, cert = R.certified_region(
+        controller, candidate, domain, hint=sampled.levels, min_width=min_width
+    )
+    result.details["sampled_hint"] = {
+        "ultimate_bound": sampled.levels.ultimate_bound,
+        "roa_level": sampled.levels.roa_level,
+    }
+    result.details["surrogate"] = reason
     return result, cert
 
 
@@ -512,7 +550,7 @@ class RegionAnalysis:
         return sign_map_figure(
             self.surface.d,
             self.surface.phi,
-            self.candidate.vdot(D, P, self.surface.omega),
+            self.candidate.vdot(D, P, self.surface.omega, self.surface.velocity),
             self.candidate,
             self.domain,
             self.region.levels,
@@ -531,7 +569,7 @@ class RegionAnalysis:
         return sign_map_figure(
             self.surface.d,
             self.surface.phi,
-            paper.vdot(D, P, self.surface.omega),
+            paper.vdot(D, P, self.surface.omega, self.surface.velocity),
             paper,
             self.domain,
             Levels(None, None, 0.0, 0.0),
@@ -637,6 +675,8 @@ def find_region(
     ConfigError
         An unknown tier, a ``lam`` that is not positive and finite, a configuration
         over the limits (:func:`check_region_sizes`).
+        The optimised tier on a controller with a fuzzy speed output
+        (:func:`fuzzytrack.analysis.regions.surrogate.surrogate_unavailable`).
     UnsupportedSystemError
         The certified tier on a fuzzy system the interval enclosure cannot bound.
     """
@@ -648,6 +688,8 @@ def find_region(
     controller, params = config.controller, config.params
     if tier == "certified":
         check_controller(controller)
+    if tier == "optimised" and surrogate_unavailable(controller) is not None:
+        raise ConfigError(surrogate_unavailable(controller))
     domain = default_domain(controller)
     stages.say("deriving the Lyapunov derivatives (proofs) ...")
     base = Candidate("corrected", 1.0, params, settings.disturbance)

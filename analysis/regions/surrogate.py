@@ -27,6 +27,13 @@ the error of each cell, dilated to its 3 x 3 neighbourhood and multiplied by
 added to every derivative the optimised tier computes.  It is an estimate
 between the check points, not a bound: the optimised tier is local evidence,
 the certified tier the proof.
+
+**Only ``Omega_F``.**  The surrogate stands for the steering alone: the candidates'
+derivatives take the velocity rule in closed form.  A controller whose ``V`` is a
+fuzzy speed output has no surrogate of ``V`` (:func:`surrogate_unavailable` says
+why), so the optimised tier is refused for it; the sampled and certified tiers use
+its exact ``V``.  A bicycle with the velocity rule is fine: its
+``Omega_F = V tan(gamma) / L`` is what ``k`` interpolates.
 """
 
 from __future__ import annotations
@@ -207,6 +214,30 @@ def region_grid(
     return d, phi
 
 
+def surrogate_unavailable(controller: TrackingController) -> str | None:
+    """Why no surrogate of ``controller`` can stand for it in the optimised tier, or None.
+
+    Parameters
+    ----------
+    controller : TrackingController
+
+    Returns
+    -------
+    str or None
+        A sentence for a fuzzy speed output (the surrogate interpolates only
+        ``k = Omega_F / phi``, the candidates' CasADi derivatives take the velocity
+        rule); None when ``V`` is the velocity rule.
+    """
+    if controller.uses_speed_rule:
+        return None
+    return (
+        "the optimised tier is not available for a fuzzy speed output: its surrogate "
+        "interpolates only the gain k = Omega_F / phi and its derivatives take V as the "
+        "velocity rule nu_R sat((d - d_s)/b), which this controller does not use "
+        "(the sampled and certified tiers use its actual V)"
+    )
+
+
 def build_surrogate(
     controller: TrackingController, surface: Surface, kind: str = "bspline"
 ) -> Surrogate:
@@ -226,6 +257,9 @@ def build_surrogate(
 
     Raises
     ------
+    ConfigError
+        An unknown kind, or a controller with a fuzzy speed output
+        (:func:`surrogate_unavailable`).
     ControllerFinding
         ``k`` is not finite on the grid: no rule fires somewhere, or
         ``Omega_F(d, 0) != 0``; the message says which and where
@@ -233,6 +267,9 @@ def build_surrogate(
     """
     if kind not in SURROGATE_KINDS:
         raise ConfigError(f"surrogate kind must be one of {SURROGATE_KINDS}, got {kind!r}")
+    reason = surrogate_unavailable(controller)
+    if reason is not None:
+        raise ConfigError(reason)
     d, phi = surface.d, surface.phi
     slope = zero_slope(controller, d)
     k = gain_grid(surface, slope)

@@ -36,13 +36,14 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.regions.candidates import Candidate
-from fuzzytrack.analysis.regions.certify import Certificate, certify
-from fuzzytrack.analysis.regions.enclosure import enclose_omega
+from fuzzytrack.analysis.regions.certify import Certificate, certify, exact_vdot
+from fuzzytrack.analysis.regions.enclosure import Enclosure, enclose_omega, enclose_velocity
 from fuzzytrack.analysis.regions.interval import Interval
 from fuzzytrack.analysis.regions.levels import (
     Domain,
@@ -214,7 +215,7 @@ class RegionResult:
 
 def _grid_vdot(candidate: Candidate, surface: Surface) -> tuple[Array, Array, Array]:
     D, P = surface.mesh()
-    return D, P, candidate.vdot(D, P, surface.omega)
+    return D, P, candidate.vdot(D, P, surface.omega, surface.velocity)
 
 
 def _excluded(candidate: Candidate, domain: Domain, D: Array, P: Array) -> NDArray[np.bool_]:
@@ -361,7 +362,7 @@ def optimised_region(
         if pt is None:
             continue
         d, phi = pt
-        exact = float(candidate.vdot(d, phi, controller.omega(d, phi)))
+        exact = float(exact_vdot(controller, candidate, d, phi))
         value = float(candidate.value(d, phi))
         limiting.append({"level": which, "d": d, "phi": phi, "vdot": exact, "value": value})
     worst = max_vdot(controller, surrogate, candidate, domain, seed=seed)
@@ -503,7 +504,7 @@ def paper_counterexamples(
         {
             "d": d,
             "phi": phi,
-            "vdot": float(cand.vdot(d, phi, controller.omega(d, phi))),
+            "vdot": float(exact_vdot(controller, cand, d, phi)),
             "value": float(cand.value(d, phi)),
         }
         for d, phi in pts
@@ -661,22 +662,19 @@ def gain_curve(
     return {"tier": "sampled", "tier_label": TIER_LABELS["sampled"], **rows}
 
 
-def noisy_omega(
-    controller: TrackingController, d: Array, phi: Array, fraction: float
+def _noisy_enclosure(
+    enclose: Callable[[TrackingController, Interval, Interval], Enclosure],
+    controller: TrackingController,
+    d: Array,
+    phi: Array,
+    fraction: float,
 ) -> tuple[Interval, Interval]:
-    """Enclosures of what the controller can command under bounded relative noise.
-
-    The sensing model of scenario 3 (:class:`fuzzytrack.analysis.simulation.sensing.NoiseModel`,
-    uniform):
-    ``d_m = max(d (1 + f u_d), 0)`` and ``phi_m = wrap(phi + f |phi| u_phi)`` with
-    ``|u| <= 1``.  Returns the enclosure of ``Omega_F(d_m, phi_m)`` (both pieces of a
-    wrapped angle range) and the range of ``d_m`` (for the velocity rule), at each point.
-    """
+    """``enclose`` over every measurement of ``(d, phi)`` under the noise, and ``d_m``'s range."""
     dm = Interval(np.maximum(d * (1.0 - fraction), 0.0), d * (1.0 + fraction))
     dm = Interval(np.maximum(dm.lo - 1e-12, 0.0), dm.hi + 1e-12)
     lo, hi = phi - fraction * np.abs(phi), phi + fraction * np.abs(phi)
     main = Interval(np.maximum(lo, -math.pi), np.minimum(hi, math.pi))
-    omega = enclose_omega(controller, dm, main).output
+    out = enclose(controller, dm, main).output
     for over, piece in (
         (
             hi > math.pi,
@@ -688,11 +686,62 @@ def noisy_omega(
         ),
     ):
         if over.any():
-            extra = enclose_omega(controller, dm[over], piece[over]).output
-            omega = Interval(omega.lo.copy(), omega.hi.copy())
-            omega.lo[over] = np.minimum(omega.lo[over], extra.lo)
-            omega.hi[over] = np.maximum(omega.hi[over], extra.hi)
-    return omega, dm
+            extra = enclose(controller, dm[over], piece[over]).output
+            out = Interval(out.lo.copy(), out.hi.copy())
+            out.lo[over] = np.minimum(out.lo[over], extra.lo)
+            out.hi[over] = np.maximum(out.hi[over], extra.hi)
+    return out, dm
+
+
+def noisy_omega(
+    controller: TrackingController, d: Array, phi: Array, fraction: float
+) -> tuple[Interval, Interval]:
+    """Enclosures of what the controller can command under bounded relative noise.
+
+    The sensing model of scenario 3 (:class:`fuzzytrack.analysis.simulation.sensing.NoiseModel`,
+    uniform):
+    ``d_m = max(d (1 + f u_d), 0)`` and ``phi_m = wrap(phi + f |phi| u_phi)`` with
+    ``|u| <= 1``.  Returns the enclosure of ``Omega_F(d_m, phi_m)`` (both pieces of a
+    wrapped angle range) and the range of ``d_m`` (for the velocity rule), at each point.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    d, phi : ndarray, shape (N,)
+        True distances [m] and angles [rad].
+    fraction : float
+        Noise amplitude, a fraction of the true values.
+
+    Returns
+    -------
+    omega : Interval, shape (N,)
+        Contains ``Omega_F`` at every admissible measurement [rad/s].
+    measured_d : Interval, shape (N,)
+        The range of ``d_m`` [m].
+    """
+    return _noisy_enclosure(enclose_omega, controller, d, phi, fraction)
+
+
+def noisy_velocity(
+    controller: TrackingController, d: Array, phi: Array, fraction: float
+) -> Interval:
+    """Enclosure of a fuzzy speed output ``V(d_m, phi_m)`` under the noise of :func:`noisy_omega`.
+
+    Parameters
+    ----------
+    controller : TrackingController
+        With a fuzzy speed output.
+    d, phi : ndarray, shape (N,)
+        True distances [m] and angles [rad].
+    fraction : float
+        Noise amplitude, a fraction of the true values.
+
+    Returns
+    -------
+    Interval, shape (N,)
+        Contains ``V`` at every admissible measurement [m/s].
+    """
+    return _noisy_enclosure(enclose_velocity, controller, d, phi, fraction)[0]
 
 
 def noise_gain_curve(
@@ -734,11 +783,16 @@ def noise_gain_curve(
     cells = {lam: _cell_levels(candidate.with_lam(lam), d, phi) for lam in lambdas}
     for fraction in fractions:
         omega, dm = noisy_omega(controller, D.ravel(), P.ravel(), float(fraction))
+        speed = (
+            None
+            if controller.uses_speed_rule
+            else noisy_velocity(controller, D.ravel(), P.ravel(), float(fraction))
+        )
         best = None
         for lam in lambdas:
             c = candidate.with_lam(lam)
             bound = c.vdot_range(
-                Interval.point(D.ravel()), Interval.point(P.ravel()), omega, measured_d=dm
+                Interval.point(D.ravel()), Interval.point(P.ravel()), omega, dm, speed
             ).hi.reshape(D.shape)
             bad = ~(bound < 0.0) & ~excluded
             lo, hi = cells[lam]
@@ -774,7 +828,7 @@ def search(
     surrogate: Surrogate | None,
     lambdas=DEFAULT_LAMBDAS,
 ) -> LambdaSearch:
-    """The lambda search of a tier: on the grid (sampled) or the surrogate (others)."""
-    if check_tier(tier) == "sampled":
+    """The lambda search of a tier: on the grid (sampled, or no surrogate) or the surrogate."""
+    if check_tier(tier) == "sampled" or surrogate is None:
         return sampled_lambda_search(candidate, domain, surface, lambdas)
     return search_lambda(surrogate, candidate, domain, lambdas)

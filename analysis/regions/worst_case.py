@@ -35,6 +35,7 @@ from itertools import pairwise
 
 import numpy as np
 from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.certify import exact_vdot
 from fuzzytrack.analysis.regions.levels import (
     Domain,
     Levels,
@@ -183,7 +184,7 @@ def max_vdot(
         value = float(conservative_vdot(surrogate, candidate, xd, xp))
         if value > top[0]:
             top = (value, xd, xp)
-    exact = float(candidate.vdot(top[1], top[2], controller.omega(top[1], top[2])))
+    exact = float(exact_vdot(controller, candidate, top[1], top[2]))
     return WorstPoint(top[0], top[1], top[2], exact, len(best) + len(random))
 
 

@@ -18,7 +18,12 @@ the worst-case ``dW/dt`` (disturbances at their bounds, box model by default) is
 negative iff ``k(d, phi) > k_req(d, phi)`` =
 :func:`fuzzytrack.proofs.callables.corrected_k_required`; at ``phi = 0`` the gain drops out
 (``k_req = -inf`` outside the band ``|d - d_s| <= b nu_T / nu_R``, ``+inf`` inside).
-The corrected statement (:mod:`fuzzytrack.proofs.corrected`) needs it on an annulus
+With a fuzzy speed output the same threshold is taken with the controller's ``V``
+at each node (:func:`corrected_required` with ``velocity``): the worst case is
+``A(d, phi, V) - k phi^2`` for any ``V``, and the band is where ``A(d, 0, V(d, 0))
+>= 0``, no longer ``b nu_T / nu_R`` (that closed form, and the level ``c_min`` built
+on it, hold for the velocity rule only).  The corrected statement
+(:mod:`fuzzytrack.proofs.corrected`) needs it on an annulus
 ``c_in <= W <= c_out`` with ``c_min < c_in < c_out < c_max``;
 :func:`sampled_annulus` reports the annulus the grid supports.
 
@@ -39,9 +44,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from fuzzytrack.analysis.regions.candidates import Candidate
 from fuzzytrack.analysis.speeds import reason, target_not_slower
 from fuzzytrack.analysis.surface.sector import Box, boxes, fraction
 from fuzzytrack.controller.errors import ConfigError
+from fuzzytrack.controller.tracking import TrackingParams
 from fuzzytrack.proofs import callables as pc
 from numpy.typing import NDArray
 
@@ -212,12 +219,44 @@ def corrected_required(
     nu_T: float,
     lam: float,
     disturbance: str = "box",
+    velocity: Array | None = None,
 ) -> Array:
-    """``k_req(d, phi)`` [1/s] of the corrected statement on the grid, ``(nd, nphi)``."""
+    """``k_req(d, phi)`` [1/s] of the corrected statement on the grid, ``(nd, nphi)``.
+
+    Parameters
+    ----------
+    d : ndarray, (nd,)
+        Distances [m], all > 0.
+    phi : ndarray, (nphi,)
+        Angles [rad].
+    d_s, b : float
+        Safe distance and velocity band [m].
+    nu_R, nu_T : float
+        Speeds [m/s].
+    lam : float
+        lambda of ``W`` [1/m^2], > 0.
+    disturbance : {"box", "disc"}
+    velocity : ndarray, (nd, nphi), optional
+        The controller's ``V`` at the nodes [m/s] (a fuzzy speed output); None: the
+        velocity rule (:func:`fuzzytrack.proofs.callables.corrected_k_required`).
+
+    Returns
+    -------
+    ndarray, (nd, nphi)
+        ``A / phi^2`` off ``phi = 0``; at ``phi = 0``, ``-inf`` where ``A < 0`` and
+        ``+inf`` otherwise (``A``, the worst case at ``Omega = 0``; NaN ``V``: NaN).
+    """
     D, P = np.meshgrid(d, phi, indexing="ij")
-    return pc.corrected_k_required(
-        D, P, lam=lam, d_s=d_s, nu_R=nu_R, nu_T=nu_T, b=b, disturbance=disturbance
-    )
+    if velocity is None:
+        return pc.corrected_k_required(
+            D, P, lam=lam, d_s=d_s, nu_R=nu_R, nu_T=nu_T, b=b, disturbance=disturbance
+        )
+    params = TrackingParams(d_s=d_s, nu_R=nu_R, nu_T=nu_T, b=b)
+    A = Candidate("corrected", lam, params, disturbance).vdot(D, P, 0.0, velocity)
+    square = P**2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        at_zero = np.where(A < 0.0, -np.inf, np.where(np.isnan(A), np.nan, np.inf))
+        return np.where(square != 0.0, A / np.where(square != 0.0, square, 1.0), at_zero)
 
 
 def corrected_condition(
@@ -231,6 +270,7 @@ def corrected_condition(
     lam: float,
     disturbance: str = "box",
     required: Array | None = None,
+    velocity: Array | None = None,
 ) -> ConditionMap:
     """Where ``k(d, phi) > k_req(d, phi)``: the worst-case ``dW/dt`` is negative there.
 
@@ -239,19 +279,30 @@ def corrected_condition(
     paper's separate bounds on ``w_r`` and ``w_t``; ``"disc"``: the exact set of (7)).
     ``lambda`` weighs ``(d - d_s)^2`` here [1/m^2].  Nodes where ``k`` is undefined
     (no rule fired) fail.  ``required`` is :func:`corrected_required` on the grid if
-    already computed.  For ``nu_T >= nu_R`` the condition does not apply (``reason``).
+    already computed.  ``velocity`` is the controller's ``V`` on the grid [m/s] for a
+    fuzzy speed output (None: the velocity rule).  For ``nu_T >= nu_R`` the
+    condition does not apply (``reason``).
     """
     check_speeds(nu_R, nu_T, lam)
+    if velocity is None:
+        law = (
+            "with the velocity rule is negative; at phi = 0 it holds outside the band "
+            "|d - d_s| <= b nu_T/nu_R whatever k is"
+        )
+    else:
+        law = (
+            "with the controller's fuzzy speed output V(d, phi) is negative; at phi = 0 "
+            "it holds where lambda (d - d_s) V(d, 0) > lambda |d - d_s| nu_T, whatever k is"
+        )
     statement = (
         "k(d, phi) > k_req(d, phi) (fuzzytrack.proofs.callables.corrected_k_required, "
         f"{disturbance} disturbance model): the worst-case dW/dt of "
-        "W = phi^2/2 + lambda/2 (d - d_s)^2 with the velocity rule is negative; at "
-        "phi = 0 it holds outside the band |d - d_s| <= b nu_T/nu_R whatever k is"
+        f"W = phi^2/2 + lambda/2 (d - d_s)^2 {law}"
     )
     if target_not_slower(nu_R, nu_T):
         return _not_applicable("corrected", statement, k, d, phi, reason(nu_R, nu_T))
     if required is None:
-        required = corrected_required(d, phi, d_s, b, nu_R, nu_T, lam, disturbance)
+        required = corrected_required(d, phi, d_s, b, nu_R, nu_T, lam, disturbance, velocity)
     with np.errstate(invalid="ignore"):
         holds = (k > required) | ((required == -np.inf) & np.isfinite(k))
     return ConditionMap(
@@ -266,7 +317,13 @@ def corrected_condition(
 
 
 def sampled_annulus(
-    condition: ConditionMap, d_s: float, b: float, nu_R: float, nu_T: float, lam: float
+    condition: ConditionMap,
+    d_s: float,
+    b: float,
+    nu_R: float,
+    nu_T: float,
+    lam: float,
+    speed_rule: bool = True,
 ) -> dict[str, Any]:
     """The annulus ``c_in <= W <= c_out`` of the corrected statement the grid supports.
 
@@ -279,14 +336,40 @@ def sampled_annulus(
 
     For ``nu_T >= nu_R`` no annulus exists (``found`` false, with the ``reason``).
 
+    ``c_min = lambda (b nu_T / nu_R)^2 / 2`` is the closed form for the velocity rule;
+    for a fuzzy speed output (``speed_rule`` false) it does not apply: ``c_min`` is
+    None (``c_min_note`` says why) and ``c_in`` comes from the failing nodes alone
+    (those on ``phi = 0`` inside the controller's band among them).
+
+    Parameters
+    ----------
+    condition : ConditionMap
+        The corrected condition on the grid.
+    d_s, b : float
+        Safe distance and velocity band [m].
+    nu_R, nu_T : float
+        Speeds [m/s].
+    lam : float
+        lambda [1/m^2], > 0.
+    speed_rule : bool
+        True when ``V`` is the velocity rule.
+
     Returns
     -------
     dict
         ``c_min``, ``c_max``, ``c_in``, ``c_out``, ``found`` (bool), the ultimate
         bounds ``phi_bound`` [rad] and ``d_bound`` [m] (None if not found), and
-        ``reason`` (None, or why the statement does not apply).
+        ``reason`` (None, or why the statement does not apply); for a fuzzy speed
+        output also ``c_min_note``.
     """
     c_min, c_max = pc.corrected_levels(lam=lam, d_s=d_s, nu_R=nu_R, nu_T=nu_T, b=b)
+    note = {}
+    if not speed_rule:
+        c_min = None
+        note = {
+            "c_min_note": "lambda (b nu_T/nu_R)^2/2 holds for the velocity rule only; with a "
+            "fuzzy speed output the band at phi = 0 is where the grid's nodes fail"
+        }
     if target_not_slower(nu_R, nu_T):
         return {
             "c_min": c_min,
@@ -297,11 +380,13 @@ def sampled_annulus(
             "phi_bound": None,
             "d_bound": None,
             "reason": reason(nu_R, nu_T),
+            **note,
         }
     D, P = np.meshgrid(condition.d, condition.phi, indexing="ij")
     W = pc.corrected_lyapunov(D, P, lam=lam, d_s=d_s)
     inside = condition.failing & (W < c_max)
-    c_in = max(float(W[inside].max()) if inside.any() else c_min, c_min)
+    floor = 0.0 if c_min is None else c_min
+    c_in = max(float(W[inside].max()) if inside.any() else floor, floor)
     found = c_in < c_max
     return {
         "c_min": c_min,
@@ -312,6 +397,7 @@ def sampled_annulus(
         "phi_bound": math.sqrt(2 * c_in) if found else None,
         "d_bound": math.sqrt(2 * c_in / lam) if found else None,
         "reason": None,
+        **note,
     }
 
 

@@ -9,14 +9,19 @@ The closed loop in the error coordinates of (17)-(18), with the dynamics of
     ``phi-dot = phi_dot(d, phi, V, Omega, w_t) =  V sin(phi)/d - Omega + w_t/d``
 
 with the controller's actual commands ``(V, Omega) = controller.command(d, phi)``
-(the velocity rule and Omega_F, after wheel saturation).  It is a
+(the velocity rule or its fuzzy speed output, and Omega_F, after wheel saturation).  It is a
 ``control.NonlinearIOSystem`` with states ``(d, phi)`` [m, rad] and inputs the
 target's disturbance terms ``(w_r, w_t)`` [m/s] (its velocity along and across
 the line of sight; the paper's ``nuhat_T = w_r`` and ``Omega_T = w_t / d``).
 
-For a stationary target (``w = 0``) the rest point has ``V = 0``, i.e.
-``d = d_s``, and ``Omega_F(d_s, phi*) = 0``; for a mirror-symmetric rule base
-``phi* = 0`` (:func:`equilibrium`).  :func:`linearise` uses
+For a stationary target (``w = 0``) the rest point has ``V = 0`` and
+``Omega_F = 0`` (:func:`equilibrium`).  With the velocity rule ``V = 0`` means
+``d = d_s``; with a fuzzy speed output it is the zero ``d*`` of ``V(., 0)`` nearest
+to ``d_s``, wherever the rule base puts it.  For a mirror-symmetric rule base
+``phi* = 0``.  A bicycle turns at ``Omega = V tan(gamma) / L``, which vanishes with
+``V``: it cannot turn standing still, so every ``phi`` is at rest with ``V = 0``
+(the rest points form a line, not a point) and the linearisation has a pole at 0 in
+``phi`` (reported, with the reason, as inconclusive).  :func:`linearise` uses
 ``control.linearize`` (forward differences) twice, with positive and with
 negative steps: the fuzzy surface is piecewise smooth, so the one-sided
 Jacobians are reported and compared.  Degenerate cases are reported, not hidden:
@@ -168,26 +173,102 @@ class Equilibrium:
     note: str
 
 
-def equilibrium(controller: TrackingController, n_scan: int = 721) -> Equilibrium:
-    """The rest point ``(d_s, phi*)``: ``V = 0`` needs ``d = d_s``, then ``Omega_F = 0``.
+def _nearest_zero(f, grid: Array, values: Array, fired: Array, centre: float) -> float | None:
+    """The zero of ``f`` nearest to ``centre`` from its samples on ``grid``, or None."""
+    ok = fired[:-1] & fired[1:]
+    sign_change = np.flatnonzero(ok & (np.sign(values[:-1]) * np.sign(values[1:]) <= 0))
+    if sign_change.size == 0:
+        return None
+    i = sign_change[np.argmin(np.abs(0.5 * (grid[sign_change] + grid[sign_change + 1]) - centre))]
+    lo, hi = grid[i], grid[i + 1]
+    return float(lo if values[i] == 0 else (hi if values[i + 1] == 0 else brentq(f, lo, hi)))
 
-    ``phi* = 0`` when ``Omega_F(d_s, 0) = 0`` (a mirror-symmetric rule base);
-    otherwise the zero of ``Omega_F(d_s, .)`` nearest to 0 (scan of ``n_scan`` points,
-    then Brent's method).
+
+def rest_distance(controller: TrackingController, n_scan: int = 721) -> tuple[float, str]:
+    """The distance ``d*`` [m] where ``V(d*, 0) = 0``, and how it was found.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    n_scan : int
+        Samples of ``V(., 0)`` over the distance input's range (fuzzy speed output).
+
+    Returns
+    -------
+    d_star : float
+        ``d_s`` for the velocity rule; for a fuzzy speed output the zero of
+        ``V(., 0)`` nearest to ``d_s`` (scan, then Brent's method).
+    note : str
+        Empty for the velocity rule.
 
     Raises
     ------
     InputError
-        If ``Omega_F(d_s, .)`` has no zero in ``[-pi, pi]``: there is no rest point.
+        If the fuzzy speed ``V(., 0)`` has no zero over the distance range: the robot
+        never stops, so there is no rest point for a stationary target.
     """
     d_s = controller.params.d_s
+    if controller.uses_speed_rule:
+        return d_s, ""
+    lo, hi = controller.distance_range
+    grid = np.linspace(max(lo, 0.0), hi, n_scan)[1:]
+
+    def speed(d: float) -> float:
+        return float(controller.values(np.array([d]), np.array([0.0])).velocity[0])
+
+    values = controller.values(grid, np.zeros(grid.size))
+    root = _nearest_zero(speed, grid, values.velocity, np.isfinite(values.velocity), d_s)
+    if root is None:
+        raise InputError(
+            "the fuzzy speed output V(d, 0) has no zero over the distance range: the robot "
+            "never stops, so the loop has no rest point for a stationary target"
+        )
+    return root, (
+        f"fuzzy speed output: V(d*, 0) = 0 at d* = {root:.6g} m (the zero nearest to "
+        f"d_s = {d_s:g} m)"
+    )
+
+
+def equilibrium(controller: TrackingController, n_scan: int = 721) -> Equilibrium:
+    """The rest point ``(d*, phi*)``: ``V = 0`` (at ``d* = d_s`` for the rule), ``Omega_F = 0``.
+
+    ``d*`` from :func:`rest_distance`.  ``phi* = 0`` when ``Omega_F(d*, 0) = 0`` (a
+    mirror-symmetric rule base, or a bicycle, whose ``Omega`` vanishes with ``V``);
+    otherwise the zero of ``Omega_F(d*, .)`` nearest to 0 (scan of ``n_scan`` points,
+    then Brent's method), where a fuzzy speed must vanish too.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    n_scan : int
+        Samples of the scans.
+
+    Returns
+    -------
+    Equilibrium
+
+    Raises
+    ------
+    InputError
+        If ``Omega_F(d*, .)`` has no zero in ``[-pi, pi]``, or a fuzzy ``V`` does not
+        vanish there: there is no rest point.
+    """
+    d_s, found = rest_distance(controller, n_scan)
+    prefix = f"{found}; " if found else ""
+    if controller.plant == "bicycle":
+        return Equilibrium(
+            d_s,
+            0.0,
+            f"{prefix}phi* = 0 taken: a bicycle's Omega = V tan(gamma)/L vanishes with V, so "
+            "every phi is at rest at d* (it cannot turn standing still)",
+        )
 
     def omega(phi: float) -> float:
         w, fired, _ = evaluate_omega(controller, np.array([d_s]), np.array([phi]))
         return float(w[0]) if fired[0] else math.nan
 
     if omega(0.0) == 0.0:
-        return Equilibrium(d_s, 0.0, "phi* = 0: Omega_F(d_s, 0) = 0")
+        return Equilibrium(d_s, 0.0, f"{prefix}phi* = 0: Omega_F(d_s, 0) = 0")
     grid = np.linspace(-math.pi, math.pi, n_scan)
     values, fired, _ = evaluate_omega(controller, np.full(n_scan, d_s), grid)
     if not fired.any():
@@ -204,8 +285,15 @@ def equilibrium(controller: TrackingController, n_scan: int = 721) -> Equilibriu
     i = sign_change[np.argmin(np.abs(grid[sign_change]))]
     lo, hi = grid[i], grid[i + 1]
     root = lo if values[i] == 0 else (hi if values[i + 1] == 0 else brentq(omega, lo, hi))
+    if not controller.uses_speed_rule:
+        V = float(controller.velocity(np.array([d_s]), np.array([root]))[0])
+        if not abs(V) <= 1e-9 * max(controller.speed_limit, 1.0):
+            raise InputError(
+                f"the fuzzy speed output is V = {V:.3g} m/s at (d*, phi*) = ({d_s:.6g} m, "
+                f"{root:.6g} rad), where Omega_F = 0: the loop has no rest point there"
+            )
     return Equilibrium(
-        d_s, float(root), "Omega_F(d_s, 0) != 0; nearest zero of Omega_F(d_s, .) at phi*"
+        d_s, float(root), f"{prefix}Omega_F(d_s, 0) != 0; nearest zero of Omega_F(d_s, .) at phi*"
     )
 
 
@@ -268,6 +356,12 @@ def linearise(controller: TrackingController) -> Linearisation:
         wn, zeta, _ = control.damp(right, doprint=False)
     verdicts = {_verdict(poles), _verdict(poles_l)}
     notes = [eq.note]
+    if controller.plant == "bicycle":
+        notes.append(
+            "bicycle: Omega = V tan(gamma)/L and V = 0 at the rest point, so phi has no "
+            "restoring term to first order (a pole at 0 in phi): the robot cannot turn "
+            "standing still"
+        )
     if not differentiable:
         notes.append(
             "Omega_F is not differentiable at the rest point: the one-sided Jacobians "

@@ -2,9 +2,11 @@
 
 For each candidate the derivative along the correct error dynamics comes from
 :mod:`fuzzytrack.proofs.callables` and is evaluated with the controller's actual commands:
-``Omega = Omega_F(d, phi)`` from the sampled surface and ``V`` from the velocity
-rule ``nu_R sat((d - d_s)/b)`` (before wheel saturation; the fraction of the grid
-where the wheel limit would be active is reported beside the map).
+``Omega = Omega_F(d, phi)`` from the sampled surface and ``V`` the controller's
+(:meth:`~fuzzytrack.controller.tracking.TrackingController.velocity`: the velocity
+rule ``nu_R sat((d - d_s)/b)``, or its fuzzy speed output), before wheel
+saturation; the fraction of the grid where the wheel limit would be active is
+reported beside the map.
 
 * **paper**: ``V_L = phi^2/2 + lambda d`` with
   :func:`fuzzytrack.proofs.callables.paper_vdot`; it is affine in the target velocity
@@ -14,7 +16,10 @@ where the wheel limit would be active is reported beside the map).
   nominal value plus ``nu_T`` times the norm of the coefficients (both computed by
   :func:`worst_case` from calls of the callable).
 * **corrected**: ``W = phi^2/2 + lambda/2 (d - d_s)^2`` with
-  :func:`fuzzytrack.proofs.callables.corrected_vdot_worst` directly.
+  :func:`fuzzytrack.proofs.callables.corrected_vdot_worst` directly (the velocity
+  rule), or its form for any ``V``
+  (:meth:`fuzzytrack.analysis.regions.candidates.Candidate.vdot`) with a fuzzy speed
+  output.
 
 What a grid shows
 -----------------
@@ -37,6 +42,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from fuzzytrack.analysis.regions.candidates import Candidate
 from fuzzytrack.analysis.surface.sampling import Surface
 from fuzzytrack.analysis.surface.sector import Box, boxes, fraction, node_cells
 from fuzzytrack.controller.errors import InputError
@@ -204,7 +210,7 @@ def _grid(surface: Surface) -> tuple[Array, Array, Array, int]:
 
 
 def _saturation(controller: TrackingController, V: Array, omega: Array, d, phi) -> float:
-    p = controller.params
+    p = controller.wheel_params
     _, _, saturated = saturate_wheels(V, omega, p.r_w, p.l, p.wheel_speed_max)
     return fraction(saturated, d, phi)
 
@@ -222,7 +228,8 @@ def paper_vdot_map(
     surface : Surface
         Omega_F sampled on the grid.
     controller : TrackingController
-        Gives the velocity rule and the target speed bound ``params.nu_T`` [m/s].
+        Gives ``V`` (the velocity rule or its fuzzy speed output) and the target
+        speed bound ``params.nu_T`` [m/s].
     lam : float
         lambda [1/m], > 0.
     disturbance : {"box", "disc"}
@@ -262,10 +269,14 @@ def corrected_vdot_map(
     d, phi, omega, dropped = _grid(surface)
     D, P = np.meshgrid(d, phi, indexing="ij")
     p = controller.params
-    vdot = pc.corrected_vdot_worst(
-        D, P, omega, lam=lam, d_s=p.d_s, nu_R=p.nu_R, nu_T=p.nu_T, b=p.b, disturbance=disturbance
-    )
     V = controller.velocity(D, P)
+    if controller.uses_speed_rule:
+        vdot = pc.corrected_vdot_worst(
+            D, P, omega, lam=lam, d_s=p.d_s, nu_R=p.nu_R, nu_T=p.nu_T, b=p.b,
+            disturbance=disturbance,
+        )  # fmt: skip
+    else:
+        vdot = Candidate("corrected", lam, p, disturbance).vdot(D, P, omega, V)
     return VdotMap(
         name="corrected",
         candidate="W = phi^2/2 + lambda/2 (d - d_s)^2 (corrected)",

@@ -490,17 +490,18 @@ def _required(
     """The required gains on the grid's ``d > 0`` part (needs only the grid).
 
     This is where the sympy expressions behind :mod:`fuzzytrack.proofs.callables` are
-    built, while the engine stage runs.
+    built, while the engine stage runs.  With a fuzzy speed output ``k_req`` needs the
+    sampled ``V``: the second is None then (:func:`gain_conditions` computes it).
     """
     from fuzzytrack.analysis.surface import gain_bounds as gb
 
     p = config.params
     d, phi = default_grid(config.controller, *grid)
     dpos = d[d > 0]
-    return (
-        gb.paper_required(dpos, p.nu_R, p.nu_T, lam),
-        gb.corrected_required(dpos, phi, p.d_s, p.b, p.nu_R, p.nu_T, lam, disturbance),
-    )
+    paper = gb.paper_required(dpos, p.nu_R, p.nu_T, lam)
+    if not config.controller.uses_speed_rule:
+        return paper, None
+    return paper, gb.corrected_required(dpos, phi, p.d_s, p.b, p.nu_R, p.nu_T, lam, disturbance)
 
 
 def gain_conditions(
@@ -521,8 +522,10 @@ def gain_conditions(
         lambda of the candidates, > 0.
     disturbance : {"box", "disc"}
         Disturbance model of the corrected condition.
-    required : (ndarray (nd+,), ndarray (nd+, nphi)), optional
-        ``k_min(d)`` and ``k_req(d, phi)`` [1/s] on the ``d > 0`` rows, if computed.
+    required : (ndarray (nd+,), ndarray (nd+, nphi) or None), optional
+        ``k_min(d)`` and ``k_req(d, phi)`` [1/s] on the ``d > 0`` rows, if computed
+        (``k_req`` with the controller's ``V``: the surface's fuzzy speed output, or
+        the velocity rule).
 
     Returns
     -------
@@ -544,14 +547,15 @@ def gain_conditions(
     surface = gains.surface
     keep = surface.d > 0
     d, phi, k = surface.d[keep], surface.phi, gains.k[keep]
+    velocity = None if surface.velocity is None else surface.velocity[keep]
     paper = gb.paper_condition(k, d, phi, p.nu_R, p.nu_T, lam, paper_req)
     corrected = gb.corrected_condition(
-        k, d, phi, p.d_s, p.b, p.nu_R, p.nu_T, lam, disturbance, required=corrected_req
+        k, d, phi, p.d_s, p.b, p.nu_R, p.nu_T, lam, disturbance, corrected_req, velocity
     )
     return GainConditions(
         paper,
         corrected,
-        gb.sampled_annulus(corrected, p.d_s, p.b, p.nu_R, p.nu_T, lam),
+        gb.sampled_annulus(corrected, p.d_s, p.b, p.nu_R, p.nu_T, lam, velocity is None),
         float(gb.paper_required(np.array([p.d_s]), p.nu_R, p.nu_T, lam)[0]),
     )
 

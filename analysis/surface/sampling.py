@@ -46,6 +46,10 @@ class Surface:
         True where at least one rule fired.
     area : ndarray, shape (nd, nphi)
         Area of the aggregated output set [output unit], the centroid's denominator.
+    velocity : ndarray, shape (nd, nphi), or None
+        The fuzzy speed output ``V`` [m/s] (NaN where none of its rules fired);
+        None when ``V`` is the velocity rule ``nu_R sat((d - d_s)/b)``, which the
+        analyses evaluate in closed form.
     """
 
     d: Array
@@ -53,6 +57,7 @@ class Surface:
     omega: Array
     fired: NDArray[np.bool_]
     area: Array
+    velocity: Array | None = None
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -158,7 +163,7 @@ def evaluate_omega(
 
 
 def sample_surface(controller: TrackingController, d: ArrayLike, phi: ArrayLike) -> Surface:
-    """Sample Omega_F(d, phi) on the tensor grid ``d x phi`` with the exact engine.
+    """Sample Omega_F(d, phi) (and a fuzzy V) on the tensor grid ``d x phi``, exact engine.
 
     Parameters
     ----------
@@ -176,5 +181,6 @@ def sample_surface(controller: TrackingController, d: ArrayLike, phi: ArrayLike)
     d = check_axis(d, "d", 0.0, math.inf)
     phi = check_axis(phi, "phi", -math.pi, math.pi)
     D, P = np.meshgrid(d, phi, indexing="ij")
-    omega, fired, area = evaluate_omega(controller, D, P)
-    return Surface(d=d, phi=phi, omega=omega, fired=fired, area=area)
+    values = controller.values(D, P)
+    velocity = None if controller.uses_speed_rule else values.velocity
+    return Surface(d, phi, values.omega, values.fired, values.area, velocity)
