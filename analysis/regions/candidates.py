@@ -22,7 +22,8 @@ boxes, the sympy expression is rewritten (exactly, and checked) in the
 variables ``d``, ``e = d - d_s`` and ``s = sat(e / b)``, collected in ``s``, and
 evaluated with the outward-rounded interval arithmetic of
 :mod:`fuzzytrack.analysis.regions.interval`; this keeps the dependency loss of the natural interval
-extension small near ``d = d_s``.  The worst cases are affine in ``V`` (checked), so
+extension small near ``d = d_s``.  The worst cases are affine in ``V`` (checked,
+:mod:`fuzzytrack.analysis.any_speed`), so
 the same form with ``s = V / nu_R`` for an enclosure of a fuzzy ``V`` is the
 natural interval extension in the independent variables ``(d, e, s, phi, Omega)``:
 sound for every ``s``, not only ``|s| <= 1``.
@@ -36,6 +37,7 @@ from functools import cache
 
 import numpy as np
 import sympy as sp
+from fuzzytrack.analysis.any_speed import supremum, worst_vdot
 from fuzzytrack.analysis.regions.interval import LAMBDIFY_MODULE, Interval, clip, down, up
 from fuzzytrack.analysis.regions.settings import DISTURBANCES
 from fuzzytrack.controller.errors import ConfigError
@@ -43,7 +45,7 @@ from fuzzytrack.controller.tracking import TrackingParams
 from fuzzytrack.proofs import callables as PC
 from fuzzytrack.proofs import corrected as PCOR
 from fuzzytrack.proofs import theorem1 as T1
-from fuzzytrack.proofs.symbols import Omega, V, b, d, d_s, lam, nu_R, nu_T, phi, w_r, w_t
+from fuzzytrack.proofs.symbols import Omega, V, b, d, d_s, lam, nu_R, nu_T, phi
 from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
@@ -51,21 +53,8 @@ Array = NDArray[np.float64]
 CANDIDATES = ("corrected", "paper")
 #: Arguments of every lambdified derivative, in order.
 _ARGS = (d, phi, Omega, lam, d_s, nu_R, nu_T, b)
-#: Arguments of the derivatives for any linear velocity ``V``, in order.
-_ARGS_ANY_SPEED = (d, phi, V, Omega, lam, d_s, nu_T)
 _e = sp.Symbol("e", real=True)  #: d - d_s
 _s = sp.Symbol("s", real=True)  #: sat((d - d_s)/b)
-
-
-def _supremum(expr: sp.Expr, model: str) -> sp.Expr:
-    """Supremum of ``expr``, affine in ``(w_r, w_t)``, over the disturbance set ``model``."""
-    c_r, c_t = sp.diff(expr, w_r), sp.diff(expr, w_t)
-    if any(sp.diff(c, w) != 0 for c in (c_r, c_t) for w in (w_r, w_t)):
-        raise ValueError("the derivative is not affine in the disturbances")
-    nominal = expr.subs({w_r: 0, w_t: 0})
-    if model == "box":
-        return nominal + nu_T * (sp.Abs(sp.simplify(c_r)) + sp.Abs(sp.simplify(c_t)))
-    return nominal + nu_T * sp.sqrt(c_r**2 + c_t**2)
 
 
 @cache
@@ -79,29 +68,7 @@ def vdot_expression(name: str, model: str) -> sp.Expr:
     """
     if name == "corrected":
         return PCOR.wdot_worst(model)
-    return _supremum(T1.vdot_paper_true(), model).subs(V, PCOR.velocity_rule())
-
-
-@cache
-def vdot_any_speed_expression(name: str, model: str) -> sp.Expr:
-    """Worst-case derivative of candidate ``name`` for any linear velocity ``V``.
-
-    Parameters
-    ----------
-    name : {"corrected", "paper"}
-    model : {"box", "disc"}
-
-    Returns
-    -------
-    sympy.Expr
-        In :data:`_ARGS_ANY_SPEED`, affine in ``V`` and ``Omega`` (checked); with
-        ``V`` the velocity rule it is :func:`vdot_expression`.
-    """
-    derivative = PCOR.wdot_any_speed() if name == "corrected" else T1.vdot_paper_true()
-    expr = _supremum(derivative, model)
-    if any(sp.diff(expr, x, 2) != 0 for x in (V, Omega)):
-        raise ValueError(f"the {name} derivative is not affine in V and Omega")
-    return expr
+    return supremum(T1.vdot_paper_true(), model).subs(V, PCOR.velocity_rule())
 
 
 @cache
@@ -229,11 +196,10 @@ class Candidate:
         """
         p = self.params
         if velocity is not None:
-            f = _any_speed_function(self.name, self.disturbance)
-            args = np.broadcast_arrays(d_, phi_, velocity, omega)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                out = f(*args, self.lam, p.d_s, p.nu_T)
-            return np.asarray(np.broadcast_to(out, args[0].shape), dtype=float)
+            return worst_vdot(
+                self.name, self.disturbance, d_, phi_, velocity, omega,
+                lam_=self.lam, d_s_=p.d_s, nu_T_=p.nu_T,
+            )  # fmt: skip
         if self.name == "corrected":
             return PC.corrected_vdot_worst(
                 d_, phi_, omega, lam=self.lam, d_s=p.d_s, nu_R=p.nu_R, nu_T=p.nu_T, b=p.b,
@@ -330,8 +296,3 @@ def _abs_range(x: Interval) -> Interval:
 @cache
 def _numpy_function(name: str, model: str) -> Callable[..., Array]:
     return sp.lambdify(_ARGS, vdot_expression(name, model), "numpy")
-
-
-@cache
-def _any_speed_function(name: str, model: str) -> Callable[..., Array]:
-    return sp.lambdify(_ARGS_ANY_SPEED, vdot_any_speed_expression(name, model), "numpy")

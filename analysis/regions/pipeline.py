@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -340,7 +340,8 @@ def corrected_region(
     :func:`fuzzytrack.analysis.regions.tiers.certified_region` refined around them (their
     ``b*`` and ``c*`` kept in ``details["optimised_hint"]``).  Without a surrogate (a
     fuzzy speed output) the certified tier refines around the sampled levels instead
-    (``details["sampled_hint"]``, and ``details["surrogate"]`` says why).
+    (``details["sampled_hint"]``, and ``details["surrogate"]`` says why).  For a
+    bicycle the result carries :func:`fuzzytrack.analysis.regions.tiers.standstill_note`.
 
     Parameters
     ----------
@@ -366,6 +367,25 @@ def corrected_region(
         The branch and bound's boxes (certified tier only).
     """
     stages = Stages() if stages is None else stages
+    result, cert = _tier_region(
+        controller, candidate, domain, surface, surrogate, tier, seed, min_width, stages
+    )
+    note = R.standstill_note(controller)
+    return (replace(result, note=note) if note else result), cert
+
+
+def _tier_region(
+    controller: TrackingController,
+    candidate: Candidate,
+    domain: Domain,
+    surface: Surface,
+    surrogate: Surrogate | None,
+    tier: str,
+    seed: int,
+    min_width: tuple[float, float],
+    stages: Stages,
+) -> tuple[R.RegionResult, Certificate | None]:
+    """:func:`corrected_region` before the controller's note."""
     if R.check_tier(tier) == "sampled":
         return R.sampled_region(candidate, domain, surface), None
     if surrogate is None:

@@ -114,6 +114,9 @@ class RegionResult:
     details : dict
         Tier-specific data (grid, surrogate, certificate statistics).
     seconds : float
+    note : str
+        What the statement must add about the controller (:func:`standstill_note`), or
+        empty.
     """
 
     tier: str
@@ -124,6 +127,7 @@ class RegionResult:
     undecided_boxes: list[dict] = field(default_factory=list)
     details: dict = field(default_factory=dict)
     seconds: float = 0.0
+    note: str = ""
 
     @property
     def reason(self) -> str | None:
@@ -152,7 +156,11 @@ class RegionResult:
         }
 
     def statement(self) -> str:
-        """One sentence, labelled with the tier, of what is (and is not) claimed."""
+        """One sentence, labelled with the tier, of what is (and is not) claimed (and the note)."""
+        text = self._claim()
+        return f"{text} {self.note}" if self.note else text
+
+    def _claim(self) -> str:
         label = TIER_LABELS[self.tier]
         lam = self.candidate.lam
         if self.reason is not None:
@@ -208,6 +216,32 @@ class RegionResult:
             "details": self.details,
             "seconds": self.seconds,
         }
+
+
+def standstill_note(controller: TrackingController) -> str:
+    """Why a bicycle's region cannot hold the tracking point, or empty for a unicycle.
+
+    Parameters
+    ----------
+    controller : TrackingController
+
+    Returns
+    -------
+    str
+        For a bicycle: its ``Omega = V tan(gamma) / L`` vanishes wherever ``V = 0``
+        (at ``d = d_s`` for the velocity rule), so there the worst-case ``dW/dt`` is
+        ``nu_T |phi| / d >= 0`` for every ``phi`` and no annulus of decrease can
+        separate the tracking point from ``|phi| = pi``.
+    """
+    if controller.plant != "bicycle":
+        return ""
+    where = "d = d_s" if controller.uses_speed_rule else "the distances where V(d, phi) = 0"
+    return (
+        "A bicycle turns at Omega = V tan(gamma)/L, which vanishes with V (at "
+        f"{where}): standing still it cannot turn, so there the worst-case dW/dt is "
+        "nu_T |phi|/d >= 0 at every phi, and the bound on phi is only what the sublevel "
+        "sets reaching |phi| = pi allow."
+    )
 
 
 # --- sampled tier -------------------------------------------------------------------------

@@ -44,11 +44,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.any_speed import worst_vdot
 from fuzzytrack.analysis.speeds import reason, target_not_slower
 from fuzzytrack.analysis.surface.sector import Box, boxes, fraction
 from fuzzytrack.controller.errors import ConfigError
-from fuzzytrack.controller.tracking import TrackingParams
 from fuzzytrack.proofs import callables as pc
 from numpy.typing import NDArray
 
@@ -251,8 +250,7 @@ def corrected_required(
         return pc.corrected_k_required(
             D, P, lam=lam, d_s=d_s, nu_R=nu_R, nu_T=nu_T, b=b, disturbance=disturbance
         )
-    params = TrackingParams(d_s=d_s, nu_R=nu_R, nu_T=nu_T, b=b)
-    A = Candidate("corrected", lam, params, disturbance).vdot(D, P, 0.0, velocity)
+    A = worst_vdot("corrected", disturbance, D, P, velocity, 0.0, lam_=lam, d_s_=d_s, nu_T_=nu_T)
     square = P**2
     with np.errstate(divide="ignore", invalid="ignore"):
         at_zero = np.where(A < 0.0, -np.inf, np.where(np.isnan(A), np.nan, np.inf))

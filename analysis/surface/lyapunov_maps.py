@@ -17,9 +17,8 @@ reported beside the map.
   :func:`worst_case` from calls of the callable).
 * **corrected**: ``W = phi^2/2 + lambda/2 (d - d_s)^2`` with
   :func:`fuzzytrack.proofs.callables.corrected_vdot_worst` directly (the velocity
-  rule), or its form for any ``V``
-  (:meth:`fuzzytrack.analysis.regions.candidates.Candidate.vdot`) with a fuzzy speed
-  output.
+  rule), or its form for any ``V`` (:func:`fuzzytrack.analysis.any_speed.worst_vdot`)
+  with a fuzzy speed output.
 
 What a grid shows
 -----------------
@@ -42,7 +41,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.any_speed import worst_vdot
 from fuzzytrack.analysis.surface.sampling import Surface
 from fuzzytrack.analysis.surface.sector import Box, boxes, fraction, node_cells
 from fuzzytrack.controller.errors import InputError
@@ -276,7 +275,9 @@ def corrected_vdot_map(
             disturbance=disturbance,
         )  # fmt: skip
     else:
-        vdot = Candidate("corrected", lam, p, disturbance).vdot(D, P, omega, V)
+        vdot = worst_vdot(
+            "corrected", disturbance, D, P, V, omega, lam_=lam, d_s_=p.d_s, nu_T_=p.nu_T
+        )
     return VdotMap(
         name="corrected",
         candidate="W = phi^2/2 + lambda/2 (d - d_s)^2 (corrected)",
