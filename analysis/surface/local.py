@@ -229,6 +229,39 @@ def rest_distance(controller: TrackingController, n_scan: int = 721) -> tuple[fl
     )
 
 
+def steady_offset(controller: TrackingController, n_scan: int = 721) -> float | None:
+    """The steady distance error [m] behind a target receding at ``nu_T``: ``V(d, 0) = nu_T``.
+
+    A target moving straight away at ``nu_T`` is followed at the distance where the
+    robot's speed matches it.  For the velocity rule that is ``d - d_s = b nu_T / nu_R``
+    (the closed form, below saturation); for a fuzzy speed output the zero of
+    ``V(., 0) - nu_T`` nearest to ``d_s`` over the distance range.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    n_scan : int
+        Samples of ``V(., 0)`` (fuzzy speed output).
+
+    Returns
+    -------
+    float or None
+        ``d - d_s`` [m]; None when the fuzzy speed never reaches ``nu_T``.
+    """
+    p = controller.params
+    if controller.uses_speed_rule:
+        return p.b * p.nu_T / p.nu_R
+    lo, hi = controller.distance_range
+    grid = np.linspace(max(lo, 0.0), hi, n_scan)[1:]
+
+    def excess(d: float) -> float:
+        return float(controller.velocity(np.array([d]), np.array([0.0]))[0]) - p.nu_T
+
+    values = controller.velocity(grid, np.zeros(grid.size)) - p.nu_T
+    root = _nearest_zero(excess, grid, values, np.isfinite(values), p.d_s)
+    return None if root is None else root - p.d_s
+
+
 def equilibrium(controller: TrackingController, n_scan: int = 721) -> Equilibrium:
     """The rest point ``(d*, phi*)``: ``V = 0`` (at ``d* = d_s`` for the rule), ``Omega_F = 0``.
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from fuzzytrack.analysis.surface.local import steady_offset
 from fuzzytrack.reports.stability.assembly.builder import ReportContext
 from fuzzytrack.reports.stability.assembly.document import Paragraph, Section, Table, literal
 from fuzzytrack.reports.stability.sections.system import (
@@ -40,6 +41,27 @@ def _row(claim: str, source: str, prediction: str, evidence: str, agrees: bool |
         "simulation": evidence,
         "agrees": agrees,
     }
+
+
+#: The steady offset's law for the velocity rule and for a fuzzy speed output.
+RULE_OFFSET, FUZZY_OFFSET = "b nu_T / nu_R", "the d - d_s where V(d, 0) = nu_T"
+#: Where each law comes from.
+_SOURCE = {RULE_OFFSET: "velocity rule", FUZZY_OFFSET: "fuzzy speed output"}
+
+
+def _offset(ctx: ReportContext) -> tuple[float | None, str]:
+    """The predicted steady offset [m] (None: never reached) and its law."""
+    controller = ctx.config.controller
+    law = RULE_OFFSET if controller.uses_speed_rule else FUZZY_OFFSET
+    return steady_offset(controller), law
+
+
+def _rest_point(local: dict[str, Any], d_s: float) -> str:
+    """``(d_s, 0)``, or the rest point a fuzzy speed output puts elsewhere."""
+    eq = local.get("equilibrium", {"d": d_s, "phi": 0.0})
+    if (eq["d"], eq["phi"]) == (d_s, 0.0):
+        return "(d_s, 0)"
+    return f"(d*, phi*) = ({eq['d']:.4g} m, {eq['phi']:.3g} rad)"
 
 
 def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
@@ -74,7 +96,7 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
         settled = stationary["settling_time_steady"]["n_finite"]
         rows.append(
             _row(
-                "the rest point (d_s, 0) is locally asymptotically stable",
+                f"the rest point {_rest_point(local, p.d_s)} is locally asymptotically stable",
                 "linearisation (sampled derivative of the engine)",
                 f"poles {', '.join(f'{num3(re)}' for re, _ in local['poles'])}: stable, "
                 f"time constant {num3(-1 / slowest)} s",
@@ -84,7 +106,7 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
             )
         )
     band = ctx.results.get("surface", {}).get("corrected_condition", {}).get("annulus", {})
-    half = p.b * p.nu_T / p.nu_R
+    half, law = _offset(ctx)
     for name in MOVING:
         agg = _fuzzy(ctx, name)
         offset = agg["mean_distance_offset"].get("median")
@@ -97,16 +119,17 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
                 bool(offset is not None and abs(offset) < 0.05 * p.d_s),
             )
         )
-        rows.append(
-            _row(
-                f"{name}: the steady offset is about b nu_T / nu_R = {num3(half)} m",
-                "velocity rule (a target receding at nu_T needs V = nu_T, i.e. "
-                "d - d_s = b nu_T / nu_R)",
-                f"median steady offset within 25 % of {num3(half)} m",
-                f"median steady offset {offset:.3f} m",
-                bool(offset is not None and abs(offset - half) <= 0.25 * half),
+        if half is not None:
+            rows.append(
+                _row(
+                    f"{name}: the steady offset is about {law} = {num3(half)} m",
+                    f"{_SOURCE[law]} (a target receding at nu_T needs V = nu_T, i.e. "
+                    f"d - d_s = {law})",
+                    f"median steady offset within 25 % of {num3(half)} m",
+                    f"median steady offset {offset:.3f} m",
+                    bool(offset is not None and abs(offset - half) <= 0.25 * half),
+                )
             )
-        )
         settled = agg["settling_time_steady"]["n_finite"]
         rows.append(
             _row(
@@ -341,11 +364,17 @@ def _changes(ctx: ReportContext) -> tuple[list[str], list[dict[str, Any]], str]:
             for n in MOVING
         ]
         if any(o is not None and abs(o) > 0.05 * p.d_s for o in offsets):
+            half, law = _offset(ctx)
+            speed_law = (
+                "the distance rule V = nu_R sat((d - d_s)/b)"
+                if law == RULE_OFFSET
+                else "the fuzzy speed output"
+            )
+            predicted = "" if half is None else f", {law.replace(' / ', '/')} = {half:.2f} m"
             changes.append(
-                f"the distance rule V = nu_R sat((d - d_s)/b) leaves a steady offset (up to "
-                f"{max(o for o in offsets if o is not None):.2f} m here, b nu_T/nu_R = "
-                f"{p.b * p.nu_T / p.nu_R:.2f} m): add the target's radial speed as feed-forward "
-                "or integral action"
+                f"{speed_law} leaves a steady offset (up to "
+                f"{max(o for o in offsets if o is not None):.2f} m here{predicted}): add the "
+                "target's radial speed as feed-forward or integral action"
             )
     if "proof" in r and r["proof"]["theorem1"]["conclusion"]["verdict"] == "fails":
         changes.append(
