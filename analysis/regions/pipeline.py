@@ -68,6 +68,7 @@ __all__ = [
     "corrected_region",
     "find_region",
     "region_surfaces",
+    "usable_tier",
     "wheel_saturation",
 ]
 
@@ -239,6 +240,28 @@ def wheel_saturation(controller: TrackingController) -> WheelSaturation:
     track = controller.wheel_params.l  # 0 for a bicycle, whose driven wheels share one speed
     bound = (controller.speed_limit + controller.omega_limit * track / 2.0) / p.r_w
     return WheelSaturation(bound, p.wheel_speed_max, bool(bound <= p.wheel_speed_max))
+
+
+def usable_tier(controller: TrackingController, tier: str) -> str:
+    """``tier``, or ``"sampled"`` for the optimised tier of a controller without a surrogate.
+
+    For a caller that picks a tier for a first look (the report's ``--quick``)
+    rather than a user who asked for one (:func:`find_region` refuses that).
+
+    Parameters
+    ----------
+    controller : TrackingController
+    tier : str
+        One of :data:`fuzzytrack.analysis.regions.settings.TIERS`.
+
+    Returns
+    -------
+    str
+        The tier to run (its label says which it is).
+    """
+    if R.check_tier(tier) == "optimised" and surrogate_unavailable(controller) is not None:
+        return "sampled"
+    return tier
 
 
 def region_surfaces(

@@ -3,7 +3,8 @@
 Runs the region analysis (:func:`fuzzytrack.analysis.regions.pipeline.find_region`) in a
 worker process at the tier of its settings (:attr:`RegionSettings.report_tier`): the full
 report at the **certified** tier (interval branch-and-bound, a proof), ``--quick`` at the
-**optimised** tier (CasADi, local).
+**optimised** tier (CasADi, local), or the **sampled** one for a controller the
+optimised tier cannot take (a fuzzy speed output).
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from fuzzytrack.analysis.regions.pipeline import find_region
+from fuzzytrack.analysis.regions.pipeline import find_region, usable_tier
 from fuzzytrack.controller.config import Config
 from fuzzytrack.reports.plots.region import write_region_files
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
@@ -42,9 +43,8 @@ def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> di
         The document without its timings, ``files`` as bare file names.
     """
     settings = ReportSettings.of(quick, seed).region
-    analysis = find_region(
-        config, settings, tier=settings.report_tier, progress=progress_printer("region")
-    )
+    tier = usable_tier(config.controller, settings.report_tier)
+    analysis = find_region(config, settings, tier=tier, progress=progress_printer("region"))
     written = write_region_files(analysis, figures, all_figures=not quick)
     document = _without_timings(analysis.to_dict())
     document["files"] = [Path(f).name for f in written["files"].values()]

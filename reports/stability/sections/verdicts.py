@@ -45,8 +45,11 @@ def _row(claim: str, source: str, prediction: str, evidence: str, agrees: bool |
 
 #: The steady offset's law for the velocity rule and for a fuzzy speed output.
 RULE_OFFSET, FUZZY_OFFSET = "b nu_T / nu_R", "the d - d_s where V(d, 0) = nu_T"
-#: Where each law comes from.
-_SOURCE = {RULE_OFFSET: "velocity rule", FUZZY_OFFSET: "fuzzy speed output"}
+#: Where each law comes from, and what it needs of a target receding at nu_T.
+_SOURCE = {
+    RULE_OFFSET: ("velocity rule", "d - d_s = b nu_T / nu_R"),
+    FUZZY_OFFSET: ("fuzzy speed output", "V(d, 0) = nu_T"),
+}
 
 
 def _offset(ctx: ReportContext) -> tuple[float | None, str]:
@@ -123,8 +126,8 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
             rows.append(
                 _row(
                     f"{name}: the steady offset is about {law} = {num3(half)} m",
-                    f"{_SOURCE[law]} (a target receding at nu_T needs V = nu_T, i.e. "
-                    f"d - d_s = {law})",
+                    f"{_SOURCE[law][0]} (a target receding at nu_T needs V = nu_T, i.e. "
+                    f"{_SOURCE[law][1]})",
                     f"median steady offset within 25 % of {num3(half)} m",
                     f"median steady offset {offset:.3f} m",
                     bool(offset is not None and abs(offset - half) <= 0.25 * half),
