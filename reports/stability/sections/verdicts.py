@@ -97,15 +97,18 @@ def prediction_rows(ctx: ReportContext) -> list[dict[str, Any]]:
     if "poles" in local:
         slowest = max(re for re, _ in local["poles"])
         settled = stationary["settling_time_steady"]["n_finite"]
+        poles = f"poles {', '.join(num3(re) for re, _ in local['poles'])}"
+        stable = local["verdict"] == "asymptotically stable"
         rows.append(
             _row(
                 f"the rest point {_rest_point(local, p.d_s)} is locally asymptotically stable",
                 "linearisation (sampled derivative of the engine)",
-                f"poles {', '.join(f'{num3(re)}' for re, _ in local['poles'])}: stable, "
-                f"time constant {num3(-1 / slowest)} s",
+                f"{poles}: stable, time constant {num3(-1 / slowest)} s"
+                if stable
+                else f"{poles}: {local['verdict']} (no prediction)",
                 f"stationary target: {settled}/{stationary['n_runs']} runs settle, final "
                 f"|d - d_s| <= {final:.2g} m",
-                bool(settled == stationary["n_runs"] and final < 0.1 * p.d_s),
+                bool(settled == stationary["n_runs"] and final < 0.1 * p.d_s) if stable else None,
             )
         )
     band = ctx.results.get("surface", {}).get("corrected_condition", {}).get("annulus", {})
