@@ -226,12 +226,17 @@ CORPUS = Path(__file__).resolve().parents[2] / "corpus"
 
 @pytest.mark.parametrize("name", ["auvsl_controller.fis", "wentaobi_ts.fis"])
 def test_real_radian_controllers_get_their_text(tmp_path, capsys, name):
-    """Two real radian controllers whose results hold infinities and NaNs in JSON form."""
+    """Two real radian controllers whose results hold infinities and NaNs in JSON form.
+
+    Both set their own speed, which never vanishes (V(d, 0) stays in [0.075, 0.2] m/s
+    and [0.29, 1.21] m/s): neither has a rest point for a stationary target.
+    """
+    local = "Local: no rest point: the fuzzy speed output V(d, 0) has no zero"
     out = tmp_path / "out"
     assert main(["check-gains", "--fis", str(CORPUS / name), "--out", str(out)]) == 0
     captured = capsys.readouterr()
     assert "inferred: the bearing input" in captured.err and "read as rad" in captured.err
-    assert "Local: rest point" in captured.out and "Traceback" not in captured.err
+    assert local in captured.out and "Traceback" not in captured.err
     doc = json.loads((out / "check_gains.json").read_text())
     assert doc["config"] == str(CORPUS / name)
 
