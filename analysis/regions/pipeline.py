@@ -1,8 +1,9 @@
 """Where the closed loop provably converges: the region analysis as one library call.
 
 :func:`find_region` runs, for the corrected candidate
-``W = phi^2/2 + lambda/2 (d - d_s)^2`` (the actual fuzzy controller, the actual
-velocity rule, the worst target motion with speed ``<= nu_T``) at one tier of
+``W = phi^2/2 + lambda/2 (d - d_s)^2`` (the actual fuzzy controller, its actual
+linear velocity: the velocity rule or its fuzzy speed output, the worst target motion
+with speed ``<= nu_T``) at one tier of
 :mod:`fuzzytrack.analysis.regions.tiers`:
 
 1. the exact-engine surface on the region grid and, above the sampled tier, its
@@ -13,7 +14,8 @@ velocity rule, the worst target motion with speed ``<= nu_T``) at one tier of
    the guaranteed bands on ``d`` and ``phi``;
 4. the counterexamples to the paper's Theorem 1 (its ``V_L`` does not decrease);
 5. the simulation check from inside and just outside the region (Euler loop (20));
-6. the ISS-style gain curves against ``nu_T`` and bounded measurement noise;
+6. the ISS-style gain curves against ``nu_T`` (fractions of the controller's top speed,
+   ``nu_R`` for the velocity rule) and bounded measurement noise;
 7. whether the wheel-speed limit can ever act (:func:`wheel_saturation`).
 
 It returns a :class:`RegionAnalysis`: data only, no figures, files or text;
@@ -764,7 +766,7 @@ def find_region(
     )  # fmt: skip
     stages.lap("simulation")
     stages.say("gain curve against nu_T ...")
-    targets = np.array([f * params.nu_R for f in settings.gain_fractions])
+    targets = np.array([f * controller.speed_limit for f in settings.gain_fractions])
     curve = R.gain_curve(base, domain, surface, targets, lambdas)
     stages.lap("gain_curve")
     noise_curve: dict = {"skipped": NOISE_SKIPPED}

@@ -28,7 +28,7 @@ TIERS = ("sampled", "optimised", "certified")
 #: ``w_r^2 + w_t^2 <= nu_T^2`` (exact for (7)); the same as
 #: :data:`fuzzytrack.proofs.corrected.DISTURBANCE_MODELS` (a test checks).
 DISTURBANCES = ("box", "disc")
-#: Gain-curve speeds of the full settings, as fractions of nu_R.
+#: Gain-curve speeds of the full settings, as fractions of the top speed (nu_R for the rule).
 GAIN_CURVE_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.99)
 
 
@@ -78,7 +78,8 @@ class RegionSettings:
     sim_duration : float
         Horizon of the simulation check [s].
     gain_fractions : tuple of float
-        Target speeds of the gain curve, as fractions of ``nu_R``.
+        Target speeds of the gain curve, as fractions of the controller's top speed
+        (``nu_R`` for the velocity rule, the speed output's range for a fuzzy speed).
     noise_fractions : tuple of float
         Amplitudes of the noise gain curve (fractions of the true ``d`` and ``|phi|``);
         empty: the curve is skipped.

@@ -1,8 +1,9 @@
 """``fuzzytrack region``: where the closed loop provably converges, and how close it tracks.
 
 For the corrected candidate ``W = phi^2/2 + lambda/2 (d - d_s)^2`` (the actual
-fuzzy controller, the actual velocity rule, the worst target motion with speed
-``<= nu_T``) at the chosen tier (:mod:`fuzzytrack.analysis.regions.tiers`):
+fuzzy controller, its actual speed (the velocity rule or a fuzzy speed output),
+the worst target motion with speed ``<= nu_T``) at the chosen tier
+(:mod:`fuzzytrack.analysis.regions.tiers`):
 
 * the lambda search (which lambda gives the smallest guaranteed band, which the
   largest region), the ROA level ``c*``, the ultimate bound ``b*`` and the
