@@ -4,8 +4,9 @@ The proofs derive ``dW/dt`` (corrected candidate) and ``dV_L/dt`` (the paper's)
 along (12), (16) with ``V`` and ``Omega`` free; the velocity rule
 ``V = nu_R sat((d - d_s)/b)`` is one choice of ``V``.  A controller with a fuzzy
 speed output (or any other law) has its own ``V(d, phi)``: its worst case over the
-target's admissible velocities is the same supremum with that ``V`` put in, affine
-in ``V`` and ``Omega`` (checked).  The region analysis
+target's admissible velocities is the same supremum
+(:func:`fuzzytrack.proofs.corrected.worst_case`) with that ``V`` put in, affine in
+``V`` and ``Omega`` (checked).  The region analysis
 (:mod:`fuzzytrack.analysis.regions.candidates`) and the surface analysis
 (:mod:`fuzzytrack.analysis.surface.gain_bounds`,
 :mod:`fuzzytrack.analysis.surface.lyapunov_maps`) both evaluate it from here.
@@ -20,40 +21,15 @@ import numpy as np
 import sympy as sp
 from fuzzytrack.proofs import corrected as PCOR
 from fuzzytrack.proofs import theorem1 as T1
-from fuzzytrack.proofs.symbols import Omega, V, d, d_s, lam, nu_T, phi, w_r, w_t
+from fuzzytrack.proofs.symbols import Omega, V, d, d_s, lam, nu_T, phi
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["ARGS", "supremum", "worst_vdot", "worst_vdot_expression"]
+__all__ = ["ARGS", "worst_vdot", "worst_vdot_expression"]
 
 Array = NDArray[np.float64]
 
 #: Arguments of :func:`worst_vdot_expression`, in order.
 ARGS = (d, phi, V, Omega, lam, d_s, nu_T)
-
-
-def supremum(expr: sp.Expr, model: str) -> sp.Expr:
-    """Supremum of ``expr``, affine in ``(w_r, w_t)``, over the disturbance set ``model``.
-
-    Parameters
-    ----------
-    expr : sympy.Expr
-        A derivative, affine in the target's velocity terms ``w_r``, ``w_t`` (checked).
-    model : {"box", "disc"}
-        ``|w_r|, |w_t| <= nu_T`` or ``w_r^2 + w_t^2 <= nu_T^2``.
-
-    Returns
-    -------
-    sympy.Expr
-        The nominal part plus ``nu_T`` times the norm of the coefficients (1-norm
-        for the box, 2-norm for the disc).
-    """
-    c_r, c_t = sp.diff(expr, w_r), sp.diff(expr, w_t)
-    if any(sp.diff(c, w) != 0 for c in (c_r, c_t) for w in (w_r, w_t)):
-        raise ValueError("the derivative is not affine in the disturbances")
-    nominal = expr.subs({w_r: 0, w_t: 0})
-    if model == "box":
-        return nominal + nu_T * (sp.Abs(sp.simplify(c_r)) + sp.Abs(sp.simplify(c_t)))
-    return nominal + nu_T * sp.sqrt(c_r**2 + c_t**2)
 
 
 @cache
@@ -72,7 +48,7 @@ def worst_vdot_expression(name: str, model: str) -> sp.Expr:
         In :data:`ARGS`, affine in ``V`` and ``Omega`` (checked).
     """
     derivative = PCOR.wdot_any_speed() if name == "corrected" else T1.vdot_paper_true()
-    expr = supremum(derivative, model)
+    expr = PCOR.worst_case(derivative, model)
     if any(sp.diff(expr, x, 2) != 0 for x in (V, Omega)):
         raise ValueError(f"the {name} derivative is not affine in V and Omega")
     return expr

@@ -37,7 +37,7 @@ from functools import cache
 
 import numpy as np
 import sympy as sp
-from fuzzytrack.analysis.any_speed import supremum, worst_vdot
+from fuzzytrack.analysis.any_speed import worst_vdot
 from fuzzytrack.analysis.regions.interval import LAMBDIFY_MODULE, Interval, clip, down, up
 from fuzzytrack.analysis.regions.settings import DISTURBANCES
 from fuzzytrack.controller.errors import ConfigError
@@ -68,7 +68,7 @@ def vdot_expression(name: str, model: str) -> sp.Expr:
     """
     if name == "corrected":
         return PCOR.wdot_worst(model)
-    return supremum(T1.vdot_paper_true(), model).subs(V, PCOR.velocity_rule())
+    return PCOR.worst_case(T1.vdot_paper_true(), model).subs(V, PCOR.velocity_rule())
 
 
 @cache
