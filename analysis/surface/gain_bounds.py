@@ -166,6 +166,7 @@ def paper_condition(
     nu_T: float,
     lam: float,
     required: Array | None = None,
+    speed_rule: bool = True,
 ) -> ConditionMap:
     """Where ``k(d, phi) > k_min(d)`` of the proof of Theorem 1, ``|phi| < pi/2``.
 
@@ -184,6 +185,14 @@ def paper_condition(
         lambda of ``V = phi^2/2 + lambda d`` [1/m], > 0.
     required : ndarray, (nd,), optional
         :func:`paper_required` at ``d`` if already computed.
+    speed_rule : bool
+        False for a fuzzy speed output: the statement then says that the proof's bound
+        is built on the velocity rule at full speed, so the condition is the paper's
+        hypothesis on ``k``, not a sufficient condition for this controller.
+
+    Returns
+    -------
+    ConditionMap
     """
     check_speeds(nu_R, nu_T, lam)
     statement = (
@@ -192,6 +201,11 @@ def paper_condition(
         "negative for 0 < |phi| < pi/2 (fuzzytrack.proofs.callables.paper_kmin); |phi| >= pi/2 is "
         "outside the proof's range and counts as failing in 'fraction'"
     )
+    if not speed_rule:
+        statement += (
+            "; the proof's bound takes V at nu_R (the velocity rule, saturated): with a fuzzy "
+            "speed output this is the paper's hypothesis on k, not a sufficient condition"
+        )
     if target_not_slower(nu_R, nu_T):
         return _not_applicable("paper", statement, k, d, phi, reason(nu_R, nu_T))
     if required is None:

@@ -548,7 +548,7 @@ def gain_conditions(
     keep = surface.d > 0
     d, phi, k = surface.d[keep], surface.phi, gains.k[keep]
     velocity = None if surface.velocity is None else surface.velocity[keep]
-    paper = gb.paper_condition(k, d, phi, p.nu_R, p.nu_T, lam, paper_req)
+    paper = gb.paper_condition(k, d, phi, p.nu_R, p.nu_T, lam, paper_req, velocity is None)
     corrected = gb.corrected_condition(
         k, d, phi, p.d_s, p.b, p.nu_R, p.nu_T, lam, disturbance, corrected_req, velocity
     )

@@ -117,3 +117,5 @@ def test_check_gains_runs_on_both(tmp_path, kind) -> None:
     assert doc["local"]["verdict"] == verdict
     statement = doc["corrected_condition"]["statement"]
     assert ("fuzzy speed output" in statement) == (kind == "speed")
+    paper = doc["paper_condition"]["statement"]
+    assert ("not a sufficient condition" in paper) == (kind == "speed")
