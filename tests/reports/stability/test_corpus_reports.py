@@ -1,17 +1,11 @@
 """Real controllers get a complete report, or a clear refusal, from ``fuzzytrack report``.
 
 Every corpus file that is not a two-input tracking controller is refused before any
-work: exit 2, one line naming the file and what is missing, no folder written.  Two
-tracking controllers written by others get a complete quick report (exit 0, or 3
-with every section not computed named, with its reason, in ``report.json``):
-
-* ``wentaobi_ts.fis``: bearing first, a fuzzy speed output and a turn-rate output,
-  all inferred;
-* ``auvsl_controller.fis``: a car-like vehicle, analysed with the bicycle plant its
-  authors simulate (``--plant bicycle --wheelbase 2.0``).
-
-A quick report takes about 45 s; the other tracking controllers of the corpus are
-left to ``fuzzytrack report --quick --fis FILE`` by hand, to keep the suite short.
+work: exit 2, one line naming the file and what is missing, no folder written.
+Every tracking controller gets a complete quick report (exit 0, or 3 with every
+section not computed named, with its reason, in ``report.json``), its wiring
+inferred; ``auvsl_controller.fis``, a car-like vehicle, is analysed with the bicycle
+plant its authors simulate (``--plant bicycle --wheelbase 2.0``).
 """
 
 from __future__ import annotations
@@ -21,6 +15,7 @@ from pathlib import Path
 
 import pytest
 from fuzzytrack.reports.cli.main import main
+from fuzzytrack.reports.stability.assembly.document import literal
 
 CORPUS = Path(__file__).resolve().parents[2] / "corpus"
 
@@ -57,6 +52,10 @@ def test_what_is_not_a_tracking_controller_is_refused_before_any_work(name, tmp_
     [
         ("wentaobi_ts.fis", []),
         ("auvsl_controller.fis", ["--plant", "bicycle", "--wheelbase", "2.0"]),
+        ("arash-salemi_FLC.fis", []),
+        ("cmhart2_Mamdani_Fuzzy_Logic.fis", []),
+        ("ihcenebenaicha_goal_v5.fis", []),
+        ("ihcenebenaicha_Laser_obs_av_l.fis", []),
     ],
 )
 def test_a_real_tracking_controller_gets_a_complete_report(name, options, tmp_path, capsys):
@@ -76,5 +75,6 @@ def test_a_real_tracking_controller_gets_a_complete_report(name, options, tmp_pa
     assert roles["speed"] is not None and roles["bearing_unit"] == "rad"
     html = (out / "report.html").read_text()
     markdown = (out / "report.md").read_text()
-    assert f"For '{sections['system']['fis']['name']}'" in markdown, "verdicts name the system"
+    name = literal(sections["system"]["fis"]["name"])  # as the document writes it
+    assert f"For '{name}'" in markdown, "verdicts name the system"
     assert "<img" in html and "data:image/png;base64," in html
