@@ -414,19 +414,29 @@ def continuity(
     w_pi, _, _ = evaluate_omega(controller, d, np.full(d.size, math.pi))
     w_mpi, _, _ = evaluate_omega(controller, d, np.full(d.size, -math.pi))
     return ContinuityCheck(
-        lipschitz_d=float(np.nanmax(slope_d)),
-        lipschitz_phi=float(np.nanmax(slope_p)),
-        max_jump_d=float(np.nanmax(dw_d)),
-        max_jump_phi=float(np.nanmax(dw_p)),
-        residual_jump=float(np.nanmax(jump)) if jump.size else 0.0,
+        lipschitz_d=_largest(slope_d),
+        lipschitz_phi=_largest(slope_p),
+        max_jump_d=_largest(dw_d),
+        max_jump_phi=_largest(dw_p),
+        residual_jump=_largest(jump) if jump.size else 0.0,
         discontinuities=[
             [float(x), float(y), float(j)]
             for (x, y), j in zip(mid[found], jump[found], strict=True)
         ],
-        wrap_jump=float(np.nanmax(np.abs(w_pi - w_mpi))),
+        wrap_jump=_largest(np.abs(w_pi - w_mpi)),
         pairs_tested=int(a.shape[0]),
         bisections=int(bisections),
     )
+
+
+def _largest(x: Array) -> float:
+    """The largest defined value of ``x``; NaN (without a warning) where none is defined.
+
+    NaN marks where no rule fires, so an all-NaN array (no rule fires at phi = +-pi,
+    say) has no largest jump: the result says so rather than numpy warning.
+    """
+    defined = x[~np.isnan(x)]
+    return float(defined.max()) if defined.size else math.nan
 
 
 def output_range(surface: Surface, controller: TrackingController) -> dict[str, Any]:

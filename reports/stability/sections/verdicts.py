@@ -348,11 +348,21 @@ def _changes(ctx: ReportContext) -> tuple[list[str], list[dict[str, Any]], str]:
     changes = []
     rules = dead_zone_rules(ctx) if "surface" in r else []
     if rules:
-        changes.append(
-            "remove the dead zone where k <= 0: there the steering comes from "
-            + "; ".join(f"rule {x['rule']} ({x['text']})" for x in rules)
-            + ", which command no turn; give those cells a turning set"
-        )
+        which = "; ".join(f"rule {x['rule']} ({x['text']})" for x in rules)
+        k_min = r["surface"].get("k_min")
+        if isinstance(k_min, float) and k_min < 0:
+            changes.append(
+                "make the steering turn towards the target where k < 0 (down to "
+                f"{num3(k_min)} 1/s, the controller turns away there): the steering comes "
+                f"from {which}; give those cells the set of the other side (or, if the "
+                "names of the sets mislead the inferred signs, declare --bearing-sign or "
+                "--steer-sign)"
+            )
+        else:
+            changes.append(
+                f"remove the dead zone where k <= 0: there the steering comes from {which}"
+                ", which command no turn; give those cells a turning set"
+            )
     cover = r.get("surface", {}).get("coverage", {"complete": True})
     if not cover["complete"]:
         changes.append(
