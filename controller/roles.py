@@ -530,16 +530,16 @@ def infer_wiring(
         kind = "turn_rate" if rate and plant == "unicycle" else kind
         notes.append(
             f"the steering output '{outputs[s_i].name}' is read as a "
-            f"{kind.replace('_', ' ')} command "
+            f"{kind.replace('_', ' ')} command: "
             + (
-                "(its name says a rate)"
+                "its name says a rate"
                 if kind == "turn_rate"
-                else "(the bicycle plant steers by a wheel angle)"
+                else "the bicycle plant steers by a wheel angle"
                 if plant == "bicycle"
-                else "(the paper's heading correction; its name suggests a wheel angle: "
-                "--plant bicycle --wheelbase L if it is one)"
+                else "the paper's heading correction; its name suggests a wheel angle "
+                "(--plant bicycle --wheelbase L if it is one)"
                 if _tokens(outputs[s_i].name) & {"gamma", "delta", "wheel"}
-                else "(the paper's heading correction; --steer-kind turn_rate if it is Omega)"
+                else "the paper's heading correction (--steer-kind turn_rate if it is Omega)"
             )
         )
     kind = _choice("steer_kind", kind, STEER_KINDS, path)
@@ -568,8 +568,8 @@ def infer_wiring(
             towards = _rule_sign(fis, p_i, s_i, p_sign)
             if towards is not None and towards != s_sign:
                 notes.append(
-                    f"read by these names the rules turn away from the target (a bearing "
-                    f"on the left concludes '{outputs[s_i].name}' to the right); if 'left' "
+                    "read by these names, the rules turn away from the target: a bearing "
+                    f"on the left concludes '{outputs[s_i].name}' to the right; if 'left' "
                     "and 'right' mean something else here (a heading error), declare "
                     "--bearing-sign or --steer-sign"
                 )
