@@ -105,10 +105,33 @@ class Domain:
 
 
 def default_domain(controller: TrackingController) -> Domain:
-    """``d`` from ``0.1 d_s`` to the top of the fuzzy distance universe, all of ``phi``."""
+    """``d`` from ``0.1 d_s`` to the top of the fuzzy distance universe, all of ``phi``.
+
+    Parameters
+    ----------
+    controller : TrackingController
+        Its distance universe [m] and safe distance ``d_s``.
+
+    Returns
+    -------
+    Domain
+        The domain of the region analysis.
+
+    Raises
+    ------
+    ConfigError
+        If ``d_s`` is not inside the distance universe: the candidates are centred on
+        ``(d_s, 0)``, so no region about it lies in the controller's domain.
+    """
     d_hi = controller.distance_range[1]
-    d_lo = DEFAULT_D_MIN_FRACTION * controller.params.d_s
-    return Domain((d_lo, d_hi))
+    d_s = controller.params.d_s
+    if not d_s < d_hi:
+        raise ConfigError(
+            f"the safe distance d_s = {d_s:g} m is not inside the distance universe "
+            f"(up to {d_hi:g} m): the regions are about (d_s, 0), outside the domain the "
+            "fuzzy system covers; give tracking.d_s inside it"
+        )
+    return Domain((DEFAULT_D_MIN_FRACTION * d_s, d_hi))
 
 
 def level_cap(candidate: Candidate, domain: Domain) -> float:

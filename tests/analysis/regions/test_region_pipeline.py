@@ -158,3 +158,10 @@ def test_importing_the_settings_stays_light() -> None:
     code = "import sys, fuzzytrack.analysis.regions.settings; print('numpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False"]
+
+
+def test_a_safe_distance_beyond_the_distance_universe_has_no_region():
+    """The candidates are centred on (d_s, 0): with d_s past the universe, nothing to find."""
+    config = default_config().with_params(d_s=25.0)  # the universe ends at 20 m
+    with pytest.raises(ConfigError, match=r"d_s = 25 m is not inside the distance universe"):
+        find_region(config, RegionSettings.quick(), tier="sampled")
