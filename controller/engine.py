@@ -78,6 +78,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 from itertools import combinations, pairwise
+from typing import Any
 
 import numpy as np
 from fuzzytrack.controller.defuzz import DEFUZZIFIERS, Segments
@@ -102,6 +103,7 @@ __all__ = [
     "Inference",
     "Mamdani",
     "check_row",
+    "check_system",
     "check_sampling",
     "fire_rules",
     "prepare_inputs",
@@ -193,33 +195,7 @@ class Mamdani:
     defaults: tuple[float, ...] = field(default=())
 
     def __post_init__(self) -> None:
-        for attr in ("inputs", "outputs", "rules", "defaults"):
-            object.__setattr__(self, attr, tuple(getattr(self, attr)))
-        if not self.inputs:
-            raise FisError("the system has no inputs")
-        if not self.outputs:
-            raise FisError("the system has no outputs")
-        if not self.rules:
-            raise FisError("the system has no rules")
-        lookup(TNORMS, AND_METHODS, self.and_method, "AndMethod")
-        lookup(SNORMS, OR_METHODS, self.or_method, "OrMethod")
-        lookup(TNORMS, IMP_METHODS, self.imp_method, "ImpMethod")
-        lookup(SNORMS, AGG_METHODS, self.agg_method, "AggMethod")
-        if self.defuzz_method not in DEFUZZIFIERS:
-            raise FisError(
-                f"DefuzzMethod {self.defuzz_method!r} is not supported "
-                f"(choose one of {', '.join(DEFUZZIFIERS)})"
-            )
-        if not self.defaults:
-            object.__setattr__(self, "defaults", (math.nan,) * len(self.outputs))
-        # One NaN object, so that systems compare equal after a round trip.
-        object.__setattr__(
-            self, "defaults", tuple(math.nan if math.isnan(v) else float(v) for v in self.defaults)
-        )
-        if len(self.defaults) != len(self.outputs):
-            raise FisError(
-                f"{len(self.defaults)} default values given for {len(self.outputs)} outputs"
-            )
+        check_system(self, tuple(DEFUZZIFIERS), "")
         check_rules(self.rules, self.inputs, self.outputs)
         for o, var in enumerate(self.outputs):
             for unit in self._unit_layout[o]:
@@ -485,6 +461,56 @@ class Mamdani:
 
 
 # --- shared by the Mamdani and Sugeno engines --------------------------------------------
+
+
+def check_system(system: Any, defuzz_methods: tuple[str, ...], kind: str) -> None:
+    """The checks every fuzzy system's construction shares (Mamdani and Sugeno).
+
+    Makes the sequences of the frozen dataclass ``system`` tuples, refuses an empty
+    system, an unknown operator or defuzzifier, and a ``defaults`` of the wrong
+    length; fills the defaults with NaN (one NaN object, so that systems compare
+    equal after a round trip).
+
+    Parameters
+    ----------
+    system : Mamdani or Sugeno
+        The system being built.
+    defuzz_methods : tuple of str
+        The defuzzifiers its kind accepts.
+    kind : str
+        ``" for a Sugeno system"`` or ``""``, for the error message.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    FisError
+        Naming what is wrong.
+    """
+    for attr in ("inputs", "outputs", "rules", "defaults"):
+        object.__setattr__(system, attr, tuple(getattr(system, attr)))
+    for part in ("inputs", "outputs", "rules"):
+        if not getattr(system, part):
+            raise FisError(f"the system has no {part}")
+    lookup(TNORMS, AND_METHODS, system.and_method, "AndMethod")
+    lookup(SNORMS, OR_METHODS, system.or_method, "OrMethod")
+    lookup(TNORMS, IMP_METHODS, system.imp_method, "ImpMethod")
+    lookup(SNORMS, AGG_METHODS, system.agg_method, "AggMethod")
+    if system.defuzz_method not in defuzz_methods:
+        raise FisError(
+            f"DefuzzMethod {system.defuzz_method!r} is not supported{kind} "
+            f"(choose one of {', '.join(defuzz_methods)})"
+        )
+    defaults = system.defaults or (math.nan,) * len(system.outputs)
+    object.__setattr__(
+        system, "defaults", tuple(math.nan if math.isnan(v) else float(v) for v in defaults)
+    )
+    if len(system.defaults) != len(system.outputs):
+        raise FisError(
+            f"{len(system.defaults)} default values given for {len(system.outputs)} outputs"
+        )
 
 
 def check_row(x: ArrayLike, inputs: tuple[Variable, ...]) -> bool:

@@ -58,19 +58,11 @@ from fuzzytrack.controller.engine import (
     Mamdani,
     check_row,
     check_sampling,
+    check_system,
     fire_rules,
     prepare_inputs,
 )
 from fuzzytrack.controller.errors import FisError, InputError
-from fuzzytrack.controller.norms import (
-    AGG_METHODS,
-    AND_METHODS,
-    IMP_METHODS,
-    OR_METHODS,
-    SNORMS,
-    TNORMS,
-    lookup,
-)
 from fuzzytrack.controller.rules import Rule, check_rules, rule_matrices
 from fuzzytrack.controller.textfile import excerpt
 from fuzzytrack.controller.variable import Variable
@@ -241,32 +233,7 @@ class Sugeno:
     defaults: tuple[float, ...] = field(default=())
 
     def __post_init__(self) -> None:
-        for attr in ("inputs", "outputs", "rules", "defaults"):
-            object.__setattr__(self, attr, tuple(getattr(self, attr)))
-        if not self.inputs:
-            raise FisError("the system has no inputs")
-        if not self.outputs:
-            raise FisError("the system has no outputs")
-        if not self.rules:
-            raise FisError("the system has no rules")
-        lookup(TNORMS, AND_METHODS, self.and_method, "AndMethod")
-        lookup(SNORMS, OR_METHODS, self.or_method, "OrMethod")
-        lookup(TNORMS, IMP_METHODS, self.imp_method, "ImpMethod")
-        lookup(SNORMS, AGG_METHODS, self.agg_method, "AggMethod")
-        if self.defuzz_method not in SUGENO_DEFUZZ_METHODS:
-            raise FisError(
-                f"DefuzzMethod {self.defuzz_method!r} is not supported for a Sugeno system "
-                f"(choose one of {', '.join(SUGENO_DEFUZZ_METHODS)})"
-            )
-        if not self.defaults:
-            object.__setattr__(self, "defaults", (math.nan,) * len(self.outputs))
-        object.__setattr__(
-            self, "defaults", tuple(math.nan if math.isnan(v) else float(v) for v in self.defaults)
-        )
-        if len(self.defaults) != len(self.outputs):
-            raise FisError(
-                f"{len(self.defaults)} default values given for {len(self.outputs)} outputs"
-            )
+        check_system(self, tuple(SUGENO_DEFUZZ_METHODS), " for a Sugeno system")
         for var in self.outputs:
             if not isinstance(var, SugenoOutput):
                 raise FisError(
