@@ -149,19 +149,28 @@ class Config:
     def warnings(self) -> tuple[str, ...]:
         """What in the configuration is probably not what was meant, one sentence each.
 
-        The safe distance outside the fuzzy distance universe: the fuzzy system sees
+        The safe distance outside the fuzzy distance universe (the fuzzy system sees
         every larger distance as the universe's top, so the analyses around ``d_s``
-        describe the clipped controller.
+        describe the clipped controller), and a fuzzy speed output that cannot outrun
+        a target of speed ``nu_T``.
         """
-        lo, hi = self.controller.distance_range
-        d_s = self.params.d_s
-        if lo <= d_s <= hi:
-            return ()
-        return (
-            f"the safe distance d_s = {d_s:g} m lies outside the distance input's range "
-            f"[{lo:g}, {hi:g}] m (the fuzzy system sees every distance beyond it as the end "
-            "of its range); give tracking.d_s in a configuration file if that is not meant",
-        )
+        ctl, p = self.controller, self.params
+        lo, hi = ctl.distance_range
+        out = []
+        if not lo <= p.d_s <= hi:
+            out.append(
+                f"the safe distance d_s = {p.d_s:g} m lies outside the distance input's range "
+                f"[{lo:g}, {hi:g}] m (the fuzzy system sees every distance beyond it as the "
+                "end of its range); give tracking.d_s in a configuration file if that is not "
+                "meant"
+            )
+        if not ctl.uses_speed_rule and not ctl.speed_limit > p.nu_T:
+            out.append(
+                f"the fuzzy speed output reaches at most {ctl.speed_limit:.4g} m/s, no faster "
+                f"than the target (nu_T = {p.nu_T:g} m/s), which can therefore outrun the "
+                f"robot; the analyses' speed hypothesis nu_T < nu_R uses nu_R = {p.nu_R:g} m/s"
+            )
+        return tuple(out)
 
     def hash(self) -> str:
         """SHA-256 of :meth:`describe` without the source: equal systems, equal hashes."""

@@ -103,8 +103,8 @@ __all__ = [
     "Inference",
     "Mamdani",
     "check_row",
-    "check_system",
     "check_sampling",
+    "check_system",
     "fire_rules",
     "prepare_inputs",
 ]

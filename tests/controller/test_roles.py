@@ -215,3 +215,13 @@ def test_a_safe_distance_outside_the_distance_range_is_a_warning() -> None:
     far = replace(config, controller=replace(ctl, params=replace(PAPER.params, d_s=6.0)))
     (warning,) = far.warnings
     assert "d_s = 6 m lies outside the distance input's range [0, 5] m" in warning
+
+
+def test_a_fuzzy_speed_slower_than_the_target_is_a_warning() -> None:
+    fis = rewritten(speed=SPEED)  # V up to 1 nu_R = 1 m/s
+    wiring = infer_wiring(fis, {"speed_unit": "cm/s"})  # read as cm/s: at most 0.01 m/s
+    slow = replace(PAPER, controller=TrackingController(fis, PAPER.params, wiring))
+    (warning,) = slow.warnings
+    assert "reaches at most 0.01 m/s, no faster than the target (nu_T = 0.5 m/s)" in warning
+    fast = replace(PAPER, controller=TrackingController(fis, PAPER.params, infer_wiring(fis, {})))
+    assert fast.warnings == ()
