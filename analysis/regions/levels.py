@@ -123,7 +123,7 @@ def default_domain(controller: TrackingController) -> Domain:
         If ``d_s`` is not inside the distance universe: the candidates are centred on
         ``(d_s, 0)``, so no region about it lies in the controller's domain.
     """
-    d_hi = controller.distance_range[1]
+    d_lo, d_hi = domain_bounds(controller)
     d_s = controller.params.d_s
     if not d_s < d_hi:
         raise ConfigError(
@@ -131,7 +131,23 @@ def default_domain(controller: TrackingController) -> Domain:
             f"(up to {d_hi:g} m): the regions are about (d_s, 0), outside the domain the "
             "fuzzy system covers; give tracking.d_s inside it"
         )
-    return Domain((DEFAULT_D_MIN_FRACTION * d_s, d_hi))
+    return Domain((d_lo, d_hi))
+
+
+def domain_bounds(controller: TrackingController) -> tuple[float, float]:
+    """The distances of :func:`default_domain` [m]: ``0.1 d_s`` to the universe's top.
+
+    Parameters
+    ----------
+    controller : TrackingController
+        Its distance universe and safe distance.
+
+    Returns
+    -------
+    tuple of float
+        ``(d_lo, d_hi)``, unchecked (for size estimates made before the analysis).
+    """
+    return DEFAULT_D_MIN_FRACTION * controller.params.d_s, controller.distance_range[1]
 
 
 def level_cap(candidate: Candidate, domain: Domain) -> float:

@@ -38,7 +38,7 @@ from fuzzytrack.analysis.regions import tiers as R
 from fuzzytrack.analysis.regions.candidates import Candidate
 from fuzzytrack.analysis.regions.certify import Certificate
 from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError, check_controller
-from fuzzytrack.analysis.regions.levels import Domain, Levels, default_domain
+from fuzzytrack.analysis.regions.levels import Domain, Levels, default_domain, domain_bounds
 from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.regions.surrogate import (
     COARSE_D_SPACING,
@@ -171,7 +171,7 @@ def check_region_sizes(config: Config, settings: RegionSettings) -> None:
     """
     from fuzzytrack.analysis.limits import check_grid_nodes, check_robot_steps
 
-    params, domain = config.params, default_domain(config.controller)
+    params, domain = config.params, Domain(domain_bounds(config.controller))
     (d_lo, d_hi), spacing = domain.d, settings.grid
     split = min(max(2.0 * params.d_s, d_lo), d_hi)
     n_d = _nodes(d_lo, split, spacing[0]) + _nodes(split, d_hi, max(COARSE_D_SPACING, spacing[0]))
