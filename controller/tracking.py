@@ -484,12 +484,6 @@ class TrackingController:
         return _si_range(var.lo, var.hi, sig)
 
     @property
-    def bearing_range(self) -> tuple[float, float]:
-        """The bearing input's universe [rad], in the loop's sign."""
-        var, sig = self.fis.inputs[self.wiring.bearing.index], self.wiring.bearing
-        return _si_range(var.lo, var.hi, sig)
-
-    @property
     def steer_limit(self) -> float:
         """The largest ``|steering command|`` the output allows [rad or rad/s]: its
         universe, or for a Sugeno system the range of its consequents
