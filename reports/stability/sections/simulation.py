@@ -152,7 +152,8 @@ def simulation_section(
             continue
         fuzzy = result.trajectories["fuzzy"]
         xy = f"sim_{name}_xy.png"
-        plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - fuzzy", figures / xy)
+        label = result.controller_label("fuzzy")
+        plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - {label}", figures / xy)
         blocks.append(
             Figure(xy, f"{scenario.title} ({scenario.paper}): fuzzy controller, named starts.")
         )
@@ -170,7 +171,7 @@ def simulation_section(
         if name == "circle":
             hist = "sim_circle_time.png"
             plots.plot_time_histories(
-                fuzzy, scenario.labels, f"{scenario.title} - fuzzy", figures / hist
+                fuzzy, scenario.labels, f"{scenario.title} - {label}", figures / hist
             )
             blocks.append(Figure(hist, "Circle: d, phi, V and Omega against time (Figure 8)."))
     header = ("scenario", "controller", *(h for _, _, h, _ in COMPARE_COLUMNS))
@@ -241,7 +242,7 @@ def noise_section(
         last.trajectories["fuzzy"],
         0,
         scenario.labels[0],
-        f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
+        f"{scenario.title}, noise {100 * levels[-1]:.0f} % - {last.controller_label('fuzzy')}",
         figures / figure,
     )
     xy = "noise_spiral_xy.png"
@@ -249,7 +250,7 @@ def noise_section(
         plots.plot_xy(
             last.trajectories["fuzzy"],
             scenario.labels,
-            f"{scenario.title}, noise {100 * levels[-1]:.0f} % - fuzzy",
+            f"{scenario.title}, noise {100 * levels[-1]:.0f} % - {last.controller_label('fuzzy')}",
             figures / xy,
         )
     metric_plot = "noise_metrics.png"
