@@ -450,11 +450,22 @@ def parse_config(data: dict[str, Any], path: str, base_dir: Path | None = None) 
     _check_params(params, path)
     plant, wheelbase = _plant(robot, path)
     fis, wiring = _fuzzy(data["fuzzy"], roles, plant, path, base_dir or Path("."))
+    return Config(_controller(fis, params, wiring, plant, wheelbase, path), path)
+
+
+def _controller(
+    fis: Mamdani,
+    params: TrackingParams,
+    wiring: Wiring,
+    plant: str,
+    wheelbase: float,
+    path: str,
+) -> TrackingController:
+    """The :class:`TrackingController`, its refusal naming ``path``."""
     try:
-        controller = TrackingController(fis, params, wiring, plant, wheelbase)
+        return TrackingController(fis, params, wiring, plant, wheelbase)
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
-    return Config(controller, path)
 
 
 def _plant(robot: dict[str, Any], path: str) -> tuple[str, float]:
@@ -724,10 +735,7 @@ def load_fis_config(
     plant, wheelbase = _plant(robot, str(fis_path))
     roles = {k: v for k, v in (roles or {}).items() if v is not None}
     fis, wiring = _wired(read_fis(fis_path), roles, plant, str(fis_path))
-    try:
-        controller = TrackingController(fis, base.params, wiring, plant, wheelbase)
-    except ConfigError as exc:
-        raise ConfigError(f"{fis_path}: {exc}") from None
+    controller = _controller(fis, base.params, wiring, plant, wheelbase, str(fis_path))
     return Config(controller, str(fis_path))
 
 

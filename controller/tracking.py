@@ -380,7 +380,9 @@ class TrackingController:
         """True when ``V`` is the velocity rule, False for a fuzzy speed output."""
         return self.wiring.speed is None
 
-    def _speed_size(self) -> float:
+    @property
+    def speed_size(self) -> float:
+        """One unit of the fuzzy speed output [m/s] (``nu_R`` for the unit ``"nu_R"``)."""
         speed = self.wiring.speed
         return self.params.nu_R if speed.unit == "nu_R" else speed.size
 
@@ -406,7 +408,7 @@ class TrackingController:
             p = self.params
             V = velocity_rule(d.ravel(), p.d_s, p.nu_R, p.b)
         else:
-            V = self._speed_size() * inference.output[:, w.speed.index]
+            V = self.speed_size * inference.output[:, w.speed.index]
             fired = fired & inference.fired[:, w.speed.index]
         omega = self._turn(steer, V)
         return LoopValues(
@@ -497,7 +499,7 @@ class TrackingController:
         if self.wiring.speed is None:
             return self.params.nu_R
         bounds = self.fis.output_bounds(self.wiring.speed.index)
-        return self._speed_size() * max(abs(b) for b in bounds)
+        return self.speed_size * max(abs(b) for b in bounds)
 
     @property
     def omega_limit(self) -> float:

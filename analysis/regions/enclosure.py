@@ -914,8 +914,7 @@ def enclose_velocity(controller: TrackingController, d: Interval, phi: Interval)
         ratio = Interval(np.clip(ends.lo, -1.0, 1.0), np.clip(ends.hi, -1.0, 1.0))
         return Enclosure(ratio * p.nu_R, np.ones(d.lo.shape, dtype=bool))
     enc = _enclose_output(controller, d, phi, w.speed.index)
-    size = p.nu_R if w.speed.unit == "nu_R" else w.speed.size
-    return Enclosure(_to_si(enc.output, w.speed, size), enc.always_fires)
+    return Enclosure(_to_si(enc.output, w.speed, controller.speed_size), enc.always_fires)
 
 
 def _itan(x: Interval) -> Interval:
