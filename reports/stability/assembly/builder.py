@@ -35,6 +35,7 @@ from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.reports import output
 from fuzzytrack.reports.plots.figures import quick_resolution
 from fuzzytrack.reports.stability.assembly.document import (
+    Front,
     Section,
     Table,
     literal,
@@ -172,6 +173,8 @@ class ReportContext:
     work: dict[str, Background] = field(default_factory=dict)
     worker_seconds: dict[str, float] = field(default_factory=dict)
     not_computed: dict[str, NotComputed] = field(default_factory=dict)
+    #: The overall verdict shown first (set by the summary step).
+    front: Front | None = None
 
     def missing(self, key: str) -> str | None:
         """Why the result of step ``key`` is not there, or None if it is.
@@ -460,9 +463,12 @@ def write_report(
             tmp / "report.json",
             json.dumps(document, indent=2, sort_keys=True, allow_nan=False) + "\n",
         )
-        output.write_text(tmp / "report.md", render_markdown(REPORT_TITLE, preamble, sections))
         output.write_text(
-            tmp / "report.html", render_html(REPORT_TITLE, preamble, sections, tmp / "figures")
+            tmp / "report.md", render_markdown(REPORT_TITLE, preamble, sections, ctx.front)
+        )
+        output.write_text(
+            tmp / "report.html",
+            render_html(REPORT_TITLE, preamble, sections, tmp / "figures", ctx.front),
         )
         output.seal(tmp, COMMAND)
         output.check_replaceable(target, out, COMMAND)  # the user may have added a file since

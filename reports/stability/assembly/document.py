@@ -7,7 +7,8 @@ Markdown (figures linked from ``figures/``) and to HTML (figures embedded as
 base64 data, so the file opens offline).
 
 Inline text (paragraphs, table cells, captions, verdicts) is Markdown:
-``**bold**``, ```code``` and backslash escapes.  Text a user chose (a system,
+``**bold**``, ```code```, ``$...$`` inline mathematics (LaTeX) and backslash
+escapes.  Text a user chose (a system,
 variable or term name, a file name) enters it through :func:`literal`, so that
 both renderings show it as written: Markdown readers do not turn it into
 emphasis, links, math or HTML, and the HTML renderer escapes it.
@@ -85,6 +86,53 @@ class Section:
     verdict: str
     status: str = "info"
     blocks: list[Block] = field(default_factory=list)
+    #: An appendix (reference material: listings, versions) comes after the sections.
+    appendix: bool = False
+
+
+@dataclass(frozen=True)
+class KeyFinding:
+    """One finding that carries the overall verdict, shown before the contents.
+
+    Attributes
+    ----------
+    text : str
+        Inline text: one sentence with its number(s) and units.
+    status : {"pass", "fail", "mixed", "info", "undecided"}
+        Its badge.
+    tier : str
+        How it was established: ``"derived"`` (symbolic), ``"certified"``,
+        ``"optimised"``, ``"sampled"``, ``"simulated"``, ``"linearised"``.
+    section : str
+        The key of the section that holds the evidence (the link's target).
+    """
+
+    text: str
+    status: str
+    tier: str
+    section: str
+
+
+@dataclass(frozen=True)
+class Front:
+    """The overall verdict, first in the report, before the contents.
+
+    Attributes
+    ----------
+    verdict : str
+        Inline text: is the controller stable as claimed, where, with which guarantee.
+    status : {"pass", "fail", "mixed", "info", "undecided"}
+        Its badge.
+    findings : tuple of KeyFinding
+        The five or six findings that carry the verdict.
+    changes : tuple of str
+        Inline text: what a designer should change.
+    """
+
+    verdict: str
+    status: str
+    findings: tuple[KeyFinding, ...] = ()
+    changes: tuple[str, ...] = ()
 
 
 # --- user text ------------------------------------------------------------------------
@@ -161,9 +209,32 @@ _BADGE = {
 }
 
 
-def render_markdown(title: str, preamble: str, sections: list[Section]) -> str:
-    """The report as Markdown text."""
-    parts = [f"# {title}", preamble, "## Contents"]
+def _md_front(front: Front) -> list[str]:
+    parts = ["## Verdict", f"**[{_BADGE[front.status]}]** {front.verdict}"]
+    parts += (
+        [
+            "\n".join(
+                f"{i}. **[{_BADGE[f.status]}]** {f.text} ({f.tier}; [evidence](#{f.section}))"
+                for i, f in enumerate(front.findings, 1)
+            )
+        ]
+        if front.findings
+        else []
+    )
+    if front.changes:
+        parts.append(
+            "What a designer should change:\n\n" + "\n".join(f"- {c}" for c in front.changes)
+        )
+    return parts
+
+
+def render_markdown(
+    title: str, preamble: str, sections: list[Section], front: Front | None = None
+) -> str:
+    """The report as Markdown text: the overall verdict (``front``), the contents, the
+    sections."""
+    parts = [f"# {title}"] + (_md_front(front) if front is not None else [])
+    parts += [preamble, "## Contents"]
     parts.append("\n".join(f"{i}. [{s.title}](#{s.key})" for i, s in enumerate(sections, 1)))
     for i, s in enumerate(sections, 1):
         parts.append(f'<a id="{s.key}"></a>\n\n## {i}. {s.title}')
@@ -252,8 +323,31 @@ def _html_block(block: Block, figures: Path) -> str:
     raise TypeError(f"unknown block {block!r}")
 
 
-def render_html(title: str, preamble: str, sections: list[Section], figures: Path) -> str:
-    """The report as one self-contained HTML page (figures embedded)."""
+def _html_front(front: Front) -> str:
+    findings = "".join(
+        f"<li class='{f.status}'><span class='badge'>{_BADGE[f.status]}</span>{_inline(f.text)}"
+        f" ({html.escape(f.tier)}; <a href='#{f.section}'>evidence</a>)</li>"
+        for f in front.findings
+    )
+    changes = "".join(f"<li>{_inline(c)}</li>" for c in front.changes)
+    return (
+        f"<section id='verdict'><div class='verdict {front.status}' data-verdict='overall'>"
+        f"<span class='badge'>{_BADGE[front.status]}</span>{_inline(front.verdict)}</div>"
+        + (f"<ol class='findings'>{findings}</ol>" if findings else "")
+        + (f"<p>What a designer should change:</p><ul>{changes}</ul>" if changes else "")
+        + "</section>"
+    )
+
+
+def render_html(
+    title: str,
+    preamble: str,
+    sections: list[Section],
+    figures: Path,
+    front: Front | None = None,
+) -> str:
+    """The report as one self-contained HTML page (figures embedded): the overall
+    verdict (``front``), the contents, the sections."""
     nav = "".join(f"<li><a href='#{s.key}'>{html.escape(s.title)}</a></li>" for s in sections)
     body = []
     for i, s in enumerate(sections, 1):
@@ -267,6 +361,7 @@ def render_html(title: str, preamble: str, sections: list[Section], figures: Pat
     return (
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
         f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
-        f"<h1>{html.escape(title)}</h1><p>{_inline(preamble)}</p>"
+        f"<h1>{html.escape(title)}</h1>{'' if front is None else _html_front(front)}"
+        f"<p>{_inline(preamble)}</p>"
         f"<nav><h2>Contents</h2><ol>{nav}</ol></nav>{''.join(body)}</body></html>\n"
     )
