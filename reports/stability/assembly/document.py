@@ -2,14 +2,18 @@
 
 A report is a list of :class:`Section` objects, each a title, a one-paragraph
 verdict and a list of blocks (:class:`Paragraph`, :class:`Table`,
-:class:`Figure`, :class:`Code`, :class:`Math`).  The same blocks render to
-Markdown (figures linked from ``figures/``) and to HTML (figures embedded as
-base64 data, so the file opens offline).
+:class:`Figure`, :class:`Code`, :class:`Math`), and optionally a :class:`Front`:
+the overall verdict, shown first.  The same blocks render to Markdown (figures
+linked from ``figures/``) and to HTML (figures embedded as base64 data, formulas as
+MathML, so the file opens offline with no script).  Appendix sections
+(``appendix=True``) come after the others, lettered A, B, ...
 
 Inline text (paragraphs, table cells, captions, verdicts) is Markdown:
-``**bold**``, ```code```, ``$...$`` inline mathematics (LaTeX) and backslash
-escapes.  Text a user chose (a system,
-variable or term name, a file name) enters it through :func:`literal`, so that
+``**bold**``, ```code```, ``$...$`` inline mathematics (LaTeX, the subset of
+:mod:`~fuzzytrack.reports.stability.assembly.mathml`) and backslash escapes.  In HTML
+a formula is read before bold, so ``**`` inside ``$...$`` is never emphasis; an
+escaped ``\\$`` and a ``$`` inside a code span stay dollars.  Text a user chose (a
+system, variable or term name, a file name) enters it through :func:`literal`, so that
 both renderings show it as written: Markdown readers do not turn it into
 emphasis, links, math or HTML, and the HTML renderer escapes it.
 """
@@ -22,17 +26,51 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from fuzzytrack.reports.stability.assembly.mathml import to_mathml
+from fuzzytrack.reports.stability.assembly.tiers import tier_text
+
+__all__ = [
+    "Code",
+    "Figure",
+    "Front",
+    "KeyFinding",
+    "Math",
+    "Paragraph",
+    "Section",
+    "Table",
+    "literal",
+    "render_html",
+    "render_markdown",
+]
+
 
 @dataclass(frozen=True)
 class Paragraph:
-    """Inline text: ``**bold**``, ``code`` spans and backslash escapes as in Markdown."""
+    """A paragraph of inline text.
+
+    Attributes
+    ----------
+    text : str
+        Inline text: ``**bold**``, ```code``` spans, ``$...$`` formulas and backslash
+        escapes, as in Markdown.
+    """
 
     text: str
 
 
 @dataclass(frozen=True)
 class Table:
-    """A table with a header row; cells are strings."""
+    """A table with a header row.
+
+    Attributes
+    ----------
+    header : tuple of str
+        Inline text of each column's head.
+    rows : tuple of tuple of str
+        Inline text of each cell (a formula cell is ``$...$``), one tuple per row.
+    caption : str
+        Inline text under the table (none when empty).
+    """
 
     header: tuple[str, ...]
     rows: tuple[tuple[str, ...], ...]
@@ -41,7 +79,15 @@ class Table:
 
 @dataclass(frozen=True)
 class Figure:
-    """A PNG under the report's ``figures/`` folder, with a caption."""
+    """A PNG under the report's ``figures/`` folder, with a caption.
+
+    Attributes
+    ----------
+    filename : str
+        The PNG's name inside ``figures/``.
+    caption : str
+        Inline text: what to see in the figure (its plain text is the image's ``alt``).
+    """
 
     filename: str
     caption: str
@@ -49,14 +95,28 @@ class Figure:
 
 @dataclass(frozen=True)
 class Code:
-    """Preformatted text (for example a ``.fis`` file)."""
+    """Preformatted text (for example a ``.fis`` file).
+
+    Attributes
+    ----------
+    text : str
+        Shown as written, in a fixed-width font.
+    """
 
     text: str
 
 
 @dataclass(frozen=True)
 class Math:
-    """A displayed LaTeX formula."""
+    """A displayed formula.
+
+    Attributes
+    ----------
+    latex : str
+        LaTeX in the subset of :mod:`~fuzzytrack.reports.stability.assembly.mathml`,
+        without ``$`` delimiters; MathML (``display="block"``) in HTML, ``$$...$$`` in
+        Markdown.
+    """
 
     latex: str
 
@@ -73,12 +133,17 @@ class Section:
     key : str
         Identifier used for the HTML anchor and in ``report.json``.
     title : str
+        Its heading, plain text.
     verdict : str
         One paragraph, generated from computed results.
     status : {"pass", "fail", "mixed", "info", "undecided"}
         Shown as a badge beside the verdict (``"undecided"``: the analysis could not
         decide, e.g. a section not computed because the system does not allow it).
     blocks : list of Block
+        The evidence, in order.
+    appendix : bool
+        Reference material (listings, versions): rendered after the other sections,
+        lettered A, B, ... instead of numbered.
     """
 
     key: str
@@ -86,7 +151,6 @@ class Section:
     verdict: str
     status: str = "info"
     blocks: list[Block] = field(default_factory=list)
-    #: An appendix (reference material: listings, versions) comes after the sections.
     appendix: bool = False
 
 
@@ -163,6 +227,36 @@ def literal(text: str) -> str:
     return _MARKDOWN_SPECIAL.sub(r"\\\1", text)
 
 
+# --- numbering ---------------------------------------------------------------------------
+
+
+def _numbered(sections: list[Section]) -> list[tuple[str, Section]]:
+    """The sections in reading order with their labels: the body numbered ``1``, ``2``,
+    ..., then the appendix lettered ``A``, ``B``, ..."""
+    body = [s for s in sections if not s.appendix]
+    appendix = [s for s in sections if s.appendix]
+    return [(str(i), s) for i, s in enumerate(body, 1)] + [
+        (chr(ord("A") + i), s) for i, s in enumerate(appendix)
+    ]
+
+
+def _heading(label: str, section: Section) -> str:
+    """A section's heading text: ``3. Title`` or ``Appendix A. Title``."""
+    return f"{'Appendix ' if section.appendix else ''}{label}. {section.title}"
+
+
+def _finding_targets(front: Front, numbered: list[tuple[str, Section]]) -> list[str]:
+    """The link text (``section 3``, ``appendix A``) of each key finding."""
+    labels = {s.key: f"{'appendix' if s.appendix else 'section'} {label}" for label, s in numbered}
+    missing = [f.section for f in front.findings if f.section not in labels]
+    if missing:
+        raise ValueError(
+            f"key findings link to sections not in the report: {', '.join(missing)} "
+            f"(the report's sections: {', '.join(labels)})"
+        )
+    return [labels[f.section] for f in front.findings]
+
+
 # --- Markdown ---------------------------------------------------------------------------
 
 #: A ``|`` not already escaped (preceded by an even number of backslashes).
@@ -209,35 +303,67 @@ _BADGE = {
 }
 
 
-def _md_front(front: Front) -> list[str]:
-    parts = ["## Verdict", f"**[{_BADGE[front.status]}]** {front.verdict}"]
-    parts += (
-        [
-            "\n".join(
-                f"{i}. **[{_BADGE[f.status]}]** {f.text} ({f.tier}; [evidence](#{f.section}))"
-                for i, f in enumerate(front.findings, 1)
-            )
-        ]
-        if front.findings
-        else []
-    )
-    if front.changes:
+def _md_front(front: Front, numbered: list[tuple[str, Section]]) -> list[str]:
+    """The overall verdict, the key findings and the changes, as Markdown blocks."""
+    parts = ["## Verdict", f"**[{_BADGE[front.status]}] Overall verdict.** {front.verdict}"]
+    if front.findings:
+        targets = _finding_targets(front, numbered)
         parts.append(
-            "What a designer should change:\n\n" + "\n".join(f"- {c}" for c in front.changes)
+            "\n".join(
+                f"{i}. **[{_BADGE[f.status]}]** {f.text} ({tier_text(f.tier)}; "
+                f"[{target}](#{f.section}))"
+                for i, (f, target) in enumerate(zip(front.findings, targets, strict=True), 1)
+            )
         )
+    if front.changes:
+        parts += ["**What a designer should change:**", "\n".join(f"- {c}" for c in front.changes)]
     return parts
+
+
+def _md_contents(numbered: list[tuple[str, Section]]) -> list[str]:
+    """The contents: the numbered sections, then the appendix."""
+    body = [f"{label}. [{s.title}](#{s.key})" for label, s in numbered if not s.appendix]
+    appendix = [f"- {label}. [{s.title}](#{s.key})" for label, s in numbered if s.appendix]
+    return ["## Contents", "\n".join(body)] + (
+        ["Appendix:", "\n".join(appendix)] if appendix else []
+    )
 
 
 def render_markdown(
     title: str, preamble: str, sections: list[Section], front: Front | None = None
 ) -> str:
-    """The report as Markdown text: the overall verdict (``front``), the contents, the
-    sections."""
-    parts = [f"# {title}"] + (_md_front(front) if front is not None else [])
-    parts += [preamble, "## Contents"]
-    parts.append("\n".join(f"{i}. [{s.title}](#{s.key})" for i, s in enumerate(sections, 1)))
-    for i, s in enumerate(sections, 1):
-        parts.append(f'<a id="{s.key}"></a>\n\n## {i}. {s.title}')
+    """The report as Markdown text.
+
+    In reading order: the title, the overall verdict (``front``), the preamble, the
+    contents, the sections, the appendix.  Formulas stay ``$...$`` (``$$...$$`` for a
+    :class:`Math` block).
+
+    Parameters
+    ----------
+    title : str
+        Plain text.
+    preamble : str
+        Inline text: what was analysed, how.
+    sections : list of Section
+        In order; appendix sections are moved after the others.
+    front : Front, optional
+        The overall verdict; each key finding links to a section of ``sections``.
+
+    Returns
+    -------
+    str
+        The document, ending with a newline.
+
+    Raises
+    ------
+    ValueError
+        When a key finding names a section not in ``sections``.
+    """
+    numbered = _numbered(sections)
+    parts = [f"# {title}"] + ([] if front is None else _md_front(front, numbered))
+    parts += [preamble, *_md_contents(numbered)]
+    for label, s in numbered:
+        parts.append(f'<a id="{s.key}"></a>\n\n## {_heading(label, s)}')
         parts.append(f"**Verdict [{_BADGE[s.status]}].** {s.verdict}")
         parts += [_md_block(b) for b in s.blocks]
     return "\n\n".join(parts) + "\n"
@@ -247,18 +373,31 @@ def render_markdown(
 
 _CSS = """
 body { font-family: -apple-system, "Segoe UI", Helvetica, Arial, sans-serif; max-width: 70em;
-       margin: 2em auto; padding: 0 1.5em; color: #1a1a1a; line-height: 1.5; }
-h1 { border-bottom: 2px solid #333; padding-bottom: .3em; }
+       margin: 1.2em auto; padding: 0 1.5em; color: #1a1a1a; line-height: 1.5; }
+h1 { border-bottom: 2px solid #333; padding-bottom: .2em; margin: 0 0 .5em; font-size: 1.8em; }
 h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2.2em; }
 .verdict { padding: .8em 1em; border-left: 6px solid #888; background: #f6f6f6; margin: 1em 0; }
 .verdict.pass { border-color: #2e7d32; background: #eef7ee; }
 .verdict.fail { border-color: #c62828; background: #fbeeee; }
 .verdict.mixed { border-color: #ef6c00; background: #fdf3e8; }
 .verdict.undecided { border-color: #6a1b9a; background: #f5eef8; }
-.badge { font-weight: bold; font-size: .85em; padding: .1em .5em; border-radius: .3em;
-         color: white; background: #888; margin-right: .5em; }
-.pass .badge { background: #2e7d32; } .fail .badge { background: #c62828; }
-.mixed .badge { background: #ef6c00; } .undecided .badge { background: #6a1b9a; }
+.badge { display: inline-block; font-weight: bold; font-size: .85em; padding: .1em .5em;
+         border-radius: .3em; color: white; background: #888; margin-right: .5em;
+         line-height: 1.3; }
+.pass > .badge { background: #2e7d32; } .fail > .badge { background: #c62828; }
+.mixed > .badge { background: #ef6c00; } .undecided > .badge { background: #6a1b9a; }
+.front { margin: 0 0 1em; }
+.front .overall { font-size: 1.12em; border-left-width: 10px; padding: .7em 1em;
+                  margin: .4em 0 .6em; }
+.front .overall > .badge { font-size: 1em; padding: .15em .7em; }
+.front h3 { font-size: 1.02em; margin: .6em 0 .2em; }
+.findings { margin: .2em 0; padding-left: 2em; }
+.findings li { margin: .15em 0; padding-left: .2em; }
+.findings li > .badge { font-size: .72em; min-width: 5.2em; text-align: center;
+                        margin-right: .4em; vertical-align: .1em; }
+.findings .where { color: #555; font-size: .9em; white-space: nowrap; }
+.changes { margin: .2em 0; }
+.preamble { color: #444; font-size: .9em; margin: .6em 0; }
 table { border-collapse: collapse; margin: 1em 0; font-size: .92em; }
 th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: left; vertical-align: top; }
 th { background: #eee; }
@@ -266,30 +405,48 @@ figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #ddd
 figcaption, .caption { font-style: italic; color: #444; font-size: .92em; }
 pre { background: #f4f4f4; padding: .8em; overflow-x: auto; font-size: .85em; }
 code { background: #f4f4f4; padding: 0 .2em; }
-.math { font-family: "Latin Modern Math", "STIX Two Math", serif; overflow-x: auto;
-        background: #fafafa; padding: .4em .8em; }
-nav ol { columns: 2; }
+math { font-family: "Latin Modern Math", "STIX Two Math", "Cambria Math", math;
+       font-size: 1.05em; }
+.math { margin: .8em 0; padding: .3em 0; overflow-x: auto; overflow-y: hidden;
+        text-align: center; }
+nav ol { columns: 2; margin: .3em 0; }
+nav p { margin: .6em 0 0; font-weight: bold; }
+@media print {
+  body { max-width: none; margin: 0; padding: 0; font-size: 10pt; }
+  h2, h3 { break-after: avoid; }
+  figure, table, .math, .verdict, .findings li { break-inside: avoid; }
+  figure img { max-width: 100%; max-height: 22cm; }
+  pre { white-space: pre-wrap; overflow: visible; }
+  .math { overflow: visible; }
+  a { color: inherit; text-decoration: none; }
+  .verdict, .badge, th { print-color-adjust: exact; -webkit-print-color-adjust: exact; }
+}
 """
 
 
-#: Inline markup: a backslash escape, a ```code``` span, a ``**`` bold delimiter.
-_INLINE = re.compile(r"\\([!-/:-@\[-`{-~])|`([^`]*)`|\*\*")
+#: Inline markup, in the order it is read: a backslash escape, a ```code``` span, a
+#: ``$...$`` formula (so ``**`` inside it is not bold), a ``**`` bold delimiter.
+_INLINE = re.compile(r"\\([!-/:-@\[-`{-~])|`([^`]*)`|\$((?:\\.|[^\\$])+)\$|\*\*", re.S)
 
 
 def _inline(text: str, markup: bool = True) -> str:
-    """Inline text as escaped HTML: ``**bold**``, ```code``` and backslash escapes.
+    """Inline text as escaped HTML: ``**bold**``, ```code```, ``$...$`` formulas (MathML)
+    and backslash escapes.
 
-    With ``markup=False`` the same text without tags (for an attribute such as ``alt``).
+    With ``markup=False`` the same text without tags (for an attribute such as ``alt``):
+    a formula as its LaTeX source.
     """
     out, bold, start = [], False, 0
     for match in _INLINE.finditer(text):
         out.append(html.escape(text[start : match.start()]))
         start = match.end()
-        escaped, code = match.group(1), match.group(2)
+        escaped, code, formula = match.group(1), match.group(2), match.group(3)
         if escaped is not None:
             out.append(html.escape(escaped))
         elif code is not None:
             out.append(f"<code>{html.escape(code)}</code>" if markup else html.escape(code))
+        elif formula is not None:
+            out.append(to_mathml(formula) if markup else html.escape(formula))
         elif markup:
             out.append("</strong>" if bold else "<strong>")
             bold = not bold
@@ -319,23 +476,50 @@ def _html_block(block: Block, figures: Path) -> str:
     if isinstance(block, Code):
         return f"<pre>{html.escape(block.text.rstrip())}</pre>"
     if isinstance(block, Math):
-        return f"<div class='math'>{html.escape(block.latex)}</div>"
+        return f"<div class='math'>{to_mathml(block.latex, display=True)}</div>"
     raise TypeError(f"unknown block {block!r}")
 
 
-def _html_front(front: Front) -> str:
+def _html_front(front: Front, numbered: list[tuple[str, Section]]) -> str:
+    """The overall verdict box, the key findings and the changes."""
+    targets = _finding_targets(front, numbered)
     findings = "".join(
         f"<li class='{f.status}'><span class='badge'>{_BADGE[f.status]}</span>{_inline(f.text)}"
-        f" ({html.escape(f.tier)}; <a href='#{f.section}'>evidence</a>)</li>"
-        for f in front.findings
+        f" <span class='where'>({_inline(tier_text(f.tier))}; "
+        f"<a href='#{f.section}'>{target}</a>)</span></li>"
+        for f, target in zip(front.findings, targets, strict=True)
     )
     changes = "".join(f"<li>{_inline(c)}</li>" for c in front.changes)
     return (
-        f"<section id='verdict'><div class='verdict {front.status}' data-verdict='overall'>"
-        f"<span class='badge'>{_BADGE[front.status]}</span>{_inline(front.verdict)}</div>"
-        + (f"<ol class='findings'>{findings}</ol>" if findings else "")
-        + (f"<p>What a designer should change:</p><ul>{changes}</ul>" if changes else "")
+        f"<section id='verdict' class='front'>"
+        f"<div class='verdict overall {front.status}' data-verdict='overall'>"
+        f"<span class='badge'>{_BADGE[front.status]}</span><strong>Overall verdict.</strong> "
+        f"{_inline(front.verdict)}</div>"
+        + (f"<h3>Key findings</h3><ol class='findings'>{findings}</ol>" if findings else "")
+        + (
+            f"<h3>What a designer should change</h3><ul class='changes'>{changes}</ul>"
+            if changes
+            else ""
+        )
         + "</section>"
+    )
+
+
+def _html_contents(numbered: list[tuple[str, Section]]) -> str:
+    """The contents: the numbered sections, then the lettered appendix."""
+
+    def items(appendix: bool) -> str:
+        return "".join(
+            f"<li><a href='#{s.key}'>{html.escape(s.title)}</a></li>"
+            for _, s in numbered
+            if s.appendix == appendix
+        )
+
+    appendix = items(True)
+    return (
+        f"<nav><h2>Contents</h2><ol>{items(False)}</ol>"
+        + (f"<p>Appendix</p><ol type='A'>{appendix}</ol>" if appendix else "")
+        + "</nav>"
     )
 
 
@@ -346,14 +530,41 @@ def render_html(
     figures: Path,
     front: Front | None = None,
 ) -> str:
-    """The report as one self-contained HTML page (figures embedded): the overall
-    verdict (``front``), the contents, the sections."""
-    nav = "".join(f"<li><a href='#{s.key}'>{html.escape(s.title)}</a></li>" for s in sections)
+    """The report as one self-contained HTML page: figures embedded, formulas MathML.
+
+    In reading order: the title, the overall verdict (``front``), the preamble, the
+    contents, the sections, the appendix.
+
+    Parameters
+    ----------
+    title : str
+        Plain text.
+    preamble : str
+        Inline text: what was analysed, how.
+    sections : list of Section
+        In order; appendix sections are moved after the others.
+    figures : pathlib.Path
+        The folder holding the figures' PNGs.
+    front : Front, optional
+        The overall verdict; each key finding links to a section of ``sections``.
+
+    Returns
+    -------
+    str
+        The page, ending with a newline.
+
+    Raises
+    ------
+    ValueError
+        When a formula is outside the LaTeX subset (naming it), or a key finding names a
+        section not in ``sections``.
+    """
+    numbered = _numbered(sections)
     body = []
-    for i, s in enumerate(sections, 1):
+    for label, s in numbered:
         blocks = "\n".join(_html_block(b, figures) for b in s.blocks)
         body.append(
-            f"<section id='{s.key}'><h2>{i}. {html.escape(s.title)}</h2>"
+            f"<section id='{s.key}'><h2>{html.escape(_heading(label, s))}</h2>"
             f"<div class='verdict {s.status}' data-verdict='{s.key}'>"
             f"<span class='badge'>{_BADGE[s.status]}</span>{_inline(s.verdict)}</div>"
             f"{blocks}</section>"
@@ -361,7 +572,7 @@ def render_html(
     return (
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
         f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
-        f"<h1>{html.escape(title)}</h1>{'' if front is None else _html_front(front)}"
-        f"<p>{_inline(preamble)}</p>"
-        f"<nav><h2>Contents</h2><ol>{nav}</ol></nav>{''.join(body)}</body></html>\n"
+        f"<h1>{html.escape(title)}</h1>{'' if front is None else _html_front(front, numbered)}"
+        f"<p class='preamble'>{_inline(preamble)}</p>"
+        f"{_html_contents(numbered)}{''.join(body)}</body></html>\n"
     )
