@@ -398,14 +398,15 @@ h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2.2em; }
 .findings .where { color: #555; font-size: .9em; white-space: nowrap; }
 .changes { margin: .2em 0; }
 .preamble { color: #444; font-size: .9em; margin: .6em 0; }
-table { border-collapse: collapse; margin: 1em 0; font-size: .92em; }
+.table { overflow-x: auto; margin: 1em 0; }
+table { border-collapse: collapse; font-size: .92em; }
 th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: left; vertical-align: top; }
 th { background: #eee; }
 figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
 figcaption, .caption { font-style: italic; color: #444; font-size: .92em; }
 pre { background: #f4f4f4; padding: .8em; overflow-x: auto; font-size: .85em; }
 code { background: #f4f4f4; padding: 0 .2em; }
-math { font-family: "Latin Modern Math", "STIX Two Math", "Cambria Math", math;
+math { font-family: "Latin Modern Math", "STIX Two Math", "DejaVu Math TeX Gyre", "Cambria Math", math;
        font-size: 1.05em; }
 .math { margin: .8em 0; padding: .3em 0; overflow-x: auto; overflow-y: hidden;
         text-align: center; }
@@ -417,7 +418,7 @@ nav p { margin: .6em 0 0; font-weight: bold; }
   figure, table, .math, .verdict, .findings li { break-inside: avoid; }
   figure img { max-width: 100%; max-height: 22cm; }
   pre { white-space: pre-wrap; overflow: visible; }
-  .math { overflow: visible; }
+  .math, .table { overflow: visible; }
   a { color: inherit; text-decoration: none; }
   .verdict, .badge, th { print-color-adjust: exact; -webkit-print-color-adjust: exact; }
 }
@@ -465,7 +466,10 @@ def _html_block(block: Block, figures: Path) -> str:
             "<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>" for row in block.rows
         )
         caption = f"<caption class='caption'>{_inline(block.caption)}</caption>"
-        return f"<table>{caption if block.caption else ''}<tr>{head}</tr>{body}</table>"
+        return (
+            f"<div class='table'><table>{caption if block.caption else ''}<tr>{head}</tr>"
+            f"{body}</table></div>"
+        )
     if isinstance(block, Figure):
         data = base64.b64encode((figures / block.filename).read_bytes()).decode("ascii")
         alt = _inline(block.caption, markup=False)

@@ -111,6 +111,12 @@ _FENCE_CMDS = frozenset({"{", "}", "|", "lceil", "rceil", "lfloor", "rfloor", "l
                          "rangle", "vert", "Vert"})  # fmt: skip
 #: Operator characters, as written in the formula -> as shown.
 _OP_CHARS = {"-": "−", "*": "∗", "'": "′"} | {c: c for c in "+=<>/()[]|,.!:;?"}
+#: Attributes of operator characters that TeX sets as ordinary symbols: parentheses and
+#: brackets do not stretch outside ``\\left`` ... ``\\right``; a bar or a slash has no space
+#: around it.
+_ORDINARY_OPS = {c: {"stretchy": "false"} for c in "()[]"} | {
+    c: {"stretchy": "false", "lspace": "0", "rspace": "0"} for c in "|/"
+}
 #: Environments: their kind (alignment of the columns, fences around them).
 _ENVIRONMENTS = {
     "aligned": ("aligned", "", ""), "align": ("aligned", "", ""),
@@ -410,8 +416,8 @@ def _command(tokens: list[Token], i: int, display: bool) -> tuple[list[str], int
     if name in _ORDINARY:
         return [_el("mi", _text(_ORDINARY[name]))], i + 1, "ord"
     if name in _OPERATORS:
-        stretch = {"stretchy": "false"} if name in _FENCE_CMDS else {}
-        return [_mo(_OPERATORS[name], **stretch)], i + 1, "ord"
+        plain = _ORDINARY_OPS["|"] if name in ("|", "vert", "Vert") else {"stretchy": "false"}
+        return [_mo(_OPERATORS[name], **(plain if name in _FENCE_CMDS else {}))], i + 1, "ord"
     if name in _SPACES:
         return [_mspace(_SPACES[name])], i + 1, "ord"
     if name in _ACCENTS:
@@ -470,8 +476,7 @@ def _primary(tokens: list[Token], i: int, display: bool) -> tuple[list[str], int
     if token.kind == "letter":
         return [_el("mi", _text(token.value))], i + 1, "ord"
     if token.kind == "op":
-        stretch = {"stretchy": "false"} if token.value in "()[]|/" else {}
-        return [_mo(_OP_CHARS[token.value], **stretch)], i + 1, "ord"
+        return [_mo(_OP_CHARS[token.value], **_ORDINARY_OPS.get(token.value, {}))], i + 1, "ord"
     if token.kind == "char":
         return [_mo(token.value)], i + 1, "ord"
     if token.kind == "~":
