@@ -406,8 +406,8 @@ figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #ddd
 figcaption, .caption { font-style: italic; color: #444; font-size: .92em; }
 pre { background: #f4f4f4; padding: .8em; overflow-x: auto; font-size: .85em; }
 code { background: #f4f4f4; padding: 0 .2em; }
-math { font-family: "Latin Modern Math", "STIX Two Math", "DejaVu Math TeX Gyre", "Cambria Math", math;
-       font-size: 1.05em; }
+math { font-family: "Latin Modern Math", "STIX Two Math", "DejaVu Math TeX Gyre",
+       "Cambria Math", math; font-size: 1.05em; }
 .math { margin: .8em 0; padding: .3em 0; overflow-x: auto; overflow-y: hidden;
         text-align: center; }
 nav ol { columns: 2; margin: .3em 0; }

@@ -91,7 +91,7 @@ _OPERATORS = {
     "circ": "∘", "ast": "∗", "mid": "∣", "ldots": "…", "cdots": "⋯", "dots": "…",
     "vdots": "⋮", "{": "{", "}": "}", "|": "‖", "lceil": "⌈", "rceil": "⌉",
     "lfloor": "⌊", "rfloor": "⌋", "langle": "⟨", "rangle": "⟩", "vert": "|",
-    "Vert": "‖",
+    "Vert": "‖", "lvert": "|", "rvert": "|", "lVert": "‖", "rVert": "‖",
 }  # fmt: skip
 #: Spaces, in em (TeX's thin, medium, thick space, quad...).
 _SPACES = {
@@ -107,8 +107,9 @@ _ACCENTS = {
 _TEXT_COMMANDS = frozenset({"text", "textrm", "mbox", "mathrm", "operatorname"})
 #: Delimiters ``\left`` and ``\right`` accept (``.`` is none).
 _FENCE_OPS = frozenset("()[]|./")
-_FENCE_CMDS = frozenset({"{", "}", "|", "lceil", "rceil", "lfloor", "rfloor", "langle",
-                         "rangle", "vert", "Vert"})  # fmt: skip
+_FENCE_CMDS = frozenset(
+    "{ } | lceil rceil lfloor rfloor langle rangle vert Vert lvert rvert lVert rVert".split()
+)
 #: Operator characters, as written in the formula -> as shown.
 _OP_CHARS = {"-": "−", "*": "∗", "'": "′"} | {c: c for c in "+=<>/()[]|,.!:;?"}
 #: Attributes of operator characters that TeX sets as ordinary symbols: parentheses and
@@ -416,7 +417,8 @@ def _command(tokens: list[Token], i: int, display: bool) -> tuple[list[str], int
     if name in _ORDINARY:
         return [_el("mi", _text(_ORDINARY[name]))], i + 1, "ord"
     if name in _OPERATORS:
-        plain = _ORDINARY_OPS["|"] if name in ("|", "vert", "Vert") else {"stretchy": "false"}
+        bar = name in ("|", "vert", "Vert", "lvert", "rvert", "lVert", "rVert")
+        plain = _ORDINARY_OPS["|"] if bar else {"stretchy": "false"}
         return [_mo(_OPERATORS[name], **(plain if name in _FENCE_CMDS else {}))], i + 1, "ord"
     if name in _SPACES:
         return [_mspace(_SPACES[name])], i + 1, "ord"

@@ -117,6 +117,12 @@ def test_fences_stretch_and_plain_parentheses_do_not():
     assert plain and all(mo.get("stretchy") == "false" for mo in plain)
 
 
+def test_bars_and_slashes_have_no_space_around_them():
+    for latex in ("|d - d_s| < 1", r"\|r\| = 1", r"\lvert x \rvert", "a/b"):
+        ops = [mo for mo in _tree(latex).iter("mo") if mo.text in ("|", "‖", "/")]
+        assert ops and all(mo.get("lspace") == mo.get("rspace") == "0" for mo in ops), latex
+
+
 def test_display_formulas_are_blocks_with_limits_under():
     block = _tree(r"\sup_{x} f", display=True)
     assert block.get("display") == "block"
