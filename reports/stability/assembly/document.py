@@ -457,13 +457,25 @@ def _inline(text: str, markup: bool = True) -> str:
     return "".join(out)
 
 
+#: A table cell that is one formula and nothing else.
+_FORMULA_CELL = re.compile(r"\s*\$((?:\\.|[^\\$])+)\$\s*", re.S)
+
+
+def _html_cell(text: str) -> str:
+    """A table cell's inline text as HTML; a cell that is one formula is set in display
+    style (full-size fractions)."""
+    formula = _FORMULA_CELL.fullmatch(text)
+    return to_mathml(formula.group(1), displaystyle=True) if formula else _inline(text)
+
+
 def _html_block(block: Block, figures: Path) -> str:
     if isinstance(block, Paragraph):
         return f"<p>{_inline(block.text)}</p>"
     if isinstance(block, Table):
         head = "".join(f"<th>{_inline(h)}</th>" for h in block.header)
         body = "".join(
-            "<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>" for row in block.rows
+            "<tr>" + "".join(f"<td>{_html_cell(c)}</td>" for c in row) + "</tr>"
+            for row in block.rows
         )
         caption = f"<caption class='caption'>{_inline(block.caption)}</caption>"
         return (

@@ -1,18 +1,28 @@
 """A LaTeX subset converted to presentation MathML, for the report's HTML.
 
 Chromium renders MathML natively, so a formula typeset this way needs no script,
-font download or network: the report stays one offline file.  The subset is the
-report's own (see ``docs/design.md``): letters, digits, operators, ``^`` and ``_``
-scripts, Greek letters, ``\\frac``, ``\\sqrt``, accents (``\\dot`` ...), ``\\left``
-... ``\\right`` fences, ``\\operatorname``, ``\\mathrm``, ``\\text``, the usual
-functions, relations and spaces, and what sympy's ``latex()`` prints for the
-derivation's expressions (``aligned``, ``matrix`` and ``cases`` environments,
-``\\pmod``, ``\\xrightarrow``, ...).
+font download or network: the report stays one offline file (stretched fences and
+accents need a font with OpenType MATH tables, such as Latin Modern Math, STIX Two
+Math, DejaVu Math TeX Gyre or Cambria Math; the report's style sheet names them).
+The subset:
 
-As in TeX, plain letters are single identifiers (``sat`` is three ``mi``); a
-multi-letter name is written ``\\operatorname{sat}``.  Anything outside the subset
-(an unknown command, an unbalanced brace) raises a :class:`ValueError` naming the
-formula: it is a programming error of the report, which tests must catch.
+- letters (each one identifier, as in TeX: ``sat`` is three; a multi-letter name is
+  ``\\operatorname{sat}``), digits (``1.04`` one number), operators
+  ``+ - = < > / ( ) [ ] | , . ' ! * : ; ?``;
+- scripts ``^{}`` and ``_{}`` (or one character), Greek letters (``\\alpha`` ...
+  ``\\Omega``, upper case upright), ``\\frac{}{}``, ``\\sqrt{}``, ``\\sqrt[]{}``,
+  accents ``\\dot \\ddot \\hat \\bar \\tilde \\vec \\overline``, fences
+  ``\\left X ... \\right Y``;
+- ``\\operatorname{}``, ``\\mathrm{}``, ``\\text{}``, named functions (``\\sin``,
+  ``\\max``, ``\\sup``, ...), relations and symbols (``\\le``, ``\\in``, ``\\to``,
+  ``\\infty``, ...), spaces ``\\, \\: \\; \\  \\quad \\qquad \\!``;
+- what sympy's ``latex()`` prints for the derivation's expressions: the ``aligned``,
+  ``matrix`` (``pmatrix`` ...) and ``cases`` environments, ``\\pmod{}``,
+  ``\\xrightarrow{}``.
+
+Anything outside it (an unknown command, an unbalanced brace) raises a
+:class:`ValueError` naming the formula: it is a programming error of the report,
+which tests must catch.
 
 The converter is a tokenizer (:func:`tokenize`) and a recursive-descent parser
 whose functions take the token list and a position and return the MathML of what
@@ -236,7 +246,8 @@ def _mspace(em: float) -> str:
 def _mtext(text: str) -> str:
     """Text; its leading and trailing spaces kept (MathML trims plain spaces)."""
     stripped = text.strip(" ")
-    lead, trail = len(text) - len(text.lstrip(" ")), len(text) - len(text.rstrip(" "))
+    lead = len(text) - len(text.lstrip(" "))
+    trail = len(text) - len(text.rstrip(" ")) if stripped else 0
     return _el("mtext", "\u00a0" * lead + _text(stripped) + "\u00a0" * trail)
 
 
@@ -530,7 +541,7 @@ def _atom(tokens: list[Token], i: int, display: bool) -> tuple[list[str], int]:
     return items, j
 
 
-def to_mathml(latex: str, display: bool = False) -> str:
+def to_mathml(latex: str, display: bool = False, displaystyle: bool = False) -> str:
     """A LaTeX formula as a presentation MathML ``<math>`` element.
 
     Parameters
@@ -541,6 +552,9 @@ def to_mathml(latex: str, display: bool = False) -> str:
     display : bool
         A displayed formula (``display="block"``: centred, limits under ``\\sup``)
         rather than one inside a line of text.
+    displaystyle : bool
+        For a formula inside a line (``display=False``): set it as a displayed one
+        (full-size fractions, limits under ``\\sup``), e.g. alone in a table cell.
 
     Returns
     -------
@@ -555,7 +569,7 @@ def to_mathml(latex: str, display: bool = False) -> str:
     """
     try:
         tokens = tokenize(latex)
-        items, i = _expression(tokens, 0, display)
+        items, i = _expression(tokens, 0, display or displaystyle)
         if i < len(tokens):
             token = tokens[i]
             name = f"\\{token.value}" if token.kind == "cmd" else token.value
@@ -568,4 +582,6 @@ def to_mathml(latex: str, display: bool = False) -> str:
     except ValueError as error:
         raise ValueError(f"cannot typeset the formula {latex!r}: {error}") from None
     content = _row(items) if items else ""
-    return _el("math", content, display="block") if display else _el("math", content)
+    if display:
+        return _el("math", content, display="block")
+    return _el("math", content, displaystyle="true") if displaystyle else _el("math", content)

@@ -270,12 +270,16 @@ def test_a_formula_outside_the_subset_fails_the_rendering():
 
 
 def test_math_blocks_and_formula_cells():
-    blocks = [Math(r"W = \frac{\varphi^2}{2}"), Table(("a", "b"), ((r"$d_s$", "2 m"),))]
+    cells = ((r"$d_s$", r"about $\frac{1}{2}$ m", r" $\sup_x f$ "),)
+    blocks = [Math(r"W = \frac{\varphi^2}{2}"), Table(("a", "b", "c"), cells)]
     page = _html(*blocks)
     assert "<div class='math'><math display=\"block\"><mrow><mi>W</mi>" in page
-    assert "<td><math><msub><mi>d</mi><mi>s</mi></msub></math></td>" in page
+    # a cell that is one formula is set in display style, one with text around it inline
+    assert '<td><math displaystyle="true"><msub><mi>d</mi><mi>s</mi></msub></math></td>' in page
+    assert "<td>about <math><mfrac>" in page
+    assert '<td><math displaystyle="true"><mrow><munder><mi>sup</mi>' in page
     md = render_markdown("t", "", [Section("s", "S", "v", blocks=blocks)])
-    assert "$$\nW = \\frac{\\varphi^2}{2}\n$$" in md and "| $d_s$ | 2 m |" in md
+    assert "$$\nW = \\frac{\\varphi^2}{2}\n$$" in md and "| $d_s$ | about $" in md
 
 
 def test_a_figures_alt_text_is_plain(tmp_path):
