@@ -137,6 +137,8 @@ _ENVIRONMENTS = {
     "Bmatrix": ("center", "{", "}"), "vmatrix": ("center", "|", "|"),
     "cases": ("cases", "{", ""),
 }  # fmt: skip
+#: Environments set in display style (full-size fractions), as in TeX.
+_DISPLAYED = frozenset({"aligned", "align", "align*", "split", "gathered"})
 #: Escapes allowed inside ``\text{...}``.
 _TEXT_ESCAPES = re.compile(r"\\([{}_%$&# ])")
 #: Tokens that end an expression (a group, a fence, a cell, a row, an environment).
@@ -410,7 +412,7 @@ def _environment(tokens: list[Token], i: int, display: bool) -> tuple[str, int]:
         + "</mtr>"
         for row in rows
     )
-    table = _el("mtable", body)
+    table = _el("mtable", body, displaystyle="true") if name in _DISPLAYED else _el("mtable", body)
     fences = [_mo(left, stretchy="true")] if left else []
     fences_after = [_mo(right, stretchy="true")] if right else []
     return _row([*fences, table, *fences_after]), j

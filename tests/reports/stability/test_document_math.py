@@ -135,11 +135,13 @@ def test_aligned_and_cases_are_tables():
     aligned = _only(_tree(r"\begin{aligned} a &= b \\ c &= d \end{aligned}"))
     assert aligned.tag == "mtable" and [len(row) for row in aligned] == [2, 2]
     assert "text-align:right" in aligned[0][0].get("style")
+    assert aligned.get("displaystyle") == "true"  # as TeX sets aligned equations
     cases = _only(
         _tree(r"f = \begin{cases} 1 & \text{for}\: x > 0 \\0 & \text{otherwise} \end{cases}")
     )
     brace, table = cases[2]
     assert brace.text == "{" and table.tag == "mtable" and len(table) == 2
+    assert table.get("displaystyle") is None
     matrix = _only(_tree(r"\left[\begin{matrix}a & b\\c & d\end{matrix}\right]"))
     assert [len(row) for row in matrix[1]] == [2, 2]
 
