@@ -407,7 +407,7 @@ figcaption, .caption { font-style: italic; color: #444; font-size: .92em; }
 pre { background: #f4f4f4; padding: .8em; overflow-x: auto; font-size: .85em; }
 code { background: #f4f4f4; padding: 0 .2em; }
 math { font-family: "Latin Modern Math", "STIX Two Math", "DejaVu Math TeX Gyre",
-       "Cambria Math", math; font-size: 1.05em; }
+       "Cambria Math", math; font-size: 1em; }
 .math { margin: .8em 0; padding: .3em 0; overflow-x: auto; overflow-y: hidden;
         text-align: center; }
 nav ol { columns: 2; margin: .3em 0; }
