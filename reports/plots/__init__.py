@@ -1,2 +1,3 @@
-"""Figure files: every PNG fuzzytrack writes, through
-:func:`~fuzzytrack.reports.plots.figures.save_figure`."""
+"""Figure files: every PNG fuzzytrack writes and its SVG copy, through
+:func:`~fuzzytrack.reports.plots.figures.save_figure`, in the colours of
+:mod:`~fuzzytrack.reports.plots.palette`."""

@@ -3,6 +3,7 @@
 Each function takes a :class:`fuzzytrack.analysis.simulation.simulate.Trajectories` (and the run
 labels), draws one figure with :mod:`fuzzytrack.analysis.simulation.figures` and writes it to
 ``path`` with :func:`fuzzytrack.reports.plots.figures.save_figure`; :func:`animate` writes a GIF.
+Each controller and the target have their colours of :mod:`fuzzytrack.reports.plots.palette`.
 """
 
 from __future__ import annotations
@@ -17,8 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from fuzzytrack.analysis.simulation import figures
-from fuzzytrack.analysis.simulation.figures import CONTROLLER_COLORS
 from fuzzytrack.analysis.simulation.simulate import Trajectories
+from fuzzytrack.reports.plots import palette
 from fuzzytrack.reports.plots.figures import save_figure
 from matplotlib.animation import FuncAnimation, PillowWriter
 
@@ -30,6 +31,9 @@ __all__ = [
     "plot_time_histories",
     "plot_xy",
 ]
+
+#: Colour of each controller (:data:`fuzzytrack.reports.plots.palette.CONTROLLER`).
+CONTROLLER_COLORS = palette.CONTROLLER
 
 
 def plot_xy(result: Trajectories, labels: Sequence[str], title: str, path: Path) -> Path:
@@ -118,7 +122,13 @@ def plot_compare(
 
 
 def animate(
-    result: Trajectories, run: int, label: str, title: str, path: Path, frames: int = 120
+    result: Trajectories,
+    run: int,
+    label: str,
+    title: str,
+    path: Path,
+    frames: int = 120,
+    controller: str | None = None,
 ) -> Path:
     """A GIF of one run: the robot (with its heading), the target and its safe circle.
 
@@ -137,6 +147,10 @@ def animate(
         Destination GIF (15 frames per second); its folder is created if missing.
     frames : int, optional
         Roughly how many frames: every ``max(1, len(t) // frames)``-th sample is one.
+    controller : str, optional
+        The controller that drove the robot, which gives the robot its colour
+        (:func:`fuzzytrack.reports.plots.palette.controller_colour`; a neutral grey
+        when not given).
 
     Returns
     -------
@@ -156,12 +170,15 @@ def animate(
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
-    ax.plot(*result.target.T, "k--", lw=0.8, alpha=0.5)
-    (robot_path,) = ax.plot([], [], color="tab:blue", lw=1.4, label=f"robot ({label})")
-    (robot,) = ax.plot([], [], "o", color="tab:blue", ms=8, mec="k")
+    colour = palette.controller_colour(controller)
+    ax.plot(*result.target.T, "--", color=palette.TARGET, lw=0.8, alpha=0.5)
+    (robot_path,) = ax.plot([], [], color=colour, lw=1.4, label=f"robot ({label})")
+    (robot,) = ax.plot([], [], "o", color=colour, ms=8, mec="k")
     (heading,) = ax.plot([], [], color="k", lw=2)
-    (target,) = ax.plot([], [], "*", color="crimson", ms=13, mec="k", label="target")
-    circle = plt.Circle((0, 0), d_s, fill=False, ls=":", color="crimson", label="safe distance")
+    (target,) = ax.plot([], [], "*", color=palette.TARGET, ms=13, mec="k", label="target")
+    circle = plt.Circle(
+        (0, 0), d_s, fill=False, ls=":", color=palette.TARGET, label="safe distance"
+    )
     ax.add_patch(circle)
     ax.legend(fontsize=8, loc="upper right")
 

@@ -31,6 +31,7 @@ from fuzzytrack.analysis.surface.figures import (
 )
 from fuzzytrack.analysis.surface.sampling import Surface
 from fuzzytrack.analysis.surface.sector import fraction
+from fuzzytrack.reports.plots import palette
 from fuzzytrack.reports.plots.figures import save_figure
 from matplotlib.colors import BoundaryNorm, ListedColormap, TwoSlopeNorm
 from matplotlib.patches import Patch
@@ -154,7 +155,7 @@ def plot_coverage(
         surface.d,
         phi_deg,
         coverage.mask.astype(float),
-        cmap=ListedColormap(["#f4f4f4", "#c62828"]),
+        cmap=ListedColormap(["#f4f4f4", palette.FAILING]),
         vmin=0.0,
         vmax=1.0,
     )
@@ -166,12 +167,12 @@ def plot_coverage(
             ha="center",
             va="center",
             fontsize=8,
-            bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": "#c62828", "alpha": 0.9},
+            bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": palette.FAILING, "alpha": 0.9},
         )
     d_axis(ax, surface.d, d_s)
     phi_axis(ax, phi_deg)
     ax.legend(
-        handles=[Patch(color="#c62828", label="no rule fires (labels: the rules it lacks)")],
+        handles=[Patch(color=palette.FAILING, label="no rule fires (labels: the rules it lacks)")],
         loc="upper right",
         fontsize=8,
     )
@@ -194,6 +195,10 @@ def plot_gain_map(
     return save_figure(gain_map_figure(d, phi, k, flagged, bound, title, d_s), path)
 
 
+#: Line styles of the achieved-gain curves of :func:`plot_required_gain`, in order.
+ACHIEVED_STYLES = ("-", "-.", ":")
+
+
 def plot_required_gain(
     d: Array,
     achieved: Mapping[str, Array],
@@ -203,8 +208,12 @@ def plot_required_gain(
     d_s: float | None,
     band: tuple[float, float] | None = None,
     band_label: str = "",
+    colours: Mapping[str, str] | None = None,
 ) -> Path:
     """Required-gain curves against the gains the controller achieves, as functions of d.
+
+    The achieved gains are drawn in the fuzzy controller's colour
+    (:data:`fuzzytrack.reports.plots.palette.CONTROLLER`), solid then dash-dotted.
 
     Parameters
     ----------
@@ -218,16 +227,26 @@ def plot_required_gain(
         A distance interval [m] to shade (e.g. where no gain suffices near phi = 0).
     band_label : str
         Its legend label.
+    colours : mapping of label to colour, optional
+        The colour of each required-gain curve (of the condition it comes from, e.g.
+        :data:`fuzzytrack.reports.plots.palette.PAPER_CONDITION`); a neutral grey for
+        the others.
+
+    Returns
+    -------
+    Path
+        ``path``.
     """
+    colours = colours or {}
     fig, ax = plt.subplots(figsize=(9.5, 6.5))
     if band is not None:
         ax.axvspan(*band, color="0.85", label=band_label, zorder=0)
     top = 0.0
-    for label, values in achieved.items():
-        ax.plot(d, values, lw=2.2, label=label)
+    for (label, values), style in zip(achieved.items(), ACHIEVED_STYLES, strict=False):
+        ax.plot(d, values, lw=2.2, ls=style, color=palette.CONTROLLER["fuzzy"], label=label)
         top = max(top, float(np.nanmax(np.where(np.isfinite(values), values, np.nan))))
     for label, values in required.items():
-        ax.plot(d, values, lw=1.8, ls="--", label=label)
+        ax.plot(d, values, lw=1.8, ls="--", color=colours.get(label, palette.NEUTRAL), label=label)
     top = max(top, 1e-3)
     ax.set_ylim(min(0.0, -0.05 * top), 1.6 * top)
     d_axis(ax, d, d_s)
@@ -250,9 +269,9 @@ def plot_required_gain(
 
 #: Classes of :func:`plot_vdot_sign`: value, colour, legend label (``{s}``: the candidate).
 VDOT_CLASSES = (
-    (0, "#1a9850", r"$\dot {s} < 0$ beyond the cell's estimated variation"),
-    (1, "#fee08b", r"$\dot {s} < 0$ at the node, within that margin (undecided)"),
-    (2, "#d73027", r"$\dot {s} \geq 0$ at the node"),
+    (0, palette.PASSING, r"$\dot {s} < 0$ beyond the cell's estimated variation"),
+    (1, palette.UNDECIDED, r"$\dot {s} < 0$ at the node, within that margin (undecided)"),
+    (2, palette.FAILING, r"$\dot {s} \geq 0$ at the node"),
 )
 
 
@@ -335,11 +354,11 @@ def plot_required(check: GainCheck, path: Path) -> Path:
         corrected_max = np.max(np.where(lateral[None, :], corrected.required, -np.inf), axis=1)
     band = pc.corrected_distance_band(nu_R=p.nu_R, nu_T=p.nu_T, b=p.b)
     applies = paper.reason is None and corrected.reason is None
-    required = {
-        r"paper: required $k_{min}(d)$ (proof of Theorem 1)": paper.required[:, 0],
-        r"corrected: $\max_{0 < |\varphi| < 90°} k_{req}(d, \varphi)$ on the grid":
-            corrected_max,
-    } if applies else {}  # fmt: skip
+    paper_label = r"paper: required $k_{min}(d)$ (proof of Theorem 1)"
+    corrected_label = r"corrected: $\max_{0 < |\varphi| < 90°} k_{req}(d, \varphi)$ on the grid"
+    required = (
+        {paper_label: paper.required[:, 0], corrected_label: corrected_max} if applies else {}
+    )
     title = (
         f"Required gains against the gains of '{plain_text(config.fis.name)}' "
         f"($\\nu_R$ = {p.nu_R:g} m/s, $\\nu_T$ = {p.nu_T:g} m/s, $\\lambda$ = {lam:g})"
@@ -361,6 +380,10 @@ def plot_required(check: GainCheck, path: Path) -> Path:
         band=(p.d_s - band, p.d_s + band) if applies else None,
         band_label=r"$|d - d_s| \leq b \nu_T / \nu_R$: near $\varphi = 0$ no gain makes "
         r"$\dot W < 0$",
+        colours={
+            paper_label: palette.PAPER_CONDITION,
+            corrected_label: palette.CERTIFIED_REGION[0],
+        },
     )  # fmt: skip
 
 

@@ -29,7 +29,8 @@ def test_surface_plots(tmp_path, surface):
     a = ps.plot_surface_3d(surface, tmp_path / "s3d.png", "title")
     b = ps.plot_surface_map(surface, tmp_path / "map.png", "title", 2.0)
     assert is_png(a) and is_png(b)
-    assert sorted(os.listdir(tmp_path)) == ["map.png", "s3d.png"]  # no temporary files left
+    # each PNG has its SVG copy, and no temporary files are left
+    assert sorted(os.listdir(tmp_path)) == ["map.png", "map.svg", "s3d.png", "s3d.svg"]
 
 
 def test_gain_and_vdot_maps_on_uniform_and_irregular_grids(tmp_path, surface):
