@@ -63,18 +63,27 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--json", action="store_true", help="print the report's summary as one JSON document"
     )
+    parser.add_argument(
+        "--pdf",
+        action="store_true",
+        help="also write DIR/report.pdf, report.html printed by headless Chromium (needs "
+        "chromium, chromium-browser or google-chrome on PATH)",
+    )
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from fuzzytrack.reports.browser import require_chromium
     from fuzzytrack.reports.jsondoc import framed, json_text
     from fuzzytrack.reports.stability.report import build_report
 
+    if args.pdf:
+        require_chromium("--pdf")  # before any work
     config = config_from_args(args)
     warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)
     if warning:
         print(f"fuzzytrack report: {warning}", file=sys.stderr)
-    report = build_report(config, Path(args.out), quick=args.quick, seed=args.seed)
+    report = build_report(config, Path(args.out), quick=args.quick, seed=args.seed, pdf=args.pdf)
     if args.json:
         body = {k: v for k, v in report.to_dict().items() if k != "sections"}
         print(json_text(framed("report", body | {"summary": report.summary}, report.files)))

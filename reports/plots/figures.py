@@ -20,7 +20,7 @@ matplotlib draws it as written instead of reading ``$...$`` in it as mathtext.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -38,6 +38,7 @@ __all__ = [
     "DENSE_PATHS",
     "DPI",
     "QUICK_DPI",
+    "figure_files",
     "plain_text",
     "quick_resolution",
     "rasterize_dense",
@@ -104,6 +105,29 @@ def svg_file(png: Path) -> Path:
         ``NAME.svg`` in the same folder.
     """
     return Path(png).with_suffix(".svg")
+
+
+def figure_files(pngs: Iterable[Path | str]) -> dict[str, Path]:
+    """Every file :func:`save_figure` wrote for the figures ``pngs``, by a short name.
+
+    For a command's document (its ``files``): ``NAME`` for ``NAME.png`` and
+    ``NAME_svg`` for its SVG copy (:func:`svg_file`).
+
+    Parameters
+    ----------
+    pngs : iterable of Path or str
+        The figures' PNGs, as :func:`save_figure` returned them.
+
+    Returns
+    -------
+    dict of str to Path
+        In the order given, each PNG followed by its SVG.
+    """
+    files = {}
+    for png in map(Path, pngs):
+        files[png.stem] = png
+        files[f"{png.stem}_svg"] = svg_file(png)
+    return files
 
 
 def _dense(artist: matplotlib.artist.Artist) -> bool:

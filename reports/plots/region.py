@@ -1,4 +1,4 @@
-"""Files of the region analysis: its figures as PNGs and its document as JSON.
+"""Files of the region analysis: its figures as PNGs (and SVGs) and its document as JSON.
 
 The figures are drawn by :class:`fuzzytrack.analysis.regions.pipeline.RegionAnalysis`
 (:mod:`fuzzytrack.analysis.regions.figures`); :func:`save_region_figures` writes them
@@ -17,7 +17,7 @@ from typing import Any
 from fuzzytrack.analysis.regions.pipeline import RegionAnalysis
 from fuzzytrack.reports.jsondoc import framed, json_text
 from fuzzytrack.reports.output import write_text
-from fuzzytrack.reports.plots.figures import save_figure
+from fuzzytrack.reports.plots.figures import figure_files, save_figure
 from matplotlib.figure import Figure
 
 __all__ = ["save_region_figures", "write_region_files"]
@@ -89,7 +89,8 @@ def write_region_files(
     dict
         The document written: :meth:`RegionAnalysis.to_dict` with the plotting time in
         ``timings["plots"]`` [s], ``elapsed_seconds`` including it [s] and ``files`` (the
-        figures and the JSON file, as written).
+        figures, their SVG copies and the JSON file, as written:
+        :func:`~fuzzytrack.reports.plots.figures.figure_files`).
     """
     out = Path(out)
     started = time.perf_counter()
@@ -98,8 +99,8 @@ def write_region_files(
     plots = time.perf_counter() - started
     document["timings"]["plots"] = plots
     document["elapsed_seconds"] = analysis.elapsed_seconds + plots
-    written = [*files, out / f"{analysis.tag}.json"]
-    document = framed("region", document, {Path(f).stem: f for f in written})
+    json_file = out / f"{analysis.tag}.json"
+    document = framed("region", document, figure_files(files) | {json_file.stem: json_file})
     text = json_text(document)
     write_text(out / f"{analysis.tag}.json", text + "\n")
     return document

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from fuzzytrack.controller.config import Config, default_config
+from fuzzytrack.reports.browser import require_chromium
 from fuzzytrack.reports.stability.assembly.builder import StabilityReport, Step, write_report
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings, check_sizes
 
@@ -26,6 +27,7 @@ def build_report(
     *,
     quick: bool = False,
     seed: int = 0,
+    pdf: bool = False,
 ) -> StabilityReport:
     """The stability report of ``config``: ``report.md``, ``report.html``, ``report.json``,
     figures.
@@ -42,6 +44,9 @@ def build_report(
         :meth:`ReportSettings.quick` instead of :meth:`ReportSettings.full`.
     seed : int
         Seed of every random choice.
+    pdf : bool
+        Also write ``report.pdf``, ``report.html`` printed by headless Chromium
+        (:mod:`fuzzytrack.reports.browser`).
 
     Returns
     -------
@@ -50,7 +55,8 @@ def build_report(
     Raises
     ------
     ConfigError
-        A configuration whose report would be over the size limits (before any work).
+        A configuration whose report would be over the size limits, or ``pdf`` without
+        Chromium installed (before any work).
     OutputError
         If ``out`` holds anything but an earlier report, or cannot be written.
     ReportError
@@ -59,9 +65,11 @@ def build_report(
         system does not allow is written as not computed instead
         (:attr:`StabilityReport.not_computed`).
     """
+    if pdf:
+        require_chromium("pdf=True")
     config = default_config() if config is None else config
     check_sizes(config, ReportSettings.of(quick, seed))
-    return write_report(config, out, report_steps(), quick=quick, seed=seed)
+    return write_report(config, out, report_steps(), quick=quick, seed=seed, pdf=pdf)
 
 
 def _lazy(module: str, name: str) -> Callable:

@@ -32,7 +32,7 @@ from fuzzytrack.controller.background import Background
 from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.errors import FuzzyTrackError, OutputError
 from fuzzytrack.controller.jsonable import to_jsonable
-from fuzzytrack.reports import output
+from fuzzytrack.reports import browser, output
 from fuzzytrack.reports.plots.figures import quick_resolution
 from fuzzytrack.reports.stability.assembly.document import (
     Front,
@@ -383,6 +383,7 @@ def write_report(
     *,
     quick: bool = False,
     seed: int = 0,
+    pdf: bool = False,
 ) -> StabilityReport:
     """Build the report into ``out`` (``report.md``, ``report.html``, ``report.json``, figures).
 
@@ -399,6 +400,10 @@ def write_report(
         Coarser settings for a fast look.
     seed : int
         Seed for every stochastic step.
+    pdf : bool
+        Also print ``report.html`` to ``report.pdf`` with headless Chromium
+        (:func:`fuzzytrack.reports.browser.print_pdf`), inside the temporary folder, so
+        it is swapped in with the rest.
 
     Returns
     -------
@@ -470,6 +475,10 @@ def write_report(
             tmp / "report.html",
             render_html(REPORT_TITLE, preamble, sections, tmp / "figures", ctx.front),
         )
+        if pdf:
+            output.atomic_write(
+                tmp / "report.pdf", lambda t: browser.print_pdf(tmp / "report.html", t)
+            )
         output.seal(tmp, COMMAND)
         output.check_replaceable(target, out, COMMAND)  # the user may have added a file since
         output.swap_in(tmp, target, out)
@@ -480,6 +489,7 @@ def write_report(
         raise
     _shutdown(ctx)
     _progress(f"report written to {out} in {time.perf_counter() - started:.1f} s")
-    files = {name.replace(".", "_"): out / name for name in REPORT_FILES}
+    names = REPORT_FILES + (("report.pdf",) if pdf else ())
+    files = {name.replace(".", "_"): out / name for name in names}
     figures = sorted((out / "figures").glob("*.png"))
     return StabilityReport(out, document, files | {f.stem: f for f in figures})
