@@ -40,8 +40,17 @@ __all__ = [
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome")
 #: Longest a Chromium run may take [s] before its process group is killed.
 TIMEOUT = 120.0
-#: Options of every run: headless, no sandbox (containers, root), no GPU.
-HEADLESS = ("--headless", "--no-sandbox", "--disable-gpu")
+#: Options of every run: headless, no sandbox (containers, root), no GPU, and nothing
+#: fetched from the network on its own (first-run tasks, updates, sync).
+HEADLESS = (
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+)
 #: Last lines of Chromium's stderr quoted in an error.
 STDERR_LINES = 5
 
