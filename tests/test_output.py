@@ -258,7 +258,9 @@ def test_a_folder_command_rewrites_its_output_and_keeps_the_users_files(run, tmp
         "surface.npz",
         "surface.json",
         "surface_3d.png",
+        "surface_3d.svg",
         "surface_map.png",
+        "surface_map.svg",
     }
     assert not [p for p in out.iterdir() if ".tmp" in p.name]
 
