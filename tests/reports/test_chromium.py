@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import signal
 import time
 from pathlib import Path
 
@@ -81,6 +82,24 @@ def test_a_hanging_chromium_is_killed_with_its_children_and_its_profile_removed(
     assert _gone(child), "a helper process outlived the call"
     profile = Path(profile_seen.read_text().strip())
     assert profile.name.startswith("fuzzytrack-chromium-") and not profile.exists()
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def test_an_interrupted_chromium_is_killed_with_its_children(tmp_path):
+    pids = tmp_path / "pids"
+    fake = _fake_chromium(tmp_path, f"sleep 300 & echo $! > {pids}\nsleep 300\n")
+    previous = signal.signal(signal.SIGALRM, _interrupt)
+    signal.setitimer(signal.ITIMER_REAL, 2.0)  # Ctrl-C while Chromium runs
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            browser.run_chromium(["file:///nothing"], timeout=60.0, chromium=fake)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+    assert _gone(int(pids.read_text())), "a helper process outlived the interruption"
 
 
 def test_a_failing_chromium_is_an_error_quoting_its_stderr(tmp_path):
