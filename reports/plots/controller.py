@@ -1,4 +1,9 @@
-"""Figures of the fuzzy system itself: membership functions and the rule table."""
+"""Figures of the fuzzy system itself: membership functions and the rule table.
+
+The terms of a variable are coloured in order along its range
+(:func:`fuzzytrack.reports.plots.palette.term_colours`), dark to light, not in the
+categorical colours that name the controllers.
+"""
 
 from __future__ import annotations
 
@@ -11,15 +16,18 @@ import matplotlib.pyplot as plt
 import numpy as np
 from fuzzytrack.controller.sugeno import FuzzySystem, SugenoOutput
 from fuzzytrack.controller.variable import Variable
+from fuzzytrack.reports.plots import palette
 from fuzzytrack.reports.plots.figures import plain_text, save_figure
 
 
 def _plot_variable(ax: plt.Axes, var: Variable, unit: str, role: str) -> None:
     x = np.linspace(var.lo, var.hi, 1201)
     name = plain_text(var.name)
-    for term in var.terms:
-        mu = term.membership(x)
-        (line,) = ax.plot(x, mu, lw=2)
+    memberships = [term.membership(x) for term in var.terms]
+    order = sorted(range(len(memberships)), key=lambda i: float(np.argmax(memberships[i])))
+    colours = dict(zip(order, palette.term_colours(len(order)), strict=True))
+    for i, (term, mu) in enumerate(zip(var.terms, memberships, strict=True)):
+        (line,) = ax.plot(x, mu, lw=2, color=colours[i])
         top = x[mu >= mu.max() - 1e-9]
         ax.annotate(
             plain_text(term.name),

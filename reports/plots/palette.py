@@ -14,7 +14,10 @@ the same thing has the same colour in every figure:
   counterexample), cannot be decided, or holds;
 * :data:`TIER`: the tiers of evidence of a region (sampled, optimised, certified),
   from light to dark as the evidence grows;
-* :data:`SCENARIO`: the paper's target scenarios.
+* :data:`SCENARIO`: the paper's target scenarios;
+* :func:`term_colours`: the terms of a fuzzy variable, in order along its range, from
+  the sequential map :data:`TERM_COLOURMAP` (not the categorical colours that name
+  the controllers).
 
 The figures drawn in the analysis layer (:mod:`fuzzytrack.analysis`) cannot import this
 module (the layer rule), so the colours they draw are defined there and named here
@@ -28,6 +31,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from types import MappingProxyType
 
+import matplotlib
+import numpy as np
 from fuzzytrack.analysis.regions.certify import COUNTEREXAMPLE, PROVEN
 from fuzzytrack.analysis.regions.certify import UNDECIDED as UNDECIDED_STATUS
 from fuzzytrack.analysis.regions.figures import STATUS_COLOURS
@@ -43,10 +48,12 @@ __all__ = [
     "PASSING",
     "SCENARIO",
     "TARGET",
+    "TERM_COLOURMAP",
     "TIER",
     "ULTIMATE_BOUND",
     "UNDECIDED",
     "controller_colour",
+    "term_colours",
 ]
 
 #: Colour of each controller of :data:`fuzzytrack.analysis.simulation.names.CONTROLLERS`.
@@ -73,6 +80,10 @@ TIER: Mapping[str, str] = MappingProxyType(
 SCENARIO: Mapping[str, str] = MappingProxyType(
     dict(zip(SCENARIOS, ("tab:cyan", "tab:olive", "tab:pink", "tab:brown"), strict=True))
 )
+#: The terms of a fuzzy variable, dark (low end of its range) to light (high end).
+TERM_COLOURMAP = "viridis"
+#: The part of :data:`TERM_COLOURMAP` used (its lightest yellow is hard to see on white).
+TERM_RANGE = (0.0, 0.85)
 #: A robot whose controller is not named (a run, not a controller, is shown).
 NEUTRAL = "0.25"
 
@@ -91,3 +102,20 @@ def controller_colour(name: str | None) -> str:
         A matplotlib colour.
     """
     return CONTROLLER.get(name, NEUTRAL) if name is not None else NEUTRAL
+
+
+def term_colours(n: int) -> list[tuple[float, float, float, float]]:
+    """``n`` colours of :data:`TERM_COLOURMAP`, for the terms of a variable in order.
+
+    Parameters
+    ----------
+    n : int
+        How many terms, >= 0.
+
+    Returns
+    -------
+    list of RGBA tuple
+        Evenly spaced over :data:`TERM_RANGE` (one term: its start), dark to light.
+    """
+    cmap = matplotlib.colormaps[TERM_COLOURMAP]
+    return [tuple(cmap(x)) for x in np.linspace(*TERM_RANGE, n)]

@@ -3,19 +3,25 @@ in every figure (read from the matplotlib artists, not from pixels)."""
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 import pytest
+from fuzzytrack.analysis.regions import figures as region_figures
+from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.levels import Domain, Levels
 from fuzzytrack.analysis.simulation.names import CONTROLLERS, SCENARIOS
 from fuzzytrack.analysis.simulation.pipeline import simulate
 from fuzzytrack.controller.config import default_config
+from fuzzytrack.reports.plots import controller as controller_plots
 from fuzzytrack.reports.plots import palette
 from fuzzytrack.reports.plots import simulation as plots
 from fuzzytrack.reports.plots import surface as surface_plots
 from fuzzytrack.reports.stability.sections import simulation as section
 from matplotlib.colors import to_hex
+from region_toys import zero_controller
 
 #: Noise amplitudes of the noise figures (fraction of the true d and |phi|).
 LEVELS = (0.0, 0.3)
@@ -42,7 +48,7 @@ def drawn(monkeypatch):
         figures[Path(path).name] = fig
         return Path(path)
 
-    for module in (plots, surface_plots, section):
+    for module in (plots, surface_plots, section, controller_plots):
         monkeypatch.setattr(module, "save_figure", keep)
     return figures
 
@@ -115,3 +121,62 @@ def test_failing_undecided_and_passing_cells_have_their_colours(drawn, tmp_path)
     legend = drawn["v"].axes[0].get_legend()
     colours = [to_hex(h.get_facecolor()) for h in legend.legend_handles]
     assert colours == [to_hex(c) for c in (palette.PASSING, palette.UNDECIDED, palette.FAILING)]
+
+
+def _level_handles(fig) -> dict[str, set[tuple[str, str]]]:
+    """(colour, line style) of the legend entries of c* and b* in ``fig``."""
+    found = defaultdict(set)
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        for handle in legend.legend_handles if legend is not None else ():
+            for key in ("c*", "b*"):
+                if key in handle.get_label():
+                    found[key].add((to_hex(handle.get_color()), handle.get_linestyle()))
+    return found
+
+
+def test_the_region_and_the_ultimate_bound_have_their_colours_in_every_region_figure():
+    toy = zero_controller(nu_T=0.0)
+    candidate = Candidate("corrected", 1.0, toy.params)
+    levels = Levels(0.05, 0.3, 0.0025, 1.6)
+    d, phi = np.linspace(0.2, 6.0, 40), np.linspace(-math.pi, math.pi, 37)
+    D, P = np.meshgrid(d, phi, indexing="ij")
+    t = np.linspace(0, 10, 50)
+    sim = {
+        "checked": True,
+        "trajectories": {
+            "circle": {
+                "t": list(t),
+                "d": [list(2 + np.exp(-t))],
+                "phi": [list(0 * t)],
+                "inside": 1,
+            }
+        },
+    }
+    figures = (
+        region_figures.sign_map_figure(
+            d, phi, candidate.vdot(D, P, toy.omega(D, P)), candidate, Domain((0.2, 6.0)),
+            levels, "map", sim=sim,
+        ),
+        region_figures.level_traces_figure(sim, candidate, levels, "W"),
+    )  # fmt: skip
+    colour = {
+        "c*": {(to_hex(palette.CERTIFIED_REGION[0]), palette.CERTIFIED_REGION[1])},
+        "b*": {(to_hex(palette.ULTIMATE_BOUND[0]), palette.ULTIMATE_BOUND[1])},
+    }
+    for fig in figures:
+        assert _level_handles(fig) == colour
+
+
+def test_the_terms_of_a_variable_are_coloured_in_order_along_its_range(drawn, tmp_path):
+    fis = default_config().fis
+    controller_plots.plot_membership(fis, {}, tmp_path / "m.png")
+    fig = drawn["m.png"]
+    controllers = {to_hex(c) for c in palette.CONTROLLER.values()}
+    for ax, var in zip(fig.axes, [*fis.inputs, *fis.outputs], strict=True):
+        lines = ax.get_lines()
+        assert len(lines) == len(var.terms)
+        peaks = [float(line.get_xdata()[np.argmax(line.get_ydata())]) for line in lines]
+        by_position = [to_hex(lines[i].get_color()) for i in np.argsort(peaks, kind="stable")]
+        assert by_position == [to_hex(c) for c in palette.term_colours(len(lines))]
+        assert not set(by_position) & controllers
