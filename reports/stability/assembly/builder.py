@@ -38,6 +38,7 @@ from fuzzytrack.reports.stability.assembly.document import (
     Front,
     Section,
     Table,
+    link_vectors,
     literal,
     render_html,
     render_markdown,
@@ -468,6 +469,7 @@ def write_report(
             tmp / "report.json",
             json.dumps(document, indent=2, sort_keys=True, allow_nan=False) + "\n",
         )
+        sections = link_vectors(sections, ctx.figures)
         output.write_text(
             tmp / "report.md", render_markdown(REPORT_TITLE, preamble, sections, ctx.front)
         )

@@ -23,7 +23,7 @@ from __future__ import annotations
 import base64
 import html
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from fuzzytrack.reports.stability.assembly.mathml import to_mathml
@@ -38,6 +38,7 @@ __all__ = [
     "Paragraph",
     "Section",
     "Table",
+    "link_vectors",
     "literal",
     "render_html",
     "render_markdown",
@@ -87,10 +88,14 @@ class Figure:
         The PNG's name inside ``figures/``.
     caption : str
         Inline text: what to see in the figure (its plain text is the image's ``alt``).
+    vector : str or None
+        The name of its vector copy (SVG) inside ``figures/``, linked beside the caption;
+        set by :func:`link_vectors`.
     """
 
     filename: str
     caption: str
+    vector: str | None = None
 
 
 @dataclass(frozen=True)
@@ -257,6 +262,30 @@ def _finding_targets(front: Front, numbered: list[tuple[str, Section]]) -> list[
     return [labels[f.section] for f in front.findings]
 
 
+def link_vectors(sections: list[Section], figures: Path) -> list[Section]:
+    """``sections`` with each figure linked to its vector copy where one was written.
+
+    Parameters
+    ----------
+    sections : list of Section
+    figures : Path
+        The report's ``figures/`` folder: ``name.svg`` beside ``name.png`` is the copy.
+
+    Returns
+    -------
+    list of Section
+        The same sections; a :class:`Figure` whose SVG exists has its ``vector`` set.
+    """
+
+    def linked(block: Block) -> Block:
+        if not isinstance(block, Figure):
+            return block
+        svg = Path(block.filename).with_suffix(".svg").name
+        return replace(block, vector=svg) if (figures / svg).is_file() else block
+
+    return [replace(s, blocks=[linked(b) for b in s.blocks]) for s in sections]
+
+
 # --- Markdown ---------------------------------------------------------------------------
 
 #: A ``|`` not already escaped (preceded by an even number of backslashes).
@@ -285,7 +314,8 @@ def _md_block(block: Block) -> str:
         text = "\n".join(lines)
         return f"{text}\n\n*{block.caption}*" if block.caption else text
     if isinstance(block, Figure):
-        return f"![{block.caption}](figures/{block.filename})\n\n*{block.caption}*"
+        link = f" [SVG](figures/{block.vector})" if block.vector else ""
+        return f"![{block.caption}](figures/{block.filename})\n\n*{block.caption}*{link}"
     if isinstance(block, Code):
         fence = _md_fence(block.text)
         return f"{fence}\n{block.text.rstrip()}\n{fence}"
@@ -485,9 +515,14 @@ def _html_block(block: Block, figures: Path) -> str:
     if isinstance(block, Figure):
         data = base64.b64encode((figures / block.filename).read_bytes()).decode("ascii")
         alt = _inline(block.caption, markup=False)
+        link = (
+            f" <a class='vector' href='figures/{html.escape(block.vector)}'>SVG</a>"
+            if block.vector
+            else ""
+        )
         return (
             f'<figure><img alt="{alt}" src="data:image/png;base64,{data}">'
-            f"<figcaption>{_inline(block.caption)}</figcaption></figure>"
+            f"<figcaption>{_inline(block.caption)}{link}</figcaption></figure>"
         )
     if isinstance(block, Code):
         return f"<pre>{html.escape(block.text.rstrip())}</pre>"

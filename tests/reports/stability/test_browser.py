@@ -103,12 +103,13 @@ def test_the_page_is_read_at_1400_by_900(seen):
     assert seen["scrollY"] == 0
 
 
-def _on_first_screen(box: dict) -> bool:
+def _on_first_screen(box: dict, height: float) -> bool:
+    """Inside the page's first screen: ``height`` is what the window shows of the page."""
     return (
         box["width"] > 0
         and box["height"] > 0
         and 0 <= box["top"]
-        and box["bottom"] <= HEIGHT
+        and box["bottom"] <= height
         and 0 <= box["left"]
         and box["right"] <= WIDTH
     )
@@ -119,8 +120,9 @@ def test_the_overall_verdict_and_its_badge_are_on_the_first_screen(seen):
         "the report has no overall verdict ([data-verdict='overall']) before its contents"
     )
     assert seen["badge"] is not None, "the overall verdict has no .badge"
-    assert _on_first_screen(seen["overall"]), f"overall verdict at {seen['overall']}"
-    assert _on_first_screen(seen["badge"]), f"its badge at {seen['badge']}"
+    height = seen["viewport"]["height"]
+    assert _on_first_screen(seen["overall"], height), f"overall verdict at {seen['overall']}"
+    assert _on_first_screen(seen["badge"], height), f"its badge at {seen['badge']}"
 
 
 def test_every_formula_is_typeset(seen):

@@ -355,3 +355,19 @@ def test_a_finding_linking_to_no_section_is_an_error():
     ):
         with pytest.raises(ValueError, match="nowhere"):
             render()
+
+
+def test_a_figure_links_its_vector_copy_only_where_one_was_written(tmp_path):
+    from fuzzytrack.reports.stability.assembly.document import Figure, link_vectors
+
+    png = b"\x89PNG\r\n\x1a\n"
+    (tmp_path / "a.png").write_bytes(png)
+    (tmp_path / "a.svg").write_text("<svg/>")
+    (tmp_path / "b.png").write_bytes(png)
+    sections = [Section("s", "S", "v", blocks=[Figure("a.png", "A."), Figure("b.png", "B.")])]
+    linked = link_vectors(sections, tmp_path)
+    assert [f.vector for f in linked[0].blocks] == ["a.svg", None]
+    md = render_markdown("t", "", linked)
+    assert "*A.* [SVG](figures/a.svg)" in md and "figures/b.svg" not in md
+    page = render_html("t", "", linked, tmp_path)
+    assert "href='figures/a.svg'" in page and "figures/b.svg" not in page
