@@ -6,7 +6,9 @@ radians).  The regions are drawn as level curves of the corrected candidate
 ``W``: the ultimate bound ``W = b*`` (dashed) and the region-of-attraction
 level ``W = c*`` (solid); the excluded neighbourhood of the target set is
 hatched.  Every title carries the tier label (``sampled``, ``optimised``,
-``certified``).
+``certified``).  Colours are :mod:`fuzzytrack.analysis.palette`'s: the level sets, the
+boxes' status (passing, failing, undecided) and the simulated runs (shades of the fuzzy
+controller's colour, outlined in white to stand out on any map).
 
 Each function returns a :class:`matplotlib.figure.Figure` (not registered with
 pyplot, so no backend is chosen here); the report layer writes it to a file.
@@ -17,6 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from fuzzytrack.analysis import palette
 from fuzzytrack.analysis.regions.candidates import Candidate
 from fuzzytrack.analysis.regions.certify import (
     COUNTEREXAMPLE,
@@ -32,6 +35,7 @@ from matplotlib.colors import TwoSlopeNorm
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
+from matplotlib.patheffects import Normal, Stroke
 from matplotlib.ticker import FuncFormatter, NullLocator
 from numpy.typing import NDArray
 
@@ -51,10 +55,10 @@ __all__ = [
 Array = NDArray[np.float64]
 
 STATUS_COLOURS = {
-    PROVEN: "#4daf4a",
-    COUNTEREXAMPLE: "#e41a1c",
-    UNDECIDED: "#ffbf00",
-    UNREFINED: "#bdbdbd",
+    PROVEN: palette.PASSING,
+    COUNTEREXAMPLE: palette.FAILING,
+    UNDECIDED: palette.UNDECIDED,
+    UNREFINED: palette.NOT_REFINED,
 }
 STATUS_LABELS = {
     PROVEN: "proven dW/dt < 0",
@@ -62,7 +66,10 @@ STATUS_LABELS = {
     UNDECIDED: "undecided at the minimum box size",
     UNREFINED: "not refined (levels outside the window)",
 }
-INSIDE_COLOUR, OUTSIDE_COLOUR = "#1b7837", "#d95f02"
+#: Runs of the fuzzy controller started inside the region (dark) and just outside (light).
+INSIDE_COLOUR, OUTSIDE_COLOUR = palette.run_colours("fuzzy", 2)
+#: A white outline under each simulated run, so that it shows on the map's colours.
+RUN_OUTLINE = (Stroke(linewidth=2.2, foreground="white"), Normal())
 
 
 def zoom_range(candidate: Candidate, domain: Domain, levels: Levels) -> tuple[float, float]:
@@ -100,14 +107,22 @@ def _level_contours(ax, candidate: Candidate, levels: Levels, d_range) -> list:
     p = np.linspace(-math.pi, math.pi, 721)
     D, P = np.meshgrid(d, p, indexing="ij")
     W = candidate.value(D, P)
-    for level, style, label in (
-        (levels.ultimate_bound, "--", f"ultimate bound W = b* = {levels.ultimate_bound:.3g}"),
-        (levels.roa_level, "-", f"region of attraction W = c* = {levels.roa_level:.3g}"),
+    for level, (colour, style), label in (
+        (
+            levels.ultimate_bound,
+            palette.ULTIMATE_BOUND,
+            f"ultimate bound W = b* = {levels.ultimate_bound:.3g}",
+        ),
+        (
+            levels.roa_level,
+            palette.CERTIFIED_REGION,
+            f"region of attraction W = c* = {levels.roa_level:.3g}",
+        ),
     ):
         ax.contour(
-            D, np.degrees(P), W, levels=[level], colors="k", linestyles=style, linewidths=1.6
+            D, np.degrees(P), W, levels=[level], colors=colour, linestyles=style, linewidths=1.6
         )
-        handles.append(Line2D([], [], color="k", linestyle=style, label=label))
+        handles.append(Line2D([], [], color=colour, linestyle=style, label=label))
     return handles
 
 
@@ -144,7 +159,7 @@ def _trajectories(ax, sim: dict | None, target: str) -> list:
     for i, (d, phi) in enumerate(zip(tr["d"], tr["phi"], strict=True)):
         colour = INSIDE_COLOUR if i < n_in else OUTSIDE_COLOUR
         dd, pp = _unwrap_segments(np.asarray(d), np.degrees(np.asarray(phi)))
-        ax.plot(dd, pp, color=colour, linewidth=0.9, alpha=0.85)
+        ax.plot(dd, pp, color=colour, linewidth=0.9, path_effects=RUN_OUTLINE)
         ax.plot(d[0], math.degrees(phi[0]), "o", color=colour, markersize=4, mec="k", mew=0.4)
     return [
         Line2D([], [], color=INSIDE_COLOUR, marker="o", mec="k", label="simulated, start inside"),
@@ -331,15 +346,16 @@ def lambda_search_figure(search: dict, title: str) -> Figure:
     area = np.array([np.nan if r["roa_area"] is None else r["roa_area"] for r in grid])
     fig = Figure(figsize=(7.0, 4.2))
     ax = fig.subplots()
-    ax.semilogx(lam, dist, "o-", color="#377eb8", label="distance band |d - d_s| <= r [m]")
+    band, area_colour = palette.NEUTRAL, palette.NEUTRAL_LIGHT
+    ax.semilogx(lam, dist, "o-", color=band, label="distance band |d - d_s| <= r [m]")
     ax.set_xlabel("lambda of W = phi^2/2 + lambda/2 (d - d_s)^2 [1/m^2]")
-    ax.set_ylabel("guaranteed distance band r [m]", color="#377eb8")
+    ax.set_ylabel("guaranteed distance band r [m]", color=band)
     ax2 = ax.twinx()
-    ax2.semilogx(lam, area, "s--", color="#984ea3", label="region area [m rad]")
-    ax2.set_ylabel("area of {W < c*} [m rad]", color="#984ea3")
+    ax2.semilogx(lam, area, "s--", color=area_colour, label="region area [m rad]")
+    ax2.set_ylabel("area of {W < c*} [m rad]", color=area_colour)
     for key, colour, text, height in (
-        ("best_bound", "#377eb8", "smallest band", 0.97),
-        ("best_region", "#984ea3", "largest region", 0.84),
+        ("best_bound", band, "smallest band", 0.97),
+        ("best_region", area_colour, "largest region", 0.84),
     ):
         if search.get(key) is not None:
             ax.axvline(search[key], color=colour, linestyle=":", linewidth=1.2)
@@ -355,7 +371,9 @@ def lambda_search_figure(search: dict, title: str) -> Figure:
             )
     missing = ~np.isfinite(dist)
     if missing.any():
-        ax.plot(lam[missing], np.zeros(missing.sum()), "x", color="#e41a1c", label="no region")
+        ax.plot(
+            lam[missing], np.zeros(missing.sum()), "x", color=palette.FAILING, label="no region"
+        )
     lines = ax.get_legend_handles_labels()
     lines2 = ax2.get_legend_handles_labels()
     ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], fontsize=7, loc="center right")
@@ -396,19 +414,22 @@ def gain_curve_figure(
     phi = np.array([np.nan if v is None else math.degrees(v) for v in curve["phi_band"]])
     fig = Figure(figsize=(7.0, 4.2))
     ax = fig.subplots()
-    ax.plot(xs, dist, "o-", color="#377eb8", label="distance band |d - d_s| <= r [m]")
+    band, angle = palette.NEUTRAL, palette.NEUTRAL_LIGHT
+    ax.plot(xs, dist, "o-", color=band, label="distance band |d - d_s| <= r [m]")
     ax.set_xlabel(x_label)
-    ax.set_ylabel("guaranteed distance band r [m]", color="#377eb8")
+    ax.set_ylabel("guaranteed distance band r [m]", color=band)
     ax2 = ax.twinx()
-    ax2.plot(xs, phi, "s--", color="#4daf4a", label="angle band |phi| <= a [deg]")
-    ax2.set_ylabel("guaranteed angle band a [deg]", color="#4daf4a")
+    ax2.plot(xs, phi, "s--", color=angle, label="angle band |phi| <= a [deg]")
+    ax2.set_ylabel("guaranteed angle band a [deg]", color=angle)
     right = float(np.max(xs)) if xs.size else 1.0
     if limit is not None:
-        ax.axvline(limit[0], color="#e41a1c", linestyle=":", label=limit[1])
+        ax.axvline(limit[0], color=palette.LIMIT, linestyle=":", label=limit[1])
         right = max(right, limit[0])
     missing = ~np.isfinite(dist)
     if missing.any():
-        ax.plot(xs[missing], np.zeros(missing.sum()), "x", color="#e41a1c", label="no region")
+        ax.plot(
+            xs[missing], np.zeros(missing.sum()), "x", color=palette.FAILING, label="no region"
+        )
     span = right if right > 0 else 1.0
     ax.set_xlim(-0.03 * span, 1.05 * span)
     lines = ax.get_legend_handles_labels()
@@ -454,8 +475,11 @@ def level_traces_figure(sim: dict, candidate: Candidate, levels: Levels, title: 
                 color=colour,
                 lw=0.9,
             )
-        ax.axhline(levels.roa_level, color="k", linestyle="-", lw=1.2, label="c* (region)")
-        ax.axhline(levels.ultimate_bound, color="k", linestyle="--", lw=1.2, label="b* (bound)")
+        for level, (colour, style) in (
+            (levels.roa_level, palette.CERTIFIED_REGION),
+            (levels.ultimate_bound, palette.ULTIMATE_BOUND),
+        ):
+            ax.axhline(level, color=colour, linestyle=style, lw=1.2)
         ax.set_title(f"target: {name}", fontsize=9)
         ax.set_xlabel("time t [s]")
         # decades only, labelled in plain numbers: minor ticks over eight decades and
@@ -466,8 +490,13 @@ def level_traces_figure(sim: dict, candidate: Candidate, levels: Levels, title: 
     axes[0][0].set_ylabel("W(d(t), phi(t))")
     axes[0][0].legend(
         handles=[
-            Line2D([], [], color="k", label="c* (region)"),
-            Line2D([], [], color="k", linestyle="--", label="b* (ultimate bound)"),
+            Line2D([], [], color=colour, linestyle=style, label=label)
+            for (colour, style), label in (
+                (palette.CERTIFIED_REGION, "c* (region)"),
+                (palette.ULTIMATE_BOUND, "b* (ultimate bound)"),
+            )
+        ]
+        + [
             Line2D([], [], color=INSIDE_COLOUR, label="start inside"),
             Line2D([], [], color=OUTSIDE_COLOUR, label="start just outside"),
         ],

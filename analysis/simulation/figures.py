@@ -3,7 +3,9 @@
 Each function takes a :class:`fuzzytrack.analysis.simulation.simulate.Trajectories` (and the run
 labels) and returns one matplotlib Figure; :mod:`fuzzytrack.reports.plots.simulation` writes
 them to files.  Batches larger than :data:`MAX_LINES` runs show the first runs as lines and the
-whole batch as a 5-95 % band.
+whole batch as a 5-95 % band.  Colours are :mod:`fuzzytrack.analysis.palette`'s: each
+controller its own, the runs of one controller shades of its colour
+(:func:`~fuzzytrack.analysis.palette.run_colours`), the target and ``d_s`` the target's.
 """
 
 from __future__ import annotations
@@ -12,11 +14,11 @@ from collections.abc import Mapping, Sequence
 
 import matplotlib.pyplot as plt
 import numpy as np
+from fuzzytrack.analysis import palette
 from fuzzytrack.analysis.simulation.simulate import Trajectories
 from matplotlib.figure import Figure
 
 __all__ = [
-    "CONTROLLER_COLORS",
     "MAX_GREY",
     "MAX_LINES",
     "N_INSTANTS",
@@ -32,22 +34,15 @@ MAX_LINES = 8
 MAX_GREY = 200
 #: Instants at which the XY plot marks the target, its safe-distance circle and the robots.
 N_INSTANTS = 4
-#: Colours of the three controllers in comparisons.
-CONTROLLER_COLORS = {"fuzzy": "tab:blue", "proportional": "tab:orange", "aicardi": "tab:green"}
-
-
-def _colors(n: int) -> list:
-    """Distinct run colours: tab10 without its grey (grey is the rest of a batch)."""
-    cmap = plt.get_cmap("tab10")
-    palette = [cmap(i) for i in range(10) if i != 7]
-    return [palette[i % len(palette)] for i in range(n)]
 
 
 def _instants(result: Trajectories, count: int = N_INSTANTS) -> np.ndarray:
     return np.linspace(0, len(result.t) - 1, count).round().astype(int)
 
 
-def xy_figure(result: Trajectories, labels: Sequence[str], title: str) -> Figure:
+def xy_figure(
+    result: Trajectories, labels: Sequence[str], title: str, controller: str | None = None
+) -> Figure:
     """Robot and target trajectories in the plane (Figures 7, 9-12, 14).
 
     Start markers (circles, with an arrow for the initial heading), end markers
@@ -61,6 +56,9 @@ def xy_figure(result: Trajectories, labels: Sequence[str], title: str) -> Figure
     labels : sequence of str
         One per run, at least the first ``min(N, MAX_LINES)``.
     title : str
+    controller : str, optional
+        The controller of every run: the runs are shades of its colour
+        (:func:`fuzzytrack.analysis.palette.run_colours`); None: neutral greys.
 
     Returns
     -------
@@ -69,15 +67,27 @@ def xy_figure(result: Trajectories, labels: Sequence[str], title: str) -> Figure
     """
     d_s = result.params.d_s
     fig, ax = plt.subplots(figsize=(10.5, 7.0))
-    ax.plot(*result.target.T, "k--", lw=1.5, label="target path", zorder=3)
+    ax.plot(*result.target.T, "--", color=palette.TARGET, lw=1.5, label="target path", zorder=3)
     n = result.n_runs
     shown = min(n, MAX_LINES)
-    colors = _colors(shown)
+    colors = palette.run_colours(controller, shown)
     if n > shown:
         grey = range(shown, min(n, shown + MAX_GREY))
         for i in grey:
-            ax.plot(*result.state[:, i, :2].T, color="0.6", lw=0.4, alpha=0.35, zorder=1)
-        ax.plot([], [], color="0.6", lw=0.8, label=f"{len(grey)} of {n - shown} further runs")
+            ax.plot(
+                *result.state[:, i, :2].T,
+                color=palette.NEUTRAL_LIGHT,
+                lw=0.4,
+                alpha=0.35,
+                zorder=1,
+            )
+        ax.plot(
+            [],
+            [],
+            color=palette.NEUTRAL_LIGHT,
+            lw=0.8,
+            label=f"{len(grey)} of {n - shown} further runs",
+        )
     instants = _instants(result)
     for i in range(shown):
         xy = result.state[:, i, :2]
@@ -95,16 +105,16 @@ def xy_figure(result: Trajectories, labels: Sequence[str], title: str) -> Figure
     at_rest = np.ptp(result.target, axis=0).max() == 0.0
     for j, k in enumerate(instants[:1] if at_rest else instants):
         tx, ty = result.target[k]
-        circle = plt.Circle((tx, ty), d_s, fill=False, ls=":", color="crimson", lw=1.2)
+        circle = plt.Circle((tx, ty), d_s, fill=False, ls=":", color=palette.TARGET, lw=1.2)
         ax.add_patch(circle)
-        ax.plot(tx, ty, "*", color="crimson", ms=11, mec="k", zorder=5)
+        ax.plot(tx, ty, "*", color=palette.TARGET, ms=11, mec="k", zorder=5)
         ax.annotate(
             "target at rest" if at_rest else f"t={result.t[k]:.0f} s",
             (tx, ty),
             xytext=(6, 6),
             textcoords="offset points",
             fontsize=8,
-            color="crimson",
+            color=palette.TARGET,
         )
         if j == 0:
             circle.set_label(f"safe distance d_s = {d_s:g} m (target at marked instants)")
@@ -128,7 +138,9 @@ def _band(ax, t: np.ndarray, values: np.ndarray, legend: bool) -> None:
     ax.plot(t, mid, "k-.", lw=1.2, label="median of all runs" if legend else None)
 
 
-def time_histories_figure(result: Trajectories, labels: Sequence[str], title: str) -> Figure:
+def time_histories_figure(
+    result: Trajectories, labels: Sequence[str], title: str, controller: str | None = None
+) -> Figure:
     """Time histories of d [m], phi [deg], V [m/s] and Omega [rad/s] (the paper's Figure 8).
 
     Parameters
@@ -138,6 +150,9 @@ def time_histories_figure(result: Trajectories, labels: Sequence[str], title: st
     labels : sequence of str
         One per run.
     title : str
+    controller : str, optional
+        The controller of every run: the runs are shades of its colour
+        (:func:`fuzzytrack.analysis.palette.run_colours`); None: neutral greys.
 
     Returns
     -------
@@ -156,7 +171,7 @@ def time_histories_figure(result: Trajectories, labels: Sequence[str], title: st
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
     n = result.n_runs
     shown = min(n, MAX_LINES)
-    colors = _colors(shown)
+    colors = palette.run_colours(controller, shown)
     for row, (ax, (time, values, ylabel)) in enumerate(zip(axes, series, strict=True)):
         if n > shown:
             _band(ax, time, values, row == 0)
@@ -166,10 +181,12 @@ def time_histories_figure(result: Trajectories, labels: Sequence[str], title: st
             )
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
-    axes[0].axhline(p.d_s, color="crimson", ls="--", lw=1.2, label=f"d_s = {p.d_s:g} m")
+    axes[0].axhline(p.d_s, color=palette.TARGET, ls="--", lw=1.2, label=f"d_s = {p.d_s:g} m")
     axes[1].axhline(0.0, color="k", lw=0.6)
-    axes[2].axhline(p.nu_R, color="0.3", ls=":", lw=1.0, label=f"+/- nu_R = {p.nu_R:g} m/s")
-    axes[2].axhline(-p.nu_R, color="0.3", ls=":", lw=1.0)
+    axes[2].axhline(
+        p.nu_R, color=palette.LIMIT, ls=":", lw=1.0, label=f"+/- nu_R = {p.nu_R:g} m/s"
+    )
+    axes[2].axhline(-p.nu_R, color=palette.LIMIT, ls=":", lw=1.0)
     axes[1].set_yticks(np.arange(-180, 181, 45))
     axes[0].legend(fontsize=8, ncol=2, loc="upper right")
     axes[2].legend(fontsize=8, loc="lower right")
@@ -179,7 +196,9 @@ def time_histories_figure(result: Trajectories, labels: Sequence[str], title: st
     return fig
 
 
-def noise_figure(result: Trajectories, run: int, label: str, title: str) -> Figure:
+def noise_figure(
+    result: Trajectories, run: int, label: str, title: str, controller: str | None = None
+) -> Figure:
     """True and noise-contaminated inputs of one run (the paper's Figure 13).
 
     Parameters
@@ -189,6 +208,10 @@ def noise_figure(result: Trajectories, run: int, label: str, title: str) -> Figu
     run : int
         Index of the run, ``0 <= run < N``.
     label, title : str
+    controller : str, optional
+        The controller of the run: the true inputs are drawn in its colour
+        (:func:`fuzzytrack.analysis.palette.controller_colour`; None: a neutral grey),
+        the measured ones in the grey :data:`fuzzytrack.analysis.palette.MEASURED`.
 
     Returns
     -------
@@ -202,12 +225,14 @@ def noise_figure(result: Trajectories, run: int, label: str, title: str) -> Figu
         (result.phi_measured[:, run], result.phi[:-1, run], "LOS angle phi [deg]", 180 / np.pi),
     )
     for ax, (measured, true, ylabel, scale) in zip(axes, pairs, strict=True):
-        ax.plot(tc, scale * measured, color="tab:orange", lw=0.7, alpha=0.8, label="measured")
-        ax.plot(tc, scale * true, color="k", lw=1.4, label="true")
+        ax.plot(tc, scale * measured, color=palette.MEASURED, lw=0.7, alpha=0.8, label="measured")
+        ax.plot(
+            tc, scale * true, color=palette.controller_colour(controller), lw=1.4, label="true"
+        )
         ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="upper right")
-    axes[0].axhline(result.params.d_s, color="crimson", ls="--", lw=1.0)
+    axes[0].axhline(result.params.d_s, color=palette.TARGET, ls="--", lw=1.0)
     axes[-1].set_xlabel("time t [s]")
     fig.suptitle(f"{title}\nrun: {label}")
     fig.tight_layout()
@@ -239,10 +264,10 @@ def compare_figure(
     for i in range(rows):
         for name in names:
             r = results[name]
-            color = CONTROLLER_COLORS.get(name)
+            color = palette.controller_colour(name)
             axes[i, 0].plot(r.t, r.d[:, i], color=color, lw=1.2, label=name)
             axes[i, 1].plot(r.t, np.degrees(r.phi[:, i]), color=color, lw=1.2, label=name)
-        axes[i, 0].axhline(first.params.d_s, color="crimson", ls="--", lw=1.0, label="d_s")
+        axes[i, 0].axhline(first.params.d_s, color=palette.TARGET, ls="--", lw=1.0, label="d_s")
         axes[i, 0].set_ylabel(f"{labels[i]}\nd [m]")
         axes[i, 1].set_ylabel("phi [deg]")
         for ax in axes[i]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import matplotlib
 import numpy as np
+from fuzzytrack.analysis import palette
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
@@ -50,13 +51,14 @@ def d_axis(ax: Axes, d: Array, d_s: float | None) -> None:
     d : ndarray, (nd,)
         Increasing distances of the grid [m]; the axis spans its first to last.
     d_s : float or None
-        Desired distance [m], drawn as a dashed vertical line with a label when inside
+        Desired distance [m], drawn as a dashed vertical line in the target's colour
+        (:data:`fuzzytrack.analysis.palette.TARGET`) with a label when inside
         the range; None draws nothing.
     """
     ax.set_xlabel("distance $d$ [m]")
     ax.set_xlim(d[0], d[-1])
     if d_s is not None and d[0] <= d_s <= d[-1]:
-        ax.axvline(d_s, color="k", ls="--", lw=1.0, alpha=0.7)
+        ax.axvline(d_s, color=palette.TARGET, ls="--", lw=1.0, alpha=0.7)
         ax.annotate(
             rf"$d_s$ = {d_s:g} m",
             (d_s, 0.0),
@@ -144,7 +146,7 @@ def gain_map_figure(
     shown = np.ma.masked_invalid(k)
     fig = Figure(figsize=(9.5, 6.0))
     ax = fig.subplots()
-    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.6")
+    cmap = matplotlib.colormaps["viridis"].with_extremes(bad=palette.UNDEFINED)
     # Cap the colour scale at the 99.5th percentile: a sharp peak of k near phi = 0
     # would otherwise flatten the rest of the map.
     top = float(np.percentile(k[finite], 99.5)) if finite.any() else 1.0
@@ -153,7 +155,7 @@ def gain_map_figure(
     if flagged.any() and not flagged.all():
         field = flagged.astype(float).T
         ax.contourf(d, phi_deg, field, levels=[0.5, 1.5], colors="none", hatches=["///"])
-        ax.contour(d, phi_deg, field, levels=[0.5], colors="red", linewidths=1.6)
+        ax.contour(d, phi_deg, field, levels=[0.5], colors=palette.FAILING, linewidths=1.6)
     d_axis(ax, d, d_s)
     phi_axis(ax, phi_deg)
     cbar = fig.colorbar(mesh, ax=ax, extend="max" if cap else "neither")
@@ -162,14 +164,14 @@ def gain_map_figure(
     handles = [
         Patch(
             facecolor="none",
-            edgecolor="red",
+            edgecolor=palette.FAILING,
             hatch="///",
             label=rf"$k \leq$ {bound:g} 1/s"
             + (f" ({share:.1f}% of nodes)" if flagged.any() else ": at no node"),
         )
     ]
     if not finite.all():
-        handles.append(Patch(facecolor="0.6", label="k undefined / infinite"))
+        handles.append(Patch(facecolor=palette.UNDEFINED, label="k undefined / infinite"))
     ax.legend(handles=handles, loc="upper right", fontsize=9, framealpha=0.9)
     ax.set_title(title, fontsize=12)
     fig.tight_layout()

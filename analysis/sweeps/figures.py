@@ -14,7 +14,9 @@ Inputs are the flat rows of :func:`fuzzytrack.analysis.sweeps.store.table` (para
 names and ``<task>.<metric>.<statistic>`` columns); a missing value is NaN.
 Fractions of runs are drawn in per cent.  Text from the spec (its title,
 parameter keys, the question's statement) is drawn as written
-(:func:`fuzzytrack.analysis.figures.plain_text`).
+(:func:`fuzzytrack.analysis.figures.plain_text`).  Points where a criterion holds,
+fails or is unknown have the passing, failing and undecided colours of
+:mod:`fuzzytrack.analysis.palette`.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt
 import numpy as np
+from fuzzytrack.analysis import palette
 from fuzzytrack.analysis.figures import plain_text
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
@@ -238,7 +241,7 @@ def heatmap_figure(
     ey, log_y = cell_edges(ys * sy)
     fig, ax = plt.subplots(figsize=(9.0, 6.0))
     ax.add_patch(plt.Rectangle((ex[0], ey[0]), ex[-1] - ex[0], ey[-1] - ey[0], fill=False,
-                               hatch="//", color="0.6", lw=0, zorder=0))  # fmt: skip
+                               hatch="//", color=palette.UNDEFINED, lw=0, zorder=0))  # fmt: skip
     limits = {"vmin": 0.0, "vmax": 100.0} if is_fraction(metric) else {}
     mesh = ax.pcolormesh(
         ex, ey, np.ma.masked_invalid(z * sz), cmap="viridis", shading="flat", **limits
@@ -308,10 +311,10 @@ def against_figure(
     sx, sy = _scale(x), _scale(metric)
     if lines is None:
         xs, _, z = pivot([{**r, "_": 0.0} for r in rows], x, "_", metric)
-        ax.plot(xs * sx, z[0] * sy, "o-", color="tab:blue")
+        ax.plot(xs * sx, z[0] * sy, "o-", color=palette.NEUTRAL)
         missing = np.isnan(z[0])
         if missing.any():
-            ax.plot(xs[missing] * sx, np.zeros(missing.sum()), "x", color="tab:red", ms=8,
+            ax.plot(xs[missing] * sx, np.zeros(missing.sum()), "x", color=palette.FAILING, ms=8,
                     transform=ax.get_xaxis_transform(), clip_on=False,
                     label="no value (no result, or the point failed)")  # fmt: skip
             ax.legend(loc="best", fontsize=9)
@@ -324,7 +327,7 @@ def against_figure(
         bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=ax)
         bar.set_label(parameter_label(lines))
     if reference is not None:
-        ax.axvline(reference[0] * sx, color="k", ls=":", lw=1.2, label=reference[1])
+        ax.axvline(reference[0] * sx, color=palette.LIMIT, ls=":", lw=1.2, label=reference[1])
         ax.legend(loc="best", fontsize=9)
     if is_fraction(metric):
         ax.set_ylim(-3.0, 103.0)
@@ -338,7 +341,8 @@ def against_figure(
 def question_figure(answer: dict[str, Any], title: str) -> Figure:
     """The answer of a sweep's question: the metric along the scanned parameter.
 
-    Points where the criterion holds are green, where it fails red, unknown grey;
+    Points where the criterion holds have the passing colour, where it fails the failing
+    one, unknown the undecided one (:mod:`fuzzytrack.analysis.palette`);
     the criterion is a dashed line and the range where it holds is shaded.
 
     Parameters
@@ -357,18 +361,19 @@ def question_figure(answer: dict[str, Any], title: str) -> Figure:
     xs = np.array([v[along] for v in answer["values"]]) * sx
     ys = np.array([np.nan if v["metric"] is None else v["metric"] for v in answer["values"]]) * sy
     fig, ax = plt.subplots(figsize=(9.0, 5.5))
-    ax.plot(xs, ys, "-", color="0.5", lw=1, zorder=1)
-    for state, color, label in ((True, "tab:green", "holds"), (False, "tab:red", "fails"),
-                                (None, "0.6", "unknown")):  # fmt: skip
+    ax.plot(xs, ys, "-", color=palette.NEUTRAL_LIGHT, lw=1, zorder=1)
+    for state, color, label in ((True, palette.PASSING, "holds"),
+                                (False, palette.FAILING, "fails"),
+                                (None, palette.UNDECIDED, "unknown")):  # fmt: skip
         sel = np.array([v["holds"] is state for v in answer["values"]], dtype=bool)
         if sel.any():
             shown = np.where(np.isnan(ys[sel]), 0.0, ys[sel])
             ax.plot(xs[sel], shown, "o", color=color, ms=7, mec="k", label=label, zorder=3)
-    ax.axhline(answer["at_most"] * sy, color="k", ls="--", lw=1.2,
+    ax.axhline(answer["at_most"] * sy, color=palette.LIMIT, ls="--", lw=1.2,
                label=f"criterion: at most {answer['at_most'] * sy:g}")  # fmt: skip
     if answer["holds_up_to"] is not None:
         limit = f"holds up to {plain_text(along)} = {answer['holds_up_to'] * sx:g}"
-        ax.axvspan(xs.min(), answer["holds_up_to"] * sx, color="tab:green", alpha=0.12,
+        ax.axvspan(xs.min(), answer["holds_up_to"] * sx, color=palette.PASSING, alpha=0.12,
                    label=limit)  # fmt: skip
     ax.set_xlabel(parameter_label(along))
     ax.set_ylabel(metric_label(metric))

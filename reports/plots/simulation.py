@@ -36,7 +36,13 @@ __all__ = [
 CONTROLLER_COLORS = palette.CONTROLLER
 
 
-def plot_xy(result: Trajectories, labels: Sequence[str], title: str, path: Path) -> Path:
+def plot_xy(
+    result: Trajectories,
+    labels: Sequence[str],
+    title: str,
+    path: Path,
+    controller: str | None = None,
+) -> Path:
     """Write :func:`fuzzytrack.analysis.simulation.figures.xy_figure` to ``path`` (PNG, cropped).
 
     Parameters
@@ -47,17 +53,24 @@ def plot_xy(result: Trajectories, labels: Sequence[str], title: str, path: Path)
     title : str
     path : Path
         Destination PNG.
+    controller : str, optional
+        The controller of the runs, whose colour they have (shades of it for several
+        runs; :func:`fuzzytrack.reports.plots.palette.run_colours`); None: neutral greys.
 
     Returns
     -------
     Path
         ``path``.
     """
-    return save_figure(figures.xy_figure(result, labels, title), path, crop=True)
+    return save_figure(figures.xy_figure(result, labels, title, controller), path, crop=True)
 
 
 def plot_time_histories(
-    result: Trajectories, labels: Sequence[str], title: str, path: Path
+    result: Trajectories,
+    labels: Sequence[str],
+    title: str,
+    path: Path,
+    controller: str | None = None,
 ) -> Path:
     """Write :func:`fuzzytrack.analysis.simulation.figures.time_histories_figure` (Figure 8).
 
@@ -69,16 +82,26 @@ def plot_time_histories(
     title : str
     path : Path
         Destination PNG.
+    controller : str, optional
+        The controller of the runs, whose colour they have (shades of it for several
+        runs; :func:`fuzzytrack.reports.plots.palette.run_colours`); None: neutral greys.
 
     Returns
     -------
     Path
         ``path``.
     """
-    return save_figure(figures.time_histories_figure(result, labels, title), path)
+    return save_figure(figures.time_histories_figure(result, labels, title, controller), path)
 
 
-def plot_noise(result: Trajectories, run: int, label: str, title: str, path: Path) -> Path:
+def plot_noise(
+    result: Trajectories,
+    run: int,
+    label: str,
+    title: str,
+    path: Path,
+    controller: str | None = None,
+) -> Path:
     """Write :func:`fuzzytrack.analysis.simulation.figures.noise_figure` (Figure 13).
 
     Parameters
@@ -89,13 +112,15 @@ def plot_noise(result: Trajectories, run: int, label: str, title: str, path: Pat
     label, title : str
     path : Path
         Destination PNG.
+    controller : str, optional
+        The controller of the run, whose colour the true inputs have; None: a neutral grey.
 
     Returns
     -------
     Path
         ``path``.
     """
-    return save_figure(figures.noise_figure(result, run, label, title), path)
+    return save_figure(figures.noise_figure(result, run, label, title, controller), path)
 
 
 def plot_compare(
