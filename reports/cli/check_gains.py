@@ -279,6 +279,7 @@ def run(args: argparse.Namespace) -> int:
     from fuzzytrack.analysis.surface.pipeline import check_gains
     from fuzzytrack.reports.jsondoc import framed, json_text
     from fuzzytrack.reports.output import write_text
+    from fuzzytrack.reports.plots.figures import figure_files
     from fuzzytrack.reports.plots.surface import plot_gain_check
 
     start = time.perf_counter()
@@ -296,7 +297,8 @@ def run(args: argparse.Namespace) -> int:
         progress=lambda message: _progress(message, start),
     )
     _progress("plotting", start)
-    files = {key: str(path) for key, path in plot_gain_check(check, out).items()}
+    figures = figure_files(plot_gain_check(check, out).values())
+    files = {key: str(path) for key, path in figures.items()}
     files["json"] = str(out / "check_gains.json")
     document = framed("check-gains", check.to_dict(), files)
     text = json_text(document)

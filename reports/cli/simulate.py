@@ -170,6 +170,7 @@ def run(args: argparse.Namespace) -> int:
     from fuzzytrack.reports.jsondoc import framed, json_text
     from fuzzytrack.reports.output import atomic_write, claim_folder, write_text
     from fuzzytrack.reports.plots import simulation as plots
+    from fuzzytrack.reports.plots.figures import figure_files
 
     config = _config(args)
     params = config.params
@@ -193,26 +194,32 @@ def run(args: argparse.Namespace) -> int:
     scenario = result.scenario
     tag = args.scenario + (f"_noise{round(100 * args.noise)}" if args.noise > 0 else "")
     noise_text = result.noise_text()
+    figures: list[Path] = []  # PNGs, each with its SVG copy
     files: list[Path] = []
     for name, trajectories in result.trajectories.items():
         title = f"{scenario.title} - {name} controller{noise_text}"
-        files.append(
-            plots.plot_xy(trajectories, scenario.labels, title, out / f"{tag}_{name}_xy.png")
+        figures.append(
+            plots.plot_xy(trajectories, scenario.labels, title, out / f"{tag}_{name}_xy.png", name)
         )
-        files.append(
+        figures.append(
             plots.plot_time_histories(
-                trajectories, scenario.labels, title, out / f"{tag}_{name}_time.png"
+                trajectories, scenario.labels, title, out / f"{tag}_{name}_time.png", name
             )
         )
         if args.noise > 0:
-            files.append(
+            figures.append(
                 plots.plot_noise(
-                    trajectories, 0, scenario.labels[0], title, out / f"{tag}_{name}_noise.png"
+                    trajectories,
+                    0,
+                    scenario.labels[0],
+                    title,
+                    out / f"{tag}_{name}_noise.png",
+                    name,
                 )
             )
     if len(result.controllers) > 1:
         title = f"{scenario.title}: controllers on the same starts{noise_text}"
-        files.append(
+        figures.append(
             plots.plot_compare(
                 result.trajectories, scenario.labels, title, out / f"{tag}_compare.png"
             )
@@ -224,7 +231,7 @@ def run(args: argparse.Namespace) -> int:
             atomic_write(
                 out / f"{tag}_{name}.gif",
                 lambda tmp: plots.animate(
-                    result.trajectories[name], 0, scenario.labels[0], title, tmp
+                    result.trajectories[name], 0, scenario.labels[0], title, tmp, controller=name
                 ),
             )
         )
@@ -235,10 +242,15 @@ def run(args: argparse.Namespace) -> int:
         f"{num(scenario.duration)} s{noise_text}; steady state = t >= {num(scenario.window)} s"
     )
     table = compare_markdown(rows, caption)
+    tables = {}  # keyed NAME_md: the comparison figure is NAME.png
     if len(result.controllers) > 1:
-        files.append(write_text(out / f"{tag}_compare.md", table))
-    written = [*files, out / f"{tag}.json"]
-    document = framed("simulate", result.to_dict(), {Path(f).stem: f for f in written})
+        tables[f"{tag}_compare_md"] = write_text(out / f"{tag}_compare.md", table)
+    written = {
+        **figure_files(figures),
+        **{Path(f).stem: f for f in [*files, out / f"{tag}.json"]},
+        **tables,
+    }
+    document = framed("simulate", result.to_dict(), written)
     text = json_text(document)
     write_text(out / f"{tag}.json", text + "\n")
     if args.json:

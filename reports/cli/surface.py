@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     from fuzzytrack.analysis.surface.sampling import default_grid, sample_surface
     from fuzzytrack.reports.jsondoc import json_text
     from fuzzytrack.reports.output import atomic_write, write_text
-    from fuzzytrack.reports.plots.figures import plain_text
+    from fuzzytrack.reports.plots.figures import figure_files, plain_text
     from fuzzytrack.reports.plots.surface import plot_surface_3d, plot_surface_map
 
     config = config_from_args(args)
@@ -127,9 +127,9 @@ def run(args: argparse.Namespace) -> int:
     surface = sample_surface(config.controller, d, phi)
     name = config.fis.name
     shown = plain_text(name)
+    figures = figure_files([out / "surface_3d.png", out / "surface_map.png"])
     files = {
-        "surface_3d": str(out / "surface_3d.png"),
-        "surface_map": str(out / "surface_map.png"),
+        **{key: str(path) for key, path in figures.items()},
         "grid": str(out / "surface.npz"),
         "json": str(out / "surface.json"),
     }

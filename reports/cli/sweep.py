@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from fuzzytrack.analysis import speeds
 
@@ -73,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
     from fuzzytrack.analysis.sweeps.pipeline import run_sweep
     from fuzzytrack.reports.jsondoc import json_document, json_text
     from fuzzytrack.reports.output import write_text
+    from fuzzytrack.reports.plots.figures import figure_files
     from fuzzytrack.reports.plots.sweep import sweep_figures
 
     result = run_sweep(
@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
         "summary_json": out / SUMMARY_FILE,
         "table_csv": summary["table_csv"],
         "rows_jsonl": summary["rows_jsonl"],
-        **{Path(f).stem: f for f in figures},
+        **figure_files(figures),
     }
     document = json_document("sweep", {"spec": str(args.spec), **result.to_dict()}, files=files)
     text = json_text(document)

@@ -85,6 +85,14 @@ def default_doc(tmp_path_factory):
     return json.loads(buf.getvalue()), out
 
 
+def assert_lists_the_svg_copies(files: dict[str, str]) -> None:
+    """``files`` (a document's) lists the SVG copy of each PNG figure, and they exist."""
+    pngs = [Path(f) for f in files.values() if f.endswith(".png")]
+    svgs = {Path(f) for f in files.values() if f.endswith(".svg")}
+    assert pngs and svgs == {p.with_suffix(".svg") for p in pngs}
+    assert all(f.stat().st_size > 0 for f in svgs)
+
+
 def test_required_keys_and_box_format(default_doc):
     doc, out = default_doc
     for key in (
@@ -104,6 +112,7 @@ def test_required_keys_and_box_format(default_doc):
         assert -math.pi <= box["phi"][0] <= box["phi"][1] <= math.pi
     for name in ("gain_map", "required_gain", "vdot_paper", "vdot_corrected", "json"):
         assert (out / doc["files"][name].split("/")[-1]).exists()
+    assert_lists_the_svg_copies(doc["files"])
     assert json.loads((out / "check_gains.json").read_text()) == doc
 
 

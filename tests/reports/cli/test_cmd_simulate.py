@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 from importlib import resources
+from pathlib import Path
 
 import pytest
 from fuzzytrack.analysis.limits import MAX_ROBOT_STEPS
@@ -36,6 +37,14 @@ def simulate_json(capsys, *argv: str) -> dict:
     assert cmd_simulate.run(args) == 0
     out = capsys.readouterr().out
     return json.loads(out)
+
+
+def assert_lists_the_svg_copies(files: dict[str, str]) -> None:
+    """``files`` (a document's) lists the SVG copy of each PNG figure, and they exist."""
+    pngs = [Path(f) for f in files.values() if f.endswith(".png")]
+    svgs = {Path(f) for f in files.values() if f.endswith(".svg")}
+    assert pngs and svgs == {p.with_suffix(".svg") for p in pngs}
+    assert all(f.stat().st_size > 0 for f in svgs)
 
 
 def test_registered_and_choices_match_the_library():
@@ -86,9 +95,22 @@ def test_json_document_compares_all_three_controllers(capsys, tmp_path):
     assert json.loads((tmp_path / "circle.json").read_text()) == doc
     assert list(doc)[:4] == ["command", "version", "config_hash", "files"]
     assert doc["command"] == "simulate" and doc["files"]["circle"] == str(tmp_path / "circle.json")
+    assert_lists_the_svg_copies(doc["files"])
+    assert doc["files"]["circle_compare"] == str(tmp_path / "circle_compare.png")
+    assert doc["files"]["circle_compare_md"] == str(tmp_path / "circle_compare.md")
 
 
-def test_noise_plot_and_gif(capsys, tmp_path):
+def test_noise_plot_and_gif(capsys, tmp_path, monkeypatch):
+    from fuzzytrack.reports.plots import simulation as plots
+
+    animated = []
+
+    def animate(*args, **kwargs):
+        animated.append(kwargs.get("controller"))
+        return real_animate(*args, **kwargs)
+
+    real_animate = plots.animate
+    monkeypatch.setattr(plots, "animate", animate)
     doc = simulate_json(
         capsys,
         "--scenario",
@@ -108,6 +130,11 @@ def test_noise_plot_and_gif(capsys, tmp_path):
     assert doc["noise"] == 0.5 and len(doc["runs"]) == 1
     assert (tmp_path / "spiral_noise50_proportional_noise.png").exists()
     assert (tmp_path / "spiral_noise50_proportional.gif").read_bytes()[:3] == b"GIF"
+    assert animated == ["proportional"], "the robot has its controller's colour"
+    assert_lists_the_svg_copies(doc["files"])
+    assert doc["files"]["spiral_noise50_proportional_noise_svg"] == str(
+        tmp_path / "spiral_noise50_proportional_noise.svg"
+    )
     assert not list(tmp_path.glob("*compare*"))
 
 

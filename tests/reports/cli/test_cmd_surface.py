@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,6 +24,14 @@ TWO_INPUT_FIS = fis_text(
 )
 
 
+def assert_lists_the_svg_copies(files: dict[str, str]) -> None:
+    """``files`` (a document's) lists the SVG copy of each PNG figure, and they exist."""
+    pngs = [Path(f) for f in files.values() if f.endswith(".png")]
+    svgs = {Path(f) for f in files.values() if f.endswith(".svg")}
+    assert pngs and svgs == {p.with_suffix(".svg") for p in pngs}
+    assert all(f.stat().st_size > 0 for f in svgs)
+
+
 def test_surface_json_files_and_grid(tmp_path, capsys):
     out = tmp_path / "s"
     assert main(["surface", "--out", str(out), "--grid", "11", "13", "--json"]) == 0
@@ -34,6 +43,11 @@ def test_surface_json_files_and_grid(tmp_path, capsys):
     assert doc["command"] == "surface" and doc["config_hash"] == default_config().hash()
     for key in ("surface_3d", "surface_map", "grid", "json"):
         assert (tmp_path / "s" / doc["files"][key].split("/")[-1]).exists()
+    assert_lists_the_svg_copies(doc["files"])
+    assert {Path(doc["files"][f"{key}_svg"]).name for key in ("surface_3d", "surface_map")} == {
+        "surface_3d.svg",
+        "surface_map.svg",
+    }
     data = np.load(out / "surface.npz")
     ctl = default_config().controller
     s = sample_surface(ctl, *default_grid(ctl, 11, 13))

@@ -42,6 +42,14 @@ def test_the_command_is_registered_once():
     assert cli.COMMAND_MODULES.count("fuzzytrack.reports.cli.sweep") == 1
 
 
+def assert_lists_the_svg_copies(files: dict[str, str]) -> None:
+    """``files`` (a document's) lists the SVG copy of each PNG figure, and they exist."""
+    pngs = [Path(f) for f in files.values() if f.endswith(".png")]
+    svgs = {Path(f) for f in files.values() if f.endswith(".svg")}
+    assert pngs and svgs == {p.with_suffix(".svg") for p in pngs}
+    assert all(f.stat().st_size > 0 for f in svgs)
+
+
 def test_json_prints_one_document_and_writes_the_table_and_figures(main, spec_file, tmp_path,
                                                                    capsys):  # fmt: skip
     out = tmp_path / "out"
@@ -62,6 +70,7 @@ def test_json_prints_one_document_and_writes_the_table_and_figures(main, spec_fi
     assert {"question.png", "violation_vs_noise.png"} <= names
     assert any(n.startswith("heatmap_simulate_safe_distance_violated") for n in names)
     assert all(Path(f).stat().st_size > 10_000 for f in figures)
+    assert_lists_the_svg_copies(doc["files"])
     assert "sweep: 4/4 points (100 %)" in captured.err
 
     assert main(["sweep", str(spec_file), "--out", str(out), "--workers", "1", "--json"]) == 0
