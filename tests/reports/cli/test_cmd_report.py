@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import math
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -14,20 +13,10 @@ import numpy as np
 import pytest
 from fis_text import GAPPY, LEANING
 from fuzzytrack.analysis.limits import MAX_ROBOT_STEPS
+from fuzzytrack.reports import browser
 from fuzzytrack.reports.cli.main import main
 from fuzzytrack.reports.cli.report import PARTIAL
 from fuzzytrack.reports.stability.report import report_steps
-
-CHROMIUM_FLAGS = (
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-)
 
 #: Appended to a copy of the report: records which images decoded and which verdicts exist.
 CHECK_SCRIPT = """<script>
@@ -98,31 +87,19 @@ def test_a_sampling_period_over_the_robot_step_limit_is_refused_before_any_step(
 
 
 def test_html_renders_in_chromium(report_dir, tmp_path):
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
+    if browser.find_chromium() is None:
         pytest.skip("Chromium is not installed (Debian package 'chromium'; .ci/run installs it)")
     page = tmp_path / "page.html"
     html = (report_dir / "report.html").read_text()
     page.write_text(html.replace("</body>", CHECK_SCRIPT + "</body>"))
-    result = subprocess.run(
-        [
-            chromium,
-            *CHROMIUM_FLAGS,
-            f"--user-data-dir={tmp_path / 'profile'}",
-            "--virtual-time-budget=10000",
-            "--dump-dom",
-            page.as_uri(),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    match = re.search(r'<div id="fuzzytrack-check">([^<]*)</div>', result.stdout)
-    assert match, f"Chromium did not render the page: {result.stderr[-2000:]}"
+    dom = browser.dump_dom(page)  # its own process group and profile, killed on a timeout
+    match = re.search(r'<div id="fuzzytrack-check">([^<]*)</div>', dom)
+    assert match, "Chromium did not render the page (the checking script did not run)"
     check = json.loads(match.group(1).replace("&quot;", '"'))
     assert check["images"] > 0
     assert check["loaded"] == check["images"], check
-    assert set(check["verdicts"]) == {s.key for s in report_steps()}
+    # every section's verdict, and the overall verdict where the front before the contents has one
+    assert set(check["verdicts"]) - {"overall"} == {s.key for s in report_steps()}
 
 
 # --- a system that does not allow every analysis ---------------------------------------------
