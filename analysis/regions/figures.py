@@ -66,8 +66,10 @@ STATUS_LABELS = {
     UNDECIDED: "undecided at the minimum box size",
     UNREFINED: "not refined (levels outside the window)",
 }
-#: Runs of the fuzzy controller started inside the region (dark) and just outside (light).
-INSIDE_COLOUR, OUTSIDE_COLOUR = palette.run_colours("fuzzy", 2)
+#: Runs of the fuzzy controller started inside the region (a dark shade of its colour)
+#: and just outside (its colour).
+INSIDE_COLOUR = palette.run_colours("fuzzy", 2)[0]
+OUTSIDE_COLOUR = palette.controller_colour("fuzzy")
 #: A white outline under each simulated run, so that it shows on the map's colours.
 RUN_OUTLINE = (Stroke(linewidth=2.2, foreground="white"), Normal())
 

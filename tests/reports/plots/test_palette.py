@@ -323,7 +323,7 @@ def test_the_regions_simulated_runs_are_shades_of_the_fuzzy_controllers_colour()
         levels, "map", sim=sim,
     )  # fmt: skip
     traces = region_figures.level_traces_figure(sim, candidate, levels, "W")
-    fuzzy_shades = _hexes(palette.run_colours("fuzzy", 2))
+    hue = rgb_to_hsv(to_rgb(palette.CONTROLLER["fuzzy"]))[0]
     for fig in (sign_map, traces):
         runs = {
             to_hex(line.get_color())
@@ -331,7 +331,10 @@ def test_the_regions_simulated_runs_are_shades_of_the_fuzzy_controllers_colour()
             for line in ax.get_lines()
             if len(line.get_xdata()) > 2  # not the level lines c* and b*
         }
-        assert runs == fuzzy_shades
+        assert len(runs) == 2, "inside and outside"
+        for c in runs:  # shades of the fuzzy controller's colour
+            assert rgb_to_hsv(to_rgb(c))[0] == pytest.approx(hue, abs=0.01)
+        assert not _named_in(runs) - {"controller fuzzy"}
         legend = {
             h.get_label(): to_hex(h.get_color())
             for ax in fig.axes
@@ -345,7 +348,7 @@ def test_the_regions_simulated_runs_are_shades_of_the_fuzzy_controllers_colour()
             [region_figures.INSIDE_COLOUR],
             [region_figures.OUTSIDE_COLOUR],
         )
-    assert not _named_in(fuzzy_shades) - {"controller fuzzy"}
+        assert set(inside + outside) == runs
 
 
 def test_the_certificates_boxes_have_the_colours_of_failing_undecided_and_passing_cells():
