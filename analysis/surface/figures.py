@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import matplotlib
 import numpy as np
+from fuzzytrack.analysis.surface.sector import fraction
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
@@ -114,6 +115,7 @@ def gain_map_figure(
     bound: float,
     title: str,
     d_s: float | None,
+    share: float | None = None,
 ) -> Figure:
     """k(d, phi) [1/s] as a heat map, the flagged set ``k <= bound`` hatched and outlined.
 
@@ -133,6 +135,10 @@ def gain_map_figure(
         The figure's title (matplotlib text: escape a user's names).
     d_s : float or None
         Safe distance [m], marked by a dashed line.
+    share : float, optional
+        The flagged set's share of the domain for the legend (the gain check's
+        :class:`~fuzzytrack.analysis.surface.dead_zone.DeadZone`); by default the share
+        of the flagged nodes' cells.
 
     Returns
     -------
@@ -158,14 +164,14 @@ def gain_map_figure(
     phi_axis(ax, phi_deg)
     cbar = fig.colorbar(mesh, ax=ax, extend="max" if cap else "neither")
     cbar.set_label(r"$k = \Omega_F / \varphi$ [1/s]  (> 0: steers towards the target)")
-    share = 100.0 * flagged.mean()
+    share = 100.0 * (fraction(flagged, d, phi) if share is None else share)
     handles = [
         Patch(
             facecolor="none",
             edgecolor="red",
             hatch="///",
             label=rf"$k \leq$ {bound:g} 1/s"
-            + (f" ({share:.1f}% of nodes)" if flagged.any() else ": at no node"),
+            + (f" ({share:.3g} % of the domain)" if flagged.any() else ": at no node"),
         )
     ]
     if not finite.all():

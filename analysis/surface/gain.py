@@ -46,9 +46,10 @@ The smooth model of ``k`` is a tensor-product cubic interpolating spline
 (``scipy.interpolate.RectBivariateSpline``, ``kx = ky = 3``, ``s = 0``) through
 ``k`` at every ``stride``-th node of the analysis grid in each direction (the
 last node always included).  Every other node is held out.  On the held-out
-nodes the residuals are reported for ``k`` and for the law itself: the epsilon
-of Remark 3 is ``max |Omega_F - k_fit * phi|`` [rad/s], the distance of the fuzzy
-law from the smooth reference law ``Omega* = k_fit phi``, with its RMS beside it.
+nodes the residuals are reported for ``k`` and for the law itself: the spline fit
+error ``max |Omega_F - k_fit * phi|`` [rad/s], with its RMS beside it.  It is not
+Remark 3's epsilon, whose reference law has a constant gain
+(:mod:`fuzzytrack.analysis.surface.remark3`).
 """
 
 from __future__ import annotations
@@ -276,17 +277,17 @@ class FitResiduals:
         Number of held-out nodes.
     k_max, k_rms : float
         ``max`` and RMS of ``|k - k_fit|`` [1/s].
-    epsilon, epsilon_rms : float
-        ``max`` and RMS of ``|Omega_F - k_fit phi|`` [rad/s]: Remark 3's epsilon.
+    omega_max, omega_rms : float
+        ``max`` and RMS of ``|Omega_F - k_fit phi|`` [rad/s]: the spline fit error.
     at : tuple of float
-        ``(d, phi)`` [m, rad] where ``epsilon`` is reached.
+        ``(d, phi)`` [m, rad] where ``omega_max`` is reached.
     """
 
     n_points: int
     k_max: float
     k_rms: float
-    epsilon: float
-    epsilon_rms: float
+    omega_max: float
+    omega_rms: float
     at: tuple[float, float]
 
 
@@ -326,7 +327,7 @@ def fit_residuals(fit: GainFit, surface: Surface, k: Array) -> FitResiduals:
         n_points=int(mask.sum()),
         k_max=float(rk.max()),
         k_rms=float(np.sqrt(np.mean(rk**2))),
-        epsilon=float(rw[worst]),
-        epsilon_rms=float(np.sqrt(np.mean(rw**2))),
+        omega_max=float(rw[worst]),
+        omega_rms=float(np.sqrt(np.mean(rw**2))),
         at=(float(d[worst]), float(phi[worst])),
     )

@@ -6,8 +6,12 @@ paper's Theorem 1 with the functions of :mod:`fuzzytrack.analysis.surface`:
 * (19): ``k = Omega_F / phi > 0`` (``k > 0`` steers towards the target under the
   convention of docs/design.md; the paper's (19) writes ``-k phi``), ``k_min``, ``k_max``
   and the boxes where ``k <= k_bound`` (:mod:`~fuzzytrack.analysis.surface.sector`,
-  :mod:`~fuzzytrack.analysis.surface.gain`); the fitted smooth model of ``k`` and
-  Remark 3's epsilon;
+  :mod:`~fuzzytrack.analysis.surface.gain`), and the share of the domain where
+  ``k = 0``, exact from the rule base where it decides it
+  (:mod:`~fuzzytrack.analysis.surface.dead_zone`); Remark 3's epsilon, the distance of
+  the law from the best reference law ``k phi`` with a constant ``k``
+  (:mod:`~fuzzytrack.analysis.surface.remark3`); the fitted smooth model of ``k`` and
+  its spline fit error (a different quantity);
 * Lemma 1: its conditions, the centroid denominator, continuity; ``|Omega_F|`` against
   the output range;
 * the proof's gain bound ``k > k_min(d)`` and the corrected condition
@@ -52,10 +56,12 @@ from fuzzytrack.controller.tracking import TrackingController
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # imported at first use (scipy, python-control, sympy)
+    from fuzzytrack.analysis.surface.dead_zone import DeadZone
     from fuzzytrack.analysis.surface.gain import FitResiduals, GainFit, ZeroSlope
     from fuzzytrack.analysis.surface.gain_bounds import ConditionMap
     from fuzzytrack.analysis.surface.local import Linearisation, SampledAnalysis
     from fuzzytrack.analysis.surface.lyapunov_maps import VdotMap
+    from fuzzytrack.analysis.surface.remark3 import Remark3
     from fuzzytrack.analysis.surface.sector import ContinuityCheck, SectorCheck
     from matplotlib.figure import Figure
 
@@ -137,7 +143,10 @@ class GainSurface:
 
 @dataclass(frozen=True)
 class FitCheck:
-    """Remark 3: the smooth model of ``k`` and its residuals on held-out nodes.
+    """The smooth model of ``k`` and its residuals on held-out nodes (the spline fit error).
+
+    Not Remark 3's epsilon, whose reference law has a constant gain
+    (:mod:`fuzzytrack.analysis.surface.remark3`).
 
     Attributes
     ----------
@@ -145,7 +154,7 @@ class FitCheck:
         The fitted model (None when the grid is too small for one: ``note`` says why).
     residuals : FitResiduals or None
     note : str
-        What epsilon is, or why there is no model.
+        What the fit error is, or why there is no model.
     """
 
     fit: GainFit | None
@@ -155,13 +164,13 @@ class FitCheck:
     def to_dict(self) -> dict[str, Any]:
         """The ``fit`` block of the document."""
         if self.fit is None or self.residuals is None:
-            return {"model": None, "epsilon": None, "note": self.note}
+            return {"model": None, "fit_error": None, "note": self.note}
         res = self.residuals
         return {
             "model": self.fit.model,
-            "epsilon": res.epsilon,
-            "epsilon_rms": res.epsilon_rms,
-            "epsilon_at": list(res.at),
+            "fit_error": res.omega_max,
+            "fit_error_rms": res.omega_rms,
+            "fit_error_at": list(res.at),
             "k_residual_max": res.k_max,
             "k_residual_rms": res.k_rms,
             "n_holdout": res.n_points,
@@ -282,9 +291,15 @@ class GainCheck:
     gains : GainSurface
         ``Omega_F``, the ``phi -> 0`` slopes and ``k`` on the grid.
     sector : SectorCheck
-        (19): ``k_min``, ``k_max``, the set ``k <= k_bound``.
+        (19): ``k_min``, ``k_max``, the set ``k <= k_bound`` on the grid.
+    dead_zone : DeadZone
+        The share of the domain where ``k <= k_bound``: exact from the rule cells where
+        they decide it, else the grid's (the document's ``sector_violation_fraction``).
+    remark3 : Remark3 or None
+        Remark 3's epsilon and the best constant gain (None when no node has an output
+        at ``phi != 0``).
     fit : FitCheck
-        Remark 3's smooth model of ``k`` and its epsilon.
+        The smooth model of ``k`` and its spline fit error.
     lemma1 : Lemma1Check
     output_range : dict
         :func:`fuzzytrack.analysis.surface.sector.output_range`.
@@ -301,6 +316,8 @@ class GainCheck:
     disturbance: str
     gains: GainSurface
     sector: SectorCheck
+    dead_zone: DeadZone
+    remark3: Remark3 | None
     fit: FitCheck
     lemma1: Lemma1Check
     output_range: dict[str, Any]
@@ -348,8 +365,9 @@ class GainCheck:
             "k_max_at": list(sc.k_max_at),
             "k_positive_everywhere": self.k_positive_everywhere,
             "k_bound": self.k_bound,
-            "sector_violations": sc.violations,
-            "sector_violation_fraction": sc.fraction,
+            "sector_violations": self.dead_zone.boxes,
+            "sector_violation_fraction": self.dead_zone.share,
+            "dead_zone": self.dead_zone.as_dict(),
             "k_zero_limit": {
                 "k0_min": float(np.nanmin(slope.k0)),
                 "k0_max": float(np.nanmax(slope.k0)),
@@ -358,6 +376,7 @@ class GainCheck:
                 "omega0_nonzero_at_d": surface.d[np.isneginf(slope.k0)].tolist(),
                 "max_slope_error": float(np.nanmax(slope.error)),
             },
+            "remark3": None if self.remark3 is None else self.remark3.as_dict(),
             "fit": self.fit.to_dict(),
             "lemma1": self.lemma1.to_dict(),
             "output_range": self.output_range,
@@ -385,7 +404,7 @@ class GainCheck:
             surface.d, surface.phi, self.gains.k, self.sector.flagged, self.k_bound,
             rf"$k(d, \varphi) = \Omega_F/\varphi$ of '{plain_text(self.config.fis.name)}', "
             rf"$k \leq$ {self.k_bound:g} outlined",
-            self.config.params.d_s,
+            self.config.params.d_s, self.dead_zone.share,
         )  # fmt: skip
 
 
@@ -458,21 +477,25 @@ def _fit(gains: GainSurface) -> FitCheck:
     return FitCheck(
         fit,
         res,
-        "epsilon = max |Omega_F - k_fit phi| [rad/s] over the held-out nodes "
-        "(Remark 3: distance of the fuzzy law from the smooth reference law k_fit phi)",
+        "spline fit error = max |Omega_F - k_fit phi| [rad/s] over the held-out nodes, "
+        "k_fit a smooth model of k(d, phi) (not Remark 3's epsilon: see remark3)",
     )
 
 
 def _engine_stage(
     config: Config, grid: tuple[int, int], k_bound: float, timer: Timer
-) -> tuple[GainSurface, SectorCheck, Lemma1Check, dict[str, Any], FitCheck]:
+) -> tuple[
+    GainSurface, SectorCheck, DeadZone, Remark3 | None, Lemma1Check, dict[str, Any], FitCheck
+]:
     """Everything that needs only the engine (the forked child's work)."""
     from fuzzytrack.analysis.surface import sector
+    from fuzzytrack.analysis.surface.dead_zone import dead_zone
 
     ctl = config.controller
     gains = gain_surface(ctl, grid, timer)
     with timer("sector"):
         sc = sector.sector_check(gains.surface, gains.k, gains.slope, k_bound)
+        zone = dead_zone(ctl, gains.surface, sc.flagged, sc.violations, k_bound)
     with timer("continuity"):
         cont = sector.continuity(ctl, gains.surface)
     lemma1 = Lemma1Check(
@@ -481,7 +504,17 @@ def _engine_stage(
     output = sector.output_range(gains.surface, ctl)
     with timer("fit"):
         fit = _fit(gains)
-    return gains, sc, lemma1, output, fit
+        remark3 = _remark3(gains.surface)
+    return gains, sc, zone, remark3, lemma1, output, fit
+
+
+def _remark3(surface: Surface) -> Remark3 | None:
+    from fuzzytrack.analysis.surface.remark3 import remark3_error
+
+    try:
+        return remark3_error(surface)
+    except InputError:  # no output at phi != 0: no reference law to compare with
+        return None
 
 
 def _required(
@@ -651,7 +684,7 @@ def check_gains(
         say(f"sampling Omega_F on {grid[0]} x {grid[1]} nodes; building the proofs' callables")
         with timed("gain_bounds"):
             required = _required(config, grid, lam, disturbance)
-        gains, sc, lemma1, output, fit = engine.result()
+        gains, sc, zone, remark3, lemma1, output, fit = engine.result()
         say("gain bounds and V-dot maps; rest point and the Euler loop (python-control)")
         bounds = run(_bounds_and_maps, gains, config, lam, disturbance, required, timed)
         local = _local(config.controller, timed)
@@ -662,8 +695,9 @@ def check_gains(
             bounds.cancel()
         raise
     return GainCheck(
-        config, lam, k_bound, disturbance, gains, sc, fit, lemma1, output, conditions, maps, local
-    )
+        config, lam, k_bound, disturbance, gains, sc, zone, remark3, fit, lemma1, output,
+        conditions, maps, local,
+    )  # fmt: skip
 
 
 class _Inline:

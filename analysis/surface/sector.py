@@ -58,11 +58,47 @@ def _runs(row: NDArray[np.bool_]) -> list[tuple[int, int]]:
     return list(zip(starts.tolist(), stops.tolist(), strict=True))
 
 
-def boxes(mask: NDArray[np.bool_], d: Array, phi: Array) -> list[Box]:
-    """Merge the flagged nodes' cells into non-overlapping boxes.
+def cell_boxes(mask: NDArray[np.bool_], d_edges: Array, phi_edges: Array) -> list[Box]:
+    """Merge flagged cells of a rectangular tiling into non-overlapping boxes.
 
     Each row of the mask (fixed ``d``) is cut into maximal runs along ``phi``; a run
     continues a box of the previous row when it has exactly the same ``phi`` extent.
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (n, m)
+        Flagged cells.
+    d_edges : ndarray, shape (n + 1,)
+        Cell edges along ``d`` [m], increasing.
+    phi_edges : ndarray, shape (m + 1,)
+        Cell edges along ``phi`` [rad], increasing.
+
+    Returns
+    -------
+    list of dict
+        ``{"d": [lo, hi], "phi": [lo, hi]}`` in m and rad, ordered by ``d`` then ``phi``.
+    """
+    open_: dict[tuple[int, int], int] = {}
+    closed: list[tuple[int, int, int, int]] = []
+    for i in range(mask.shape[0]):
+        runs = set(_runs(mask[i]))
+        for run in [r for r in open_ if r not in runs]:
+            closed.append((open_.pop(run), i - 1, *run))
+        for run in runs:
+            open_.setdefault(run, i)
+    closed += [(i0, mask.shape[0] - 1, *run) for run, i0 in open_.items()]
+    closed.sort(key=lambda b: (b[0], b[2]))
+    return [
+        {
+            "d": [float(d_edges[i0]), float(d_edges[i1 + 1])],
+            "phi": [float(phi_edges[j0]), float(phi_edges[j1 + 1])],
+        }
+        for i0, i1, j0, j1 in closed
+    ]
+
+
+def boxes(mask: NDArray[np.bool_], d: Array, phi: Array) -> list[Box]:
+    """Merge the flagged nodes' cells (:func:`node_cells`) into non-overlapping boxes.
 
     Parameters
     ----------
@@ -76,27 +112,12 @@ def boxes(mask: NDArray[np.bool_], d: Array, phi: Array) -> list[Box]:
     Returns
     -------
     list of dict
-        ``{"d": [lo, hi], "phi": [lo, hi]}`` in m and rad, ordered by ``d`` then ``phi``.
+        ``{"d": [lo, hi], "phi": [lo, hi]}`` in m and rad, ordered by ``d`` then ``phi``
+        (:func:`cell_boxes`).
     """
     d_lo, d_hi = node_cells(d)
     p_lo, p_hi = node_cells(phi)
-    open_: dict[tuple[int, int], int] = {}
-    closed: list[tuple[int, int, int, int]] = []
-    for i in range(mask.shape[0]):
-        runs = set(_runs(mask[i]))
-        for run in [r for r in open_ if r not in runs]:
-            closed.append((open_.pop(run), i - 1, *run))
-        for run in runs:
-            open_.setdefault(run, i)
-    closed += [(i0, mask.shape[0] - 1, *run) for run, i0 in open_.items()]
-    closed.sort(key=lambda b: (b[0], b[2]))
-    return [
-        {
-            "d": [float(d_lo[i0]), float(d_hi[i1])],
-            "phi": [float(p_lo[j0]), float(p_hi[j1])],
-        }
-        for i0, i1, j0, j1 in closed
-    ]
+    return cell_boxes(mask, np.append(d_lo, d_hi[-1]), np.append(p_lo, p_hi[-1]))
 
 
 def line_boxes(mask: NDArray[np.bool_], d: Array, phi0: float = 0.0) -> list[Box]:

@@ -156,6 +156,7 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
     ConfigError
         ``lambda <= 0`` (:func:`fuzzytrack.analysis.surface.gain_bounds.check_speeds`).
     """
+    from fuzzytrack.analysis.surface.dead_zone import dead_zone
     from fuzzytrack.analysis.surface.gain_bounds import check_speeds
     from fuzzytrack.analysis.surface.pipeline import gain_conditions
     from fuzzytrack.analysis.surface.sector import sector_check
@@ -164,6 +165,7 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
     check_speeds(p.nu_R, p.nu_T, lam)
     gains = gain_grid_of(config.controller, task.grid)
     sector = sector_check(gains.surface, gains.k, gains.slope, 0.0)
+    zone = dead_zone(config.controller, gains.surface, sector.flagged, sector.violations)
     conditions = gain_conditions(gains, config, lam, task.disturbance)
 
     def condition(c) -> dict[str, Any]:
@@ -179,7 +181,7 @@ def gains_point(task: GainsTask, config: Config, lam: float) -> dict[str, Any]:
             "k_min": sector.k_min,
             "k_max": sector.k_max,
             "k_positive_everywhere": sector.holds_everywhere,
-            "sector_violation_fraction": sector.fraction,
+            "sector_violation_fraction": zone.share,
             "paper_condition": condition(conditions.paper),
             "corrected_condition": condition(conditions.corrected)
             | {"annulus": conditions.annulus},

@@ -141,6 +141,12 @@ def _deg(x: float) -> str:
     return f"{x if isinstance(x, str) else num4(math.degrees(x))} deg"
 
 
+def _domain(box: dict) -> str:
+    """``d in [0, 20] m x phi in [-180, 180] deg``."""
+    d, phi = box["d"], box["phi"]
+    return f"d in [{num4(d[0])}, {num4(d[1])}] m x phi in [{_deg(phi[0])}, {_deg(phi[1])}]"
+
+
 def _box_lines(bxs: list[dict], indent: str = "    ") -> list[str]:
     """The largest boxes first (by area), at most ``BOXES_SHOWN``."""
     from fuzzytrack.analysis.surface.sector import largest_boxes
@@ -170,7 +176,8 @@ def verdict_text(doc: dict) -> str:
         f"{_deg(doc['k_min_at'][1])}); k_max = {num4(float(doc['k_max']))} 1/s at "
         f"({num4(doc['k_max_at'][0])} m, {_deg(doc['k_max_at'][1])}).",
         f"  k <= {num(doc['k_bound'])} (or undefined: no rule fires) on "
-        f"{100 * doc['sector_violation_fraction']:.1f}% of the domain, "
+        f"{num3(100 * doc['sector_violation_fraction'])} % of the domain "
+        f"{_domain(doc['dead_zone']['domain'])} ({doc['dead_zone']['method']}), "
         f"{len(doc['sector_violations'])} box(es):",
         *_box_lines(doc["sector_violations"]),
     ]
@@ -194,15 +201,23 @@ def verdict_text(doc: dict) -> str:
         )
         + "."
     )
-    fit = doc["fit"]
-    if fit["epsilon"] is not None:
+    r3, fit = doc["remark3"], doc["fit"]
+    if r3 is not None:
         lines.append(
-            f"Remark 3: epsilon = {num4(fit['epsilon'])} rad/s "
-            f"(RMS {num3(fit['epsilon_rms'])}) on "
-            f"{fit['n_holdout']} held-out nodes; model: {fit['model']}."
+            f"Remark 3: epsilon = max |Omega_F - k phi| = {num3(r3['epsilon'])} rad/s at the "
+            f"best constant k = {num3(r3['k_best'])} 1/s (exact minimax over k on the grid; "
+            "the paper states no k)."
         )
     else:
-        lines.append(f"Remark 3: no smooth model of k: {fit['note']}")
+        lines.append("Remark 3: no node with an output at phi != 0: no epsilon.")
+    if fit["fit_error"] is not None:
+        lines.append(
+            f"Spline fit error of a smooth model k_fit(d, phi): {num3(fit['fit_error'])} rad/s "
+            f"(RMS {num3(fit['fit_error_rms'])}) on {fit['n_holdout']} held-out nodes; "
+            f"model: {fit['model']}."
+        )
+    else:
+        lines.append(f"No smooth model of k: {fit['note']}")
     lem = doc["lemma1"]
     failed = [f"{n} ({c['detail']})" for n, c in lem["conditions"].items() if not c["holds"]]
     cont = lem["continuity"]

@@ -115,9 +115,9 @@ def test_fit_reproduces_training_nodes_and_epsilon_is_a_direct_holdout(controlle
     # independent evaluation: the tracking law itself at the held-out points
     omega = controller.omega(D[hold], P[hold])
     direct = np.abs(omega - fit(D[hold], P[hold]) * P[hold])
-    assert res.epsilon == pytest.approx(direct.max(), rel=1e-12)
-    assert res.epsilon_rms == pytest.approx(np.sqrt(np.mean(direct**2)), rel=1e-12)
-    assert res.epsilon > 0
+    assert res.omega_max == pytest.approx(direct.max(), rel=1e-12)
+    assert res.omega_rms == pytest.approx(np.sqrt(np.mean(direct**2)), rel=1e-12)
+    assert res.omega_max > 0
     assert fit.model.startswith("tensor-product cubic")
 
 

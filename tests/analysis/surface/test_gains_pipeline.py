@@ -63,7 +63,7 @@ def test_the_result_holds_typed_stages_on_the_grid(check, config):
     assert math.isfinite(check.conditions.paper_required_at_d_s)
     assert set(check.vdot) == {"paper", "corrected"}
     assert all(isinstance(m, VdotMap) for m in check.vdot.values())
-    assert check.fit.fit is not None and check.fit.residuals.epsilon >= 0
+    assert check.fit.fit is not None and check.fit.residuals.omega_max >= 0
     assert check.lemma1.holds == check.to_dict()["lemma1"]["holds"]
     assert check.local.linearisation is not None and check.local.note is None
     # the paper's controller has k = 0 in its far front sector (test_sector.py)
