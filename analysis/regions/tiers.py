@@ -156,28 +156,32 @@ class RegionResult:
         }
 
     def statement(self) -> str:
-        """One sentence, labelled with the tier, of what is (and is not) claimed (and the note)."""
+        """One sentence of what is (and is not) claimed (and the note), without a tier label.
+
+        The verb says whether it is proven; a reader names the tier once, from
+        :attr:`tier` (the ``region`` command prints :data:`TIER_LABELS` before it, the
+        report its tier text).
+        """
         text = self._claim()
         return f"{text} {self.note}" if self.note else text
 
     def _claim(self) -> str:
-        label = TIER_LABELS[self.tier]
         lam = self.candidate.lam
         if self.reason is not None:
             return (
-                f"[{label}] lambda = {lam:.4g}: the corrected statement {self.reason}; no "
+                f"lambda = {lam:.4g}: the corrected statement {self.reason}; no "
                 "region and no tracking band are claimed."
             )
         if not self.levels.exists:
             return (
-                f"[{label}] lambda = {lam:.4g}: no annulus {{b* < W < c*}} of decrease was "
+                f"lambda = {lam:.4g}: no annulus {{b* < W < c*}} of decrease was "
                 "found inside the domain, so no region and no tracking band are claimed."
             )
         b = self.bands()
         u, r = b["ultimate"], b["region"]
         verb = "proven" if self.is_proof else "estimated (not proven)"
         return (
-            f"[{label}] lambda = {lam:.4g}: dW/dt < 0 {verb} on "
+            f"lambda = {lam:.4g}: dW/dt < 0 {verb} on "
             f"b* = {self.levels.ultimate_bound:.4g} < W < c* = {self.levels.roa_level:.4g} "
             "for every target with speed <= "
             f"{self.candidate.params.nu_T:g} m/s ({self.candidate.disturbance} model). Every "
@@ -694,6 +698,33 @@ def gain_curve(
         rows["distance_band"].append(bnd["distance_error"])
         rows["phi_band"].append(bnd["phi"][1])
     return {"tier": "sampled", "tier_label": TIER_LABELS["sampled"], **rows}
+
+
+def curve_limits(values: list[float], bounds: list[float | None]) -> dict[str, float | None]:
+    """Where a gain curve stops finding a region: the last value with one, the first without.
+
+    Parameters
+    ----------
+    values : list of float
+        The curve's abscissa (``nu_T`` [m/s], or a noise fraction), any order.
+    bounds : list of float or None, same length
+        The ultimate bound ``b*`` at each value, None where no annulus of decrease exists.
+
+    Returns
+    -------
+    dict
+        ``largest_with_region``: the largest value with a region; ``smallest_without``:
+        the smallest value without one (None when there is no such value).  A curve whose
+        regions come and go has ``largest_with_region > smallest_without``.
+    """
+    if len(values) != len(bounds):
+        raise ConfigError(f"a gain curve has {len(values)} values but {len(bounds)} bounds")
+    found = [v for v, b in zip(values, bounds, strict=True) if b is not None]
+    missing = [v for v, b in zip(values, bounds, strict=True) if b is None]
+    return {
+        "largest_with_region": max(found) if found else None,
+        "smallest_without": min(missing) if missing else None,
+    }
 
 
 def _noisy_enclosure(

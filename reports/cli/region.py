@@ -137,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         print(json_text(document))
         return 0
     region, paper, sim = document["region"], document["paper_claim"], document["simulation"]
-    print(region["statement"])
+    print(f"[{analysis.tier_label}] {region['statement']}")
     if paper["counterexamples"]:
         worst = max(paper["counterexamples"], key=lambda c: c["vdot"])
         print(

@@ -26,18 +26,30 @@ from fuzzytrack.reports.plots.surface import (
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import (
     Figure,
+    Math,
     Paragraph,
     Section,
     Table,
     literal,
 )
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings
+from fuzzytrack.reports.stability.assembly.tiers import tier_text
 from fuzzytrack.reports.stability.sections.system import (
     is_paper_system,
     system_name,
     variables_text,
 )
-from fuzzytrack.reports.text import num, num3, num4
+from fuzzytrack.reports.text import num3, num4
+
+__all__ = [
+    "build_gains",
+    "build_local",
+    "build_lyapunov",
+    "build_surface",
+    "dead_zone_text",
+    "prepare_surface",
+    "surface_analysis",
+]
 
 
 def _complex(re: float | str, im: float | str) -> str:
@@ -49,7 +61,67 @@ def _complex(re: float | str, im: float | str) -> str:
 
 
 def _deg(rad: float) -> str:
+    """An angle [rad] in degrees for text, 3 significant digits."""
     return f"{num3(math.degrees(rad))}"
+
+
+def _matrix(rows: list[list[float]]) -> str:
+    """A small matrix of a result for text, 4 significant digits."""
+    return "[" + "; ".join(", ".join(num4(x) for x in row) for row in rows) + "]"
+
+
+def _box_text(box: dict[str, list[float]]) -> str:
+    """``d in [3.5, 20] m, phi in [-45, 45] deg`` (phi as ``|phi| < 45 deg`` if symmetric)."""
+    (d0, d1), (p0, p1) = box["d"], box["phi"]
+    phi = (
+        f"$|\\varphi| <$ {_deg(p1)} deg"
+        if math.isclose(p0, -p1)
+        else f"$\\varphi$ in [{_deg(p0)}, {_deg(p1)}] deg"
+    )
+    return f"d in [{num3(d0)}, {num3(d1)}] m, {phi}"
+
+
+def _domain_text(domain: dict[str, list[float]]) -> str:
+    """The analysis domain, ``d in [0, 20] m x phi in [-180, 180] deg``."""
+    (d0, d1), (p0, p1) = domain["d"], domain["phi"]
+    return f"d in [{num3(d0)}, {num3(d1)}] m $\\times$ $\\varphi$ in [{_deg(p0)}, {_deg(p1)}] deg"
+
+
+def _k_set(doc: dict[str, Any]) -> str:
+    """The set where (19) fails, as the data say: ``$k = 0$`` or ``$k < 0$ (down to ...)``."""
+    k_min = float(doc["k_min"])
+    if k_min == 0.0:
+        return "$k = 0$"
+    return f"$k < 0$ (down to {num3(k_min)} 1/s)"
+
+
+def dead_zone_text(doc: dict[str, Any]) -> str:
+    """The share of the domain where (19) fails, with its domain and how it was found.
+
+    Parameters
+    ----------
+    doc : dict
+        The gain check's document (its ``dead_zone`` block).
+
+    Returns
+    -------
+    str
+        Inline report text: ``20.6 % of the domain d in [0, 20] m x ... (exact from the
+        rule base: d in [3.5, 20] m, |phi| < 45 deg)`` or the sampled share with its grid.
+    """
+    zone = doc["dead_zone"]
+    share = f"{num3(100 * zone['share'])} % of the domain {_domain_text(zone['domain'])}"
+    if zone["exact"]:
+        where = "; ".join(_box_text(b) for b in largest_boxes(zone["boxes"], 3))
+        more = len(zone["boxes"]) - 3
+        return (
+            f"{share} (exact, from the rule base: every rule that fires there concludes a "
+            f"term centred on 0; {where}"
+            + (f" and {more} smaller boxes" if more > 0 else "")
+            + ")"
+        )
+    grid = zone["grid"]
+    return f"{share} (sampled on the {grid[0]} x {grid[1]} grid)"
 
 
 def _boxes_table(boxes: list[dict], caption: str, limit: int = 8) -> Table:
@@ -58,7 +130,7 @@ def _boxes_table(boxes: list[dict], caption: str, limit: int = 8) -> Table:
         for b in largest_boxes(boxes, limit)
     )
     more = f" ({len(boxes) - limit} smaller boxes in report.json)" if len(boxes) > limit else ""
-    return Table(("d [m]", "phi [deg]"), rows, caption + more)
+    return Table(("d [m]", "$\\varphi$ [deg]"), rows, caption + more)
 
 
 def prepare_surface(ctx: ReportContext) -> None:
@@ -66,12 +138,31 @@ def prepare_surface(ctx: ReportContext) -> None:
 
     It is prepared last, so that the worker inherits the proofs' callables built
     for the region analysis (:func:`fuzzytrack.reports.stability.sections.regions.prepare`).
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built; the work is submitted under the key ``"surface"``.
     """
     submit(ctx, "surface", surface_analysis, ctx.config, ctx.quick, ctx.figures)
 
 
 def surface_analysis(config: Config, quick: bool, figures: Path) -> dict[str, Any]:
-    """The document of ``fuzzytrack check-gains`` on the report's grid, and the surface plots."""
+    """The document of ``fuzzytrack check-gains`` on the report's grid, and the surface plots.
+
+    Parameters
+    ----------
+    config : Config
+    quick : bool
+        The quick report's grid, without the 3-D surface.
+    figures : Path
+        The report's figure folder.
+
+    Returns
+    -------
+    dict
+        :meth:`~fuzzytrack.analysis.surface.pipeline.GainCheck.to_dict` with ``coverage``.
+    """
     settings = ReportSettings.of(quick)
     check = check_gains(config, grid=settings.gains_grid, lam=settings.lam)
     plot_gain_check(check, figures)
@@ -103,103 +194,180 @@ def surface_analysis(config: Config, quick: bool, figures: Path) -> dict[str, An
     return doc
 
 
+def _remark3_text(doc: dict[str, Any]) -> str:
+    """Remark 3's epsilon in a sentence (its reference law has a constant gain)."""
+    r3 = doc["remark3"]
+    if r3 is None:
+        return ""
+    paper = (
+        "the paper states no $k$"
+        if r3["paper_k"] is None
+        else f"at the paper's $k$ = {num3(r3['paper_k'])} 1/s, "
+        f"$\\epsilon$ = {num3(r3['epsilon_at_paper_k'])} rad/s"
+    )
+    return (
+        f" Remark 3's $\\epsilon$: the law stays no closer than $\\epsilon$ = "
+        f"{num3(r3['epsilon'])} rad/s to any reference law $\\Omega^* = k\\,\\varphi$ with a "
+        f"constant $k$ (the best, $k$ = {num3(r3['k_best'])} 1/s, found exactly on the grid; "
+        f"{paper}), so its $O(\\epsilon)$ neighbourhood is not small."
+    )
+
+
+def _surface_captions(doc: dict[str, Any]) -> dict[str, str]:
+    """What to see in the surface figures, with the results' numbers."""
+    zone, out = doc["dead_zone"], doc["output_range"]
+    flat = (
+        f"flat at $\\Omega_F = 0$ over the dead zone ({_box_text(zone['boxes'][0])})"
+        if len(zone["boxes"]) == 1
+        else f"flat at $\\Omega_F = 0$ over the dead zone ({len(zone['boxes'])} boxes)"
+        if zone["boxes"]
+        else "nowhere flat at 0"
+    )
+    peak = (
+        f"largest $|\\Omega_F|$ = {num3(out['max_abs_omega'])} rad/s at d = "
+        f"{num3(out['at'][0])} m, $\\varphi$ = {_deg(out['at'][1])} deg"
+    )
+    sign = (
+        "it has the sign of $\\varphi$ (turns towards the target) wherever it is not 0"
+        if float(doc["k_min"]) >= 0
+        else "it turns away from the target where $k < 0$"
+    )
+    jump = doc["lemma1"]["continuity"]["wrap_jump"]
+    return {
+        "surface_3d.png": f"The control surface $\\Omega_F(d, \\varphi)$ [rad/s]: {flat}; {peak}.",
+        "surface_map.png": f"$\\Omega_F$ [rad/s] as a heat map: {sign}; {flat}; it jumps by "
+        f"{num3(jump)} rad/s at $\\varphi = \\pm 180$ deg (target straight behind).",
+        "gain_map.png": (
+            f"The set where {_k_set(doc)} (hatched, red outline) covers "
+            f"{dead_zone_text(doc)}; elsewhere $k$ reaches {num3(float(doc['k_max']))} 1/s at "
+            f"d = {num3(doc['k_max_at'][0])} m, $\\varphi$ = {_deg(doc['k_max_at'][1])} deg."
+            if doc["sector_violations"]
+            else f"$k = \\Omega_F/\\varphi$ is positive at every node, from "
+            f"{num3(float(doc['k_min']))} to {num3(float(doc['k_max']))} 1/s."
+        ),
+    }
+
+
 def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """The surface section: Omega_F, k(d, phi), k <= 0, epsilon, Lemma 1."""
+    """The surface section: Omega_F, k(d, phi), the dead zone, Remark 3's epsilon, Lemma 1.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built (collects the surface worker's document).
+
+    Returns
+    -------
+    (Section, dict)
+        The section and the gain check's document.
+    """
     doc = collect(ctx, "surface")
     grid = ReportSettings.of(ctx.quick).gains_grid
-    fit, lemma = doc["fit"], doc["lemma1"]
+    fit, lemma, r3 = doc["fit"], doc["lemma1"], doc["remark3"]
     positive = doc["k_positive_everywhere"]
     verdict = (
-        f"Writing the fuzzy law as Omega_F = k(d, phi) phi (k > 0 steers towards the target "
-        f"under fuzzytrack's sign convention), k ranges over [{num3(float(doc['k_min']))}, "
-        f"{num3(float(doc['k_max']))}] 1/s on a {grid[0]} x {grid[1]} grid (sampled). "
+        "Writing the fuzzy law as $\\Omega_F = k(d, \\varphi)\\,\\varphi$ ($k > 0$ steers "
+        f"towards the target under fuzzytrack's sign convention), $k$ ranges over "
+        f"[{num3(float(doc['k_min']))}, {num3(float(doc['k_max']))}] 1/s on a {grid[0]} x "
+        f"{grid[1]} grid ({tier_text('sampled')}). "
         + (
-            "k > 0 at every node."
+            "$k > 0$ at every node."
             if positive
-            else f"The hypothesis k > 0 of (19) FAILS: k <= 0 on "
-            f"{100 * doc['sector_violation_fraction']:.1f} % of the domain "
-            f"({len(doc['sector_violations'])} box(es))."
+            else f"The hypothesis $k > 0$ of (19) FAILS: {_k_set(doc)} on {dead_zone_text(doc)}."
         )
-        + (
-            f" The spline model of k reproduces Omega_F to epsilon = {num3(fit['epsilon'])} rad/s "
-            "(Remark 3's approximation error, held-out nodes)."
-            if fit["epsilon"] is not None
-            else ""
-        )
+        + _remark3_text(doc)
         + f" Lemma 1's conditions {'hold' if lemma['holds'] else 'do not all hold'} on the "
         f"grid (smallest centroid denominator {num3(lemma['centroid_denominator']['min_area'])})."
     )
     pole = doc["k_zero_limit"]["omega0_nonzero_at_d"]
     if pole:
         verdict += (
-            f" Omega_F(d, 0) != 0 at {len(pole)} distance node(s) in [{num3(min(pole))}, "
-            f"{num3(max(pole))}] m: the law is not of the form k phi there (k(d, 0) = -inf)."
+            f" $\\Omega_F(d, 0) \\ne 0$ at {len(pole)} distance node(s) in [{num3(min(pole))}, "
+            f"{num3(max(pole))}] m: the law is not of the form $k\\,\\varphi$ there "
+            "($k(d, 0) = -\\infty$)."
         )
     cover = doc["coverage"]
     if not cover["complete"]:
         verdict += " " + _uncovered_text(cover, ctx.config)
     verdict = _system_prefix(ctx.config) + verdict
     cont = lemma["continuity"]
+    captions = _surface_captions(doc)
+    zone = doc["dead_zone"]
     blocks: list = [
         *_coverage_blocks(cover, ctx.config),
-        *([] if ctx.quick else [Figure("surface_3d.png", "The control surface Omega_F(d, phi).")]),
-        Figure("surface_map.png", "The control surface as a heat map."),
-        Figure("gain_map.png", "k(d, phi) = Omega_F / phi with the set k <= 0 outlined."),
+        *([] if ctx.quick else [Figure("surface_3d.png", captions["surface_3d.png"])]),
+        Figure("surface_map.png", captions["surface_map.png"]),
+        Figure("gain_map.png", captions["gain_map.png"]),
         Table(
             ("quantity", "value"),
             (
                 (
-                    "k_min [1/s]",
+                    "$k_{\\min}$ [1/s]",
                     f"{num4(float(doc['k_min']))} at d = {num3(doc['k_min_at'][0])} m, "
-                    f"phi = {_deg(doc['k_min_at'][1])} deg",
+                    f"$\\varphi$ = {_deg(doc['k_min_at'][1])} deg",
                 ),
                 (
-                    "k_max [1/s]",
+                    "$k_{\\max}$ [1/s]",
                     f"{num4(float(doc['k_max']))} at d = {num3(doc['k_max_at'][0])} m, "
-                    f"phi = {_deg(doc['k_max_at'][1])} deg",
+                    f"$\\varphi$ = {_deg(doc['k_max_at'][1])} deg",
                 ),
                 (
-                    "k(d, 0) = dOmega_F/dphi at phi = 0 [1/s]",
+                    "$k(d, 0) = \\partial \\Omega_F/\\partial \\varphi$ at $\\varphi = 0$ [1/s]",
                     f"[{num4(float(doc['k_zero_limit']['k0_min']))}, "
                     f"{num4(float(doc['k_zero_limit']['k0_max']))}] "
                     "(one-sided slopes of the engine)",
                 ),
                 (
-                    "fraction of the domain with k <= 0",
-                    f"{100 * doc['sector_violation_fraction']:.2f} %",
+                    f"share of the domain where {_k_set(doc)}",
+                    f"{num3(100 * doc['sector_violation_fraction'])} % "
+                    + ("(exact, from the rule base)" if zone["exact"] else "(sampled)")
+                    + f"; the grid's own cells give {num3(100 * zone['grid_share'])} %",
                 ),
                 (
-                    "epsilon of Remark 3 [rad/s]",
-                    f"{num4(fit['epsilon'])} (RMS {num3(fit['epsilon_rms'])}), {fit['n_holdout']} "
-                    "held-out nodes"
-                    if fit["epsilon"] is not None
-                    else str(fit["note"]),
+                    "Remark 3's $\\epsilon$ [rad/s]",
+                    f"{num3(r3['epsilon'])} at the best constant $k$ = {num3(r3['k_best'])} 1/s "
+                    f"(largest at d = {num3(r3['epsilon_at'][0])} m, $\\varphi$ = "
+                    f"{_deg(r3['epsilon_at'][1])} deg)"
+                    if r3 is not None
+                    else "none (no output at $\\varphi \\ne 0$)",
                 ),
-                ("model of k", str(fit["model"])),
                 (
-                    "largest |Omega_F| [rad/s]",
+                    "spline fit error [rad/s]",
+                    f"{num3(fit['fit_error'])} (RMS {num3(fit['fit_error_rms'])}) on "
+                    f"{fit['n_holdout']} held-out nodes: a smooth model "
+                    "$k_{\\mathrm{fit}}(d, \\varphi)$ of the varying gain, not Remark 3's "
+                    "$\\epsilon$"
+                    if fit["fit_error"] is not None
+                    else literal(str(fit["note"])),
+                ),
+                ("model of $k$", literal(str(fit["model"]))),
+                (
+                    "largest $|\\Omega_F|$ [rad/s]",
                     f"{num4(doc['output_range']['max_abs_omega'])} = "
-                    f"{100 * doc['output_range']['ratio']:.0f} % of K_omega x the output range",
+                    f"{num3(100 * doc['output_range']['ratio'])} % of $K_\\omega$ times the "
+                    "output range",
                 ),
                 (
-                    "Lipschitz estimates [rad/s per m, per rad]",
-                    f"{num3(cont['lipschitz_d'])}, {num3(cont['lipschitz_phi'])}",
+                    "Lipschitz estimates of $\\Omega_F$",
+                    f"{num3(cont['lipschitz_d'])} rad/s per m, {num3(cont['lipschitz_phi'])} "
+                    "rad/s per rad",
                 ),
                 (
-                    "jump at phi = +-180 deg [rad/s]",
-                    f"{num3(cont['wrap_jump'])} (the wrap of phi)",
+                    "jump at $\\varphi = \\pm 180$ deg [rad/s]",
+                    f"{num3(cont['wrap_jump'])} (the wrap of $\\varphi$)",
                 ),
             ),
-            "Sampled evidence on the analysis grid.",
+            f"Evidence on the analysis grid ({tier_text('sampled')}; the dead-zone share as "
+            "stated).",
         ),
     ]
     if doc["sector_violations"]:
-        blocks.append(_boxes_table(doc["sector_violations"], "Boxes where k <= 0."))
+        blocks.append(_boxes_table(doc["sector_violations"], f"Boxes where {_k_set(doc)}."))
     blocks.append(
         Table(
             ("Lemma 1 condition", "holds", "detail"),
             tuple(
-                (key, "yes" if c["holds"] else "NO", str(c["detail"]))
+                (key, "yes" if c["holds"] else "NO", literal(str(c["detail"])))
                 for key, c in lemma["conditions"].items()
             ),
             "Lemma 1's structural conditions, checked on the system.",
@@ -287,95 +455,225 @@ def _coverage_blocks(cover: dict[str, Any], config: Config) -> list:
     return blocks
 
 
+_PAPER_BOUND = (
+    "\\dot V_L \\le \\left(\\frac{\\nu_R}{d} - k_{\\min} + \\frac{\\lambda \\nu_R}{2}\\right)"
+    "\\varphi^2 + \\frac{\\nu_T}{d} |\\varphi| - \\lambda (\\nu_R - \\nu_T)"
+)
+
+
+def _grid_text(doc: dict[str, Any]) -> str:
+    """The grid of the gain bounds and V-dot maps: ``the 201 x 361 grid, d in [0.1, 20] m``."""
+    g = doc["grid"]
+    excluded = "" if g["excluded"] == "none" else ", d = 0 excluded"
+    return (
+        f"the {g['nd']} x {g['nphi']} grid on d in [{num3(g['d'][0])}, {num3(g['d'][1])}] m"
+        f"{excluded}"
+    )
+
+
+def _conditions_text(doc: dict[str, Any], speed_rule: bool) -> tuple[str, str]:
+    """The paper's and the corrected gain conditions in words and formulas."""
+    p = doc["params"]
+    paper = (
+        "Paper's condition: $k(d, \\varphi) > k_{\\min}(d)$, the least $k_{\\min}$ for which "
+        "the proof's bound (below) is negative for $0 < |\\varphi| < \\pi/2$; "
+        "$|\\varphi| \\ge \\pi/2$ lies outside the proof's range and counts as failing"
+        + ("." if speed_rule else " (the bound assumes the velocity rule at full speed).")
+    )
+    band = p["b"] * p["nu_T"] / p["nu_R"]
+    corrected = (
+        "Corrected condition: $k(d, \\varphi) > k_{\\mathrm{req}}(d, \\varphi)$, where the "
+        "worst-case $\\dot W < 0$ for $W = \\varphi^2/2 + \\lambda (d - d_s)^2/2$ "
+        f"({doc['lyapunov']['corrected']['disturbance']} disturbance model)"
+        + (
+            "; at $\\varphi = 0$ it holds outside the band $|d - d_s| \\le b\\,\\nu_T/\\nu_R$ "
+            f"= {num3(band)} m whatever $k$ is."
+            if speed_rule
+            else " with the controller's fuzzy speed output."
+        )
+    )
+    return paper, corrected
+
+
 def build_gains(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """The gain-bound section: the proof's k_min(d) and the corrected condition, where met."""
+    """The gain-bound section: the proof's k_min(d) and the corrected condition, where met.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built (reads the surface step's document).
+
+    Returns
+    -------
+    (Section, dict)
+        The section and its data (both conditions and the parameters).
+    """
     doc = ctx.results["surface"]
     paper, corrected = doc["paper_condition"], doc["corrected_condition"]
     p = doc["params"]
+    paper_text, corrected_text = _conditions_text(doc, ctx.config.controller.uses_speed_rule)
+    data = {"paper_condition": paper, "corrected_condition": corrected, "params": p}
     if not paper["applies"]:
         verdict = (
-            f"The gain the paper's proof requires (k > k_min(d)) {paper['reason']}. Neither "
-            f"does the corrected condition on W = phi^2/2 + lambda (d - d_s)^2/2 (lambda = "
-            f"{num(p['lambda'])}) apply."
+            f"The gain the paper's proof requires ($k > k_{{\\min}}(d)$) "
+            f"{literal(paper['reason'])}. Neither does the corrected condition on "
+            f"$W = \\varphi^2/2 + \\lambda (d - d_s)^2/2$ ($\\lambda$ = {num3(p['lambda'])}) "
+            "apply."
         )
         blocks = [
-            Figure("required_gain.png", "The controller's gains (no gain is required)."),
-            Paragraph(f"Paper's condition: {paper['statement']}; {paper['reason']}."),
-            Paragraph(f"Corrected condition: {corrected['statement']}; {corrected['reason']}."),
+            Figure(
+                "required_gain.png",
+                "The controller's gains $k_{\\min}(d)$ and $k_{\\max}(d)$ alone: no gain is "
+                "required, since the conditions do not apply.",
+            ),
+            Paragraph(f"{paper_text} {literal(paper['reason'])}."),
+            Paragraph(f"{corrected_text} {literal(corrected['reason'])}."),
         ]
-        data = {"paper_condition": paper, "corrected_condition": corrected, "params": p}
         return Section("gains", "Gain bounds of the proof", verdict, "fail", blocks), data
     verdict = (
-        f"With nu_R = {num(p['nu_R'])} m/s, nu_T = {num(p['nu_T'])} m/s and "
-        f"lambda = {num(p['lambda'])}, "
-        f"the gain the paper's proof requires (k > k_min(d), the inequality before the end of "
-        f"Theorem 1's proof) holds on {100 * paper['fraction']:.1f} % of the domain "
-        f"(k_min(d_s) = {num3(paper['k_min_required_at_d_s'])} 1/s). The corrected condition "
-        f"(worst-case derivative of W = phi^2/2 + lambda (d - d_s)^2/2 negative) holds on "
-        f"{100 * corrected['fraction']:.1f} %. Both are sampled: evidence, not proof."
+        f"{tier_text('sampled')}, on {_grid_text(doc)}. With $\\nu_R$ = {num3(p['nu_R'])} m/s, "
+        f"$\\nu_T$ = {num3(p['nu_T'])} m/s and $\\lambda$ = {num3(p['lambda'])}, the gain the "
+        "paper's proof requires ($k > k_{\\min}(d)$, the inequality before the end of Theorem "
+        f"1's proof) holds on {num3(100 * paper['fraction'])} % of the grid's domain "
+        f"($k_{{\\min}}(d_s)$ = {num3(paper['k_min_required_at_d_s'])} 1/s). The corrected "
+        "condition (worst-case $\\dot W < 0$ for $W = \\varphi^2/2 + \\lambda (d - d_s)^2/2$) "
+        f"holds on {num3(100 * corrected['fraction'])} %."
     )
     blocks = [
-        Figure("required_gain.png", "Required gains against the controller's gains."),
-        Paragraph(f"Paper's condition: {paper['statement']}"),
+        Figure(
+            "required_gain.png",
+            f"The gain the proof requires, $k_{{\\min}}(d)$, against the controller's range of "
+            f"$k$: the controller reaches it on only {num3(100 * paper['fraction'])} % of the "
+            f"domain ($k_{{\\min}}(d_s)$ = {num3(paper['k_min_required_at_d_s'])} 1/s); the "
+            f"corrected condition holds on {num3(100 * corrected['fraction'])} %.",
+        ),
+        Paragraph(paper_text),
+        Math(_PAPER_BOUND),
         _boxes_table(paper["failing_boxes"], "Largest boxes where the paper's condition fails."),
-        Paragraph(f"Corrected condition: {corrected['statement']}"),
+        Paragraph(corrected_text),
         _boxes_table(
             corrected["failing_boxes"], "Largest boxes where the corrected condition fails."
         ),
     ]
     status = "pass" if paper["holds_everywhere"] else "fail"
-    data = {"paper_condition": paper, "corrected_condition": corrected, "params": p}
     return Section("gains", "Gain bounds of the proof", verdict, status, blocks), data
 
 
 def build_local(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """Local and sampled-time analysis: poles at the rest point, the largest stable T."""
+    """Local and sampled-time analysis: poles at the rest point, the largest stable T.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built (reads the surface step's document).
+
+    Returns
+    -------
+    (Section, dict)
+        The section and the ``local`` block of the gain check's document.
+    """
     local = ctx.results["surface"]["local"]
     if "poles" not in local:
-        verdict = f"No rest point to linearise about: {'; '.join(local.get('notes', []))}."
+        verdict = literal(
+            f"No rest point to linearise about: {'; '.join(local.get('notes', []))}."
+        )
         return Section("local", "Local and sampled-time analysis", verdict, "fail", []), local
     poles = ", ".join(_complex(re, im) for re, im in local["poles"])
     eig = ", ".join(_complex(re, im) for re, im in local["discrete_eigenvalues"])
     t_max = local.get("largest_stable_T")
+    eq = local["equilibrium"]
     verdict = (
-        f"For a stationary target the closed loop has a rest point at d = "
-        f"{num3(local['equilibrium']['d'])} m, phi = {num3(local['equilibrium']['phi'])}; "
-        f"linearised (python-control) its poles are {poles}: {local['verdict']}. The paper's "
-        f"Euler-discretised loop (20) at T = {num(local['T'])} s has eigenvalues {eig}"
-        + (f" and stays stable for T < {num3(t_max)} s." if t_max is not None else ".")
+        f"{tier_text('linearised')}. For a still target the closed loop has a rest point at "
+        f"d = {num3(eq['d'])} m, $\\varphi$ = {_deg(eq['phi'])} deg; linearised there "
+        f"(python-control) its poles are {poles} 1/s: {local['verdict']} (locally). "
+        "Linearised at the rest point for a still target: "
+        + (
+            f"the Euler map (20) is stable for $T <$ {num3(t_max)} s (at the paper's "
+            f"$T$ = {num3(local['T'])} s its eigenvalues are {eig})"
+            if t_max is not None
+            else f"the Euler map (20) at $T$ = {num3(local['T'])} s has eigenvalues {eig}"
+        )
+        + "; this says nothing about a moving target or large errors."
     )
     rows = (
-        ("A (continuous, states d, phi)", str(local["A"])),
-        ("B (inputs: target radial and lateral speed)", str(local["B"])),
-        ("poles", poles),
-        ("damping", ", ".join(f"{num3(z)}" for z in local["damping"])),
-        ("differentiable at the rest point", str(local["differentiable"])),
-        ("discrete eigenvalues at T", eig),
-        ("largest stable T [s]", f"{num4(t_max)}" if t_max is not None else "none"),
-        ("notes", "; ".join(local["notes"])),
+        ("$A$ (continuous; states d [m], $\\varphi$ [rad])", _matrix(local["A"])),
+        ("$B$ (inputs: target radial and lateral speed [m/s])", _matrix(local["B"])),
+        ("poles [1/s]", poles),
+        ("damping", ", ".join(num3(z) for z in local["damping"])),
+        ("differentiable at the rest point", "yes" if local["differentiable"] else "no"),
+        (f"eigenvalues of (20) at $T$ = {num3(local['T'])} s", eig),
+        ("largest stable $T$ [s]", num4(t_max) if t_max is not None else "none"),
+        ("notes", literal("; ".join(local["notes"]))),
     )
-    blocks = [Table(("quantity", "value"), rows, "Linearisation at the rest point.")]
+    blocks = [
+        Table(
+            ("quantity", "value"),
+            rows,
+            f"Linearisation at the rest point, still target ({tier_text('linearised')}).",
+        )
+    ]
     status = "pass" if local["verdict"] == "asymptotically stable" else "fail"
     return Section("local", "Local and sampled-time analysis", verdict, status, blocks), local
 
 
-def build_lyapunov(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """Lyapunov-derivative maps (tier: sampled) of the paper's V and the corrected W."""
-    maps = ctx.results["surface"]["lyapunov"]
-    paper, corrected = maps["paper"], maps["corrected"]
-    verdict = (
-        "Tier **sampled** (grid: evidence, not proof). With the worst-case target motion, "
-        f"the paper's V = phi^2/2 + lambda d fails to decrease at nodes covering "
-        f"{100 * paper['fractions']['nonnegative']:.1f} % of the domain, the corrected "
-        f"W = phi^2/2 + lambda (d - d_s)^2/2 at {100 * corrected['fractions']['nonnegative']:.1f}"
-        " % (a candidate must decrease only outside a set around the rest point)."
+def _vdot_text(m: dict[str, Any], symbol: str, formula: str, doc: dict[str, Any]) -> str:
+    """What one worst-case V-dot map shows and does not show."""
+    f = m["fractions"]
+    return (
+        f"${formula}$: worst-case ${symbol}$ ({m['disturbance']} disturbance model) on "
+        f"{_grid_text(doc)}. ${symbol} \\ge 0$ (or undefined) at nodes covering "
+        f"{num3(100 * f['nonnegative'])} % of the domain: there the candidate does not "
+        f"decrease for some admissible target motion. ${symbol} < 0$ on "
+        f"{num3(100 * f['negative'])} %, of which {num3(100 * f['robustly_negative'])} % by more "
+        "than its estimated variation over the cell. The margin is estimated from the same "
+        f"samples, not bounded: a set where ${symbol} \\ge 0$ narrower than the spacing can be "
+        "missed (the regions section makes this rigorous)."
     )
+
+
+def build_lyapunov(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """Lyapunov-derivative maps (tier: sampled) of the paper's V and the corrected W.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built (reads the surface step's document).
+
+    Returns
+    -------
+    (Section, dict)
+        The section and its data (the tier and both maps).
+    """
+    doc = ctx.results["surface"]
+    maps = doc["lyapunov"]
+    paper, corrected = maps["paper"], maps["corrected"]
+    fp, fc = paper["fractions"]["nonnegative"], corrected["fractions"]["nonnegative"]
+    verdict = (
+        f"{tier_text('sampled')}, on {_grid_text(doc)}. With the worst-case target motion, "
+        f"the paper's $V_L = \\varphi^2/2 + \\lambda d$ fails to decrease ($\\dot V_L \\ge 0$) "
+        f"at nodes covering {num3(100 * fp)} % of the domain, the corrected "
+        f"$W = \\varphi^2/2 + \\lambda (d - d_s)^2/2$ ($\\dot W \\ge 0$) at {num3(100 * fc)} % "
+        "(a candidate must decrease only outside a set around the rest point; the regions "
+        "section finds where)."
+    )
+    lam = f"$\\lambda$ = {num3(doc['params']['lambda'])}"
     blocks: list = [
-        Figure("vdot_paper.png", "Sign of the paper's worst-case V-dot (tier: sampled)."),
-        Paragraph(paper["statement"]),
-        Figure("vdot_corrected.png", "Sign of the corrected worst-case W-dot (tier: sampled)."),
-        Paragraph(corrected["statement"]),
+        Figure(
+            "vdot_paper.png",
+            f"Where the paper's $\\dot V_L \\ge 0$ (red), {num3(100 * fp)} % of the domain "
+            f"({lam}): Theorem 1 needs $\\dot V_L < 0$ everywhere but at the origin.",
+        ),
+        Paragraph(_vdot_text(paper, "\\dot V_L", "V_L = \\varphi^2/2 + \\lambda d", doc)),
+        Figure(
+            "vdot_corrected.png",
+            f"Where the corrected $\\dot W \\ge 0$ (red), {num3(100 * fc)} % of the domain "
+            f"({lam}): $W$ need decrease only on an annulus $b^* < W < c^*$ around the "
+            "tracking point.",
+        ),
+        Paragraph(
+            _vdot_text(corrected, "\\dot W", "W = \\varphi^2/2 + \\lambda (d - d_s)^2/2", doc)
+        ),
     ]
     data = {"tier": "sampled", "paper": paper, "corrected": corrected}
-    status = "fail" if paper["fractions"]["nonnegative"] > 0 else "pass"
+    status = "fail" if fp > 0 else "pass"
     return Section("lyapunov", "Lyapunov-derivative maps", verdict, status, blocks), data

@@ -36,7 +36,8 @@ def test_only_the_certified_tier_is_labelled_a_proof() -> None:
         doc = result.as_dict()
         assert doc["tier"] == tier and doc["tier_label"] == R.TIER_LABELS[tier]
         assert result.is_proof == (tier == "certified") == doc["is_proof"]
-        assert R.TIER_LABELS[tier] in result.statement()
+        # the tier is named once, by whoever shows the statement: no bracketed label in it
+        assert R.TIER_LABELS[tier] not in result.statement() and "[" not in result.statement()
         assert ("0 proven on" in result.statement()) == (tier == "certified")
         assert ("not proven" in result.statement()) == (tier != "certified")
     empty = R.RegionResult("certified", CAND, DOMAIN, Levels(None, None, 0.0, 1.0))
@@ -115,3 +116,25 @@ def test_noise_gain_curve_is_rigorous_in_the_noise_and_shrinks_the_region() -> N
     assert curve["tier"] == "sampled" and curve["fraction"] == [0.0, 0.05]
     bands = curve["distance_band"]
     assert bands[0] is not None and (bands[1] is None or bands[1] >= bands[0])
+
+
+def test_curve_limits_name_the_last_value_with_a_region_and_the_first_without() -> None:
+    values = [0.0, 0.1, 0.2, 0.3, 0.4]
+    assert R.curve_limits(values, [0.1, 0.2, 0.3, None, None]) == {
+        "largest_with_region": 0.2,
+        "smallest_without": 0.3,
+    }
+    # any order; a curve that finds a region everywhere has no "without"
+    assert R.curve_limits(values[::-1], [0.5, 0.4, 0.3, 0.2, 0.1]) == {
+        "largest_with_region": 0.4,
+        "smallest_without": None,
+    }
+    assert R.curve_limits(values, [None] * 5) == {
+        "largest_with_region": None,
+        "smallest_without": 0.0,
+    }
+    # regions that come and go show as largest_with_region > smallest_without
+    gappy = R.curve_limits(values, [0.1, None, 0.3, None, None])
+    assert gappy["largest_with_region"] == 0.2 > gappy["smallest_without"] == 0.1
+    with pytest.raises(ConfigError, match="2 values but 1 bounds"):
+        R.curve_limits([0.0, 0.1], [None])
