@@ -17,7 +17,13 @@ from fuzzytrack.analysis.regions.pipeline import find_region, usable_tier
 from fuzzytrack.controller.config import Config
 from fuzzytrack.reports.plots.region import write_region_files
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
-from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
+from fuzzytrack.reports.stability.assembly.document import (
+    Figure,
+    Paragraph,
+    Section,
+    Table,
+    literal,
+)
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings
 from fuzzytrack.reports.stability.assembly.tiers import tier_text
 from fuzzytrack.reports.text import num3, num4, progress_printer
@@ -210,7 +216,8 @@ def _limits_text(limits: dict[str, dict[str, float | None]]) -> str:
 def _claim_text(doc: dict[str, Any]) -> str:
     """What the region result says, with its numbers (none when no region was found)."""
     if doc["ultimate_bound"] is None:
-        why = doc["region"]["reason"] or "no annulus $b^* < W < c^*$ of decrease was found"
+        reason = doc["region"]["reason"]
+        why = literal(reason) if reason else "no annulus $b^* < W < c^*$ of decrease was found"
         return f"No region and no tracking band are claimed: {why}. "
     b, c = doc["ultimate_bound"], doc["roa_level"]
     roa, band = doc["roa_band"], doc["distance_band"]
@@ -253,7 +260,7 @@ def region_predictions(doc: dict[str, Any]) -> list[dict[str, Any]]:
             "prediction": f"$W \\le c^*$ = {num4(doc['roa_level'])} along the run; then "
             f"$W \\le b^*$ = {num4(doc['ultimate_bound'])}",
             "simulation": f"targets {', '.join(map(str, sim.get('targets', [])))}; violations: "
-            + ("; ".join(sim["violations"]) if sim["violations"] else "none"),
+            + (literal("; ".join(sim["violations"])) if sim["violations"] else "none"),
             "agrees": not sim["violations"],
         }
     ]
@@ -319,7 +326,7 @@ def _captions(doc: dict[str, Any], limits: dict[str, dict[str, float | None]]) -
         "region_certified_boxes.png": "The branch-and-bound boxes by status: where $\\dot W < 0$ "
         f"was proven, refuted or left undecided ({doc['n_undecided_boxes']} undecided boxes).",
         f"region_{tier}_lambda.png": "The guaranteed distance band for each $\\lambda$ tried; "
-        f"the one used is $\\lambda$ = {num3(doc['lambda'])} ({doc['lambda_choice']}).",
+        f"the one used is $\\lambda$ = {num3(doc['lambda'])} ({literal(doc['lambda_choice'])}).",
         "region_gain_curve.png": "The guaranteed band grows with the target speed bound "
         + (
             f"and no region exists from $\\nu_T$ = {num3(speed['smallest_without'])} m/s (crosses)"
@@ -375,7 +382,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             ("quantity", "value"),
             (
                 ("tier", tier_text(doc["tier"])),
-                ("$\\lambda$", f"{num4(doc['lambda'])} ({doc['lambda_choice']})"),
+                ("$\\lambda$", f"{num4(doc['lambda'])} ({literal(doc['lambda_choice'])})"),
                 ("region level $c^*$", num4(doc["roa_level"])),
                 ("ultimate bound $b^*$", num4(doc["ultimate_bound"])),
                 ("guaranteed band (at $b^*$)", _band_text(doc["distance_band"])),
