@@ -269,7 +269,7 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         "Writing the fuzzy law as $\\Omega_F = k(d, \\varphi)\\,\\varphi$ ($k > 0$ steers "
         f"towards the target under fuzzytrack's sign convention), $k$ ranges over "
         f"[{num3(float(doc['k_min']))}, {num3(float(doc['k_max']))}] 1/s on a {grid[0]} x "
-        f"{grid[1]} grid ({tier_text('sampled')}). "
+        f"{grid[1]} grid, tier {tier_text('sampled')}. "
         + (
             "$k > 0$ at every node."
             if positive
@@ -357,8 +357,8 @@ def build_surface(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
                     f"{num3(cont['wrap_jump'])} (the wrap of $\\varphi$)",
                 ),
             ),
-            f"Evidence on the analysis grid ({tier_text('sampled')}; the dead-zone share as "
-            "stated).",
+            f"Evidence on the analysis grid, tier {tier_text('sampled')}; the dead-zone share is "
+            "exact where so stated.",
         ),
     ]
     if doc["sector_violations"]:
@@ -531,8 +531,9 @@ def build_gains(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         ]
         return Section("gains", "Gain bounds of the proof", verdict, "fail", blocks), data
     verdict = (
-        f"{tier_text('sampled')}, on {_grid_text(doc)}. With $\\nu_R$ = {num3(p['nu_R'])} m/s, "
-        f"$\\nu_T$ = {num3(p['nu_T'])} m/s and $\\lambda$ = {num3(p['lambda'])}, the gain the "
+        f"Tier {tier_text('sampled')}, on {_grid_text(doc)}. With $\\nu_R$ = "
+        f"{num3(p['nu_R'])} m/s, $\\nu_T$ = {num3(p['nu_T'])} m/s and $\\lambda$ = "
+        f"{num3(p['lambda'])}, the gain the "
         "paper's proof requires ($k > k_{\\min}(d)$, the inequality before the end of Theorem "
         f"1's proof) holds on {num3(100 * paper['fraction'])} % of the grid's domain "
         f"($k_{{\\min}}(d_s)$ = {num3(paper['k_min_required_at_d_s'])} 1/s). The corrected "
@@ -583,13 +584,13 @@ def build_local(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     t_max = local.get("largest_stable_T")
     eq = local["equilibrium"]
     verdict = (
-        f"{tier_text('linearised')}. For a still target the closed loop has a rest point at "
+        f"Tier {tier_text('linearised')}. For a still target the closed loop has a rest point at "
         f"d = {num3(eq['d'])} m, $\\varphi$ = {_deg(eq['phi'])} deg; linearised there "
         f"(python-control) its poles are {poles} 1/s: {local['verdict']} (locally). "
         "Linearised at the rest point for a still target: "
         + (
-            f"the Euler map (20) is stable for $T <$ {num3(t_max)} s (at the paper's "
-            f"$T$ = {num3(local['T'])} s its eigenvalues are {eig})"
+            f"the Euler map (20) is stable for $T <$ {num3(t_max)} s (at $T$ = "
+            f"{num3(local['T'])} s its eigenvalues are {eig})"
             if t_max is not None
             else f"the Euler map (20) at $T$ = {num3(local['T'])} s has eigenvalues {eig}"
         )
@@ -609,7 +610,7 @@ def build_local(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         Table(
             ("quantity", "value"),
             rows,
-            f"Linearisation at the rest point, still target ({tier_text('linearised')}).",
+            f"Linearisation at the rest point, still target; tier {tier_text('linearised')}.",
         )
     ]
     status = "pass" if local["verdict"] == "asymptotically stable" else "fail"
@@ -649,7 +650,7 @@ def build_lyapunov(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     paper, corrected = maps["paper"], maps["corrected"]
     fp, fc = paper["fractions"]["nonnegative"], corrected["fractions"]["nonnegative"]
     verdict = (
-        f"{tier_text('sampled')}, on {_grid_text(doc)}. With the worst-case target motion, "
+        f"Tier {tier_text('sampled')}, on {_grid_text(doc)}. With the worst-case target motion, "
         f"the paper's $V_L = \\varphi^2/2 + \\lambda d$ fails to decrease ($\\dot V_L \\ge 0$) "
         f"at nodes covering {num3(100 * fp)} % of the domain, the corrected "
         f"$W = \\varphi^2/2 + \\lambda (d - d_s)^2/2$ ($\\dot W \\ge 0$) at {num3(100 * fc)} % "

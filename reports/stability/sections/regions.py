@@ -206,11 +206,11 @@ def _limits_text(limits: dict[str, dict[str, float | None]]) -> str:
         top = noise["largest_with_region"]
         parts.append(
             f"with {num3(100 * noise['smallest_without'])} % relative measurement noise"
-            + ("" if top is None else f" (largest with a region: {num3(100 * top)} %)")
+            + ("" if top is None else f" ({_noise_level(top)})")
         )
     if not parts:
         return ""
-    return f"No region is found {' nor '.join(parts)} ({tier_text('sampled')}). "
+    return f"No region is found {' nor '.join(parts)}; tier {tier_text('sampled')}. "
 
 
 def _claim_text(doc: dict[str, Any]) -> str:
@@ -267,6 +267,15 @@ def region_predictions(doc: dict[str, Any]) -> list[dict[str, Any]]:
     return rows
 
 
+def _noise_level(top: float) -> str:
+    """``only without noise`` for 0, else ``largest with a region: 1 %``."""
+    return (
+        "a region exists only without noise"
+        if top == 0
+        else (f"largest with a region: {num3(100 * top)} %")
+    )
+
+
 def _noise_caption(noise: dict[str, float | None]) -> str:
     """What the noise curve shows: up to which relative noise a region exists."""
     top, first = noise["largest_with_region"], noise["smallest_without"]
@@ -276,10 +285,10 @@ def _noise_caption(noise: dict[str, float | None]) -> str:
         text = f"No region exists at any noise amplitude tried (from {num3(100 * first)} %)"
     else:
         text = (
-            f"Under bounded relative noise a region exists up to {num3(100 * top)} % and "
-            f"none from {num3(100 * first)} % (crosses)"
+            f"Under bounded relative noise {_noise_level(top)}; none from {num3(100 * first)} % "
+            "(crosses)"
         )
-    return f"{text} ({tier_text('sampled')})."
+    return f"{text}. Tier {tier_text('sampled')}."
 
 
 def _captions(doc: dict[str, Any], limits: dict[str, dict[str, float | None]]) -> dict[str, str]:
@@ -290,6 +299,11 @@ def _captions(doc: dict[str, Any], limits: dict[str, dict[str, float | None]]) -
     speed, noise = limits["nu_T"], limits["noise"]
     sim = doc["simulation"]
     held = sim.get("checked") and not sim["violations"]
+    inside = (
+        " No simulated run from inside rose above $\\max(W(0), b^*)$ or ended above $b^*$."
+        if held
+        else ""
+    )
     runs = (
         " Runs started inside (green) stay inside."
         if held
@@ -322,7 +336,7 @@ def _captions(doc: dict[str, Any], limits: dict[str, dict[str, float | None]]) -
             else "."
         ),
         f"region_{tier}_levels.png": "$W$ along simulated runs from inside the region and "
-        "just outside it, against the levels $c^*$ and $b^*$." + runs,
+        "just outside it, against the levels $c^*$ and $b^*$." + (inside if held else runs),
         "region_certified_boxes.png": "The branch-and-bound boxes by status: where $\\dot W < 0$ "
         f"was proven, refuted or left undecided ({doc['n_undecided_boxes']} undecided boxes).",
         f"region_{tier}_lambda.png": "The guaranteed distance band for each $\\lambda$ tried; "
@@ -333,7 +347,7 @@ def _captions(doc: dict[str, Any], limits: dict[str, dict[str, float | None]]) -
             if speed["smallest_without"] is not None
             else "and a region exists at every speed tried"
         )
-        + f" ({tier_text('sampled')}).",
+        + f". Tier {tier_text('sampled')}.",
         "region_noise_curve.png": _noise_caption(noise),
     }
 

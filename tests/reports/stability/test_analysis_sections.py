@@ -207,7 +207,9 @@ def test_region_captions_say_what_to_see(tmp_path) -> None:
         in captions["region_certified_signmap.png"]
     )
     assert "no region exists from $\\nu_T$ = 0.6 m/s" in captions["region_gain_curve.png"]
-    assert "up to 0 % and none from 2 %" in captions["region_noise_curve.png"]
+    assert (
+        "a region exists only without noise; none from 2 %" in captions["region_noise_curve.png"]
+    )
     assert set(captions) == {
         "region_certified_signmap.png",
         "region_gain_curve.png",
