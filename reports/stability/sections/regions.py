@@ -228,9 +228,9 @@ def _claim_text(doc: dict[str, Any]) -> str:
         f"starting in $W < c^*$ (e.g. $|d - d_s| < {num3(roa['distance_error'])}\\ \\mathrm{{m}}$ "
         f"at $\\varphi = 0$, $|\\varphi| <$ {_deg(roa['phi'][1])} deg at $d = d_s$) stays there "
         f"and ends in $W \\le b^*$ ($|d - d_s| \\le {num3(band['distance_error'])}\\ "
-        f"\\mathrm{{m}}$, $|\\varphi| \\le$ {_deg(band['phi'][1])} deg), barely inside it "
-        f"($b^*/c^*$ = {num3(100 * b / c)} %): far from Theorem 1's convergence from every "
-        "start. "
+        f"\\mathrm{{m}}$, $|\\varphi| \\le$ {_deg(band['phi'][1])} deg), "
+        f"{'barely ' if b > 0.8 * c else ''}inside it ($b^*/c^*$ = {num3(100 * b / c)} %): far "
+        "from Theorem 1's convergence from every start. "
     )
 
 

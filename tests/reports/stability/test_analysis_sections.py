@@ -170,6 +170,7 @@ def test_the_regions_verdict_states_its_scope_first_and_names_the_tier_once(tmp_
     assert TIER_LABELS["certified"] not in section.verdict
     assert "$b^* < W < c^*$ ($b^*$ = 0.175, $c^*$ = 0.192)" in section.verdict
     assert "$|d - d_s| < 1.04\\ \\mathrm{m}$" in section.verdict
+    assert "barely inside it ($b^*/c^*$ = 91.5 %)" in section.verdict
     assert "No region is found for $\\nu_T \\ge$ 0.6 m/s" in section.verdict
     assert "with 2 % relative measurement noise" in section.verdict
     assert not numbers(section.verdict)
