@@ -86,10 +86,11 @@ def report_steps() -> list:
     -------
     list of Step
         One :class:`~fuzzytrack.reports.stability.assembly.builder.Step` per section, from
-        "The system analysed" to "Summary"; each step's ``build`` and ``prepare`` import
-        their section module on their first call.  Each step names the earlier steps
-        it ``needs`` (not computed without them) and ``uses`` (computed partly
-        without them, saying what is missing).
+        "The system analysed" to "Summary", then the appendix (the ``.fis`` listing and
+        the software's versions, from the system step's data); each step's ``build`` and
+        ``prepare`` import their section module on their first call.  Each step names
+        the earlier steps it ``needs`` (not computed without them) and ``uses``
+        (computed partly without them, saying what is missing).
     """
     system = "fuzzytrack.reports.stability.sections.system"
     proofs = "fuzzytrack.reports.stability.sections.proofs"
@@ -170,5 +171,11 @@ def report_steps() -> list:
             "Summary",
             _lazy(verdicts, "build_summary"),
             uses=("derivation", "proof", "surface", "regions", "simulation", "prediction"),
+        ),
+        Step(
+            "appendix",
+            "The fuzzy system as analysed, and the software",
+            _lazy(system, "build_appendix"),
+            needs=("system",),
         ),
     ]

@@ -27,22 +27,47 @@ from fuzzytrack.reports.stability.assembly.document import (
     Table,
     literal,
 )
-from fuzzytrack.reports.text import num
+from fuzzytrack.reports.text import num4
 
 #: Packages whose versions the report records.
 PACKAGES = ("fuzzytrack", "numpy", "scipy", "sympy", "control", "casadi", "matplotlib")
 
+#: The velocity rule as document text.
+_VELOCITY_RULE = r"$V = \nu_R \operatorname{sat}((d - d_s)/b)$"
+
+#: Each parameter's symbol (LaTeX), unit and meaning (document text).
 PARAM_DOC = {
-    "d_s": ("m", "safe tracking distance"),
-    "nu_R": ("m/s", "robot's maximum linear speed"),
-    "nu_T": ("m/s", "bound on the target's speed, (7)"),
-    "K_omega": ("1/s", "steering gain, Omega = K_omega dtheta"),
-    "b": ("m", "velocity band, V = nu_R sat((d - d_s)/b)"),
-    "T": ("s", "sampling period of (20)"),
-    "r_w": ("m", "wheel radius"),
-    "l": ("m", "track width"),
-    "wheel_speed_max": ("rad/s", "wheel-speed limit"),
+    "d_s": (r"d_s", "m", "safe tracking distance"),
+    "nu_R": (r"\nu_R", "m/s", "robot's maximum linear speed"),
+    "nu_T": (r"\nu_T", "m/s", "bound on the target's speed, (7)"),
+    "K_omega": (r"K_\omega", "1/s", r"steering gain, $\Omega = K_\omega\, \Delta\theta$"),
+    "b": ("b", "m", "velocity band of the rule " + _VELOCITY_RULE),
+    "T": (r"T", "s", "sampling period of (20)"),
+    "r_w": (r"r_w", "m", "wheel radius"),
+    "l": (r"l", "m", "track width"),
+    "wheel_speed_max": (r"\omega_{max}", "rad/s", "wheel-speed limit"),
 }
+
+
+def parameter_rows(params: dict[str, float]) -> tuple[tuple[str, str, str, str], ...]:
+    """The parameters table's rows: symbol (and configuration key), value, unit, meaning.
+
+    Parameters
+    ----------
+    params : dict of str to float
+        :class:`~fuzzytrack.controller.config.Params` as a dict (SI units).
+
+    Returns
+    -------
+    tuple of (str, str, str, str)
+        Document text; values with 4 significant digits (:func:`num4`).
+    """
+    rows = []
+    for key, value in params.items():
+        symbol, unit, meaning = PARAM_DOC.get(key, ("", "", ""))
+        name = f"${symbol}$ (`{key}`)" if symbol else f"`{key}`"
+        rows.append((name, num4(value), unit, meaning))
+    return tuple(rows)
 
 
 def package_versions() -> dict[str, str]:
@@ -120,8 +145,8 @@ def variables_text(config: Config) -> str:
     Returns
     -------
     str
-        ``"d = input 'Distance' [m], phi = input 'Angle' [deg], steering = output 'Steer'
-        [deg]"`` as document text (the wiring's roles and units).
+        ``"$d$ = input 'Distance' [m], $\\varphi$ = input 'Angle' [deg], steering = output
+        'Steer' [deg]"`` as document text (the wiring's roles and units).
     """
     fis, w = config.fis, config.controller.wiring
     (a, b), out = (
@@ -129,7 +154,8 @@ def variables_text(config: Config) -> str:
         fis.outputs[w.steer.index],
     )
     return (
-        f"d = input '{literal(a.name)}' [{w.distance.unit}], phi = input '{literal(b.name)}' "
+        f"$d$ = input '{literal(a.name)}' [{w.distance.unit}], $\\varphi$ = input "
+        f"'{literal(b.name)}' "
         f"[{w.bearing.unit}], steering = output '{literal(out.name)}' [{w.steer.unit}]"
     )
 
@@ -169,11 +195,11 @@ def consequent_table(fis: Sugeno) -> Table:
     for var in fis.outputs:
         for term in var.terms:
             parts = [
-                f"{num(a)} {literal(x.name)}"
+                f"{num4(a)} {literal(x.name)}"
                 for a, x in zip(term.coefficients, fis.inputs, strict=False)
                 if a != 0
             ]
-            formula = " + ".join([*parts, f"{num(term.constant)}"])
+            formula = " + ".join([*parts, num4(term.constant)])
             rows.append((literal(var.name), literal(term.name), term.shape, formula))
     return Table(
         ("output", "term", "kind", "value"),
@@ -235,9 +261,9 @@ def wiring_table(roles: dict[str, Any], plant: str, wheelbase: float) -> Table:
     """
     kind = roles["steer_kind"].replace("_", " ")
     rows = [
-        ("distance d", literal(roles["distance"]), roles["distance_unit"], ""),
+        ("distance $d$", literal(roles["distance"]), roles["distance_unit"], ""),
         (
-            "bearing phi",
+            r"bearing $\varphi$",
             literal(roles["bearing"]),
             roles["bearing_unit"],
             f"positive: target on the robot's {roles['bearing_sign']}",
@@ -249,13 +275,13 @@ def wiring_table(roles: dict[str, Any], plant: str, wheelbase: float) -> Table:
             f"positive: turns {roles['steer_sign']}",
         ),
         (
-            "speed V",
+            "speed $V$",
             literal(roles["speed"]) if roles["speed"] else "(velocity rule)",
             roles["speed_unit"] or "m/s",
-            "fuzzy speed output" if roles["speed"] else "V = nu_R sat((d - d_s) / b)",
+            "fuzzy speed output" if roles["speed"] else _VELOCITY_RULE,
         ),
     ]
-    rows += [(f"held input {literal(k)}", f"{num(v)}", "", "") for k, v in roles["hold"].items()]
+    rows += [(f"held input {literal(k)}", num4(v), "", "") for k, v in roles["hold"].items()]
     robot = "unicycle (differential drive)" if plant == "unicycle" else "bicycle (car-like)"
     rows.append(("plant", robot, "m" if plant == "bicycle" else "", _wheelbase(wheelbase)))
     return Table(
@@ -266,7 +292,7 @@ def wiring_table(roles: dict[str, Any], plant: str, wheelbase: float) -> Table:
 
 
 def _wheelbase(wheelbase: float) -> str:
-    return "" if math.isnan(wheelbase) else f"wheelbase L = {num(wheelbase)} m"
+    return "" if math.isnan(wheelbase) else f"wheelbase $L$ = {num4(wheelbase)} m"
 
 
 def _inferred_row(note: str) -> tuple[str, str]:
@@ -324,10 +350,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     blocks: list = [
         Table(
             ("parameter", "value", "unit", "meaning"),
-            tuple(
-                (k, f"{num(v)}", PARAM_DOC.get(k, ("", ""))[0], PARAM_DOC.get(k, ("", ""))[1])
-                for k, v in params.items()
-            ),
+            parameter_rows(params),
             "Parameters of the tracking law and the robot.",
         ),
         Figure(
@@ -359,21 +382,12 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             Table(
                 ("#", "if", "then", "weight"),
                 tuple(
-                    (str(k), *map(literal, rule_text(fis, r)), f"{num(r.weight)}")
+                    (str(k), *map(literal, rule_text(fis, r)), num4(r.weight))
                     for k, r in enumerate(fis.rules, 1)
                 ),
                 "Rule base.",
             )
         )
-    blocks += [
-        Table(
-            ("package", "version"),
-            tuple(versions.items()),
-            "Versions of the software that produced this report.",
-        ),
-        Paragraph("The fuzzy system exactly as analysed, in MATLAB .fis format:"),
-        Code(config.describe()["fis"]),
-    ]
     exact = (
         "as the weighted "
         + ("average" if fis.defuzz_method == "wtaver" else "sum")
@@ -386,13 +400,50 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     kind = f"Sugeno (order {fis.order})" if sugeno else "Mamdani"
     verdict = (
         f"A {len(fis.inputs)}-input, {len(fis.outputs)}-output {kind} system "
-        f"'{literal(fis.name)}' with {len(fis.rules)} rules "
+        f"{system_name(config)} with {len(fis.rules)} rules "
         f"({fis.and_method}/{fis.or_method}/{fis.imp_method}/{fis.agg_method}/"
-        f"{fis.defuzz_method}), defuzzified {exact}; safe distance d_s = "
-        f"{num(params['d_s'])} m, nu_R = {num(params['nu_R'])} m/s, "
-        f"nu_T = {num(params['nu_T'])} m/s. "
-        f"Configuration hash {config.hash()[:16]}, seed {ctx.seed}."
+        f"{fis.defuzz_method}), defuzzified {exact}; $d_s$ = {num4(params['d_s'])} m, "
+        f"$\\nu_R$ = {num4(params['nu_R'])} m/s, $\\nu_T$ = {num4(params['nu_T'])} m/s."
     )
     if not is_paper_system(config):
         verdict += f" The tracking law reads its variables as {variables_text(config)}."
     return Section("system", "The system analysed", verdict, "info", blocks), data
+
+
+def build_appendix(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
+    """The appendix: the fuzzy system as analysed (``.fis``) and the software's versions.
+
+    Reference material, after the body: the versions are the system section's
+    (``ctx.results["system"]["versions"]``, where ``report.json`` keeps them).
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        After the system step.
+
+    Returns
+    -------
+    Section
+        An appendix (``appendix=True``): the ``.fis`` listing, the versions table.
+    dict
+        ``{"fis_lines", "packages"}``: the listing's length, the packages listed.
+    """
+    versions = ctx.results["system"]["versions"]
+    fis_text = ctx.config.describe()["fis"]
+    blocks = [
+        Paragraph("The fuzzy system exactly as analysed, in MATLAB .fis format:"),
+        Code(fis_text),
+        Table(
+            ("package", "version"),
+            tuple(versions.items()),
+            "Versions of the software that produced this report.",
+        ),
+    ]
+    verdict = (
+        f"The fuzzy system {system_name(ctx.config)} as analysed "
+        f"({len(fis_text.splitlines())} lines of .fis) and the versions of Python and "
+        f"the {len(versions) - 1} packages that produced this report."
+    )
+    data = {"fis_lines": len(fis_text.splitlines()), "packages": list(versions)}
+    title = "The fuzzy system as analysed, and the software"
+    return Section("appendix", title, verdict, "info", blocks, appendix=True), data
