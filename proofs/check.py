@@ -7,14 +7,18 @@ and derives the corrected statement (:mod:`fuzzytrack.proofs.corrected`).  The r
 :class:`DerivationCheck`, holds typed items; :meth:`DerivationCheck.to_dict` is the JSON
 document of ``fuzzytrack verify-derivation --json``::
 
-    {"equations": {"(1)": {"verdict", "printed", "derived", "note"}, ...},
+    {"equations": {"(1)": {"verdict", "printed", "derived", "difference", "note",
+                           "summary"}, ...},
      "relations": {...},
      "theorem1": {"hypotheses": [...], "steps": [...],
-                  "conclusion": {"verdict", "note"}},
+                  "conclusion": {"verdict", "label", "note", "summary"}},
      "corrected": {...}}
 
-``printed`` and ``derived`` are LaTeX strings there.  No text is formatted here: the
-table and the Markdown appendix are drawn by the reports layer.
+``printed``, ``derived`` and ``difference`` (derived - printed, simplified; null where no
+expression is compared) are LaTeX strings there; ``summary`` (the note in one sentence)
+and ``label`` (a name with a formula) are text with their formulas as ``$...$`` LaTeX,
+``note`` the full reasoning in plain text.  No table is formatted here: the table and the
+Markdown appendix are drawn by the reports layer.
 """
 
 from __future__ import annotations
@@ -55,6 +59,15 @@ class CheckedItem:
     corrected : Shown or None
         The corrected expression where an equation or relation ``fails`` as printed (its
         derived side); None otherwise.
+    difference : Shown or None
+        For an equation or relation: derived - printed, simplified by sympy (``0`` where
+        they agree; :attr:`fuzzytrack.proofs.verdicts.Verdict.difference`); None where no
+        expression is compared, and for the other kinds.
+    summary : str
+        The note in one sentence, as text with its formulas as ``$...$`` LaTeX.
+    label : str
+        The key as text with its formulas as ``$...$`` LaTeX, for hypotheses, proof steps
+        and the conclusion (empty where the key has no formula, and for the other kinds).
     """
 
     key: str
@@ -64,6 +77,9 @@ class CheckedItem:
     derived: Shown
     note: str
     corrected: Shown | None
+    difference: Shown | None = None
+    summary: str = ""
+    label: str = ""
 
     def to_dict(self) -> dict[str, str]:
         """The item's JSON form in ``verify-derivation --json``.
@@ -71,19 +87,25 @@ class CheckedItem:
         Returns
         -------
         dict
-            ``{"verdict", "printed", "derived", "note"}`` (LaTeX) for equations and
-            relations, preceded by ``"name"`` for hypotheses and proof steps;
-            ``{"verdict", "note"}`` for the conclusion.
+            ``{"verdict", "printed", "derived", "difference", "note", "summary"}``
+            (LaTeX; ``difference`` None where not compared) for equations and relations,
+            ``{"name", "label", "verdict", "printed", "derived", "note", "summary"}`` for
+            hypotheses and proof steps; ``{"verdict", "label", "note", "summary"}`` for the
+            conclusion.
         """
+        texts = {"note": self.note, "summary": self.summary}
         if self.kind == "conclusion":
-            return {"verdict": self.verdict, "note": self.note}
+            return {"verdict": self.verdict, "label": self.label, **texts}
         body = {
             "verdict": self.verdict,
             "printed": self.printed.latex,
             "derived": self.derived.latex,
-            "note": self.note,
+            **texts,
         }
-        return {"name": self.key, **body} if self.kind in ("hypothesis", "step") else body
+        if self.kind in ("hypothesis", "step"):
+            return {"name": self.key, "label": self.label, **body}
+        difference = None if self.difference is None else self.difference.latex
+        return {**body, "difference": difference}
 
 
 @dataclass(frozen=True)
@@ -133,7 +155,7 @@ class DerivationCheck:
 
 def _item(key: str, kind: str, found: Any) -> CheckedItem:
     """A :class:`CheckedItem` from a ``Verdict`` or a ``Finding`` of :mod:`fuzzytrack.proofs`."""
-    wrong = kind in ("equation", "relation") and found.verdict == "fails"
+    compared = kind in ("equation", "relation")
     return CheckedItem(
         key,
         kind,
@@ -141,7 +163,10 @@ def _item(key: str, kind: str, found: Any) -> CheckedItem:
         found.printed,
         found.derived,
         found.note,
-        found.derived if wrong else None,
+        found.derived if compared and found.verdict == "fails" else None,
+        found.difference if compared else None,
+        found.summary,
+        "" if compared else found.label,
     )
 
 

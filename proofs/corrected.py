@@ -325,8 +325,13 @@ class Statement:
         The hypotheses of the corrected result (LaTeX).
     conclusion : str
         What the result asserts (text).
+    claims : tuple of str
+        The conclusion's assertions (LaTeX): invariance of ``{W <= c_out}``, the distance
+        kept, the time to enter ``{W <= c_in}``, the ultimate bounds.
     obstruction : str
         Why the result cannot be global (text).
+    obstruction_limit : str
+        The growth of the worst case at ``phi = pi`` that makes it regional (LaTeX).
     verdict : str
         ``"holds"``.
     note : str
@@ -344,7 +349,9 @@ class Statement:
     level_max: str
     conditions: tuple[str, ...]
     conclusion: str
+    claims: tuple[str, ...]
     obstruction: str
+    obstruction_limit: str
     verdict: str
     note: str
 
@@ -398,6 +405,18 @@ def statement() -> Statement:
             "enters {W <= c_in} within (c_out - c_in)/m, m = min over the annulus of "
             "(-sup dW/dt) > 0, and stays there: |phi| <= sqrt(2 c_in) and |d - d_s| <= "
             "sqrt(2 c_in/lambda), uniformly in the target's motion with |rdot| <= nu_T."
+        ),
+        claims=(
+            r"W(0) \leq c_{out} \Rightarrow W(t) \leq c_{out} \text{ for all } t \geq 0",
+            r"d(t) \geq d_s - \sqrt{2 c_{out} / \lambda} > 0",
+            r"W(t) \leq c_{in} \text{ for all } t \geq \frac{c_{out} - c_{in}}{m}, \; m = "
+            r"\min_{c_{in} \leq W \leq c_{out}} \left(-\sup \dot{W}\right) > 0",
+            r"|\varphi| \leq \sqrt{2 c_{in}}, \; |d - d_s| \leq \sqrt{2 c_{in} / \lambda}",
+        ),
+        obstruction_limit=(
+            r"\frac{\sup \dot{W}}{d - d_s} \to "
+            + to_latex(growth)
+            + r" \text{ as } d \to \infty \text{ at } \varphi = \pi"
         ),
         obstruction=(
             "The decrease cannot hold outside every bounded set with bounded steering: at "

@@ -86,7 +86,13 @@ class Finding:
     printed, derived : Shown
         The paper's statement and the computed one.
     note : str
-        The reasoning and, for ``fails``, the counterexample.
+        The reasoning and, for ``fails``, the counterexample (plain text).
+    summary : str
+        The note in one sentence, for a table: text with its formulas as ``$...$``
+        LaTeX.
+    label : str
+        The name as text with its formulas as ``$...$`` LaTeX (``"$\\nu_R > \\nu_T$"``);
+        empty where the name has no formula.
     """
 
     name: str
@@ -94,15 +100,19 @@ class Finding:
     printed: Shown
     derived: Shown
     note: str
+    summary: str
+    label: str = ""
 
     def as_dict(self) -> dict[str, str]:
-        """The JSON form: name, verdict, printed, derived, note."""
+        """The JSON form: name, label, verdict, printed, derived, note, summary."""
         return {
             "name": self.name,
+            "label": self.label,
             "verdict": self.verdict,
             "printed": self.printed.latex,
             "derived": self.derived.latex,
             "note": self.note,
+            "summary": self.summary,
         }
 
 
@@ -171,6 +181,12 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
         f"{dist}/{angle}" for dist, angle, steer in table if steer == "z" and angle != "f"
     ]
     sign_verdict = {1: "convention", -1: "holds", 0: "fails"}[sign]
+    sign_summary = {
+        1: r"Table 1 steers towards the target: $\Omega_F = +k(d, \varphi)\, \varphi$ with "
+        r"$k \geq 0$, so (19) holds only for a clockwise $\Omega$.",
+        -1: "Table 1 has the sign of (19) under (4) and (11).",
+        0: r"Table 1 gives $\Omega_F \varphi$ both signs: no $k > 0$ represents it.",
+    }[sign]
     sign_note = {
         1: (
             "Table 1 steers towards the target: every row with the target on the right "
@@ -200,6 +216,11 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
             "Needed: at phi = 0 the proof's bound is -lambda (nu_R - nu_T), negative only "
             "if nu_R > nu_T. (Section 3.2's practical considerations write nu_R >= nu_T, "
             "which is not enough.)",
+            summary=(
+                r"Needed: at $\varphi = 0$ the proof's bound is $-\lambda (\nu_R - \nu_T)$; the "
+                r"paper's $\nu_R \geq \nu_T$ is not enough."
+            ),
+            label=r"$\nu_R > \nu_T$",
         ),
         Finding(
             "(19) follows from Lemma 1 (continuity)",
@@ -211,6 +232,10 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
             "Counterexample: F = sign(phi) sqrt(|phi|) is continuous, but F/phi = "
             "1/sqrt(|phi|) is unbounded at phi = 0. The left-right symmetry of the rules "
             "gives F(d, 0) = 0; the boundedness needs a Lipschitz surface near phi = 0.",
+            summary=(
+                r"Continuity of $\Omega_F = F(d, \varphi)$ does not bound $F/\varphi$ near "
+                r"$\varphi = 0$ (for example $F = \operatorname{sign}(\varphi) \sqrt{|\varphi|}$)."
+            ),
         ),
         Finding(
             "sign of (19) against Table 1, (4) and (11)",
@@ -218,6 +243,7 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
             _eq(Omega_F, -k * phi) + Shown(r", \; k > 0", ", k > 0"),
             _eq(Omega_F, sign * k * phi) + Shown(r", \; k \geq 0", ", k >= 0"),
             sign_note,
+            summary=sign_summary,
         ),
         Finding(
             "robot speed V = nu_R",
@@ -229,6 +255,11 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
             "rule V = nu_R sat((d - d_s)/b) slows down near the safe distance (V = 0 at "
             "d = d_s), which is how the safe distance is kept; with V = nu_R it cannot be: at "
             "phi = 0, ddot <= -(nu_R - nu_T) < 0.",
+            summary=(
+                r"(18) and the proof put $\nu_R$ where (4) has $V$; the velocity rule gives $V = "
+                "0$ at $d = d_s$."
+            ),
+            label=r"robot speed $V = \nu_R$",
         ),
         Finding(
             "a uniform k_min > 0",
@@ -239,6 +270,11 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
             "k_min(d), and the required k_min(d) grows like 1/d^2 as d -> 0 (see 'choice of "
             "lambda and k_min'). A Mamdani output is bounded (|dtheta| <= 45 deg), so "
             "k(d, phi) <= Omega_max/|phi| cannot meet it near d = 0.",
+            summary=(
+                r"The required $k_{min}(d)$ grows like $1/d^2$ as $d \to 0$, which a bounded "
+                "fuzzy output cannot meet."
+            ),
+            label=r"a uniform $k_{min} > 0$",
         ),
         Finding(
             "domain d > 0, |phi| < pi/2",
@@ -249,6 +285,11 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
             "shows these sets are invariant, and the claimed limit d -> 0 is on the boundary "
             "of the domain, where phidot has the 1/d terms and phi itself (atan2(0, 0), "
             "'undefined' in (10)) does not exist.",
+            summary=(
+                r"The proof never shows this set invariant, and the claimed limit $d \to 0$ lies "
+                r"on its boundary, where $\varphi$ is undefined."
+            ),
+            label=r"domain $d > 0$, $|\varphi| < \pi/2$",
         ),
         Finding(
             "LaSalle's principle applies",
@@ -261,6 +302,10 @@ def hypotheses(table: Sequence[tuple[str, str, str]]) -> tuple[Finding, ...]:
             "LaSalle's invariance principle is for autonomous systems. The closed loop is "
             "driven by the target's motion nuhat_T(t), Omega_T(t), so it is non-autonomous; "
             "a time-varying version (Barbalat, LaSalle-Yoshizawa) would be needed.",
+            summary=(
+                "LaSalle's principle is for autonomous systems; the target's motion makes the "
+                "loop time-varying."
+            ),
         ),
     )
 
@@ -388,6 +433,11 @@ def _ineq_cos() -> Finding:
         "not only |phi| < pi/2. It is used in the right direction: multiplying by "
         "-lambda nu_R < 0 reverses it to -lambda nu_R cos(phi) <= -lambda nu_R + "
         "lambda nu_R phi^2/2, the terms that appear in the bound.",
+        summary=(
+            r"$\cos \varphi - 1 + \varphi^2/2$ is convex with its minimum 0 at $\varphi = 0$: "
+            r"true for every real $\varphi$, used in the right direction."
+        ),
+        label=r"$\cos \varphi \geq 1 - \varphi^2/2$",
     )
 
 
@@ -403,6 +453,11 @@ def _ineq_sin() -> Finding:
         "Symbolic: phi^2 - phi sin(phi) = phi g(phi) with g = phi - sin(phi), g(0) = 0 and "
         "g' = 1 - cos(phi) >= 0, so g has the sign of phi and the product is >= 0 for every "
         "real phi. Used on +(nu_R/d) phi sin(phi) with nu_R/d > 0: the right direction.",
+        summary=(
+            r"$\varphi - \sin \varphi$ has the sign of $\varphi$: true for every real $\varphi$, "
+            "used in the right direction."
+        ),
+        label=r"$\varphi \sin \varphi \leq \varphi^2$",
     )
 
 
@@ -416,6 +471,8 @@ def _ineq_disturbances() -> tuple[Finding, Finding]:
             _eq(sp.Abs(phi * w_t / d), nu_T / d * sp.Abs(phi), "<="),
             "From |Omega_T| = |w_t|/d <= nu_T/d (derived: w_r^2 + w_t^2 = |target velocity|^2 "
             "<= nu_T^2). Used as phi Omega_T <= (nu_T/d)|phi|: the right direction.",
+            summary=r"From $|\Omega_T| = |w_t|/d \leq \nu_T/d$, used in the right direction.",
+            label=r"$|\varphi \Omega_T| \leq (\nu_T/d) |\varphi|$",
         ),
         Finding(
             "|lambda nuhat_T| <= lambda nu_T",
@@ -424,6 +481,8 @@ def _ineq_disturbances() -> tuple[Finding, Finding]:
             _eq(sp.Abs(lam * w_r), lam * nu_T, "<="),
             "From |nuhat_T| = |w_r| <= nu_T (same identity). Used as lambda nuhat_T <= "
             "lambda nu_T: the right direction.",
+            summary=r"From $|\hat{\nu}_T| = |w_r| \leq \nu_T$, used in the right direction.",
+            label=r"$|\lambda \hat{\nu}_T| \leq \lambda \nu_T$",
         ),
     )
 
@@ -448,6 +507,11 @@ def _bound_step() -> Finding:
         "phi sin phi) + lambda nu_R (cos phi - 1 + phi^2/2) + ((nu_T/d)|phi| - phi Omega_T) + "
         f"lambda (nu_T - nuhat_T) ({c.describe()}); every term is >= 0 by k >= k_min and the "
         "four inequalities. So this step is correct, for every phi, given its premise.",
+        summary=(
+            r"Bound minus $\dot{V}_L$ is a sum of terms each $\geq 0$ by $k \geq k_{min}$ and "
+            "the four inequalities: correct, given its premise."
+        ),
+        label=r"$\dot{V}_L$ bound from the inequalities",
     )
 
 
@@ -469,6 +533,11 @@ def _choice_step() -> Finding:
         "it lowers the nu_T^2/(4 lambda (nu_R - nu_T) d^2) term: 'lambda and k_min "
         "sufficiently large' is not a consistent choice. A bounded fuzzy output "
         "(|Omega_F| <= Omega_max, so k <= Omega_max/|phi|) cannot exceed nu_R/d at small d.",
+        summary=(
+            rf"The bound is negative for every $\varphi$ iff $k_{{min}} > {to_latex(kmin_all)}$, "
+            r"which grows like $1/d^2$ as $d \to 0$: no constant $k_{min}$ works."
+        ),
+        label=r"choice of $\lambda$ and $k_{min}$",
     )
 
 
@@ -514,6 +583,10 @@ def _final_step() -> Finding:
         "real velocity rule V = nu_R sat((d - d_s)/b) it fails even at the rest point: at "
         "d = d_s, phi = 0 (V = 0) and a receding target (w_r = nu_T), V_L-dot = "
         f"{to_text(vdot_paper_true().subs({V: 0, phi: 0, w_r: nu_T, w_t: 0}))} > 0.",
+        summary=(
+            r"$\dot{V}_L \leq -c_2 < 0$ everywhere excludes any equilibrium and drives $d$ to 0 "
+            "in finite time; a bounded steering law violates it."
+        ),
     )
 
 
@@ -534,6 +607,10 @@ def _lasalle_step() -> Finding:
         "not {(0, 0)}; (0, 0) is not in the domain d > 0 of (18) and phi is undefined there "
         "((10): atan2(0, 0)). LaSalle's principle also needs an autonomous system, and the "
         "target's motion makes it time-varying.",
+        summary=(
+            r"Under the claimed bound $\{\dot{V}_L = 0\}$ is empty, not $\{(0, 0)\}$, and $(0, "
+            "0)$ is outside the domain $d > 0$."
+        ),
     )
 
 
@@ -555,6 +632,8 @@ def _vdot_steps() -> tuple[Finding, ...]:
             P.PROOF_VDOT_CHAIN.shown(),
             P.PROOF_VDOT_CHAIN.shown(),
             "d/dt (phi^2/2 + lambda d) = phi phidot + lambda ddot (chain rule).",
+            summary=r"$\dot{V}_L = \varphi \dot{\varphi} + \lambda \dot{d}$.",
+            label=r"$\dot{V}_L$ by the chain rule",
         ),
         Finding(
             "V-dot from the printed (18) and (19)",
@@ -569,6 +648,11 @@ def _vdot_steps() -> tuple[Finding, ...]:
             "(-k phi) cancel in the -k phi^2 term, but the -(nu_R/d) sin(phi) of (18) would give "
             "-(nu_R/d) phi sin(phi); the printed +(nu_R/d) phi sin(phi) silently uses the "
             "correct sign of (16).",
+            summary=(
+                r"Substituting them does not give the printed $\dot{V}_L$, which silently uses "
+                "the correct sign of (16)."
+            ),
+            label=r"$\dot{V}_L$ from the printed (18) and (19)",
         ),
         Finding(
             "V-dot against the correct dynamics with (19) as printed",
@@ -579,6 +663,11 @@ def _vdot_steps() -> tuple[Finding, ...]:
             "CCW as in (4)) the derivative has +k phi^2: the law pushes phi away from 0. "
             "printed - correct (even with nu_R = V) = "
             f"{to_text(sp.factor(c_true.difference[0]))}.",
+            summary=(
+                r"With $\Omega_F = -k \varphi$ the derivative has $+k \varphi^2$: the law pushes "
+                r"$\varphi$ away from 0."
+            ),
+            label=r"$\dot{V}_L$ along the correct dynamics with (19) as printed",
         ),
         Finding(
             "V-dot against the correct dynamics with Omega_F = +k phi",
@@ -591,6 +680,11 @@ def _vdot_steps() -> tuple[Finding, ...]:
             f"{to_text(sp.factor(c_pursuit.difference[0]))}. So the printed V-dot is the "
             "derivative for a robot always at top speed, which the safe distance excludes "
             "(verdict 'holds' for this comparison only).",
+            summary=(
+                r"The printed $\dot{V}_L$ is right exactly when $V = \nu_R$, a robot always at "
+                "top speed (the verdict of this comparison only)."
+            ),
+            label=r"$\dot{V}_L$ along the correct dynamics with $\Omega_F = +k \varphi$",
         ),
     )
 
@@ -614,6 +708,11 @@ def steps() -> tuple[Finding, ...]:
             "the origin. But its minimum is the collision d = 0, not the tracking point "
             "(d, phi) = (d_s, 0) the controller is built for, so at best it can certify "
             "convergence to a collision. (Its phi^2 is continuous across the wrap phi = +-pi.)",
+            summary=(
+                r"Positive definite about $(d, \varphi) = (0, 0)$, a collision, not the tracking "
+                "point $(d_s, 0)$."
+            ),
+            label=r"Lyapunov candidate $V_L = \varphi^2/2 + \lambda d$",
         ),
         *_vdot_steps(),
         _ineq_cos(),
@@ -667,4 +766,9 @@ def conclusion() -> Finding:
         "1/d terms of (16) are singular and phi is undefined at d = 0). The proof's steps "
         "fail at the V-dot substitution, the choice of k_min, the final bound and LaSalle. "
         "See 'corrected' for a statement that holds.",
+        summary=(
+            r"$d \to 0$ is a collision: with the velocity rule and $\Omega = k \varphi$ the rest "
+            "point is $(d_s, 0)$, and $(0, 0)$ is outside the domain."
+        ),
+        label=r"$d \to 0$, $\varphi \to 0$",
     )

@@ -97,6 +97,14 @@ class Verdict:
         How it was decided; the identification, convention or counterexample.
     witness : mapping or None
         For ``fails`` and ``convention``: the counterexample point.
+    difference : Shown or None
+        derived - printed, simplified by sympy, after the identifications the note
+        names (row by row for several rows; ``0`` where they agree); None where no
+        expression is compared (a claim in words, a definition decided by inspection, a
+        range, a bound, a choice between readings).
+    summary : str
+        The note in one sentence, for a table: text with its formulas as ``$...$``
+        LaTeX (the note, plain text, holds the full reasoning).
     """
 
     key: str
@@ -105,18 +113,25 @@ class Verdict:
     derived: Shown
     note: str
     witness: Mapping[sp.Symbol, sp.Basic] | None = None
+    difference: Shown | None = None
+    summary: str = ""
 
     def __post_init__(self) -> None:
         if self.verdict not in VERDICTS:
             raise ValueError(f"verdict {self.verdict!r} is not one of {VERDICTS}")
+        if not self.summary:
+            raise ValueError(f"verdict on {self.key} has no summary")
 
-    def as_dict(self) -> dict[str, str]:
-        """The JSON form ``{"verdict", "printed", "derived", "note"}``."""
+    def as_dict(self) -> dict[str, str | None]:
+        """The JSON form ``{"verdict", "printed", "derived", "difference", "note",
+        "summary"}`` (LaTeX; ``difference`` None where not compared)."""
         return {
             "verdict": self.verdict,
             "printed": self.printed.latex,
             "derived": self.derived.latex,
+            "difference": None if self.difference is None else self.difference.latex,
             "note": self.note,
+            "summary": self.summary,
         }
 
 
@@ -155,6 +170,28 @@ def _in_beta(expr: sp.Expr) -> sp.Expr:
     return sp.cancel(sp.expand(expr).subs(sp.cos(beta) ** 2, 1 - sp.sin(beta) ** 2))
 
 
+#: The difference of two sides that agree.
+_ZERO = Shown("0", "0")
+
+
+def _gap_rows(rows: Sequence[sp.Expr]) -> Shown:
+    """derived - printed, given row by row, simplified and factored by sympy."""
+    simple = [sp.factor(sp.simplify(row)) for row in rows]
+    if all(row == 0 for row in simple):
+        return _ZERO
+    expr = simple[0] if len(simple) == 1 else sp.Matrix(simple)
+    return Shown(to_latex(expr), to_text(expr))
+
+
+def _gap(c: Comparison) -> Shown:
+    """derived - printed for ``c = compare(printed, derived)``: ``0`` if they are equal.
+
+    Equal includes "shown only numerically" (:meth:`Comparison.describe`), where sympy
+    left a difference it could not reduce to zero.
+    """
+    return _ZERO if c.equal else _gap_rows([-row for row in c.difference])
+
+
 def _difference(c: Comparison) -> str:
     rows = [to_text(sp.factor(diff)) for diff in c.difference]
     return rows[0] if len(rows) == 1 else "(" + ", ".join(rows) + ")"
@@ -175,6 +212,8 @@ def eq1() -> Verdict:
         "Derived from two wheels rolling without slipping at +-l/2 along the robot's left "
         f"axis (derive.wheel_kinematics); {c.describe()}. The forward speed does not depend "
         "on the turning convention.",
+        difference=_gap(c),
+        summary=r"Two wheels rolling without slipping at $\pm l/2$ give this $V$ exactly.",
     )
 
 
@@ -206,6 +245,11 @@ def eq2() -> Verdict:
         "steering command would be executed mirrored; controller/tracking.py uses the "
         "derived sign.",
         point,
+        difference=_gap(c),
+        summary=(
+            r"With $\theta$ counter-clockwise, as in (4), the printed sign is that of the "
+            "clockwise turn rate (or of swapped wheel labels)."
+        ),
     )
 
 
@@ -218,6 +262,7 @@ def eq3() -> Verdict:
         shown_rows([sp.Symbol("Xdot")], [D.unicycle()]),
         "(3) only names the vector field f; (4)-(5) give it, f = G(theta) (V, Omega). "
         "Nothing to contradict (decided by inspection, no computation).",
+        summary=r"(3) only names the vector field $f$, which (4)-(5) give (by inspection).",
     )
 
 
@@ -236,6 +281,11 @@ def eq4() -> Verdict:
         "(4) is the model and an input of the derivation. It agrees with the rolling-wheel "
         "kinematics: the axle midpoint moves at V (cos theta, sin theta) with V from (1), "
         f"and thetadot = Omega is the CCW turn rate ({c.describe()}).",
+        difference=_gap(c),
+        summary=(
+            r"The rolling-wheel kinematics give (4), with $\dot{\theta} = \Omega$ the "
+            "counter-clockwise turn rate."
+        ),
     )
 
 
@@ -249,6 +299,8 @@ def eq5() -> Verdict:
         P.EQ5.shown(),
         shown_rows([P.EQ5.rows[0].lhs], [D.unicycle()]),
         f"The matrix product equals the right side of (4) ({c.describe()}).",
+        difference=_gap(c),
+        summary="The matrix product equals the right side of (4).",
     )
 
 
@@ -265,6 +317,11 @@ def eq6() -> Verdict:
         "Substituting (4) into -sin(theta) xdot + cos(theta) ydot gives "
         f"{to_text(along)}, and the rolling wheels give a lateral velocity {to_text(lateral)} "
         f"({c.describe()}).",
+        difference=_gap(c),
+        summary=(
+            r"Substituting (4) gives $-\dot{x} \sin \theta + \dot{y} \cos \theta = 0$, and the "
+            "rolling wheels have no lateral velocity."
+        ),
     )
 
 
@@ -285,6 +342,10 @@ def eq7() -> Verdict:
         "The text's 'nu_x and nu_y are both bounded' follows: |nu_x|, |nu_y| <= "
         "sqrt(nu_x^2 + nu_y^2) <= nu_T. Note that nu_T is an upper bound on the target's "
         "speed, not the speed itself.",
+        summary=(
+            r"The target model, an input of the derivation: $\nu_T$ bounds the target's speed "
+            "(by inspection)."
+        ),
     )
 
 
@@ -298,6 +359,8 @@ def eq8() -> Verdict:
         P.EQ8.shown(),
         shown_rows([d], [derived]),
         f"Same as the d of (11) ({c.describe()}).",
+        difference=_gap(c),
+        summary=r"The same $d$ as in (11).",
     )
 
 
@@ -323,6 +386,11 @@ def eq9() -> Verdict:
         "robot: it differs from the bearing by pi (cos of the difference = -1; "
         f"{opposite.describe()}).",
         point,
+        difference=_gap(c),
+        summary=(
+            r"$\arctan|d_y/d_x|$ lies in $[0, \pi/2]$ and loses the quadrant; even "
+            r"$\operatorname{atan2}(d_y, d_x)$ points from the target to the robot."
+        ),
     )
 
 
@@ -353,6 +421,11 @@ def eq10() -> Verdict:
         "sympy's atan2 (whose branch is chosen by the sign assumptions of its arguments): "
         "every branch simplifies to zero difference, and (0, 0) is undefined in both. "
         "Values lie in (-pi, pi]." + (f" Failed branches: {failed}." if failed else ""),
+        difference=_ZERO if all_ok else None,
+        summary=(
+            r"$\operatorname{atan2}(y, x)$ is the principal argument of $x + i y$, branch by "
+            "branch."
+        ),
     )
 
 
@@ -367,6 +440,11 @@ def eq11() -> Verdict:
         "inspection). r - X means the position part of X. As printed phi is not wrapped, "
         "so the claimed range (-pi, pi] needs phi = wrap(...) (relation 'phi in (-pi, pi]'); "
         "the wrap does not change phidot.",
+        difference=_ZERO,
+        summary=(
+            r"The definitions of $d$ and $\varphi$, an input of the derivation (by inspection); "
+            r"the range $(-\pi, \pi]$ needs a wrap."
+        ),
     )
 
 
@@ -390,6 +468,11 @@ def eq12() -> Verdict:
         f"With the paper's undefined nu read as the actual speed V: {c.describe()}. "
         "(Read as nu_R, as in (18), it would hold only when V = nu_R: "
         f"printed - derived = {_difference(as_nu_r)}.)",
+        difference=_gap(c),
+        summary=(
+            r"The chain rule along (4) and (7) gives (12) with $\nu = V$ and $\hat{\nu}_T = "
+            "w_r$, the target's radial velocity."
+        ),
     )
 
 
@@ -407,6 +490,11 @@ def eq13() -> Verdict:
         f"With nu = V, right side - ddot = {to_text(gap)} >= 0, because w_r^2 + w_t^2 equals "
         "the squared target speed (w_r^2 + w_t^2 - nu_x^2 - nu_y^2 simplifies to "
         f"{to_text(norm)}), so |w_r| <= nu_T by (7).",
+        difference=_gap_rows([-V * sp.cos(phi) + nu_T - P.EQ13.rows[0].rhs.subs(nu, V)]),
+        summary=(
+            r"With $\nu = V$ the right side exceeds $\dot{d}$ by $\nu_T - w_r \geq 0$, since "
+            r"$|w_r| \leq \nu_T$ by (7)."
+        ),
     )
 
 
@@ -436,6 +524,11 @@ def eq14() -> Verdict:
         "velocity also takes its speed to be the bound nu_T; the corrected form uses the "
         "velocity (nu_x, nu_y).)",
         point,
+        difference=_gap(c),
+        summary=(
+            r"The maximum speed $\nu_R$ stands where the actual speed $V$ belongs: (14) holds "
+            r"only at $V = \nu_R$."
+        ),
     )
 
 
@@ -461,6 +554,8 @@ def eq15() -> Verdict:
         f"{_difference(c)}; with nu_R = V it holds ({at_top_speed.describe()}). "
         f"Counterexample {text}.",
         point,
+        difference=_gap(c),
+        summary=r"(15) inherits the $\nu_R$ of (14): it holds only at $V = \nu_R$.",
     )
 
 
@@ -481,6 +576,11 @@ def eq16() -> Verdict:
         f"{c.describe()}. So (16) is right, including the sign of (nu/d) sin(phi) (a robot "
         "driving past a target on its left sees phi grow), though not by the route printed "
         "(relation '(15) -> (16)').",
+        difference=_gap(c),
+        summary=(
+            r"The chain rule along (4) and (7) gives (16) with $\nu = V$ and $\Omega_T = w_t/d$, "
+            "though not by the route printed."
+        ),
     )
 
 
@@ -493,6 +593,8 @@ def eq17() -> Verdict:
         P.EQ17.shown(),
         shown_rows(_lhs(P.EQ17), P.EQ11.rhs()),
         f"(17) restates (11) ({c.describe()}); the same wrap caveat applies to e_2.",
+        difference=_gap(c),
+        summary="(17) restates (11).",
     )
 
 
@@ -542,6 +644,11 @@ def eq18() -> Verdict:
         "by the kinematics; +Omega alone is right if Omega is the clockwise rate, as in the "
         f"printed (2)). Counterexample (top speed, still target) {text}.",
         point,
+        difference=_gap(c),
+        summary=(
+            r"Row 1 has $\nu_R$ for $V$; row 2 has $+\Omega$ for $-\Omega$ and $-(\nu_R/d) \sin "
+            r"\varphi$ for $+(V/d) \sin \varphi$, which no sign convention repairs."
+        ),
     )
 
 
@@ -574,6 +681,13 @@ def eq19(table: Sequence[tuple[str, str, str]]) -> Verdict:
             if sign > 0
             else ""
         ),
+        difference=_gap_rows([derived - P.EQ19.rows[0].rhs]) if sign else None,
+        summary={
+            1: r"Table 1 steers towards the target, $\Omega_F = +k \varphi$ with $k \geq 0$ "
+            r"under (4) and (11): (19) holds only for a clockwise $\Omega$.",
+            -1: "(19) has Table 1's sign under (4) and (11).",
+            0: r"Table 1 gives $\Omega_F$ both signs relative to $\varphi$.",
+        }[sign],
     )
 
 
@@ -593,6 +707,11 @@ def eq20() -> Verdict:
         f"{to_text(list(step.exact))}; its first-order Taylor polynomial in T is (20) "
         f"({c.describe()}): (20) is Euler forward, as stated, with local error "
         f"{to_text(list(step.remainder))} T^2 + O(T^3).",
+        difference=_gap(c),
+        summary=(
+            "(20) is the first-order Taylor polynomial in $T$ of the exact step: Euler forward, "
+            "as stated."
+        ),
     )
 
 
@@ -622,6 +741,12 @@ def rel_phi_range() -> Verdict:
         f"(which gives {to_text(wrapped)}), as docs/design.md does; the wrap shifts phi by a "
         "multiple of 2 pi, piecewise constant, so phidot is unchanged.",
         point,
+        summary=(
+            r"(11) as printed stays in $(-\pi, \pi]$."
+            if inside
+            else rf"(11) as printed leaves $(-\pi, \pi]$ (it gives $\varphi = {to_latex(value)}$ "
+            "at a point): the claim needs the wrap."
+        ),
     )
 
 
@@ -639,6 +764,10 @@ def rel_nonintegrable() -> Verdict:
         "The input fields of (5), g1 = (cos theta, sin theta, 0) and g2 = (0, 0, 1), and "
         f"their Lie bracket span R^3 everywhere (determinant {to_text(det)}), so the "
         "distribution is not involutive and, by Frobenius, (6) is not integrable.",
+        summary=(
+            "$g_1$, $g_2$ and their Lie bracket span $R^3$ everywhere, so by Frobenius (6) is "
+            "not integrable."
+        ),
     )
 
 
@@ -653,6 +782,7 @@ def rel_nuhat_bound() -> Verdict:
         shown_rows([sp.Abs(w_r)], [sp.sqrt(nu_x**2 + nu_y**2)], "<="),
         f"nuhat_T = w_r = {to_text(radial)} with psi the bearing; w_r^2 + w_t^2 - "
         f"(nu_x^2 + nu_y^2) simplifies to {to_text(norm)}, so |w_r| <= |rdot| <= nu_T.",
+        summary=r"$w_r^2 + w_t^2 = \nu_x^2 + \nu_y^2$, so $|\hat{\nu}_T| = |w_r| \leq \nu_T$.",
     )
 
 
@@ -673,6 +803,8 @@ def rel_delta_dot() -> Verdict:
         "d/dt (x_T - x) = nu_x - V cos(theta) by (7) and (4): the robot's speed is V, not "
         f"its maximum nu_R; printed - derived = {_difference(c)}. Counterexample {text}.",
         point,
+        difference=_gap(c),
+        summary=r"The robot moves at its actual speed $V$, not at its maximum $\nu_R$.",
     )
 
 
@@ -715,6 +847,8 @@ def rel_delta_polar() -> Verdict:
         f"Counterexample with (9)'s beta: at {format_point(point)}, beta = {to_text(beta9)} "
         f"and d (cos beta, sin beta) = {to_text(printed_at)}, while Delta = (1, 0).",
         point,
+        summary=r"True only for $\beta$ pointing from the robot to the target, the opposite of "
+        "(9)'s orientation.",
     )
 
 
@@ -728,6 +862,8 @@ def rel_14_to_15() -> Verdict:
         P.EQ15.shown(),
         "The algebra of the step: printed (14) with Delta = d (cos beta, sin beta) is "
         f"printed (15) ({c.describe()}).",
+        difference=_gap(c),
+        summary=r"Printed (14) with $\Delta = d (\cos \beta, \sin \beta)$ is printed (15).",
     )
 
 
@@ -741,6 +877,8 @@ def rel_trig_identity() -> Verdict:
         P.REL_TRIG_IDENTITY.shown(),
         P.REL_TRIG_IDENTITY.shown(),
         f"The sine subtraction formula ({c.describe()}).",
+        difference=_gap(c),
+        summary="The sine subtraction formula.",
     )
 
 
@@ -794,6 +932,10 @@ def rel_geometry() -> Verdict:
         f"{format_point(point)} (phi = 0, beta = 0), theta + phi - beta = {to_text(lhs_at)}, "
         "not pi.",
         point,
+        summary=(
+            r"True only for $\beta$ pointing from the target to the robot, which contradicts the "
+            r"$\Delta = d (\cos \beta, \sin \beta)$ used with it."
+        ),
     )
 
 
@@ -826,6 +968,11 @@ def rel_15_to_16() -> Verdict:
         "right, but does not follow from the relation printed; the sign of the printed "
         "(18) is what that relation would give.",
         point,
+        difference=_ZERO if c_stated.equal else _gap_rows(c_stated.difference),
+        summary=(
+            r"With $\beta = \theta + \varphi - \pi$ the robot's part of (15) gives $-(\nu/d) "
+            r"\sin \varphi$, the opposite sign to (16); $\beta = \theta + \varphi$ gives (16)."
+        ),
     )
 
 
@@ -841,6 +988,7 @@ def rel_omega_t_bound() -> Verdict:
         shown_rows([sp.Abs(w_t / d)], [nu_T / d], "<="),
         "The target's part of phidot is w_t/d, linear in the tangential velocity alone with "
         f"coefficient {to_text(coeff)}; |w_t| <= |rdot| <= nu_T (w_r^2 + w_t^2 = |rdot|^2).",
+        summary=r"The target's part of $\dot{\varphi}$ is $w_t/d$, and $|w_t| \leq \nu_T$.",
     )
 
 
@@ -861,6 +1009,8 @@ def rel_18_collects() -> Verdict:
         "reversed (+Omega - (nu_R/d) sin(phi)). (18) is not (12) and (16) collected: "
         f"{text.replace('derived', '[(12), (16)]')}.",
         point,
+        difference=_gap(c),
+        summary="Row 1 agrees; row 2 has the robot's part of (16) with its sign reversed.",
     )
 
 

@@ -198,4 +198,6 @@ def test_remaining_findings_are_reported(finding):
     assert finding["sign of (19) against Table 1, (4) and (11)"].verdict == "convention"
     assert finding["nu_R > nu_T"].verdict == "holds"
     for f in finding.values():
-        assert set(f.as_dict()) == {"name", "verdict", "printed", "derived", "note"}
+        assert set(f.as_dict()) == {
+            "name", "label", "verdict", "printed", "derived", "note", "summary"
+        }  # fmt: skip

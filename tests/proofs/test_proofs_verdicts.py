@@ -92,7 +92,9 @@ def test_every_item_has_a_valid_verdict_and_both_sides(verdict):
     for v in verdict.values():
         assert v.verdict in Vd.VERDICTS
         assert v.printed.latex and v.derived.latex and v.printed.text and v.note
-        assert set(v.as_dict()) == {"verdict", "printed", "derived", "note"}
+        assert set(v.as_dict()) == {
+            "verdict", "printed", "derived", "difference", "note", "summary"
+        }  # fmt: skip
 
 
 # --- (1), (2), (4), (5), (6): wheels and kinematics ------------------------------------------

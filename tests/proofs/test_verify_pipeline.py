@@ -59,9 +59,42 @@ def test_to_dict_is_the_documented_json(check):
     assert doc["theorem1"]["steps"] == [f.as_dict() for f in steps]
     assert doc["theorem1"]["conclusion"] == {
         "verdict": check.conclusion.verdict,
+        "label": check.conclusion.label,
         "note": check.conclusion.note,
+        "summary": check.conclusion.summary,
     }
     assert doc["corrected"] == check.corrected.as_dict()
+
+
+def test_each_equation_has_its_difference_derived_minus_printed(check):
+    equations = {it.key: it for it in check.equations}
+    for it in (*check.equations, *check.relations):
+        if it.difference is not None and it.verdict == "holds":
+            assert it.difference == Shown("0", "0"), it.key
+        if it.verdict in ("fails", "convention") and it.difference is not None:
+            assert it.difference.latex != "0", it.key
+    assert equations["(3)"].difference is None  # f only named: decided by inspection
+    # (2): derived -r_w (Omega_L - Omega_R)/l minus printed +r_w (Omega_L - Omega_R)/l
+    assert equations["(2)"].difference.text == "-2*r_w*(Omega_L - Omega_R)/l"
+    # (19): +k phi - (-k phi)
+    assert equations["(19)"].difference.text == "2*k*phi"
+    assert "V - nu_R" in equations["(14)"].difference.text
+    assert all(equations[k].difference is not None for k in ("(9)", "(14)", "(15)", "(18)", "(2)"))
+    doc = check.to_dict()
+    assert doc["equations"]["(19)"]["difference"] == r"2 k \varphi"
+    assert doc["equations"]["(3)"]["difference"] is None
+
+
+def test_every_item_has_a_one_sentence_summary_with_latex_formulas(check):
+    for it in (*check.items(), check.conclusion):
+        assert it.summary and it.summary.endswith("."), it.key
+        assert it.summary.count(". ") == 0 and it.summary.count("$") % 2 == 0, it.summary
+        assert "**" not in it.summary and "*" not in it.summary, it.summary
+    for it in (*check.hypotheses, *check.steps, check.conclusion):
+        assert "*" not in it.label and it.label.count("$") % 2 == 0, it.label
+    labels = {it.key: it.label for it in check.hypotheses}
+    assert labels["nu_R > nu_T"] == r"$\nu_R > \nu_T$"
+    assert check.conclusion.label == r"$d \to 0$, $\varphi \to 0$"
 
 
 def test_the_check_is_deterministic(check):
