@@ -767,8 +767,8 @@ def conclusion() -> Finding:
         "fail at the V-dot substitution, the choice of k_min, the final bound and LaSalle. "
         "See 'corrected' for a statement that holds.",
         summary=(
-            r"$d \to 0$ is a collision: with the velocity rule and $\Omega = k \varphi$ the rest "
-            "point is $(d_s, 0)$, and $(0, 0)$ is outside the domain."
+            r"With the velocity rule and $\Omega = k \varphi$ the rest point is $(d_s, 0)$: "
+            r"$d \to 0$ is a collision, and $(0, 0)$ is outside the domain."
         ),
         label=r"$d \to 0$, $\varphi \to 0$",
     )

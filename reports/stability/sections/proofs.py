@@ -6,27 +6,65 @@ theorem's hypotheses beside the actual controller (``ctx.results["surface"]``) a
 for a controller other than the shipped default, shows its closed loop
 (:func:`fuzzytrack.proofs.closed_loop.closed_loop`: its laws, (12), (16) and ``dW/dt``
 in them, and the rest-point check at ``(d_s, 0)``).
-The notes of :mod:`proofs` are plain text with sympy expressions (``k*phi**2``):
-they enter the document through :func:`fuzzytrack.reports.stability.assembly.document.literal`, so
-that
-``**`` and ``*`` in them are not read as emphasis.
+Every formula is the LaTeX :mod:`fuzzytrack.proofs` gives (sympy's ``latex()``), shown as
+``$...$``; the tables give each note's one-sentence ``summary`` (formulas in LaTeX),
+``report.json`` the full notes (plain text).
 """
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from fuzzytrack.proofs.check import verify_derivation
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import Math, Paragraph, Section, Table, literal
+from fuzzytrack.reports.stability.assembly.tiers import tier_text
 from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
-from fuzzytrack.reports.text import num4
+from fuzzytrack.reports.text import num3, num4
+
+#: A ``\begin{aligned} ... \end{aligned}`` block of :mod:`fuzzytrack.proofs` (rows
+#: joined by `` \\ ``).
+_ALIGNED = re.compile(r"\\begin\{aligned\}(.*?)\\end\{aligned\}", re.S)
+#: A formula that is only words: ``\text{...}`` (a claim the paper makes in words).
+_WORDS = re.compile(r"\\text\{([^{}]*)\}")
 
 
-def _first_sentence(note: str, limit: int = 260) -> str:
-    """The first sentence of a note (at most ``limit`` characters), as document text."""
-    head = note.split(". ")[0].rstrip(".") + "."
-    return literal(head if len(head) <= limit else head[: limit - 3] + "...")
+def formula_cell(latex: str) -> str:
+    """A formula of :mod:`fuzzytrack.proofs` as inline text: ``$...$``, on one line.
+
+    The rows of an ``aligned`` block are joined by ``, \\quad`` (a table cell is one
+    line); a claim in words (``\\text{...}`` alone) is shown as text.
+
+    Parameters
+    ----------
+    latex : str
+        LaTeX (the subset of the report's formulas).
+
+    Returns
+    -------
+    str
+        Inline document text.
+    """
+    words = _WORDS.fullmatch(latex.strip())
+    if words:
+        return literal(words.group(1))
+    flat = _ALIGNED.sub(
+        lambda m: r", \quad ".join(
+            row.replace("&", "").strip() for row in m.group(1).split(r" \\ ")
+        ),
+        latex,
+    )
+    return f"${flat.strip()}$"
+
+
+#: How a count of verdicts reads, singular and plural.
+_VERDICT_WORDS = {
+    "holds": ("holds", "hold"),
+    "fails": ("fails", "fail"),
+    "convention": ("depends on a convention", "depend on a convention"),
+    "undecided": ("is undecided", "are undecided"),
+}
 
 
 def _counts(items: dict[str, dict[str, str]]) -> dict[str, int]:
@@ -36,9 +74,24 @@ def _counts(items: dict[str, dict[str, str]]) -> dict[str, int]:
     return counts
 
 
-def _count_text(counts: dict[str, int]) -> str:
-    order = ("holds", "fails", "convention", "undecided")
-    return ", ".join(f"{counts[v]} {v}" for v in order if counts.get(v))
+def count_text(counts: dict[str, int]) -> str:
+    """``"14 hold, 4 fail, 2 depend on a convention"``: verdicts counted, in order.
+
+    Parameters
+    ----------
+    counts : dict of str to int
+        Number of items per verdict (``holds``, ``fails``, ``convention``, ``undecided``).
+
+    Returns
+    -------
+    str
+        Each non-zero count with its verdict, singular for 1.
+    """
+    return ", ".join(
+        f"{counts[v]} {words[0] if counts[v] == 1 else words[1]}"
+        for v, words in _VERDICT_WORDS.items()
+        if counts.get(v)
+    )
 
 
 def verification_document() -> dict[str, Any]:
@@ -72,8 +125,8 @@ _LOOP_ROWS = (
     ("Omega", "turn rate"),
     ("ddot", "distance, (12)"),
     ("phidot", "line-of-sight angle, (16)"),
-    ("Wdot", "dW/dt, W = phi^2/2 + lambda/2 (d - d_s)^2"),
-    ("Wdot_worst_box", "worst case over |w_r|, |w_t| <= nu_T"),
+    ("Wdot", r"$\dot{W}$, $W = \varphi^2/2 + \lambda (d - d_s)^2/2$"),
+    ("Wdot_worst_box", r"worst case over $|w_r|, |w_t| \leq \nu_T$"),
 )
 
 
@@ -86,35 +139,39 @@ def _loop_blocks(loop: dict[str, Any]) -> list:
         Paragraph(
             f"**The closed loop of the analysed controller** ({literal(kind)}): its laws "
             "substituted into the error dynamics derived from (4) and (11)"
-            + (", V standing for the velocity rule." if loop["speed_source"] == "rule" else ".")
+            + (", $V$ standing for the velocity rule." if loop["speed_source"] == "rule" else ".")
         ),
         Table(
             ("quantity", "derived"),
-            tuple((literal(what), literal(formulas[key]["text"])) for key, what in _LOOP_ROWS),
-            "The analysed controller's closed loop (LaTeX of each, and the disc worst case, "
-            "in report.json).",
+            tuple((what, formula_cell(formulas[key]["latex"])) for key, what in _LOOP_ROWS),
+            f"The analysed controller's closed loop ({tier_text('derived')}; the disc worst "
+            "case, and each formula as plain text, in report.json).",
         ),
     ]
     checks = []
     for cond in ("speed", "turn"):
         unit = "m/s" if cond == "speed" else "rad/s"
         built = rest[f"{cond}_by_construction"]
-        value = "0 (identically)" if built else f"{rest[f'{cond}_value'] + 0.0:.6g} {unit}"
+        value = "0 (identically)" if built else f"{num4(rest[f'{cond}_value'] + 0.0)} {unit}"
         state = "holds" if rest[f"{cond}_zero"] else "fails"
-        tol = f"{rest[f'{cond}_tolerance']:.2g} {unit}"
-        checks.append((literal(rest[cond]["text"]), value, tol, state))
-    stops = ", ".join(f"{s['d']:.6g} m" for s in rest["stops"]) or "nowhere"
-    checks.append((literal("V(d, 0) = 0"), f"at d = {stops}", "", "where the robot stops"))
-    blocks += [
+        tol = f"{num3(rest[f'{cond}_tolerance'])} {unit}"
+        checks.append((formula_cell(rest[cond]["latex"]), value, tol, state))
+    stops = ", ".join(f"{num4(s['d'])} m" for s in rest["stops"]) or "nowhere"
+    checks.append(("$V(d, 0) = 0$", f"at $d$ = {stops}", "", "where the robot stops"))
+    blocks.append(
         Table(
             ("rest-point condition", "at the controller", "tolerance", "verdict"),
             tuple(checks),
-            literal("The tracking point (d_s, 0) as a rest point of the loop."),
-        ),
-        Paragraph(literal(rest["note"])),
-    ]
+            "The tracking point $(d_s, 0)$ as a rest point of the loop (the check in words "
+            "in report.json).",
+        )
+    )
     if loop["turn_with_speed"] is not None:
-        blocks.append(Paragraph(literal(loop["turn_with_speed"]["note"])))
+        turn = loop["turn_with_speed"]
+        blocks += [
+            Paragraph(literal(turn["note"])),
+            Math(f"{turn['gain']['latex']}, \\quad {turn['phidot_at_rest']['latex']}"),
+        ]
     return blocks
 
 
@@ -125,38 +182,78 @@ def verification(ctx: ReportContext) -> dict[str, Any]:
     return collect(ctx, "derivation")
 
 
+def derivation_row(key: str, item: dict[str, Any]) -> tuple[str, ...]:
+    """One row of the derivation table: key, verdict, printed, derived, difference, why.
+
+    Parameters
+    ----------
+    key : str
+        ``"(12)"`` or a relation's name.
+    item : dict
+        Its entry in the proofs document (``printed``, ``derived``, ``difference``
+        LaTeX; ``summary``).
+
+    Returns
+    -------
+    tuple of str
+        Inline text: the formulas as ``$...$`` (:func:`formula_cell`), the difference
+        ``-`` where nothing is compared.
+    """
+    difference = item["difference"]
+    return (
+        literal(key),
+        item["verdict"],
+        formula_cell(item["printed"]),
+        formula_cell(item["derived"]),
+        "-" if difference is None else formula_cell(difference),
+        item["summary"],
+    )
+
+
+def _status(verdicts: list[str]) -> str:
+    """``fail`` if one fails, ``mixed`` if one needs a convention or is undecided."""
+    if "fails" in verdicts:
+        return "fail"
+    return "pass" if set(verdicts) <= {"holds"} else "mixed"
+
+
 def build_derivation(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """The equation-by-equation verdicts and the corrected equations."""
+    """The equation-by-equation verdicts: printed, derived, their difference, why."""
     doc = verification(ctx)
     equations, relations = doc["equations"], doc["relations"]
-    eq_counts, rel_counts = _counts(equations), _counts(relations)
-    failing = [k for k, v in equations.items() if v["verdict"] != "holds"]
+    not_as_printed = [k for k, v in equations.items() if v["verdict"] != "holds"]
     verdict = (
-        f"Derived from the kinematics (4), the target model (7) and the definitions (11) "
-        f"with sympy, nothing else assumed: of the paper's {len(equations)} numbered "
-        f"equations, {_count_text(eq_counts)}; of the {len(relations)} relations used between "
-        f"them, {_count_text(rel_counts)}. Not as printed: {', '.join(failing) or 'none'}."
+        f"Derived with sympy from the kinematics (4), the target model (7) and the "
+        f"definitions (11), nothing else assumed, tier {tier_text('derived')}: of the paper's "
+        f"{len(equations)} numbered equations, {count_text(_counts(equations))}; of the "
+        f"{len(relations)} relations its text uses between them, "
+        f"{count_text(_counts(relations))}. Not as printed: "
+        f"{', '.join(not_as_printed) or 'none'}."
     )
-    rows = tuple(
-        (key, item["verdict"], _first_sentence(item["note"]))
-        for key, item in list(equations.items()) + list(relations.items())
+    rows = tuple(derivation_row(k, v) for k, v in equations.items()) + tuple(
+        derivation_row(k, v) for k, v in relations.items()
     )
     blocks: list = [
         Table(
-            ("equation / relation", "verdict", "why"),
+            (
+                "equation / relation",
+                "verdict",
+                "as printed",
+                "derived",
+                "derived - printed",
+                "why",
+            ),
             rows,
-            "Verdicts (full notes in report.json).",
+            "Each numbered equation, then each relation, as printed and as derived; "
+            "derived - printed is the difference of the right-hand sides (of the bounds, for "
+            "an inequality; row by row for several rows), simplified by sympy after the "
+            r"identifications the notes name ($\nu = V$, $\hat{\nu}_T = w_r$, "
+            r"$\Omega_T = w_t/d$): 0 where they agree, - where no expression is compared "
+            "(a claim in words or a definition, decided by inspection; a range, a bound, a "
+            "choice of reading). Full notes in report.json.",
         )
     ]
-    for key in failing:
-        item = equations[key]
-        blocks += [
-            Paragraph(f"**{key} {item['verdict']}.** As printed:"),
-            Math(item["printed"]),
-            Paragraph("Derived from first principles:"),
-            Math(item["derived"]),
-        ]
-    status = "pass" if not failing else "fail"
+    status = _status([v["verdict"] for v in equations.values()])
     data = {"equations": equations, "relations": relations}
     return Section("derivation", "The derivation check", verdict, status, blocks), data
 
@@ -166,69 +263,125 @@ def _actual(ctx: ReportContext) -> str:
     return "the actual controller" if is_paper_system(ctx.config) else system_name(ctx.config)
 
 
+def _label(item: dict[str, Any]) -> str:
+    """A hypothesis's or step's name as inline text (its LaTeX label where it has one)."""
+    return item["label"] or literal(item["name"])
+
+
+def _finding_table(items: list[dict[str, Any]], what: str, caption: str) -> Table:
+    """Hypotheses or proof steps: label, verdict, as printed, as checked, why."""
+    return Table(
+        (what, "verdict", "as printed", "as checked", "why"),
+        tuple(
+            (
+                _label(it),
+                it["verdict"],
+                formula_cell(it["printed"]),
+                formula_cell(it["derived"]),
+                it["summary"],
+            )
+            for it in items
+        ),
+        caption,
+    )
+
+
+def _on_controller(ctx: ReportContext) -> str:
+    """What the surface analysis says about the theorem's hypotheses on the controller."""
+    surface = ctx.results.get("surface")
+    if not surface:
+        return f"The hypotheses on {_actual(ctx)}: {literal(ctx.missing('surface'))}."
+    positive = "holds" if surface["k_positive_everywhere"] else "fails"
+    gain = surface["paper_condition"]
+    bound = (
+        f"the proof's gain bound holds on {num3(100 * gain['fraction'])} % of it"
+        if gain["applies"]
+        else f"the proof's gain bound {literal(gain['reason'])}"
+    )
+    return (
+        f"On {_actual(ctx)} ({tier_text('sampled', meaning=False)} on the (d, phi) grid, "
+        f"section 'Control surface'): $k > 0$ {positive} ($k \\leq 0$ on "
+        f"{num3(100 * surface['sector_violation_fraction'])} % of the domain); {bound}."
+    )
+
+
+def _corrected_blocks(corrected: dict[str, Any]) -> list:
+    """The corrected statement: candidate, hypotheses, claims, why regional, quantities."""
+    blocks: list = [
+        Paragraph(
+            f"**Corrected statement** ({corrected['verdict']}; tier {tier_text('derived')}): "
+            "regional ultimate boundedness about the safe distance, for the candidate"
+        ),
+        Math(corrected["candidate"]),
+        Paragraph("with the controller's velocity rule"),
+        Math(corrected["velocity_rule"]),
+        Paragraph("Under the hypotheses"),
+        *(Math(c) for c in corrected["conditions"]),
+        Paragraph(
+            "every solution, whatever the target's motion with speed at most $\\nu_T$, satisfies"
+        ),
+        *(Math(c) for c in corrected["claims"]),
+        Paragraph(
+            "It cannot hold globally with bounded steering, so the annulus must stay below "
+            "$c_{max}$: with the target behind,"
+        ),
+        Math(corrected["obstruction_limit"]),
+        Paragraph(
+            "The derived quantities: the derivative along (12), (16), its worst case over "
+            "the target's velocities, the gain it requires, the band where the gain cannot "
+            "help, and the admissible levels of $W$."
+        ),
+    ]
+    blocks += [
+        Math(corrected[key])
+        for key in (
+            "wdot", "wdot_worst_box", "k_required", "distance_band", "level_min", "level_max"
+        )
+    ]  # fmt: skip
+    return blocks
+
+
 def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """Theorem 1 step by step, its hypotheses against the actual controller, the fix."""
-    theorem = verification(ctx)["theorem1"]
-    corrected = verification(ctx)["corrected"]
-    surface = ctx.results.get("surface")
-    steps, hypotheses = theorem["steps"], theorem["hypotheses"]
-    failed_steps = [s["name"] for s in steps if s["verdict"] == "fails"]
-    actual = []
-    if surface:
-        positive = "holds" if surface["k_positive_everywhere"] else "FAILS"
-        actual.append(
-            f"on {_actual(ctx)} k > 0 {positive}"
-            f" (k <= 0 on {100 * surface['sector_violation_fraction']:.1f} % of the domain)"
-        )
-        gain = surface["paper_condition"]
-        actual.append(
-            f"the proof's gain bound holds on {100 * gain['fraction']:.1f} %"
-            if gain["applies"]
-            else f"the proof's gain bound {gain['reason']}"
-        )
-    else:
-        actual.append(f"the hypotheses on {_actual(ctx)}: {literal(ctx.missing('surface'))}")
+    doc = verification(ctx)
+    theorem, corrected = doc["theorem1"], doc["corrected"]
+    steps, hypotheses, conclusion = theorem["steps"], theorem["hypotheses"], theorem["conclusion"]
+    failed_steps = [_label(s) for s in steps if s["verdict"] == "fails"]
+    failed_hypotheses = [_label(h) for h in hypotheses if h["verdict"] == "fails"]
     verdict = (
-        f"Theorem 1's conclusion {theorem['conclusion']['verdict']}: "
-        f"{_first_sentence(theorem['conclusion']['note'])} "
-        f"{len(failed_steps)} of {len(steps)} proof steps fail "
-        f"({literal(', '.join(failed_steps))}); "
-        f"{sum(h['verdict'] == 'fails' for h in hypotheses)} of {len(hypotheses)} hypotheses "
-        "fail" + (f"; {'; '.join(actual)}" if actual else "") + ". "
-        f"Corrected statement: {corrected['verdict']}."
+        f"Theorem 1's conclusion {conclusion['label']} {conclusion['verdict']}, tier "
+        f"{tier_text('derived')}. {conclusion['summary']} "
+        f"{len(failed_steps)} of its {len(steps)} proof steps fail "
+        f"({'; '.join(failed_steps) or 'none'}), and {len(failed_hypotheses)} of the "
+        f"{len(hypotheses)} hypotheses it uses fail "
+        f"({'; '.join(failed_hypotheses) or 'none'}). "
+        f"Corrected statement ({corrected['verdict']}, tier "
+        rf"{tier_text('derived', meaning=False)}): for $\nu_R > \nu_T$, the velocity rule "
+        r"and any steering law $\Omega = k(d, \varphi)\, \varphi$ with "
+        r"$k > k_{req}(d, \varphi)$ on an annulus $c_{in} \leq W \leq c_{out}$ of "
+        r"$W = \varphi^2/2 + \lambda (d - d_s)^2/2$, every solution starting in "
+        r"$W \leq c_{out}$ keeps $d > 0$ and ends in $W \leq c_{in}$, near $(d_s, 0)$; "
+        r"whether a fuzzy surface meets $k > k_{req}$ is a numerical question. "
+        + _on_controller(ctx)
     )
     blocks: list = [
-        Table(
-            ("hypothesis", "verdict", "why"),
-            tuple(
-                (literal(h["name"]), h["verdict"], _first_sentence(h["note"])) for h in hypotheses
-            ),
-            "The theorem's hypotheses.",
-        ),
-        Table(
-            ("proof step", "verdict", "why"),
-            tuple((literal(s["name"]), s["verdict"], _first_sentence(s["note"])) for s in steps),
-            "Theorem 1's proof, step by step.",
-        ),
-        Paragraph(f"**Conclusion ({theorem['conclusion']['verdict']}).** "
-                  f"{literal(theorem['conclusion']['note'])}"),
-        Paragraph(f"**Corrected statement ({corrected['verdict']}).** "
-                  f"{literal(corrected['note'])}"),
+        _finding_table(hypotheses, "hypothesis", "The theorem's hypotheses, stated and "
+                       "used, as printed and as checked (full notes in report.json)."),
+        _finding_table(steps, "proof step", "Theorem 1's proof, step by step, as printed and "
+                       "as checked (full notes in report.json)."),
+        Paragraph(f"**Conclusion ({conclusion['verdict']}).** {conclusion['summary']}"),
+        *_corrected_blocks(corrected),
     ]  # fmt: skip
-    for key in ("candidate", "wdot", "k_required"):
-        value = corrected.get(key)
-        if isinstance(value, str) and value:
-            blocks += [Paragraph(f"{key.replace('_', ' ')}:"), Math(value)]
-    status = "fail" if theorem["conclusion"]["verdict"] == "fails" else "pass"
+    status = "fail" if conclusion["verdict"] == "fails" else "pass"
     data = {"theorem1": theorem, "corrected": corrected}
     if not ctx.config.is_default:
         loop = _closed_loop(ctx)
         rest = loop["rest_point"]
         where = ", ".join(f"{num4(stop['d'])} m" for stop in rest["stops"])
-        verdict += literal(
-            f" The analysed controller's closed loop: (d_s, 0) "
+        verdict += (
+            " The analysed controller's closed loop: $(d_s, 0)$ "
             f"{'is' if rest['holds'] else 'is NOT'} a rest point; on the line of sight it "
-            + (f"stops at d = {where}." if where else "never stops.")
+            + (f"stops at $d$ = {where}." if where else "never stops.")
         )
         blocks += _loop_blocks(loop)
         data["closed_loop"] = loop

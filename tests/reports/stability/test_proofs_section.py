@@ -41,16 +41,17 @@ def test_a_users_controller_gets_its_closed_loop(speed_config, tmp_path):
     section, data = proofs.build_proof(ctx)
     loop = data["closed_loop"]
     assert loop["speed_source"] == "fuzzy" and not loop["rest_point"]["holds"]
-    assert literal("(d_s, 0) is NOT a rest point") in section.verdict
-    assert literal("stops at d = 2.75 m.") in section.verdict
+    assert "$(d_s, 0)$ is NOT a rest point" in section.verdict
+    assert "stops at $d$ = 2.75 m." in section.verdict
     tables = [b for b in section.blocks if isinstance(b, Table)]
     laws, rest = tables[-2], tables[-1]
     assert [row[0] for row in laws.rows][:4] == [
         literal(w) for w in ("speed", "turn rate", "distance, (12)", "line-of-sight angle, (16)")
     ]
-    assert laws.rows[0][1] == literal("V = V_F(d, phi)")
+    assert laws.rows[0][1] == f"${loop['formulas']['V']['latex']}$"
+    assert laws.rows[0][1].startswith("$V = V_{F}") and "*" not in laws.rows[0][1]
     assert rest.rows[0][1] == "-0.5 m/s" and rest.rows[0][3] == "fails"
-    assert rest.rows[1][3] == "holds" and rest.rows[2][1] == "at d = 2.75 m"
+    assert rest.rows[1][3] == "holds" and rest.rows[2][1] == "at $d$ = 2.75 m"
     text = render_markdown("t", "", [section])
     assert "The closed loop of the analysed controller" in text
 
