@@ -8,7 +8,7 @@ and derives the corrected statement (:mod:`fuzzytrack.proofs.corrected`).  The r
 document of ``fuzzytrack verify-derivation --json``::
 
     {"equations": {"(1)": {"verdict", "printed", "derived", "difference", "note",
-                           "summary"}, ...},
+                           "summary", "label"}, ...},
      "relations": {...},
      "theorem1": {"hypotheses": [...], "steps": [...],
                   "conclusion": {"verdict", "label", "note", "summary"}},
@@ -66,8 +66,8 @@ class CheckedItem:
     summary : str
         The note in one sentence, as text with its formulas as ``$...$`` LaTeX.
     label : str
-        The key as text with its formulas as ``$...$`` LaTeX, for hypotheses, proof steps
-        and the conclusion (empty where the key has no formula, and for the other kinds).
+        The key as text with its formulas as ``$...$`` LaTeX (empty where the key has no
+        formula: an equation's number).
     """
 
     key: str
@@ -87,7 +87,7 @@ class CheckedItem:
         Returns
         -------
         dict
-            ``{"verdict", "printed", "derived", "difference", "note", "summary"}``
+            ``{"verdict", "printed", "derived", "difference", "note", "summary", "label"}``
             (LaTeX; ``difference`` None where not compared) for equations and relations,
             ``{"name", "label", "verdict", "printed", "derived", "note", "summary"}`` for
             hypotheses and proof steps; ``{"verdict", "label", "note", "summary"}`` for the
@@ -105,7 +105,7 @@ class CheckedItem:
         if self.kind in ("hypothesis", "step"):
             return {"name": self.key, "label": self.label, **body}
         difference = None if self.difference is None else self.difference.latex
-        return {**body, "difference": difference}
+        return {**body, "difference": difference, "label": self.label}
 
 
 @dataclass(frozen=True)
@@ -166,7 +166,7 @@ def _item(key: str, kind: str, found: Any) -> CheckedItem:
         found.derived if compared and found.verdict == "fails" else None,
         found.difference if compared else None,
         found.summary,
-        "" if compared else found.label,
+        found.label,
     )
 
 

@@ -105,6 +105,9 @@ class Verdict:
     summary : str
         The note in one sentence, for a table: text with its formulas as ``$...$``
         LaTeX (the note, plain text, holds the full reasoning).
+    label : str
+        The key as text with its formulas as ``$...$`` LaTeX (a relation's
+        ``"$\\theta + \\varphi - \\beta = \\pi$"``); empty where the key has no formula.
     """
 
     key: str
@@ -115,6 +118,7 @@ class Verdict:
     witness: Mapping[sp.Symbol, sp.Basic] | None = None
     difference: Shown | None = None
     summary: str = ""
+    label: str = ""
 
     def __post_init__(self) -> None:
         if self.verdict not in VERDICTS:
@@ -124,7 +128,7 @@ class Verdict:
 
     def as_dict(self) -> dict[str, str | None]:
         """The JSON form ``{"verdict", "printed", "derived", "difference", "note",
-        "summary"}`` (LaTeX; ``difference`` None where not compared)."""
+        "summary", "label"}`` (LaTeX; ``difference`` None where not compared)."""
         return {
             "verdict": self.verdict,
             "printed": self.printed.latex,
@@ -132,6 +136,7 @@ class Verdict:
             "difference": None if self.difference is None else self.difference.latex,
             "note": self.note,
             "summary": self.summary,
+            "label": self.label,
         }
 
 
@@ -747,6 +752,7 @@ def rel_phi_range() -> Verdict:
             else rf"(11) as printed leaves $(-\pi, \pi]$ (it gives $\varphi = {to_latex(value)}$ "
             "at a point): the claim needs the wrap."
         ),
+        label=r"$\varphi \in (-\pi, \pi]$",
     )
 
 
@@ -783,6 +789,7 @@ def rel_nuhat_bound() -> Verdict:
         f"nuhat_T = w_r = {to_text(radial)} with psi the bearing; w_r^2 + w_t^2 - "
         f"(nu_x^2 + nu_y^2) simplifies to {to_text(norm)}, so |w_r| <= |rdot| <= nu_T.",
         summary=r"$w_r^2 + w_t^2 = \nu_x^2 + \nu_y^2$, so $|\hat{\nu}_T| = |w_r| \leq \nu_T$.",
+        label=r"$|\hat{\nu}_T| \leq \nu_T$",
     )
 
 
@@ -805,6 +812,7 @@ def rel_delta_dot() -> Verdict:
         point,
         difference=_gap(c),
         summary=r"The robot moves at its actual speed $V$, not at its maximum $\nu_R$.",
+        label=r"$\dot{\Delta}$",
     )
 
 
@@ -849,6 +857,7 @@ def rel_delta_polar() -> Verdict:
         point,
         summary=r"True only for $\beta$ pointing from the robot to the target, the opposite of "
         "(9)'s orientation.",
+        label=r"$\Delta = d (\cos \beta, \sin \beta)$",
     )
 
 
@@ -864,6 +873,7 @@ def rel_14_to_15() -> Verdict:
         f"printed (15) ({c.describe()}).",
         difference=_gap(c),
         summary=r"Printed (14) with $\Delta = d (\cos \beta, \sin \beta)$ is printed (15).",
+        label=r"(14) $\to$ (15)",
     )
 
 
@@ -879,6 +889,7 @@ def rel_trig_identity() -> Verdict:
         f"The sine subtraction formula ({c.describe()}).",
         difference=_gap(c),
         summary="The sine subtraction formula.",
+        label=r"$\sin(\theta - \beta)$ identity",
     )
 
 
@@ -936,6 +947,7 @@ def rel_geometry() -> Verdict:
             r"True only for $\beta$ pointing from the target to the robot, which contradicts the "
             r"$\Delta = d (\cos \beta, \sin \beta)$ used with it."
         ),
+        label=r"$\theta + \varphi - \beta = \pi$",
     )
 
 
@@ -973,6 +985,7 @@ def rel_15_to_16() -> Verdict:
             r"With $\beta = \theta + \varphi - \pi$ the robot's part of (15) gives $-(\nu/d) "
             r"\sin \varphi$, the opposite sign to (16); $\beta = \theta + \varphi$ gives (16)."
         ),
+        label=r"(15) $\to$ (16)",
     )
 
 
@@ -989,6 +1002,7 @@ def rel_omega_t_bound() -> Verdict:
         "The target's part of phidot is w_t/d, linear in the tangential velocity alone with "
         f"coefficient {to_text(coeff)}; |w_t| <= |rdot| <= nu_T (w_r^2 + w_t^2 = |rdot|^2).",
         summary=r"The target's part of $\dot{\varphi}$ is $w_t/d$, and $|w_t| \leq \nu_T$.",
+        label=r"$|\Omega_T| \leq \nu_T/d$",
     )
 
 

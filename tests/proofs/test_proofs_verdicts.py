@@ -93,7 +93,7 @@ def test_every_item_has_a_valid_verdict_and_both_sides(verdict):
         assert v.verdict in Vd.VERDICTS
         assert v.printed.latex and v.derived.latex and v.printed.text and v.note
         assert set(v.as_dict()) == {
-            "verdict", "printed", "derived", "difference", "note", "summary"
+            "verdict", "printed", "derived", "difference", "note", "summary", "label"
         }  # fmt: skip
 
 

@@ -90,6 +90,7 @@ def test_every_item_has_a_one_sentence_summary_with_latex_formulas(check):
         assert it.summary and it.summary.endswith("."), it.key
         assert it.summary.count(". ") == 0 and it.summary.count("$") % 2 == 0, it.summary
         assert "**" not in it.summary and "*" not in it.summary, it.summary
+        assert it.summary.isprintable() and it.label.isprintable(), it.key  # no "\t" from "\to"
     for it in (*check.hypotheses, *check.steps, check.conclusion):
         assert "*" not in it.label and it.label.count("$") % 2 == 0, it.label
     labels = {it.key: it.label for it in check.hypotheses}

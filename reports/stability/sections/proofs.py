@@ -23,18 +23,14 @@ from fuzzytrack.reports.stability.assembly.tiers import tier_text
 from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
 from fuzzytrack.reports.text import num3, num4
 
-#: A ``\begin{aligned} ... \end{aligned}`` block of :mod:`fuzzytrack.proofs` (rows
-#: joined by `` \\ ``).
-_ALIGNED = re.compile(r"\\begin\{aligned\}(.*?)\\end\{aligned\}", re.S)
 #: A formula that is only words: ``\text{...}`` (a claim the paper makes in words).
 _WORDS = re.compile(r"\\text\{([^{}]*)\}")
 
 
 def formula_cell(latex: str) -> str:
-    """A formula of :mod:`fuzzytrack.proofs` as inline text: ``$...$``, on one line.
+    """A formula of :mod:`fuzzytrack.proofs` as inline text: ``$...$``.
 
-    The rows of an ``aligned`` block are joined by ``, \\quad`` (a table cell is one
-    line); a claim in words (``\\text{...}`` alone) is shown as text.
+    A claim in words (``\\text{...}`` alone) is shown as text.
 
     Parameters
     ----------
@@ -47,15 +43,7 @@ def formula_cell(latex: str) -> str:
         Inline document text.
     """
     words = _WORDS.fullmatch(latex.strip())
-    if words:
-        return literal(words.group(1))
-    flat = _ALIGNED.sub(
-        lambda m: r", \quad ".join(
-            row.replace("&", "").strip() for row in m.group(1).split(r" \\ ")
-        ),
-        latex,
-    )
-    return f"${flat.strip()}$"
+    return literal(words.group(1)) if words else f"${latex.strip()}$"
 
 
 #: How a count of verdicts reads, singular and plural.
@@ -182,8 +170,11 @@ def verification(ctx: ReportContext) -> dict[str, Any]:
     return collect(ctx, "derivation")
 
 
-def derivation_row(key: str, item: dict[str, Any]) -> tuple[str, ...]:
-    """One row of the derivation table: key, verdict, printed, derived, difference, why.
+def derivation_rows(key: str, item: dict[str, Any]) -> tuple[tuple[str, ...], ...]:
+    """The derivation table's rows of one item: as printed, derived, derived - printed.
+
+    The first row holds the item and its verdict with the one-sentence why; the
+    formulas are stacked in the last column, so that a long one has the page's width.
 
     Parameters
     ----------
@@ -195,19 +186,17 @@ def derivation_row(key: str, item: dict[str, Any]) -> tuple[str, ...]:
 
     Returns
     -------
-    tuple of str
-        Inline text: the formulas as ``$...$`` (:func:`formula_cell`), the difference
-        ``-`` where nothing is compared.
+    tuple of tuple of str
+        Three rows ``(item, verdict: why, form, formula)`` of inline text: formulas as
+        ``$...$`` (:func:`formula_cell`), the difference ``-`` where nothing is compared.
     """
     difference = item["difference"]
     return (
-        literal(key),
-        item["verdict"],
-        formula_cell(item["printed"]),
-        formula_cell(item["derived"]),
-        "-" if difference is None else formula_cell(difference),
-        item["summary"],
-    )
+        (item["label"] or literal(key), f"**{item['verdict']}**: {item['summary']}", "as printed",
+         formula_cell(item["printed"])),
+        ("", "", "derived", formula_cell(item["derived"])),
+        ("", "", "derived - printed", "-" if difference is None else formula_cell(difference)),
+    )  # fmt: skip
 
 
 def _status(verdicts: list[str]) -> str:
@@ -230,21 +219,15 @@ def build_derivation(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         f"{count_text(_counts(relations))}. Not as printed: "
         f"{', '.join(not_as_printed) or 'none'}."
     )
-    rows = tuple(derivation_row(k, v) for k, v in equations.items()) + tuple(
-        derivation_row(k, v) for k, v in relations.items()
+    rows = tuple(
+        row for k, v in (*equations.items(), *relations.items()) for row in derivation_rows(k, v)
     )
     blocks: list = [
         Table(
-            (
-                "equation / relation",
-                "verdict",
-                "as printed",
-                "derived",
-                "derived - printed",
-                "why",
-            ),
+            ("equation / relation", "verdict: why", "", "formula"),
             rows,
-            "Each numbered equation, then each relation, as printed and as derived; "
+            "Each numbered equation, then each relation: its verdict and why, the formula as "
+            "printed and as derived; "
             "derived - printed is the difference of the right-hand sides (of the bounds, for "
             "an inequality; row by row for several rows), simplified by sympy after the "
             r"identifications the notes name ($\nu = V$, $\hat{\nu}_T = w_r$, "
@@ -269,21 +252,15 @@ def _label(item: dict[str, Any]) -> str:
 
 
 def _finding_table(items: list[dict[str, Any]], what: str, caption: str) -> Table:
-    """Hypotheses or proof steps: label, verdict, as printed, as checked, why."""
-    return Table(
-        (what, "verdict", "as printed", "as checked", "why"),
-        tuple(
-            (
-                _label(it),
-                it["verdict"],
-                formula_cell(it["printed"]),
-                formula_cell(it["derived"]),
-                it["summary"],
-            )
-            for it in items
-        ),
-        caption,
-    )
+    """Hypotheses or proof steps: label, verdict and why, then as printed and as checked."""
+    rows = []
+    for it in items:
+        rows += [
+            (_label(it), f"**{it['verdict']}**: {it['summary']}", "as printed",
+             formula_cell(it["printed"])),
+            ("", "", "as checked", formula_cell(it["derived"])),
+        ]  # fmt: skip
+    return Table((what, "verdict: why", "", "formula"), tuple(rows), caption)
 
 
 def _on_controller(ctx: ReportContext) -> str:
@@ -346,15 +323,14 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     doc = verification(ctx)
     theorem, corrected = doc["theorem1"], doc["corrected"]
     steps, hypotheses, conclusion = theorem["steps"], theorem["hypotheses"], theorem["conclusion"]
-    failed_steps = [_label(s) for s in steps if s["verdict"] == "fails"]
-    failed_hypotheses = [_label(h) for h in hypotheses if h["verdict"] == "fails"]
+    failed_steps = [s for s in steps if s["verdict"] == "fails"]
+    failed_hypotheses = [h for h in hypotheses if h["verdict"] == "fails"]
     verdict = (
         f"Theorem 1's conclusion {conclusion['label']} {conclusion['verdict']}, tier "
         f"{tier_text('derived')}. {conclusion['summary']} "
-        f"{len(failed_steps)} of its {len(steps)} proof steps fail "
-        f"({'; '.join(failed_steps) or 'none'}), and {len(failed_hypotheses)} of the "
-        f"{len(hypotheses)} hypotheses it uses fail "
-        f"({'; '.join(failed_hypotheses) or 'none'}). "
+        f"{len(failed_steps)} of its {len(steps)} proof steps and "
+        f"{len(failed_hypotheses)} of the {len(hypotheses)} hypotheses it uses fail "
+        "(tables below). "
         f"Corrected statement ({corrected['verdict']}, tier "
         rf"{tier_text('derived', meaning=False)}): for $\nu_R > \nu_T$, the velocity rule "
         r"and any steering law $\Omega = k(d, \varphi)\, \varphi$ with "

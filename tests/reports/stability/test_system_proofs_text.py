@@ -21,6 +21,7 @@ from fuzzytrack.reports.stability.assembly.document import (
     Paragraph,
     Section,
     Table,
+    literal,
 )
 from fuzzytrack.reports.stability.report import report_steps
 from fuzzytrack.reports.stability.sections import proofs, system
@@ -75,7 +76,7 @@ def test_no_python_syntax_in_any_formula(sections):
         assert found or section.key == "appendix", section.key
         for latex, _ in found:
             assert "**" not in latex and "*" not in latex, (section.key, latex)
-            assert "\n" not in latex and "\t" not in latex, (section.key, latex)
+            assert latex.isprintable(), (section.key, latex)  # no "\t" from a "\to"
     for text in (t for s in sections.values() for t in _texts(s)):
         outside = _INLINE.sub("", text)
         assert "**2" not in outside and "*phi" not in outside and "phi**" not in outside, text
@@ -96,26 +97,30 @@ def test_every_formula_converts_to_mathml(sections):
 
 def test_the_derivation_table_gives_printed_derived_and_difference_as_formulas(sections):
     (table,) = [b for b in sections["derivation"].blocks if isinstance(b, Table)]
-    assert table.header[2:5] == ("as printed", "derived", "derived - printed")
+    assert table.header == ("equation / relation", "verdict: why", "", "formula")
     doc = proofs.verification_document()
     items = {**doc["equations"], **doc["relations"]}
-    assert len(table.rows) == len(items)
-    for row, (key, item) in zip(table.rows, items.items(), strict=True):
-        printed, derived, difference, why = row[2:]
+    assert len(table.rows) == 3 * len(items)
+    for k, (key, item) in enumerate(items.items()):
+        first, second, third = table.rows[3 * k : 3 * k + 3]
+        assert first[0] == (item["label"] or literal(key)) and second[:2] == third[:2] == ("", "")
+        assert first[1] == f"**{item['verdict']}**: {item['summary']}"
+        assert item["summary"].count(". ") == 0 and len(item["summary"]) < len(item["note"])
+        assert (first[2], second[2], third[2]) == ("as printed", "derived", "derived - printed")
+        printed, derived, difference = first[3], second[3], third[3]
         assert derived.startswith("$") and derived.endswith("$"), key
         in_words = re.fullmatch(r"\\text\{[^{}]*\}", item["printed"]) is not None
         assert printed.startswith("$") != in_words, key
         if item["difference"] is None:
             assert difference == "-", key
         else:
-            assert difference.startswith("$") and difference.endswith("$"), key
+            assert difference == f"${item['difference']}$", key
         if item["verdict"] == "holds" and item["difference"] is not None:
             assert difference == "$0$", key
-        assert why == item["summary"] and why.count(". ") == 0, key
-        assert len(why) < len(item["note"]) or why == item["note"], key
-    rows = {row[0]: row for row in table.rows}
-    assert rows["(19)"][4] == r"$2 k \varphi$"
-    assert all(rows[k][4] not in ("-", "$0$") for k in ("(9)", "(14)", "(15)", "(18)"))
+    differences = {table.rows[i][0]: table.rows[i + 2][3] for i in range(0, len(table.rows), 3)}
+    assert r"$\theta + \varphi - \beta = \pi$" in differences and r"(14) $\to$ (15)" in differences
+    assert differences["(19)"] == r"$2 k \varphi$"
+    assert all(differences[k] not in ("-", "$0$") for k in ("(9)", "(14)", "(15)", "(18)"))
 
 
 def test_the_derivation_counts_read_as_english(sections):
@@ -130,12 +135,10 @@ def test_the_derivation_counts_read_as_english(sections):
     assert proofs.count_text({"undecided": 1, "holds": 3}) == "3 hold, 1 is undecided"
 
 
-def test_a_formula_cell_is_one_line_and_words_stay_words():
+def test_a_formula_cell_is_a_formula_and_words_stay_words():
     aligned = r"\begin{aligned} \dot{x} &= V \\ \dot{y} &= 0 \end{aligned}"
-    assert proofs.formula_cell(aligned) == r"$\dot{x} = V, \quad \dot{y} = 0$"
+    assert proofs.formula_cell(aligned) == f"${aligned}$"
     assert proofs.formula_cell(r"\text{Collecting d_x and (12)}") == r"Collecting d\_x and (12)"
-    matrix = r"\left[\begin{matrix}a\\b\end{matrix}\right]"
-    assert proofs.formula_cell(matrix) == f"${matrix}$"
 
 
 def test_the_proof_verdict_states_scope_tier_and_the_corrected_statement(sections):
@@ -147,13 +150,17 @@ def test_the_proof_verdict_states_scope_tier_and_the_corrected_statement(section
     assert "Corrected statement (holds, tier **derived**): for $\\nu_R > \\nu_T$" in verdict
     assert r"$k > k_{req}(d, \varphi)$ on an annulus $c_{in} \leq W \leq c_{out}$" in verdict
     # each claim once: the steps and hypotheses counted once, by their LaTeX labels
-    assert verdict.count("5 of its 13 proof steps fail") == 1
-    assert r"choice of $\lambda$ and $k_{min}$" in verdict and "k_min" not in verdict
+    assert verdict.count("5 of its 13 proof steps and 5 of the 7 hypotheses it uses fail") == 1
+    assert re.search(r"(?<![\\a-z])(nu_R|k_min|phi)\b", verdict) is None  # plain-text math
     tables = [b for b in sections["proof"].blocks if isinstance(b, Table)]
     hypotheses, steps = tables[0], tables[1]
     assert hypotheses.rows[0][0] == r"$\nu_R > \nu_T$"
-    for row in (*hypotheses.rows, *steps.rows):
-        assert row[2].startswith("$") and row[3].startswith("$"), row
+    assert hypotheses.rows[0][1].startswith("**holds**: Needed: at $\\varphi = 0$")
+    for table in (hypotheses, steps):
+        assert table.header == (table.header[0], "verdict: why", "", "formula")
+        assert [row[2] for row in table.rows[:2]] == ["as printed", "as checked"]
+        for row in table.rows:
+            assert row[3].startswith("$") and row[3].endswith("$"), row
     corrected = [b.latex for b in sections["proof"].blocks if isinstance(b, Math)]
     assert any(latex.startswith("W = ") for latex in corrected)
     assert any(r"\sqrt{2 c_{in}}" in latex for latex in corrected)
