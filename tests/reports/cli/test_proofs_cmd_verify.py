@@ -49,11 +49,13 @@ def test_json_document_has_the_frame_and_every_check(json_run):
     }  # fmt: skip
     assert list(doc["equations"]) == [f"({i})" for i in range(1, 21)]
     for entry in [*doc["equations"].values(), *doc["relations"].values()]:
-        assert set(entry) == {"verdict", "printed", "derived", "note"}
+        assert set(entry) == {
+            "verdict", "printed", "derived", "difference", "note", "summary", "label"
+        }  # fmt: skip
         assert entry["verdict"] in VERDICTS and entry["printed"] and entry["note"]
     t1 = doc["theorem1"]
     assert set(t1) == {"hypotheses", "steps", "conclusion"}
-    assert set(t1["conclusion"]) == {"verdict", "note"}
+    assert set(t1["conclusion"]) == {"verdict", "label", "note", "summary"}
     assert all(step["verdict"] in VERDICTS for step in t1["hypotheses"] + t1["steps"])
     assert doc["corrected"]["verdict"] in VERDICTS
 

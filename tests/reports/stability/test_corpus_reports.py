@@ -70,7 +70,7 @@ def test_a_real_tracking_controller_gets_a_complete_report(name, options, tmp_pa
     for missing in doc["not_computed"]:
         assert missing["status"] in ("fail", "undecided") and missing["reason"], missing
     sections = doc["sections"]
-    assert len(sections) == 12 and sections["system"]["inferred"]
+    assert len(sections) == 13 and sections["system"]["inferred"]
     roles = sections["system"]["roles"]
     assert roles["speed"] is not None and roles["bearing_unit"] == "rad"
     html = (out / "report.html").read_text()
