@@ -11,7 +11,8 @@ document of ``fuzzytrack verify-derivation --json``::
                            "summary", "label"}, ...},
      "relations": {...},
      "theorem1": {"hypotheses": [...], "steps": [...],
-                  "conclusion": {"verdict", "label", "note", "summary"}},
+                  "conclusion": {"verdict", "label", "printed", "derived", "note",
+                                 "summary"}},
      "corrected": {...}}
 
 ``printed``, ``derived`` and ``difference`` (derived - printed, simplified; null where no
@@ -90,12 +91,18 @@ class CheckedItem:
             ``{"verdict", "printed", "derived", "difference", "note", "summary", "label"}``
             (LaTeX; ``difference`` None where not compared) for equations and relations,
             ``{"name", "label", "verdict", "printed", "derived", "note", "summary"}`` for
-            hypotheses and proof steps; ``{"verdict", "label", "note", "summary"}`` for the
-            conclusion.
+            hypotheses and proof steps; ``{"verdict", "label", "printed", "derived", "note",
+            "summary"}`` for the conclusion.
         """
         texts = {"note": self.note, "summary": self.summary}
         if self.kind == "conclusion":
-            return {"verdict": self.verdict, "label": self.label, **texts}
+            return {
+                "verdict": self.verdict,
+                "label": self.label,
+                "printed": self.printed.latex,
+                "derived": self.derived.latex,
+                **texts,
+            }
         body = {
             "verdict": self.verdict,
             "printed": self.printed.latex,

@@ -60,6 +60,8 @@ def test_to_dict_is_the_documented_json(check):
     assert doc["theorem1"]["conclusion"] == {
         "verdict": check.conclusion.verdict,
         "label": check.conclusion.label,
+        "printed": check.conclusion.printed.latex,
+        "derived": check.conclusion.derived.latex,
         "note": check.conclusion.note,
         "summary": check.conclusion.summary,
     }

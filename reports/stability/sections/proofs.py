@@ -276,7 +276,7 @@ def _on_controller(ctx: ReportContext) -> str:
         else f"the proof's gain bound {literal(gain['reason'])}"
     )
     return (
-        f"On {_actual(ctx)} ({tier_text('sampled', meaning=False)} on the (d, phi) grid, "
+        f"On {_actual(ctx)} ({tier_text('sampled', meaning=False)} on the $(d, \\varphi)$ grid, "
         f"section 'Control surface'): $k > 0$ {positive} ($k \\leq 0$ on "
         f"{num3(100 * surface['sector_violation_fraction'])} % of the domain); {bound}."
     )
@@ -345,7 +345,11 @@ def build_proof(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
                        "used, as printed and as checked (full notes in report.json)."),
         _finding_table(steps, "proof step", "Theorem 1's proof, step by step, as printed and "
                        "as checked (full notes in report.json)."),
-        Paragraph(f"**Conclusion ({conclusion['verdict']}).** {conclusion['summary']}"),
+        Paragraph(
+            f"**Conclusion** ({conclusion['verdict']}): as printed "
+            f"{formula_cell(conclusion['printed'])}; as checked "
+            f"{formula_cell(conclusion['derived'])} (the reasoning in report.json)."
+        ),
         *_corrected_blocks(corrected),
     ]  # fmt: skip
     status = "fail" if conclusion["verdict"] == "fails" else "pass"

@@ -55,7 +55,7 @@ def test_json_document_has_the_frame_and_every_check(json_run):
         assert entry["verdict"] in VERDICTS and entry["printed"] and entry["note"]
     t1 = doc["theorem1"]
     assert set(t1) == {"hypotheses", "steps", "conclusion"}
-    assert set(t1["conclusion"]) == {"verdict", "label", "note", "summary"}
+    assert set(t1["conclusion"]) == {"verdict", "label", "printed", "derived", "note", "summary"}
     assert all(step["verdict"] in VERDICTS for step in t1["hypotheses"] + t1["steps"])
     assert doc["corrected"]["verdict"] in VERDICTS
 
