@@ -229,7 +229,7 @@ def heatmap_figure(
     averaged : sequence of str
         The swept parameters the cells average over (the title says so).
     mark : (float, float), optional
-        A cell ``(x, y)`` to outline (e.g. the answer of the question).
+        A cell ``(x, y)`` to outline in white (e.g. the answer of the question).
 
     Returns
     -------
@@ -261,7 +261,7 @@ def heatmap_figure(
     if mark is not None:
         j, i = np.searchsorted(xs, mark[0]), np.searchsorted(ys, mark[1])
         ax.add_patch(plt.Rectangle((ex[j], ey[i]), ex[j + 1] - ex[j], ey[i + 1] - ey[i],
-                                   fill=False, ec="red", lw=2.5, zorder=3))  # fmt: skip
+                                   fill=False, ec="white", lw=2.5, zorder=3))  # fmt: skip
     for axis, log, values in ((ax.xaxis, log_x, xs * sx), (ax.yaxis, log_y, ys * sy)):
         if log:
             _log_axis(ax, axis, values)
