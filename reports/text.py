@@ -1,10 +1,14 @@
-"""Text shared by the command line and the report: tables of results, progress lines."""
+"""Text shared by the command line and the report: numbers and tables of results.
+
+Progress lines are :mod:`fuzzytrack.reports.progress`'s; :func:`progress_printer` is
+imported here too for the modules that take it from here.
+"""
 
 from __future__ import annotations
 
-import sys
-from collections.abc import Callable
 from typing import Any
+
+from fuzzytrack.reports.progress import progress_printer
 
 __all__ = ["compare_cells", "compare_markdown", "num", "num3", "num4", "progress_printer"]
 
@@ -65,26 +69,6 @@ def num4(value: Any) -> str:
         The number as text.
     """
     return num(value, ".4g")
-
-
-def progress_printer(command: str) -> Callable[[str], None]:
-    """A function printing one progress line on stderr, ``fuzzytrack <command>: <message>``.
-
-    Parameters
-    ----------
-    command : str
-        The command the lines are from.
-
-    Returns
-    -------
-    callable
-        ``say(message)``; each line is flushed at once.
-    """
-
-    def say(message: str) -> None:
-        print(f"fuzzytrack {command}: {message}", file=sys.stderr, flush=True)
-
-    return say
 
 
 def compare_cells(row: dict) -> list[str]:

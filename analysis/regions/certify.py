@@ -36,8 +36,8 @@ saturation (see :mod:`fuzzytrack.analysis.regions.tiers`) or the sampled-data lo
 from __future__ import annotations
 
 import math
-import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from itertools import pairwise
 
@@ -284,6 +284,11 @@ def _check_widths(name: str, width: tuple[float, float]) -> tuple[float, float]:
     return w  # type: ignore[return-value]
 
 
+def _areas(boxes: Boxes) -> NDArray[np.float64]:
+    """The area of each box [m rad]."""
+    return (boxes.d.hi - boxes.d.lo) * (boxes.phi.hi - boxes.phi.lo)
+
+
 def certify(
     controller: TrackingController,
     candidate: Candidate,
@@ -293,7 +298,7 @@ def certify(
     initial_width: tuple[float, float] = DEFAULT_INITIAL_WIDTH,
     refine_levels: tuple[float, float] | None = None,
     max_boxes: int = DEFAULT_MAX_BOXES,
-    progress: bool = False,
+    progress: Callable[[float, str], None] | None = None,
 ) -> Certificate:
     """Branch and bound over the domain: prove, refute or leave undecided every box.
 
@@ -314,8 +319,10 @@ def certify(
     max_boxes : int
         Budget of box evaluations; boxes left when it runs out are undecided
         (``stats["truncated"]`` says so).
-    progress : bool
-        Print one line per generation on stderr.
+    progress : callable, optional
+        ``progress(fraction, message)`` after each generation of boxes: the fraction of
+        the domain's area settled so far (proven, refuted, too small, irrelevant or over
+        the budget), and the generation's counts; None: quiet.
 
     Returns
     -------
@@ -327,6 +334,7 @@ def certify(
     cap = level_cap(candidate, domain)
     window = (0.0, cap) if refine_levels is None else tuple(float(x) for x in refine_levels)
     frontier = initial_boxes(domain, candidate, initial_width)
+    total_area, settled = float(_areas(frontier).sum()), 0.0
     done: list[tuple] = []
     evaluated, generation, truncated = 0, 0, False
     while len(frontier):
@@ -358,11 +366,12 @@ def certify(
         done.append(
             (frontier.take(stop), status[stop], vd[stop], val[stop], point[stop], pvdot[stop])
         )
-        if progress:
-            print(
-                f"certify: generation {generation}: {len(frontier)} boxes, "
+        if progress is not None:
+            settled += float(_areas(frontier).sum(where=stop))
+            progress(
+                settled / total_area if total_area > 0 else math.nan,
+                f"generation {generation}: {len(frontier)} boxes, "
                 f"{int(proven.sum())} proven, {int((~stop).sum())} split",
-                file=sys.stderr,
             )
         frontier = frontier.take(~stop).split(min_width) if not over_budget else frontier.take([])
     boxes = Boxes(

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
@@ -61,6 +61,7 @@ __all__ = [
     "NOISE_SKIPPED",
     "NO_REGION",
     "SEARCHED",
+    "STAGE_COSTS",
     "RegionAnalysis",
     "Stages",
     "WheelSaturation",
@@ -81,13 +82,41 @@ NO_REGION = "no lambda of the search gave a region; lambda = 1 shown"
 NOISE_SKIPPED = "not computed with --quick (run without it)"
 
 
+#: The expected cost of each stage of :func:`find_region` by tier (the seconds each took
+#: for the paper's system on a 2-core machine, with the settings the report uses:
+#: quick for the sampled and optimised tiers, full for the certified one; only their
+#: ratios matter).  The fraction done that :class:`Stages` reports is the share of the
+#: stages finished, an estimate.
+STAGE_COSTS: dict[str, dict[str, float]] = {
+    "sampled": {
+        "derivation": 2.1, "surface": 0.2, "lambda_search": 0.5, "sampled": 0.2,
+        "paper_claim": 0.2, "simulation": 2.2, "gain_curve": 0.1, "noise_gain_curve": 0.1,
+    },
+    "optimised": {
+        "derivation": 2.1, "surface": 0.2, "surrogate": 0.2, "lambda_search": 0.6,
+        "optimised": 1.1, "paper_claim": 0.7, "simulation": 2.2, "gain_curve": 0.1,
+        "noise_gain_curve": 0.1,
+    },
+    "certified": {
+        "derivation": 2.1, "surface": 1.6, "surrogate": 1.3, "lambda_search": 2.2,
+        "optimised": 2.2, "certified": 3.9, "paper_claim": 5.4, "simulation": 4.4,
+        "gain_curve": 4.6, "noise_gain_curve": 7.3,
+    },
+}  # fmt: skip
+
+
 class Stages:
     """Progress messages and wall-clock laps of a multi-step computation.
 
     Parameters
     ----------
     progress : callable, optional
-        Called with one line per step (e.g. written to stderr); None: quiet.
+        ``progress(fraction, message)`` as each stage starts (and within a long one,
+        :meth:`within`): the fraction is the expected share of the stages done
+        (``costs``; NaN without them); None: quiet.
+    costs : mapping of str to float, optional
+        The expected cost of each stage, by the name its :meth:`lap` records (e.g. a
+        row of :data:`STAGE_COSTS`).
 
     Attributes
     ----------
@@ -97,16 +126,69 @@ class Stages:
         :func:`time.perf_counter` at the start [s].
     """
 
-    def __init__(self, progress: Callable[[str], None] | None = None) -> None:
+    def __init__(
+        self,
+        progress: Callable[[float, str], None] | None = None,
+        costs: Mapping[str, float] | None = None,
+    ) -> None:
         self.progress = progress
+        self.costs = dict(costs or {})
         self.timings: dict[str, float] = {}
         self.started = time.perf_counter()
         self._since = self.started
 
+    def fraction(self, within: float = 0.0, stage: str | None = None) -> float:
+        """The expected share of the work done: the stages lapped, and ``within`` of ``stage``.
+
+        Parameters
+        ----------
+        within : float
+            The fraction done of the stage under way, in [0, 1].
+        stage : str, optional
+            Its name (None: no stage under way counts).
+
+        Returns
+        -------
+        float
+            In [0, 1]; NaN without ``costs``.
+        """
+        total = sum(self.costs.values())
+        if total <= 0:
+            return math.nan
+        done = sum(self.costs.get(name, 0.0) for name in self.timings)
+        if stage is not None and stage not in self.timings:
+            done += within * self.costs.get(stage, 0.0)
+        return min(done / total, 1.0)
+
     def say(self, message: str) -> None:
         """Report ``message`` (what starts now)."""
         if self.progress is not None:
-            self.progress(message)
+            self.progress(self.fraction(), message)
+
+    def within(self, stage: str, message: str) -> Callable[[float, str], None] | None:
+        """The progress callback of the long work of ``stage`` (None when quiet).
+
+        Parameters
+        ----------
+        stage : str
+            The stage's name (as :meth:`lap` will record it).
+        message : str
+            What the stage does; the work's own message follows it.
+
+        Returns
+        -------
+        callable or None
+            ``progress(fraction, detail)`` with the fraction of the stage's work.
+        """
+        if self.progress is None:
+            return None
+        progress = self.progress
+
+        def report(fraction: float, detail: str) -> None:
+            share = 0.0 if math.isnan(fraction) else fraction
+            progress(self.fraction(share, stage), f"{message}: {detail}")
+
+        return report
 
     def lap(self, name: str) -> None:
         """Record the time since the last lap [s] as ``timings[name]``."""
@@ -417,7 +499,9 @@ def _tier_region(
         reason = surrogate_unavailable(controller) or "the optimised tier needs a surrogate"
         if tier == "optimised":
             raise ConfigError(reason)
-        return _certified_from_sampled(controller, candidate, domain, surface, reason, min_width)
+        return _certified_from_sampled(
+            controller, candidate, domain, surface, reason, min_width, stages
+        )
     stages.say(f"optimised levels at lambda = {candidate.lam:.4g} ...")
     optimised = R.optimised_region(controller, surrogate, candidate, domain, seed=seed)
     if tier == "optimised":
@@ -425,8 +509,9 @@ def _tier_region(
     stages.lap("optimised")
     stages.say("interval branch and bound (corrected candidate) ...")
     result, cert = R.certified_region(
-        controller, candidate, domain, hint=optimised.levels, min_width=min_width
-    )
+        controller, candidate, domain, hint=optimised.levels, min_width=min_width,
+        progress=stages.within(tier, "interval branch and bound (corrected candidate)"),
+    )  # fmt: skip
     result.details["optimised_hint"] = {
         "ultimate_bound": optimised.levels.ultimate_bound,
         "roa_level": optimised.levels.roa_level,
@@ -441,12 +526,15 @@ def _certified_from_sampled(
     surface: Surface,
     reason: str,
     min_width: tuple[float, float],
+    stages: Stages,
 ) -> tuple[R.RegionResult, Certificate]:
     """The certified tier refined around the sampled levels (no surrogate: ``reason``)."""
     sampled = R.sampled_region(candidate, domain, surface)
+    stages.say("interval branch and bound (corrected candidate) ...")
     result, cert = R.certified_region(
-        controller, candidate, domain, hint=sampled.levels, min_width=min_width
-    )
+        controller, candidate, domain, hint=sampled.levels, min_width=min_width,
+        progress=stages.within("certified", "interval branch and bound (corrected candidate)"),
+    )  # fmt: skip
     result.details["sampled_hint"] = {
         "ultimate_bound": sampled.levels.ultimate_bound,
         "roa_level": sampled.levels.roa_level,
@@ -692,7 +780,7 @@ def find_region(
     tier: str = "certified",
     lam: float | None = None,
     given: str = "given",
-    progress: Callable[[str], None] | None = None,
+    progress: Callable[[float, str], None] | None = None,
 ) -> RegionAnalysis:
     """The region analysis of ``config`` at ``tier`` (see the module docstring).
 
@@ -709,7 +797,9 @@ def find_region(
     given : str
         ``lambda_choice`` for a given ``lam``.
     progress : callable, optional
-        Called with one line as each step starts; None: quiet.
+        ``progress(fraction, message)`` as each stage starts, and as the branch and bound
+        of the certified tier advances: ``fraction`` estimates the share of the analysis
+        done (:data:`STAGE_COSTS`); None: quiet.
 
     Returns
     -------
@@ -729,7 +819,7 @@ def find_region(
     R.check_tier(tier)
     check_lambda(lam)
     check_region_sizes(config, settings)
-    stages = Stages(progress)
+    stages = Stages(progress, STAGE_COSTS[tier])
     controller, params = config.controller, config.params
     if tier == "certified":
         check_controller(controller)
@@ -756,7 +846,10 @@ def find_region(
     paper = R.paper_counterexamples(
         controller, params, domain, tier, surface=surface, surrogate=surrogate,
         disturbance=settings.disturbance,
-        certify_options={"min_width": settings.paper_min_width},
+        certify_options={
+            "min_width": settings.paper_min_width,
+            "progress": stages.within("paper_claim", "counterexamples to Theorem 1"),
+        },
     )  # fmt: skip
     stages.lap("paper_claim")
     stages.say("simulating from inside and just outside the region ...")

@@ -89,13 +89,35 @@ def run(args: argparse.Namespace) -> int:
         print(json_text(framed("report", body | {"summary": report.summary}, report.files)))
     missing = report.not_computed
     print(
-        f"fuzzytrack report: wrote {report.files['report_html']}; "
-        + (
-            f"{len(missing)} of {report.n_sections} sections not computed "
-            f"({', '.join(f['key'] for f in missing)}): see not_computed in report.json"
-            if missing
-            else f"all {report.n_sections} sections computed"
-        ),
+        final_line(report.files["report_html"], report.n_sections, missing, report.seconds),
         file=sys.stderr,
     )
     return PARTIAL if missing else 0
+
+
+def final_line(html: Path, n_sections: int, missing: list[dict], seconds: float) -> str:
+    """The report's last line on stderr: the file to open, what it holds, how long it took.
+
+    ``fuzzytrack report: wrote out/report/report.html (12 sections computed, 0 not
+    computed) in 71 s``; the sections not computed are named, with where to read why.
+
+    Parameters
+    ----------
+    html : Path
+        ``report.html``.
+    n_sections : int
+        Sections of the report, computed or not.
+    missing : list of dict
+        The sections not computed (``report.json``'s ``not_computed``).
+    seconds : float
+        The time the report took [s].
+
+    Returns
+    -------
+    str
+    """
+    counts = f"{n_sections - len(missing)} sections computed, {len(missing)} not computed"
+    if missing:
+        keys = ", ".join(f["key"] for f in missing)
+        counts += f": {keys}, see not_computed in report.json"
+    return f"fuzzytrack report: wrote {html} ({counts}) in {seconds:.0f} s"

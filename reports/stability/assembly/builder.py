@@ -1,10 +1,12 @@
 """The stability report: steps, progress, atomic output.
 
-:func:`write_report` runs each section builder in turn (printing progress and
-timings on stderr), collects every computed number in ``report.json``, and
-renders ``report.md`` and a self-contained ``report.html``.  Everything is
-written to a temporary folder beside the destination and swapped into place at
-the end (:mod:`fuzzytrack.reports.output`): a failed or interrupted run leaves the previous
+:func:`write_report` runs each section builder in turn (printing one progress line
+per step, in order, on stderr, with an estimate of the time left:
+:class:`fuzzytrack.reports.progress.StepProgress` and :data:`STEP_COSTS`), collects
+every computed number in ``report.json``, and renders ``report.md`` and a
+self-contained ``report.html``.  Everything is written to a temporary folder
+beside the destination and swapped into place at the end
+(:mod:`fuzzytrack.reports.output`): a failed or interrupted run leaves the previous
 report untouched and names the step that failed, and the next run cleans up what
 a killed one left.  The report replaces only a folder that holds nothing but an
 earlier report (or is empty); anything else is refused before any work starts.
@@ -17,7 +19,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -34,6 +35,7 @@ from fuzzytrack.controller.errors import FuzzyTrackError, OutputError
 from fuzzytrack.controller.jsonable import to_jsonable
 from fuzzytrack.reports import browser, output
 from fuzzytrack.reports.plots.figures import quick_resolution
+from fuzzytrack.reports.progress import ProgressLine, StepProgress
 from fuzzytrack.reports.stability.assembly.document import (
     Front,
     Section,
@@ -49,6 +51,26 @@ REPORT_TITLE = "fuzzytrack stability report"
 COMMAND = "report"
 #: The report's documents, beside its ``figures/`` folder.
 REPORT_FILES = ("report.md", "report.html", "report.json")
+
+#: Expected cost of each report step, quick and full: the seconds each took in the
+#: step loop (waiting for its worker included) on a 2-core machine, so that only
+#: their ratios matter; ``start`` is the preparation of the background work, ``write``
+#: the documents.  The time left printed while a report runs scales these by the time
+#: the steps done so far took (:class:`fuzzytrack.reports.progress.StepProgress`).
+STEP_COSTS: dict[str, dict[str, float]] = {
+    "quick": {
+        "start": 2.4, "system": 1.9, "derivation": 7.4, "surface": 0.1, "proof": 0.05,
+        "gains": 0.05, "lyapunov": 0.05, "regions": 0.1, "local": 0.05, "simulation": 0.1,
+        "prediction": 0.9, "noise": 0.1, "summary": 0.05, "write": 0.2,
+    },
+    "full": {
+        "start": 2.2, "system": 3.0, "derivation": 6.3, "surface": 2.0, "proof": 0.05,
+        "gains": 0.05, "lyapunov": 0.05, "regions": 22.3, "local": 0.05, "simulation": 0.1,
+        "prediction": 0.9, "noise": 0.1, "summary": 0.05, "write": 0.4,
+    },
+}  # fmt: skip
+#: The expected cost of a step :data:`STEP_COSTS` does not list.
+DEFAULT_COST = 0.1
 
 
 class ReportError(FuzzyTrackError):
@@ -176,6 +198,8 @@ class ReportContext:
     not_computed: dict[str, NotComputed] = field(default_factory=dict)
     #: The overall verdict shown first (set by the summary step).
     front: Front | None = None
+    #: Where the steps' progress goes (:func:`collect` passes the work's on to it).
+    progress: StepProgress | None = None
 
     def missing(self, key: str) -> str | None:
         """Why the result of step ``key`` is not there, or None if it is.
@@ -227,9 +251,20 @@ def submit(ctx: ReportContext, key: str, fn: Callable[..., Any], *args: Any) -> 
 
 
 def collect(ctx: ReportContext, key: str) -> Any:
-    """The value of the work :func:`submit` started under ``key`` (waits for it)."""
+    """The value of the work :func:`submit` started under ``key`` (waits for it).
+
+    While it waits, the progress the work reports
+    (:func:`fuzzytrack.controller.background.report_progress`) is shown as the current
+    step's (:meth:`fuzzytrack.reports.progress.StepProgress.work`).
+    """
     work = ctx.work[key]
-    value = work.result()
+    steps = ctx.progress
+
+    def shown(fraction: float, message: str) -> None:
+        if steps is not None:
+            steps.work(fraction, message, ran=time.perf_counter() - work.started)
+
+    value = work.result(progress=shown)
     ctx.worker_seconds[key] = round(work.seconds, 3)
     return value
 
@@ -240,18 +275,6 @@ def _shutdown(ctx: ReportContext) -> None:
         work.cancel()
 
 
-def _done(ctx: ReportContext, step: Step, timings: dict[str, float]) -> str:
-    """``done in X s``, and the time its work took in a worker process, if any."""
-    text = f"done in {timings[step.key]:.1f} s"
-    if step.key in ctx.worker_seconds:
-        text += f" (its work: {ctx.worker_seconds[step.key]:.1f} s in a worker process)"
-    return text
-
-
-def _progress(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
-
-
 def _root_reason(failed: NotComputed) -> str:
     """The reason of the step that failed first in a chain of unmet needs."""
     return failed.reason.split("which failed: ", 1)[-1] if failed.needs else failed.reason
@@ -260,8 +283,8 @@ def _root_reason(failed: NotComputed) -> str:
 def _failed(
     ctx: ReportContext, number: int, steps: Sequence[Step], exc: Exception, verb: str
 ) -> None:
-    """Record step ``number``'s failure, or raise :class:`ReportError` if it must stop the
-    report (:func:`failure_status`)."""
+    """Record step ``number``'s failure (shown when its turn comes), or raise
+    :class:`ReportError` if it must stop the report (:func:`failure_status`)."""
     step = steps[number - 1]
     status = failure_status(exc)
     if status is None:
@@ -272,7 +295,6 @@ def _failed(
     ctx.not_computed[step.key] = NotComputed(
         step.key, step.title, status, str(exc), where, error=type(exc).__name__
     )
-    _progress(f"[{number}/{len(steps)}] {step.title}: not computed ({status}): {exc}")
 
 
 def _unmet(ctx: ReportContext, step: Step) -> NotComputed | None:
@@ -291,49 +313,81 @@ def _unmet(ctx: ReportContext, step: Step) -> NotComputed | None:
     return None
 
 
+def step_costs(steps: Sequence[Step], quick: bool) -> tuple[list[float], float, float]:
+    """The expected cost of each step, of the start and of the writing (:data:`STEP_COSTS`).
+
+    Parameters
+    ----------
+    steps : sequence of Step
+        The report's steps.
+    quick : bool
+        A quick report or a full one.
+
+    Returns
+    -------
+    weights : list of float
+        Each step's, in order (:data:`DEFAULT_COST` for a step the table does not list).
+    start, write : float
+        The preparation's and the documents'.
+    """
+    costs = STEP_COSTS["quick" if quick else "full"]
+    weights = [costs.get(step.key, DEFAULT_COST) for step in steps]
+    return weights, costs["start"], costs["write"]
+
+
+def _prepare_all(ctx: ReportContext, steps: Sequence[Step], timings: dict[str, float]) -> int:
+    """Prepare every step that has a ``prepare`` (highest priority first), quietly.
+
+    A failure is recorded (:func:`_failed`) and shown when the step's turn comes.
+    Returns how many steps started their work.
+    """
+    started = 0
+    for number, step in sorted(enumerate(steps, 1), key=lambda item: -item[1].priority):
+        if step.prepare is None:
+            continue
+        t0 = time.perf_counter()
+        try:
+            step.prepare(ctx)
+        except Exception as exc:
+            _failed(ctx, number, steps, exc, "failed to start")
+            continue
+        timings[f"{step.key}.prepare"] = round(time.perf_counter() - t0, 3)
+        started += 1
+    return started
+
+
 def _build_sections(
     ctx: ReportContext, steps: Sequence[Step], sections: list[Section], timings: dict[str, float]
 ) -> None:
-    """Prepare every step (highest priority first), then build each in order, with progress.
+    """Prepare every step, then build each in order, one progress line per step
+    (on ``ctx.progress``).
 
     A step whose analysis the system does not allow (:func:`failure_status`), and every
     step that needs it, is written as a section saying so (:class:`NotComputed`).
     """
-    ranked = sorted(enumerate(steps, 1), key=lambda item: -item[1].priority)
-    for number, step in ranked:
-        if step.prepare is not None:
-            _progress(f"[{number}/{len(steps)}] {step.title}: starting ...")
-            t0 = time.perf_counter()
-            try:
-                step.prepare(ctx)
-            except Exception as exc:
-                _failed(ctx, number, steps, exc, "failed to start")
-                continue
-            timings[f"{step.key}.prepare"] = round(time.perf_counter() - t0, 3)
-            _progress(
-                f"[{number}/{len(steps)}] {step.title}: started in "
-                f"{timings[f'{step.key}.prepare']:.1f} s"
-            )
+    progress = ctx.progress
+    progress.background(_prepare_all(ctx, steps, timings))
     for number, step in enumerate(steps, 1):
         unmet = ctx.not_computed.get(step.key) or _unmet(ctx, step)
         if unmet is not None:
-            if step.key not in ctx.not_computed:
-                ctx.not_computed[step.key] = unmet
-                _progress(f"[{number}/{len(steps)}] {step.title}: not computed: {unmet.reason}")
+            ctx.not_computed[step.key] = unmet
+            progress.not_computed(number, unmet.status, unmet.reason)
             sections.append(unmet.section())
             continue
-        _progress(f"[{number}/{len(steps)}] {step.title} ...")
+        progress.start(number)
         t0 = time.perf_counter()
         try:
             section, data = step.build(ctx)
         except Exception as exc:
             _failed(ctx, number, steps, exc, "failed")
-            sections.append(ctx.not_computed[step.key].section())
+            failed = ctx.not_computed[step.key]
+            progress.not_computed(number, failed.status, failed.reason)
+            sections.append(failed.section())
             continue
         ctx.results[step.key] = to_jsonable(data)
         sections.append(section)
         timings[step.key] = round(time.perf_counter() - t0, 3)
-        _progress(f"[{number}/{len(steps)}] {step.title}: {_done(ctx, step, timings)}")
+        progress.done(number, timings[step.key])
 
 
 @dataclass(frozen=True)
@@ -350,11 +404,14 @@ class StabilityReport:
         the configuration's hash and source, the seed, and the run's timings.
     files : dict of str to Path
         ``report_md``, ``report_html``, ``report_json`` and every figure (by its stem).
+    seconds : float
+        The time it took to build and write [s].
     """
 
     out: Path
     document: dict[str, Any] = field(repr=False)
     files: dict[str, Path] = field(repr=False)
+    seconds: float = 0.0
 
     @property
     def not_computed(self) -> list[dict[str, Any]]:
@@ -422,11 +479,18 @@ def write_report(
     out = Path(out)
     target = output.whole_folder_target(out)
     cleaned = output.recover(target, out)
+    lines = ProgressLine()
     if cleaned is not None:
-        _progress(f"fuzzytrack report: {cleaned}")
+        lines.line(f"fuzzytrack {COMMAND}: {cleaned}")
     output.check_replaceable(target, out, COMMAND)
     tmp = output.stage(target, out, COMMAND)
-    ctx = ReportContext(config=config, quick=quick, seed=seed, figures=tmp / "figures")
+    weights, start, write = step_costs(steps, quick)
+    progress = StepProgress(
+        [step.title for step in steps], weights, setup=start, finish=write, line=lines
+    )
+    ctx = ReportContext(
+        config=config, quick=quick, seed=seed, figures=tmp / "figures", progress=progress
+    )
     sections: list[Section] = []
     timings: dict[str, float] = {}
     started = time.perf_counter()
@@ -490,8 +554,9 @@ def write_report(
             output.remove_owned(tmp)
         raise
     _shutdown(ctx)
-    _progress(f"report written to {out} in {time.perf_counter() - started:.1f} s")
     names = REPORT_FILES + (("report.pdf",) if pdf else ())
     files = {name.replace(".", "_"): out / name for name in names}
     figures = sorted((out / "figures").glob("*.png"))
-    return StabilityReport(out, document, files | {f.stem: f for f in figures})
+    return StabilityReport(
+        out, document, files | {f.stem: f for f in figures}, time.perf_counter() - started
+    )
