@@ -14,8 +14,8 @@ A child reports the progress of its work with :func:`report_progress` through a
 second pipe, whose write end never blocks: a report the pipe has no room for is
 dropped (progress is advisory), and one sent after the parent has stopped
 reading is ignored.  The parent reads that pipe only while it waits in
-:meth:`Background.result`, and hands each ``(fraction, message)`` to the callback
-given there; a child waiting for a child of its own passes that one's progress
+:meth:`Background.result`, and hands the latest ``(fraction, message)`` of each read
+to the callback given there; a child waiting for a child of its own passes that one's progress
 on to its parent.  Progress of work run inline is dropped.
 """
 
@@ -164,9 +164,10 @@ class Background:
         Parameters
         ----------
         progress : callable, optional
-            ``progress(fraction, message)``, called with each report the child sends
-            while this waits (:func:`report_progress`); None: passed on to this
-            process's own parent if it is a :class:`Background` child, else dropped.
+            ``progress(fraction, message)``, called with the latest report the child has
+            sent (:func:`report_progress`), each time this reads them while it waits;
+            None: passed on to this process's own parent if it is a
+            :class:`Background` child, else dropped.
 
         Returns
         -------
@@ -206,15 +207,16 @@ class Background:
                 return
 
     def _read_progress(self, progress: Callable[[float, str], None]) -> None:
-        """Read what the progress pipe holds; hand on the reports in its whole lines."""
+        """Read what the progress pipe holds; hand on the latest report in its whole lines."""
         data = os.read(self._progress, _READ_SIZE)
         if not data:  # the child has closed its end
             os.close(self._progress)
             self._progress = None
             return
         whole, _, self._pending = (self._pending + data).rpartition(b"\n")
-        for fraction, message in _parse(whole):
-            progress(fraction, message)
+        reports = _parse(whole)
+        if reports:  # the latest: those before it are out of date
+            progress(*reports[-1])
 
     def cancel(self) -> None:
         """Stop the child (nothing to do once the result has been collected)."""

@@ -3,8 +3,8 @@
 A :class:`ProgressLine` writes permanent lines and the progress of long work: on
 a terminal one bar line updated in place (``\\r``, cut to the terminal's width,
 cleared before the next permanent line), in a log (stderr not a terminal) plain
-lines, at most one every :data:`LOG_INTERVAL_S` seconds or :data:`LOG_STEP` of the
-work.  :class:`StepProgress` is the report's: one line per step in order, and an
+lines, at most one every :data:`LOG_INTERVAL_S` seconds and every :data:`LOG_STEP`
+of the work.  :class:`StepProgress` is the report's: one line per step in order, and an
 estimate of the time left.  :func:`progress_printer` is the commands' (``region``,
 ``simulate``, ``sweep``), and what the analyses' ``progress(fraction, message)``
 callbacks are given; inside a worker process (:class:`fuzzytrack.controller.background.
@@ -135,8 +135,12 @@ class ProgressLine:
         self.stream.flush()
         self._last = None
 
-    def update(self, prefix: str, fraction: float, message: str) -> None:
+    def update(self, prefix: str, fraction: float, message: str, force: bool = False) -> None:
         """Show the progress of long work: the bar on a terminal, else a plain line if due.
+
+        In a log a line is due when :data:`LOG_INTERVAL_S` have passed since the last one
+        (or since the work started being shown) and the work has advanced by
+        :data:`LOG_STEP` (or its fraction is unknown): short work shows no line.
 
         Parameters
         ----------
@@ -146,6 +150,8 @@ class ProgressLine:
             Fraction done, in [0, 1]; NaN when unknown.
         message : str
             What it is doing now.
+        force : bool
+            In a log, write the line whether it is due or not.
         """
         if self.tty:
             text = bar_text(prefix, fraction, message, self.width())
@@ -154,9 +160,13 @@ class ProgressLine:
             self.stream.flush()
             return
         now, f = self.clock(), (0.0 if math.isnan(fraction) else fraction)
-        if self._last is not None:
+        if not force:
+            if self._last is None:  # the work starts being shown: its first line comes later
+                self._last = (now, f)
+                return
             since, before = self._last
-            if now - since < LOG_INTERVAL_S and f < before + LOG_STEP:
+            advanced = math.isnan(fraction) or f >= before + LOG_STEP
+            if now - since < LOG_INTERVAL_S or not advanced:
                 return
         self.stream.write(_log_text(prefix, fraction, message) + "\n")
         self.stream.flush()
@@ -177,14 +187,22 @@ def _seconds_left(seconds: float) -> str:
     return f"~ {max(seconds, 0.0):.0f} s left"
 
 
+def _with_estimate(message: str, left: float | None) -> str:
+    """``message (~ 40 s left)``, without a trailing ``...`` (the line says it goes on)."""
+    message = message.removesuffix("...").rstrip()
+    return message if left is None else f"{message} ({_seconds_left(left)})"
+
+
 class CommandProgress:
     """A command's progress: ``fuzzytrack <command>: ...`` lines and its bar.
 
     Called as ``progress(fraction, message)`` (the analyses' progress callback): in a
     worker process the report goes to the parent
     (:func:`fuzzytrack.controller.background.report_progress`), which shows it; else it
-    is shown here, with an estimate of the time left from the fraction done and the
-    time since the first report (an estimate: work seldom advances evenly).
+    is shown here (in a log: the first report, the last, and those due between,
+    :meth:`ProgressLine.update`), with an estimate of the time left from the fraction
+    done and the time since the first report (an estimate: work seldom advances
+    evenly).
 
     Parameters
     ----------
@@ -192,11 +210,16 @@ class CommandProgress:
         The command's name.
     line : ProgressLine, optional
         Where it goes; default stderr.
+    estimate : bool
+        Add the estimate of the time left (False when the messages carry their own).
     """
 
-    def __init__(self, command: str, line: ProgressLine | None = None) -> None:
+    def __init__(
+        self, command: str, line: ProgressLine | None = None, estimate: bool = True
+    ) -> None:
         self.prefix = f"fuzzytrack {command}"
         self.out = ProgressLine() if line is None else line
+        self.estimate = estimate
         self._first: float | None = None
 
     def __call__(self, fraction: float, message: str) -> None:
@@ -211,12 +234,14 @@ class CommandProgress:
         """
         if report_progress(fraction, message):
             return
-        now = self.out.clock()
-        if self._first is None:
+        now, left, first = self.out.clock(), None, self._first is None
+        if first:
             self._first = now
-        elif not math.isnan(fraction) and MIN_FRACTION <= fraction < 1.0:
-            message += f", {_seconds_left((now - self._first) * (1 - fraction) / fraction)}"
-        self.out.update(self.prefix, fraction, message)
+        elif self.estimate and not math.isnan(fraction) and MIN_FRACTION <= fraction < 1.0:
+            left = (now - self._first) * (1 - fraction) / fraction
+        self.out.update(
+            self.prefix, fraction, _with_estimate(message, left), force=first or fraction >= 1.0
+        )
 
     def note(self, message: str) -> None:
         """A permanent line ``fuzzytrack <command>: message`` (a warning, a result).
@@ -233,13 +258,15 @@ class CommandProgress:
         self.out.clear()
 
 
-def progress_printer(command: str) -> CommandProgress:
+def progress_printer(command: str, estimate: bool = True) -> CommandProgress:
     """The progress printer of ``fuzzytrack <command>`` on stderr.
 
     Parameters
     ----------
     command : str
         The command the lines are from.
+    estimate : bool
+        Add an estimate of the time left to its lines.
 
     Returns
     -------
@@ -247,7 +274,7 @@ def progress_printer(command: str) -> CommandProgress:
         ``progress(fraction, message)``; ``.note(message)`` for a permanent line,
         ``.clear()`` at the end.
     """
-    return CommandProgress(command)
+    return CommandProgress(command, estimate=estimate)
 
 
 class StepProgress:
@@ -352,9 +379,9 @@ class StepProgress:
             How long the work has run [s] (with ``fraction``, the time it has left).
         """
         self._work = (fraction, ran)
-        left = self.left()
-        text = message if left is None else f"{message}, {_seconds_left(left)}"
-        self.out.update(self._prefix(self.finished + 1), fraction, text)
+        self.out.update(
+            self._prefix(self.finished + 1), fraction, _with_estimate(message, self.left())
+        )
 
     def done(self, number: int, seconds: float) -> None:
         """Step ``number`` is done: ``[k/N] <title> ... done in x.x s, ~ N s left``.

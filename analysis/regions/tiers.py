@@ -621,7 +621,7 @@ def simulation_check(
         psi0 = float(np.arctan2(v0[1], v0[0])) if np.hypot(*v0) > 0 else 0.0
         bearing = rng.uniform(-np.pi, np.pi, len(starts_dp))
         states = start_from(p0, psi0, starts_dp[:, 0], bearing, starts_dp[:, 1])
-        traj = simulate(controller, target, states, duration, seed=seed, progress=False)
+        traj = simulate(controller, target, states, duration, seed=seed)
         W = cand.value(traj.d, traj.phi)
         tail = traj.t >= traj.t[-1] * (2.0 / 3.0)
         w_in = W[:, :n_in]

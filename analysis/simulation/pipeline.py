@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -374,7 +374,7 @@ def simulate(
     gain: float | None = None,
     lookup: bool = False,
     built: Mapping[str, Controller] | None = None,
-    progress: bool | None = None,
+    progress: Callable[[float, str], None] | None = None,
 ) -> SimulationResult:
     """Run one scenario of the paper with the controllers from the same starts and noise.
 
@@ -411,9 +411,10 @@ def simulate(
         The controllers already built from ``config``, ``gain`` and ``lookup``
         (:func:`fuzzytrack.analysis.simulation.baselines.make_controllers`), to reuse them
         over several calls; it must hold every name of ``controllers``.
-    progress : bool, optional
-        Progress on stderr for large batches (see
-        :func:`fuzzytrack.analysis.simulation.simulate.simulate`).
+    progress : callable, optional
+        ``progress(fraction, message)`` as the runs advance (see
+        :func:`fuzzytrack.analysis.simulation.scenarios.run_scenario`); None (or False):
+        quiet.
 
     Returns
     -------

@@ -29,7 +29,7 @@ Further starts (``n_starts > 4``) are random: distance uniform on
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -210,6 +210,19 @@ class ScenarioRun:
     metrics: dict
 
 
+def _share(
+    progress: Callable[[float, str], None] | None, number: int, count: int, what: str
+) -> Callable[[float, str], None] | None:
+    """The progress of part ``number`` of ``count`` as that of the whole (None: quiet)."""
+    if not progress:
+        return None
+
+    def report(fraction: float, message: str) -> None:
+        progress((number + fraction) / count, f"{what}: {message}")
+
+    return report
+
+
 def run_scenario(
     scenario: Scenario,
     controllers: Mapping[str, Controller],
@@ -217,7 +230,7 @@ def run_scenario(
     noise: NoiseModel | None = None,
     seed: Seed = 0,
     method: str = "euler",
-    progress: bool | None = None,
+    progress: Callable[[float, str], None] | None = None,
     options: MetricOptions | None = None,
 ) -> dict[str, ScenarioRun]:
     """Run every controller from the same starts with the same noise realisation.
@@ -227,9 +240,12 @@ def run_scenario(
     scenario : Scenario
     controllers : mapping of str to Controller
         E.g. :func:`fuzzytrack.analysis.simulation.baselines.make_controllers`.
-    noise, seed, method, progress
+    noise, seed, method
         As for :func:`fuzzytrack.analysis.simulation.simulate.simulate`; every controller gets the
         same seed, so all see identical unit noise.
+    progress : callable, optional
+        ``progress(fraction, message)``: the fraction of the whole scenario (every
+        controller) done, and which controller runs; None (or False): quiet.
     options : MetricOptions, optional
         Default: the scenario's settling window.
 
@@ -243,7 +259,7 @@ def run_scenario(
         # One draw, so that every controller sees the same noise.
         seed = np.random.SeedSequence(int(seed.integers(2**63)))
     runs = {}
-    for name, controller in controllers.items():
+    for number, (name, controller) in enumerate(controllers.items()):
         result = simulate(
             controller,
             scenario.target,
@@ -252,7 +268,7 @@ def run_scenario(
             noise=noise,
             seed=seed,
             method=method,
-            progress=progress,
+            progress=_share(progress, number, len(controllers), f"{name} controller"),
         )
         runs[name] = ScenarioRun(result, compute_metrics(result, opts))
     return runs

@@ -27,10 +27,10 @@ than ``nu_T``.
 from __future__ import annotations
 
 import math
-import sys
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol, TextIO
+from typing import Protocol
 
 import numpy as np
 from fuzzytrack.analysis.simulation.plant import as_states, stepper
@@ -43,8 +43,8 @@ from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 
-#: Batches of at least this many robot-steps show a progress bar when stderr is a terminal.
-PROGRESS_MIN_ROBOT_STEPS = 200_000
+#: How many times a simulation reports its progress, at most (evenly over its periods).
+PROGRESS_REPORTS = 100
 
 
 class Controller(Protocol):
@@ -255,29 +255,6 @@ def horizon(duration: float, T: float) -> int:
     return max(1, math.ceil(duration / T - 1e-9))
 
 
-class _Progress:
-    """A one-line progress bar on a text stream (stderr)."""
-
-    def __init__(self, total: int, stream: TextIO, label: str = "simulate"):
-        self.total, self.stream, self.label, self.shown = total, stream, label, -1
-
-    def update(self, done: int) -> None:
-        percent = 100 * done // self.total
-        if percent != self.shown:
-            self.shown = percent
-            bar = "#" * (percent // 4) + "." * (25 - percent // 4)
-            self.stream.write(f"\r{self.label} [{bar}] {percent:3d}% ({done}/{self.total})")
-            if done == self.total:
-                self.stream.write("\n")
-            self.stream.flush()
-
-
-def _show_progress(progress: bool | None, robot_steps: int) -> bool:
-    if progress is None:
-        return robot_steps >= PROGRESS_MIN_ROBOT_STEPS and sys.stderr.isatty()
-    return progress
-
-
 def simulate(
     controller: Controller,
     target: Target,
@@ -287,7 +264,7 @@ def simulate(
     noise: NoiseModel | None = None,
     seed: Seed = 0,
     method: str = "euler",
-    progress: bool | None = None,
+    progress: Callable[[float, str], None] | None = None,
 ) -> Trajectories:
     """Simulate the closed loop for a batch of starts.
 
@@ -310,8 +287,9 @@ def simulate(
         noise.
     method : {"euler", "rk4"}
         Plant integrator: the paper's (20), or RK4 over each period.
-    progress : bool, optional
-        Progress bar on stderr; default: for large batches when stderr is a terminal.
+    progress : callable, optional
+        ``progress(fraction, message)``, called at most :data:`PROGRESS_REPORTS` times,
+        evenly over the periods (the last at ``fraction`` 1); None (or False): quiet.
 
     Returns
     -------
@@ -357,7 +335,7 @@ def simulate(
     # commands[k] holds (V, Omega) of period k, so that one isfinite call checks both.
     commands = np.empty((n_steps, 2, n_runs))
     state[0] = x
-    bar = _Progress(n_steps, sys.stderr) if _show_progress(progress, n_steps * n_runs) else None
+    every = max(1, n_steps // PROGRESS_REPORTS)
     for k in range(n_steps):
         d[k], phi[k] = relative_measurement(x, target_xy[k])
         if noisy:
@@ -373,8 +351,8 @@ def simulate(
                 float(phi_meas[k, run]), int(bad.sum()),
             )  # fmt: skip
         x = step(x, command[0], command[1], T, out=state[k + 1])
-        if bar is not None:
-            bar.update(k + 1)
+        if progress and ((k + 1) % every == 0 or k + 1 == n_steps):
+            progress((k + 1) / n_steps, f"period {k + 1}/{n_steps} of {n_runs} runs")
     d[n_steps], phi[n_steps] = relative_measurement(x, target_xy[n_steps])
     if not noisy:
         d_meas, phi_meas = d[:-1].copy(), phi[:-1].copy()

@@ -9,9 +9,10 @@ the sweep (a folder fuzzytrack did not write is refused) and locked while it run
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import TYPE_CHECKING, Any
 
 from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.sweeps.question import answer
@@ -144,7 +145,7 @@ def run_sweep(
     *,
     workers: int | None = None,
     scheduler: str | None = None,
-    progress: TextIO | bool = False,
+    progress: Callable[[float, str], None] | None = None,
 ) -> SweepResult:
     """Compute every point of ``spec`` that ``out`` has no row for, and answer its question.
 
@@ -159,8 +160,9 @@ def run_sweep(
         Local worker processes (default: the CPUs this process may use).
     scheduler : str, optional
         Address ``tcp://HOST:PORT`` of a running Dask scheduler, instead of local processes.
-    progress : text stream or bool
-        Where progress goes: False (default) for nowhere, True for ``sys.stderr``.
+    progress : callable, optional
+        ``progress(fraction, message)`` after each point
+        (:class:`fuzzytrack.analysis.sweeps.runner.Progress`); None: quiet.
 
     Returns
     -------

@@ -24,7 +24,6 @@ from __future__ import annotations
 import json
 import multiprocessing
 import os
-import sys
 import threading
 import time
 import traceback
@@ -39,7 +38,7 @@ from concurrent.futures import (
 from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
 from fuzzytrack.analysis.sweeps.spec import Point, SweepSpec, canonical
 from fuzzytrack.analysis.sweeps.store import (
@@ -192,10 +191,7 @@ class _Worker(multiprocessing.context.SpawnProcess):
 
 
 class Progress:
-    """Progress over points on a text stream: done/total, failed, rate, ETA.
-
-    On a terminal the line is rewritten in place; otherwise a line is written at
-    most every ``interval`` seconds (and at the end).
+    """Progress over points: done/total, failed, rate, ETA, reported to a callback.
 
     Parameters
     ----------
@@ -203,34 +199,35 @@ class Progress:
         Points of the grid.
     done : int
         Points that already had a row.
-    stream : text stream, optional
-        Default: no output.
-    interval : float
-        Seconds between lines when ``stream`` is not a terminal.
+    report : callable, optional
+        ``report(fraction, message)`` after each point: the fraction of the grid
+        finished (with a row or lost) and the counts (``6/10 points, 1 failed, 2.5
+        points/s, ETA 0:00:02``); None (or False): quiet.
     """
 
-    def __init__(self, total: int, done: int, stream: TextIO | None, interval: float = 2.0):
+    def __init__(
+        self, total: int, done: int, report: Callable[[float, str], None] | None = None
+    ) -> None:
         self.total, self.done, self.skipped = total, done, done
         self.failed = self.lost = 0
-        self.stream, self.interval = stream, interval
-        self.tty = bool(stream is not None and stream.isatty())
-        self.start = self.last = time.monotonic()
-        self.written: tuple[int, int, int] | None = None
+        self.report = report or None
+        self.start = time.monotonic()
 
     def line(self) -> str:
         """The current progress line (without newline)."""
+        percent = 100 * self.done // self.total if self.total else 100
+        return f"sweep: {self.done}/{self.total} points ({percent} %){self._rest()}"
+
+    def _rest(self) -> str:
+        """``, 1 failed, 1 lost, 2.5 points/s, ETA 0:00:04``."""
         ran = self.done - self.skipped + self.lost
         elapsed = time.monotonic() - self.start
         rate = ran / elapsed if ran and elapsed > 0 else 0.0
         left = self.total - self.done - self.lost
         eta = _clock(left / rate) if rate > 0 else ("?" if left else _clock(0.0))
-        percent = 100 * self.done // self.total if self.total else 100
         extra = f", {self.failed} failed" if self.failed else ""
         extra += f", {self.lost} lost" if self.lost else ""
-        return (
-            f"sweep: {self.done}/{self.total} points ({percent} %){extra}, "
-            f"{rate:.3g} points/s, ETA {eta}"
-        )
+        return f"{extra}, {rate:.3g} points/s, ETA {eta}"
 
     def update(self, *, failed: bool = False, lost: bool = False) -> None:
         """Count one finished point (``failed``: an error row; ``lost``: no row)."""
@@ -239,18 +236,11 @@ class Progress:
         self.lost += lost
         self.show()
 
-    def show(self, final: bool = False) -> None:
-        if self.stream is None:
-            return
-        now, counts = time.monotonic(), (self.done, self.failed, self.lost)
-        if self.tty:
-            self.stream.write("\r" + self.line() + ("\n" if final else ""))
-        elif (final and counts != self.written) or now - self.last >= self.interval:
-            self.stream.write(self.line() + "\n")
-        else:
-            return
-        self.last, self.written = now, counts
-        self.stream.flush()
+    def show(self) -> None:
+        """Report the current counts."""
+        if self.report is not None:
+            finished = (self.done + self.lost) / self.total if self.total else 1.0
+            self.report(finished, f"{self.done}/{self.total} points{self._rest()}")
 
 
 def _clock(seconds: float) -> str:
@@ -264,7 +254,7 @@ def run_points(
     executor: Executor,
     *,
     evaluate: Evaluate = evaluate_point,
-    progress: TextIO | bool = True,
+    progress: Callable[[float, str], None] | None = None,
 ) -> dict[str, Any]:
     """Compute every point of ``spec`` that ``out`` has no row for, on ``executor``.
 
@@ -278,8 +268,9 @@ def run_points(
     evaluate : callable, optional
         ``evaluate(spec, point) -> row``, a picklable module-level function;
         default :func:`fuzzytrack.analysis.sweeps.tasks.evaluate_point`.
-    progress : text stream or bool
-        Where progress goes: True (default) for ``sys.stderr``, False for nowhere.
+    progress : callable, optional
+        ``progress(fraction, message)`` after each point (:class:`Progress`); None (or
+        False): quiet.
 
     Returns
     -------
@@ -301,8 +292,7 @@ def run_points(
     rows = load_rows(out)
     points = spec.points()
     pending = [p for p in points if p.point_id not in rows]
-    stream = sys.stderr if progress is True else (progress or None)
-    bar = Progress(len(points), len(points) - len(pending), stream)
+    bar = Progress(len(points), len(points) - len(pending), progress)
     bar.show()
     started = time.perf_counter()
     lost: list[dict[str, Any]] = []
@@ -327,7 +317,6 @@ def run_points(
         for future in futures:
             future.cancel()
         table = write_table(out, spec.names, points, rows)
-        bar.show(final=True)
     elapsed = time.perf_counter() - started
     computed = len(pending) - len(lost)
     present = [rows[p.point_id] for p in points if p.point_id in rows]

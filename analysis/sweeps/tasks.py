@@ -336,7 +336,7 @@ def simulate_point(task: SimulateTask, config: Config, noise: float, seed: int, 
     controllers = {task.controller: simulation_controller(task, config.controller)}
     runs = run_scenario(
         scenario, controllers, noise=NoiseModel.relative(noise, task.noise_distribution),
-        seed=seed, method=task.integrator, progress=False, options=options,
+        seed=seed, method=task.integrator, options=options,
     )  # fmt: skip
     run = runs[task.controller]
     return aggregate_runs(run.metrics), run.result.warnings

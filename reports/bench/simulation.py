@@ -12,6 +12,7 @@ trajectories drift from the exact ones.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 from fuzzytrack.analysis.simulation.lookup import SampledSurface, interpolation_error
@@ -26,7 +27,7 @@ def bench_simulation(
     duration: float = 60.0,
     seed: int = 0,
     exact: bool = True,
-    progress: bool | None = None,
+    progress: Callable[[float, str], None] | None = None,
     d_step: float = 0.1,
     phi_step_deg: float = 1.0,
 ) -> dict:
@@ -44,8 +45,9 @@ def bench_simulation(
         Seed of the random starts.
     exact : bool
         Also time the exact engine (the slow part); the fast path always runs.
-    progress : bool, optional
-        Progress bars on stderr.
+    progress : callable, optional
+        ``progress(fraction, message)`` of each simulation
+        (:func:`fuzzytrack.reports.progress.progress_printer`); None: quiet.
     d_step, phi_step_deg : float
         Grid of the fast path [m, deg]
         (:meth:`fuzzytrack.analysis.simulation.lookup.SampledSurface.build`).

@@ -70,7 +70,6 @@ def _simulation(args: argparse.Namespace, config) -> dict:
         n_starts=args.sim_starts,
         duration=args.sim_duration,
         exact=not args.sim_no_exact,
-        progress=False,
     )
     return {"section": "simulation", "status": "ok", **out}
 

@@ -31,12 +31,10 @@ from pathlib import Path
 from fuzzytrack.analysis import speeds
 from fuzzytrack.analysis.regions.settings import DISTURBANCES, TIERS
 from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
-from fuzzytrack.reports.text import num3, progress_printer
+from fuzzytrack.reports.progress import progress_printer
+from fuzzytrack.reports.text import num3
 
 __all__ = ["FASTER_TARGET", "register", "run"]
-
-#: Progress lines on stderr.
-say = progress_printer("region")
 
 #: What region does when nu_T >= nu_R (:mod:`fuzzytrack.analysis.speeds`).
 FASTER_TARGET = (
@@ -126,12 +124,17 @@ def run(args: argparse.Namespace) -> int:
     config = _config(args)
     check_region_sizes(config, settings)
     claim_folder(args.out, "region")
+    progress = progress_printer("region")
     warning = speeds.speed_warning(config.params.nu_R, config.params.nu_T, FASTER_TARGET)
     if warning:
-        say(warning)
-    analysis = find_region(
-        config, settings, tier=args.tier, lam=args.lam, given="given (--lambda)", progress=say
-    )
+        progress.note(warning)
+    try:
+        analysis = find_region(
+            config, settings, tier=args.tier, lam=args.lam, given="given (--lambda)",
+            progress=progress,
+        )  # fmt: skip
+    finally:
+        progress.clear()
     document = write_region_files(analysis, Path(args.out))
     if args.json:
         print(json_text(document))

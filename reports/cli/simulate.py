@@ -32,6 +32,7 @@ from fuzzytrack.analysis.simulation.names import (
     SCENARIOS,
 )
 from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
+from fuzzytrack.reports.progress import progress_printer
 from fuzzytrack.reports.text import compare_markdown, num
 
 __all__ = [
@@ -175,18 +176,23 @@ def run(args: argparse.Namespace) -> int:
     params = config.params
     n_controllers = len(CONTROLLERS) if args.controller == ALL_CONTROLLERS else 1
     _check_size(args, params, n_controllers)
-    result = simulate(
-        config,
-        args.scenario,
-        controllers=args.controller,
-        starts=args.starts,
-        duration=args.duration,
-        seed=args.seed,
-        noise=args.noise,
-        integrator=args.integrator,
-        gain=args.gain,
-        lookup=args.lookup,
-    )
+    progress = progress_printer("simulate")
+    try:
+        result = simulate(
+            config,
+            args.scenario,
+            controllers=args.controller,
+            starts=args.starts,
+            duration=args.duration,
+            seed=args.seed,
+            noise=args.noise,
+            integrator=args.integrator,
+            gain=args.gain,
+            lookup=args.lookup,
+            progress=progress,
+        )
+    finally:
+        progress.clear()
     _warn(list(result.warnings), speeds.speed_warning(params.nu_R, params.nu_T, FASTER_TARGET))
     out = claim_folder(args.out, "simulate")  # after the arguments are known good
 

@@ -74,10 +74,16 @@ def run(args: argparse.Namespace) -> int:
     from fuzzytrack.reports.jsondoc import json_document, json_text
     from fuzzytrack.reports.output import write_text
     from fuzzytrack.reports.plots.sweep import sweep_figures
+    from fuzzytrack.reports.progress import progress_printer
 
-    result = run_sweep(
-        args.spec, args.out, workers=args.workers, scheduler=args.scheduler, progress=True
-    )
+    progress = progress_printer("sweep", estimate=False)  # its lines carry their ETA
+    try:
+        result = run_sweep(
+            args.spec, args.out, workers=args.workers, scheduler=args.scheduler,
+            progress=progress,
+        )  # fmt: skip
+    finally:
+        progress.clear()
     summary, out = result.summary, result.out
     if result.faster:
         first = result.faster[0]

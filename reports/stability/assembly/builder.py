@@ -549,6 +549,7 @@ def write_report(
         output.check_replaceable(target, out, COMMAND)  # the user may have added a file since
         output.swap_in(tmp, target, out)
     except BaseException:
+        lines.clear()  # the error is printed on a line of its own
         _shutdown(ctx)
         with contextlib.suppress(OSError):  # what is left, the next run's recover() removes
             output.remove_owned(tmp)
