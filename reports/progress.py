@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -125,7 +126,9 @@ class ProgressLine:
         try:
             columns = os.get_terminal_size(self.stream.fileno()).columns
         except (AttributeError, OSError, ValueError):
-            columns = 80
+            columns = 0
+        if columns <= 0:  # not known (a pseudo-terminal without a size): $COLUMNS, or 80
+            columns = shutil.get_terminal_size().columns
         return max(20, min(columns - 1, MAX_WIDTH))
 
     def line(self, text: str) -> None:
@@ -188,9 +191,10 @@ def _seconds_left(seconds: float) -> str:
 
 
 def _with_estimate(message: str, left: float | None) -> str:
-    """``message (~ 40 s left)``, without a trailing ``...`` (the line says it goes on)."""
+    """``~ 40 s left: message`` (first, so that a bar cut to the terminal keeps it), without
+    a trailing ``...`` (the line says the work goes on)."""
     message = message.removesuffix("...").rstrip()
-    return message if left is None else f"{message} ({_seconds_left(left)})"
+    return message if left is None else f"{_seconds_left(left)}: {message}"
 
 
 class CommandProgress:
@@ -393,7 +397,7 @@ class StepProgress:
         seconds : float
             The time it took [s].
         """
-        self.finished, self._mark = number, self.out.clock()
+        self.finished, self._mark, self._work = number, self.out.clock(), (math.nan, None)
         left = self.left()
         estimate = f", {_seconds_left(left)}" if left is not None else ""
         self.out.line(f"{self._prefix(number)} ... done in {seconds:.1f} s{estimate}")
@@ -410,7 +414,7 @@ class StepProgress:
         reason : str
             Why.
         """
-        self.finished, self._mark = number, self.out.clock()
+        self.finished, self._mark, self._work = number, self.out.clock(), (math.nan, None)
         self.out.line(f"{self._prefix(number)}: not computed ({status}): {reason}")
 
     def left(self) -> float | None:

@@ -284,9 +284,22 @@ def _check_widths(name: str, width: tuple[float, float]) -> tuple[float, float]:
     return w  # type: ignore[return-value]
 
 
-def _areas(boxes: Boxes) -> NDArray[np.float64]:
-    """The area of each box [m rad]."""
-    return (boxes.d.hi - boxes.d.lo) * (boxes.phi.hi - boxes.phi.lo)
+def max_generations(initial_width: tuple[float, float], min_width: tuple[float, float]) -> int:
+    """The most generations :func:`certify` can take: bisections from one width to the other.
+
+    Parameters
+    ----------
+    initial_width, min_width : (float, float)
+        The initial boxes' widths and the smallest ones (d [m], phi [rad]).
+
+    Returns
+    -------
+    int
+        One generation of the initial boxes, plus the bisections of each side down to
+        ``min_width`` (a box is not split once both sides are at most that).
+    """
+    pairs = zip(initial_width, min_width, strict=True)
+    return 1 + sum(max(0, math.ceil(math.log2(start / end))) for start, end in pairs)
 
 
 def certify(
@@ -320,9 +333,10 @@ def certify(
         Budget of box evaluations; boxes left when it runs out are undecided
         (``stats["truncated"]`` says so).
     progress : callable, optional
-        ``progress(fraction, message)`` after each generation of boxes: the fraction of
-        the domain's area settled so far (proven, refuted, too small, irrelevant or over
-        the budget), and the generation's counts; None: quiet.
+        ``progress(fraction, message)`` after each generation of boxes: the generations
+        done out of :func:`max_generations` (an estimate of the share of the work: a
+        later generation may hold more boxes, and the last ones may not be needed), and
+        the generation's counts; None: quiet.
 
     Returns
     -------
@@ -334,7 +348,7 @@ def certify(
     cap = level_cap(candidate, domain)
     window = (0.0, cap) if refine_levels is None else tuple(float(x) for x in refine_levels)
     frontier = initial_boxes(domain, candidate, initial_width)
-    total_area, settled = float(_areas(frontier).sum()), 0.0
+    most = max_generations(initial_width, min_width)
     done: list[tuple] = []
     evaluated, generation, truncated = 0, 0, False
     while len(frontier):
@@ -367,10 +381,9 @@ def certify(
             (frontier.take(stop), status[stop], vd[stop], val[stop], point[stop], pvdot[stop])
         )
         if progress is not None:
-            settled += float(_areas(frontier).sum(where=stop))
             progress(
-                settled / total_area if total_area > 0 else math.nan,
-                f"generation {generation}: {len(frontier)} boxes, "
+                min(generation / most, 1.0),
+                f"generation {generation}/{most}: {len(frontier)} boxes, "
                 f"{int(proven.sum())} proven, {int((~stop).sum())} split",
             )
         frontier = frontier.take(~stop).split(min_width) if not over_budget else frontier.take([])

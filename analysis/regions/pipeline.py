@@ -133,6 +133,7 @@ class Stages:
     ) -> None:
         self.progress = progress
         self.costs = dict(costs or {})
+        self._reached = 0.0
         self.timings: dict[str, float] = {}
         self.started = time.perf_counter()
         self._since = self.started
@@ -150,7 +151,9 @@ class Stages:
         Returns
         -------
         float
-            In [0, 1]; NaN without ``costs``.
+            In [0, 1], never less than a fraction given before (work a stage repeats,
+            such as a second branch and bound, does not set it back); NaN without
+            ``costs``.
         """
         total = sum(self.costs.values())
         if total <= 0:
@@ -158,7 +161,8 @@ class Stages:
         done = sum(self.costs.get(name, 0.0) for name in self.timings)
         if stage is not None and stage not in self.timings:
             done += within * self.costs.get(stage, 0.0)
-        return min(done / total, 1.0)
+        self._reached = max(self._reached, min(done / total, 1.0))
+        return self._reached
 
     def say(self, message: str) -> None:
         """Report ``message`` (what starts now)."""
@@ -510,7 +514,7 @@ def _tier_region(
     stages.say("interval branch and bound (corrected candidate) ...")
     result, cert = R.certified_region(
         controller, candidate, domain, hint=optimised.levels, min_width=min_width,
-        progress=stages.within(tier, "interval branch and bound (corrected candidate)"),
+        progress=stages.within(tier, "branch and bound (corrected W)"),
     )  # fmt: skip
     result.details["optimised_hint"] = {
         "ultimate_bound": optimised.levels.ultimate_bound,
@@ -533,7 +537,7 @@ def _certified_from_sampled(
     stages.say("interval branch and bound (corrected candidate) ...")
     result, cert = R.certified_region(
         controller, candidate, domain, hint=sampled.levels, min_width=min_width,
-        progress=stages.within("certified", "interval branch and bound (corrected candidate)"),
+        progress=stages.within("certified", "branch and bound (corrected W)"),
     )  # fmt: skip
     result.details["sampled_hint"] = {
         "ultimate_bound": sampled.levels.ultimate_bound,
@@ -848,7 +852,7 @@ def find_region(
         disturbance=settings.disturbance,
         certify_options={
             "min_width": settings.paper_min_width,
-            "progress": stages.within("paper_claim", "counterexamples to Theorem 1"),
+            "progress": stages.within("paper_claim", "branch and bound (paper's V_L)"),
         },
     )  # fmt: skip
     stages.lap("paper_claim")
