@@ -20,11 +20,12 @@ import textwrap
 import time
 import uuid
 from collections.abc import Callable
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fuzzytrack.controller.background import Background
+from fuzzytrack.controller.background import Background, report_progress
 from fuzzytrack.controller.lifetime import Terminated, signals_as_exceptions
 from toml_text import sweep_spec
 
@@ -57,7 +58,7 @@ import sys, time
 from pathlib import Path
 import numpy as np
 from fuzzytrack.controller.config import default_config
-from fuzzytrack.controller.background import Background
+from fuzzytrack.controller.background import Background, report_progress
 from fuzzytrack.reports.stability.assembly.document import Section
 from fuzzytrack.reports.stability.assembly.builder import Step, collect, submit, write_report
 
@@ -441,11 +442,116 @@ def test_a_worker_holds_no_read_end_of_its_own_pipe_or_of_its_siblings():
     sibling = Background(time.sleep, 30)
     try:
         work = Background(_pipe_read_ends)
-        theirs = {os.readlink(f"/proc/self/fd/{w._recv.fileno()}") for w in (sibling, work)}
+        ends = [fd for w in (sibling, work) for fd in (w._recv.fileno(), w._progress)]
+        theirs = {os.readlink(f"/proc/self/fd/{fd}") for fd in ends}
+        assert len(theirs) == 4  # the result and the progress pipe of each
         assert theirs <= _pipe_read_ends()
         assert work.result().isdisjoint(theirs)
     finally:
         sibling.cancel()
+
+
+def _reporting(n: int) -> int:
+    """Reports ``n`` steps of progress, the last one at fraction 1; returns ``n``."""
+    for i in range(1, n + 1):
+        report_progress(i / n, f"step {i} of {n}")
+    return n
+
+
+def test_a_child_reports_progress_and_the_parent_receives_it():
+    received: list[tuple[float, str]] = []
+    assert Background(_reporting, 3).result(lambda *r: received.append(r)) == 3
+    assert received, "no progress received"
+    assert received[-1] == (1.0, "step 3 of 3")  # sent before the result: always read
+    fractions = [f for f, _ in received]
+    assert fractions == sorted(fractions)
+
+
+def test_progress_of_a_grandchild_reaches_the_parent():
+    received: list[tuple[float, str]] = []
+    assert Background(_waiting_for_a_child, 2).result(lambda *r: received.append(r)) == 2
+    assert received[-1] == (1.0, "step 2 of 2")
+
+
+def _waiting_for_a_child(n: int) -> int:
+    return Background(_reporting, n).result()  # no callback: passed on to the parent
+
+
+def test_report_progress_outside_a_worker_says_so():
+    assert report_progress(0.5, "not in a worker") is False
+
+
+def test_a_child_reporting_more_than_the_pipe_holds_does_not_block():
+    """Nobody reads while the child reports (the parent is busy elsewhere): reports that
+    find the pipe full are dropped, and the child finishes."""
+    with _hang_guard():
+        work = Background(_reporting, 200_000)  # ~5 MB of reports, a pipe holds 64 KiB
+        received: list[tuple[float, str]] = []
+        assert work.result(lambda *r: received.append(r)) == 200_000
+    assert received[-1] == (1.0, "step 200000 of 200000")
+
+
+def _reporting_once_released(flag: str) -> str:
+    while not os.path.exists(flag):
+        time.sleep(0.01)
+    _reporting(1000)
+    return "finished"
+
+
+def test_a_child_reporting_after_the_parent_stopped_reading_finishes(tmp_path):
+    flag = tmp_path / "released"
+    with _hang_guard():
+        work = Background(_reporting_once_released, str(flag))
+        os.close(work._progress)  # the parent stops reading progress for good
+        work._progress = None
+        flag.write_text("")
+        assert work.result() == "finished"
+
+
+#: A parent whose child reports progress without end; it writes the child's pid and
+#: then waits, never reading, until it is killed.
+REPORTING_PARENT = """
+import sys, time
+from fuzzytrack.controller.background import Background, report_progress
+
+def forever():
+    while True:
+        report_progress(0.5, "still working")
+
+work = Background(forever)
+with open(sys.argv[1], "w") as f:
+    f.write(str(work._proc.pid))
+time.sleep(60)
+"""
+
+
+def test_a_child_reporting_after_its_parent_has_gone_does_not_linger(run, tmp_path):
+    script = tmp_path / "reporting_parent.py"
+    script.write_text(textwrap.dedent(REPORTING_PARENT))
+    pid_file = tmp_path / "child.pid"
+    command = run([sys.executable, str(script), str(pid_file)])
+    command.wait_for(lambda alive: pid_file.exists() and len(alive) >= 1, "the reporting child")
+    child = int(pid_file.read_text())
+    command.proc.kill()
+    assert command.reap() == -signal.SIGKILL
+    assert command.remaining() == {}
+    assert _stat(child) is None or _stat(child)[0] in "ZX"
+
+
+@contextmanager
+def _hang_guard(seconds: int = 120):
+    """Fail (not hang) if the block never ends: a limit for hangs, not a timing."""
+
+    def hung(signum, frame):
+        raise AssertionError(f"still blocked after {seconds} s")
+
+    before = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, before)
 
 
 def test_a_result_larger_than_a_pipe_buffer_is_collected():

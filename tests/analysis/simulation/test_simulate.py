@@ -213,8 +213,29 @@ def test_runs_selects_a_sub_batch(proportional):
     assert np.array_equal(sub.target, r.target)
 
 
-def test_progress_bar_goes_to_stderr(proportional, capsys):
-    simulate(proportional, Stationary(), [[-3.0, 0.0, 0.0]], 1.0, progress=True)
+def test_progress_goes_to_the_callback_and_nothing_is_printed(proportional, capsys):
+    reports = []
+    simulate(
+        proportional, Stationary(), [[-3.0, 0.0, 0.0]], 1.0,
+        progress=lambda fraction, message: reports.append((fraction, message)),
+    )  # fmt: skip
     captured = capsys.readouterr()
-    assert captured.out == ""
-    assert "100% (20/20)" in captured.err
+    assert captured.out == "" and captured.err == ""
+    fractions = [f for f, _ in reports]
+    assert fractions == sorted(fractions) and fractions[-1] == 1.0
+    assert len(reports) == 20  # 20 periods, fewer than PROGRESS_REPORTS: one report each
+    assert reports[-1][1] == "period 20/20 of 1 runs"
+
+
+def test_a_long_simulation_reports_at_most_progress_reports_times(proportional):
+    from fuzzytrack.analysis.simulation.simulate import PROGRESS_REPORTS
+
+    reports = []
+    simulate(
+        proportional,
+        Stationary(),
+        [[-3.0, 0.0, 0.0]],
+        30.0,
+        progress=lambda f, m: reports.append(f),
+    )
+    assert 0 < len(reports) <= PROGRESS_REPORTS + 1 and reports[-1] == 1.0

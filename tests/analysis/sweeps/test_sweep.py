@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import io
 import json
 import logging
 import os
@@ -186,17 +185,19 @@ def test_a_damaged_rows_file_is_refused(spec_file, tmp_path):
         run_points(load_spec(spec_file), tmp_path, executor, progress=False)
 
 
-def test_progress_counts_points_failures_and_gives_an_eta():
-    stream = io.StringIO()
-    bar = Progress(total=10, done=4, stream=stream, interval=0.0)
+def test_progress_counts_points_failures_and_gives_an_eta(capsys):
+    reports = []
+    bar = Progress(total=10, done=4, report=lambda f, m: reports.append((f, m)))
     assert bar.line().startswith("sweep: 4/10 points (40 %), 0 points/s, ETA ?")
     bar.update()
     bar.update(failed=True)
     bar.update(lost=True)
-    text = stream.getvalue().splitlines()
-    assert len(text) == 3
-    assert text[-1].startswith("sweep: 6/10 points (60 %), 1 failed, 1 lost, ")
-    assert "ETA 0:" in text[-1]
+    assert len(reports) == 3
+    assert bar.line().startswith("sweep: 6/10 points (60 %), 1 failed, 1 lost, ")
+    fraction, message = reports[-1]
+    assert fraction == pytest.approx(0.7)  # 6 with a row, 1 lost
+    assert message.startswith("6/10 points, 1 failed, 1 lost, ") and "ETA 0:" in message
+    assert capsys.readouterr() == ("", "")  # the runner prints nothing itself
 
 
 def test_open_executor_rejects_bad_options():

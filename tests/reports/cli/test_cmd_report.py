@@ -177,10 +177,16 @@ def test_an_uncovered_region_gives_a_complete_report_and_exit_3(gappy_report):
     assert all(f["status"] in ("fail", "undecided") and f["reason"] for f in missing.values())
     assert all(doc["sections"][k] == f for k, f in missing.items())
     last = err.strip().splitlines()[-1]
-    assert last == (
-        f"fuzzytrack report: wrote {out / 'report.html'}; {len(missing)} of {len(keys)} "
-        f"sections not computed ({', '.join(missing)}): see not_computed in report.json"
-    )
+    assert re.fullmatch(
+        re.escape(
+            f"fuzzytrack report: wrote {out / 'report.html'} ({len(keys) - len(missing)} "
+            f"sections computed, {len(missing)} not computed: {', '.join(missing)}, see "
+            "not_computed in report.json) in "
+        )
+        + r"\d+ s",
+        last,
+    ), last
+    assert err.count("fuzzytrack report: wrote") == 1
     md = (out / "report.md").read_text()
     assert "**Verdict [FAIL].** Not computed: this system does not allow the analysis" in md
     assert "](figures/coverage.png)" in md and (out / "figures/coverage.png").stat().st_size > 1000

@@ -62,7 +62,8 @@ def test_json_prints_one_document_and_writes_the_table_and_figures(main, spec_fi
     assert {"question.png", "violation_vs_noise.png"} <= names
     assert any(n.startswith("heatmap_simulate_safe_distance_violated") for n in names)
     assert all(Path(f).stat().st_size > 10_000 for f in figures)
-    assert "sweep: 4/4 points (100 %)" in captured.err
+    assert "fuzzytrack sweep: 100 % 4/4 points, " in captured.err  # the last line is shown
+    assert "\r" not in captured.err  # not a terminal: plain lines
 
     assert main(["sweep", str(spec_file), "--out", str(out), "--workers", "1", "--json"]) == 0
     again = json.loads(capsys.readouterr().out)
