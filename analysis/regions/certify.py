@@ -36,8 +36,8 @@ saturation (see :mod:`fuzzytrack.analysis.regions.tiers`) or the sampled-data lo
 from __future__ import annotations
 
 import math
-import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from itertools import pairwise
 
@@ -284,6 +284,24 @@ def _check_widths(name: str, width: tuple[float, float]) -> tuple[float, float]:
     return w  # type: ignore[return-value]
 
 
+def max_generations(initial_width: tuple[float, float], min_width: tuple[float, float]) -> int:
+    """The most generations :func:`certify` can take: bisections from one width to the other.
+
+    Parameters
+    ----------
+    initial_width, min_width : (float, float)
+        The initial boxes' widths and the smallest ones (d [m], phi [rad]).
+
+    Returns
+    -------
+    int
+        One generation of the initial boxes, plus the bisections of each side down to
+        ``min_width`` (a box is not split once both sides are at most that).
+    """
+    pairs = zip(initial_width, min_width, strict=True)
+    return 1 + sum(max(0, math.ceil(math.log2(start / end))) for start, end in pairs)
+
+
 def certify(
     controller: TrackingController,
     candidate: Candidate,
@@ -293,7 +311,7 @@ def certify(
     initial_width: tuple[float, float] = DEFAULT_INITIAL_WIDTH,
     refine_levels: tuple[float, float] | None = None,
     max_boxes: int = DEFAULT_MAX_BOXES,
-    progress: bool = False,
+    progress: Callable[[float, str], None] | None = None,
 ) -> Certificate:
     """Branch and bound over the domain: prove, refute or leave undecided every box.
 
@@ -314,8 +332,11 @@ def certify(
     max_boxes : int
         Budget of box evaluations; boxes left when it runs out are undecided
         (``stats["truncated"]`` says so).
-    progress : bool
-        Print one line per generation on stderr.
+    progress : callable, optional
+        ``progress(fraction, message)`` after each generation of boxes: the generations
+        done out of :func:`max_generations` (an estimate of the share of the work: a
+        later generation may hold more boxes, and the last ones may not be needed), and
+        the generation's counts; None: quiet.
 
     Returns
     -------
@@ -327,6 +348,7 @@ def certify(
     cap = level_cap(candidate, domain)
     window = (0.0, cap) if refine_levels is None else tuple(float(x) for x in refine_levels)
     frontier = initial_boxes(domain, candidate, initial_width)
+    most = max_generations(initial_width, min_width)
     done: list[tuple] = []
     evaluated, generation, truncated = 0, 0, False
     while len(frontier):
@@ -358,11 +380,11 @@ def certify(
         done.append(
             (frontier.take(stop), status[stop], vd[stop], val[stop], point[stop], pvdot[stop])
         )
-        if progress:
-            print(
-                f"certify: generation {generation}: {len(frontier)} boxes, "
+        if progress is not None:
+            progress(
+                min(generation / most, 1.0),
+                f"generation {generation}/{most}: {len(frontier)} boxes, "
                 f"{int(proven.sum())} proven, {int((~stop).sum())} split",
-                file=sys.stderr,
             )
         frontier = frontier.take(~stop).split(min_width) if not over_budget else frontier.take([])
     boxes = Boxes(
