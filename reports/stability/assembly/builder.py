@@ -61,12 +61,12 @@ STEP_COSTS: dict[str, dict[str, float]] = {
     "quick": {
         "start": 2.4, "system": 1.9, "derivation": 7.4, "surface": 0.1, "proof": 0.05,
         "gains": 0.05, "lyapunov": 0.05, "regions": 0.1, "local": 0.05, "simulation": 0.1,
-        "prediction": 0.9, "noise": 0.1, "summary": 0.05, "write": 0.2,
+        "prediction": 0.9, "noise": 0.1, "summary": 0.05, "appendix": 0.05, "write": 0.2,
     },
     "full": {
         "start": 2.2, "system": 3.0, "derivation": 6.3, "surface": 2.0, "proof": 0.05,
         "gains": 0.05, "lyapunov": 0.05, "regions": 22.3, "local": 0.05, "simulation": 0.1,
-        "prediction": 0.9, "noise": 0.1, "summary": 0.05, "write": 0.4,
+        "prediction": 0.9, "noise": 0.1, "summary": 0.05, "appendix": 0.05, "write": 0.4,
     },
 }  # fmt: skip
 #: The expected cost of a step :data:`STEP_COSTS` does not list.
