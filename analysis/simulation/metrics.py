@@ -14,8 +14,11 @@ metric                            unit   definition
 ``mean_distance_offset``          m      mean of ``e`` over ``t >= t_w`` (signed)
 ``settling_time``                 s      first time after which ``|e| <= tol`` for
                                          good (``inf``: never)
-``settling_time_steady``          s      the same for ``|d - d_ss| <= tol``, ``d_ss``
-                                         the mean of ``d`` over ``t >= t_w``
+``settling_time_steady``          s      first time after which the state stays within
+                                         ``tol`` and ``phi_tol`` of its end state (mean
+                                         over the last ``hold``), if at least ``hold``
+                                         before the end (``inf``: not settled; see
+                                         :mod:`~fuzzytrack.analysis.simulation.convergence`)
 ``min_distance``                  m      min ``d`` over the run
 ``started_inside``                -      ``d(0) < d_s - v_tol``
 ``safe_distance_violated``        -      ``d < d_s - v_tol`` after the robot first
@@ -26,11 +29,24 @@ metric                            unit   definition
 ``violation_time``                s      time spent at ``d < d_s - v_tol`` in it
 ``steady_state_abs_phi``          rad    mean ``|phi|`` over ``t >= t_w``
 ``steady_state_abs_phi_max``      rad    max ``|phi|`` over ``t >= t_w``
+``final_abs_phi``                 rad    ``|phi|`` at the last sample
+``steady_rate``                   1/s    decay rate of the deviation from the runs'
+                                         common steady state at the end (NaN: settled)
+``time_to_band``                  s      time a converging run still needs at that
+                                         rate (0: settled; ``inf``: not converging)
+``phi_plateau``                   rad    centre of the longest stretch with ``phi``
+                                         within ``phi_tol`` of one value (NaN: settled)
+``phi_plateau_time``              s      its length (NaN: settled)
 ``effort_omega``                  rad    ``int |Omega| dt``
 ``effort_wheels``                 rad    ``int (|omega_L| + |omega_R|) dt``
 ``time_saturated``                s      time the wheel-speed limit was active
 ``time_at_max_speed``             s      time with ``|V| >= nu_R`` (speed rule at its limit)
 ================================  =====  ==========================================
+
+``convergence`` (not a number, so not in :data:`METRICS`) is each run's class,
+``"settled"``, ``"converging"``, ``"bounded"`` or ``"diverging"``
+(:func:`~fuzzytrack.analysis.simulation.convergence.classify_runs`); its aggregate is
+the count of each class.
 
 Commands are held over a period, so integrals of commands are exact sums
 ``T * sum``; time fractions are ``T`` times the count of periods.
@@ -42,6 +58,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from fuzzytrack.analysis.simulation.convergence import CLASSES, classify_runs, entry_time
 from fuzzytrack.analysis.simulation.simulate import Trajectories
 from numpy.typing import NDArray
 
@@ -62,6 +79,11 @@ METRICS = (
     "violation_time",
     "steady_state_abs_phi",
     "steady_state_abs_phi_max",
+    "final_abs_phi",
+    "steady_rate",
+    "time_to_band",
+    "phi_plateau",
+    "phi_plateau_time",
     "effort_omega",
     "effort_wheels",
     "time_saturated",
@@ -84,11 +106,18 @@ class MetricOptions:
         Band for the settling times [m]; default ``0.1 d_s``.
     violation_tol : float
         Slack below ``d_s`` that is not a violation [m] (round-off), default 1 mm.
+    phi_tol : float
+        Band of ``phi`` for settling [rad], default 0.1 rad (5.7 deg).
+    hold : float, optional
+        How long a run must stay in its band to count as settled [s]; default a tenth
+        of the horizon.
     """
 
     window: float | None = None
     settle_tol: float | None = None
     violation_tol: float = 1e-3
+    phi_tol: float = 0.1
+    hold: float | None = None
 
 
 def settling_time(t: Array, error: Array, tol: float) -> Array:
@@ -105,13 +134,7 @@ def settling_time(t: Array, error: Array, tol: float) -> Array:
     ndarray, shape (N,)
         ``t`` of that sample; ``inf`` if the last sample is outside the band.
     """
-    outside = np.abs(error) > tol
-    n = len(t)
-    # Index of the last sample outside the band (-1 if none).
-    last_out = n - 1 - np.argmax(outside[::-1], axis=0)
-    last_out = np.where(outside.any(axis=0), last_out, -1)
-    settled = last_out + 1
-    return np.where(settled < n, t[np.minimum(settled, n - 1)], np.inf)
+    return entry_time(t, np.abs(error) <= tol)
 
 
 def violations(
@@ -160,8 +183,9 @@ def compute_metrics(result: Trajectories, options: MetricOptions | None = None) 
     Returns
     -------
     dict
-        ``name -> ndarray (N,)`` (bool for :data:`FLAGS`), plus ``"window"``
-        and ``"settle_tol"``: the thresholds used.
+        ``name -> ndarray (N,)`` (bool for :data:`FLAGS`), ``"convergence"`` (N,) the
+        class of each run, plus ``"window"``, ``"settle_tol"``, ``"phi_tol"`` and
+        ``"hold"``: the thresholds used.
     """
     opts = options or MetricOptions()
     p = result.params
@@ -169,9 +193,10 @@ def compute_metrics(result: Trajectories, options: MetricOptions | None = None) 
     T = p.T
     window = opts.window if opts.window is not None else t[-1] / 2.0
     tol = opts.settle_tol if opts.settle_tol is not None else 0.1 * p.d_s
+    hold = opts.hold if opts.hold is not None else t[-1] / 10.0
     error = d - p.d_s
     w = _window_mask(t, window)
-    d_ss = d[w].mean(axis=0)
+    ends = classify_runs(t, d, phi, p.d_s, (tol, opts.phi_tol), hold)
     violated, depth, v_time = violations(t, d, p.d_s, opts.violation_tol)
     return {
         "final_distance_error": np.abs(error[-1]),
@@ -179,7 +204,7 @@ def compute_metrics(result: Trajectories, options: MetricOptions | None = None) 
         "max_distance_error": np.max(np.abs(error[w]), axis=0),
         "mean_distance_offset": error[w].mean(axis=0),
         "settling_time": settling_time(t, error, tol),
-        "settling_time_steady": settling_time(t, d - d_ss, tol),
+        "settling_time_steady": ends.settling_time,
         "min_distance": d.min(axis=0),
         "started_inside": d[0] < p.d_s - opts.violation_tol,
         "safe_distance_violated": violated,
@@ -187,12 +212,20 @@ def compute_metrics(result: Trajectories, options: MetricOptions | None = None) 
         "violation_time": v_time,
         "steady_state_abs_phi": np.abs(phi[w]).mean(axis=0),
         "steady_state_abs_phi_max": np.abs(phi[w]).max(axis=0),
+        "final_abs_phi": np.abs(phi[-1]),
+        "steady_rate": ends.rate,
+        "time_to_band": ends.time_to_band,
+        "phi_plateau": ends.plateau,
+        "phi_plateau_time": ends.plateau_time,
         "effort_omega": T * np.abs(result.Omega).sum(axis=0),
         "effort_wheels": T * (np.abs(result.omega_L) + np.abs(result.omega_R)).sum(axis=0),
         "time_saturated": T * result.saturated.sum(axis=0),
         "time_at_max_speed": T * (np.abs(result.V) >= p.nu_R * (1.0 - 1e-12)).sum(axis=0),
+        "convergence": ends.classes,
         "window": float(window),
         "settle_tol": float(tol),
+        "phi_tol": float(opts.phi_tol),
+        "hold": float(hold),
     }
 
 
@@ -205,9 +238,24 @@ def _plain(value) -> float | bool | None:
 
 
 def records(metrics: dict) -> list[dict]:
-    """One plain dict per run (JSON-ready; ``inf`` becomes ``None``)."""
+    """One plain dict per run (JSON-ready; ``inf`` becomes ``None``), with its class.
+
+    Parameters
+    ----------
+    metrics : dict
+        :func:`compute_metrics`.
+
+    Returns
+    -------
+    list of dict
+        ``{metric: float, bool or None, ..., "convergence": str}`` per run.
+    """
     n = len(metrics[METRICS[0]])
-    return [{name: _plain(metrics[name][i]) for name in METRICS} for i in range(n)]
+    return [
+        {name: _plain(metrics[name][i]) for name in METRICS}
+        | {"convergence": str(metrics["convergence"][i])}
+        for i in range(n)
+    ]
 
 
 def aggregate(metrics: dict) -> dict:
@@ -215,9 +263,24 @@ def aggregate(metrics: dict) -> dict:
 
     Flags give ``{"fraction": ...}``; numbers give ``mean``, ``median``, ``p95``
     and ``max`` over the finite values and ``n_finite`` (runs that, e.g., never
-    settled are not finite).
+    settled are not finite); ``convergence`` gives the number of runs of each class
+    of :data:`~fuzzytrack.analysis.simulation.convergence.CLASSES`.
+
+    Parameters
+    ----------
+    metrics : dict
+        :func:`compute_metrics`.
+
+    Returns
+    -------
+    dict
+        ``{"n_runs": N, metric: statistics, ..., "convergence": {class: count}}``.
     """
-    out: dict = {"n_runs": len(metrics[METRICS[0]])}
+    classes = np.asarray(metrics["convergence"])
+    out: dict = {
+        "n_runs": len(metrics[METRICS[0]]),
+        "convergence": {c: int((classes == c).sum()) for c in CLASSES},
+    }
     for name in METRICS:
         values = np.asarray(metrics[name])
         if name in FLAGS:

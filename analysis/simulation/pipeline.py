@@ -280,6 +280,8 @@ class SimulationResult:
             "metric_options": {
                 "window": first["window"],
                 "settle_tol": first["settle_tol"],
+                "phi_tol": first["phi_tol"],
+                "hold": first["hold"],
                 "violation_tol": self.options.violation_tol,
             },
             "runs": self.run_records(),

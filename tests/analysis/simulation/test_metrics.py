@@ -123,7 +123,7 @@ def test_records_and_aggregate_are_json_ready():
     d = np.stack([np.full(11, 2.0), np.full(11, 2.5), np.linspace(1.0, 3.0, 11)], axis=1)
     m = compute_metrics(trajectories(d), MetricOptions(settle_tol=0.1))
     rec = records(m)
-    assert len(rec) == 3 and set(rec[0]) == set(METRICS)
+    assert len(rec) == 3 and set(rec[0]) == set(METRICS) | {"convergence"}
     assert rec[1]["settling_time"] is None  # inf -> null
     agg = aggregate(m)
     assert agg["n_runs"] == 3

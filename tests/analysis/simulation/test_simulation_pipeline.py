@@ -97,6 +97,7 @@ def test_min_outside_is_the_closest_approach_of_the_outside_starts():
     }
     metrics |= {m: np.zeros(3) for m in METRICS if m not in metrics}
     metrics["safe_distance_violated"] = np.zeros(3, dtype=bool)
+    metrics["convergence"] = np.array(["settled"] * 3)
     assert aggregate_runs(metrics)["min_distance"]["min_outside"] == 1.2
     metrics["started_inside"] = np.ones(3, dtype=bool)
     assert aggregate_runs(metrics)["min_distance"]["min_outside"] is None
