@@ -20,12 +20,14 @@ from fuzzytrack.analysis.simulation.lookup import interpolation_error
 from fuzzytrack.analysis.simulation.metrics import records
 from fuzzytrack.analysis.simulation.names import CONTROLLERS, SCENARIOS
 from fuzzytrack.analysis.simulation.pipeline import COMPARE_COLUMNS, SimulationResult, simulate
+from fuzzytrack.analysis.simulation.stats import wilson_interval
 from fuzzytrack.controller.config import Config
 from fuzzytrack.reports.plots import simulation as plots
 from fuzzytrack.reports.plots.figures import save_figure
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings
+from fuzzytrack.reports.stability.assembly.tiers import tier_text
 from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
 from fuzzytrack.reports.text import compare_cells, num, num3
 
@@ -146,6 +148,7 @@ def simulation_section(
             "labels": list(scenario.labels),
             "aggregates": result.aggregates,
             "runs": {c: records(m) for c, m in result.metrics.items()},
+            "band": _band(result.metrics["fuzzy"]),
         }
         plotted = ReportSettings.of(quick).plotted
         if plotted is not None and name not in plotted:
@@ -154,9 +157,7 @@ def simulation_section(
         xy = f"sim_{name}_xy.png"
         label = result.controller_label("fuzzy")
         plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - {label}", figures / xy)
-        blocks.append(
-            Figure(xy, f"{scenario.title} ({scenario.paper}): fuzzy controller, named starts.")
-        )
+        blocks.append(Figure(xy, xy_caption(data["scenarios"][name], config.params.d_s)))
         if len(result.trajectories) > 1:
             compare = f"sim_{name}_compare.png"
             plots.plot_compare(
@@ -165,22 +166,21 @@ def simulation_section(
                 f"{scenario.title}: the three controllers on the same starts",
                 figures / compare,
             )
-            blocks.append(
-                Figure(compare, f"{scenario.title}: d and phi of each controller, same starts.")
-            )
+            blocks.append(Figure(compare, compare_caption(data["scenarios"][name])))
         if name == "circle":
             hist = "sim_circle_time.png"
             plots.plot_time_histories(
                 fuzzy, scenario.labels, f"{scenario.title} - {label}", figures / hist
             )
-            blocks.append(Figure(hist, "Circle: d, phi, V and Omega against time (Figure 8)."))
+            blocks.append(Figure(hist, history_caption(data["scenarios"][name])))
     header = ("scenario", "controller", *(h for _, _, h, _ in COMPARE_COLUMNS))
     blocks.insert(
         1,
         Table(
             header,
             tuple(table_rows),
-            "Metrics per scenario and controller; steady state = second half of each run.",
+            "Metrics per scenario and controller; steady state = second half of each run; "
+            f"settled: {_band_text(data['scenarios'][name]['band'])}.",
         ),
     )
     verdict, status = _verdict(data, config)
@@ -188,30 +188,255 @@ def simulation_section(
     return Section("simulation", "Closed-loop simulation", verdict, status, blocks), data
 
 
+def _band(metrics: dict[str, Any]) -> dict[str, float]:
+    """The settling band of a batch: ``d`` [m], ``phi`` [rad] and the ``hold`` [s]."""
+    return {"d": metrics["settle_tol"], "phi": metrics["phi_tol"], "hold": metrics["hold"]}
+
+
+def _band_text(band: dict[str, float]) -> str:
+    return (
+        f"the state stays within {num3(band['d'])} m and {num3(np.degrees(band['phi']))} deg "
+        "of its end state, or of the runs' common steady state, for the last "
+        f"{num3(band['hold'])} s of the run or longer"
+    )
+
+
+def share_text(k: int, n: int, what: str = "runs") -> str:
+    """A share of runs with its 95 % interval: ``"3/12 runs (25 %, 95 % CI 8.89-53.2 %)"``.
+
+    Parameters
+    ----------
+    k : int
+        Runs where the event happened.
+    n : int
+        Runs, >= 1.
+    what : str
+        What was counted (empty: nothing after the count).
+
+    Returns
+    -------
+    str
+        Document text, Wilson's score interval
+        (:func:`~fuzzytrack.analysis.simulation.stats.wilson_interval`).
+    """
+    low, high = wilson_interval(k, n)
+    counted = f"{k}/{n} {what}" if what else f"{k}/{n}"
+    return f"{counted} ({num3(100 * k / n)} %, 95 % CI {num3(100 * low)}-{num3(100 * high)} %)"
+
+
+def flag_count(agg: dict[str, Any], flag: str) -> int:
+    """How many runs of an aggregate raise a flag (its ``fraction`` times ``n_runs``).
+
+    Parameters
+    ----------
+    agg : dict
+        :func:`~fuzzytrack.analysis.simulation.pipeline.aggregate_runs` of a batch.
+    flag : str
+        One of :data:`~fuzzytrack.analysis.simulation.metrics.FLAGS`.
+
+    Returns
+    -------
+    int
+        The count of runs.
+    """
+    return round(agg[flag]["fraction"] * agg["n_runs"])
+
+
+def _plateau(run: dict[str, Any], label: str, band: dict[str, float]) -> str:
+    return (
+        f"{label} ends at $|d - d_s|$ = {num3(run['final_distance_error'])} m, its "
+        f"$\\varphi$ held within {num3(np.degrees(band['phi']))} deg of "
+        f"{num3(np.degrees(run['phi_plateau']))} deg for "
+        f"{num3(run['phi_plateau_time'])} s"
+        + (
+            f", about {num3(run['time_to_band'])} s more at its rate "
+            f"{num3(run['steady_rate'])} 1/s"
+            if run["time_to_band"]
+            else ", entering the band at the end"
+        )
+    )
+
+
+def ends_text(scenario: dict[str, Any], controller: str = "fuzzy") -> str:
+    """How the runs of one scenario end, each class counted, with its evidence.
+
+    Parameters
+    ----------
+    scenario : dict
+        One scenario of the simulation section's data (``aggregates``, ``runs``,
+        ``labels``, ``duration_s``).
+    controller : str
+        Whose runs.
+
+    Returns
+    -------
+    str
+        E.g. ``"10/12 runs settled (...), the latest at 49.5 s; 2 still converging at the
+        end of the 60 s run (slow, not divergent: far ends at ...)"``.
+    """
+    agg = scenario["aggregates"][controller]
+    runs = scenario["runs"][controller]
+    counts, n = agg["convergence"], agg["n_runs"]
+    latest = agg["settling_time_steady"].get("max")
+    parts = [
+        share_text(counts["settled"], n, "runs settled")
+        + (f", the latest at {num3(latest)} s" if latest is not None else "")
+    ]
+    converging = [
+        (run, label)
+        for run, label in zip(runs, scenario["labels"], strict=True)
+        if run["convergence"] == "converging"
+    ]
+    if converging:
+        shown = "; ".join(_plateau(run, label, scenario["band"]) for run, label in converging[:3])
+        parts.append(
+            f"{len(converging)} still converging at the end of the "
+            f"{num3(scenario['duration_s'])} s run (slow, not divergent: {shown})"
+        )
+    for kind, words in (("bounded", "bounded but not settling"), ("diverging", "diverging")):
+        if counts[kind]:
+            which = ", ".join(
+                label
+                for run, label in zip(runs, scenario["labels"], strict=True)
+                if run["convergence"] == kind
+            )
+            parts.append(f"{counts[kind]} {words} ({which})")
+    return "; ".join(parts)
+
+
+def ends_text_noisy(agg: dict[str, Any]) -> str:
+    """The classes of a noisy batch's ends, counted (no per-run detail).
+
+    Parameters
+    ----------
+    agg : dict
+        :func:`~fuzzytrack.analysis.simulation.pipeline.aggregate_runs` of the batch.
+
+    Returns
+    -------
+    str
+        E.g. ``"12/12 runs settled (100 %, 95 % CI 75.8-100 %)"``, then the other classes
+        that occur.
+    """
+    counts, n = agg["convergence"], agg["n_runs"]
+    others = [f"{counts[c]} {c}" for c in ("converging", "bounded", "diverging") if counts[c]]
+    return "; ".join([share_text(counts["settled"], n, "runs settled"), *others])
+
+
+def _worst_status(scenarios: dict[str, Any]) -> str:
+    """``"fail"`` if a fuzzy run diverges or stalls, ``"mixed"`` if one violates the safe
+    distance or is still converging, else ``"pass"``."""
+    aggs = [sc["aggregates"]["fuzzy"] for sc in scenarios.values()]
+    if any(a["convergence"]["bounded"] + a["convergence"]["diverging"] for a in aggs):
+        return "fail"
+    if any(
+        a["convergence"]["converging"] or flag_count(a, "safe_distance_violated") for a in aggs
+    ):
+        return "mixed"
+    return "pass"
+
+
 def _verdict(data: dict[str, Any], config: Config) -> tuple[str, str]:
     parts = []
-    worst = "pass"
     for name, sc in data["scenarios"].items():
         agg = sc["aggregates"]["fuzzy"]
-        settled = agg["settling_time_steady"]["n_finite"]
-        offset = agg["mean_distance_offset"].get("mean")
-        violated = agg["safe_distance_violated"]["fraction"]
+        offset = agg["mean_distance_offset"].get("median")
+        violated = flag_count(agg, "safe_distance_violated")
         parts.append(
-            f"{name}: {settled}/{agg['n_runs']} runs settled, mean offset "
-            f"d - d_s = {offset:.2f} m, safe distance violated in {100 * violated:.0f} % of runs"
+            f"**{name}**: {ends_text(sc)}; median steady offset $d - d_s$ = {num3(offset)} m; "
+            f"the safe distance is violated in {share_text(violated, agg['n_runs'])}"
         )
-        if violated > 0 or settled < agg["n_runs"]:
-            worst = "mixed"
-    text = (
-        (
-            "The paper's fuzzy controller"
-            if is_paper_system(config)
-            else f"The fuzzy controller {system_name(config)}"
-        )
-        + " against the reference law and Aicardi's law on the "
-        "same starts (exact engine, Euler map (20)): " + "; ".join(parts) + "."
+    subject = (
+        "The paper's fuzzy controller"
+        if is_paper_system(config)
+        else f"The fuzzy controller {system_name(config)}"
     )
-    return text, worst
+    engine = "exact engine" if data["fuzzy_engine"]["engine"] == "exact" else "sampled surface"
+    text = (
+        f"Tier {tier_text('simulated')}. {subject} from the same starts as the reference law "
+        f"and Aicardi's law ({engine}, Euler map (20), $d_s$ = {num(config.params.d_s)} m, "
+        f"$\\nu_T$ = {num(config.params.nu_T)} m/s): " + "; ".join(parts) + "."
+    )
+    return text, _worst_status(data["scenarios"])
+
+
+def _latest(scenario: dict[str, Any], controller: str) -> str:
+    latest = scenario["aggregates"][controller]["settling_time_steady"].get("max")
+    counts = scenario["aggregates"][controller]["convergence"]
+    n = scenario["aggregates"][controller]["n_runs"]
+    when = f"the latest at {num3(latest)} s" if latest is not None else "none settled"
+    return f"{controller} {counts['settled']}/{n} settled ({when})"
+
+
+def xy_caption(scenario: dict[str, Any], d_s: float) -> str:
+    """What to see in a scenario's trajectories of the fuzzy controller.
+
+    Parameters
+    ----------
+    scenario : dict
+        One scenario of the simulation section's data.
+    d_s : float
+        Safe distance [m].
+
+    Returns
+    -------
+    str
+        Document text.
+    """
+    agg = scenario["aggregates"]["fuzzy"]
+    offset = agg["mean_distance_offset"].get("median")
+    return (
+        f"{scenario['title']} ({scenario['paper']}), fuzzy controller from the named starts "
+        f"(circle: start, square: end; dotted circle: $d_s$ = {num(d_s)} m about the target): "
+        f"the robots end {num3(offset)} m beyond the safe distance (median steady offset); "
+        f"{_latest(scenario, 'fuzzy')}."
+    )
+
+
+def compare_caption(scenario: dict[str, Any]) -> str:
+    """What to see when the three controllers run from the same starts.
+
+    Parameters
+    ----------
+    scenario : dict
+        One scenario of the simulation section's data.
+
+    Returns
+    -------
+    str
+        Document text.
+    """
+    offsets = ", ".join(
+        f"{c} {num3(a['mean_distance_offset'].get('median'))} m"
+        for c, a in scenario["aggregates"].items()
+    )
+    settled = "; ".join(_latest(scenario, c) for c in scenario["aggregates"])
+    return (
+        f"{scenario['title']}: $d$ and $\\varphi$ of each controller (legend) from the same "
+        f"starts; dashed line: $d_s$. Median steady offsets $d - d_s$: {offsets}; {settled}."
+    )
+
+
+def history_caption(scenario: dict[str, Any]) -> str:
+    """What to see in the time histories of the fuzzy controller (Figure 8).
+
+    Parameters
+    ----------
+    scenario : dict
+        One scenario of the simulation section's data.
+
+    Returns
+    -------
+    str
+        Document text.
+    """
+    agg = scenario["aggregates"]["fuzzy"]
+    return (
+        f"{scenario['title']}: $d$, $\\varphi$, $V$ and $\\Omega$ of the fuzzy controller "
+        f"against time (Figure 8). $d$ levels off "
+        f"{num3(agg['mean_distance_offset'].get('median'))} m above $d_s$ (the dashed line), "
+        f"not at it; {ends_text(scenario)}."
+    )
 
 
 def prepare_noise(ctx: ReportContext) -> None:
@@ -263,29 +488,31 @@ def noise_section(
                 (
                     c,
                     f"{100 * level:.0f}",
-                    f"{agg['rms_distance_error'].get('mean', float('nan')):.3f}",
-                    f"{agg['mean_distance_offset'].get('mean', float('nan')):.3f}",
-                    f"{agg['min_distance'].get('min_outside') or float('nan'):.2f}",
-                    f"{100 * agg['safe_distance_violated']['fraction']:.0f}",
-                    f"{np.degrees(agg['steady_state_abs_phi'].get('mean', float('nan'))):.1f}",
-                    f"{agg['effort_omega'].get('mean', float('nan')):.2f}",
+                    num3(agg["rms_distance_error"].get("mean")),
+                    num3(agg["mean_distance_offset"].get("mean")),
+                    num3(agg["min_distance"].get("min_outside")),
+                    share_text(flag_count(agg, "safe_distance_violated"), agg["n_runs"], ""),
+                    num3(np.degrees(agg["steady_state_abs_phi"].get("mean", np.nan))),
+                    num3(agg["effort_omega"].get("mean")),
                 )
             )
     fuzzy = results["fuzzy"]
     clean, noisy = fuzzy[f"{num(levels[0])}"], fuzzy[f"{num(levels[-1])}"]
+    n = noisy["n_runs"]
     verdict = (
-        f"On the spiral, noise of {100 * levels[-1]:.0f} % raises "
+        f"Tier {tier_text('simulated')}. On the spiral, noise of {num3(100 * levels[-1])} % "
+        "(of the true $d$ and $|\\varphi|$) changes "
         + (
             "the fuzzy controller's RMS distance error"
             if is_paper_system(config)
             else f"the RMS distance error of the fuzzy controller {system_name(config)}"
         )
-        + f" from {clean['rms_distance_error']['mean']:.3f} m to "
-        f"{noisy['rms_distance_error']['mean']:.3f} m, and the share of runs that violate the "
-        f"safe distance from {100 * clean['safe_distance_violated']['fraction']:.0f} % to "
-        f"{100 * noisy['safe_distance_violated']['fraction']:.0f} % "
-        f"(smallest distance {noisy['min_distance'].get('min_outside') or float('nan'):.2f} m "
-        f"against d_s = {num(params.d_s)} m)."
+        + f" from {num3(clean['rms_distance_error']['mean'])} m to "
+        f"{num3(noisy['rms_distance_error']['mean'])} m, and the runs that violate the safe "
+        f"distance from {share_text(flag_count(clean, 'safe_distance_violated'), n)} to "
+        f"{share_text(flag_count(noisy, 'safe_distance_violated'), n)} (smallest distance "
+        f"{num3(noisy['min_distance'].get('min_outside'))} m against $d_s$ = {num(params.d_s)} m)"
+        f"; with noise, {ends_text_noisy(noisy)}."
     )
     status = "pass" if noisy["safe_distance_violated"]["fraction"] == 0 else "mixed"
     blocks = [
@@ -296,7 +523,7 @@ def noise_section(
                 "RMS abs(d-d_s) [m]",
                 "offset [m]",
                 "min d [m]",
-                "violated [%]",
+                "runs violating $d_s$",
                 "steady abs(phi) [deg]",
                 "int abs(Omega) [rad]",
             ),
@@ -304,9 +531,31 @@ def noise_section(
             "Spiral target with distance-dependent additive noise (uniform, amplitude = "
             "fraction of the true d and |phi|), same starts and noise for every controller.",
         ),
-        Figure(metric_plot, "Metrics against the noise amplitude."),
-        Figure(figure, "True and measured inputs at the largest noise (Figure 13)."),
-        *([] if quick else [Figure(xy, "Trajectories at the largest noise (Figure 14).")]),
+        Figure(
+            metric_plot,
+            "RMS distance error and share of runs violating $d_s$ against the noise "
+            "amplitude, one line per controller (legend): the fuzzy controller's error goes "
+            f"from {num3(clean['rms_distance_error']['mean'])} m to "
+            f"{num3(noisy['rms_distance_error']['mean'])} m.",
+        ),
+        Figure(
+            figure,
+            f"True and measured $d$ and $\\varphi$ of one run at {num3(100 * levels[-1])} % "
+            "noise (Figure 13): the measurement scatters about the true value in proportion "
+            "to it.",
+        ),
+        *(
+            []
+            if quick
+            else [
+                Figure(
+                    xy,
+                    f"Trajectories at {num3(100 * levels[-1])} % noise (Figure 14): the robots "
+                    "still follow the spiral; the smallest distance is "
+                    f"{num3(noisy['min_distance'].get('min_outside'))} m.",
+                )
+            ]
+        ),
         _engine_note(engine, config),
         Paragraph(
             "The noise model is fuzzytrack's reading of the paper's 'distance-dependent "
