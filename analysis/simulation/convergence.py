@@ -12,11 +12,12 @@ A run is judged on what it shows, not on a fixed window:
 ``converging``
     not settled, but its deviation from the runs' common steady state (the
     pointwise median of ``d`` and ``phi`` over the runs of the batch) shrinks over
-    the last quarter of the run: the envelope of the second eighth is below 90 % of
-    the first.  Its decay rate and the time it would still need to enter the band
-    at that rate are given.
+    the last quarter of the run: its mean over the last eighth is below 90 % of its
+    mean over the eighth before.  Its decay rate and the time it would still need
+    to enter the band at that rate are given.
 ``diverging``
-    not settled, and that envelope grows by more than 10 %.
+    not settled, that mean grows by more than 10 %, and the deviation ends above
+    its largest value over the first half of the run.
 ``bounded``
     not settled, and neither: bounded but not settling (e.g. an oscillation about
     the common steady state).
@@ -66,7 +67,8 @@ class Convergence:
         state for good [s]; ``inf`` otherwise.
     rate : ndarray, shape (N,)
         Exponential decay rate of the deviation from the common steady state over the
-        last quarter of the run [1/s] (negative: growing); NaN for settled runs.
+        last quarter of the run, from its means over the two eighths [1/s] (negative:
+        growing); NaN for settled runs.
     time_to_band : ndarray, shape (N,)
         For a converging run, the time it would still need at that rate to enter the
         band [s] (0 if it is inside at the end, but not yet for ``hold``); 0 for a
@@ -220,11 +222,12 @@ def classify_runs(
     tail = 2.5 * hold
     first = (t >= t[-1] - tail - 1e-9) & (t < t[-1] - tail / 2.0)
     second = t >= t[-1] - tail / 2.0 - 1e-9
-    m1, m2 = common[first].max(axis=0), common[second].max(axis=0)
+    m1, m2 = common[first].mean(axis=0), common[second].mean(axis=0)
     with np.errstate(divide="ignore", invalid="ignore"):
         rate = np.log(m1 / m2) / (tail / 2.0)
     converging = ~settled & (m2 < (1.0 - TREND) * m1)
-    diverging = ~settled & (m2 > (1.0 + TREND) * m1)
+    early = common[t <= t[-1] / 2.0].max(axis=0)
+    diverging = ~settled & (m2 > (1.0 + TREND) * m1) & (common[-1] > early)
     classes = np.where(
         settled,
         "settled",

@@ -33,7 +33,7 @@ def wilson_interval(successes: int, n: int, z: float = Z_95) -> tuple[float, flo
     -------
     (float, float)
         Lower and upper bound of the proportion, in [0, 1] (3/12 -> about
-        (0.0889, 0.5323)).
+        (0.0889, 0.5323)); exactly 0 for no success and 1 for all.
 
     Raises
     ------
@@ -48,4 +48,6 @@ def wilson_interval(successes: int, n: int, z: float = Z_95) -> tuple[float, flo
     q = z * z / n
     centre = (p + q / 2.0) / (1.0 + q)
     half = z * math.sqrt(p * (1.0 - p) / n + q / (4.0 * n)) / (1.0 + q)
-    return max(0.0, centre - half), min(1.0, centre + half)
+    low = 0.0 if successes == 0 else max(0.0, centre - half)
+    high = 1.0 if successes == n else min(1.0, centre + half)
+    return low, high

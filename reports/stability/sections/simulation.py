@@ -304,25 +304,6 @@ def ends_text(scenario: dict[str, Any], controller: str = "fuzzy") -> str:
     return "; ".join(parts)
 
 
-def ends_text_noisy(agg: dict[str, Any]) -> str:
-    """The classes of a noisy batch's ends, counted (no per-run detail).
-
-    Parameters
-    ----------
-    agg : dict
-        :func:`~fuzzytrack.analysis.simulation.pipeline.aggregate_runs` of the batch.
-
-    Returns
-    -------
-    str
-        E.g. ``"12/12 runs settled (100 %, 95 % CI 75.8-100 %)"``, then the other classes
-        that occur.
-    """
-    counts, n = agg["convergence"], agg["n_runs"]
-    others = [f"{counts[c]} {c}" for c in ("converging", "bounded", "diverging") if counts[c]]
-    return "; ".join([share_text(counts["settled"], n, "runs settled"), *others])
-
-
 def _worst_status(scenarios: dict[str, Any]) -> str:
     """``"fail"`` if a fuzzy run diverges or stalls, ``"mixed"`` if one violates the safe
     distance or is still converging, else ``"pass"``."""
@@ -512,7 +493,7 @@ def noise_section(
         f"distance from {share_text(flag_count(clean, 'safe_distance_violated'), n)} to "
         f"{share_text(flag_count(noisy, 'safe_distance_violated'), n)} (smallest distance "
         f"{num3(noisy['min_distance'].get('min_outside'))} m against $d_s$ = {num(params.d_s)} m)"
-        f"; with noise, {ends_text_noisy(noisy)}."
+        "."
     )
     status = "pass" if noisy["safe_distance_violated"]["fraction"] == 0 else "mixed"
     blocks = [

@@ -38,9 +38,10 @@ def test_a_slowly_converging_run_is_converging_not_diverging():
     d, phi = _batch([steady, steady, steady, slow])
     ends = classify_runs(t, d, phi, D_S, TOL, hold=6.0)
     assert ends.classes.tolist() == ["settled", "settled", "settled", "converging"]
-    assert ends.rate[3] == pytest.approx(0.05, rel=1e-6)
+    # the rate of the exponential, from means over halves that differ by one sample
+    assert ends.rate[3] == pytest.approx(0.05, rel=0.01)
     # 0.249 m at the end, band 0.2 m: ln(0.249 / 0.2) / 0.05 s more
-    assert ends.time_to_band[3] == pytest.approx(np.log(5 * np.exp(-3.0) / 0.2) / 0.05, rel=1e-6)
+    assert ends.time_to_band[3] == pytest.approx(np.log(5 * np.exp(-3.0) / 0.2) / 0.05, rel=0.01)
     assert np.isinf(ends.settling_time[3])
 
 
@@ -52,8 +53,7 @@ def test_an_oscillating_run_is_bounded_and_a_growing_one_diverging():
     d, phi = _batch([steady, steady, steady, oscillating, growing])
     ends = classify_runs(t, d, phi, D_S, TOL, hold=6.0)
     assert ends.classes.tolist()[3:] == ["bounded", "diverging"]
-    # the envelopes' maxima are the halves' last samples: 7.5 s + T apart
-    assert ends.rate[4] == pytest.approx(-0.1 * (7.5 + T) / 7.5, rel=1e-6)
+    assert ends.rate[4] == pytest.approx(-0.1, rel=0.01)
     assert np.isinf(ends.time_to_band[3:]).all()
 
 
