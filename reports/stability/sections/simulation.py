@@ -334,8 +334,8 @@ def _verdict(data: dict[str, Any], config: Config) -> tuple[str, str]:
     )
     engine = "exact engine" if data["fuzzy_engine"]["engine"] == "exact" else "sampled surface"
     text = (
-        f"Tier {tier_text('simulated')}. {subject} from the same starts as the reference law "
-        f"and Aicardi's law ({engine}, Euler map (20), $d_s$ = {num(config.params.d_s)} m, "
+        f"Tier {tier_text('simulated')}. {subject} against the reference law and Aicardi's "
+        f"law on the same starts ({engine}, Euler map (20), $d_s$ = {num(config.params.d_s)} m, "
         f"$\\nu_T$ = {num(config.params.nu_T)} m/s): " + "; ".join(parts) + "."
     )
     return text, _worst_status(data["scenarios"])

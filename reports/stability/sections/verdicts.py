@@ -472,9 +472,8 @@ def _surface_claims(ctx: ReportContext) -> list[tuple[str, str, str, str]]:
 
 
 def _corrected_claim(ctx: ReportContext) -> list[tuple[str, str, str, str]]:
-    corrected = (
-        "corrected: ultimate boundedness about $(d_s, 0)$ under bounded target motion "
-        f"(with {VELOCITY_RULE})"
+    corrected = "corrected: ultimate boundedness about $(d_s, 0)$ under bounded target motion" + (
+        f" (with {VELOCITY_RULE})" if ctx.config.controller.uses_speed_rule else ""
     )
     regions = ctx.results.get("regions")
     if regions is None:
@@ -697,11 +696,26 @@ def _simulation_part(ctx: ReportContext) -> tuple[str, str]:
 
 
 def _slowest(ctx: ReportContext) -> str:
-    """The moving-target scenario with the most runs still converging, as its ends text."""
+    """The moving-target scenario with the most runs still converging, and why they are
+    slow (the longest stretch of its slowest run at one line-of-sight angle)."""
     name = max(MOVING, key=lambda m: _ends(ctx, m)["converging"])
-    if not _ends(ctx, name)["converging"]:
+    ends = _ends(ctx, name)
+    if not ends["converging"]:
         return "every moving-target run settles"
-    return f"on the {name}, {ends_text(ctx.results['simulation']['scenarios'][name])}"
+    scenario = ctx.results["simulation"]["scenarios"][name]
+    runs = [
+        (run, label)
+        for run, label in zip(scenario["runs"]["fuzzy"], scenario["labels"], strict=True)
+        if run["convergence"] == "converging"
+    ]
+    run, label = max(runs, key=lambda x: x[0]["phi_plateau_time"] or 0.0)
+    return (
+        f"in the {name} scenario {ends['settled']} of {sum(ends.values())} runs settle and "
+        f"{ends['converging']} are still converging at the end of the "
+        f"{num3(scenario['duration_s'])} s run (slow, not divergent: the {label} start holds "
+        f"$\\varphi$ near {num3(np.degrees(run['phi_plateau']))} deg for "
+        f"{num3(run['phi_plateau_time'])} s)"
+    )
 
 
 def _simulation_finding(ctx: ReportContext) -> tuple[str, str]:
@@ -763,7 +777,8 @@ def _worst_violation(ctx: ReportContext) -> str:
     """``"12/12 runs (...) on the sudden target"``: the scenario with the most violations."""
     name = max(MOVING, key=lambda m: flag_count(_fuzzy(ctx, m), "safe_distance_violated"))
     agg = _fuzzy(ctx, name)
-    return f"{share_text(flag_count(agg, 'safe_distance_violated'), agg['n_runs'])} on the {name}"
+    count = flag_count(agg, "safe_distance_violated")
+    return f"{share_text(count, agg['n_runs'])} in the {name} scenario"
 
 
 def _rule_finding(ctx: ReportContext) -> tuple[str, str]:
@@ -854,9 +869,9 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     held = [c for c in own if c[1] == "holds"]
     failed = [c for c in own if c[1] == "fails"]
     undecided = [c for c in own if c[1] == "undecided"]
-    whose = "the paper's" if is_paper_system(ctx.config) else f"{system_name(ctx.config)}'s"
+    whose = "" if is_paper_system(ctx.config) else f" for {system_name(ctx.config)}"
     verdict = (
-        f"Of {whose} {len(own)} claims checked on their own terms (each counted once), "
+        f"Of the paper's {len(own)} claims checked{whose} on their own terms (each counted once), "
         f"{len(held)} {'holds' if len(held) == 1 else 'hold'} and {len(failed)} "
         f"{'fails' if len(failed) == 1 else 'fail'}"
         + (f" ({'; '.join(c[0] for c in failed)})" if failed else "")
@@ -871,7 +886,9 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             + "."
         )
     for c in ours:
-        verdict += f" fuzzytrack's {c[0].removeprefix('corrected: ')}: {c[1]}."
+        verdict += (
+            f" fuzzytrack's corrected statement, {c[0].removeprefix('corrected: ')}: {c[1]}."
+        )
     if ctx.not_computed:
         verdict += (
             f" {len(ctx.not_computed)} section(s) not computed: "

@@ -228,6 +228,31 @@ def test_the_front_answers_first_with_findings_linking_sections(config, tmp_path
         assert finding.section in keys and finding.tier in TIER_MEANINGS
         assert finding.status in ("pass", "fail", "mixed", "info", "undecided")
     assert front.changes and all("\n" not in c for c in front.changes)
+    simulation = next(f for f in front.findings if f.section == "simulation")
+    assert simulation.tier == "simulated" and simulation.status == "mixed"
+    assert simulation.text.endswith(
+        "in the circle scenario 9 of 12 runs settle and 3 are still converging at the end of "
+        "the 60 s run (slow, not divergent: the far start holds $\\varphi$ near 54 deg for "
+        "55 s)."
+    )
+    rule = next(f for f in front.findings if f.section == "prediction")
+    assert "not the paper's error" in rule.text
+    assert "12/12 runs (100 %, 95 % CI 75.8-100 %) in the sudden scenario" in rule.text
+
+
+def test_a_users_controller_is_this_controller(tmp_path):
+    from pathlib import Path
+
+    from fuzzytrack.controller.config import load_fis_config
+
+    corpus = Path(__file__).resolve().parents[2] / "corpus"
+    ctx = _ctx(load_fis_config(corpus / "arash-salemi_FLC.fis"), tmp_path)
+    section, _ = build_summary(ctx)
+    assert ctx.front.verdict.startswith("This controller is not stable as Theorem 1 claims: ")
+    # its own fuzzy speed output, not fuzzytrack's rule, sets the distance: 7 claims its own
+    assert not ctx.config.controller.uses_speed_rule
+    assert section.verdict.startswith("Of the paper's 7 claims checked for 'FLC' on their own")
+    assert "velocity rule" not in section.verdict
 
 
 def test_the_front_says_what_was_not_computed(config, tmp_path):
