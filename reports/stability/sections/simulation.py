@@ -31,9 +31,29 @@ from fuzzytrack.reports.stability.assembly.tiers import tier_text
 from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
 from fuzzytrack.reports.text import compare_cells, num, num3
 
+#: Columns of the comparison whose cells are shares of runs, and their headers here.
+_SHARES = {
+    "settling_time_steady": "settling to steady [s] (runs settled)",
+    "safe_distance_violated": "runs violating $d_s$",
+}
+
+
+def _cells(row: dict) -> list[str]:
+    """:func:`compare_cells`, with each share of runs as a count and its 95 % interval."""
+    cells = compare_cells(row)
+    n = row["n_runs"]
+    for i, (metric, stat, _, _) in enumerate(COMPARE_COLUMNS):
+        if metric == "settling_time_steady":
+            settled = row[f"n_finite_{metric}"]
+            value = row[f"{stat}_{metric}"]
+            cells[i] = f"{'-' if value is None else num3(value)} ({share_text(settled, n, '')})"
+        elif metric == "safe_distance_violated":
+            cells[i] = share_text(round(row[f"{stat}_{metric}"] * n), n, "")
+    return cells
+
 
 def _table_rows(rows: list[dict], scenario: str) -> list[tuple[str, ...]]:
-    return [(scenario, row["controller"], *compare_cells(row)) for row in rows]
+    return [(scenario, row["controller"], *_cells(row)) for row in rows]
 
 
 def controllers_for(config: Config, quick: bool) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -56,9 +76,9 @@ def controllers_for(config: Config, quick: bool) -> tuple[dict[str, Any], dict[s
         engine = {"engine": "lookup (bilinear, 0.1 m x 1 deg)", "error": error}
     if not gain > 0:
         engine["baselines"] = (
-            f"the baselines are not run: the least-squares gain of Omega_F ~ k phi is "
-            f"k = {num3(gain)} 1/s, not positive (the fuzzy law turns away from the target "
-            "on average), and both baselines need k > 0"
+            "the baselines are not run: the least-squares gain of "
+            f"$\\Omega_F \\approx k \\varphi$ is $k$ = {num3(gain)} 1/s, not positive (the "
+            "fuzzy law turns away from the target on average), and both baselines need $k > 0$"
         )
     return controllers, engine
 
@@ -173,7 +193,7 @@ def simulation_section(
                 fuzzy, scenario.labels, f"{scenario.title} - {label}", figures / hist
             )
             blocks.append(Figure(hist, history_caption(data["scenarios"][name])))
-    header = ("scenario", "controller", *(h for _, _, h, _ in COMPARE_COLUMNS))
+    header = ("scenario", "controller", *(_SHARES.get(m, h) for m, _, h, _ in COMPARE_COLUMNS))
     blocks.insert(
         1,
         Table(
@@ -501,12 +521,12 @@ def noise_section(
             (
                 "controller",
                 "noise [%]",
-                "RMS abs(d-d_s) [m]",
-                "offset [m]",
-                "min d [m]",
+                "RMS $|d - d_s|$ [m]",
+                "offset $d - d_s$ [m]",
+                "min $d$ [m]",
                 "runs violating $d_s$",
-                "steady abs(phi) [deg]",
-                "int abs(Omega) [rad]",
+                "steady $|\\varphi|$ [deg]",
+                "$|\\Omega|$ integrated [rad]",
             ),
             tuple(rows),
             "Spiral target with distance-dependent additive noise (uniform, amplitude = "
