@@ -11,6 +11,7 @@ to 50 % of the true values (the paper's scenario 3).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +31,24 @@ from fuzzytrack.reports.stability.assembly.settings import ReportSettings
 from fuzzytrack.reports.stability.assembly.tiers import tier_text
 from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
 from fuzzytrack.reports.text import compare_cells, num, num3
+
+__all__ = [
+    "build",
+    "build_noise",
+    "compare_caption",
+    "controllers_for",
+    "ends_text",
+    "flag_count",
+    "history_caption",
+    "noise_section",
+    "plots_noise_metrics",
+    "prepare",
+    "prepare_noise",
+    "run_all",
+    "share_text",
+    "simulation_section",
+    "xy_caption",
+]
 
 #: Columns of the comparison whose cells are shares of runs, and their headers here.
 _SHARES = {
@@ -66,6 +85,19 @@ def controllers_for(config: Config, quick: bool) -> tuple[dict[str, Any], dict[s
     The full report uses the exact engine; ``quick`` uses the sampled-surface fast
     path (:class:`fuzzytrack.analysis.simulation.lookup.SampledSurface`) and states its measured
     error.
+
+    Parameters
+    ----------
+    config : Config
+        The system simulated (controller and tracking parameters).
+    quick : bool
+        Evaluate the fuzzy law by its sampled surface.
+
+    Returns
+    -------
+    (dict, dict)
+        Controller name -> controller, and the engine note (``engine``, ``error`` when
+        quick, ``baselines`` when they are not run).
     """
     gain = fitted_gain(config.controller)
     names = CONTROLLERS if gain > 0 else ("fuzzy",)
@@ -133,24 +165,77 @@ def _simulate(
 def run_all(
     config: Config, quick: bool, seed: int, controllers: dict
 ) -> dict[str, SimulationResult]:
-    """Simulate every scenario with the controllers: ``name -> result``."""
+    """Simulate every scenario with the controllers.
+
+    Parameters
+    ----------
+    config : Config
+        The system simulated (controller and tracking parameters).
+    quick : bool
+        The quick report's starts and sampled surface.
+    seed : int
+        Seed of the random starts.
+    controllers : dict
+        :func:`controllers_for`'s controllers.
+
+    Returns
+    -------
+    dict of str to SimulationResult
+        Scenario name -> its result.
+    """
     return {name: _simulate(config, name, quick, seed, controllers) for name in SCENARIOS}
 
 
 def prepare(ctx: ReportContext) -> None:
-    """Start the scenario simulations (and their plots) in a worker process."""
+    """Start the scenario simulations (and their plots) in a worker process.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built; the work is submitted under ``"simulation"``.
+    """
     submit(ctx, "simulation", simulation_section, ctx.config, ctx.quick, ctx.seed, ctx.figures)
 
 
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """The simulation section, computed by the worker :func:`prepare` started."""
+    """The simulation section, computed by the worker :func:`prepare` started.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built.
+
+    Returns
+    -------
+    (Section, dict)
+        :func:`simulation_section`'s section and data.
+    """
     return collect(ctx, "simulation")
 
 
 def simulation_section(
     config: Config, quick: bool, seed: int, figures: Path
 ) -> tuple[Section, dict[str, Any]]:
-    """One metrics table for all scenarios and controllers, and the paper's plots."""
+    """One metrics table for all scenarios and controllers, and the paper's plots.
+
+    Parameters
+    ----------
+    config : Config
+        The system simulated (controller and tracking parameters).
+    quick : bool
+        The quick report's starts, plots and sampled surface.
+    seed : int
+        Seed of the random starts.
+    figures : Path
+        Where the figures are written.
+
+    Returns
+    -------
+    (Section, dict)
+        The section (verdict: how each scenario's runs end, with the shares' 95 %
+        intervals) and its data: per scenario the aggregates, the runs' records (with
+        their ``convergence`` class) and the settling ``band``.
+    """
     controllers, engine = controllers_for(config, quick)
     runs = run_all(config, quick, seed, controllers)
     data: dict[str, Any] = {"scenarios": {}, "fuzzy_engine": engine}
@@ -441,19 +526,54 @@ def history_caption(scenario: dict[str, Any]) -> str:
 
 
 def prepare_noise(ctx: ReportContext) -> None:
-    """Start the noise study in a worker process."""
+    """Start the noise study in a worker process.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built; the work is submitted under ``"noise"``.
+    """
     submit(ctx, "noise", noise_section, ctx.config, ctx.quick, ctx.seed, ctx.figures)
 
 
 def build_noise(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """The noise section, computed by the worker :func:`prepare_noise` started."""
+    """The noise section, computed by the worker :func:`prepare_noise` started.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built.
+
+    Returns
+    -------
+    (Section, dict)
+        :func:`noise_section`'s section and data.
+    """
     return collect(ctx, "noise")
 
 
 def noise_section(
     config: Config, quick: bool, seed: int, figures: Path
 ) -> tuple[Section, dict[str, Any]]:
-    """The spiral with noise of growing amplitude, fuzzy against the baselines."""
+    """The spiral with noise of growing amplitude, fuzzy against the baselines.
+
+    Parameters
+    ----------
+    config : Config
+        The system simulated (controller and tracking parameters).
+    quick : bool
+        The quick report's noise levels, starts and sampled surface.
+    seed : int
+        Seed of the starts and of the noise.
+    figures : Path
+        Where the figures are written.
+
+    Returns
+    -------
+    (Section, dict)
+        The section and its data: ``levels``, ``aggregates`` per controller and level,
+        ``verdict``, ``fuzzy_engine``.
+    """
     params = config.params
     controllers, engine = controllers_for(config, quick)
     levels = ReportSettings.of(quick).noise_levels
@@ -572,8 +692,20 @@ def noise_section(
     return Section("noise", "Noise robustness", verdict, status, blocks), data
 
 
-def plots_noise_metrics(results: dict[str, dict[str, Any]], levels, path) -> None:
-    """RMS distance error and violation rate against the noise amplitude, per controller."""
+def plots_noise_metrics(
+    results: dict[str, dict[str, Any]], levels: Sequence[float], path: Path
+) -> None:
+    """RMS distance error and violation rate against the noise amplitude, per controller.
+
+    Parameters
+    ----------
+    results : dict
+        Controller -> noise level (as text) -> aggregates.
+    levels : sequence of float
+        The noise amplitudes (fractions of the true values).
+    path : Path
+        Destination PNG.
+    """
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))

@@ -29,6 +29,19 @@ from fuzzytrack.reports.stability.sections.system import (
 )
 from fuzzytrack.reports.text import num, num3, num4
 
+__all__ = [
+    "BASES",
+    "MOVING",
+    "VELOCITY_RULE",
+    "build_prediction",
+    "build_summary",
+    "dead_zone_rules",
+    "front",
+    "k_text",
+    "prediction_rows",
+]
+
+#: The scenarios with a moving target.
 MOVING = ("circle", "sudden", "spiral")
 
 #: Whose claim a statement is: the paper's (or, for a user's system, that system's), one
@@ -283,7 +296,20 @@ _BASIS_TEXT = {
 
 
 def build_prediction(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """Prediction against simulation, one row per predicted statement (each once)."""
+    """Prediction against simulation, one row per predicted statement (each once).
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built (the simulation's results; the regions' predictions in
+        ``ctx.cache["region_predictions"]`` when computed).
+
+    Returns
+    -------
+    (Section, dict)
+        The section (its verdict keeps the statements that depend on fuzzytrack's
+        velocity rule apart) and ``{"rows": ...}`` (:func:`prediction_rows`).
+    """
     rows = prediction_rows(ctx) + [
         r | {"basis": "fuzzytrack", "key": "region"}
         for r in ctx.cache.get("region_predictions", [])
@@ -346,7 +372,19 @@ def build_prediction(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
 
 
 def dead_zone_rules(ctx: ReportContext) -> list[dict[str, Any]]:
-    """The rules that fire most inside the largest box where k <= 0 (computed)."""
+    """The rules that fire most inside the largest box where ``k <= 0`` (computed).
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built (the surface section's ``sector_violations``).
+
+    Returns
+    -------
+    list of dict
+        Up to four ``{"rule": number, "text": "if ... then ...", "mean_firing": ...}``,
+        most firing first.
+    """
     boxes = ctx.results["surface"]["sector_violations"]
     if not boxes:
         return []
@@ -859,6 +897,18 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     not specify) and from fuzzytrack's corrected statement.  Every claim whose evidence
     was not computed is listed as ``undecided`` with the reason, and the verdict counts
     the sections not computed.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        The report being built, with every earlier section's results; its ``front``
+        is set here.
+
+    Returns
+    -------
+    (Section, dict)
+        The section and ``{"claims": [(claim, verdict, evidence, basis), ...],
+        "changes": [...], "dead_zone_rules": [...]}``.
     """
     claims = _claims(ctx)
     changes, rules = _changes(ctx)
