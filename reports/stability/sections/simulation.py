@@ -285,7 +285,7 @@ def simulation_section(
             header,
             tuple(table_rows),
             "Metrics per scenario and controller; steady state = second half of each run; "
-            f"settled: {_band_text(data['scenarios'][name]['band'])}.",
+            f"settled: {_band_text(data['scenarios'][name])}.",
         ),
     )
     verdict, status = _verdict(data, config)
@@ -298,11 +298,12 @@ def _band(metrics: dict[str, Any]) -> dict[str, float]:
     return {"d": metrics["settle_tol"], "phi": metrics["phi_tol"], "hold": metrics["hold"]}
 
 
-def _band_text(band: dict[str, float]) -> str:
+def _band_text(scenario: dict[str, Any]) -> str:
+    band = scenario["band"]
     return (
         f"the state stays within {num3(band['d'])} m and {num3(np.degrees(band['phi']))} deg "
-        "of its end state, or of the runs' common steady state, for the last "
-        f"{num3(band['hold'])} s of the run or longer"
+        "of its end state, or of the runs' common steady state, for at least the last "
+        f"{num3(100 * band['hold'] / scenario['duration_s'])} % of the run"
     )
 
 
