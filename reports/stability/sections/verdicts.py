@@ -648,17 +648,17 @@ def _limit_text(limits: dict[str, Any] | None, regions: dict[str, Any]) -> str:
         return " (how far the target speed and the noise may grow was not computed)"
     out = []
     for key, name, scale, unit, curve in (
-        ("nu_T", "$\\nu_T$", 1.0, " m/s", "gain_curve"),
-        ("noise", "measurement noise", 100.0, " %", "noise_gain_curve"),
+        ("nu_T", ("$\\nu_T \\ge$", "$\\nu_T \\le$"), 1.0, " m/s", "gain_curve"),
+        ("noise", ("measurement noise $\\ge$", "noise up to"), 100.0, " %", "noise_gain_curve"),
     ):
         limit = limits.get(key) or {}
         low, high = limit.get("largest_with_region"), limit.get("smallest_without")
         tier = (regions.get(curve) or {}).get("tier")
         how = f" ({tier_text(tier, meaning=False)})" if tier else ""
         if high is not None:
-            out.append(f"no region for {name} $\\ge$ {num3(scale * high)}{unit}{how}")
+            out.append(f"no region for {name[0]} {num3(scale * high)}{unit}{how}")
         elif low is not None:
-            out.append(f"a region up to {name} = {num3(scale * low)}{unit}{how}")
+            out.append(f"a region for {name[1]} {num3(scale * low)}{unit}{how}")
     return "; " + "; ".join(out) if out else ""
 
 

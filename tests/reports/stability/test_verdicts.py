@@ -220,7 +220,7 @@ def test_the_front_answers_first_with_findings_linking_sections(config, tmp_path
         "its hypothesis $k > 0$ fails: $k = 0$ on 20.6 % of the domain"
     )
     assert "from $W < c^*$ = 0.192 (e.g. $|d - d_s| <$ 1.04 m at $\\varphi = 0$" in front.verdict
-    assert "no region for $\\nu_T$ $\\ge$ 0.6 m/s" in front.verdict
+    assert "no region for $\\nu_T \\ge$ 0.6 m/s (**sampled**)" in front.verdict
     assert "no region for measurement noise $\\ge$ 2 %" in front.verdict
     assert 5 <= len(front.findings) <= 6
     keys = {step.key for step in report_steps()}
