@@ -6,6 +6,7 @@ Every sentence is assembled from computed results of the earlier sections
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import numpy as np
@@ -447,13 +448,20 @@ def _dead_box(surface: dict[str, Any]) -> str:
     )
 
 
+def _equation_number(label: str) -> tuple[int, str]:
+    """``"(14)"`` -> ``(14, "(14)")``: equations in the paper's order, whatever the JSON's."""
+    digits = re.match(r"\((\d+)", label)
+    return (int(digits.group(1)) if digits else 10**6, label)
+
+
 def _derivation_claim(ctx: ReportContext) -> tuple[str, str, str, str]:
     claim = "the modelling and the error dynamics, (1)-(20), hold as printed"
     if "derivation" not in ctx.results:
         return claim, "undecided", ctx.missing("derivation"), "paper"
     equations = ctx.results["derivation"]["equations"]
-    failing = [k for k, v in equations.items() if v["verdict"] == "fails"]
-    convention = [k for k, v in equations.items() if v["verdict"] == "convention"]
+    order = sorted(equations, key=_equation_number)
+    failing = [k for k in order if equations[k]["verdict"] == "fails"]
+    convention = [k for k in order if equations[k]["verdict"] == "convention"]
     held = len(equations) - len(failing) - len(convention)
     evidence = (
         f"{held} of {len(equations)} numbered equations hold as printed"

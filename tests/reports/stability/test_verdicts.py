@@ -92,8 +92,10 @@ def _results(limits: bool = True) -> dict:
     steps = [{"name": f"step {i}", "verdict": "fails" if i < 5 else "holds"} for i in range(13)]
     return {
         "derivation": {
+            # keys in text order, as report.json sorts them: (1), (10), ..., (9)
             "equations": {
-                f"({i})": {"verdict": "fails" if i in (9, 14) else "holds"} for i in range(1, 21)
+                f"({i})": {"verdict": "fails" if i in (9, 14) else "holds"}
+                for i in sorted(range(1, 21), key=str)
             }
         },
         "proof": {"theorem1": {"conclusion": {"verdict": "fails"}, "steps": steps}},
@@ -223,6 +225,8 @@ def test_the_front_answers_first_with_findings_linking_sections(config, tmp_path
     assert "no region for $\\nu_T \\ge$ 0.6 m/s (**sampled**)" in front.verdict
     assert "no region for measurement noise $\\ge$ 2 %" in front.verdict
     assert 5 <= len(front.findings) <= 6
+    derivation = next(f for f in front.findings if f.section == "derivation")
+    assert "not as printed: (9), (14)." in derivation.text  # the paper's order
     keys = {step.key for step in report_steps()}
     for finding in front.findings:
         assert finding.section in keys and finding.tier in TIER_MEANINGS
