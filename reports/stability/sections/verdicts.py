@@ -426,7 +426,7 @@ def k_text(surface: dict[str, Any]) -> str:
         ``"$k = 0$ on 20.9 % of the domain (a dead zone)"``, ``"$k < 0$ (down to
         -0.3 1/s) on ..."``, or ``"$k > 0$ everywhere"``; document text.
     """
-    k_min = surface["k_min"]
+    k_min = float(surface["k_min"])  # report.json writes -inf as "-inf"
     share = f"{num3(100 * surface['sector_violation_fraction'])} % of the domain"
     if surface["k_positive_everywhere"]:
         return f"$k > 0$ everywhere ($k \\ge$ {num3(k_min)} 1/s)"
@@ -573,7 +573,7 @@ def _changes(ctx: ReportContext) -> tuple[list[str], list[dict[str, Any]]]:
     rules = dead_zone_rules(ctx) if "surface" in r else []
     if rules:
         which = "; ".join(f"rule {x['rule']} ({literal(x['text'])})" for x in rules)
-        k_min = r["surface"]["k_min"]
+        k_min = float(r["surface"]["k_min"])
         if k_min < 0:
             changes.append(
                 "make the steering turn towards the target where $k < 0$ (down to "
@@ -653,7 +653,7 @@ def _theorem_part(ctx: ReportContext) -> tuple[str, str]:
 def _limit_text(limits: dict[str, Any] | None, regions: dict[str, Any]) -> str:
     """Up to which target speed and noise a region exists, from the regions' ``limits``."""
     if not limits:
-        return " (how far the target speed and the noise may grow was not computed)"
+        return " (the region analysis gives no limits on the target speed or the noise)"
     out = []
     for key, name, scale, unit, curve in (
         ("nu_T", ("$\\nu_T \\ge$", "$\\nu_T \\le$"), 1.0, " m/s", "gain_curve"),

@@ -204,6 +204,7 @@ def test_the_changes_appear_once_in_the_summary(config, tmp_path):
     [
         (0.0, "$k = 0$ on 20.6 % of the domain"),
         (-0.3, "$k < 0$ (down to -0.3 1/s) on 20.6 % of the domain"),
+        ("-inf", "$k < 0$ (down to -inf 1/s) on 20.6 % of the domain"),  # as report.json
     ],
 )
 def test_k_text_names_k_as_computed(k_min, expected):
@@ -272,6 +273,6 @@ def test_the_front_says_what_was_not_computed(config, tmp_path):
 def test_without_limits_the_front_says_so(config, tmp_path):
     ctx = _ctx(config, tmp_path, limits=False)
     build_summary(ctx)
-    assert "how far the target speed and the noise may grow was not computed" in (
+    assert "the region analysis gives no limits on the target speed or the noise" in (
         ctx.front.verdict
     )
