@@ -1,16 +1,13 @@
 """Text shared by the command line and the report: numbers and tables of results.
 
-Progress lines are :mod:`fuzzytrack.reports.progress`'s; :func:`progress_printer` is
-imported here too for the modules that take it from here.
+Progress lines are :mod:`fuzzytrack.reports.progress`'s.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from fuzzytrack.reports.progress import progress_printer
-
-__all__ = ["compare_cells", "compare_markdown", "num", "num3", "num4", "progress_printer"]
+__all__ = ["compare_cells", "compare_markdown", "num", "num3", "num4"]
 
 
 def num(value: Any, spec: str = "g") -> str:

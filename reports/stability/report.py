@@ -178,7 +178,16 @@ def report_steps() -> list:
             "summary",
             "Summary",
             _lazy(verdicts, "build_summary"),
-            uses=("derivation", "proof", "surface", "regions", "simulation", "prediction"),
+            uses=(
+                "derivation",
+                "proof",
+                "surface",
+                "regions",
+                "local",
+                "simulation",
+                "prediction",
+                "noise",
+            ),
         ),
         Step(
             "appendix",

@@ -45,6 +45,7 @@ from fuzzytrack.reports.stability.assembly.document import (
     render_html,
     render_markdown,
 )
+from fuzzytrack.reports.stability.assembly.tiers import TIER_MEANINGS, tier_text
 
 REPORT_TITLE = "fuzzytrack stability report"
 #: The command whose output a report folder is (its manifest names it).
@@ -506,10 +507,10 @@ def write_report(
                 if quick
                 else "full analysis. "
             )
-            + "Every number and verdict below is "
-            "computed; `report.json` holds them all. Evidence is labelled by tier: "
-            "**sampled** (a grid: evidence, not proof), **optimised** (a local numerical "
-            "search), **certified** (interval branch-and-bound: a proof)."
+            + "Every number and verdict below is computed; `report.json` holds them all, "
+            "at full precision. Each finding names how it was established: "
+            + "; ".join(tier_text(tier) for tier in TIER_MEANINGS)
+            + "."
         )
         document = {
             "title": REPORT_TITLE,

@@ -47,6 +47,7 @@ __all__ = [
     "build_lyapunov",
     "build_surface",
     "dead_zone_text",
+    "k_text",
     "prepare_surface",
     "surface_analysis",
 ]
@@ -122,6 +123,30 @@ def dead_zone_text(doc: dict[str, Any]) -> str:
         )
     grid = zone["grid"]
     return f"{share} (sampled on the {grid[0]} x {grid[1]} grid)"
+
+
+def k_text(surface: dict[str, Any]) -> str:
+    """Where the hypothesis ``k > 0`` of (19) fails, from the surface section's data.
+
+    Parameters
+    ----------
+    surface : dict
+        The surface section's data: ``k_min`` [1/s] and ``sector_violation_fraction``
+        (the one share of the domain where ``k <= 0``; never recomputed here).
+
+    Returns
+    -------
+    str
+        ``"$k = 0$ on 20.9 % of the domain (a dead zone)"``, ``"$k < 0$ (down to
+        -0.3 1/s) on ..."``, or ``"$k > 0$ everywhere"``; document text.
+    """
+    k_min = float(surface["k_min"])  # report.json writes -inf as "-inf"
+    share = f"{num3(100 * surface['sector_violation_fraction'])} % of the domain"
+    if surface["k_positive_everywhere"]:
+        return f"$k > 0$ everywhere ($k \\ge$ {num3(k_min)} 1/s)"
+    if k_min < 0:
+        return f"$k < 0$ (down to {num3(k_min)} 1/s) on {share}, where the law turns away"
+    return f"$k = 0$ on {share} (a dead zone: no turn there)"
 
 
 def _boxes_table(boxes: list[dict], caption: str, limit: int = 8) -> Table:

@@ -20,6 +20,7 @@ from fuzzytrack.proofs.check import verify_derivation
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import Math, Paragraph, Section, Table, literal
 from fuzzytrack.reports.stability.assembly.tiers import tier_text
+from fuzzytrack.reports.stability.sections.analysis import k_text
 from fuzzytrack.reports.stability.sections.system import is_paper_system, system_name
 from fuzzytrack.reports.text import num3, num4
 
@@ -210,14 +211,16 @@ def build_derivation(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """The equation-by-equation verdicts: printed, derived, their difference, why."""
     doc = verification(ctx)
     equations, relations = doc["equations"], doc["relations"]
-    not_as_printed = [k for k, v in equations.items() if v["verdict"] != "holds"]
+    failing = [k for k, v in equations.items() if v["verdict"] == "fails"]
+    convention = [k for k, v in equations.items() if v["verdict"] == "convention"]
     verdict = (
         f"Derived with sympy from the kinematics (4), the target model (7) and the "
         f"definitions (11), nothing else assumed, tier {tier_text('derived')}: of the paper's "
         f"{len(equations)} numbered equations, {count_text(_counts(equations))}; of the "
         f"{len(relations)} relations its text uses between them, "
-        f"{count_text(_counts(relations))}. Not as printed: "
-        f"{', '.join(not_as_printed) or 'none'}."
+        f"{count_text(_counts(relations))}. Wrong as printed: {', '.join(failing) or 'none'}"
+        + (f"; depend on a sign convention: {', '.join(convention)}" if convention else "")
+        + "."
     )
     rows = tuple(
         row for k, v in (*equations.items(), *relations.items()) for row in derivation_rows(k, v)
@@ -277,8 +280,7 @@ def _on_controller(ctx: ReportContext) -> str:
     )
     return (
         f"On {_actual(ctx)} ({tier_text('sampled', meaning=False)} on the $(d, \\varphi)$ grid, "
-        f"section 'Control surface'): $k > 0$ {positive} ($k \\leq 0$ on "
-        f"{num3(100 * surface['sector_violation_fraction'])} % of the domain); {bound}."
+        f"section 'Control surface'): $k > 0$ {positive} ({k_text(surface)}); {bound}."
     )
 
 

@@ -16,6 +16,7 @@ from typing import Any
 from fuzzytrack.analysis.regions.pipeline import find_region, usable_tier
 from fuzzytrack.controller.config import Config
 from fuzzytrack.reports.plots.region import write_region_files
+from fuzzytrack.reports.progress import progress_printer
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import (
     Figure,
@@ -26,7 +27,7 @@ from fuzzytrack.reports.stability.assembly.document import (
 )
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings
 from fuzzytrack.reports.stability.assembly.tiers import tier_text
-from fuzzytrack.reports.text import num3, num4, progress_printer
+from fuzzytrack.reports.text import num3, num4
 
 __all__ = [
     "TIMING_KEYS",
@@ -305,7 +306,7 @@ def _captions(doc: dict[str, Any], limits: dict[str, dict[str, float | None]]) -
         else ""
     )
     runs = (
-        " Runs started inside (green) stay inside."
+        " Simulated runs of the fuzzy controller (blue lines, dark: started inside) stay inside."
         if held
         else f" {len(sim.get('violations', []))} simulated run(s) violated the region's "
         "statements (the prediction section lists them)."

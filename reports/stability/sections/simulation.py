@@ -11,7 +11,7 @@ to 50 % of the true values (the paper's scenario 3).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +25,7 @@ from fuzzytrack.analysis.simulation.stats import wilson_interval
 from fuzzytrack.controller.config import Config
 from fuzzytrack.reports.plots import simulation as plots
 from fuzzytrack.reports.plots.figures import save_figure
+from fuzzytrack.reports.progress import progress_printer
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import Figure, Paragraph, Section, Table
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings
@@ -140,11 +141,32 @@ def _engine_text(engine: dict[str, Any], subject: str) -> str:
     )
 
 
+def _part(index: int, count: int, label: str) -> Callable[[float, str], None]:
+    """The progress of part ``index`` of ``count`` of a step's runs, as the step's progress.
+
+    The runs' progress goes to the report's progress line (through the worker's channel:
+    :func:`fuzzytrack.reports.progress.progress_printer`), scaled so that the step's
+    bar advances once over all its parts.
+    """
+    report = progress_printer("simulate", estimate=False)
+
+    def progress(fraction: float, message: str) -> None:
+        report((index + fraction) / count, f"{label}: {message}")
+
+    return progress
+
+
 def _simulate(
-    config: Config, name: str, quick: bool, seed: int, controllers: dict, noise: float = 0.0
+    config: Config,
+    name: str,
+    quick: bool,
+    seed: int,
+    controllers: dict,
+    noise: float = 0.0,
+    progress: Callable[[float, str], None] | None = None,
 ) -> SimulationResult:
     """One scenario with the three controllers, from ``ReportSettings.starts`` (exact engine unless
-    ``quick``).
+    ``quick``); ``progress(fraction, message)`` as the runs advance.
 
     Failed conditions of Theorem 1 (``nu_T >= nu_R``, which ``fuzzytrack report`` prints
     once, :mod:`fuzzytrack.analysis.speeds`) are recorded in the result, not printed again.
@@ -158,7 +180,7 @@ def _simulate(
         noise=noise,
         lookup=quick,
         built=controllers,
-        progress=False,
+        progress=progress,
     )
 
 
@@ -183,7 +205,12 @@ def run_all(
     dict of str to SimulationResult
         Scenario name -> its result.
     """
-    return {name: _simulate(config, name, quick, seed, controllers) for name in SCENARIOS}
+    return {
+        name: _simulate(
+            config, name, quick, seed, controllers, progress=_part(i, len(SCENARIOS), name)
+        )
+        for i, name in enumerate(SCENARIOS)
+    }
 
 
 def prepare(ctx: ReportContext) -> None:
@@ -261,7 +288,9 @@ def simulation_section(
         fuzzy = result.trajectories["fuzzy"]
         xy = f"sim_{name}_xy.png"
         label = result.controller_label("fuzzy")
-        plots.plot_xy(fuzzy, scenario.labels, f"{scenario.title} - {label}", figures / xy)
+        plots.plot_xy(
+            fuzzy, scenario.labels, f"{scenario.title} - {label}", figures / xy, controller="fuzzy"
+        )
         blocks.append(Figure(xy, xy_caption(data["scenarios"][name], config.params.d_s)))
         if len(result.trajectories) > 1:
             compare = f"sim_{name}_compare.png"
@@ -275,7 +304,11 @@ def simulation_section(
         if name == "circle":
             hist = "sim_circle_time.png"
             plots.plot_time_histories(
-                fuzzy, scenario.labels, f"{scenario.title} - {label}", figures / hist
+                fuzzy,
+                scenario.labels,
+                f"{scenario.title} - {label}",
+                figures / hist,
+                controller="fuzzy",
             )
             blocks.append(Figure(hist, history_caption(data["scenarios"][name])))
     header = ("scenario", "controller", *(_SHARES.get(m, h) for m, _, h, _ in COMPARE_COLUMNS))
@@ -553,6 +586,16 @@ def build_noise(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     return collect(ctx, "noise")
 
 
+def _violations_change(clean: int, noisy: int, n: int) -> str:
+    """How the runs that violate the safe distance change with the noise, in words."""
+    if clean == noisy:
+        return f"the safe distance is violated in {share_text(noisy, n)} with and without noise"
+    return (
+        f"the runs that violate the safe distance go from {share_text(clean, n)} without "
+        f"noise to {share_text(noisy, n)}"
+    )
+
+
 def noise_section(
     config: Config, quick: bool, seed: int, figures: Path
 ) -> tuple[Section, dict[str, Any]]:
@@ -579,8 +622,9 @@ def noise_section(
     controllers, engine = controllers_for(config, quick)
     levels = ReportSettings.of(quick).noise_levels
     results: dict[str, dict[str, Any]] = {c: {} for c in controllers}
-    for level in levels:
-        last = _simulate(config, "spiral", quick, seed, controllers, level)
+    for i, level in enumerate(levels):
+        part = _part(i, len(levels), f"spiral, noise {100 * level:.0f} %")
+        last = _simulate(config, "spiral", quick, seed, controllers, level, part)
         for c, agg in last.aggregates.items():
             results[c][f"{num(level)}"] = agg
     scenario = last.scenario
@@ -591,6 +635,7 @@ def noise_section(
         scenario.labels[0],
         f"{scenario.title}, noise {100 * levels[-1]:.0f} % - {last.controller_label('fuzzy')}",
         figures / figure,
+        controller="fuzzy",
     )
     xy = "noise_spiral_xy.png"
     if not quick:
@@ -599,6 +644,7 @@ def noise_section(
             scenario.labels,
             f"{scenario.title}, noise {100 * levels[-1]:.0f} % - {last.controller_label('fuzzy')}",
             figures / xy,
+            controller="fuzzy",
         )
     metric_plot = "noise_metrics.png"
     plots_noise_metrics(results, levels, figures / metric_plot)
@@ -630,9 +676,13 @@ def noise_section(
             else f"the RMS distance error of the fuzzy controller {system_name(config)}"
         )
         + f" from {num3(clean['rms_distance_error']['mean'])} m to "
-        f"{num3(noisy['rms_distance_error']['mean'])} m, and the runs that violate the safe "
-        f"distance from {share_text(flag_count(clean, 'safe_distance_violated'), n)} to "
-        f"{share_text(flag_count(noisy, 'safe_distance_violated'), n)} (smallest distance "
+        f"{num3(noisy['rms_distance_error']['mean'])} m; "
+        + _violations_change(
+            flag_count(clean, "safe_distance_violated"),
+            flag_count(noisy, "safe_distance_violated"),
+            n,
+        )
+        + " (smallest distance "
         f"{num3(noisy['min_distance'].get('min_outside'))} m against $d_s$ = {num(params.d_s)} m)"
         "."
     )

@@ -301,6 +301,40 @@ def _inferred_row(note: str) -> tuple[str, str]:
     return literal(what), literal(why[:1].upper() + why[1:]) + "."
 
 
+def membership_caption(fis: FuzzySystem, units: dict[str, str], sugeno: bool) -> str:
+    """What the membership figure shows: each variable's terms over its range.
+
+    Parameters
+    ----------
+    fis : Mamdani or Sugeno
+        The fuzzy system.
+    units : dict of str to str
+        Unit of each variable that has a role in the loop, by name.
+    sugeno : bool
+        Whether the outputs are Sugeno consequents (not plotted).
+
+    Returns
+    -------
+    str
+        Document text.
+    """
+    plotted = list(fis.inputs) if sugeno else [*fis.inputs, *fis.outputs]
+    parts = []
+    for v in plotted:
+        unit = f" {units[v.name]}" if v.name in units else ""
+        names = ", ".join(literal(t.name) for t in v.terms)
+        parts.append(
+            f"{literal(v.name)}: {len(v.terms)} terms ({names}) over "
+            f"[{num4(v.lo)}, {num4(v.hi)}]{unit}"
+        )
+    return (
+        "Membership functions, one curve per term; where two curves overlap, two rules "
+        "fire and their outputs blend. "
+        + "; ".join(parts)
+        + ("." if not sugeno else "; the outputs are Sugeno consequents (table below).")
+    )
+
+
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     """The system section: every parameter, the sets (plotted), the rules, provenance."""
     config = ctx.config
@@ -353,12 +387,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
             parameter_rows(params),
             "Parameters of the tracking law and the robot.",
         ),
-        Figure(
-            "membership.png",
-            "Membership functions of the inputs."
-            if sugeno
-            else "Membership functions of the inputs and of the output.",
-        ),
+        Figure("membership.png", membership_caption(fis, units, sugeno)),
         wiring_table(roles, controller.plant, controller.wheelbase),
     ]
     if sugeno:

@@ -21,6 +21,8 @@ from fuzzytrack.reports.stability.assembly.document import (
     literal,
 )
 from fuzzytrack.reports.stability.assembly.tiers import tier_text
+from fuzzytrack.reports.stability.sections.analysis import k_text
+from fuzzytrack.reports.stability.sections.regions import region_status
 from fuzzytrack.reports.stability.sections.simulation import ends_text, flag_count, share_text
 from fuzzytrack.reports.stability.sections.system import (
     is_paper_system,
@@ -38,7 +40,6 @@ __all__ = [
     "build_summary",
     "dead_zone_rules",
     "front",
-    "k_text",
     "prediction_rows",
 ]
 
@@ -411,30 +412,6 @@ def dead_zone_rules(ctx: ReportContext) -> list[dict[str, Any]]:
     return out
 
 
-def k_text(surface: dict[str, Any]) -> str:
-    """Where the hypothesis ``k > 0`` of (19) fails, from the surface section's data.
-
-    Parameters
-    ----------
-    surface : dict
-        The surface section's data: ``k_min`` [1/s] and ``sector_violation_fraction``
-        (the one share of the domain where ``k <= 0``; never recomputed here).
-
-    Returns
-    -------
-    str
-        ``"$k = 0$ on 20.9 % of the domain (a dead zone)"``, ``"$k < 0$ (down to
-        -0.3 1/s) on ..."``, or ``"$k > 0$ everywhere"``; document text.
-    """
-    k_min = float(surface["k_min"])  # report.json writes -inf as "-inf"
-    share = f"{num3(100 * surface['sector_violation_fraction'])} % of the domain"
-    if surface["k_positive_everywhere"]:
-        return f"$k > 0$ everywhere ($k \\ge$ {num3(k_min)} 1/s)"
-    if k_min < 0:
-        return f"$k < 0$ (down to {num3(k_min)} 1/s) on {share}, where the law turns away"
-    return f"$k = 0$ on {share} (a dead zone: no turn there)"
-
-
 def _dead_box(surface: dict[str, Any]) -> str:
     """`` at d >= 3.45 m, |phi| <= 45.5 deg`` for the largest box where k <= 0, or ``""``."""
     boxes = surface.get("sector_violations") or []
@@ -670,8 +647,13 @@ def _limit_text(limits: dict[str, Any] | None, regions: dict[str, Any]) -> str:
     return "; " + "; ".join(out) if out else ""
 
 
-def _holds_part(ctx: ReportContext) -> tuple[str, str]:
-    """What holds instead, with its guarantee: ``(text, status)``."""
+def _holds_part(ctx: ReportContext, levels: bool = False) -> tuple[str, str]:
+    """What holds instead, with its guarantee: ``(text, status)``.
+
+    The status is the regions section's badge (:func:`region_status`); ``levels`` adds
+    the level sets ``W < c*`` of the certificate (the key finding gives them, the
+    overall verdict names only the region).
+    """
     regions = ctx.results.get("regions")
     if regions is None:
         return (
@@ -685,11 +667,12 @@ def _holds_part(ctx: ReportContext) -> tuple[str, str]:
         return f"No region of attraction about $(d_s, 0)$: {literal(reason)}.", "fail"
     roa, band = regions.get("roa_band"), regions.get("distance_band")
     nu_T = ctx.config.params.nu_T
+    start = f"$W < c^*$ = {num3(regions['roa_level'])}" if levels or not roa else "a small region"
     text = (
         f"What holds: ultimate boundedness about $(d_s, 0)$ "
         f"({tier_text(regions['tier'], meaning=False)}, "
         f"continuous time, {literal(regions['disturbance'])} model of the target's motion, "
-        f"targets up to {num3(nu_T)} m/s): from $W < c^*$ = {num3(regions['roa_level'])}"
+        f"targets up to {num3(nu_T)} m/s): from {start}"
         + (
             f" (e.g. $|d - d_s| <$ {num3(roa['distance_error'])} m at $\\varphi = 0$, "
             f"$|\\varphi| <$ {num3(np.degrees(roa['phi'][1]))} deg at $d = d_s$)"
@@ -705,7 +688,7 @@ def _holds_part(ctx: ReportContext) -> tuple[str, str]:
         + _limit_text(regions.get("limits"), regions)
         + "."
     )
-    return text, "pass"
+    return text, region_status(regions)
 
 
 def _moving_summary(ctx: ReportContext) -> tuple[int, int, int]:
@@ -854,7 +837,7 @@ def _rule_finding(ctx: ReportContext) -> tuple[str, str]:
 
 
 def _regions_finding(ctx: ReportContext) -> tuple[str, str]:
-    text, status = _holds_part(ctx)
+    text, status = _holds_part(ctx, levels=True)
     return text.replace("What holds: ultimate", "Ultimate", 1), status
 
 
@@ -932,7 +915,8 @@ def build_summary(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
         f"Of the paper's {len(own)} claims checked{whose} on their own terms (each counted once), "
         f"{len(held)} {'holds' if len(held) == 1 else 'hold'} and {len(failed)} "
         f"{'fails' if len(failed) == 1 else 'fail'}"
-        + (f" ({'; '.join(c[0] for c in failed)})" if failed else "")
+        + (f". Failing: {'; '.join(c[0] for c in failed)}" if failed else "")
+        + (f". Holding: {'; '.join(c[0] for c in held)}" if held else "")
         + (f"; {len(undecided)} undecided" if undecided else "")
         + "."
     )

@@ -33,7 +33,7 @@ class Done:
     def __init__(self, value) -> None:
         self.value = value
 
-    def result(self):
+    def result(self, progress=None):
         return copy.deepcopy(self.value)
 
 

@@ -12,12 +12,12 @@ from fuzzytrack.reports.stability.assembly.builder import ReportContext
 from fuzzytrack.reports.stability.assembly.document import Paragraph
 from fuzzytrack.reports.stability.assembly.tiers import TIER_MEANINGS
 from fuzzytrack.reports.stability.report import report_steps
+from fuzzytrack.reports.stability.sections.analysis import k_text
 from fuzzytrack.reports.stability.sections.simulation import ends_text, share_text
 from fuzzytrack.reports.stability.sections.verdicts import (
     _claims,
     build_prediction,
     build_summary,
-    k_text,
     prediction_rows,
 )
 
@@ -222,7 +222,7 @@ def test_the_front_answers_first_with_findings_linking_sections(config, tmp_path
         "Not as claimed: Theorem 1's $d \\to 0$ is wrong (the rest point is $(d_s, 0)$) and "
         "its hypothesis $k > 0$ fails: $k = 0$ on 20.6 % of the domain"
     )
-    assert "from $W < c^*$ = 0.192 (e.g. $|d - d_s| <$ 1.04 m at $\\varphi = 0$" in front.verdict
+    assert "from a small region (e.g. $|d - d_s| <$ 1.04 m at $\\varphi = 0$" in front.verdict
     assert "no region for $\\nu_T \\ge$ 0.6 m/s (**sampled**)" in front.verdict
     assert "no region for measurement noise $\\ge$ 2 %" in front.verdict
     assert 5 <= len(front.findings) <= 6
@@ -240,6 +240,9 @@ def test_the_front_answers_first_with_findings_linking_sections(config, tmp_path
         "the 60 s run (slow, not divergent: the far start holds $\\varphi$ near 54 deg for "
         "55 s)."
     )
+    regions = next(f for f in front.findings if f.section == "regions")
+    assert "from $W < c^*$ = 0.192 (e.g. $|d - d_s| <$ 1.04 m at $\\varphi = 0$" in regions.text
+    assert regions.tier == "certified" and regions.status == "mixed"  # the section's badge
     rule = next(f for f in front.findings if f.section == "prediction")
     assert "not the paper's error" in rule.text
     assert "12/12 runs (100 %, 95 % CI 75.8-100 %) in the sudden scenario" in rule.text
