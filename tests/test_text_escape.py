@@ -39,7 +39,7 @@ from fuzzytrack.reports.stability.assembly.document import (
 #: Names the renamed paper system uses: each is something one of the media interprets
 #: (``$x_$`` is even invalid mathtext).
 SYSTEM = "$x_$ *bold* <b>sys</b> _a_ |p|"
-INPUTS = ("$d$ <b>dist</b>", "*phi* _a_ |")
+INPUTS = ("$q$ <b>dist</b>", "*phi* _a_ |")
 OUTPUT = "`steer` [x](y) & $z$"
 TERMS = {"near": "$x$", "far": "*bold*", "middle": "<b>m</b>", "rb": "_a_", "lb": "|"}
 NAMES = (SYSTEM, *INPUTS, OUTPUT, *TERMS.values())
@@ -92,7 +92,7 @@ def _outside_code(md: str) -> str:
 
 
 #: Markup a Markdown reader would act on, when not preceded by a backslash.
-UNESCAPED = re.compile(r"(?<!\\)(\$(x_?|d|z)\$|\*bold\*|\*phi\*(?!\*)|<b>|_a_|`steer`|\[x\])")
+UNESCAPED = re.compile(r"(?<!\\)(\$(x_?|q|z)\$|\*bold\*|\*phi\*(?!\*)|<b>|_a_|`steer`|\[x\])")
 
 
 # --- the helpers -----------------------------------------------------------------------
@@ -177,7 +177,7 @@ def test_report_prints_names_literally(tmp_path):
     for name in NAMES:
         assert name in text, name
     assert str(fis) in text
-    assert "phi**2" in text  # the proof notes' sympy powers are not bold delimiters
+    assert "**" not in text  # no stray bold delimiter or Python power reaches the reader
 
     doc = json.loads((out / "report.json").read_text(encoding="utf-8"))
     assert doc["sections"]["system"]["fis"]["name"] == SYSTEM

@@ -115,6 +115,12 @@ _ACCENTS = {
 }  # fmt: skip
 #: Commands whose braced argument is read as raw text.
 _TEXT_COMMANDS = frozenset({"text", "textrm", "mbox", "mathrm", "operatorname"})
+#: Fixed-size delimiters, ``\big|`` and the like: their height [em], as in TeX.
+_BIG = {
+    name + side: size
+    for name, size in (("big", 1.2), ("Big", 1.8), ("bigg", 2.4), ("Bigg", 3.0))
+    for side in ("", "l", "r", "m")
+}
 #: Delimiters ``\left`` and ``\right`` accept (``.`` is none).
 _FENCE_OPS = frozenset("()[]|./")
 _FENCE_CMDS = frozenset(
@@ -452,6 +458,10 @@ def _command(tokens: list[Token], i: int, display: bool) -> tuple[list[str], int
     if name == "left":
         row, j = _left_right(tokens, i, display)
         return [row], j, "ord"
+    if name in _BIG:
+        char, j = _fence(tokens, i + 1, name)
+        size = f"{_BIG[name]:g}em"
+        return [char.replace("<mo ", f'<mo minsize="{size}" maxsize="{size}" ', 1)], j, "ord"
     if name == "begin":
         table, j = _environment(tokens, i, display)
         return [table], j, "ord"

@@ -78,8 +78,9 @@ def test_to_dict_is_the_commands_document(check, tmp_path):
         grid = [str(n) for n in GRID]
         assert main(["check-gains", "--json", "--grid", *grid, "--out", str(tmp_path)]) == 0
     command = json.loads(buf.getvalue())
+    figures = ("gain_map", "required_gain", "vdot_paper", "vdot_corrected")
     assert set(command.pop("files")) == {
-        "gain_map", "required_gain", "vdot_paper", "vdot_corrected", "json",
+        *figures, *(f"{name}_svg" for name in figures), "json",
     }  # fmt: skip
     frame = {k: command.pop(k) for k in ("command", "version", "config_hash")}
     assert frame == {

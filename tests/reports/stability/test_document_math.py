@@ -371,3 +371,12 @@ def test_a_figure_links_its_vector_copy_only_where_one_was_written(tmp_path):
     assert "*A.* [SVG](figures/a.svg)" in md and "figures/b.svg" not in md
     page = render_html("t", "", linked, tmp_path)
     assert "href='figures/a.svg'" in page and "figures/b.svg" not in page
+
+
+def test_big_delimiters_have_a_fixed_size_and_need_a_delimiter():
+    mo = ET.fromstring(to_mathml(r"\dot{\varphi}\big|_{d = d_s}")).find(".//msub/mo")
+    assert mo is not None and mo.text == "|"
+    assert mo.get("minsize") == mo.get("maxsize") == "1.2em"
+    assert ET.fromstring(to_mathml(r"\Bigl( x \Bigr)")).find(".//mo").get("maxsize") == "1.8em"
+    with pytest.raises(ValueError, match="delimiter expected after \\\\big"):
+        to_mathml(r"\big x")
