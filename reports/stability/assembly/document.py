@@ -442,6 +442,7 @@ math { font-family: "Latin Modern Math", "STIX Two Math", "DejaVu Math TeX Gyre"
         text-align: center; }
 nav ol { columns: 2; margin: .3em 0; }
 nav p { margin: .6em 0 0; font-weight: bold; }
+@page { size: A4; margin: 15mm 12mm; }
 @media print {
   body { max-width: none; margin: 0; padding: 0; font-size: 10pt; }
   h2, h3 { break-after: avoid; }

@@ -13,6 +13,7 @@ Every formula is the LaTeX :mod:`fuzzytrack.proofs` gives (sympy's ``latex()``),
 
 from __future__ import annotations
 
+import copy
 import re
 from typing import Any
 
@@ -95,9 +96,16 @@ def closed_loop_document(controller: Any) -> dict[str, Any]:
     return closed_loop(controller).to_dict()
 
 
+#: The proofs document once derived in this process: it depends on no configuration
+#: (the paper's equations against the kinematics), so later reports reuse it.
+_DERIVED: dict[str, dict[str, Any]] = {}
+
+
 def prepare(ctx: ReportContext) -> None:
-    """Start the symbolic checks (and a user's controller's closed loop) in worker processes."""
-    submit(ctx, "derivation", verification_document)
+    """Start the symbolic checks (unless this process has them) and a user's controller's
+    closed loop in worker processes."""
+    if "document" not in _DERIVED:
+        submit(ctx, "derivation", verification_document)
     if not ctx.config.is_default:
         submit(ctx, "closed_loop", closed_loop_document, ctx.config.controller)
 
@@ -165,10 +173,13 @@ def _loop_blocks(loop: dict[str, Any]) -> list:
 
 
 def verification(ctx: ReportContext) -> dict[str, Any]:
-    """The proofs document, from the worker :func:`prepare` started (or computed here)."""
-    if "derivation" not in ctx.work:
-        return verification_document()
-    return collect(ctx, "derivation")
+    """The proofs document: derived earlier in this process, or from the worker
+    :func:`prepare` started, or computed here; a copy the section may change."""
+    if "document" not in _DERIVED:
+        _DERIVED["document"] = (
+            collect(ctx, "derivation") if "derivation" in ctx.work else verification_document()
+        )
+    return copy.deepcopy(_DERIVED["document"])
 
 
 def derivation_rows(key: str, item: dict[str, Any]) -> tuple[tuple[str, ...], ...]:
