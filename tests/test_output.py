@@ -555,7 +555,7 @@ def test_the_run_after_a_killed_one_cleans_up_and_replaces_the_report(tmp_path):
     out = tmp_path / "r"
     _report_folder(out, "old")
     before = _snapshot(out)
-    pid = _kill_at(out, r" \.\.\. done in ", 2, signal.SIGKILL)
+    pid = _kill_at(out, r" \.\.\. done in ", 1, signal.SIGKILL)
     assert _snapshot(out) == before
     assert (tmp_path / f".r.tmp-{pid}").is_dir()
     proc = _report_process(out)

@@ -54,6 +54,8 @@ QUICK_DPI = 72
 DENSE_PATHS = 200
 
 _resolution = DPI
+#: Whether :func:`save_figure` writes the SVG copy (not inside :func:`quick_resolution`).
+_vectors = True
 
 
 def resolution() -> int:
@@ -69,12 +71,14 @@ def resolution() -> int:
 
 @contextmanager
 def quick_resolution(quick: bool = True) -> Iterator[int]:
-    """Write figures at :data:`QUICK_DPI` inside the block (when ``quick``).
+    """Write figures at :data:`QUICK_DPI` and without their SVG copies inside the block
+    (when ``quick``): a quick report is a fast look, its PNGs are enough.
 
     Parameters
     ----------
     quick : bool
-        Lower the resolution; False keeps the current one (the block changes nothing).
+        Lower the resolution and write PNGs only; False keeps the current settings (the
+        block changes nothing).
 
     Yields
     ------
@@ -82,13 +86,14 @@ def quick_resolution(quick: bool = True) -> Iterator[int]:
         The resolution inside the block [dots per inch]; the previous one is restored
         on leaving it.
     """
-    global _resolution
-    previous = _resolution
-    _resolution = QUICK_DPI if quick else previous
+    global _resolution, _vectors
+    previous = _resolution, _vectors
+    if quick:
+        _resolution, _vectors = QUICK_DPI, False
     try:
         yield _resolution
     finally:
-        _resolution = previous
+        _resolution, _vectors = previous
 
 
 def svg_file(png: Path) -> Path:
@@ -161,7 +166,8 @@ def rasterize_dense(fig: plt.Figure) -> int:
 
 
 def save_figure(fig: plt.Figure, path: Path, *, crop: bool = False) -> Path:
-    """Write ``fig`` as PNG and its SVG copy (:func:`svg_file`) atomically, and close it.
+    """Write ``fig`` as PNG and its SVG copy (:func:`svg_file`; none inside
+    :func:`quick_resolution`) atomically, and close it.
 
     Both are drawn at :func:`resolution` (the SVG's rasterized dense artists too:
     :func:`rasterize_dense`) and recorded in the output folder's manifest.
@@ -185,10 +191,11 @@ def save_figure(fig: plt.Figure, path: Path, *, crop: bool = False) -> Path:
     try:
         rasterize_dense(fig)
         atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=_resolution, format="png", **options))
-        atomic_write(
-            svg_file(path),
-            lambda tmp: fig.savefig(tmp, dpi=_resolution, format="svg", **options),
-        )
+        if _vectors:
+            atomic_write(
+                svg_file(path),
+                lambda tmp: fig.savefig(tmp, dpi=_resolution, format="svg", **options),
+            )
         return path
     finally:
         plt.close(fig)

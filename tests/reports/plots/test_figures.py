@@ -34,12 +34,16 @@ def test_quick_resolution_applies_inside_the_block_only(tmp_path):
     assert figures.resolution() == figures.DPI
     assert _png_width(full) == round(5.0 * figures.DPI) == _png_width(again)
     assert _png_width(quick) == round(5.0 * figures.QUICK_DPI)
+    # a quick look writes PNGs only; the SVG copies come back after the block
+    assert figures.svg_file(full).is_file() and figures.svg_file(again).is_file()
+    assert not figures.svg_file(quick).exists()
 
 
 def test_quick_resolution_off_keeps_the_full_resolution(tmp_path):
     with figures.quick_resolution(False):
         path = figures.save_figure(_figure(), tmp_path / "full.png")
     assert _png_width(path) == round(5.0 * figures.DPI)
+    assert figures.svg_file(path).is_file()
 
 
 def test_save_figure_closes_the_figure_and_crop_trims(tmp_path):
