@@ -83,6 +83,7 @@ from typing import Any
 import numpy as np
 from fuzzytrack.controller.defuzz import DEFUZZIFIERS, Segments
 from fuzzytrack.controller.errors import FisError, InputError
+from fuzzytrack.controller.kernel import KernelPlan, build_plan, choose_kernel, run_plan
 from fuzzytrack.controller.norms import (
     AGG_METHODS,
     AND_METHODS,
@@ -245,6 +246,7 @@ class Mamdani:
         resolution: int | None = None,
         quadrature_points: int = DEFAULT_QUADRATURE_POINTS,
         out_of_range: str = "clip",
+        kernel: str = "auto",
     ) -> Array:
         """Evaluate the system on a batch of inputs, or on one input row.
 
@@ -264,6 +266,12 @@ class Mamdani:
             :data:`MAX_RESOLUTION`).
         out_of_range : {"clip", "extrapolate", "error"}
             Policy for inputs outside their range.
+        kernel : {"auto", "numpy", "compiled"}
+            Which implementation evaluates (:meth:`kernel_for` says which runs):
+            ``"numpy"`` the reference; ``"compiled"`` the numba kernel of
+            :mod:`fuzzytrack.controller.kernel` (exact centroid of trimf/trapmf systems);
+            ``"auto"`` the kernel when numba is installed and it supports the system
+            and mode, else numpy.  Both give the same values (to rounding).
 
         Returns
         -------
@@ -274,8 +282,9 @@ class Mamdani:
         Raises
         ------
         InputError
-            Bad inputs or sampling parameters, or rules fired on a set that has no
-            area at the samples (never a silent NaN).
+            Bad inputs or sampling parameters, rules fired on a set that has no
+            area at the samples (never a silent NaN), or ``kernel="compiled"`` where
+            the kernel cannot run (the message says why).
         """
         one_row = check_row(x, self.inputs)
         out = self.infer(
@@ -283,6 +292,7 @@ class Mamdani:
             resolution=resolution,
             quadrature_points=quadrature_points,
             out_of_range=out_of_range,
+            kernel=kernel,
         ).output
         return out[0] if one_row else out
 
@@ -293,6 +303,7 @@ class Mamdani:
         resolution: int | None = None,
         quadrature_points: int = DEFAULT_QUADRATURE_POINTS,
         out_of_range: str = "clip",
+        kernel: str = "auto",
     ) -> Inference:
         """Evaluate and return the details (firing strengths, which rows fired).
 
@@ -300,17 +311,16 @@ class Mamdani:
         """
         xs = self._prepare(x, out_of_range)
         check_sampling(resolution, quadrature_points)
-        firing = self.firing(xs)
-        if resolution is not None:
-            firing = np.where(firing < FUZZYLITE_EPSILON, 0.0, firing)
+        if self.kernel_for(kernel, resolution) == "compiled":
+            firing, parts = run_plan(self._kernel_plan, xs)
+        else:
+            firing, parts = self._numpy_parts(xs, resolution, quadrature_points)
         n = xs.shape[0]
         outputs = np.empty((n, len(self.outputs)))
         fired = np.empty((n, len(self.outputs)), dtype=bool)
         areas = np.empty((n, len(self.outputs)))
-        for o in range(len(self.outputs)):
-            units, alpha = self._units(o, firing)
-            fired[:, o] = (alpha > 0).any(axis=1) if alpha.size else False
-            value, area, positive = self._defuzzify(o, units, alpha, resolution, quadrature_points)
+        for o, (value, area, positive, fired_o) in enumerate(parts):
+            fired[:, o] = fired_o
             no_output = ~positive | ~np.isfinite(value)
             var = self.outputs[o]
             sampling = (
@@ -327,6 +337,49 @@ class Mamdani:
             outputs[:, o] = np.where(no_output, self.defaults[o], value)
             areas[:, o] = area
         return Inference(outputs, firing, fired, areas)
+
+    def kernel_for(self, kernel: str = "auto", resolution: int | None = None) -> str:
+        """The implementation :meth:`evaluate` runs with these arguments.
+
+        Parameters
+        ----------
+        kernel : {"auto", "numpy", "compiled"}
+            As for :meth:`evaluate`.
+        resolution : int, optional
+            As for :meth:`evaluate` (the compiled kernel is exact only).
+
+        Returns
+        -------
+        str
+            ``"compiled"`` (the numba kernel) or ``"numpy"`` (the reference).
+
+        Raises
+        ------
+        InputError
+            An unknown ``kernel``, or ``"compiled"`` without numba or for a system or
+            mode the kernel does not support.
+        """
+        return choose_kernel(self, kernel, resolution)
+
+    def _numpy_parts(
+        self, xs: Array, resolution: int | None, quadrature_points: int
+    ) -> tuple[Array, list[tuple[Array, Array, NDArray[np.bool_], NDArray[np.bool_]]]]:
+        """Firing strengths and, per output, ``(value, area, area > 0, fired)`` by numpy."""
+        firing = self.firing(xs)
+        if resolution is not None:
+            firing = np.where(firing < FUZZYLITE_EPSILON, 0.0, firing)
+        parts = []
+        for o in range(len(self.outputs)):
+            units, alpha = self._units(o, firing)
+            fired = (alpha > 0).any(axis=1) if alpha.size else np.zeros(len(xs), dtype=bool)
+            value, area, positive = self._defuzzify(o, units, alpha, resolution, quadrature_points)
+            parts.append((value, area, positive, fired))
+        return firing, parts
+
+    @cached_property
+    def _kernel_plan(self) -> KernelPlan:
+        """The compiled kernel's flat arrays of this system (built at its first use)."""
+        return build_plan(self)
 
     def firing(self, x: Array) -> Array:
         """Firing strength of every rule, ``(N, n_rules)``, for prepared inputs ``x``."""

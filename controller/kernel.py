@@ -1,0 +1,324 @@
+"""A compiled kernel for the exact Mamdani evaluation (numba), behind :meth:`Mamdani.evaluate`.
+
+:meth:`fuzzytrack.controller.engine.Mamdani.evaluate` (and ``infer``) take
+``kernel="auto" | "numpy" | "compiled"``.  The numpy path is the reference; this
+module runs the same computation row by row in machine code:
+
+1. fuzzify each input in every term (``trimf``/``trapmf``, the formulas of
+   :mod:`fuzzytrack.controller.membership`), fire each rule (AND min/prod, OR
+   max/probor, NOT, "don't care", weights) as :func:`~fuzzytrack.controller.engine.fire_rules`;
+2. per output, the cut level of each implied set (max of its rules' strengths under max
+   aggregation), the row's knots from the engine's static exact plan (static knots plus
+   the closed-form candidate breakpoints, sorted within each static interval), the
+   aggregate at the quarter points of each segment, and the closed-form centroid of
+   the piecewise-linear aggregate (the mirror-paired sums of
+   :func:`~fuzzytrack.controller.defuzz.centroid_exact`).
+
+The floating-point operations are those of the numpy path, in the same order, so the
+results agree with it to rounding (bitwise on the paper's controller).
+
+Supported (:func:`unsupported_reason` says why not otherwise): every input term
+``trimf``/``trapmf``; every output exact (``trimf``/``trapmf`` terms, aggregation max or
+sum); implication min or prod; defuzzification ``centroid``; no ``resolution``.  Any
+other system, or ``resolution=R``, runs on numpy under ``"auto"``.
+
+The kernels are compiled once per process at their first call (``@njit(cache=True)``:
+numba keeps the machine code in ``__pycache__`` beside this file, or in its user-wide
+cache when that folder is read-only, and compiles without a cache when neither can be
+written).  numba is optional (the ``fast`` extra): without it :data:`AVAILABLE` is False
+and ``"auto"`` means numpy.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from fuzzytrack.controller.errors import InputError
+from numpy.typing import NDArray
+
+__all__ = [
+    "AVAILABLE",
+    "KERNELS",
+    "KernelPlan",
+    "build_plan",
+    "choose_kernel",
+    "run_plan",
+    "unsupported_reason",
+]
+
+Array = NDArray[np.float64]
+
+#: The values of ``kernel=``.
+KERNELS = ("auto", "numpy", "compiled")
+#: True when numba can be imported (checked without importing it).
+AVAILABLE = importlib.util.find_spec("numba") is not None
+_TINY = float(np.finfo(float).tiny)
+
+
+def unsupported_reason(fis: Any) -> str | None:
+    """Why the compiled kernel cannot evaluate ``fis`` exactly, or None if it can.
+
+    Parameters
+    ----------
+    fis : Mamdani
+        The system.
+
+    Returns
+    -------
+    str or None
+        A sentence naming what the kernel lacks, or None.
+    """
+    for var in fis.inputs:
+        for term in var.terms:
+            if term.shape not in ("trimf", "trapmf"):
+                return (
+                    f"input {var.name!r}: term {term.name!r} is a {term.shape} "
+                    "(the kernel fuzzifies trimf and trapmf only)"
+                )
+    if fis.defuzz_method != "centroid":
+        return f"the kernel defuzzifies by centroid only, not {fis.defuzz_method}"
+    for o, var in enumerate(fis.outputs):
+        if not fis.is_exact(o):
+            return (
+                f"output {var.name!r} is not integrated exactly (aggregation "
+                f"{fis.agg_method}, or a term that is not trimf/trapmf)"
+            )
+    return None
+
+
+def choose_kernel(fis: Any, kernel: str, resolution: int | None) -> str:
+    """The path :meth:`Mamdani.evaluate` takes: ``"compiled"`` or ``"numpy"``.
+
+    Parameters
+    ----------
+    fis : Mamdani
+        The system.
+    kernel : {"auto", "numpy", "compiled"}
+        What was asked for: ``"auto"`` is compiled when numba is installed and the
+        system and mode are supported, else numpy.
+    resolution : int or None
+        The sampling resolution asked for (the kernel is exact only: None).
+
+    Returns
+    -------
+    str
+        ``"compiled"`` or ``"numpy"``.
+
+    Raises
+    ------
+    InputError
+        An unknown ``kernel``, or ``"compiled"`` without numba or for a system or
+        mode the kernel does not support (the message says which).
+    """
+    if kernel not in KERNELS:
+        raise InputError(f"kernel must be one of {KERNELS}, got {kernel!r}")
+    if kernel == "numpy":
+        return "numpy"
+    reason = unsupported_reason(fis)
+    if resolution is not None:
+        reason = f"the kernel is exact only: resolution={resolution} runs on numpy"
+    if not AVAILABLE:
+        reason = "numba is not installed (pip install 'fuzzytrack[fast]')"
+    if reason is None:
+        return "compiled"
+    if kernel == "compiled":
+        raise InputError(f"kernel='compiled' cannot evaluate system {fis.name!r}: {reason}")
+    return "numpy"
+
+
+@dataclass(frozen=True)
+class KernelPlan:
+    """Flat arrays the compiled kernel reads: a system's inputs, rules and exact plans.
+
+    Attributes
+    ----------
+    ramps : ndarray, shape (T, 4)
+        Every input term as ``(a, b, c, d)``: ``min(rise a->b, fall c->d)`` (a trimf
+        ``(a, b, c)`` is ``(a, b, b, c)``), all inputs' terms in order.
+    term_start : ndarray of int, shape (n_inputs + 1,)
+        Input ``i``'s terms are rows ``term_start[i]:term_start[i + 1]`` of ``ramps``.
+    antecedent : ndarray of int, shape (n_rules, n_inputs)
+        MATLAB term codes (1-based, negative for NOT, 0 "don't care").
+    weight : ndarray, shape (n_rules,)
+        Rule weights.
+    is_or : ndarray of bool, shape (n_rules,)
+        True for OR rules.
+    and_prod, or_probor, imp_prod, agg_sum : bool
+        The operators: AND prod (else min), OR probor (else max), implication prod
+        (else min), aggregation sum (else max).
+    outputs : tuple of tuple of ndarray
+        Per output, the arrays of :func:`_output_arrays` (units, knots, candidates, lines).
+    exponents : tuple of int
+        :func:`~fuzzytrack.controller.engine.geometry_exponent` of each output.
+    """
+
+    ramps: Array
+    term_start: NDArray[np.int64]
+    antecedent: NDArray[np.int64]
+    weight: Array
+    is_or: NDArray[np.bool_]
+    and_prod: bool
+    or_probor: bool
+    imp_prod: bool
+    agg_sum: bool
+    outputs: tuple[tuple[np.ndarray, ...], ...]
+    exponents: tuple[int, ...]
+
+
+def build_plan(fis: Any) -> KernelPlan:
+    """The :class:`KernelPlan` of a supported system (see :func:`unsupported_reason`).
+
+    Parameters
+    ----------
+    fis : Mamdani
+        A system the kernel supports.
+
+    Returns
+    -------
+    KernelPlan
+        Its flat arrays, from the engine's rule matrices, unit layout and exact plans.
+    """
+    ramps, starts = [], [0]
+    for var in fis.inputs:
+        for term in var.terms:
+            p = term.params
+            ramps.append((p[0], p[1], p[1], p[2]) if term.shape == "trimf" else p)
+        starts.append(len(ramps))
+    antecedent, _, weight, is_or = fis._rule_arrays
+    return KernelPlan(
+        ramps=np.array(ramps, dtype=float).reshape(-1, 4),
+        term_start=np.array(starts, dtype=np.int64),
+        antecedent=np.ascontiguousarray(antecedent, dtype=np.int64),
+        weight=np.ascontiguousarray(weight, dtype=float),
+        is_or=np.ascontiguousarray(is_or, dtype=np.bool_),
+        and_prod=fis.and_method == "prod",
+        or_probor=fis.or_method == "probor",
+        imp_prod=fis.imp_method == "prod",
+        agg_sum=fis.agg_method == "sum",
+        outputs=tuple(
+            _output_arrays(units, plan)
+            for units, plan in zip(fis._unit_layout, fis._exact_plans, strict=True)
+        ),
+        exponents=tuple(fis._exponents),
+    )
+
+
+def _output_arrays(units: tuple[Any, ...], plan: Any) -> tuple[np.ndarray, ...]:
+    """One output's arrays for :func:`_centroids`, from its units and exact plan.
+
+    Units are in compressed-row form (``unit_start``, ``unit_rules``).  The static
+    intervals of the plan (``static_pos``: the knot index of each static knot) get their
+    candidate columns (``cand_start``, ``cands``, from the plan's groups) and their
+    lines (``line_start``, ``line_unit``, ``line_ym``, ``line_sl``: the dense slots at the
+    interval's first segment, or the per-interval lines of a large plan; all-zero
+    padding lines left out, as they add nothing to a max or a sum of non-negative parts).
+    Candidates are one table: kind 0 (a level, unit ``u``, line ``ym_u``, ``sl_u``) or 1
+    (a crossing of units ``u`` and ``v``), centre ``xc``, clipped to ``[lo, hi]``.
+    """
+    unit_start = np.cumsum([0, *(len(u.rules) for u in units)]).astype(np.int64)
+    unit_rules = np.array([r for u in units for r in u.rules], dtype=np.int64)
+    n_level, n_pair = plan.level_unit.size, plan.pair_u.size
+    kind = np.concatenate([np.zeros(n_level), np.ones(n_pair)]).astype(np.int64)
+    cu = np.concatenate([plan.level_unit, plan.pair_u]).astype(np.int64)
+    cv = np.concatenate([np.zeros(n_level, dtype=np.intp), plan.pair_v]).astype(np.int64)
+    ym_u = np.concatenate([plan.level_ym, plan.pair_ym_u])
+    sl_u = np.concatenate([plan.level_sl, plan.pair_sl_u])
+    ym_v = np.concatenate([np.zeros(n_level), plan.pair_ym_v])
+    sl_v = np.concatenate([np.zeros(n_level), plan.pair_sl_v])
+    xc = np.concatenate([plan.level_xc, plan.pair_xc])
+    static_pos = plan.static_pos.astype(np.int64)
+    interval_of = {int(p): i for i, p in enumerate(static_pos[:-1])}
+    per_interval: list[list[int]] = [[] for _ in range(static_pos.size - 1)]
+    for cols, positions in plan.groups:
+        for g in range(cols.shape[0]):
+            per_interval[interval_of[int(positions[g, 0]) - 1]] = [int(c) for c in cols[g]]
+    lines: list[list[tuple[int, float, float]]] = []
+    if plan.interval_slots is None:
+        for p in static_pos[:-1]:
+            rows = zip(plan.slot_unit[:, p], plan.slot_ym[:, p], plan.slot_sl[:, p], strict=True)
+            lines.append([(int(k), float(y), float(s)) for k, y, s in rows])
+    else:
+        by_col = {col: (u, y, s) for col, _, u, y, s in plan.interval_slots}
+        empty = (np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0))
+        for p in static_pos[:-1]:
+            u, y, s = by_col.get(int(p), empty)
+            lines.append([(int(k), float(a), float(b)) for k, a, b in zip(u, y, s, strict=True)])
+    lines = [[ln for ln in row if ln[1] != 0.0 or ln[2] != 0.0] for row in lines]
+    flat = [ln for row in lines for ln in row]
+    return (
+        unit_start,
+        unit_rules,
+        static_pos,
+        plan.static_x.astype(float),
+        kind,
+        cu,
+        cv,
+        ym_u,
+        sl_u,
+        ym_v,
+        sl_v,
+        xc,
+        plan.cand_lo.astype(float),
+        plan.cand_hi.astype(float),
+        np.cumsum([0, *(len(c) for c in per_interval)]).astype(np.int64),
+        np.array([c for cs in per_interval for c in cs], dtype=np.int64),
+        np.cumsum([0, *(len(row) for row in lines)]).astype(np.int64),
+        np.array([ln[0] for ln in flat], dtype=np.int64),
+        np.array([ln[1] for ln in flat], dtype=float),
+        np.array([ln[2] for ln in flat], dtype=float),
+        plan.seg_xc.astype(float),
+    )
+
+
+def run_plan(
+    plan: KernelPlan, x: Array
+) -> tuple[Array, list[tuple[Array, Array, NDArray[np.bool_], NDArray[np.bool_]]]]:
+    """Evaluate a system with the compiled kernel (compiling it at the first call).
+
+    Parameters
+    ----------
+    plan : KernelPlan
+        The system's :func:`build_plan`.
+    x : ndarray, shape (N, n_inputs)
+        Prepared inputs (:func:`~fuzzytrack.controller.engine.prepare_inputs`).
+
+    Returns
+    -------
+    firing : ndarray, shape (N, n_rules)
+        Firing strength of every rule, after its weight.
+    outputs : list of (value, area, positive, fired)
+        Per output, each ``(N,)``: the centroid and the aggregate's area in the
+        output's units (the centroid NaN where the area is 0), ``area > 0`` decided
+        before rescaling to those units (see
+        :func:`~fuzzytrack.controller.engine.geometry_exponent`), and True where a
+        rule fired.
+    """
+    from fuzzytrack.controller import kernel_jit as jit
+
+    xs = np.ascontiguousarray(x, dtype=float)
+    n = xs.shape[0]
+    firing = np.empty((n, plan.antecedent.shape[0]))
+    jit.fire(
+        xs,
+        plan.ramps,
+        plan.term_start,
+        plan.antecedent,
+        plan.weight,
+        plan.is_or,
+        plan.and_prod,
+        plan.or_probor,
+        firing,
+    )
+    results = []
+    for arrays, e in zip(plan.outputs, plan.exponents, strict=True):
+        value, area = np.empty(n), np.empty(n)
+        fired = np.empty(n, dtype=np.bool_)
+        jit.centroids(firing, *arrays, plan.imp_prod, plan.agg_sum, _TINY, value, area, fired)
+        positive = area > 0  # decided before rescaling, where a tiny area can underflow
+        if e:
+            value, area = np.ldexp(value, e), np.ldexp(area, e)
+        results.append((value, area, positive, fired))
+    return firing, results
