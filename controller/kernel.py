@@ -45,6 +45,7 @@ __all__ = [
     "KernelPlan",
     "build_plan",
     "choose_kernel",
+    "compile_stats",
     "run_plan",
     "unsupported_reason",
 ]
@@ -322,3 +323,25 @@ def run_plan(
             value, area = np.ldexp(value, e), np.ldexp(area, e)
         results.append((value, area, positive, fired))
     return firing, results
+
+
+def compile_stats() -> dict[str, Any]:
+    """How this process got the kernel's machine code: loaded from the cache or compiled.
+
+    Imports (and so loads) the compiled module; counts only what was asked of it so far.
+
+    Returns
+    -------
+    dict
+        ``cache_hits`` (signatures loaded from numba's cache), ``cache_misses``
+        (signatures compiled in this process), ``cache_path`` (the folder, or None
+        without a cache).
+    """
+    from fuzzytrack.controller import kernel_jit as jit
+
+    functions = (jit.ramp_membership, jit.fire, jit.centroids)
+    return {
+        "cache_hits": sum(sum(f.stats.cache_hits.values()) for f in functions),
+        "cache_misses": sum(sum(f.stats.cache_misses.values()) for f in functions),
+        "cache_path": jit.fire.stats.cache_path,
+    }

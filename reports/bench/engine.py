@@ -4,7 +4,13 @@
 controller) on a grid of its two inputs (41 x 73 nodes: d in [0, 20] m, phi in
 [-180, 180] deg: 2993 evaluations) with
 
-* fuzzytrack, exact mode (closed-form centroid of the piecewise-linear aggregate);
+* fuzzytrack, exact mode on its numpy path (``kernel="numpy"``: closed-form centroid of
+  the piecewise-linear aggregate), the reference of the deviations;
+* fuzzytrack's compiled kernel (``kernel="compiled"``, numba): the same centroid in
+  machine code.  Its first call (numba's import and the compilation, or the load of
+  the machine code from numba's cache) is timed apart, in this process and in a fresh
+  one, and not counted in the time per evaluation.  Its time is compared with the C++
+  tool's: the target is :data:`KERNEL_TARGET` times faster per evaluation;
 * fuzzytrack, ``resolution=R`` mode (FuzzyLite's midpoint rule, R samples);
 * pyfuzzylite (its vectorised API: the whole batch as one array), read from the
   ``.fll`` text of :func:`fuzzytrack.controller.fll.format_fll`, centroid resolution R;
@@ -19,13 +25,14 @@ controller) on a grid of its two inputs (41 x 73 nodes: d in [0, 20] m, phi in
   from ``fuzzylite -i model.fll -d inputs.fld`` (all digits).  The wall time of
   that export (N rows minus a 1-row run, so start-up cancels) is also reported.
 
-Every timing is the best of ``repeats`` runs (more for a fast engine, until its
-runs took a second, since on a busy machine the best of many short runs is the
-least disturbed; fewer when a peer is so slow that the runs would exceed
-``budget`` seconds; at least one).  Each row reports the
-time per evaluation, the ratio of its time to fuzzytrack's exact mode, and the
-largest deviation from fuzzytrack's exact centroid (output units and as a
-fraction of the output range).  A peer that is not installed is reported as
+The exact mode and the kernel always run (the kernel's row says "not installed" without
+numba, "unsupported" for a system it does not take).  Every timing is the best of
+``repeats`` runs (more for a fast engine, until its runs took a second, since on a busy
+machine the best of many short runs is the least disturbed; fewer when a peer is so slow
+that the runs would exceed ``budget`` seconds; at least one).  Each row reports the time
+per evaluation, the ratio of its time to fuzzytrack's exact mode, and the largest
+deviation from fuzzytrack's exact centroid (output units and as a fraction of the output
+range).  A peer that is not installed is reported as
 such, not as an error.
 
 Nothing is printed here: :func:`format_engine_table` renders the result, the
@@ -35,11 +42,13 @@ command ``fuzzytrack bench`` prints it.
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import platform
 import re
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -48,8 +57,10 @@ from typing import Any
 
 import numpy as np
 from fuzzytrack.controller.engine import Mamdani
-from fuzzytrack.controller.errors import FisError
+from fuzzytrack.controller.errors import FisError, InputError
+from fuzzytrack.controller.fis import write_fis
 from fuzzytrack.controller.fll import format_fld, format_fll, parse_fld
+from fuzzytrack.controller.kernel import compile_stats
 from fuzzytrack.controller.lifetime import run_bound
 from fuzzytrack.controller.sugeno import FuzzySystem, Sugeno
 
@@ -66,12 +77,15 @@ MAX_RUNS = 200
 #: The engines, in table order.
 ENGINES = (
     "fuzzytrack-exact",
+    "fuzzytrack-kernel",
     "fuzzytrack-sampled",
     "pyfuzzylite",
     "scikit-fuzzy",
     "fuzzylite-cli",
 )
-PEERS = ENGINES[2:]
+PEERS = ENGINES[3:]
+#: The compiled kernel should be this many times faster per evaluation than the C++ tool.
+KERNEL_TARGET = 20.0
 #: Reference times per evaluation measured on a 2-core CI-class machine [s].
 REFERENCE_SECONDS = {"fuzzylite-cli": 19e-6, "pyfuzzylite": 75e-6, "scikit-fuzzy": 650e-6}
 
@@ -271,13 +285,12 @@ def parse_cli_benchmark(text: str, runs: int) -> list[float]:
     raise FisError(f"cannot read the times of 'fuzzylite benchmark' from {text[:200]!r}")
 
 
-def _run(cmd: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    done = run_bound(
-        cmd, cwd=cwd, capture_output=True, text=True, timeout=_CLI_TIMEOUT, check=False
-    )
+def _run(cmd: list[str], cwd: Path, timeout: float = _CLI_TIMEOUT) -> subprocess.CompletedProcess:
+    done = run_bound(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, check=False)
     if done.returncode != 0:
         tail = (done.stderr or done.stdout)[-300:]
-        raise FisError(f"{' '.join(cmd)} failed (exit {done.returncode}): {tail}")
+        shown = " ".join(c if len(c) < 80 else c[:20] + "..." for c in cmd)
+        raise FisError(f"{shown} failed (exit {done.returncode}): {tail}")
     return done
 
 
@@ -330,6 +343,83 @@ def fuzzylite_cli(
         "output": values[:, columns],
         "export_seconds": max(full - one, 0.0),
     }
+
+
+# --- the compiled kernel's first call -----------------------------------------------------
+
+_FRESH_PROCESS = """
+import json, sys, time
+start = time.perf_counter()
+import numba
+imported = time.perf_counter()
+import numpy as np
+from fuzzytrack.controller.fis import read_fis
+from fuzzytrack.controller.kernel import compile_stats
+fis = read_fis(sys.argv[1])
+row = np.array([[v.lo for v in fis.inputs]])
+ready = time.perf_counter()
+fis.evaluate(row, kernel="compiled")
+done = time.perf_counter()
+print(json.dumps({"import_seconds": imported - start, "first_call_seconds": done - ready,
+                  **compile_stats()}))
+"""
+
+
+def kernel_first_call(fis: Mamdani, x: np.ndarray) -> dict[str, Any]:
+    """Time the compiled kernel's first call in this process (one row of ``x``).
+
+    Parameters
+    ----------
+    fis : Mamdani
+        A system the kernel supports.
+    x : ndarray, shape (N, n_inputs)
+        Input rows (the first is evaluated).
+
+    Returns
+    -------
+    dict
+        ``seconds`` (numba's import, if not done yet, and the compilation or cache load),
+        ``already_loaded`` (True if this process had run the kernel before: then the
+        time is that of a warm call), and :func:`~fuzzytrack.controller.kernel.compile_stats`.
+    """
+    already = "fuzzytrack.controller.kernel_jit" in sys.modules
+    start = time.perf_counter()
+    fis.evaluate(x[:1], kernel="compiled")
+    seconds = time.perf_counter() - start
+    return {"seconds": seconds, "already_loaded": already, **compile_stats()}
+
+
+def kernel_fresh_process(fis: Mamdani, timeout: float = _CLI_TIMEOUT) -> dict[str, Any]:
+    """Time numba's import and the kernel's first call in a fresh Python process.
+
+    The system goes to the process as a ``.fis`` file; the cache is the one this
+    process filled, so this is the warm-cache first call of every later process.
+
+    Parameters
+    ----------
+    fis : Mamdani
+        A system the kernel supports.
+    timeout : float
+        Seconds the process may take.
+
+    Returns
+    -------
+    dict
+        ``import_seconds`` (``import numba``), ``first_call_seconds`` (the first
+        evaluation: cache load or compilation) and the process's
+        :func:`~fuzzytrack.controller.kernel.compile_stats`.
+
+    Raises
+    ------
+    FisError
+        If the process fails.
+    """
+    with tempfile.TemporaryDirectory(prefix="fuzzytrack-bench-") as tmp:
+        path = Path(tmp) / "system.fis"
+        write_fis(fis, path)
+        cmd = [sys.executable, "-c", _FRESH_PROCESS, str(path)]
+        done = _run(cmd, Path(tmp), timeout)
+    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 # --- the benchmark ----------------------------------------------------------------------
@@ -398,8 +488,14 @@ def bench_engine(
     x = grid_inputs(fis, grid)
     n = x.shape[0]
     spans = np.array([v.hi - v.lo for v in fis.outputs])
-    fis.evaluate(x[:2])  # build the cached plans outside the timing
-    t_exact, runs, exact = best_time(lambda: fis.evaluate(x), repeats, budget, min_seconds)
+    numpy_path = {"kernel": "numpy"} if isinstance(fis, Mamdani) else {}
+    kernel_status = _kernel_status(fis)
+    # before anything else evaluates (the default kernel is "auto"): the true first call
+    first_call = kernel_first_call(fis, x) if kernel_status is None else None
+    fis.evaluate(x[:2], **numpy_path)  # build the cached plans outside the timing
+    t_exact, runs, exact = best_time(
+        lambda: fis.evaluate(x, **numpy_path), repeats, budget, min_seconds
+    )
 
     def dev(y: np.ndarray) -> dict[str, Any]:
         per = [deviation(y[:, o], exact[:, o], float(spans[o])) for o in range(len(spans))]
@@ -413,7 +509,7 @@ def bench_engine(
             resolution="exact",
             ratio_to_exact=1.0,
             deviation=dev(exact),
-            note="closed-form centroid (the reference of the deviations)",
+            note="closed-form centroid, numpy path (the reference of the deviations)",
         )
     ]
 
@@ -441,6 +537,21 @@ def bench_engine(
                 {"engine": name, "status": "failed", "note": f"{type(exc).__name__}: {exc}"}
             )
 
+    if kernel_status is not None:
+        results.append({"engine": "fuzzytrack-kernel", **kernel_status})
+    else:
+        fresh = kernel_fresh_process(fis)
+        timed(
+            "fuzzytrack-kernel",
+            lambda: fis.evaluate(x, kernel="compiled"),
+            "exact",
+            f"numba {_numba_version()}: compiled closed-form centroid; first call "
+            f"{first_call['seconds']:.2f} s in this process "
+            f"({_how_loaded(first_call)}), {fresh['first_call_seconds']:.2f} s in a fresh "
+            f"one (+ {fresh['import_seconds']:.2f} s to import numba; {_how_loaded(fresh)})",
+        )
+        results[-1]["first_call"] = first_call
+        results[-1]["fresh_process"] = fresh
     if "fuzzytrack-sampled" in engines:
         timed(
             "fuzzytrack-sampled",
@@ -515,6 +626,7 @@ def bench_engine(
     return {
         "section": "engine",
         "system": fis.name,
+        "kernel_target": kernel_target(results),
         "inputs": list(fis.input_names),
         "outputs": list(fis.output_names),
         "grid": list(grid),
@@ -527,6 +639,56 @@ def bench_engine(
         "reference_seconds": REFERENCE_SECONDS,
         "results": results,
     }
+
+
+def _kernel_status(fis: FuzzySystem) -> dict[str, str] | None:
+    """None if the compiled kernel can run ``fis``, else its row's status and note."""
+    if not isinstance(fis, Mamdani):
+        return {"status": "unsupported", "note": "Sugeno systems run on numpy"}
+    try:
+        fis.kernel_for("compiled")
+    except InputError as exc:
+        installed = _installed("numba")
+        return {"status": "unsupported" if installed else "not installed", "note": str(exc)}
+    return None
+
+
+def _numba_version() -> str:
+    import numba
+
+    return numba.__version__
+
+
+def _how_loaded(stats: dict[str, Any]) -> str:
+    """``"compiled"``, ``"from the cache"`` or ``"already loaded"``, from compile stats."""
+    if stats.get("already_loaded"):
+        return "already loaded"
+    if stats["cache_misses"]:
+        return "compiled" if stats["cache_path"] else "compiled, no cache folder writable"
+    return "from the cache"
+
+
+def kernel_target(results: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The compiled kernel against the C++ tool in one run, or None if either is missing.
+
+    Parameters
+    ----------
+    results : list of dict
+        The rows of :func:`bench_engine`.
+
+    Returns
+    -------
+    dict or None
+        ``speedup`` (the C++ tool's time per evaluation over the kernel's), ``target``
+        (:data:`KERNEL_TARGET`) and ``met`` (``speedup >= target``).
+    """
+    rows = {r["engine"]: r for r in results if r.get("status") == "ok"}
+    if "fuzzytrack-kernel" not in rows or "fuzzylite-cli" not in rows:
+        return None
+    speedup = (
+        rows["fuzzylite-cli"]["seconds_per_eval"] / rows["fuzzytrack-kernel"]["seconds_per_eval"]
+    )
+    return {"speedup": speedup, "target": KERNEL_TARGET, "met": speedup >= KERNEL_TARGET}
 
 
 def machine() -> dict[str, Any]:
@@ -572,6 +734,15 @@ def format_engine_table(result: dict[str, Any]) -> str:
     for row in result["results"]:
         if row["status"] == "ok" and row.get("note"):
             lines.append(f"  {row['engine']}: {row['note']} ({row['runs']} runs)")
+    target = result.get("kernel_target")
+    if target is not None:
+        verdict = "met" if target["met"] else "NOT met"
+        lines.append(
+            f"  fuzzytrack-kernel is {target['speedup']:.1f}x faster than the C++ tool per "
+            f"evaluation in this run: target {target['target']:g}x {verdict}"
+        )
+    else:
+        lines.append("  fuzzytrack-kernel vs the C++ tool: not measured (one of them did not run)")
     ref = ", ".join(f"{k} {v * 1e6:g} us" for k, v in result["reference_seconds"].items())
     load = result["machine"].get("load_average_1min")
     lines.append(f"  reference (2-core CI-class machine, resolution 1000): {ref}")

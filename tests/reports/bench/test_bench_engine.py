@@ -3,6 +3,7 @@ asserted."""
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
 import shutil
@@ -11,16 +12,19 @@ import fuzzytrack.reports.bench.engine as bench
 import numpy as np
 import pytest
 from fuzzytrack.analysis.limits import MAX_GRID_NODES, MAX_ROBOT_STEPS
+from fuzzytrack.controller import kernel
 from fuzzytrack.controller.config import default_config
 from fuzzytrack.controller.errors import FisError
 from fuzzytrack.controller.fis import parse_fis
 from fuzzytrack.reports.bench.engine import (
     ENGINES,
+    KERNEL_TARGET,
     bench_engine,
     best_time,
     deviation,
     format_engine_table,
     grid_inputs,
+    kernel_target,
     parse_cli_benchmark,
 )
 from fuzzytrack.reports.cli.main import main
@@ -109,6 +113,16 @@ def test_tiny_benchmark_reports_every_engine():
     assert exact["ratio_to_exact"] == 1.0 and exact["deviation"]["max_abs"] == 0.0
     sampled = rows["fuzzytrack-sampled"]
     assert sampled["status"] == "ok" and sampled["resolution"] == 200
+    compiled = rows["fuzzytrack-kernel"]
+    assert compiled["status"] == ("ok" if kernel.AVAILABLE else "not installed"), compiled
+    if kernel.AVAILABLE:
+        assert compiled["deviation"]["max_rel_range"] <= 1e-12
+        assert compiled["deviation"]["nan_mismatches"] == 0
+        assert compiled["first_call"]["seconds"] > 0
+        fresh = compiled["fresh_process"]
+        assert fresh["import_seconds"] > 0 and fresh["first_call_seconds"] > 0
+        # the fresh process finds what this one compiled or loaded in the cache
+        assert fresh["cache_hits"] >= 1 and fresh["cache_misses"] == 0
     assert 0 < sampled["deviation"]["max_rel_range"] < 1e-4
     installed = {
         "pyfuzzylite": importlib.util.find_spec("fuzzylite") is not None,
@@ -137,6 +151,7 @@ def test_missing_peers_are_reported_not_raised(monkeypatch):
     status = {r["engine"]: r["status"] for r in result["results"]}
     assert status == {
         "fuzzytrack-exact": "ok",
+        "fuzzytrack-kernel": "ok" if kernel.AVAILABLE else "not installed",
         "pyfuzzylite": "not installed",
         "scikit-fuzzy": "not installed",
         "fuzzylite-cli": "not installed",
@@ -160,6 +175,39 @@ def test_table_lists_times_ratios_and_deviations():
     assert lines["fuzzytrack-sampled"][1] == "200"
 
 
+def test_kernel_row_without_numba_says_not_installed(monkeypatch):
+    monkeypatch.setattr(kernel, "AVAILABLE", False)
+    monkeypatch.setattr(bench, "_installed", lambda module: False)
+    result = tiny(engines=("fuzzytrack-exact",))
+    row = {r["engine"]: r for r in result["results"]}["fuzzytrack-kernel"]
+    assert row["status"] == "not installed" and "numba is not installed" in row["note"]
+    assert result["kernel_target"] is None
+    assert "fuzzytrack-kernel vs the C++ tool: not measured" in format_engine_table(result)
+
+
+def test_kernel_row_for_an_unsupported_system():
+    fis = dataclasses.replace(default_config().fis, defuzz_method="bisector")
+    result = bench_engine(fis, grid=(3, 3), repeats=1, min_seconds=0.0, engines=())
+    row = {r["engine"]: r for r in result["results"]}["fuzzytrack-kernel"]
+    expected = "unsupported" if kernel.AVAILABLE else "not installed"
+    assert row["status"] == expected and "cannot evaluate" in row["note"]
+
+
+def test_kernel_target_compares_with_the_cpp_tool_of_the_same_run():
+    def row(engine, seconds):
+        return {"engine": engine, "status": "ok", "seconds_per_eval": seconds}
+
+    met = kernel_target([row("fuzzytrack-kernel", 1e-6), row("fuzzylite-cli", 30e-6)])
+    assert met == {"speedup": pytest.approx(30.0), "target": KERNEL_TARGET, "met": True}
+    missed = kernel_target([row("fuzzytrack-kernel", 2e-6), row("fuzzylite-cli", 30e-6)])
+    assert missed["speedup"] == pytest.approx(15.0) and not missed["met"]
+    assert kernel_target([row("fuzzytrack-kernel", 1e-6)]) is None
+    result = tiny(engines=("fuzzytrack-exact",))
+    result["kernel_target"] = missed
+    assert "15.0x faster than the C++ tool" in format_engine_table(result)
+    assert "target 20x NOT met" in format_engine_table(result)
+
+
 def test_cli_json_is_one_document(capsys):
     status = main(
         [
@@ -171,7 +219,7 @@ def test_cli_json_is_one_document(capsys):
     doc = json.loads(capsys.readouterr().out)
     assert doc["command"] == "bench" and list(doc["sections"]) == ["engine"]
     engines = [r["engine"] for r in doc["sections"]["engine"]["results"]]
-    assert engines == ["fuzzytrack-exact", "fuzzytrack-sampled"]
+    assert engines == ["fuzzytrack-exact", "fuzzytrack-kernel", "fuzzytrack-sampled"]
 
 
 def test_cli_table_and_simulation_section(capsys):
