@@ -14,8 +14,12 @@ module runs the same computation row by row in machine code:
    the piecewise-linear aggregate (the mirror-paired sums of
    :func:`~fuzzytrack.controller.defuzz.centroid_exact`).
 
-The floating-point operations are those of the numpy path, in the same order, so the
-results agree with it to rounding (bitwise on the paper's controller).
+The floating-point operations are those of the numpy path, in the same order, with two
+exceptions that change only rounding: a segment's ``w**3`` is ``w * w * w`` (numpy calls
+``pow``), and a static interval where every implied set is cut at 0 is skipped (its
+segments' areas and moments are exactly 0 either way).  So the kernel agrees with numpy
+to rounding (within 1e-15 of the output range on the paper's controller, usually
+bitwise), and a mirrored system still gives exactly negated outputs.
 
 Supported (:func:`unsupported_reason` says why not otherwise): every input term
 ``trimf``/``trapmf``; every output exact (``trimf``/``trapmf`` terms, aggregation max or

@@ -4,7 +4,8 @@ Each function runs over the rows of a batch and writes into arrays it is given. 
 arithmetic is that of the numpy path, operation by operation: the membership formulas of
 :mod:`fuzzytrack.controller.membership`, the firing of
 :func:`~fuzzytrack.controller.engine.fire_rules`, the planned segments of the engine's
-exact path and :func:`~fuzzytrack.controller.defuzz.centroid_exact`.
+exact path and :func:`~fuzzytrack.controller.defuzz.centroid_exact` (but for ``w * w * w``
+and the skipped intervals that :mod:`fuzzytrack.controller.kernel` describes).
 
 Compiled at the first call, with ``cache=True`` (the machine code kept in
 ``__pycache__``, or numba's user-wide cache when that is read-only); when no cache
@@ -166,10 +167,37 @@ def centroids(
     Parameters
     ----------
     firing : ndarray, shape (N, n_rules)
-        Rule strengths (:func:`fire`).
-    unit_start, unit_rules, static_pos, ..., seg_xc
-        The output's arrays (:func:`fuzzytrack.controller.kernel._output_arrays`), in
-        abscissae divided by ``2**exponent``.
+        Rule strengths (:func:`fire`).  The remaining arrays are one output's, from
+        :func:`fuzzytrack.controller.kernel._output_arrays`, in abscissae divided by
+        ``2**exponent``:
+    unit_start, unit_rules : ndarray of int
+        Unit ``u`` cuts at the max of the strengths of rules
+        ``unit_rules[unit_start[u]:unit_start[u + 1]]``.
+    static_pos : ndarray of int, shape (n_intervals + 1,)
+        Knot index of each static knot; interval ``i``'s segments are
+        ``static_pos[i]:static_pos[i + 1]``.
+    static_x : ndarray, shape (n_intervals + 1,)
+        The static knots.
+    kind : ndarray of int, shape (C,)
+        Per candidate breakpoint: 0 where a line meets a cut level, 1 where two scaled
+        lines cross.
+    cu, cv : ndarray of int, shape (C,)
+        The candidate's units (``cv`` for crossings only).
+    ym_u, sl_u, ym_v, sl_v : ndarray, shape (C,)
+        The candidate's lines ``ym + sl (x - xc)`` (``_v`` for crossings only).
+    xc : ndarray, shape (C,)
+        Centre of the candidate's static interval.
+    cand_lo, cand_hi : ndarray, shape (C,)
+        The candidate's static interval (it is clipped to it).
+    cand_start, cands : ndarray of int
+        Interval ``i``'s candidates are ``cands[cand_start[i]:cand_start[i + 1]]``.
+    line_start, line_unit : ndarray of int
+        Interval ``i``'s lines are ``line_start[i]:line_start[i + 1]``, of units
+        ``line_unit``.
+    line_ym, line_sl : ndarray
+        Those lines, ``ym + sl (x - xc)`` about the centre of each segment's interval.
+    seg_xc : ndarray, shape (M,)
+        Centre of the static interval of each segment.
     imp_prod, agg_sum : bool
         Implication prod (else min), aggregation sum (else max).
     tiny : float
