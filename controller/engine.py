@@ -246,7 +246,7 @@ class Mamdani:
         resolution: int | None = None,
         quadrature_points: int = DEFAULT_QUADRATURE_POINTS,
         out_of_range: str = "clip",
-        kernel: str = "auto",
+        kernel: str | None = None,
     ) -> Array:
         """Evaluate the system on a batch of inputs, or on one input row.
 
@@ -266,12 +266,13 @@ class Mamdani:
             :data:`MAX_RESOLUTION`).
         out_of_range : {"clip", "extrapolate", "error"}
             Policy for inputs outside their range.
-        kernel : {"auto", "numpy", "compiled"}
+        kernel : {"auto", "numpy", "compiled"}, optional
             Which implementation evaluates (:meth:`kernel_for` says which runs):
             ``"numpy"`` the reference; ``"compiled"`` the numba kernel of
             :mod:`fuzzytrack.controller.kernel` (exact centroid of trimf/trapmf systems);
             ``"auto"`` the kernel when numba is installed and it supports the system
-            and mode, else numpy.  Both give the same values (to rounding).
+            and mode, else numpy.  Both give the same values (to rounding).  Default:
+            the environment variable ``FUZZYTRACK_KERNEL``, else ``"auto"``.
 
         Returns
         -------
@@ -303,7 +304,7 @@ class Mamdani:
         resolution: int | None = None,
         quadrature_points: int = DEFAULT_QUADRATURE_POINTS,
         out_of_range: str = "clip",
-        kernel: str = "auto",
+        kernel: str | None = None,
     ) -> Inference:
         """Evaluate and return the details (firing strengths, which rows fired).
 
@@ -338,12 +339,12 @@ class Mamdani:
             areas[:, o] = area
         return Inference(outputs, firing, fired, areas)
 
-    def kernel_for(self, kernel: str = "auto", resolution: int | None = None) -> str:
+    def kernel_for(self, kernel: str | None = None, resolution: int | None = None) -> str:
         """The implementation :meth:`evaluate` runs with these arguments.
 
         Parameters
         ----------
-        kernel : {"auto", "numpy", "compiled"}
+        kernel : {"auto", "numpy", "compiled"}, optional
             As for :meth:`evaluate`.
         resolution : int, optional
             As for :meth:`evaluate` (the compiled kernel is exact only).
@@ -356,8 +357,8 @@ class Mamdani:
         Raises
         ------
         InputError
-            An unknown ``kernel``, or ``"compiled"`` without numba or for a system or
-            mode the kernel does not support.
+            An unknown ``kernel`` (or ``FUZZYTRACK_KERNEL``), or ``"compiled"`` without
+            numba or for a system or mode the kernel does not support.
         """
         return choose_kernel(self, kernel, resolution)
 

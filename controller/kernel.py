@@ -1,8 +1,9 @@
 """A compiled kernel for the exact Mamdani evaluation (numba), behind :meth:`Mamdani.evaluate`.
 
 :meth:`fuzzytrack.controller.engine.Mamdani.evaluate` (and ``infer``) take
-``kernel="auto" | "numpy" | "compiled"``.  The numpy path is the reference; this
-module runs the same computation row by row in machine code:
+``kernel="auto" | "numpy" | "compiled"`` (default: the environment variable
+``FUZZYTRACK_KERNEL``, else ``"auto"``).  The numpy path is the reference; this module
+runs the same computation row by row in machine code:
 
 1. fuzzify each input in every term (``trimf``/``trapmf``, the formulas of
    :mod:`fuzzytrack.controller.membership`), fire each rule (AND min/prod, OR
@@ -36,6 +37,7 @@ and ``"auto"`` means numpy.
 from __future__ import annotations
 
 import importlib.util
+import os
 from dataclasses import dataclass
 from typing import Any
 
@@ -46,6 +48,7 @@ from numpy.typing import NDArray
 __all__ = [
     "AVAILABLE",
     "KERNELS",
+    "KERNEL_VARIABLE",
     "KernelPlan",
     "build_plan",
     "choose_kernel",
@@ -58,6 +61,8 @@ Array = NDArray[np.float64]
 
 #: The values of ``kernel=``.
 KERNELS = ("auto", "numpy", "compiled")
+#: The environment variable that sets the default of ``kernel=`` (unset: ``"auto"``).
+KERNEL_VARIABLE = "FUZZYTRACK_KERNEL"
 #: True when numba can be imported (checked without importing it).
 AVAILABLE = importlib.util.find_spec("numba") is not None
 _TINY = float(np.finfo(float).tiny)
@@ -94,16 +99,17 @@ def unsupported_reason(fis: Any) -> str | None:
     return None
 
 
-def choose_kernel(fis: Any, kernel: str, resolution: int | None) -> str:
+def choose_kernel(fis: Any, kernel: str | None, resolution: int | None) -> str:
     """The path :meth:`Mamdani.evaluate` takes: ``"compiled"`` or ``"numpy"``.
 
     Parameters
     ----------
     fis : Mamdani
         The system.
-    kernel : {"auto", "numpy", "compiled"}
+    kernel : {"auto", "numpy", "compiled"} or None
         What was asked for: ``"auto"`` is compiled when numba is installed and the
-        system and mode are supported, else numpy.
+        system and mode are supported, else numpy.  None: the environment variable
+        :data:`KERNEL_VARIABLE` if set (so a whole run can take one path), else "auto".
     resolution : int or None
         The sampling resolution asked for (the kernel is exact only: None).
 
@@ -118,6 +124,10 @@ def choose_kernel(fis: Any, kernel: str, resolution: int | None) -> str:
         An unknown ``kernel``, or ``"compiled"`` without numba or for a system or
         mode the kernel does not support (the message says which).
     """
+    if kernel is None:
+        kernel = os.environ.get(KERNEL_VARIABLE) or "auto"
+        if kernel not in KERNELS:
+            raise InputError(f"{KERNEL_VARIABLE} must be one of {KERNELS}, got {kernel!r}")
     if kernel not in KERNELS:
         raise InputError(f"kernel must be one of {KERNELS}, got {kernel!r}")
     if kernel == "numpy":

@@ -281,6 +281,20 @@ def test_auto_falls_back_to_numpy_for_what_the_kernel_lacks():
         fis.evaluate([[6.0, 40.0]], kernel="fast")
 
 
+def test_the_environment_sets_the_default(monkeypatch):
+    fis = default_config().fis
+    monkeypatch.setenv("FUZZYTRACK_KERNEL", "numpy")
+    assert fis.kernel_for() == "numpy" and fis.kernel_for("auto") == kernel.choose_kernel(
+        fis, "auto", None
+    )
+    monkeypatch.setenv("FUZZYTRACK_KERNEL", "fast")
+    with pytest.raises(InputError, match="FUZZYTRACK_KERNEL must be one of"):
+        fis.evaluate([[6.0, 40.0]])
+    assert fis.evaluate([[6.0, 40.0]], kernel="numpy").shape == (1, 1)
+    monkeypatch.delenv("FUZZYTRACK_KERNEL")
+    assert fis.kernel_for() == ("compiled" if HAS_NUMBA else "numpy")
+
+
 def test_compiled_without_numba_is_a_clear_error(monkeypatch):
     monkeypatch.setattr(kernel, "AVAILABLE", False)
     fis = default_config().fis
