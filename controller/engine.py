@@ -269,7 +269,7 @@ class Mamdani:
         kernel : {"auto", "numpy", "compiled"}, optional
             Which implementation evaluates (:meth:`kernel_for` says which runs):
             ``"numpy"`` the reference; ``"compiled"`` the numba kernel of
-            :mod:`fuzzytrack.controller.kernel` (exact centroid of trimf/trapmf systems);
+            :mod:`fuzzytrack.controller.kernel` (exact centroid of trimf/trapmf outputs);
             ``"auto"`` the kernel when numba is installed and it supports the system
             and mode, else numpy.  Both give the same values (to rounding).  Default:
             the environment variable ``FUZZYTRACK_KERNEL``, else ``"auto"``.
@@ -313,7 +313,7 @@ class Mamdani:
         xs = self._prepare(x, out_of_range)
         check_sampling(resolution, quadrature_points)
         if self.kernel_for(kernel, resolution) == "compiled":
-            firing, parts = run_plan(self._kernel_plan, xs)
+            firing, parts = run_plan(self._kernel_plan, xs, self.firing)
         else:
             firing, parts = self._numpy_parts(xs, resolution, quadrature_points)
         n = xs.shape[0]

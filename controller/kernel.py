@@ -7,7 +7,8 @@ runs the same computation row by row in machine code:
 
 1. fuzzify each input in every term (``trimf``/``trapmf``, the formulas of
    :mod:`fuzzytrack.controller.membership`), fire each rule (AND min/prod, OR
-   max/probor, NOT, "don't care", weights) as :func:`~fuzzytrack.controller.engine.fire_rules`;
+   max/probor, NOT, "don't care", weights) as :func:`~fuzzytrack.controller.engine.fire_rules`
+   (a system with other input shapes is fuzzified and fired by that numpy function);
 2. per output, the cut level of each implied set (max of its rules' strengths under max
    aggregation), the row's knots from the engine's static exact plan (static knots plus
    the closed-form candidate breakpoints, sorted within each static interval), the
@@ -22,10 +23,11 @@ segments' areas and moments are exactly 0 either way).  So the kernel agrees wit
 to rounding (within 1e-15 of the output range on the paper's controller, usually
 bitwise), and a mirrored system still gives exactly negated outputs.
 
-Supported (:func:`unsupported_reason` says why not otherwise): every input term
-``trimf``/``trapmf``; every output exact (``trimf``/``trapmf`` terms, aggregation max or
-sum); implication min or prod; defuzzification ``centroid``; no ``resolution``.  Any
-other system, or ``resolution=R``, runs on numpy under ``"auto"``.
+Supported (:func:`unsupported_reason` says why not otherwise): inputs of any shape (step
+1 compiled when all are ``trimf``/``trapmf``); every output exact (``trimf``/``trapmf``
+terms, aggregation max or sum); implication min or prod; defuzzification ``centroid``;
+no ``resolution``.  Any other system, or ``resolution=R``, runs on numpy under
+``"auto"``.
 
 The kernels are compiled once per process at their first call (``@njit(cache=True)``:
 numba keeps the machine code in ``__pycache__`` beside this file, or in its user-wide
@@ -38,6 +40,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -81,13 +84,6 @@ def unsupported_reason(fis: Any) -> str | None:
     str or None
         A sentence naming what the kernel lacks, or None.
     """
-    for var in fis.inputs:
-        for term in var.terms:
-            if term.shape not in ("trimf", "trapmf"):
-                return (
-                    f"input {var.name!r}: term {term.name!r} is a {term.shape} "
-                    "(the kernel fuzzifies trimf and trapmf only)"
-                )
     if fis.defuzz_method != "centroid":
         return f"the kernel defuzzifies by centroid only, not {fis.defuzz_method}"
     for o, var in enumerate(fis.outputs):
@@ -150,6 +146,10 @@ class KernelPlan:
 
     Attributes
     ----------
+    fuzzify : bool
+        True when every input term is a trimf or trapmf: the kernel fires the rules;
+        otherwise numpy does (:func:`~fuzzytrack.controller.engine.fire_rules`), and
+        ``ramps`` is empty.
     ramps : ndarray, shape (T, 4)
         Every input term as ``(a, b, c, d)``: ``min(rise a->b, fall c->d)`` (a trimf
         ``(a, b, c)`` is ``(a, b, b, c)``), all inputs' terms in order.
@@ -170,6 +170,7 @@ class KernelPlan:
         :func:`~fuzzytrack.controller.engine.geometry_exponent` of each output.
     """
 
+    fuzzify: bool
     ramps: Array
     term_start: NDArray[np.int64]
     antecedent: NDArray[np.int64]
@@ -196,14 +197,16 @@ def build_plan(fis: Any) -> KernelPlan:
     KernelPlan
         Its flat arrays, from the engine's rule matrices, unit layout and exact plans.
     """
+    fuzzify = all(t.shape in ("trimf", "trapmf") for v in fis.inputs for t in v.terms)
     ramps, starts = [], [0]
     for var in fis.inputs:
-        for term in var.terms:
+        for term in var.terms if fuzzify else ():
             p = term.params
             ramps.append((p[0], p[1], p[1], p[2]) if term.shape == "trimf" else p)
         starts.append(len(ramps))
     antecedent, _, weight, is_or = fis._rule_arrays
     return KernelPlan(
+        fuzzify=fuzzify,
         ramps=np.array(ramps, dtype=float).reshape(-1, 4),
         term_start=np.array(starts, dtype=np.int64),
         antecedent=np.ascontiguousarray(antecedent, dtype=np.int64),
@@ -289,7 +292,7 @@ def _output_arrays(units: tuple[Any, ...], plan: Any) -> tuple[np.ndarray, ...]:
 
 
 def run_plan(
-    plan: KernelPlan, x: Array
+    plan: KernelPlan, x: Array, numpy_firing: Callable[[Array], Array]
 ) -> tuple[Array, list[tuple[Array, Array, NDArray[np.bool_], NDArray[np.bool_]]]]:
     """Evaluate a system with the compiled kernel (compiling it at the first call).
 
@@ -299,6 +302,9 @@ def run_plan(
         The system's :func:`build_plan`.
     x : ndarray, shape (N, n_inputs)
         Prepared inputs (:func:`~fuzzytrack.controller.engine.prepare_inputs`).
+    numpy_firing : callable
+        ``numpy_firing(x) -> (N, n_rules)`` strengths, used when the kernel does not
+        fuzzify the inputs (``plan.fuzzify`` False): the system's ``firing``.
 
     Returns
     -------
@@ -315,18 +321,21 @@ def run_plan(
 
     xs = np.ascontiguousarray(x, dtype=float)
     n = xs.shape[0]
-    firing = np.empty((n, plan.antecedent.shape[0]))
-    jit.fire(
-        xs,
-        plan.ramps,
-        plan.term_start,
-        plan.antecedent,
-        plan.weight,
-        plan.is_or,
-        plan.and_prod,
-        plan.or_probor,
-        firing,
-    )
+    if plan.fuzzify:
+        firing = np.empty((n, plan.antecedent.shape[0]))
+        jit.fire(
+            xs,
+            plan.ramps,
+            plan.term_start,
+            plan.antecedent,
+            plan.weight,
+            plan.is_or,
+            plan.and_prod,
+            plan.or_probor,
+            firing,
+        )
+    else:
+        firing = np.ascontiguousarray(numpy_firing(xs), dtype=float)
     results = []
     for arrays, e in zip(plan.outputs, plan.exponents, strict=True):
         value, area = np.empty(n), np.empty(n)

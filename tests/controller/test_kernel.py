@@ -5,8 +5,9 @@ firing strengths differ from ``kernel="numpy"``'s by at most ``1e-12`` of the ou
 range (areas: ``1e-12`` of the range, relative to the largest area; firing: ``1e-15``,
 they are grades in [0, 1]), rows where nothing fired give the same default (NaN or the
 configured value) in both, and ``fired`` is identical.  The systems: the paper's
-controller, every ``.fis`` of the corpus and of the FuzzyLite conformance data that the
-kernel supports, and random systems with every operator the kernel takes (AND min/prod,
+controller (and a variant with gaussmf inputs, which numpy fuzzifies), every ``.fis`` of
+the corpus and of the FuzzyLite conformance data that the kernel supports, and random
+systems with every operator the kernel takes (AND min/prod,
 OR max/probor, implication min/prod, aggregation max/sum), NOT terms on both sides,
 "don't care" inputs, weights, rules that never fire, several outputs, universes that
 need rescaling; inputs drawn over and beyond the ranges, on the edges and on the knots.
@@ -150,7 +151,19 @@ def test_most_real_files_are_supported():
     supported = [
         p for p in fis_cases() if kernel.unsupported_reason(read_fis(p.values[0])) is None
     ]
-    assert len(supported) >= 10
+    assert len(supported) >= 14
+    fuzzified_by_numpy = [p for p in supported if not read_fis(p.values[0])._kernel_plan.fuzzify]
+    assert len(fuzzified_by_numpy) >= 3  # gaussmf, psigmf... inputs: numpy fires the rules
+
+
+@needs_numba
+def test_inputs_of_other_shapes_are_fired_by_numpy():
+    base = default_config().fis
+    d = base.inputs[0]
+    gauss = tuple(Term(t.name, "gaussmf", (0.8, t.params[1])) for t in d.terms)
+    fis = dataclasses.replace(base, inputs=(dataclasses.replace(d, terms=gauss), base.inputs[1]))
+    assert not fis._kernel_plan.fuzzify and fis.kernel_for() == "compiled"
+    assert assert_same(fis, sample_inputs(fis, np.random.default_rng(4), 5000)) > 4000
 
 
 # --- random systems --------------------------------------------------------------------
