@@ -440,6 +440,7 @@ def bench_engine(
     engines: tuple[str, ...] = ENGINES,
     skfuzzy_points: int | None = None,
     fuzzylite_exe: str | None = None,
+    fresh_process: bool = True,
 ) -> dict[str, Any]:
     """Time ``fis`` (default: the paper's controller) in fuzzytrack and in its peers.
 
@@ -466,6 +467,9 @@ def bench_engine(
         Samples of scikit-fuzzy's output universe (default ``resolution + 1``).
     fuzzylite_exe : str, optional
         The C++ tool (default: ``fuzzylite`` on the PATH).
+    fresh_process : bool
+        Also time the kernel's first call in a fresh Python process
+        (:func:`kernel_fresh_process`, a few seconds).
 
     Returns
     -------
@@ -540,15 +544,20 @@ def bench_engine(
     if kernel_status is not None:
         results.append({"engine": "fuzzytrack-kernel", **kernel_status})
     else:
-        fresh = kernel_fresh_process(fis)
+        fresh = kernel_fresh_process(fis) if fresh_process else None
+        in_fresh = (
+            f", {fresh['first_call_seconds']:.2f} s in a fresh one (+ "
+            f"{fresh['import_seconds']:.2f} s to import numba; {_how_loaded(fresh)})"
+            if fresh
+            else ""
+        )
         timed(
             "fuzzytrack-kernel",
             lambda: fis.evaluate(x, kernel="compiled"),
             "exact",
             f"numba {_numba_version()}: compiled closed-form centroid; first call "
-            f"{first_call['seconds']:.2f} s in this process "
-            f"({_how_loaded(first_call)}), {fresh['first_call_seconds']:.2f} s in a fresh "
-            f"one (+ {fresh['import_seconds']:.2f} s to import numba; {_how_loaded(fresh)})",
+            f"{first_call['seconds']:.2f} s in this process ({_how_loaded(first_call)})"
+            f"{in_fresh}",
         )
         results[-1]["first_call"] = first_call
         results[-1]["fresh_process"] = fresh

@@ -99,13 +99,14 @@ def test_parse_cli_benchmark_reads_the_per_run_times():
 
 
 def tiny(**kwargs):
+    kwargs.setdefault("fresh_process", False)
     return bench_engine(
         grid=(6, 9), resolution=200, repeats=1, min_seconds=0.0, skfuzzy_points=201, **kwargs
     )
 
 
 def test_tiny_benchmark_reports_every_engine():
-    result = tiny()
+    result = tiny(fresh_process=True)
     rows = {r["engine"]: r for r in result["results"]}
     assert list(rows) == list(ENGINES)
     assert result["evaluations"] == 54 and result["output_range"] == [[-45.0, 45.0]]
@@ -187,7 +188,9 @@ def test_kernel_row_without_numba_says_not_installed(monkeypatch):
 
 def test_kernel_row_for_an_unsupported_system():
     fis = dataclasses.replace(default_config().fis, defuzz_method="bisector")
-    result = bench_engine(fis, grid=(3, 3), repeats=1, min_seconds=0.0, engines=())
+    result = bench_engine(
+        fis, grid=(3, 3), repeats=1, min_seconds=0.0, engines=(), fresh_process=False
+    )
     row = {r["engine"]: r for r in result["results"]}["fuzzytrack-kernel"]
     expected = "unsupported" if kernel.AVAILABLE else "not installed"
     assert row["status"] == expected and "cannot evaluate" in row["note"]
