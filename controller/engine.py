@@ -37,6 +37,14 @@ Defuzzification modes
     :data:`MAX_RESOLUTION` = 1e6; rows are sampled in blocks of at most
     :data:`SAMPLE_BLOCK` values, so memory stays bounded.
 
+Compiled kernel
+---------------
+``kernel="auto"`` (the default, or the environment variable ``FUZZYTRACK_KERNEL``)
+runs the exact centroid of a system whose outputs are ``trimf``/``trapmf`` in the numba
+kernel of :mod:`fuzzytrack.controller.kernel` when numba is installed, with the same
+results to rounding; ``kernel="numpy"`` is this module's path, the reference, and
+:meth:`Mamdani.kernel_for` says which one runs.
+
 Numerical range
 ---------------
 Universes so large that ``x * x`` overflows (``[-1e308, 1e308]``) or so small that
