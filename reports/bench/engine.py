@@ -556,7 +556,8 @@ def bench_engine(
             lambda: fis.evaluate(x, kernel="compiled"),
             "exact",
             f"numba {_numba_version()}: compiled closed-form centroid; first call "
-            f"{first_call['seconds']:.2f} s in this process ({_how_loaded(first_call)})"
+            f"{first_call['seconds']:.2f} s in this process (numba's import included; "
+            f"{_how_loaded(first_call)})"
             f"{in_fresh}",
         )
         results[-1]["first_call"] = first_call
