@@ -1,9 +1,15 @@
 """A compiled kernel for the exact Mamdani evaluation (numba), behind :meth:`Mamdani.evaluate`.
 
 :meth:`fuzzytrack.controller.engine.Mamdani.evaluate` (and ``infer``) take
-``kernel="auto" | "numpy" | "compiled"`` (default: the environment variable
-``FUZZYTRACK_KERNEL``, else ``"auto"``).  The numpy path is the reference; this module
-runs the same computation row by row in machine code:
+``kernel="auto" | "numpy" | "compiled"``.  Their default (``kernel=None``) is
+:func:`default_kernel`: the environment variable ``FUZZYTRACK_KERNEL`` when set (one
+path for a whole run), else the innermost :func:`use_kernel` block's choice, else
+``"numpy"``.  The compiled kernel costs a second or two at its first call in a process
+(importing numba and loading its machine code, more when it compiles), which a short
+command would not win back, so the analyses that evaluate many systems many times (the
+repair's search) ask for ``"auto"`` with :func:`use_kernel`, and a user may do the same
+around any code.  The numpy path is the reference; this module runs the same computation
+row by row in machine code:
 
 1. fuzzify each input in every term (``trimf``/``trapmf``, the formulas of
    :mod:`fuzzytrack.controller.membership`), fire each rule (AND min/prod, OR
@@ -38,9 +44,11 @@ and ``"auto"`` means numpy.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import importlib.util
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -56,16 +64,22 @@ __all__ = [
     "build_plan",
     "choose_kernel",
     "compile_stats",
+    "default_kernel",
     "run_plan",
     "unsupported_reason",
+    "use_kernel",
 ]
 
 Array = NDArray[np.float64]
 
 #: The values of ``kernel=``.
 KERNELS = ("auto", "numpy", "compiled")
-#: The environment variable that sets the default of ``kernel=`` (unset: ``"auto"``).
+#: The environment variable that sets the default of ``kernel=`` for a whole run.
 KERNEL_VARIABLE = "FUZZYTRACK_KERNEL"
+#: The default of ``kernel=`` set by :func:`use_kernel` (None: outside every block).
+_PREFERRED: contextvars.ContextVar[str | None] = contextvars.ContextVar(
+    "fuzzytrack_kernel", default=None
+)
 #: True when numba can be imported (checked without importing it).
 AVAILABLE = importlib.util.find_spec("numba") is not None
 _TINY = float(np.finfo(float).tiny)
@@ -95,6 +109,59 @@ def unsupported_reason(fis: Any) -> str | None:
     return None
 
 
+def _check_kernel(kernel: str, what: str) -> str:
+    if kernel not in KERNELS:
+        raise InputError(f"{what} must be one of {KERNELS}, got {kernel!r}")
+    return kernel
+
+
+def default_kernel() -> str:
+    """The kernel ``kernel=None`` means here and now.
+
+    Returns
+    -------
+    str
+        :data:`KERNEL_VARIABLE` when set, else the innermost :func:`use_kernel` block's
+        kernel, else ``"numpy"``.
+
+    Raises
+    ------
+    InputError
+        :data:`KERNEL_VARIABLE` set to a value not in :data:`KERNELS`.
+    """
+    env = os.environ.get(KERNEL_VARIABLE)
+    if env:
+        return _check_kernel(env, KERNEL_VARIABLE)
+    return _PREFERRED.get() or "numpy"
+
+
+@contextlib.contextmanager
+def use_kernel(kernel: str) -> Iterator[None]:
+    """Make ``kernel`` the default of :meth:`Mamdani.evaluate` inside a ``with`` block.
+
+    :data:`KERNEL_VARIABLE`, when set, still takes precedence (the user's choice for the
+    whole run).  Blocks nest; each thread and task keeps its own (a context variable).
+
+    Parameters
+    ----------
+    kernel : {"auto", "numpy", "compiled"}
+
+    Yields
+    ------
+    None
+
+    Raises
+    ------
+    InputError
+        ``kernel`` not in :data:`KERNELS`.
+    """
+    token = _PREFERRED.set(_check_kernel(kernel, "kernel"))
+    try:
+        yield
+    finally:
+        _PREFERRED.reset(token)
+
+
 def choose_kernel(fis: Any, kernel: str | None, resolution: int | None) -> str:
     """The path :meth:`Mamdani.evaluate` takes: ``"compiled"`` or ``"numpy"``.
 
@@ -104,8 +171,7 @@ def choose_kernel(fis: Any, kernel: str | None, resolution: int | None) -> str:
         The system.
     kernel : {"auto", "numpy", "compiled"} or None
         What was asked for: ``"auto"`` is compiled when numba is installed and the
-        system and mode are supported, else numpy.  None: the environment variable
-        :data:`KERNEL_VARIABLE` if set (so a whole run can take one path), else "auto".
+        system and mode are supported, else numpy.  None: :func:`default_kernel`.
     resolution : int or None
         The sampling resolution asked for (the kernel is exact only: None).
 
@@ -120,12 +186,7 @@ def choose_kernel(fis: Any, kernel: str | None, resolution: int | None) -> str:
         An unknown ``kernel``, or ``"compiled"`` without numba or for a system or
         mode the kernel does not support (the message says which).
     """
-    if kernel is None:
-        kernel = os.environ.get(KERNEL_VARIABLE) or "auto"
-        if kernel not in KERNELS:
-            raise InputError(f"{KERNEL_VARIABLE} must be one of {KERNELS}, got {kernel!r}")
-    if kernel not in KERNELS:
-        raise InputError(f"kernel must be one of {KERNELS}, got {kernel!r}")
+    kernel = default_kernel() if kernel is None else _check_kernel(kernel, "kernel")
     if kernel == "numpy":
         return "numpy"
     reason = unsupported_reason(fis)

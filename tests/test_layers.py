@@ -24,6 +24,9 @@ from import_graph import (
 
 #: Third-party top-level modules the controller may import (besides the standard library).
 CONTROLLER_THIRD_PARTY = frozenset({"numpy"})
+#: The one controller module that may import more: the compiled kernel's loops, whose
+#: import is optional (the engine falls back to numpy without it).
+CONTROLLER_OPTIONAL = {"fuzzytrack.controller.kernel_jit": frozenset({"numba"})}
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +89,8 @@ def test_controller_imports_only_numpy_and_the_standard_library(imports, modules
     found = [
         f"{imp.where(modules)}: imports {imp.target}"
         for imp in imports
-        if layer_of(imp.importer) == "controller" and imp.top not in allowed
+        if layer_of(imp.importer) == "controller"
+        and imp.top not in allowed | CONTROLLER_OPTIONAL.get(imp.importer, frozenset())
     ]
     assert not found, "controller imports beyond numpy and the standard library:\n" + "\n".join(
         found

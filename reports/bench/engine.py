@@ -494,7 +494,7 @@ def bench_engine(
     spans = np.array([v.hi - v.lo for v in fis.outputs])
     numpy_path = {"kernel": "numpy"} if isinstance(fis, Mamdani) else {}
     kernel_status = _kernel_status(fis)
-    # before anything else evaluates (the default kernel is "auto"): the true first call
+    # before anything else evaluates the kernel: the true first call
     first_call = kernel_first_call(fis, x) if kernel_status is None else None
     fis.evaluate(x[:2], **numpy_path)  # build the cached plans outside the timing
     t_exact, runs, exact = best_time(

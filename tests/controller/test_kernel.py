@@ -81,7 +81,7 @@ def sample_inputs(fis: Mamdani, rng: np.random.Generator, n: int) -> np.ndarray:
 @needs_numba
 def test_paper_controller_runs_compiled_and_agrees_with_numpy():
     fis = default_config().fis
-    assert fis.kernel_for() == "compiled"
+    assert fis.kernel_for("auto") == "compiled"
     rng = np.random.default_rng(3)
     x = sample_inputs(fis, rng, 40_000)
     assert assert_same(fis, x) > 30_000
@@ -135,12 +135,12 @@ def test_real_fis_files(path):
     fis = read_fis(path)
     reason = kernel.unsupported_reason(fis)
     if reason is not None:
-        assert fis.kernel_for() == "numpy"
+        assert fis.kernel_for("auto") == "numpy"
         with pytest.raises(InputError, match="cannot evaluate system"):
             fis.evaluate(np.zeros((1, len(fis.inputs))), kernel="compiled")
         return
     rng = np.random.default_rng(len(path.stem))
-    assert fis.kernel_for() == "compiled"
+    assert fis.kernel_for("auto") == "compiled"
     x = sample_inputs(fis, rng, 3000)
     assert assert_same(fis, x) > 0
     assert_same(fis, x, out_of_range="extrapolate")
@@ -162,7 +162,7 @@ def test_inputs_of_other_shapes_are_fired_by_numpy():
     d = base.inputs[0]
     gauss = tuple(Term(t.name, "gaussmf", (0.8, t.params[1])) for t in d.terms)
     fis = dataclasses.replace(base, inputs=(dataclasses.replace(d, terms=gauss), base.inputs[1]))
-    assert not fis._kernel_plan.fuzzify and fis.kernel_for() == "compiled"
+    assert not fis._kernel_plan.fuzzify and fis.kernel_for("auto") == "compiled"
     assert assert_same(fis, sample_inputs(fis, np.random.default_rng(4), 5000)) > 4000
 
 
@@ -305,13 +305,24 @@ def test_the_environment_sets_the_default(monkeypatch):
         fis.evaluate([[6.0, 40.0]])
     assert fis.evaluate([[6.0, 40.0]], kernel="numpy").shape == (1, 1)
     monkeypatch.delenv("FUZZYTRACK_KERNEL")
-    assert fis.kernel_for() == ("compiled" if HAS_NUMBA else "numpy")
+    assert fis.kernel_for() == "numpy"
+    with kernel.use_kernel("auto"):
+        assert fis.kernel_for() == ("compiled" if HAS_NUMBA else "numpy")
+        with kernel.use_kernel("numpy"):
+            assert fis.kernel_for() == "numpy"
+        monkeypatch.setenv("FUZZYTRACK_KERNEL", "numpy")
+        assert fis.kernel_for() == "numpy"  # the environment takes precedence
+        monkeypatch.delenv("FUZZYTRACK_KERNEL")
+        assert fis.kernel_for() == ("compiled" if HAS_NUMBA else "numpy")
+    assert fis.kernel_for() == "numpy"
+    with pytest.raises(InputError, match="kernel must be one of"), kernel.use_kernel("fast"):
+        pass
 
 
 def test_compiled_without_numba_is_a_clear_error(monkeypatch):
     monkeypatch.setattr(kernel, "AVAILABLE", False)
     fis = default_config().fis
-    assert fis.kernel_for() == "numpy"
+    assert fis.kernel_for("auto") == "numpy"
     with pytest.raises(InputError, match="numba is not installed"):
         fis.evaluate([[6.0, 40.0]], kernel="compiled")
     np.testing.assert_array_equal(
