@@ -39,13 +39,14 @@ Defuzzification modes
 
 Compiled kernel
 ---------------
-``kernel="auto"`` runs the exact centroid of a system whose outputs are ``trimf``/``trapmf`` in the numba
-kernel of :mod:`fuzzytrack.controller.kernel` when numba is installed, with the same
-results to rounding; ``kernel="numpy"`` is this module's path, the reference, and
-:meth:`Mamdani.kernel_for` says which one runs.  The default, ``kernel=None``, is
-:func:`fuzzytrack.controller.kernel.default_kernel`: the environment variable
-``FUZZYTRACK_KERNEL``, else a :func:`~fuzzytrack.controller.kernel.use_kernel` block's
-choice, else numpy (the kernel's first call in a process costs a second or two).
+``kernel="auto"`` runs the exact centroid of a system whose outputs are
+``trimf``/``trapmf`` in the numba kernel of :mod:`fuzzytrack.controller.kernel` when
+numba is installed, with the same results to rounding; ``kernel="numpy"`` is this
+module's path, the reference, and :meth:`Mamdani.kernel_for` says which one runs. The
+default, ``kernel=None``, is :func:`fuzzytrack.controller.kernel.default_kernel`: the
+environment variable ``FUZZYTRACK_KERNEL``, else a
+:func:`~fuzzytrack.controller.kernel.use_kernel` block's choice, else numpy (the
+kernel's first call in a process costs a second or two).
 
 Numerical range
 ---------------
