@@ -1,7 +1,7 @@
 """Configuration: the shipped default (TOML), a user's TOML, or a user's ``.fis``.
 
-A configuration file has up to four tables, documented in the shipped default
-``controller/default.toml``:
+A configuration file has up to five tables, the first four documented in the shipped
+default ``controller/default.toml``:
 
 ``[tracking]``  d_s, nu_R, nu_T, K_omega, b, T
 ``[robot]``     r_w, l, wheel_speed_max, plant (``"unicycle"`` or ``"bicycle"``),
@@ -14,6 +14,9 @@ A configuration file has up to four tables, documented in the shipped default
                 units and signs, and values for other inputs
                 (:data:`fuzzytrack.controller.roles.ROLE_KEYS`); what is not given
                 is inferred (:func:`fuzzytrack.controller.roles.infer_wiring`).
+``[repair]``    the search space of ``fuzzytrack repair``: kept raw on
+                :attr:`Config.repair` (it is not part of the controller) and checked
+                by :mod:`fuzzytrack.analysis.repair.space`.
 
 A file gives only what differs from the shipped default: a missing key of
 ``[tracking]`` or ``[robot]`` keeps its default, a missing ``[fuzzy]`` the
@@ -46,7 +49,7 @@ import re
 import sys
 import tomllib
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from functools import cache
 from importlib import resources
 from pathlib import Path
@@ -107,10 +110,15 @@ class Config:
         The fuzzy system and the tracking law.
     source : str
         Where it came from (file path, or ``"default"``).
+    repair : mapping
+        The file's ``[repair]`` table as read (empty if none): the search space of the
+        repair (:mod:`fuzzytrack.analysis.repair.space` checks its keys).  Not part of
+        the controller, so neither :meth:`describe` nor :meth:`hash` nor ``==`` sees it.
     """
 
     controller: TrackingController
     source: str
+    repair: Mapping[str, Any] = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def params(self) -> TrackingParams:
@@ -186,7 +194,7 @@ class Config:
         params = replace(self.params, **{k: float(v) for k, v in changes.items()})
         _check_params(params, "parameter override")
         controller = replace(self.controller, params=params)
-        return Config(controller, self.source)
+        return Config(controller, self.source, self.repair)
 
 
 def _shown(value: Any) -> str:
@@ -438,7 +446,8 @@ def parse_config(data: dict[str, Any], path: str, base_dir: Path | None = None) 
     Config
         The configuration.
     """
-    _check_keys(data, ("tracking", "robot", "fuzzy", "roles"), "", path)
+    _check_keys(data, ("tracking", "robot", "fuzzy", "roles", "repair"), "", path)
+    repair = _table(data, "repair", "", path) if "repair" in data else {}
     data = _over_default(data, path)
     tracking, robot, roles = data["tracking"], data["robot"], data["roles"]
     _check_keys(tracking, _TRACKING_KEYS, "tracking", path)
@@ -450,7 +459,7 @@ def parse_config(data: dict[str, Any], path: str, base_dir: Path | None = None) 
     _check_params(params, path)
     plant, wheelbase = _plant(robot, path)
     fis, wiring = _fuzzy(data["fuzzy"], roles, plant, path, base_dir or Path("."))
-    return Config(_controller(fis, params, wiring, plant, wheelbase, path), path)
+    return Config(_controller(fis, params, wiring, plant, wheelbase, path), path, repair)
 
 
 def _controller(

@@ -1,0 +1,456 @@
+"""Repairing a failing controller: one library call that ends with a certified improvement.
+
+:func:`repair` searches the space of :mod:`fuzzytrack.analysis.repair.space` (the
+configuration's ``[repair]`` table: rule consequents, membership-function
+breakpoints, the gains ``K_omega`` and ``b``) for a controller that is better on one
+objective (:data:`OBJECTIVES`) and meets every constraint of
+:mod:`fuzzytrack.analysis.repair.score` (``k >= k_lo`` over the domain, a region of
+the corrected candidate, the wheel-speed limit):
+
+1. the original's certified score (in a forked child, on the second core, while the
+   search runs) and its sampled score on the coarse grid;
+2. the search on the sampled score within ``budget`` seconds
+   (:mod:`fuzzytrack.analysis.repair.search`): the rule consequents by greedy local
+   search, then the breakpoints and gains by bounded Powell;
+3. the certification (interval tier) of the best designs in order of their sampled
+   loss (:data:`CERTIFIED_CANDIDATES` of them) and, with ``front=True``, of the
+   sampled Pareto front (at most :data:`FRONT_POINTS`); the repaired controller is the
+   certified design best on the objective among the feasible ones.
+
+:attr:`RepairResult.improved` compares certified numbers only: the repaired controller
+is feasible (so ``k > 0`` everywhere) and strictly better than the original on the
+objective, where "better" is a narrower certified band (``"band"``), a larger
+certified region of attraction (``"roa"``), or a smaller effort with a certified band
+no wider than the original's (``"effort"``).  When no design is, ``repaired`` is the
+original and :attr:`RepairResult.goal` says so.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+from fuzzytrack.analysis.regions.enclosure import check_controller
+from fuzzytrack.analysis.regions.settings import RegionSettings
+from fuzzytrack.analysis.repair.score import (
+    OBJECTIVES,
+    DesignScore,
+    certified_score,
+    sampled_score,
+    score_grid,
+)
+from fuzzytrack.analysis.repair.search import (
+    Evaluator,
+    Trial,
+    continuous_search,
+    pareto,
+    rule_search,
+)
+from fuzzytrack.analysis.repair.space import RepairSpace, repair_space
+from fuzzytrack.analysis.surface.sampling import sample_surface
+from fuzzytrack.controller.background import Background
+from fuzzytrack.controller.config import Config
+from fuzzytrack.controller.errors import ConfigError
+from fuzzytrack.controller.jsonable import to_jsonable
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "CERTIFIED_CANDIDATES",
+    "DEFAULT_BUDGET",
+    "FRONT_POINTS",
+    "OBJECTIVES",
+    "DesignScore",
+    "FrontPoint",
+    "RepairResult",
+    "RepairSpace",
+    "better",
+    "repair",
+]
+
+#: Default search budget [s].
+DEFAULT_BUDGET = 180.0
+#: How many of the best sampled designs are certified, best first.
+CERTIFIED_CANDIDATES = 3
+#: Most points of the sampled Pareto front certified with ``front=True``.
+FRONT_POINTS = 6
+
+
+@dataclass(frozen=True)
+class FrontPoint:
+    """A certified design of the Pareto front.
+
+    Attributes
+    ----------
+    config : Config
+    score : DesignScore
+        Certified.
+    """
+
+    config: Config
+    score: DesignScore
+
+
+@dataclass(frozen=True)
+class RepairResult:
+    """What :func:`repair` found.
+
+    Attributes
+    ----------
+    original : Config
+    repaired : Config
+        The best certified design; ``original`` itself when nothing better was found.
+    objective : str
+        One of :data:`OBJECTIVES`.
+    before : DesignScore
+        The original's, certified.
+    after : DesignScore
+        The repaired's, certified.
+    improved : bool
+        ``after`` is feasible and strictly better than ``before`` on the objective
+        (:func:`better`), both certified.
+    goal : str
+        One sentence: what was asked and whether it was achieved.
+    front : tuple of FrontPoint
+        The certified Pareto front (band, region, effort): the original and the
+        certified designs no other certified design beats.
+    evaluations : int
+        Designs scored in the inner loop.
+    seconds : float
+        The whole repair (search and certification) [s].
+    throughput : float
+        Inner-loop designs per minute [1/min].
+    timings : dict of str to float
+        Seconds of each step [s].
+    space : RepairSpace
+        The search space used.
+    """
+
+    original: Config
+    repaired: Config
+    objective: str
+    before: DesignScore
+    after: DesignScore
+    improved: bool
+    goal: str
+    front: tuple[FrontPoint, ...]
+    evaluations: int
+    seconds: float
+    throughput: float
+    timings: dict[str, float] = field(default_factory=dict)
+    space: RepairSpace | None = None
+
+    @property
+    def changes(self) -> tuple[str, ...]:
+        """The changes from ``original`` to ``repaired`` in words, one per change."""
+        from fuzzytrack.analysis.repair.changes import describe_changes
+
+        return describe_changes(self.original, self.repaired)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready (the command's ``repair.json``).
+
+        Returns
+        -------
+        dict
+            ``objective``, ``improved``, ``goal``, ``changes``, ``original`` and
+            ``repaired`` (source and hash), ``before`` and ``after``
+            (:meth:`DesignScore.to_dict`), ``front`` (each point's score and hash),
+            ``space``, ``evaluations``, ``seconds``, ``throughput`` and ``timings``.
+        """
+        return to_jsonable(
+            {
+                "objective": self.objective,
+                "improved": self.improved,
+                "goal": self.goal,
+                "changes": list(self.changes),
+                "original": {"source": self.original.source, "hash": self.original.hash()},
+                "repaired": {"source": self.repaired.source, "hash": self.repaired.hash()},
+                "before": self.before.to_dict(),
+                "after": self.after.to_dict(),
+                "front": [
+                    {"hash": p.config.hash(), "score": p.score.to_dict()} for p in self.front
+                ],
+                "space": None if self.space is None else self.space.to_dict(),
+                "evaluations": self.evaluations,
+                "seconds": self.seconds,
+                "throughput": self.throughput,
+                "timings": self.timings,
+            }
+        )
+
+    def plot(self, ax: Axes | None = None) -> Figure:
+        """The front: certified band [m] against the region's area [m rad].
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+            Where to draw (a new figure if None).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Each front point's marker size and colour show its effort (RMS
+            ``Omega_F`` [rad/s]); the original and the repaired are outlined and named.
+        """
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+        else:
+            fig = ax.figure
+        points = [p for p in self.front if p.score.band is not None]
+        efforts = [p.score.effort for p in points] or [0.0]
+        lo, hi = min(efforts), max(efforts)
+        sizes = [40.0 + 160.0 * (e - lo) / (hi - lo) if hi > lo else 80.0 for e in efforts]
+        if points:
+            art = ax.scatter(
+                [p.score.roa_area for p in points], [p.score.band for p in points],
+                s=sizes, c=efforts, cmap="viridis", zorder=2,
+            )  # fmt: skip
+            fig.colorbar(art, ax=ax, label=r"effort: RMS $\Omega_F$ [rad/s]")
+        for name, score, colour in (
+            ("original", self.before, "tab:red"),
+            ("repaired", self.after, "tab:green"),
+        ):
+            if score.band is None:
+                continue
+            ax.scatter([score.roa_area], [score.band], s=220, facecolors="none",
+                       edgecolors=colour, linewidths=2, zorder=3)  # fmt: skip
+            ax.annotate(name, (score.roa_area, score.band), textcoords="offset points",
+                        xytext=(8, 8), color=colour)  # fmt: skip
+        ax.set_xlabel("certified region of attraction: area [m rad]")
+        ax.set_ylabel(r"certified band: max $|d - d_s|$ [m]")
+        ax.set_title(f"Repair front (objective: {self.objective}), certified")
+        ax.grid(True, alpha=0.3)
+        return fig
+
+
+def better(after: DesignScore, before: DesignScore, objective: str) -> bool:
+    """Whether ``after`` is feasible and strictly better than ``before`` on ``objective``.
+
+    Parameters
+    ----------
+    after, before : DesignScore
+        At the same tier.
+    objective : str
+        One of :data:`OBJECTIVES` (the module docstring says what "better" is).
+
+    Returns
+    -------
+    bool
+    """
+    if not after.feasible or after.band is None:
+        return False
+    if objective == "band":
+        return before.band is None or after.band < before.band
+    if objective == "roa":
+        return before.roa_area is None or after.roa_area > before.roa_area
+    no_wider = before.band is None or after.band <= before.band
+    return no_wider and after.effort < before.effort
+
+
+def _rank(score: DesignScore, objective: str) -> float:
+    """The certified objective as a number to minimise (feasible designs only)."""
+    if objective == "band":
+        return score.band
+    if objective == "roa":
+        return -score.roa_area
+    return score.effort
+
+
+def _goal(objective: str, before: DesignScore, after: DesignScore, improved: bool) -> str:
+    if objective == "band":
+        asked, old, new = "a narrower certified band", before.band, after.band
+        unit = " m"
+    elif objective == "roa":
+        asked, old, new = (
+            "a larger certified region of attraction",
+            before.roa_area,
+            after.roa_area,
+        )
+        unit = " m rad"
+    else:
+        asked, old, new = (
+            "a smaller control effort with a certified band no wider",
+            before.effort,
+            after.effort,
+        )
+        unit = " rad/s"
+
+    def shown(x: float | None) -> str:
+        return "none" if x is None else f"{x:.4g}{unit}"
+
+    if improved:
+        return (
+            f"Asked for {asked} with k >= k_lo everywhere: achieved, {shown(old)} -> "
+            f"{shown(new)} (certified)."
+        )
+    return (
+        f"Asked for {asked} with k >= k_lo everywhere: not achieved within the bounds of the "
+        f"search space; the original ({shown(old)}, certified) is kept."
+    )
+
+
+def _check(config: Config, objective: str, budget: float) -> None:
+    if objective not in OBJECTIVES:
+        raise ConfigError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
+    if not (math.isfinite(budget) and budget >= 0.0):
+        raise ConfigError(f"budget = {budget} s must be a non-negative number of seconds")
+
+
+def _candidates(evaluator: Evaluator, front: bool) -> list[Trial]:
+    """The designs to certify: the best few by sampled loss, then the front's."""
+    ranked = sorted(
+        (t for t in evaluator.trials if t.score is not None and t.score.feasible),
+        key=lambda t: t.loss,
+    )
+    chosen: list[Trial] = []
+    for t in ranked:
+        if len(chosen) == CERTIFIED_CANDIDATES:
+            break
+        if all(t.config.hash() != c.config.hash() for c in chosen):
+            chosen.append(t)
+    if front:
+        for t in pareto(evaluator.trials, FRONT_POINTS):
+            if all(t.config.hash() != c.config.hash() for c in chosen):
+                chosen.append(t)
+    original = evaluator.config.hash()
+    return [t for t in chosen if t.config.hash() != original]
+
+
+def _front(points: list[FrontPoint]) -> tuple[FrontPoint, ...]:
+    """The certified points no other certified point beats (the original always kept)."""
+
+    def key(p: FrontPoint) -> tuple[float, float, float]:
+        s = p.score
+        band = math.inf if s.band is None else s.band
+        return (band, -(s.roa_area or 0.0), s.effort)
+
+    kept = [points[0]]
+    for p in points[1:]:
+        if not p.score.feasible:
+            continue
+        k = key(p)
+        if not any(
+            q.score.feasible and all(a <= b for a, b in zip(key(q), k, strict=True))
+            and key(q) != k
+            for q in points[1:]
+        ):  # fmt: skip
+            kept.append(p)
+    return tuple(kept)
+
+
+def repair(
+    config: Config,
+    *,
+    objective: str = "band",
+    budget: float = DEFAULT_BUDGET,
+    front: bool = False,
+    seed: int = 0,
+    progress: Callable[[float, str], None] | None = None,
+    settings: RegionSettings | None = None,
+) -> RepairResult:
+    """Search for a better controller than ``config`` and certify it (module docstring).
+
+    Parameters
+    ----------
+    config : Config
+        A Mamdani controller; its ``[repair]`` table (:attr:`Config.repair`) gives the
+        search space (:mod:`fuzzytrack.analysis.repair.space`).
+    objective : str
+        One of :data:`OBJECTIVES`.
+    budget : float
+        Seconds the search may take (the certification after it is extra) [s].
+    front : bool
+        Also certify the sampled Pareto front (band, region, effort).
+    seed : int
+        Seed of the search (the order of Powell's directions).
+    progress : callable, optional
+        ``progress(fraction, message)`` as the steps start and as the search goes on.
+    settings : RegionSettings, optional
+        Settings of the certified tier (default :meth:`RegionSettings.full`, as
+        ``find_region``); the inner loop uses :meth:`RegionSettings.quick`'s grid.
+
+    Returns
+    -------
+    RepairResult
+
+    Raises
+    ------
+    ConfigError
+        A Sugeno or other non-Mamdani system, a bad ``[repair]`` table (naming the key),
+        an unknown objective, a negative budget.
+    UnsupportedSystemError
+        A system the certified tier cannot bound.
+    """
+    start = time.perf_counter()
+    say = progress or (lambda fraction, message: None)
+    settings = RegionSettings.full() if settings is None else settings
+    timings: dict[str, float] = {}
+    lap = [start]
+
+    def mark(name: str) -> None:
+        now = time.perf_counter()
+        timings[name] = now - lap[0]
+        lap[0] = now
+
+    _check(config, objective, budget)
+    grid = score_grid(config)
+    space = repair_space(config, sample_surface(config.controller, grid.d, grid.phi))
+    check_controller(config.controller)
+    mark("space")
+    say(0.0, "certifying the original controller (in the background) ...")
+    original_job = Background(
+        certified_score, config, objective, space.k_lo, space.max_wheel_speed, settings
+    )
+    try:
+        first = sampled_score(config, grid, objective, space.k_lo, space.max_wheel_speed)
+        deadline = time.perf_counter() + budget
+        evaluator = Evaluator(config, space, grid, objective, deadline, first.band)
+        say(0.05, f"searching {len(space.rules)} rule group(s) ...")
+        design = rule_search(evaluator, space.original())
+        mark("rules")
+        say(0.3, f"searching {int(space.free.sum())} breakpoint(s) and gain(s) ...")
+        continuous_search(evaluator, design, seed)
+        mark("continuous")
+        before = original_job.result()
+    except BaseException:
+        original_job.cancel()
+        raise
+    mark("original_certified")
+    searched = evaluator.evaluations
+    search_seconds = timings["rules"] + timings["continuous"]
+    chosen = _candidates(evaluator, front)
+    points = [FrontPoint(config, before)]
+    for i, trial in enumerate(chosen):
+        say(0.8 + 0.2 * i / max(1, len(chosen)), f"certifying design {i + 1} of {len(chosen)} ...")
+        score = certified_score(
+            trial.config, objective, space.k_lo, space.max_wheel_speed, settings
+        )
+        points.append(FrontPoint(trial.config, score))
+    mark("certify")
+    winners = [p for p in points[1:] if better(p.score, before, objective)]
+    best = min(winners, key=lambda p: _rank(p.score, objective), default=points[0])
+    improved = best is not points[0]
+    say(1.0, "done")
+    return RepairResult(
+        original=config,
+        repaired=best.config,
+        objective=objective,
+        before=before,
+        after=best.score,
+        improved=improved,
+        goal=_goal(objective, before, best.score, improved),
+        front=_front(points),
+        evaluations=searched,
+        seconds=time.perf_counter() - start,
+        throughput=60.0 * searched / search_seconds if search_seconds > 0 else math.nan,
+        timings=timings,
+        space=space,
+    )

@@ -1,0 +1,365 @@
+"""A controller's numbers for the repair: region, gain, wheel speeds and effort, at two tiers.
+
+:class:`DesignScore` holds them.  Two tiers compute it with the region analysis's own
+functions (:mod:`fuzzytrack.analysis.regions`):
+
+* :func:`sampled_score`, the search's inner loop (evidence): the exact-engine surface on
+  a coarse region grid (:class:`ScoreGrid`), the sampled lambda search
+  (:func:`fuzzytrack.analysis.regions.tiers.sampled_lambda_search`, the grid cells'
+  levels cached across designs) and the sampled levels of the chosen lambda; ``k_min``
+  and the dead-zone share on the same grid's nodes off ``phi = 0``.
+* :func:`certified_score` (proof): the minimal chain of
+  :func:`fuzzytrack.analysis.regions.pipeline.find_region` at the certified tier (surface,
+  surrogate, lambda search, optimised levels, interval branch and bound), without the
+  paper's claim, the simulations and the gain curves; ``k_min`` and the exact dead-zone
+  share of the gain check's grid (:func:`fuzzytrack.analysis.surface.pipeline.gain_surface`,
+  :func:`fuzzytrack.analysis.surface.dead_zone.dead_zone`).
+
+The lambda is the one of the objective: the smallest distance band (``"band"``,
+``"effort"``) or the largest region (``"roa"``) of the tier's lambda search.
+
+Constraints (each failure one sentence in :attr:`DesignScore.violations`):
+
+* ``k(d, phi) = Omega_F / phi >= k_lo`` over the domain (no dead zone, (19) with margin);
+* the corrected gain condition ``k > k_req(d, phi)`` holds on an annulus
+  ``{b* < W < c*}``: a region exists at the tier;
+* the peak wheel speed ``(|V| + |Omega_F| l / 2) / r_w`` over the domain's grid stays
+  within the wheel-speed limit (the analysis ignores saturation, so a limit that binds
+  voids it).
+
+Effort is the RMS of ``Omega_F`` over the domain [rad/s]: each grid node weighted by
+the area of its cell, so the coarse part of the grid counts as much as its area.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from fuzzytrack.analysis.regions import tiers as R
+from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.levels import Domain, default_domain
+from fuzzytrack.analysis.regions.pipeline import corrected_region, region_surfaces
+from fuzzytrack.analysis.regions.settings import RegionSettings
+from fuzzytrack.analysis.regions.surrogate import region_grid
+from fuzzytrack.analysis.surface.dead_zone import dead_zone
+from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, gain_surface
+from fuzzytrack.analysis.surface.sampling import Surface, sample_surface
+from fuzzytrack.analysis.surface.sector import fraction, node_cells, sector_check
+from fuzzytrack.controller.config import Config
+from fuzzytrack.controller.jsonable import to_jsonable
+from fuzzytrack.controller.tracking import peak_wheel_speed, velocity_rule
+from numpy.typing import NDArray
+
+__all__ = [
+    "OBJECTIVES",
+    "DesignScore",
+    "ScoreGrid",
+    "certified_score",
+    "objective_lambda",
+    "sampled_score",
+    "score_grid",
+]
+
+Array = NDArray[np.float64]
+
+#: What the repair improves: the certified distance band, the region's area, the effort.
+OBJECTIVES = ("band", "roa", "effort")
+
+
+@dataclass(frozen=True)
+class DesignScore:
+    """One controller's numbers at one tier.
+
+    Attributes
+    ----------
+    tier : str
+        ``"sampled"`` (the search's inner loop) or ``"certified"``.
+    band : float or None
+        The distance error of the ultimate bound, max ``|d - d_s|`` [m]; None: no region.
+    phi_band : float or None
+        Max ``|phi|`` of the ultimate bound [rad].
+    roa_area : float or None
+        Area of the region of attraction ``{W < c*}`` in the domain [m rad].
+    roa_band : float or None
+        Max ``|d - d_s|`` of the region of attraction [m].
+    lam : float or None
+        lambda of the certificate [1/m^2].
+    k_min : float
+        Min of ``k(d, phi)`` over the domain's grid [1/s] (``-inf`` where a node has no
+        output or ``Omega_F(d, 0) != 0``).
+    dead_zone : float
+        Share of the domain with ``k <= 0`` (0..1).
+    effort : float
+        RMS of ``Omega_F`` over the domain [rad/s] (module docstring).
+    feasible : bool
+        Every constraint holds.
+    violations : tuple of str
+        Which constraints fail, one sentence each.
+    peak_wheel_speed : float
+        Max of the faster wheel's speed over the grid [rad/s].
+    """
+
+    tier: str
+    band: float | None
+    phi_band: float | None
+    roa_area: float | None
+    roa_band: float | None
+    lam: float | None
+    k_min: float
+    dead_zone: float
+    effort: float
+    feasible: bool
+    violations: tuple[str, ...]
+    peak_wheel_speed: float = math.nan
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: every field (non-finite numbers as strings)."""
+        return to_jsonable(
+            {
+                "tier": self.tier,
+                "band": self.band,
+                "phi_band": self.phi_band,
+                "roa_area": self.roa_area,
+                "roa_band": self.roa_band,
+                "lambda": self.lam,
+                "k_min": self.k_min,
+                "dead_zone": self.dead_zone,
+                "effort": self.effort,
+                "peak_wheel_speed": self.peak_wheel_speed,
+                "feasible": self.feasible,
+                "violations": list(self.violations),
+            }
+        )
+
+
+@dataclass(frozen=True)
+class ScoreGrid:
+    """The inner loop's fixed data: domain, coarse grid, lambdas and the cells' levels.
+
+    Attributes
+    ----------
+    domain : Domain
+    d, phi : ndarray
+        The region grid's nodes [m], [rad].
+    lambdas : tuple of float
+        The lambda search's candidates [1/m^2].
+    disturbance : str
+    cells : dict
+        lambda -> the grid cells' level ranges (they depend on lambda and ``d_s`` only).
+    """
+
+    domain: Domain
+    d: Array
+    phi: Array
+    lambdas: tuple[float, ...]
+    disturbance: str
+    cells: dict = field(default_factory=dict)
+
+
+def score_grid(config: Config, settings: RegionSettings | None = None) -> ScoreGrid:
+    """The inner loop's grid over ``config``'s domain (default :meth:`RegionSettings.quick`).
+
+    Parameters
+    ----------
+    config : Config
+        Its distance universe and ``d_s`` fix the domain, which no design changes.
+    settings : RegionSettings, optional
+        Grid spacing, lambdas and disturbance model.
+
+    Returns
+    -------
+    ScoreGrid
+    """
+    settings = RegionSettings.quick() if settings is None else settings
+    domain = default_domain(config.controller)
+    d, phi = region_grid(config.controller, domain, settings.spacing)
+    return ScoreGrid(domain, d, phi, settings.lambda_values(), settings.disturbance)
+
+
+def objective_lambda(search, objective: str) -> float:
+    """The lambda of the objective from a lambda search (1 when none gave a region).
+
+    Parameters
+    ----------
+    search : LambdaSearch
+    objective : str
+        One of :data:`OBJECTIVES`.
+
+    Returns
+    -------
+    float
+        ``best_region`` for ``"roa"``, ``best_bound`` otherwise [1/m^2].
+    """
+    lam = search.best_region if objective == "roa" else search.best_bound
+    return 1.0 if lam is None else float(lam)
+
+
+def _gain_numbers(surface: Surface) -> tuple[float, float]:
+    """``k_min`` [1/s] and the share of ``k <= 0`` on the nodes off ``phi = 0``."""
+    off = np.abs(surface.phi) > 1e-12
+    with np.errstate(invalid="ignore", divide="ignore"):
+        k = surface.omega[:, off] / surface.phi[off]
+    k = np.where(np.isnan(k), -np.inf, k)
+    flagged = np.zeros(surface.shape, dtype=bool)
+    flagged[:, off] = ~(k > 0)
+    return float(np.min(k)), fraction(flagged, surface.d, surface.phi)
+
+
+def _wheel_and_effort(config: Config, surface: Surface) -> tuple[float, float]:
+    """Peak wheel speed [rad/s] and RMS ``Omega_F`` [rad/s] over the surface's grid."""
+    ctl, p = config.controller, config.params
+    D, _ = surface.mesh()
+    V = velocity_rule(D, p.d_s, p.nu_R, p.b) if surface.velocity is None else surface.velocity
+    wp = ctl.wheel_params
+    omega = np.where(np.isnan(surface.omega), 0.0, surface.omega)
+    peak = float(np.nanmax(peak_wheel_speed(V, omega, wp.r_w, wp.l)))
+    d_lo, d_hi = node_cells(surface.d)
+    p_lo, p_hi = node_cells(surface.phi)
+    area = np.outer(d_hi - d_lo, p_hi - p_lo)
+    return peak, float(math.sqrt(np.sum(area * omega**2) / np.sum(area)))
+
+
+def _violations(
+    k_min: float, k_lo: float, share: float, region: bool, peak: float, limit: float
+) -> tuple[str, ...]:
+    out = []
+    if not k_min >= k_lo:
+        out.append(
+            f"k_min = {k_min:.3g} 1/s is below k_lo = {k_lo:g} 1/s"
+            + (f" (k <= 0 on {100 * share:.3g} % of the domain)" if share > 0 else "")
+        )
+    if not region:
+        out.append(
+            "the corrected gain condition k > k_req holds on no annulus {b* < W < c*}: "
+            "no region of attraction"
+        )
+    if not peak <= limit:
+        out.append(
+            f"the peak wheel speed {peak:.3g} rad/s over the domain exceeds the limit "
+            f"{limit:g} rad/s: the limit binds, and the analysis (which ignores it) does "
+            "not apply"
+        )
+    return tuple(out)
+
+
+def _score(
+    tier: str,
+    result: R.RegionResult,
+    k_min: float,
+    share: float,
+    peak: float,
+    effort: float,
+    k_lo: float,
+    limit: float,
+    roa_area: float | None = None,
+) -> DesignScore:
+    claimed = result.claimed
+    bands = result.bands()
+    if claimed and roa_area is None:
+        roa_area = result.as_dict()["roa_area"]
+    violations = _violations(k_min, k_lo, share, claimed, peak, limit)
+    return DesignScore(
+        tier,
+        bands["ultimate"]["distance_error"] if claimed else None,
+        bands["ultimate"]["phi"][1] if claimed else None,
+        roa_area if claimed else None,
+        bands["region"]["distance_error"] if claimed else None,
+        result.candidate.lam if claimed else None,
+        k_min,
+        share,
+        effort,
+        not violations,
+        violations,
+        peak,
+    )
+
+
+def sampled_score(
+    config: Config, grid: ScoreGrid, objective: str, k_lo: float, limit: float
+) -> DesignScore:
+    """The inner loop's score of ``config`` (sampled tier: evidence).
+
+    Parameters
+    ----------
+    config : Config
+    grid : ScoreGrid
+        From :func:`score_grid` on the original configuration (its cell levels are
+        filled in as lambdas are met).
+    objective : str
+        One of :data:`OBJECTIVES` (which lambda is kept).
+    k_lo : float
+        Least gain ``k`` [1/s].
+    limit : float
+        Wheel-speed limit [rad/s].
+
+    Returns
+    -------
+    DesignScore
+        With ``tier = "sampled"``.
+    """
+    ctl = config.controller
+    surface = sample_surface(ctl, grid.d, grid.phi)
+    base = Candidate("corrected", 1.0, config.params, grid.disturbance)
+    search = R.sampled_lambda_search(base, grid.domain, surface, grid.lambdas, grid.cells)
+    lam = objective_lambda(search, objective)
+    row = next((r for r in search.results if r.lam == lam), None)
+    levels = (
+        row.levels
+        if row is not None
+        else R.sampled_levels(base.with_lam(lam), grid.domain, surface)[0]
+    )
+    result = R.RegionResult("sampled", base.with_lam(lam), grid.domain, levels)
+    k_min, share = _gain_numbers(surface)
+    peak, effort = _wheel_and_effort(config, surface)
+    area = row.roa_area if row is not None else None
+    return _score("sampled", result, k_min, share, peak, effort, k_lo, limit, area)
+
+
+def certified_score(
+    config: Config,
+    objective: str,
+    k_lo: float,
+    limit: float,
+    settings: RegionSettings | None = None,
+) -> DesignScore:
+    """The certified score of ``config``: the region proven by interval branch and bound.
+
+    Parameters
+    ----------
+    config : Config
+    objective : str
+        One of :data:`OBJECTIVES` (which lambda of the search is certified).
+    k_lo : float
+        Least gain ``k`` [1/s].
+    limit : float
+        Wheel-speed limit [rad/s].
+    settings : RegionSettings, optional
+        Grid, lambdas, boxes and seed of the region analysis (default
+        :meth:`RegionSettings.full`, as ``find_region``).
+
+    Returns
+    -------
+    DesignScore
+        With ``tier = "certified"``; its band, region and lambda are those
+        ``find_region(config, settings, tier="certified")`` reports for the band
+        objective.
+    """
+    settings = RegionSettings.full() if settings is None else settings
+    ctl = config.controller
+    domain = default_domain(ctl)
+    base = Candidate("corrected", 1.0, config.params, settings.disturbance)
+    surface, surrogate = region_surfaces(ctl, domain, settings.spacing, "certified")
+    search = R.search("certified", base, domain, surface, surrogate, settings.lambda_values())
+    lam = objective_lambda(search, objective)
+    result, _ = corrected_region(
+        ctl, base.with_lam(lam), domain, surface, surrogate, "certified",
+        seed=settings.seed, min_width=settings.min_width,
+    )  # fmt: skip
+    gains = gain_surface(ctl, DEFAULT_GRID)
+    sector = sector_check(gains.surface, gains.k, gains.slope, 0.0)
+    zone = dead_zone(ctl, gains.surface, sector.flagged, sector.violations, 0.0)
+    peak, effort = _wheel_and_effort(config, surface)
+    return _score("certified", result, sector.k_min, zone.share, peak, effort, k_lo, limit)

@@ -1,0 +1,320 @@
+"""The repair's search on the sampled score: rule consequents first, then the continuous part.
+
+:class:`Evaluator` scores designs (:func:`fuzzytrack.analysis.repair.score.sampled_score`),
+remembers every one it scored (:attr:`Evaluator.trials`) and stops the search, by raising
+:class:`OutOfTime`, once its deadline has passed.  Its :func:`loss` puts every feasible
+design before every infeasible one (a penalty that grows with how far each constraint
+fails, so the search can find its way back), and orders feasible designs by the
+objective:
+
+``"band"``    the sampled distance band [m] (smaller is better);
+``"roa"``     minus the sampled area of the region of attraction [m rad];
+``"effort"``  the RMS of ``Omega_F`` [rad/s], with the sampled band allowed no wider
+              than the original's (each metre wider costs 10).
+
+:func:`rule_search` is a greedy local search over the free rule groups (each tried with
+every allowed consequent, the others fixed; the best move taken; repeated until no
+move improves).  :func:`continuous_search` runs scipy's bounded Powell method on the
+free continuous coordinates (breakpoints and gains, scaled to ``[0, 1]``), restarting
+from the best point while that improves and time remains.  :func:`pareto` keeps the
+designs no other design beats on band, region and effort together.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from fuzzytrack.analysis.repair.score import DesignScore, ScoreGrid, sampled_score
+from fuzzytrack.analysis.repair.space import Design, RepairSpace, apply_design
+from fuzzytrack.controller.config import Config
+from fuzzytrack.controller.errors import ConfigError
+
+__all__ = [
+    "Evaluator",
+    "OutOfTime",
+    "Trial",
+    "continuous_search",
+    "loss",
+    "pareto",
+    "rule_search",
+]
+
+#: Loss of a design that cannot be built (a reason is recorded instead of a score).
+REJECTED = 1e6
+#: Penalty of an infeasible design, before what grows with its violations.
+PENALTY = 100.0
+#: What a design without a region scores on the band objective [m].
+NO_BAND = 10.0
+
+
+class OutOfTime(Exception):
+    """The search's deadline has passed."""
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One design the inner loop scored.
+
+    Attributes
+    ----------
+    design : Design
+    config : Config or None
+        None when the design could not be built (``reason`` says why).
+    score : DesignScore or None
+    loss : float
+        :func:`loss` (:data:`REJECTED` for a design that could not be built).
+    reason : str
+        Why it could not be built, or empty.
+    """
+
+    design: Design
+    config: Config | None
+    score: DesignScore | None
+    loss: float
+    reason: str = ""
+
+
+def loss(
+    score: DesignScore, objective: str, reference: float | None, k_lo: float, limit: float
+) -> float:
+    """The search's loss of a sampled score (module docstring); smaller is better.
+
+    Parameters
+    ----------
+    score : DesignScore
+    objective : str
+        One of :data:`fuzzytrack.analysis.repair.score.OBJECTIVES`.
+    reference : float or None
+        The original's sampled band [m] (the effort objective's cap; None: no cap).
+    k_lo : float
+        The least gain [1/s] the constraint asks for.
+    limit : float
+        The wheel-speed limit [rad/s].
+
+    Returns
+    -------
+    float
+    """
+    if objective == "band":
+        value = NO_BAND if score.band is None else score.band
+    elif objective == "roa":
+        value = -(score.roa_area or 0.0)
+    else:
+        wider = 0.0
+        if reference is not None:
+            wider = NO_BAND if score.band is None else max(0.0, score.band - reference)
+        value = score.effort + 10.0 * wider
+    if score.feasible:
+        return value
+    shortfall = min(max(0.0, k_lo - score.k_min), 10.0)
+    over = max(0.0, score.peak_wheel_speed - limit) / limit if math.isfinite(limit) else 0.0
+    return PENALTY * (1.0 + len(score.violations) + score.dead_zone + shortfall + over) + value
+
+
+@dataclass
+class Evaluator:
+    """Scores designs of ``space`` on ``grid`` until ``deadline`` (a ``perf_counter`` time).
+
+    Attributes
+    ----------
+    config : Config
+        The original configuration.
+    space : RepairSpace
+    grid : ScoreGrid
+    objective : str
+    deadline : float
+        :func:`time.perf_counter` value after which :meth:`evaluate` raises
+        :class:`OutOfTime` [s].
+    reference : float or None
+        The original's sampled band [m] (for the effort objective).
+    trials : list of Trial
+        Every design scored, in order.
+    """
+
+    config: Config
+    space: RepairSpace
+    grid: ScoreGrid
+    objective: str
+    deadline: float
+    reference: float | None = None
+    trials: list[Trial] = field(default_factory=list)
+    _seen: dict = field(default_factory=dict)
+
+    @property
+    def evaluations(self) -> int:
+        """How many designs were scored (repeats are looked up, not counted)."""
+        return len(self.trials)
+
+    def best(self) -> Trial:
+        """The trial of least loss so far (the first of equals)."""
+        return min(self.trials, key=lambda t: t.loss)
+
+    def evaluate(self, design: Design) -> Trial:
+        """Score ``design`` (or look it up).
+
+        Parameters
+        ----------
+        design : Design
+
+        Returns
+        -------
+        Trial
+
+        Raises
+        ------
+        OutOfTime
+            The deadline has passed (before scoring).
+        """
+        key = (design.choices, tuple(round(v, 12) for v in design.x))
+        if key in self._seen:
+            return self._seen[key]
+        if time.perf_counter() > self.deadline:
+            raise OutOfTime
+        try:
+            config = apply_design(self.config, self.space, design)
+        except ConfigError as exc:
+            trial = Trial(design, None, None, REJECTED, str(exc))
+        else:
+            score = sampled_score(
+                config, self.grid, self.objective, self.space.k_lo, self.space.max_wheel_speed
+            )
+            space = self.space
+            value = loss(score, self.objective, self.reference, space.k_lo, space.max_wheel_speed)
+            trial = Trial(design, config, score, value)
+        self.trials.append(trial)
+        self._seen[key] = trial
+        return trial
+
+
+def rule_search(evaluator: Evaluator, start: Design) -> Design:
+    """Greedy local search over the free rule groups (module docstring).
+
+    Parameters
+    ----------
+    evaluator : Evaluator
+    start : Design
+
+    Returns
+    -------
+    Design
+        The best design found (``start`` if no move improves); stops early, with the
+        best so far, when time runs out.
+    """
+    best = evaluator.evaluate(start)
+    try:
+        while True:
+            moves = []
+            for g, group in enumerate(evaluator.space.rules):
+                for option in range(len(group.options)):
+                    if option == best.design.choices[g]:
+                        continue
+                    choices = list(best.design.choices)
+                    choices[g] = option
+                    moves.append(evaluator.evaluate(replace(best.design, choices=tuple(choices))))
+            better = min(moves, key=lambda t: t.loss, default=None)
+            if better is None or not better.loss < best.loss:
+                return best.design
+            best = better
+    except OutOfTime:
+        return evaluator.best().design
+
+
+def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Design:
+    """Bounded Powell on the free continuous coordinates, restarted while it improves.
+
+    Parameters
+    ----------
+    evaluator : Evaluator
+    start : Design
+        Its rule choices are kept.
+    seed : int
+        Seed of the random order of the restarts' initial directions.
+
+    Returns
+    -------
+    Design
+        The best design found with ``start``'s rule choices.
+    """
+    from scipy.optimize import minimize
+
+    space = evaluator.space
+    free = np.flatnonzero(space.free)
+    if free.size == 0:
+        return start
+    lo, hi = space.lower[free], space.upper[free]
+    rng = np.random.default_rng(seed)
+
+    def design(u: np.ndarray) -> Design:
+        x = np.array(start.x, dtype=float)
+        x[free] = lo + np.clip(u, 0.0, 1.0) * (hi - lo)
+        return replace(start, x=tuple(float(v) for v in x))
+
+    def f(u: np.ndarray) -> float:
+        return evaluator.evaluate(design(u)).loss
+
+    x0 = np.asarray(start.x, dtype=float)[free]
+    u = (x0 - lo) / (hi - lo)
+    best = evaluator.evaluate(start)
+    try:
+        while True:
+            direc = np.eye(free.size)[rng.permutation(free.size)]
+            minimize(
+                f, u, method="Powell", bounds=[(0.0, 1.0)] * free.size,
+                options={"direc": direc, "xtol": 1e-3, "ftol": 1e-5, "maxfev": 4000},
+            )  # fmt: skip
+            found = min(
+                (t for t in evaluator.trials if t.design.choices == start.choices),
+                key=lambda t: t.loss,
+            )
+            if not found.loss < best.loss:
+                return best.design
+            best = found
+            u = (np.asarray(best.design.x)[free] - lo) / (hi - lo)
+    except OutOfTime:
+        return min(
+            (t for t in evaluator.trials if t.design.choices == start.choices),
+            key=lambda t: t.loss,
+        ).design
+
+
+def pareto(trials: list[Trial], limit: int) -> list[Trial]:
+    """The feasible trials no other beats on band, region and effort, at most ``limit``.
+
+    A trial dominates another when its band is no wider, its region no smaller and its
+    effort no larger, one of them strictly.  Of a front longer than ``limit``, evenly
+    spaced points along the band are kept (the narrowest band and the largest region
+    among them).
+
+    Parameters
+    ----------
+    trials : list of Trial
+    limit : int
+        Most points kept, >= 2.
+
+    Returns
+    -------
+    list of Trial
+        Ordered by band.
+    """
+    points = []
+    for t in trials:
+        s = t.score
+        if s is None or not s.feasible or s.band is None:
+            continue
+        points.append((s.band, -(s.roa_area or 0.0), s.effort, t))
+    front = []
+    for p in points:
+        dominated = any(
+            q[0] <= p[0] and q[1] <= p[1] and q[2] <= p[2] and q[:3] != p[:3] for q in points
+        )
+        if not dominated and all(q[:3] != p[:3] for q in front):
+            front.append(p)
+    front.sort(key=lambda p: p[:3])
+    if len(front) > limit:
+        keep = {0, len(front) - 1, min(range(len(front)), key=lambda i: front[i][1])}
+        keep |= {round(x) for x in np.linspace(0, len(front) - 1, limit - len(keep) + 2)}
+        front = [front[i] for i in sorted(keep)][:limit]
+    return [p[3] for p in front]
