@@ -62,6 +62,9 @@ _API: dict[str, str] = {
     "run_sweep": "fuzzytrack.analysis.sweeps.pipeline",
     "SweepResult": "fuzzytrack.analysis.sweeps.pipeline",
     "load_spec": "fuzzytrack.analysis.sweeps.spec",
+    "repair": "fuzzytrack.analysis.repair.pipeline",
+    "RepairResult": "fuzzytrack.analysis.repair.pipeline",
+    "RepairSpace": "fuzzytrack.analysis.repair.space",
     # the report
     "build_report": "fuzzytrack.reports.stability.report",
     "StabilityReport": "fuzzytrack.reports.stability.assembly.builder",
@@ -106,6 +109,8 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError
     from fuzzytrack.analysis.regions.pipeline import RegionAnalysis, find_region
     from fuzzytrack.analysis.regions.settings import RegionSettings
+    from fuzzytrack.analysis.repair.pipeline import RepairResult, repair
+    from fuzzytrack.analysis.repair.space import RepairSpace
     from fuzzytrack.analysis.simulation.pipeline import SimulationResult, simulate
     from fuzzytrack.analysis.simulation.simulate import SimulationError
     from fuzzytrack.analysis.surface.pipeline import GainCheck, check_gains

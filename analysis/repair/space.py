@@ -410,7 +410,9 @@ def _range(
     """The ``[lo, hi]`` of ``key``: positive, finite, ordered, holding ``value``."""
     given = table.get(key, default)
     if not (isinstance(given, list | tuple) and len(given) == 2 and all(map(is_number, given))):
-        raise ConfigError(f"{_where(source, key)} must be [lo, hi], got {excerpt(repr(given))}")
+        raise ConfigError(
+            f"{_where(source, key)} must be [lo, hi], got {excerpt(repr(given), quote=False)}"
+        )
     lo, hi = float(given[0]), float(given[1])
     if not (0.0 < lo <= hi < math.inf):
         raise ConfigError(
@@ -429,7 +431,9 @@ def _number(table: Mapping[str, Any], key: str, default: float, source: str) -> 
     if isinstance(given, str) and given.strip().lower() in ("inf", "+inf"):
         return math.inf
     if not is_number(given) or math.isnan(float(given)):
-        raise ConfigError(f"{_where(source, key)} must be a number, got {excerpt(repr(given))}")
+        raise ConfigError(
+            f"{_where(source, key)} must be a number, got {excerpt(repr(given), quote=False)}"
+        )
     return float(given)
 
 
@@ -495,9 +499,9 @@ def _listed_rules(controller: TrackingController, given: Sequence[Any], source: 
         hits = [i for i, text in enumerate(labels) if text == wanted]
         if not hits:
             raise ConfigError(
-                f"{_where(source, 'rules')}: {excerpt(repr(item))} names no rule (give "
-                f"'<distance term> <bearing term>', e.g. 'far rf', or a rule number from 1 to "
-                f"{len(rules)})"
+                f"{_where(source, 'rules')}: {excerpt(repr(item), quote=False)} names no rule "
+                f"(give '<distance term> <bearing term>', e.g. 'far rf', or a rule number "
+                f"from 1 to {len(rules)})"
             )
         chosen |= set(hits)
     return chosen
@@ -521,7 +525,7 @@ def _free_rules(
     if not isinstance(given, list):
         raise ConfigError(
             f'{_where(source, "rules")} must be "analysis", "all", "none" or a list of rules, '
-            f"got {excerpt(repr(given))}"
+            f"got {excerpt(repr(given), quote=False)}"
         )
     return _listed_rules(controller, given, source)
 
@@ -627,7 +631,7 @@ def _breakpoints(
     else:
         raise ConfigError(
             f'{_where(source, "breakpoints")} must be "all", "none" or a list of variable '
-            f"names, got {excerpt(repr(given))}"
+            f"names, got {excerpt(repr(given), quote=False)}"
         )
     w = controller.wiring
     held = {w.distance.index, w.bearing.index}
