@@ -255,13 +255,11 @@ def better(after: DesignScore, before: DesignScore, objective: str) -> bool:
     return no_wider and after.effort < before.effort
 
 
-def _rank(score: DesignScore, objective: str) -> float:
-    """The certified objective as a number to minimise (feasible designs only)."""
-    if objective == "band":
-        return score.band
-    if objective == "roa":
-        return -score.roa_area
-    return score.effort
+def _rank(score: DesignScore, objective: str) -> tuple[float, float, float, float]:
+    """The certified objective to minimise (feasible designs only), then band, region and
+    effort, so that the best is on the front."""
+    others = (score.band, -score.roa_area, score.effort)
+    return (others[OBJECTIVES.index(objective)], *others)
 
 
 def _goal(objective: str, before: DesignScore, after: DesignScore, improved: bool) -> str:
@@ -301,7 +299,7 @@ def _check(config: Config, objective: str, budget: float) -> None:
     if objective not in OBJECTIVES:
         raise ConfigError(f"objective must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
     if not (math.isfinite(budget) and budget >= 0.0):
-        raise ConfigError(f"budget = {budget} s must be a non-negative number of seconds")
+        raise ConfigError(f"budget = {budget:g} s must be a non-negative number of seconds")
 
 
 def _candidates(evaluator: Evaluator, front: bool) -> list[Trial]:
