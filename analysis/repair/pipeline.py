@@ -410,11 +410,15 @@ def repair(
     try:
         first = sampled_score(config, grid, objective, space.k_lo, space.max_wheel_speed)
         deadline = time.perf_counter() + budget
-        evaluator = Evaluator(config, space, grid, objective, deadline, first.band)
+        evaluator = Evaluator(
+            config, space, grid, objective, deadline, first.band,
+            lambda share, message: say(0.05 + 0.75 * share, f"search: {message}"),
+        )  # fmt: skip
         say(0.05, f"searching {len(space.rules)} rule group(s) ...")
         design = rule_search(evaluator, space.original())
         mark("rules")
-        say(0.3, f"searching {int(space.free.sum())} breakpoint(s) and gain(s) ...")
+        used = 1.0 if budget <= 0 else min(1.0, timings["rules"] / budget)
+        say(0.05 + 0.75 * used, f"searching {int(space.free.sum())} breakpoint(s) and gain(s) ...")
         continuous_search(evaluator, design, seed)
         mark("continuous")
         before = original_job.result()

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -48,6 +49,8 @@ REJECTED = 1e6
 PENALTY = 100.0
 #: What a design without a region scores on the band objective [m].
 NO_BAND = 10.0
+#: How often :class:`Evaluator` reports progress [designs].
+PROGRESS_EVERY = 20
 
 
 class OutOfTime(Exception):
@@ -130,6 +133,9 @@ class Evaluator:
         :class:`OutOfTime` [s].
     reference : float or None
         The original's sampled band [m] (for the effort objective).
+    progress : callable, optional
+        ``progress(fraction, message)`` every :data:`PROGRESS_EVERY` designs, the
+        fraction being the share of the time to the deadline used.
     trials : list of Trial
         Every design scored, in order.
     """
@@ -140,8 +146,10 @@ class Evaluator:
     objective: str
     deadline: float
     reference: float | None = None
+    progress: Callable[[float, str], None] | None = None
     trials: list[Trial] = field(default_factory=list)
     _seen: dict = field(default_factory=dict)
+    _started: float = field(default_factory=time.perf_counter)
 
     @property
     def evaluations(self) -> int:
@@ -186,6 +194,12 @@ class Evaluator:
             trial = Trial(design, config, score, value)
         self.trials.append(trial)
         self._seen[key] = trial
+        if self.progress is not None and len(self.trials) % PROGRESS_EVERY == 0:
+            now, total = time.perf_counter(), self.deadline - self._started
+            share = 1.0 if total <= 0 else min(1.0, (now - self._started) / total)
+            self.progress(
+                share, f"{len(self.trials)} designs scored, best loss {self.best().loss:.4g}"
+            )
         return trial
 
 
