@@ -417,7 +417,7 @@ def repair(
         say(0.05, f"searching {len(space.rules)} rule group(s) ...")
         design = rule_search(evaluator, space.original())
         mark("rules")
-        used = 1.0 if budget <= 0 else min(1.0, timings["rules"] / budget)
+        used = 1.0 if budget <= 0 else min(1.0, 1.0 - (deadline - time.perf_counter()) / budget)
         say(0.05 + 0.75 * used, f"searching {int(space.free.sum())} breakpoint(s) and gain(s) ...")
         continuous_search(evaluator, design, seed)
         mark("continuous")

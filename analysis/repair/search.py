@@ -16,7 +16,8 @@ objective:
 every allowed consequent, the others fixed; the best move taken; repeated until no
 move improves).  :func:`continuous_search` runs scipy's bounded Powell method on the
 free continuous coordinates (breakpoints and gains, scaled to ``[0, 1]``), restarting
-from the best point while that improves and time remains.  :func:`pareto` keeps the
+from a random step away from the best point until restarts stop improving or time
+runs out.  :func:`pareto` keeps the
 designs no other design beats on band, region and effort together.
 """
 
@@ -49,6 +50,10 @@ REJECTED = 1e6
 PENALTY = 100.0
 #: What a design without a region scores on the band objective [m].
 NO_BAND = 10.0
+#: Restarts of :func:`continuous_search` in a row without improvement before it stops.
+RESTARTS = 3
+#: Random step of a restart, a fraction of each coordinate's range.
+RESTART_STEP = 0.1
 #: How often :class:`Evaluator` reports progress [designs].
 PROGRESS_EVERY = 20
 
@@ -148,8 +153,8 @@ class Evaluator:
     reference: float | None = None
     progress: Callable[[float, str], None] | None = None
     trials: list[Trial] = field(default_factory=list)
-    _seen: dict = field(default_factory=dict)
-    _started: float = field(default_factory=time.perf_counter)
+    _seen: dict = field(default_factory=dict, init=False, repr=False)
+    _started: float = field(default_factory=time.perf_counter, init=False, repr=False)
 
     @property
     def evaluations(self) -> int:
@@ -237,7 +242,12 @@ def rule_search(evaluator: Evaluator, start: Design) -> Design:
 
 
 def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Design:
-    """Bounded Powell on the free continuous coordinates, restarted while it improves.
+    """Bounded Powell on the free continuous coordinates, restarted from the best point.
+
+    Each restart begins at the best point so far, moved by a random step (normal,
+    :data:`RESTART_STEP` of each coordinate's range, clipped to the bounds), with the
+    directions in a random order; the search stops after :data:`RESTARTS` restarts in a
+    row that do not improve, or when time runs out.
 
     Parameters
     ----------
@@ -245,7 +255,7 @@ def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Des
     start : Design
         Its rule choices are kept.
     seed : int
-        Seed of the random order of the restarts' initial directions.
+        Seed of the restarts' steps and direction orders.
 
     Returns
     -------
@@ -269,29 +279,30 @@ def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Des
     def f(u: np.ndarray) -> float:
         return evaluator.evaluate(design(u)).loss
 
-    x0 = np.asarray(start.x, dtype=float)[free]
-    u = (x0 - lo) / (hi - lo)
-    best = evaluator.evaluate(start)
+    def best() -> Trial:
+        return min(
+            (t for t in evaluator.trials if t.design.choices == start.choices),
+            key=lambda t: t.loss,
+        )
+
+    def scaled(trial: Trial) -> np.ndarray:
+        return (np.asarray(trial.design.x, dtype=float)[free] - lo) / (hi - lo)
+
+    evaluator.evaluate(start)
+    u, stalled = scaled(best()), 0
     try:
-        while True:
+        while stalled < RESTARTS:
+            before = best().loss
             direc = np.eye(free.size)[rng.permutation(free.size)]
             minimize(
                 f, u, method="Powell", bounds=[(0.0, 1.0)] * free.size,
                 options={"direc": direc, "xtol": 1e-3, "ftol": 1e-5, "maxfev": 4000},
             )  # fmt: skip
-            found = min(
-                (t for t in evaluator.trials if t.design.choices == start.choices),
-                key=lambda t: t.loss,
-            )
-            if not found.loss < best.loss:
-                return best.design
-            best = found
-            u = (np.asarray(best.design.x)[free] - lo) / (hi - lo)
+            stalled = stalled + 1 if not best().loss < before else 0
+            u = np.clip(scaled(best()) + rng.normal(0.0, RESTART_STEP, free.size), 0.0, 1.0)
     except OutOfTime:
-        return min(
-            (t for t in evaluator.trials if t.design.choices == start.choices),
-            key=lambda t: t.loss,
-        ).design
+        pass
+    return best().design
 
 
 def pareto(trials: list[Trial], limit: int) -> list[Trial]:
