@@ -15,7 +15,8 @@ the corrected candidate, the wheel-speed limit):
 3. the certification (interval tier) of the best designs in order of their sampled
    loss (:data:`CERTIFIED_CANDIDATES` of them) and, with ``front=True``, of the
    sampled Pareto front (at most :data:`FRONT_POINTS`); the repaired controller is the
-   certified design best on the objective among the feasible ones.
+   certified design best on the objective among the feasible ones.  The designs are
+   certified two at a time (one in a forked child).
 
 :attr:`RepairResult.improved` compares certified numbers only: the repaired controller
 is feasible (so ``k > 0`` everywhere) and strictly better than the original on the
@@ -39,7 +40,6 @@ from fuzzytrack.analysis.repair.score import (
     OBJECTIVES,
     DesignScore,
     certified_score,
-    sampled_score,
     score_grid,
 )
 from fuzzytrack.analysis.repair.search import (
@@ -120,11 +120,11 @@ class RepairResult:
         The certified Pareto front (band, region, effort): the original and the
         certified designs no other certified design beats.
     evaluations : int
-        Designs scored in the inner loop.
+        Candidates scored in the inner loop (the original, its start, not counted).
     seconds : float
         The whole repair (search and certification) [s].
     throughput : float
-        Inner-loop designs per minute [1/min].
+        Inner-loop candidates per minute of the search (rules and continuous) [1/min].
     timings : dict of str to float
         Seconds of each step [s].
     space : RepairSpace
@@ -228,6 +228,7 @@ class RepairResult:
         ax.set_ylabel(r"certified band: max $|d - d_s|$ [m]")
         ax.set_title(f"Repair front (objective: {self.objective}), certified")
         ax.grid(True, alpha=0.3)
+        ax.margins(0.12)
         return fig
 
 
@@ -293,6 +294,13 @@ def _goal(objective: str, before: DesignScore, after: DesignScore, improved: boo
         f"Asked for {asked} with k >= k_lo everywhere: not achieved within the bounds of the "
         f"search space; the original ({shown(old)}, certified) is kept."
     )
+
+
+def _timed_certified_score(config: Config, *args: Any) -> tuple[DesignScore, float]:
+    """:func:`certified_score` and the seconds it took (run in a forked child)."""
+    start = time.perf_counter()
+    score = certified_score(config, *args)
+    return score, time.perf_counter() - start
 
 
 def _check(config: Config, objective: str, budget: float) -> None:
@@ -404,16 +412,19 @@ def repair(
     check_controller(config.controller)
     mark("space")
     say(0.0, "certifying the original controller (in the background) ...")
-    original_job = Background(
-        certified_score, config, objective, space.k_lo, space.max_wheel_speed, settings
-    )
+    limits = (objective, space.k_lo, space.max_wheel_speed, settings)
+    original_job = Background(_timed_certified_score, config, *limits)
     try:
-        first = sampled_score(config, grid, objective, space.k_lo, space.max_wheel_speed)
-        deadline = time.perf_counter() + budget
         evaluator = Evaluator(
-            config, space, grid, objective, deadline, first.band,
+            config, space, grid, objective, math.inf, None,
             lambda share, message: say(0.05 + 0.75 * share, f"search: {message}"),
         )  # fmt: skip
+        # the original's sampled score is the search's start, outside the budget; its band
+        # caps the effort objective (the original's own loss is the same either way)
+        evaluator.reference = evaluator.evaluate(space.original()).score.band
+        evaluator.start(budget)
+        deadline = evaluator.deadline
+        mark("original_sampled")
         say(0.05, f"searching {len(space.rules)} rule group(s) ...")
         design = rule_search(evaluator, space.original())
         mark("rules")
@@ -421,21 +432,32 @@ def repair(
         say(0.05 + 0.75 * used, f"searching {int(space.free.sum())} breakpoint(s) and gain(s) ...")
         continuous_search(evaluator, design, seed)
         mark("continuous")
-        before = original_job.result()
+        before, timings["original_certified"] = original_job.result()
     except BaseException:
         original_job.cancel()
         raise
-    mark("original_certified")
-    searched = evaluator.evaluations
+    mark("waiting")
+    searched = evaluator.evaluations - 1  # the original is the start, not a candidate
     search_seconds = timings["rules"] + timings["continuous"]
     chosen = _candidates(evaluator, front)
     points = [FrontPoint(config, before)]
-    for i, trial in enumerate(chosen):
-        say(0.8 + 0.2 * i / max(1, len(chosen)), f"certifying design {i + 1} of {len(chosen)} ...")
-        score = certified_score(
-            trial.config, objective, space.k_lo, space.max_wheel_speed, settings
+    say(0.8, f"certifying {len(chosen)} design(s), two at a time ...")
+    for i in range(0, len(chosen), 2):
+        pair = chosen[i : i + 2]
+        job = Background(certified_score, pair[1].config, *limits) if len(pair) == 2 else None
+        try:
+            scores = [certified_score(pair[0].config, *limits)]
+            if job is not None:
+                scores.append(job.result())
+        except BaseException:
+            if job is not None:
+                job.cancel()
+            raise
+        points += [FrontPoint(t.config, sc) for t, sc in zip(pair, scores, strict=True)]
+        say(
+            0.8 + 0.2 * (i + len(pair)) / len(chosen),
+            f"certified {i + len(pair)} of {len(chosen)}",
         )
-        points.append(FrontPoint(trial.config, score))
     mark("certify")
     winners = [p for p in points[1:] if better(p.score, before, objective)]
     best = min(winners, key=lambda p: _rank(p.score, objective), default=points[0])

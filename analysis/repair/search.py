@@ -7,8 +7,10 @@ design before every infeasible one (a penalty that grows with how far each const
 fails, so the search can find its way back), and orders feasible designs by the
 objective:
 
-``"band"``    the sampled distance band [m] (smaller is better);
-``"roa"``     minus the sampled area of the region of attraction [m rad];
+``"band"``    the sampled distance band [m] (smaller is better), less
+              :data:`SECONDARY` times the region's area [m rad];
+``"roa"``     minus the sampled area of the region of attraction [m rad], plus
+              :data:`SECONDARY` times the band [m];
 ``"effort"``  the RMS of ``Omega_F`` [rad/s], with the sampled band allowed no wider
               than the original's (each metre wider costs 10).
 
@@ -50,6 +52,9 @@ REJECTED = 1e6
 PENALTY = 100.0
 #: What a design without a region scores on the band objective [m].
 NO_BAND = 10.0
+#: Weight of the other of band [m] and region [m rad] in the band and region objectives:
+#: of two designs with about the same band, the one with the larger region wins.
+SECONDARY = 1e-3
 #: Restarts of :func:`continuous_search` in a row without improvement before it stops.
 RESTARTS = 3
 #: Random step of a restart, a fraction of each coordinate's range.
@@ -107,9 +112,11 @@ def loss(
     float
     """
     if objective == "band":
-        value = NO_BAND if score.band is None else score.band
+        value = NO_BAND if score.band is None else score.band - SECONDARY * (score.roa_area or 0.0)
     elif objective == "roa":
-        value = -(score.roa_area or 0.0)
+        value = -(score.roa_area or 0.0) + SECONDARY * (
+            NO_BAND if score.band is None else score.band
+        )
     else:
         wider = 0.0
         if reference is not None:
@@ -160,6 +167,17 @@ class Evaluator:
     def evaluations(self) -> int:
         """How many designs were scored (repeats are looked up, not counted)."""
         return len(self.trials)
+
+    def start(self, budget: float) -> None:
+        """Start the clock: :meth:`evaluate` raises :class:`OutOfTime` after ``budget`` [s].
+
+        Parameters
+        ----------
+        budget : float
+            Seconds from now [s].
+        """
+        self._started = time.perf_counter()
+        self.deadline = self._started + budget
 
     def best(self) -> Trial:
         """The trial of least loss so far (the first of equals)."""
