@@ -21,8 +21,10 @@ the corrected candidate, the wheel-speed limit):
 :attr:`RepairResult.improved` compares certified numbers only: the repaired controller
 is feasible (so ``k > 0`` everywhere) and strictly better than the original on the
 objective, where "better" is a narrower certified band (``"band"``), a larger
-certified region of attraction (``"roa"``), or a smaller effort with a certified band
-no wider than the original's (``"effort"``).  When no design is, ``repaired`` is the
+certified region of attraction (``"roa"``), or a certified band no wider than the
+original's with a smaller effort (``"effort"``; for an original that fails a
+constraint, such as the paper's with its dead zone, whose effort is low because it
+does not steer there, any effort: the least found).  When no design is, ``repaired`` is the
 original and :attr:`RepairResult.goal` says so.
 """
 
@@ -253,7 +255,7 @@ def better(after: DesignScore, before: DesignScore, objective: str) -> bool:
     if objective == "roa":
         return before.roa_area is None or after.roa_area > before.roa_area
     no_wider = before.band is None or after.band <= before.band
-    return no_wider and after.effort < before.effort
+    return no_wider and (after.effort < before.effort or not before.feasible)
 
 
 def _rank(score: DesignScore, objective: str) -> tuple[float, float, float, float]:
@@ -276,7 +278,8 @@ def _goal(objective: str, before: DesignScore, after: DesignScore, improved: boo
         unit = " m rad"
     else:
         asked, old, new = (
-            "a smaller control effort with a certified band no wider",
+            "a certified band no wider with a smaller control effort"
+            + ("" if before.feasible else " (any effort, the original failing a constraint)"),
             before.effort,
             after.effort,
         )

@@ -149,8 +149,10 @@ def test_effort_may_not_widen_the_band():
     narrow = _score(0.5, 1.0, 0.9)
     wide = _score(0.8, 1.0, 0.8)
     assert loss(narrow, "effort", 0.6, 0.05, 20.0) < loss(wide, "effort", 0.6, 0.05, 20.0)
-    assert better(narrow, _score(0.6, 1.0, 1.0, feasible=False), "effort")
-    assert not better(wide, _score(0.6, 1.0, 1.0), "effort")
+    assert better(narrow, _score(0.6, 1.0, 1.0), "effort")
+    assert not better(narrow, _score(0.6, 1.0, 0.5), "effort")  # more effort
+    assert better(narrow, _score(0.6, 1.0, 0.5, feasible=False), "effort")  # a repair
+    assert not better(wide, _score(0.6, 1.0, 1.0), "effort")  # a wider band
 
 
 def test_the_pareto_front_keeps_only_undominated_feasible_designs():
