@@ -12,7 +12,8 @@ objective:
 ``"roa"``     minus the sampled area of the region of attraction [m rad], plus
               :data:`SECONDARY` times the band [m];
 ``"effort"``  the RMS of ``Omega_F`` [rad/s], with the sampled band allowed no wider
-              than the original's (each metre wider costs 10).
+              than the original's less :data:`EFFORT_MARGIN` (each metre wider costs
+              10).
 
 :func:`rule_search` is a greedy local search over the free rule groups (each tried with
 every allowed consequent, the others fixed; the best move taken; repeated until no
@@ -59,6 +60,9 @@ SECONDARY = 1e-3
 RESTARTS = 3
 #: Random step of a restart, a fraction of each coordinate's range.
 RESTART_STEP = 0.1
+#: The effort objective's sampled band stays this fraction inside the original's, so that
+#: the certified band (a little wider than the sampled one) is no wider either.
+EFFORT_MARGIN = 0.05
 #: How often :class:`Evaluator` reports progress [designs].
 PROGRESS_EVERY = 20
 
@@ -120,7 +124,8 @@ def loss(
     else:
         wider = 0.0
         if reference is not None:
-            wider = NO_BAND if score.band is None else max(0.0, score.band - reference)
+            cap = (1.0 - EFFORT_MARGIN) * reference
+            wider = NO_BAND if score.band is None else max(0.0, score.band - cap)
         value = score.effort + 10.0 * wider
     if score.feasible:
         return value
