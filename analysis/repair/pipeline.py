@@ -36,7 +36,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from fuzzytrack.analysis.regions.enclosure import check_controller
+from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError, check_controller
 from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.repair.score import (
     OBJECTIVES,
@@ -393,10 +393,9 @@ def repair(
     Raises
     ------
     ConfigError
-        A Sugeno or other non-Mamdani system, a bad ``[repair]`` table (naming the key),
-        an unknown objective, a negative budget.
-    UnsupportedSystemError
-        A system the certified tier cannot bound.
+        A Sugeno or other non-Mamdani system, one the certified tier cannot bound
+        (:func:`fuzzytrack.analysis.regions.enclosure.check_enclosable`), a bad
+        ``[repair]`` table (naming the key), an unknown objective, a negative budget.
     """
     start = time.perf_counter()
     say = progress or (lambda fraction, message: None)
@@ -412,7 +411,13 @@ def repair(
     _check(config, objective, budget)
     grid = score_grid(config)
     space = repair_space(config, sample_surface(config.controller, grid.d, grid.phi))
-    check_controller(config.controller)
+    try:
+        check_controller(config.controller)
+    except UnsupportedSystemError as exc:
+        raise ConfigError(
+            f"{config.source}: the repair certifies its result with the interval tier, which "
+            f"cannot bound this system: {exc}"
+        ) from None
     mark("space")
     say(0.0, "certifying the original controller (in the background) ...")
     limits = (objective, space.k_lo, space.max_wheel_speed, settings)

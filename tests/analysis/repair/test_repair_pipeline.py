@@ -17,6 +17,8 @@ from fuzzytrack.analysis.repair.space import Design
 from fuzzytrack.controller.config import default_config, load_fis_config
 from fuzzytrack.controller.errors import ConfigError
 from fuzzytrack.controller.fis import format_fis
+from fuzzytrack.controller.tracking import TrackingController
+from sugeno_systems import paper_like
 
 CONFIG = default_config()
 #: The certified tier with the quick settings, and boxes fine enough for the paper's
@@ -114,6 +116,16 @@ def test_an_unknown_objective_or_a_negative_budget_is_refused():
         repair(CONFIG, objective="speed")
     with pytest.raises(ConfigError, match="budget = -1 s"):
         repair(CONFIG, budget=-1.0)
+
+
+def test_a_sugeno_system_or_one_the_certified_tier_cannot_bound_is_refused():
+    sugeno = TrackingController(paper_like(1), CONFIG.params, "deg")
+    with pytest.raises(ConfigError, match=r"Mamdani system's rules .* Sugeno system"):
+        repair(dataclasses.replace(CONFIG, controller=sugeno), budget=1.0)
+    bisector = dataclasses.replace(CONFIG.fis, defuzz_method="bisector")
+    controller = dataclasses.replace(CONFIG.controller, fis=bisector)
+    with pytest.raises(ConfigError, match=r"interval tier, which cannot bound .*bisector"):
+        repair(dataclasses.replace(CONFIG, controller=controller), budget=1.0)
 
 
 def test_a_real_fis_from_the_corpus_is_searched_and_its_result_is_consistent():
