@@ -72,6 +72,7 @@ __all__ = [
     "RepairResult",
     "RepairSpace",
     "better",
+    "certified_front",
     "repair",
 ]
 
@@ -333,8 +334,22 @@ def _candidates(evaluator: Evaluator, front: bool) -> list[Trial]:
     return [t for t in chosen if t.config.hash() != original]
 
 
-def _front(points: list[FrontPoint]) -> tuple[FrontPoint, ...]:
-    """The certified points no other certified point beats (the original always kept)."""
+def certified_front(points: list[FrontPoint]) -> tuple[FrontPoint, ...]:
+    """The original and the feasible certified points no other feasible point beats.
+
+    A point beats another when its band is no wider, its region no smaller and its
+    effort no larger, one of them strictly.
+
+    Parameters
+    ----------
+    points : list of FrontPoint
+        The original first, then the certified designs.
+
+    Returns
+    -------
+    tuple of FrontPoint
+        The original, then the undominated feasible designs in the given order.
+    """
 
     def key(p: FrontPoint) -> tuple[float, float, float]:
         s = p.score
@@ -479,7 +494,7 @@ def repair(
         after=best.score,
         improved=improved,
         goal=_goal(objective, before, best.score, improved),
-        front=_front(points),
+        front=certified_front(points),
         evaluations=searched,
         seconds=time.perf_counter() - start,
         throughput=60.0 * searched / search_seconds if search_seconds > 0 else math.nan,

@@ -10,7 +10,13 @@ import numpy as np
 import pytest
 from fuzzytrack.analysis.regions.pipeline import find_region
 from fuzzytrack.analysis.regions.settings import RegionSettings
-from fuzzytrack.analysis.repair.pipeline import RepairResult, better, repair
+from fuzzytrack.analysis.repair.pipeline import (
+    FrontPoint,
+    RepairResult,
+    better,
+    certified_front,
+    repair,
+)
 from fuzzytrack.analysis.repair.score import DesignScore
 from fuzzytrack.analysis.repair.search import Trial, loss, pareto
 from fuzzytrack.analysis.repair.space import Design
@@ -179,3 +185,17 @@ def test_the_pareto_front_keeps_only_undominated_feasible_designs():
     kept = [t.design.choices[0] for t in pareto(trials, 6)]
     assert kept == [0, 1, 3]
     assert len(pareto(trials, 2)) == 2
+
+
+def test_the_certified_front_keeps_the_original_and_the_undominated_feasible_points():
+    scores = [
+        _score(1.0, 2.0, 0.7, feasible=False),  # the original: always kept
+        _score(0.5, 3.0, 1.0),
+        _score(0.5, 2.5, 1.0),  # dominated by the one before
+        _score(0.6, 2.0, 0.8),
+        _score(0.1, 9.0, 0.1, feasible=False),  # infeasible: left out
+    ]
+    configs = [dataclasses.replace(CONFIG, source=f"design {i}") for i in range(len(scores))]
+    points = [FrontPoint(c, s) for c, s in zip(configs, scores, strict=True)]
+    kept = [p.config.source for p in certified_front(points)]
+    assert kept == ["design 0", "design 1", "design 3"]
