@@ -755,14 +755,14 @@ def _moved(var: Variable, shifts: dict[tuple[int, int], float]) -> Variable:
     """``var`` with the parameters ``(term, param)`` shifted, checked (order, coverage)."""
     if not shifts:
         return var
-    terms = []
-    for t, term in enumerate(var.terms):
-        params = tuple(x + shifts.get((t, p), 0.0) for p, x in enumerate(term.params))
-        terms.append(replace(term, params=params) if params != term.params else term)
     try:
-        new = Variable(
-            var.name, var.lo, var.hi, tuple(Term(t.name, t.shape, t.params) for t in terms)
+        terms = tuple(
+            replace(
+                term, params=tuple(x + shifts.get((t, p), 0.0) for p, x in enumerate(term.params))
+            )
+            for t, term in enumerate(var.terms)
         )
+        new = Variable(var.name, var.lo, var.hi, terms)
     except FisError as exc:
         raise ConfigError(f"variable {excerpt(var.name)}: {exc}") from None
     before = np.argsort([term_peak(t) for t in var.terms], kind="stable")
