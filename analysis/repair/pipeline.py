@@ -43,6 +43,7 @@ from fuzzytrack.analysis.repair.score import (
     DesignScore,
     certified_score,
     score_grid,
+    surface_of,
 )
 from fuzzytrack.analysis.repair.search import (
     Evaluator,
@@ -52,7 +53,6 @@ from fuzzytrack.analysis.repair.search import (
     rule_search,
 )
 from fuzzytrack.analysis.repair.space import RepairSpace, repair_space
-from fuzzytrack.analysis.surface.sampling import sample_surface
 from fuzzytrack.controller.background import Background
 from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.errors import ConfigError
@@ -425,7 +425,7 @@ def repair(
 
     _check(config, objective, budget)
     grid = score_grid(config)
-    space = repair_space(config, sample_surface(config.controller, grid.d, grid.phi))
+    space = repair_space(config, surface_of(config.controller, grid))
     try:
         check_controller(config.controller)
     except UnsupportedSystemError as exc:

@@ -34,7 +34,7 @@ the area of its cell, so the coarse part of the grid counts as much as its area.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -44,13 +44,14 @@ from fuzzytrack.analysis.regions.levels import Domain, default_domain
 from fuzzytrack.analysis.regions.pipeline import corrected_region, region_surfaces
 from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.regions.surrogate import region_grid
+from fuzzytrack.analysis.repair.space import rule_twins
 from fuzzytrack.analysis.surface.dead_zone import dead_zone
 from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, gain_surface
 from fuzzytrack.analysis.surface.sampling import Surface, sample_surface
 from fuzzytrack.analysis.surface.sector import fraction, node_cells, sector_check
 from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.jsonable import to_jsonable
-from fuzzytrack.controller.tracking import peak_wheel_speed, velocity_rule
+from fuzzytrack.controller.tracking import TrackingController, peak_wheel_speed, velocity_rule
 from numpy.typing import NDArray
 
 __all__ = [
@@ -61,6 +62,7 @@ __all__ = [
     "objective_lambda",
     "sampled_score",
     "score_grid",
+    "surface_of",
 ]
 
 Array = NDArray[np.float64]
@@ -147,6 +149,10 @@ class ScoreGrid:
     lambdas : tuple of float
         The lambda search's candidates [1/m^2].
     disturbance : str
+    mirrored : bool
+        ``phi`` is symmetric about 0 (exactly) and every design of the space has
+        ``Omega_F(d, -phi) = -Omega_F(d, phi)``: the engine runs on ``phi >= 0`` only
+        (:func:`surface_of`).
     cells : dict
         lambda -> the grid cells' level ranges (they depend on lambda and ``d_s`` only).
     """
@@ -156,11 +162,17 @@ class ScoreGrid:
     phi: Array
     lambdas: tuple[float, ...]
     disturbance: str
+    mirrored: bool = False
     cells: dict = field(default_factory=dict)
 
 
 def score_grid(config: Config, settings: RegionSettings | None = None) -> ScoreGrid:
     """The inner loop's grid over ``config``'s domain (default :meth:`RegionSettings.quick`).
+
+    For a controller whose rule base is mirror-symmetric (:func:`rule_twins`, which the
+    space keeps for every design) the ``phi`` nodes are made exactly symmetric about 0
+    (they move by at most a rounding error) and the grid is :attr:`ScoreGrid.mirrored`
+    once the surface is checked to be odd in ``phi``.
 
     Parameters
     ----------
@@ -174,9 +186,53 @@ def score_grid(config: Config, settings: RegionSettings | None = None) -> ScoreG
     ScoreGrid
     """
     settings = RegionSettings.quick() if settings is None else settings
-    domain = default_domain(config.controller)
-    d, phi = region_grid(config.controller, domain, settings.spacing)
-    return ScoreGrid(domain, d, phi, settings.lambda_values(), settings.disturbance)
+    ctl = config.controller
+    domain = default_domain(ctl)
+    d, phi = region_grid(ctl, domain, settings.spacing)
+    grid = ScoreGrid(domain, d, phi, settings.lambda_values(), settings.disturbance)
+    if not (domain.full_circle and rule_twins(ctl) is not None):
+        return grid
+    positive = phi[phi > 0.0]
+    phi = np.concatenate([-positive[::-1], [0.0], positive])
+    mirrored = replace(grid, phi=phi, mirrored=True, cells={})
+    full = sample_surface(ctl, d, phi)
+    half = surface_of(ctl, mirrored)
+    tol = 1e-9 * max(ctl.omega_span, 1.0)
+    same = np.array_equal(np.isnan(full.omega), np.isnan(half.omega)) and bool(
+        np.nanmax(np.abs(full.omega - half.omega), initial=0.0) <= tol
+    )
+    return mirrored if same else grid
+
+
+def surface_of(controller: TrackingController, grid: ScoreGrid) -> Surface:
+    """The exact-engine surface on the grid; for a mirrored grid from ``phi >= 0`` only.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    grid : ScoreGrid
+
+    Returns
+    -------
+    Surface
+        On ``grid.d x grid.phi``; for :attr:`ScoreGrid.mirrored` the nodes ``phi < 0``
+        are the images of ``phi > 0``: ``Omega_F`` negated, the rest (fired, area,
+        a fuzzy speed) equal.
+    """
+    if not grid.mirrored:
+        return sample_surface(controller, grid.d, grid.phi)
+    zero = int(np.flatnonzero(grid.phi == 0.0)[0])
+    half = sample_surface(controller, grid.d, grid.phi[zero:])
+
+    def mirror(a: NDArray, negate: bool = False) -> NDArray:
+        image = a[:, :0:-1]
+        return np.concatenate([-image if negate else image, a], axis=1)
+
+    velocity = None if half.velocity is None else mirror(half.velocity)
+    return Surface(
+        grid.d, grid.phi, mirror(half.omega, negate=True), mirror(half.fired),
+        mirror(half.area), velocity,
+    )  # fmt: skip
 
 
 def objective_lambda(search, objective: str) -> float:
@@ -300,8 +356,7 @@ def sampled_score(
     DesignScore
         With ``tier = "sampled"``.
     """
-    ctl = config.controller
-    surface = sample_surface(ctl, grid.d, grid.phi)
+    surface = surface_of(config.controller, grid)
     base = Candidate("corrected", 1.0, config.params, grid.disturbance)
     search = R.sampled_lambda_search(base, grid.domain, surface, grid.lambdas, grid.cells)
     lam = objective_lambda(search, objective)

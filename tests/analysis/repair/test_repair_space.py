@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from fuzzytrack.analysis.repair.score import score_grid
+from fuzzytrack.analysis.repair.score import score_grid, surface_of
 from fuzzytrack.analysis.repair.space import (
     Design,
     apply_design,
@@ -207,3 +207,24 @@ def test_gains_that_do_not_apply_are_refused():
     assert space.breakpoints and all(math.isfinite(b.value) for b in space.breakpoints)
     with pytest.raises(ConfigError, match=r"repair\.b does not apply: the speed is a fuzzy"):
         repair_space(dataclasses.replace(config, repair={"b": [0.5, 1.5]}), surface)
+
+
+@settings(max_examples=10, deadline=None)
+@given(
+    st.lists(st.floats(0.0, 1.0), min_size=len(SPACE.names), max_size=len(SPACE.names)),
+    st.integers(0, 4),
+)
+def test_the_mirrored_grid_gives_the_engine_surface(fractions, choice):
+    assert GRID.mirrored and np.array_equal(GRID.phi, -GRID.phi[::-1])
+    x = SPACE.lower + np.array(fractions) * (SPACE.upper - SPACE.lower)
+    ctl = apply_design(CONFIG, SPACE, Design((choice,), tuple(x))).controller
+    half, full = surface_of(ctl, GRID), sample_surface(ctl, GRID.d, GRID.phi)
+    assert np.array_equal(half.fired, full.fired) and np.array_equal(half.area, full.area)
+    assert np.allclose(half.omega, full.omega, rtol=0, atol=1e-12, equal_nan=True)
+
+
+def test_a_controller_without_the_mirror_samples_the_whole_grid():
+    from fuzzytrack.controller.config import load_fis_config
+
+    grid = score_grid(load_fis_config("tests/corpus/wentaobi_ts.fis"))
+    assert not grid.mirrored
