@@ -26,6 +26,10 @@ original's with a smaller effort (``"effort"``; for an original that fails a
 constraint, such as the paper's with its dead zone, whose effort is low because it
 does not steer there, any effort: the least found).  When no design is, ``repaired`` is the
 original and :attr:`RepairResult.goal` says so.
+
+Everything runs under ``use_kernel("auto")``
+(:func:`fuzzytrack.controller.kernel.use_kernel`): the compiled engine kernel where numba
+is installed (the ``fast`` extra), the numpy path otherwise, with the same numbers.
 """
 
 from __future__ import annotations
@@ -54,6 +58,7 @@ from fuzzytrack.analysis.repair.search import (
 )
 from fuzzytrack.analysis.repair.space import RepairSpace, repair_space
 from fuzzytrack.controller.background import Background
+from fuzzytrack.controller.kernel import use_kernel
 from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.errors import ConfigError
 from fuzzytrack.controller.jsonable import to_jsonable
@@ -412,6 +417,20 @@ def repair(
         (:func:`fuzzytrack.analysis.regions.enclosure.check_enclosable`), a bad
         ``[repair]`` table (naming the key), an unknown objective, a negative budget.
     """
+    with use_kernel("auto"):  # many systems evaluated many times: the compiled kernel pays
+        return _repair(config, objective, budget, front, seed, progress, settings)
+
+
+def _repair(
+    config: Config,
+    objective: str,
+    budget: float,
+    front: bool,
+    seed: int,
+    progress: Callable[[float, str], None] | None,
+    settings: RegionSettings | None,
+) -> RepairResult:
+    """:func:`repair` under the compiled kernel."""
     start = time.perf_counter()
     say = progress or (lambda fraction, message: None)
     settings = RegionSettings.full() if settings is None else settings
