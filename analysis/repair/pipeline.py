@@ -58,10 +58,10 @@ from fuzzytrack.analysis.repair.search import (
 )
 from fuzzytrack.analysis.repair.space import RepairSpace, repair_space
 from fuzzytrack.controller.background import Background
-from fuzzytrack.controller.kernel import use_kernel
 from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.errors import ConfigError
 from fuzzytrack.controller.jsonable import to_jsonable
+from fuzzytrack.controller.kernel import use_kernel
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
