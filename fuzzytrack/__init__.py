@@ -59,6 +59,7 @@ _API: dict[str, str] = {
     "RegionSettings": "fuzzytrack.analysis.regions.settings",
     "simulate": "fuzzytrack.analysis.simulation.pipeline",
     "SimulationResult": "fuzzytrack.analysis.simulation.pipeline",
+    "describe_changes": "fuzzytrack.analysis.repair.changes",
     "run_sweep": "fuzzytrack.analysis.sweeps.pipeline",
     "SweepResult": "fuzzytrack.analysis.sweeps.pipeline",
     "load_spec": "fuzzytrack.analysis.sweeps.spec",
@@ -106,6 +107,7 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError
     from fuzzytrack.analysis.regions.pipeline import RegionAnalysis, find_region
     from fuzzytrack.analysis.regions.settings import RegionSettings
+    from fuzzytrack.analysis.repair.changes import describe_changes
     from fuzzytrack.analysis.simulation.pipeline import SimulationResult, simulate
     from fuzzytrack.analysis.simulation.simulate import SimulationError
     from fuzzytrack.analysis.surface.pipeline import GainCheck, check_gains

@@ -1,0 +1,1 @@
+"""Repairing a failing rule base, with a certificate."""
