@@ -11,7 +11,10 @@ says each difference once, in the user's names and units:
   shape (``output set r: peak -15 deg -> -21 deg``, ``input set far: shoulder
   3.5 m -> 3.1 m``) in the unit of the variable's role in the loop (deg or rad
   for the bearing and the steering, m or cm for the distance; none for an input
-  held at a value);
+  held at a value); a value several terms share that moves as one is said once
+  (``input d: 2 m -> 1.5 m (foot of near, peak of middle, foot of far)``), and so
+  is a move together with its mirror image about 0 (``input phi: ±90 deg ->
+  ±70 deg (peak of r, and their mirror images)``);
 * ranges, the methods (AND, OR, implication, aggregation, defuzzification) and
   the value where no rule fires;
 * the tracking law's and the robot's parameters with their units
@@ -128,24 +131,62 @@ def _roles(term: Term, var: Variable) -> tuple[str, ...]:
 
 def _term_changes(
     kind: str, before: Term, after: Term, var: Variable, unit: str | None
-) -> list[str]:
-    """The differences of one term: its shape, or each parameter that moved."""
-    where = f"{kind} set {before.name}"
+) -> tuple[list[str], list[tuple[float, float, str]]]:
+    """A term's shape change in words, or the moves of its parameters.
+
+    Returns
+    -------
+    (list of str, list of (old, new, what))
+        ``what`` is ``"peak of r"``.
+    """
     if before.shape != after.shape or len(before.params) != len(after.params):
         shown = " ".join(_number(p) for p in before.params)
         new = " ".join(_number(p) for p in after.params)
         suffix = f" {unit}" if unit else ""
-        return [f"{where}: {before.shape} [{shown}]{suffix} -> {after.shape} [{new}]{suffix}"]
+        return [
+            f"{kind} set {before.name}: {before.shape} [{shown}]{suffix} -> "
+            f"{after.shape} [{new}]{suffix}"
+        ], []
     roles = _roles(before, var)
     if len(set(roles)) < len(roles):  # a shoulder term's end points: name them by number
         roles = tuple(
             f"{role} ({i})" if roles.count(role) > 1 else role for i, role in enumerate(roles, 1)
         )
-    return [
-        f"{where}: {role} {_pair(p, q, unit)}"
+    return [], [
+        (p, q, f"{role} of {before.name}")
         for role, p, q in zip(roles, before.params, after.params, strict=True)
         if p != q
     ]
+
+
+def _moves_text(
+    kind: str, var: Variable, moves: list[tuple[float, float, str]], unit: str | None
+) -> list[str]:
+    """Parameter moves in words: one per term parameter, a value several terms share said
+    once, and a move with its mirror image about 0 (``±90 deg -> ±69.77 deg``) too."""
+    groups: dict[tuple[float, float], list[str]] = {}
+    for old, new, what in moves:
+        groups.setdefault((old, new), []).append(what)
+    out, said = [], set()
+    suffix = f" {unit}" if unit else ""
+    for (old, new), whats in groups.items():
+        if (old, new) in said:
+            continue
+        twin = (-old, -new)
+        if old < 0 and new < 0 and twin in groups:
+            said.add(twin)
+            uses = ", ".join(whats)
+            out.append(
+                f"{kind} {var.name}: ±{_number(-old, -new)}{suffix} -> ±{_number(-new, -old)}"
+                f"{suffix} ({uses}, and {'its' if len(whats) == 1 else 'their'} mirror "
+                f"image{'' if len(whats) == 1 else 's'})"
+            )
+        elif len(whats) == 1:
+            role, _, term = whats[0].partition(" of ")
+            out.append(f"{kind} set {term}: {role} {_pair(old, new, unit)}")
+        else:
+            out.append(f"{kind} {var.name}: {_pair(old, new, unit)} ({', '.join(whats)})")
+    return out
 
 
 def _variable_changes(kind: str, before: Variable, after: Variable, unit: str | None) -> list[str]:
@@ -162,11 +203,15 @@ def _variable_changes(kind: str, before: Variable, after: Variable, unit: str | 
         )
     new = {t.name: t for t in after.terms}
     old = {t.name for t in before.terms}
+    moves: list[tuple[float, float, str]] = []
     for term in before.terms:
         if term.name not in new:
             out.append(f"{kind} set {term.name}: removed")
         elif term != new[term.name]:
-            out.extend(_term_changes(kind, term, new[term.name], before, unit))
+            shapes, moved = _term_changes(kind, term, new[term.name], before, unit)
+            out += shapes
+            moves += moved
+    out += _moves_text(kind, before, moves, unit)
     out += [f"{kind} set {t.name}: added ({t.shape})" for t in after.terms if t.name not in old]
     return out
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 
 import pytest
@@ -100,6 +101,25 @@ def test_membership_parameters_are_named_by_their_role_in_the_variables_unit():
     )
 
 
+def test_a_shared_breakpoint_and_a_mirrored_move_are_said_once():
+    config = default_config()
+    d, phi = config.fis.inputs
+    moved_d = [Term(t.name, t.shape, [1.5 if p == 2.0 else p for p in t.params]) for t in d.terms]
+    moved_phi = [
+        Term(t.name, t.shape, [math.copysign(70.0, p) if abs(p) == 90.0 else p for p in t.params])
+        for t in phi.terms
+    ]
+    inputs = (
+        dataclasses.replace(d, terms=tuple(moved_d)),
+        dataclasses.replace(phi, terms=tuple(moved_phi)),
+    )
+    assert describe_changes(config, _with_fis(config, inputs=inputs)) == (
+        "input d: 2 m -> 1.5 m (foot of near, peak of middle, foot of far)",
+        "input phi: ±90 deg -> ±70 deg (foot of rb, peak of r, left foot of rf, and their "
+        "mirror images)",
+    )
+
+
 def test_a_shape_change_and_a_tiny_move_are_told_apart():
     config = default_config()
     repaired = _with_term(config, "outputs", 0, Term("z", "trapmf", (-15.0, -1.0, 1.0, 15.0)))
@@ -167,8 +187,7 @@ def test_a_users_names_and_units(user_fis):
     changes = describe_changes(config, repaired)
     assert changes == (
         "input set m: peak 5 m -> 4.5 m",
-        "output set z: left foot -0.7854 rad/s -> -0.7 rad/s",
-        "output set z: right foot 0.7854 rad/s -> 0.7 rad/s",
+        "output w: ±0.7854 rad/s -> ±0.7 rad/s (left foot of z, and its mirror image)",
         "rule (ln, any): w lp -> p",
     )
 
