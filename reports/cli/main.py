@@ -39,6 +39,7 @@ COMMAND_MODULES = (
     "fuzzytrack.reports.cli.sweep",
     "fuzzytrack.reports.cli.verify",
     "fuzzytrack.reports.cli.region",
+    "fuzzytrack.reports.cli.repair",
 )
 
 

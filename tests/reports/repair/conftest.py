@@ -1,0 +1,60 @@
+"""A repair built by hand (no search): the paper's controller and the hand repair of its
+dead zone, rules (far, rf) -> r and (far, lf) -> l, with the certified numbers measured
+for both (``find_region(config, RegionSettings.full(), tier="certified")``)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+from fuzzytrack.analysis.repair.pipeline import FrontPoint, RepairResult
+from fuzzytrack.analysis.repair.score import DesignScore
+from fuzzytrack.controller.config import Config, default_config
+
+#: The certified numbers of the paper's controller and of the hand repair.
+BEFORE = DesignScore(
+    "certified", 0.993139781225975, 0.5922776931315171, 2.0146392615091555,
+    1.038374974449604, 0.3556558820077846, 0.0, 0.20625, 0.7522414712341229, False,
+    ("k_min = 0 1/s is below k_lo = 0.05 1/s (k <= 0 on 20.6 % of the domain)",),
+)  # fmt: skip
+AFTER = DesignScore(
+    "certified", 0.7935543698551397, 0.52, 2.97, 0.95, 1.4997884186649117, 0.12, 0.0,
+    0.81, True, (),
+)  # fmt: skip
+
+
+def hand_repair(config: Config) -> Config:
+    """``config`` with rules (far, rf) -> r and (far, lf) -> l."""
+    d, phi = config.fis.inputs
+    out = config.fis.outputs[0]
+    rules = list(config.fis.rules)
+    for angle, steer in (("rf", "r"), ("lf", "l")):
+        key = (d.term_index("far") + 1, phi.term_index(angle) + 1)
+        i = next(i for i, r in enumerate(rules) if r.antecedent == key)
+        rules[i] = dataclasses.replace(rules[i], consequent=(out.term_index(steer) + 1,))
+    fis = dataclasses.replace(config.fis, rules=tuple(rules))
+    return Config(dataclasses.replace(config.controller, fis=fis), "repaired")
+
+
+def hand_result(improved: bool = True) -> RepairResult:
+    """A :class:`RepairResult` of the hand repair (the original kept if not ``improved``)."""
+    original = default_config()
+    repaired = hand_repair(original) if improved else original
+    after = AFTER if improved else BEFORE
+    goal = (
+        "Asked for a narrower certified band with k >= k_lo everywhere: achieved, "
+        "0.9931 m -> 0.7936 m (certified)."
+        if improved
+        else "Asked for a narrower certified band with k >= k_lo everywhere: not achieved "
+        "within the bounds of the search space; the original (0.9931 m, certified) is kept."
+    )
+    front = (FrontPoint(original, BEFORE),) + ((FrontPoint(repaired, AFTER),) if improved else ())
+    return RepairResult(
+        original, repaired, "band", BEFORE, after, improved, goal, front, 120, 60.0, 120.0,
+        {"search": 30.0}, None,
+    )  # fmt: skip
+
+
+@pytest.fixture
+def result() -> RepairResult:
+    return hand_result()
