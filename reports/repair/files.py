@@ -240,7 +240,10 @@ def changes_markdown(result: Any) -> str:
         "",
         "| quantity | original | repaired |",
         "|---|---|---|",
-        *(f"| {q} | {a} | {b} |" for q, a, b in score_rows(result)),
+        *(
+            "| " + " | ".join(c.replace("|", "\\|") for c in row) + " |"
+            for row in score_rows(result)
+        ),
         "",
     ]
     for name, score in (("original", result.before), ("repaired", result.after)):

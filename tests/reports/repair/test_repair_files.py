@@ -89,7 +89,7 @@ def test_the_files_and_the_changes_in_words(result, tmp_path):
     md = files["changes_md"].read_text()
     assert "- rules (far, rf) and (far, lf): z -> r and z -> l" in md
     assert result.goal in md and "Improved: yes" in md
-    assert "| certified band, max $|d - d_s|$ [m] | 0.993 | 0.794 |" in md
+    assert "| certified band, max $\\|d - d_s\\|$ [m] | 0.993 | 0.794 |" in md
     assert "k_min = 0 1/s is below k_lo" in md  # the original's violated constraint
 
 
