@@ -16,7 +16,7 @@ from fuzzytrack.analysis import speeds
 from fuzzytrack.reports.cli.report import _Paragraphs
 from fuzzytrack.reports.cli.source import add_source_arguments, config_from_args
 
-__all__ = ["NOT_IMPROVED", "OBJECTIVE_CHOICES", "final_line", "register", "run"]
+__all__ = ["DEFAULT_BUDGET", "NOT_IMPROVED", "OBJECTIVE_CHOICES", "final_line", "register", "run"]
 
 #: The objectives (:data:`fuzzytrack.analysis.repair.score.OBJECTIVES`), here so that
 #: ``--help`` does not import the analysis.

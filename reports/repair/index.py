@@ -55,6 +55,8 @@ from fuzzytrack.reports.text import num, num3
 __all__ = ["INDEX_TITLE", "ReportPair", "index_sections", "render_index", "with_links"]
 
 INDEX_TITLE = "fuzzytrack repair: the original and the repaired controller"
+#: The two controllers, in the order the page shows them.
+CONTROLLERS = ("original", "repaired")
 #: The least gain over the domain, in formulas.
 K_MIN = "$k_{\\mathrm{min}}$"
 #: The front figure's name in the page's ``figures/`` folder.
@@ -218,10 +220,19 @@ def _sections_section(pair: ReportPair) -> Section:
         title for title, a, b in rows if a is not None and b is not None and a.status != b.status
     ]
     verdict = f"Of the {len(rows)} sections of the stability report, " + (
-        f"{len(changed)} change their badge: {', '.join(changed)}."
+        f"{len(changed)} {'changes its' if len(changed) == 1 else 'change their'} badge: "
+        f"{', '.join(changed)}."
         if changed
         else "none changes its badge."
     )
+    counts = [
+        f"{BADGES[status]} {n_a} -> {n_b}"
+        for status in BADGES
+        for n_a, n_b in [[sum(s.status == status for s in pair.sections[c]) for c in CONTROLLERS]]
+        if n_a or n_b
+    ]
+    if counts:
+        verdict += f" Badges, original -> repaired: {', '.join(counts)}."
     return Section(
         "sections",
         "Section by section",

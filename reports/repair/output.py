@@ -40,7 +40,7 @@ from fuzzytrack.reports.plots.figures import save_figure
 from fuzzytrack.reports.progress import ProgressLine
 from fuzzytrack.reports.repair.compare import SectionVerdict, scenario_rows
 from fuzzytrack.reports.repair.files import write_repair_files
-from fuzzytrack.reports.repair.index import FRONT_FIGURE, ReportPair, render_index
+from fuzzytrack.reports.repair.index import CONTROLLERS, FRONT_FIGURE, ReportPair, render_index
 from fuzzytrack.reports.stability.assembly.builder import Step, write_report
 from fuzzytrack.reports.stability.assembly.settings import ReportSettings, check_sizes
 from fuzzytrack.reports.stability.report import report_steps
@@ -55,8 +55,6 @@ __all__ = [
 
 #: The command whose output the folder is (its manifest names it).
 COMMAND = "repair"
-#: The two controllers, in the order their reports are built.
-CONTROLLERS = ("original", "repaired")
 
 
 @dataclass(frozen=True)

@@ -14,13 +14,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fuzzy_reference import read_fld
+from fuzzytrack.analysis.repair import pipeline
 from fuzzytrack.analysis.repair.score import OBJECTIVES
 from fuzzytrack.controller.config import load_config
 from fuzzytrack.controller.errors import OutputError
 from fuzzytrack.controller.fis import read_fis
 from fuzzytrack.reports import browser
 from fuzzytrack.reports.cli.main import main
-from fuzzytrack.reports.cli.repair import NOT_IMPROVED, OBJECTIVE_CHOICES
+from fuzzytrack.reports.cli.repair import DEFAULT_BUDGET, NOT_IMPROVED, OBJECTIVE_CHOICES
 from fuzzytrack.reports.output import check_replaceable, read_manifest
 from fuzzytrack.reports.stability.report import report_steps
 from fuzzytrack.reports.text import num3
@@ -198,8 +199,9 @@ def _run(args: list) -> None:
 # --- refusals before any work -----------------------------------------------------------
 
 
-def test_the_objectives_are_the_repairs():
+def test_the_objectives_and_the_budget_are_the_repairs():
     assert OBJECTIVE_CHOICES == OBJECTIVES
+    assert DEFAULT_BUDGET == pipeline.DEFAULT_BUDGET
 
 
 @pytest.mark.parametrize(

@@ -190,7 +190,10 @@ def test_the_page_has_the_changes_both_reports_and_the_simulations(page):
         "| Control surface | **[FAIL]** $k = 0$ on 20.6 % | **[PASS]** $k > 0$ everywhere |"
         in (markdown)
     )
-    assert "1 change their badge: Control surface." in markdown
+    assert (
+        "1 changes its badge: Control surface. Badges, original -> repaired: PASS 0 -> 1, "
+        "FAIL 1 -> 0, MIXED 1 -> 1." in markdown
+    )
     assert (
         "| Scenario 2: sudden heading changes | repaired | 2 | 0/12 (0 %, 95 % CI 0-24.2 %) |"
         in (markdown)
