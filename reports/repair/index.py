@@ -156,9 +156,9 @@ def _repair_section(result: Any) -> Section:
         Table(
             ("quantity", "original", "repaired"),
             rows,
-            f"Both controllers at the tier {tier_text(before.tier)} (band, region, "
-            f"$\\lambda$) and {tier_text('sampled')} ({K_MIN}, dead zone, effort, on the gain "
-            "check's grid).",
+            f"Band, region and $\\lambda$: {tier_text(before.tier, meaning=False)}; {K_MIN}, "
+            f"dead zone and effort: {tier_text('sampled', meaning=False)} on the gain check's "
+            "grid.",
         )
     ]
     for name, score in (("original", before), ("repaired", after)):
