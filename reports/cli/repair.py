@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from typing import Any
 
 from fuzzytrack.analysis import speeds
 from fuzzytrack.reports.cli.report import _Paragraphs
@@ -116,28 +117,43 @@ def register(sub: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def final_line(index: object, improved: bool, goal: str, seconds: float) -> str:
+#: Each objective's certified number: (words, attribute of DesignScore, unit).
+_MEASURES = {
+    "band": ("certified band", "band", "m"),
+    "roa": ("certified region of attraction", "roa_area", "m rad"),
+    "effort": ("effort", "effort", "rad/s"),
+}
+
+
+def final_line(index: object, result: Any, seconds: float) -> str:
     """The command's last line on stderr: the page to open, the result, the time.
 
     Parameters
     ----------
     index : path
         ``DIR/report/index.html``.
-    improved : bool
-        Whether the repaired controller is better, certified.
-    goal : str
-        :attr:`RepairResult.goal`.
+    result : RepairResult
+        The repair.
     seconds : float
         The whole command [s].
 
     Returns
     -------
     str
-        ``fuzzytrack repair: wrote out/repair/report/index.html (improved: Asked for ...)
-        in 300 s``.
+        ``fuzzytrack repair: wrote out/repair/report/index.html (improved: certified band
+        0.993 m -> 0.579 m) in 300 s``; ``not improved`` when the original is kept.
     """
-    result = "improved" if improved else "not improved"
-    return f"fuzzytrack repair: wrote {index} ({result}: {goal}) in {seconds:.0f} s"
+    words, key, unit = _MEASURES[result.objective]
+    old, new = getattr(result.before, key), getattr(result.after, key)
+
+    def shown(x: float | None) -> str:
+        return "none" if x is None else f"{x:.3g} {unit}"
+
+    done = "improved" if result.improved else "not improved"
+    return (
+        f"fuzzytrack repair: wrote {index} ({done}: {words} {shown(old)} -> {shown(new)}) "
+        f"in {seconds:.0f} s"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -188,7 +204,7 @@ def run(args: argparse.Namespace) -> int:
         print(json_text(written.document))
     index = written.files["index_html"]
     print(
-        final_line(index, result.improved, result.goal, time.perf_counter() - started),
+        final_line(index, result, time.perf_counter() - started),
         file=sys.stderr,
     )
     return 0 if result.improved else NOT_IMPROVED

@@ -25,6 +25,7 @@ from fuzzytrack.reports.stability.sections.simulation import flag_count, share_t
 from fuzzytrack.reports.text import num, num3
 
 __all__ = [
+    "ARROW",
     "ScenarioRow",
     "SectionVerdict",
     "safety_sentence",
@@ -35,6 +36,8 @@ __all__ = [
 
 #: The controller of a report's simulations that is the fuzzy system analysed.
 FUZZY = "fuzzy"
+#: "before -> after" in the page's sentences: an arrow a line never breaks inside.
+ARROW = "→"
 #: Badges as the reports show them.
 BADGES = {
     "pass": "PASS",
@@ -217,7 +220,7 @@ def safety_summary(
     Returns
     -------
     str
-        Document text, original -> repaired: the "sudden" scenario's smallest distance,
+        Document text, original :data:`ARROW` repaired: the "sudden" scenario's smallest distance,
         the noisiest spiral's runs below ``d_s``, and how many of the scenarios and noise
         levels have a run below ``d_s``; empty when no scenario is in both reports.
     """
@@ -226,7 +229,7 @@ def safety_summary(
     for k, a, b in both:
         if k == "sudden":
             parts.append(
-                f"smallest distance after the sudden turns {num3(a.min_distance)} m -> "
+                f"smallest distance after the sudden turns {num3(a.min_distance)} m {ARROW} "
                 f"{num3(b.min_distance)} m ($d_s$ = {num(d_s)} m)"
             )
     noisy = [(a, b) for k, a, b in both if k.startswith("spiral, noise")]
@@ -234,15 +237,16 @@ def safety_summary(
         a, b = noisy[-1]
         parts.append(
             f"runs below $d_s$ on the {a.title.removesuffix(' (noise study)')} "
-            f"{a.below}/{a.n_runs} -> {b.below}/{b.n_runs}"
+            f"{a.below}/{a.n_runs} {ARROW} {b.below}/{b.n_runs}"
         )
     if both:
         before = sum(a.below > 0 for _, a, _ in both)
         after = sum(b.below > 0 for _, _, b in both)
         parts.append(
-            f"scenarios and noise levels with a run below $d_s$ {before} -> {after} of {len(both)}"
+            f"scenarios and noise levels with a run below $d_s$ {before} {ARROW} {after} of "
+            f"{len(both)}"
         )
-    return f"Original -> repaired: {'; '.join(parts)}." if parts else ""
+    return f"Original {ARROW} repaired: {'; '.join(parts)}." if parts else ""
 
 
 def safety_sentence(

@@ -27,6 +27,7 @@ from typing import Any
 
 from fuzzytrack.controller.fis import format_fis
 from fuzzytrack.reports.repair.compare import (
+    ARROW,
     BADGES,
     ScenarioRow,
     SectionVerdict,
@@ -100,22 +101,24 @@ def _front(result: Any, rows: Sequence[tuple[str, ScenarioRow | None, ScenarioRo
     before, after = result.before, result.after
     findings = [
         KeyFinding(
-            f"Certified band max $|d - d_s|$: {_number_text(before.band, 'm')} -> "
+            f"Certified band max $|d - d_s|$: {_number_text(before.band, 'm')} {ARROW} "
             f"{_number_text(after.band, 'm')}.",
             _status(after.band, before.band, smaller=True),
             "certified",
             "repair",
         ),
         KeyFinding(
-            f"Certified region of attraction: area {_number_text(before.roa_area, 'm rad')} -> "
+            "Certified region of attraction: area "
+            f"{_number_text(before.roa_area, 'm rad')} {ARROW} "
             f"{_number_text(after.roa_area, 'm rad')}.",
             _status(after.roa_area, before.roa_area, smaller=False),
             "certified",
             "repair",
         ),
         KeyFinding(
-            f"{K_MIN} = {num3(before.k_min)} 1/s -> {num3(after.k_min)} 1/s; dead zone "
-            f"{num3(100 * before.dead_zone)} % -> {num3(100 * after.dead_zone)} % of the domain.",
+            f"{K_MIN} = {num3(before.k_min)} 1/s {ARROW} {num3(after.k_min)} 1/s; dead zone "
+            f"{num3(100 * before.dead_zone)} % {ARROW} {num3(100 * after.dead_zone)} % of the "
+            "domain.",
             "pass" if after.k_min > 0 and after.dead_zone == 0 else "fail",
             "sampled",
             "repair",
@@ -226,13 +229,13 @@ def _sections_section(pair: ReportPair) -> Section:
         else "none changes its badge."
     )
     counts = [
-        f"{BADGES[status]} {n_a} -> {n_b}"
+        f"{BADGES[status]} {n_a} {ARROW} {n_b}"
         for status in BADGES
         for n_a, n_b in [[sum(s.status == status for s in pair.sections[c]) for c in CONTROLLERS]]
         if n_a or n_b
     ]
     if counts:
-        verdict += f" Badges, original -> repaired: {', '.join(counts)}."
+        verdict += f" Badges, original {ARROW} repaired: {', '.join(counts)}."
     return Section(
         "sections",
         "Section by section",

@@ -67,7 +67,9 @@ def test_every_file_is_written_and_the_json_is_repair_json(repaired, document):
         assert Path(path).is_file(), path
     last = done.stderr.strip().splitlines()[-1]
     assert last.startswith(f"fuzzytrack repair: wrote {out / 'report' / 'index.html'} (")
-    assert ("(improved: " if document["improved"] else "(not improved: ") in last
+    before, after = num3(document["before"]["band"]), num3(document["after"]["band"])
+    done = "improved" if document["improved"] else "not improved"
+    assert f"({done}: certified band {before} m -> {after} m) in " in last
 
 
 def test_progress_names_the_search_and_both_reports(repaired):
@@ -94,10 +96,10 @@ def test_the_page_names_both_controllers_and_the_certified_numbers(repaired, doc
     before, after = document["before"], document["after"]
     assert before["tier"] == after["tier"] == "certified"
     finding = (
-        f"Certified band max $|d - d_s|$: {num3(before['band'])} m -> {num3(after['band'])} m."
+        f"Certified band max $|d - d_s|$: {num3(before['band'])} m → {num3(after['band'])} m."
     )
     assert finding in md
-    assert f"area {num3(before['roa_area'])} m rad -> {num3(after['roa_area'])} m rad" in md
+    assert f"area {num3(before['roa_area'])} m rad → {num3(after['roa_area'])} m rad" in md
     assert "[the original controller's full report](original/report.html)" in md
     assert "[the repaired controller's full report](repaired/report.html)" in md
     for step in report_steps():

@@ -3,6 +3,7 @@ safety sentence, and the page itself (Markdown and HTML, every formula rendered)
 
 from __future__ import annotations
 
+import dataclasses
 import re
 
 import pytest
@@ -113,9 +114,9 @@ def test_the_safety_sentence_says_where_the_safe_distance_is_kept_and_where_not(
     assert "Both keep it in" not in text
     summary = safety_summary(scenario_rows(ORIGINAL, REPAIRED), 2.0)
     assert summary == (
-        "Original -> repaired: smallest distance after the sudden turns 1.44 m -> 2 m "
-        "($d_s$ = 2 m); runs below $d_s$ on the spiral with 50 % noise 9/20 -> 2/20; "
-        "scenarios and noise levels with a run below $d_s$ 4 -> 2 of 5."
+        "Original → repaired: smallest distance after the sudden turns 1.44 m → 2 m "
+        "($d_s$ = 2 m); runs below $d_s$ on the spiral with 50 % noise 9/20 → 2/20; "
+        "scenarios and noise levels with a run below $d_s$ 4 → 2 of 5."
     )
 
 
@@ -174,9 +175,9 @@ def test_the_page_leads_with_the_goal_and_the_certified_numbers(page):
     verdict = markdown.split("\n\n")[2]
     assert "**Improved** (objective: band)" in verdict and "0.9931 m -\\> 0.7936 m" in verdict
     findings = markdown.split("\n\n")[3]
-    assert "Certified band max $|d - d_s|$: 0.993 m -> 0.794 m." in findings
-    assert "Certified region of attraction: area 2.01 m rad -> 2.97 m rad." in findings
-    assert "dead zone 20.6 % -> 0 % of the domain" in findings
+    assert "Certified band max $|d - d_s|$: 0.993 m → 0.794 m." in findings
+    assert "Certified region of attraction: area 2.01 m rad → 2.97 m rad." in findings
+    assert "dead zone 20.6 % → 0 % of the domain" in findings
     assert findings.count("**certified** (interval branch and bound: a proof)") == 2
     assert "**sampled**" in findings and "**simulated**" in findings
     assert "| certified band, max $\\|d - d_s\\|$ [m] | 0.993 | 0.794 |" in markdown
@@ -191,8 +192,8 @@ def test_the_page_has_the_changes_both_reports_and_the_simulations(page):
         in (markdown)
     )
     assert (
-        "1 changes its badge: Control surface. Badges, original -> repaired: PASS 0 -> 1, "
-        "FAIL 1 -> 0, MIXED 1 -> 1." in markdown
+        "1 changes its badge: Control surface. Badges, original → repaired: PASS 0 → 1, "
+        "FAIL 1 → 0, MIXED 1 → 1." in markdown
     )
     assert (
         "| Scenario 2: sudden heading changes | repaired | 2 | 0/12 (0 %, 95 % CI 0-24.2 %) |"
@@ -220,3 +221,17 @@ def test_a_repair_that_found_nothing_says_so(tmp_path):
     assert "**[FAIL] Overall verdict.** **Not improved** (objective: band)" in markdown
     assert "None: no design better than the original was found" in markdown
     assert "Both stability reports are full reports." in markdown
+
+
+def test_the_last_line_names_the_page_and_the_objectives_numbers():
+    from fuzzytrack.reports.cli.repair import final_line
+
+    line = final_line("out/r/report/index.html", hand_result(), 300.4)
+    assert line == (
+        "fuzzytrack repair: wrote out/r/report/index.html (improved: certified band 0.993 m "
+        "-> 0.794 m) in 300 s"
+    )
+    kept = dataclasses.replace(hand_result(improved=False), objective="roa")
+    assert "(not improved: certified region of attraction 2.01 m rad -> 2.01 m rad)" in (
+        final_line("i.html", kept, 1.0)
+    )
