@@ -33,6 +33,7 @@ from fuzzytrack.reports.text import num3, num4
 
 __all__ = [
     "FIS_NAME",
+    "NO_REGION",
     "TOML_NAME",
     "changes_markdown",
     "config_toml",
@@ -47,6 +48,8 @@ TOML_NAME = "repaired.toml"
 
 #: A key TOML reads without quotes.
 _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+#: What a number of the region reads where no region was certified.
+NO_REGION = "no region"
 _TRACKING = ("d_s", "nu_R", "nu_T", "K_omega", "b", "T")
 _ROBOT = ("r_w", "l", "wheel_speed_max")
 
@@ -180,22 +183,29 @@ def score_rows(result: Any) -> list[tuple[str, str, str]]:
     list of tuple of str
         The band, the region of attraction's area and band, lambda, ``k_min``, the dead
         zone, the effort and whether every constraint holds (document text, 3-4
-        significant digits, units in the quantity).
+        significant digits, units in the quantity; :data:`NO_REGION` where no region
+        was certified).
     """
     before, after = result.before, result.after
 
     def both(get) -> tuple[str, str]:
         return get(before), get(after)
 
-    def deg(x: float | None) -> str:
-        return num3(None if x is None else math.degrees(x))
+    def region(x: float | None, shown=num3) -> str:
+        return NO_REGION if x is None else shown(x)
 
     rows = [
-        ("certified band, max $|d - d_s|$ [m]", *both(lambda s: num3(s.band))),
-        ("certified band, max $|\\varphi|$ [deg]", *both(lambda s: deg(s.phi_band))),
-        ("region of attraction, area [m rad]", *both(lambda s: num3(s.roa_area))),
-        ("region of attraction, max $|d - d_s|$ [m]", *both(lambda s: num3(s.roa_band))),
-        ("$\\lambda$ of the certificate [$\\mathrm{m}^{-2}$]", *both(lambda s: num4(s.lam))),
+        ("certified band, max $|d - d_s|$ [m]", *both(lambda s: region(s.band))),
+        (
+            "certified band, max $|\\varphi|$ [deg]",
+            *both(lambda s: region(s.phi_band, lambda x: num3(math.degrees(x)))),
+        ),
+        ("region of attraction, area [m rad]", *both(lambda s: region(s.roa_area))),
+        ("region of attraction, max $|d - d_s|$ [m]", *both(lambda s: region(s.roa_band))),
+        (
+            "$\\lambda$ of the certificate [$\\mathrm{m}^{-2}$]",
+            *both(lambda s: region(s.lam, num4)),
+        ),
         ("$k_{\\mathrm{min}}$ over the domain [1/s]", *both(lambda s: num3(s.k_min))),
         (
             "dead zone ($k \\le 0$), share of the domain",

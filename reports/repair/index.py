@@ -36,7 +36,7 @@ from fuzzytrack.reports.repair.compare import (
     scenario_rows,
     section_rows,
 )
-from fuzzytrack.reports.repair.files import score_rows
+from fuzzytrack.reports.repair.files import NO_REGION, score_rows
 from fuzzytrack.reports.stability.assembly.document import (
     Code,
     Figure,
@@ -93,7 +93,7 @@ def _cell(verdict: SectionVerdict | None) -> str:
 
 
 def _number_text(x: float | None, unit: str) -> str:
-    return "none" if x is None else f"{num3(x)} {unit}"
+    return NO_REGION if x is None else f"{num3(x)} {unit}"
 
 
 def _front(result: Any, rows: Sequence[tuple[str, ScenarioRow | None, ScenarioRow | None]]):

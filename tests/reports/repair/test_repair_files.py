@@ -9,7 +9,6 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from conftest import hand_result
 from fuzzytrack.controller.config import Config, load_config, load_fis_config
 from fuzzytrack.controller.fis import write_fis
 from fuzzytrack.controller.rules import Rule
@@ -17,11 +16,18 @@ from fuzzytrack.controller.variable import Term, Variable
 from fuzzytrack.reports.repair.files import (
     changes_markdown,
     config_toml,
+    score_rows,
     toml_value,
     write_repair_files,
 )
+from hand_repair import hand_result
 
 CORPUS = Path(__file__).parents[2] / "corpus"
+
+
+@pytest.fixture
+def result():
+    return hand_result()
 
 
 def _round_trip(config: Config, folder: Path, repair=()) -> Config:
@@ -96,3 +102,13 @@ def test_the_files_and_the_changes_in_words(result, tmp_path):
 def test_no_change_is_said_so():
     md = changes_markdown(hand_result(improved=False))
     assert "None: the repaired controller is the original." in md and "Improved: no" in md
+
+
+def test_a_controller_without_a_region_reads_no_region():
+    result = hand_result(improved=False)
+    nothing = dataclasses.replace(
+        result.before, band=None, phi_band=None, roa_area=None, roa_band=None, lam=None
+    )
+    rows = score_rows(dataclasses.replace(result, before=nothing, after=nothing))
+    assert [r[1] for r in rows[:5]] == ["no region"] * 5
+    assert rows[5] == ("$k_{\\mathrm{min}}$ over the domain [1/s]", "0", "0")

@@ -7,7 +7,6 @@ import dataclasses
 import re
 
 import pytest
-from conftest import hand_result
 from fuzzytrack.reports.repair.compare import (
     SectionVerdict,
     safety_sentence,
@@ -19,6 +18,7 @@ from fuzzytrack.reports.repair.index import INDEX_TITLE, ReportPair, render_inde
 from fuzzytrack.reports.repair.output import recording_steps
 from fuzzytrack.reports.stability.assembly.builder import Step
 from fuzzytrack.reports.stability.assembly.document import Section, literal
+from hand_repair import hand_result
 
 TITLES = {
     "circle": "Scenario 1: circular target path",

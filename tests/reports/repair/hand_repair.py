@@ -1,17 +1,20 @@
-"""A repair built by hand (no search): the paper's controller and the hand repair of its
-dead zone, rules (far, rf) -> r and (far, lf) -> l, with the certified numbers measured
-for both (``find_region(config, RegionSettings.full(), tier="certified")``)."""
+"""Test data of the repair's output: a repair built by hand, without a search.
+
+The paper's controller and the hand repair of its dead zone, rules (far, rf) -> r and
+(far, lf) -> l.  The original's numbers and the repair's band, region area and lambda
+are the ones ``find_region(config, RegionSettings.full(), tier="certified")`` measures;
+the repair's other numbers are made up for the tests.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 
-import pytest
 from fuzzytrack.analysis.repair.pipeline import FrontPoint, RepairResult
 from fuzzytrack.analysis.repair.score import DesignScore
 from fuzzytrack.controller.config import Config, default_config
 
-#: The certified numbers of the paper's controller and of the hand repair.
+#: The certified numbers of the paper's controller and of the hand repair (module docstring).
 BEFORE = DesignScore(
     "certified", 0.993139781225975, 0.5922776931315171, 2.0146392615091555,
     1.038374974449604, 0.3556558820077846, 0.0, 0.20625, 0.7522414712341229, False,
@@ -53,8 +56,3 @@ def hand_result(improved: bool = True) -> RepairResult:
         original, repaired, "band", BEFORE, after, improved, goal, front, 120, 60.0, 120.0,
         {"search": 30.0}, None,
     )  # fmt: skip
-
-
-@pytest.fixture
-def result() -> RepairResult:
-    return hand_result()
