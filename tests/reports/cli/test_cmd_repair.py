@@ -23,6 +23,7 @@ from fuzzytrack.reports import browser
 from fuzzytrack.reports.cli.main import main
 from fuzzytrack.reports.cli.repair import DEFAULT_BUDGET, NOT_IMPROVED, OBJECTIVE_CHOICES
 from fuzzytrack.reports.output import check_replaceable, read_manifest
+from fuzzytrack.reports.stability.assembly.document import literal
 from fuzzytrack.reports.stability.report import report_steps
 from fuzzytrack.reports.text import num3
 
@@ -111,7 +112,7 @@ def test_the_page_names_both_controllers_and_the_certified_numbers(repaired, doc
     ]
     assert {row["scenario"] for row in comparison["scenarios"]} >= {"sudden", "spiral, noise 50 %"}
     for change in document["changes"]:
-        assert change.replace(">", "\\>") in md or change in md
+        assert f" | {literal(change)} |" in md, change
 
 
 def test_the_folder_is_the_repairs_and_nothing_else_may_be_replaced(repaired):
