@@ -59,6 +59,7 @@ _API: dict[str, str] = {
     "RegionSettings": "fuzzytrack.analysis.regions.settings",
     "simulate": "fuzzytrack.analysis.simulation.pipeline",
     "SimulationResult": "fuzzytrack.analysis.simulation.pipeline",
+    "describe_changes": "fuzzytrack.analysis.repair.changes",
     "run_sweep": "fuzzytrack.analysis.sweeps.pipeline",
     "SweepResult": "fuzzytrack.analysis.sweeps.pipeline",
     "load_spec": "fuzzytrack.analysis.sweeps.spec",
@@ -109,6 +110,7 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError
     from fuzzytrack.analysis.regions.pipeline import RegionAnalysis, find_region
     from fuzzytrack.analysis.regions.settings import RegionSettings
+    from fuzzytrack.analysis.repair.changes import describe_changes
     from fuzzytrack.analysis.repair.pipeline import RepairResult, repair
     from fuzzytrack.analysis.repair.space import RepairSpace
     from fuzzytrack.analysis.simulation.pipeline import SimulationResult, simulate
