@@ -48,6 +48,8 @@ from fuzzytrack.analysis.regions.interval import Interval
 from fuzzytrack.analysis.regions.levels import (
     Domain,
     Levels,
+    covered_components,
+    covered_run,
     exclusion_floor,
     level_cap,
     level_gap,
@@ -256,6 +258,20 @@ def vdot_enclosure(
     return vdot, enc.always_fires & speed.always_fires
 
 
+def _enclose_some(
+    controller: TrackingController, candidate: Candidate, boxes: Boxes, which: NDArray[np.bool_]
+) -> tuple[Interval, NDArray[np.bool_]]:
+    """:func:`vdot_enclosure` on the boxes ``which``; ``[-inf, inf]`` and not firing elsewhere."""
+    if which.all():
+        return vdot_enclosure(controller, candidate, boxes)
+    lo, hi = np.full(len(boxes), -np.inf), np.full(len(boxes), np.inf)
+    fires = np.zeros(len(boxes), dtype=bool)
+    if which.any():
+        vd, fires[which] = vdot_enclosure(controller, candidate, boxes.take(which))
+        lo[which], hi[which] = vd.lo, vd.hi
+    return Interval(lo, hi), fires
+
+
 def exact_vdot(controller: TrackingController, candidate: Candidate, d, phi) -> Array:
     """The worst-case derivative at points with the exact engine's ``Omega_F`` and ``V``.
 
@@ -275,6 +291,91 @@ def exact_vdot(controller: TrackingController, candidate: Candidate, d, phi) -> 
         return candidate.vdot(d, phi, controller.omega(d, phi))
     values = controller.values(d, phi)
     return candidate.vdot(d, phi, values.omega, values.velocity)
+
+
+#: A point is a witness (its level is covered whatever the boxes around it become) only
+#: if its exactly evaluated derivative exceeds this [1/s]: far above the rounding of the
+#: engine and of the derivative's formula, so the real derivative there is positive too.
+WITNESS_MARGIN = 1e-6
+
+
+@dataclass(frozen=True)
+class Covered:
+    """Levels of the candidate that stay covered whatever the open boxes turn out to be.
+
+    Attributes
+    ----------
+    lo, hi : ndarray, shape (M,)
+        The ranges of the finished boxes that are not proven.
+    point_lo, point_hi : ndarray, shape (P,)
+        Enclosures of the candidate at witnesses: points where the derivative is
+        positive (more than :data:`WITNESS_MARGIN`), which no sound enclosure proves.
+    """
+
+    lo: Array
+    hi: Array
+    point_lo: Array
+    point_hi: Array
+
+    @classmethod
+    def nothing(cls) -> Covered:
+        """No level covered yet."""
+        return cls(np.empty(0), np.empty(0), np.empty(0), np.empty(0))
+
+    def add(self, boxes: Interval, points: Interval) -> Covered:
+        """These levels and those of more finished ``boxes`` and witness ``points``."""
+        return Covered(
+            np.concatenate([self.lo, boxes.lo]),
+            np.concatenate([self.hi, boxes.hi]),
+            np.concatenate([self.point_lo, points.lo]),
+            np.concatenate([self.point_hi, points.hi]),
+        )
+
+
+def implied_levels(
+    covered: Covered, value: Interval, open_: NDArray[np.bool_], floor: float, cap: float
+) -> NDArray[np.bool_]:
+    """Open boxes whose proof or refutation cannot change the levels ``b*`` and ``c*``.
+
+    The levels (:func:`fuzzytrack.analysis.regions.levels.level_gap`) are a function of
+    the union of the levels covered by the boxes that end up not proven.  The
+    ``covered`` ones stay covered whatever happens to the open boxes, so an open box
+    whose range lies inside their union (with ``[0, floor]``) changes nothing, proven or
+    not.  And the final run of covered levels from the floor reaches at most the top
+    ``b_A`` of the run with every open box counted as covered: a covered box above
+    ``b_A`` lies above the final run, so the final ``c*`` is at most its ``lo``; a
+    witness above ``b_A`` bounds ``c*`` by its level (the final box holding it is not
+    proven); and ``c*`` is at most the cap.  An open box whose levels start at or above
+    that bound ``U`` adds nothing below ``c*``: it need not be refined either.
+
+    Parameters
+    ----------
+    covered : Covered
+        The levels covered by the finished boxes and the witnesses.
+    value : Interval, shape (N,)
+        The candidate's range on this generation's boxes.
+    open_ : ndarray of bool, shape (N,)
+        The boxes of this generation that would be split (neither proven nor finished).
+    floor, cap : float
+        The exclusion floor and the level cap.
+
+    Returns
+    -------
+    ndarray of bool, shape (N,)
+        True for the open boxes that need not be refined (False elsewhere).
+    """
+    starts, ends = covered_components(covered.lo, covered.hi, floor)
+    k = np.searchsorted(starts, value.lo, side="right") - 1
+    inside = (k >= 0) & (ends[np.maximum(k, 0)] >= value.hi)
+    top_a, _ = covered_run(
+        np.concatenate([covered.lo, value.lo[open_]]),
+        np.concatenate([covered.hi, value.hi[open_]]),
+        floor,
+    )
+    bounds = np.concatenate(
+        [[cap], covered.lo[covered.hi > top_a], covered.point_hi[covered.point_lo > top_a]]
+    )
+    return open_ & (inside | (value.lo >= bounds.min()))
 
 
 def _check_widths(name: str, width: tuple[float, float]) -> tuple[float, float]:
@@ -311,6 +412,7 @@ def certify(
     initial_width: tuple[float, float] = DEFAULT_INITIAL_WIDTH,
     refine_levels: tuple[float, float] | None = None,
     max_boxes: int = DEFAULT_MAX_BOXES,
+    levels_only: bool = False,
     progress: Callable[[float, str], None] | None = None,
 ) -> Certificate:
     """Branch and bound over the domain: prove, refute or leave undecided every box.
@@ -332,6 +434,11 @@ def certify(
     max_boxes : int
         Budget of box evaluations; boxes left when it runs out are undecided
         (``stats["truncated"]`` says so).
+    levels_only : bool
+        Refine only what the levels need: boxes whose proof or refutation cannot
+        change ``b*`` or ``c*`` (:func:`implied_levels`) are not split (they end
+        **unrefined** unless proven or refuted at their size).  The levels are the
+        same as without it; the statuses of the other boxes are not all decided.
     progress : callable, optional
         ``progress(fraction, message)`` after each generation of boxes: the generations
         done out of :func:`max_generations` (an estimate of the share of the work: a
@@ -349,29 +456,49 @@ def certify(
     window = (0.0, cap) if refine_levels is None else tuple(float(x) for x in refine_levels)
     frontier = initial_boxes(domain, candidate, initial_width)
     most = max_generations(initial_width, min_width)
+    floor = exclusion_floor(candidate, domain)
     done: list[tuple] = []
-    evaluated, generation, truncated = 0, 0, False
+    evaluated, skipped, generation, truncated = 0, 0, 0, False
+    covered = Covered.nothing()
     while len(frontier):
         generation += 1
-        evaluated += len(frontier)
-        vd, fires = vdot_enclosure(controller, candidate, frontier)
+        n = len(frontier)
         val = candidate.value_range(frontier.d, frontier.phi)
+        none = np.zeros(n, dtype=bool)
+        # Boxes the levels cannot depend on are not even enclosed.
+        skip = implied_levels(covered, val, ~none, floor, cap) if levels_only else none
+        evaluated += n - int(skip.sum())
+        skipped += int(skip.sum())
+        vd, fires = _enclose_some(controller, candidate, frontier, ~skip)
         proven = (vd.hi < 0.0) & fires
         small = ((frontier.d.hi - frontier.d.lo) <= min_width[0]) & (
             (frontier.phi.hi - frontier.phi.lo) <= min_width[1]
         )
-        irrelevant = (val.lo > window[1]) | (val.hi < window[0])
         refuted = vd.lo >= 0.0
+        outside = (val.lo > window[1]) | (val.hi < window[0])
+        settled = proven | small | outside | refuted | skip
+        dc, pc = frontier.centres()
+        pvdot = np.full(n, np.nan)
+        # With levels_only the centres of the open boxes are checked too: witnesses.
+        checked = ~proven if levels_only else settled & ~proven
+        if checked.any():
+            pvdot[checked] = exact_vdot(controller, candidate, dc[checked], pc[checked])
+        witness = ~settled & (pvdot > WITNESS_MARGIN)
+        points = candidate.value_range(Interval.point(dc[witness]), Interval.point(pc[witness]))
+        implied = none
+        if levels_only:
+            now = covered.add(val[settled & ~proven], points)
+            implied = skip | implied_levels(now, val, ~settled, floor, cap)
+        irrelevant = outside | implied
         over_budget = evaluated >= max_boxes
         truncated |= over_budget and bool((~(proven | small | irrelevant | refuted)).any())
         stop = proven | small | irrelevant | refuted | over_budget
         check = stop & ~proven
-        dc, pc = frontier.centres()
-        point = np.full((len(frontier), 2), np.nan)
-        pvdot = np.full(len(frontier), np.nan)
-        if check.any():
-            pvdot[check] = exact_vdot(controller, candidate, dc[check], pc[check])
-            point[check] = np.stack([dc[check], pc[check]], axis=1)
+        late = check & ~checked
+        if late.any():
+            pvdot[late] = exact_vdot(controller, candidate, dc[late], pc[late])
+        point = np.where(check[:, None], np.stack([dc, pc], axis=1), np.nan)
+        pvdot = np.where(check, pvdot, np.nan)
         status = np.where(
             proven,
             PROVEN,
@@ -380,6 +507,7 @@ def certify(
         done.append(
             (frontier.take(stop), status[stop], vd[stop], val[stop], point[stop], pvdot[stop])
         )
+        covered = covered.add(val[check], points)
         if progress is not None:
             progress(
                 min(generation / most, 1.0),
@@ -406,9 +534,10 @@ def certify(
     point = np.concatenate([x[4] for x in done])
     pvdot = np.concatenate([x[5] for x in done])
     bad = status != PROVEN
-    levels = level_gap(value.lo[bad], value.hi[bad], exclusion_floor(candidate, domain), cap)
+    levels = level_gap(value.lo[bad], value.hi[bad], floor, cap)
     stats = {
         "boxes_evaluated": evaluated,
+        "boxes_skipped": skipped,
         "generations": generation,
         "seconds": time.perf_counter() - start,
         "truncated": truncated,

@@ -52,13 +52,19 @@ def down(x: ArrayLike) -> Array:
     as ``np.nextafter``.
     """
     x = np.asarray(x, dtype=float)
-    return x - (np.abs(x) * _TWO_ULPS + _TINY)
+    step = np.abs(x)
+    step *= _TWO_ULPS
+    step += _TINY
+    return x - step
 
 
 def up(x: ArrayLike) -> Array:
     """A float at or above the next float above ``x`` (see :func:`down`)."""
     x = np.asarray(x, dtype=float)
-    return x + (np.abs(x) * _TWO_ULPS + _TINY)
+    step = np.abs(x)
+    step *= _TWO_ULPS
+    step += _TINY
+    return x + step
 
 
 @dataclass(frozen=True)
@@ -78,7 +84,16 @@ class Interval:
     __array_ufunc__ = None  # numpy operands defer to the reflected operators
 
     def __post_init__(self) -> None:
-        lo, hi = np.broadcast_arrays(np.asarray(self.lo, float), np.asarray(self.hi, float))
+        lo, hi = self.lo, self.hi
+        if (
+            type(lo) is np.ndarray
+            and type(hi) is np.ndarray
+            and lo.dtype == np.float64
+            and hi.dtype == np.float64
+            and lo.shape == hi.shape
+        ):
+            return  # already two float arrays of one shape (the common case, kept as is)
+        lo, hi = np.broadcast_arrays(np.asarray(lo, float), np.asarray(hi, float))
         object.__setattr__(self, "lo", lo)
         object.__setattr__(self, "hi", hi)
 

@@ -202,6 +202,63 @@ class Levels:
         return self.ultimate_bound is not None
 
 
+def covered_run(lo: ArrayLike, hi: ArrayLike, floor: float) -> tuple[float, float]:
+    """The run of covered levels that starts at ``[0, floor]``, and the next covered level.
+
+    Parameters
+    ----------
+    lo, hi : array_like, shape (M,)
+        Levels ``[lo_i, hi_i]`` covered by each item (closed intervals).
+    floor : float
+        Levels ``[0, floor]`` count as covered.
+
+    Returns
+    -------
+    top : float
+        The top of the run: every level in ``[0, top]`` is covered (an item starting at
+        ``top`` exactly continues the run).
+    next : float
+        The least ``lo_i`` above ``top`` (``inf`` if there is none).
+    """
+    lo, hi = np.asarray(lo, dtype=float).ravel(), np.asarray(hi, dtype=float).ravel()
+    order = np.argsort(lo, kind="stable")
+    lo, hi = lo[order], hi[order]
+    # Top of the covered run before item i: the floor and every earlier item's upper end.
+    reach = np.maximum.accumulate(np.concatenate([[float(floor)], hi]))
+    starts_gap = np.flatnonzero(lo > reach[:-1])
+    if starts_gap.size:
+        i = int(starts_gap[0])
+        return float(reach[i]), float(lo[i])
+    return float(reach[-1]), math.inf
+
+
+def covered_components(lo: ArrayLike, hi: ArrayLike, floor: float) -> tuple[Array, Array]:
+    """The covered levels as disjoint closed intervals: ``[0, floor]`` and the items, merged.
+
+    Parameters
+    ----------
+    lo, hi : array_like, shape (M,)
+        Levels ``[lo_i, hi_i]`` covered by each item (closed intervals; two that touch
+        merge, as in :func:`covered_run`).
+    floor : float
+        Levels ``[0, floor]`` count as covered.
+
+    Returns
+    -------
+    starts, ends : ndarray, shape (K,)
+        The components ``[starts[k], ends[k]]``, sorted and disjoint.
+    """
+    lo = np.concatenate([[0.0], np.asarray(lo, dtype=float).ravel()])
+    hi = np.concatenate([[float(floor)], np.asarray(hi, dtype=float).ravel()])
+    order = np.argsort(lo, kind="stable")
+    lo, hi = lo[order], hi[order]
+    reach = np.maximum.accumulate(hi)
+    first = np.concatenate([[True], lo[1:] > reach[:-1]])
+    starts = lo[first]
+    ends = reach[np.concatenate([np.flatnonzero(first)[1:] - 1, [lo.size - 1]])]
+    return starts, ends
+
+
 def level_gap(lo: ArrayLike, hi: ArrayLike, floor: float, cap: float) -> Levels:
     """The first gap in the levels covered by the "bad" set, above the target set.
 
@@ -222,17 +279,7 @@ def level_gap(lo: ArrayLike, hi: ArrayLike, floor: float, cap: float) -> Levels:
         next covered level, or ``cap``; no gap if ``b*`` reaches ``c*`` (to
         :data:`GAP_TOLERANCE`).
     """
-    lo, hi = np.asarray(lo, dtype=float).ravel(), np.asarray(hi, dtype=float).ravel()
-    order = np.argsort(lo, kind="stable")
-    lo, hi = lo[order], hi[order]
-    # Top of the covered run before item i: the floor and every earlier item's upper end.
-    reach = np.maximum.accumulate(np.concatenate([[float(floor)], hi]))
-    starts_gap = np.flatnonzero(lo > reach[:-1])
-    if starts_gap.size:
-        i = int(starts_gap[0])
-        top, nxt = float(reach[i]), float(lo[i])
-    else:
-        top, nxt = float(reach[-1]), math.inf
+    top, nxt = covered_run(lo, hi, floor)
     roa = min(nxt, float(cap))
     if top >= roa * (1.0 - GAP_TOLERANCE):
         return Levels(None, None, float(floor), float(cap))

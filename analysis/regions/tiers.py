@@ -433,12 +433,13 @@ def certified_region(
     no annulus, the whole range ``[0, cap]`` is refined.
     """
     start = time.perf_counter()
+    options = {"levels_only": True, **certify_options}
     cert = None
     if hint is not None and hint.exists:
         window = (0.8 * hint.ultimate_bound, min(hint.cap, 1.25 * hint.roa_level))
-        cert = certify(controller, candidate, domain, refine_levels=window, **certify_options)
+        cert = certify(controller, candidate, domain, refine_levels=window, **options)
     if cert is None or not cert.levels.exists:
-        cert = certify(controller, candidate, domain, **certify_options)
+        cert = certify(controller, candidate, domain, **options)
     levels = cert.levels
     limiting = []
     if levels.exists:
