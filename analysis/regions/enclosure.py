@@ -67,6 +67,7 @@ supported.  ``always_fires`` is ``sum wl > 0``: a rule fires everywhere in the b
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -151,58 +152,118 @@ def check_enclosable(fis: FuzzySystem, output: int = 0) -> None:
 # --- 1. input memberships --------------------------------------------------------------
 
 
-def _ramp(x: Array, a: float, b: float, rising: bool) -> Interval:
-    """A ramp of ``trimf``/``trapmf`` at points ``x``, as the engine writes it, enclosed.
+def _ramps(x: Array, a: Array, b: Array, rising: bool) -> Interval:
+    """Ramps of ``trimf``/``trapmf`` terms at points ``x``, as the engine writes them, enclosed.
 
-    Rising: ``clip((x - a) / (b - a), 0, 1)``, the step ``x >= a`` when ``a == b``.
-    Falling: ``clip((b - x) / (b - a), 0, 1)``, the step ``x <= b`` when ``a == b``.
+    ``x`` is ``(N, 1)``, ``a`` and ``b`` ``(T,)`` (one ramp per term); the result is
+    ``(N, T)``.  Rising: ``clip((x - a) / (b - a), 0, 1)``, the step ``x >= a`` when
+    ``a == b``.  Falling: ``clip((b - x) / (b - a), 0, 1)``, the step ``x <= b`` when
+    ``a == b``.
     """
-    if b == a:
-        step = (x >= a) if rising else (x <= b)
-        return Interval.point(step.astype(float))
     anchor = a if rising else b
-    num = Interval(down(x - anchor), up(x - anchor))
+    diff = x - anchor
+    num = Interval(down(diff), up(diff))
     if not rising:
         num = -num
-    return clip(num / Interval(down(b - a), up(b - a)), 0.0, 1.0)
+    step = b == a
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):  # steps: see below
+        ramp = clip(num / Interval(down(b - a), up(b - a)), 0.0, 1.0)
+    if not step.any():
+        return ramp
+    jump = ((x >= a) if rising else (x <= b)).astype(float)
+    return Interval(np.where(step, jump, ramp.lo), np.where(step, jump, ramp.hi))
+
+
+def _corners(terms: tuple[Term, ...]) -> tuple[Array, Array, Array, Array]:
+    """The four corners ``a <= b <= c <= d`` of each term (a ``trimf`` has ``b == c``)."""
+    four = [t.params if t.shape == "trapmf" else (*t.params[:2], *t.params[1:]) for t in terms]
+    p = np.array(four, dtype=float)
+    return p[:, 0], p[:, 1], p[:, 2], p[:, 3]
+
+
+def _memberships_at(terms: tuple[Term, ...], x: Array) -> Interval:
+    """Enclosures of the memberships of points ``x`` (N,) in trimf/trapmf terms, ``(N, T)``."""
+    a, b, c, d = _corners(terms)
+    return imin(_ramps(x[:, None], a, b, True), _ramps(x[:, None], c, d, False))
 
 
 def membership_at(term: Term, x: Array) -> Interval:
     """Enclosure of the membership of points ``x`` (any shape) in a trimf/trapmf term."""
-    p = term.params
-    if term.shape == "trimf":
-        a, b, c = p
-        return imin(_ramp(x, a, b, True), _ramp(x, b, c, False))
-    a, b, c, d = p
-    return imin(_ramp(x, a, b, True), _ramp(x, c, d, False))
+    x = np.asarray(x, dtype=float)
+    out = _memberships_at((term,), x.ravel())
+    return Interval(out.lo[:, 0].reshape(x.shape), out.hi[:, 0].reshape(x.shape))
+
+
+def _knot_table(terms: tuple[Term, ...]) -> tuple[Array, Array, NDArray[np.int_]]:
+    """Every term's knots ``(T, K)`` with their values and sides (-1 left, 1 right, 0 both).
+
+    Missing knots (a term with fewer) are NaN, which no comparison admits.
+    """
+    size = max(len(t.knots()[0]) for t in terms)
+    xk, yk = np.full((len(terms), size), np.nan), np.zeros((len(terms), size))
+    side = np.zeros((len(terms), size), dtype=int)
+    for j, term in enumerate(terms):
+        xs, ys = term.knots()
+        for k, (x, y) in enumerate(zip(xs, ys, strict=True)):
+            xk[j, k], yk[j, k] = x, y
+            if k + 1 < len(xs) and xs[k + 1] == x:
+                side[j, k] = -1
+            elif k > 0 and xs[k - 1] == x:
+                side[j, k] = 1
+    return xk, yk, side
+
+
+def memberships_range(terms: tuple[Term, ...], lo: Array, hi: Array) -> Interval:
+    """Ranges of trimf/trapmf memberships over the intervals ``[lo, hi]`` (``lo <= hi``).
+
+    Each function is linear between its knots, so its range over an interval
+    lies in the hull of its values at the ends and its one-sided limits at the
+    knots inside.  A repeated knot is a step: the first of the pair is the
+    limit from the left (approached only if ``lo < knot``), the second the
+    limit from the right (only if ``knot < hi``).
+
+    Parameters
+    ----------
+    terms : tuple of Term
+        The terms (``trimf``/``trapmf``).
+    lo, hi : ndarray, shape (N,)
+        The intervals, in the unit of the terms.
+
+    Returns
+    -------
+    Interval, shape (N, T)
+        One column per term.
+    """
+    at_lo, at_hi = _memberships_at(terms, lo), _memberships_at(terms, hi)
+    out_lo, out_hi = np.minimum(at_lo.lo, at_hi.lo), np.maximum(at_lo.hi, at_hi.hi)
+    xk, yk, side = _knot_table(terms)
+    lo3, hi3 = lo[:, None, None], hi[:, None, None]
+    above = np.where(side < 0, lo3 < xk, lo3 <= xk)
+    below = np.where(side > 0, xk < hi3, xk <= hi3)
+    inside = above & below  # (N, T, K)
+    y_min = np.where(inside, yk, np.inf).min(axis=2)
+    y_max = np.where(inside, yk, -np.inf).max(axis=2)
+    return Interval(np.minimum(out_lo, y_min), np.maximum(out_hi, y_max))
 
 
 def membership_range(term: Term, lo: Array, hi: Array) -> Interval:
     """Range of a trimf/trapmf membership over the intervals ``[lo, hi]`` (arrays, ``lo <= hi``).
 
-    The function is linear between its knots, so its range over an interval
-    lies in the hull of its values at the ends and its one-sided limits at the
-    knots inside.  A repeated knot is a step: the first of the pair is the
-    limit from the left (approached only if ``lo < knot``), the second the
-    limit from the right (only if ``knot < hi``).
+    One term of :func:`memberships_range`.
+
+    Parameters
+    ----------
+    term : Term
+        A ``trimf``/``trapmf`` term.
+    lo, hi : ndarray, shape (N,)
+        The intervals.
+
+    Returns
+    -------
+    Interval, shape (N,)
     """
-    at_lo, at_hi = membership_at(term, lo), membership_at(term, hi)
-    out = Interval(np.minimum(at_lo.lo, at_hi.lo), np.maximum(at_lo.hi, at_hi.hi))
-    xs, ys = term.knots()
-    for k, (xk, yk) in enumerate(zip(xs, ys, strict=True)):
-        from_left = k + 1 < len(xs) and xs[k + 1] == xk
-        from_right = k > 0 and xs[k - 1] == xk
-        if from_left:
-            inside = (lo < xk) & (xk <= hi)
-        elif from_right:
-            inside = (lo <= xk) & (xk < hi)
-        else:
-            inside = (lo <= xk) & (xk <= hi)
-        out = Interval(
-            np.where(inside, np.minimum(out.lo, yk), out.lo),
-            np.where(inside, np.maximum(out.hi, yk), out.hi),
-        )
-    return out
+    out = memberships_range((term,), np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
+    return Interval(out.lo[:, 0], out.hi[:, 0])
 
 
 # --- 2. firing strengths -----------------------------------------------------------------
@@ -230,7 +291,8 @@ def firing_range(fis: FuzzySystem, lo: Array, hi: Array) -> Interval:
     ranges = []
     for i, var in enumerate(fis.inputs):
         a, b = np.clip(lo[:, i], var.lo, var.hi), np.clip(hi[:, i], var.lo, var.hi)
-        ranges.append([membership_range(t, a, b) for t in var.terms])
+        both = memberships_range(var.terms, a, b)
+        ranges.append([both[:, j] for j in range(len(var.terms))])
     strengths = []
     for r in range(len(fis.rules)):
         degrees = []
@@ -387,10 +449,12 @@ def _cut_points(pieces: OutputPieces, alpha: Array) -> tuple[Array, Array]:
     )
 
 
-def _crossings(pieces: OutputPieces, alpha: Array, imp: str) -> Array:
+def _crossings(pieces: OutputPieces, alpha: Array, imp: str, fixed: bool = True) -> Array:
     """Approximate crossings of the implied sets of different units, ``(N, M)``.
 
-    For tightness only: NaN where two lines do not cross inside the cell.
+    For tightness only: NaN where two lines do not cross inside the cell.  Under min
+    implication the crossing of two ramps does not depend on the levels: ``fixed=False``
+    leaves it out (it is already among the crossings at the other levels).
     """
     n_units = pieces.kind.shape[1] - 1
     run_mid = 0.5 * (pieces.run.lo + pieces.run.hi)
@@ -408,8 +472,10 @@ def _crossings(pieces: OutputPieces, alpha: Array, imp: str) -> Array:
             else:
                 lines[j] = [(np.full_like(a, slope), np.full_like(a, icpt)), (0.0 * a, a)]
         for i, j in combinations(lines, 2):
-            for s1, t1 in lines[i]:
-                for s2, t2 in lines[j]:
+            for m, (s1, t1) in enumerate(lines[i]):
+                for q, (s2, t2) in enumerate(lines[j]):
+                    if imp == "min" and not fixed and m == q == 0:
+                        continue  # two ramps
                     with np.errstate(divide="ignore", invalid="ignore"):
                         y = (t2 - t1) / (s1 - s2)
                     cols.append(np.where((y > left) & (y < right), y, np.nan))
@@ -438,26 +504,59 @@ class AggregateBounds:
     lower1: Array
 
 
-def _partition(pieces: OutputPieces, extra: list[Array]) -> Array:
-    """Sorted breakpoints: the term knots and the finite entries of ``extra``, ``(N, K)``."""
-    n = extra[0].shape[0]
-    cand = np.sort(
-        np.concatenate([np.broadcast_to(pieces.knots, (n, pieces.knots.size)), *extra], axis=1),
-        axis=1,
-    )
-    k = int(np.isfinite(cand).sum(axis=1).max())
-    ylo, yhi = pieces.knots[0], pieces.knots[-1]
-    return np.clip(np.where(np.isnan(cand[:, :k]), yhi, cand[:, :k]), ylo, yhi)
+def _support(pieces: OutputPieces, alpha_hi: Array) -> tuple[Array, Array]:
+    """Per row, the hull ``[s0, s1]`` of the supports of the units that may fire, ``(N,)``.
 
-
-def aggregate_bounds(pieces: OutputPieces, alpha: Interval, imp: str) -> AggregateBounds:
-    """Piecewise-linear bounds of the aggregate for unit levels ``alpha`` ``(N, J)``.
-
-    See the module docstring, step 3, for why they are sound.
+    Outside it every implied set is zero, so ``A_hi = 0`` and both bounds are zero
+    there: the moments and the centroid are those on the hull.  Rows where no unit
+    may fire keep the whole universe.
     """
+    n_units = pieces.kind.shape[1] - 1
+    nonzero = (pieces.kind[:, :n_units] != 0) | (pieces.value[:, :n_units] != 0)  # (C, J)
+    first = np.argmax(nonzero, axis=0)
+    last = nonzero.shape[0] - np.argmax(nonzero[::-1], axis=0)
+    left, right = pieces.knots[first], pieces.knots[last]
+    active = (alpha_hi > 0.0) & nonzero.any(axis=0)
+    none = ~active.any(axis=1)
+    s0 = np.where(active, left, np.inf).min(axis=1)
+    s1 = np.where(active, right, -np.inf).max(axis=1)
+    return np.where(none, pieces.knots[0], s0), np.where(none, pieces.knots[-1], s1)
+
+
+@dataclass(frozen=True)
+class _Breakpoints:
+    """The candidate breakpoints of each row before they are made a partition.
+
+    ``points`` (N, M) holds the term knots, cut points and crossings inside the
+    support ``[s0, s1]`` (N,), sorted, NaN after the last; ``count`` (N,) how many
+    are finite; ``cut_lo``, ``cut_hi`` (N, n_cuts) the enclosures of the cut points
+    of ``A_hi`` (empty for product implication).
+    """
+
+    points: Array
+    count: NDArray[np.int_]
+    s0: Array
+    s1: Array
+    cut_lo: Array
+    cut_hi: Array
+
+    def take(self, rows: NDArray[np.int_]) -> _Breakpoints:
+        return _Breakpoints(
+            self.points[rows], self.count[rows], self.s0[rows], self.s1[rows],
+            self.cut_lo[rows], self.cut_hi[rows],
+        )  # fmt: skip
+
+    def partition(self) -> Array:
+        """Sorted partitions of the supports, ``(N, K)``: ``K`` the most finite points."""
+        k = int(self.count.max())
+        y = self.points[:, :k]
+        s0, s1 = self.s0[:, None], self.s1[:, None]
+        return np.clip(np.where(np.isnan(y), s1, y), s0, s1)
+
+
+def _breakpoints(pieces: OutputPieces, alpha: Interval, imp: str) -> _Breakpoints:
+    """The knots, the cut points and the crossings of the implied sets, per row."""
     n = alpha.shape[0]
-    zero = np.zeros((n, 1))
-    a_lo_all, a_hi_all = np.hstack([alpha.lo, zero]), np.hstack([alpha.hi, zero])
     if imp == "min":
         hi_cut_lo, hi_cut_hi = _cut_points(pieces, alpha.hi)
         lo_cut_lo, lo_cut_hi = _cut_points(pieces, alpha.lo)
@@ -465,8 +564,56 @@ def aggregate_bounds(pieces: OutputPieces, alpha: Interval, imp: str) -> Aggrega
     else:
         hi_cut_lo = hi_cut_hi = np.empty((n, 0))
         extra = []
-    extra += [_crossings(pieces, alpha.hi, imp), _crossings(pieces, alpha.lo, imp)]
-    y = _partition(pieces, extra)
+    extra += [_crossings(pieces, alpha.hi, imp), _crossings(pieces, alpha.lo, imp, fixed=False)]
+    s0, s1 = _support(pieces, alpha.hi)
+    knots = np.broadcast_to(pieces.knots, (n, pieces.knots.size))
+    points = np.concatenate([knots, *extra], axis=1)
+    inside = (points >= s0[:, None]) & (points <= s1[:, None])  # False for NaN
+    points = np.sort(np.where(inside, points, np.nan), axis=1)
+    return _Breakpoints(points, inside.sum(axis=1), s0, s1, hi_cut_lo, hi_cut_hi)
+
+
+def _row_groups(count: NDArray[np.int_], overhead: int = 1000) -> list[NDArray[np.int_]]:
+    """Rows grouped by their number of breakpoints, so few are padded to a longer partition.
+
+    The work on a group is about its rows times its longest partition, plus a fixed
+    ``overhead`` (in the same units); the groups (runs of counts) minimise the sum.
+    """
+    values, inverse, sizes = np.unique(count, return_inverse=True, return_counts=True)
+    total = np.concatenate([[0], np.cumsum(sizes)])
+    best, cut = [0] + [math.inf] * values.size, [0] * (values.size + 1)
+    for j in range(1, values.size + 1):
+        for i in range(j):
+            cost = best[i] + int(values[j - 1]) * int(total[j] - total[i]) + overhead
+            if cost < best[j]:
+                best[j], cut[j] = cost, i
+    groups, j = [], values.size
+    while j > 0:
+        i = cut[j]
+        groups.append(np.flatnonzero((inverse >= i) & (inverse < j)))
+        j = i
+    return groups
+
+
+def aggregate_bounds(pieces: OutputPieces, alpha: Interval, imp: str) -> AggregateBounds:
+    """Piecewise-linear bounds of the aggregate for unit levels ``alpha`` ``(N, J)``.
+
+    See the module docstring, step 3, for why they are sound.  The partition of
+    each row covers the hull of the supports of its units that may fire
+    (:func:`_support`): the bounds are zero outside it.
+    """
+    return _bounds(pieces, alpha, imp, _breakpoints(pieces, alpha, imp))
+
+
+def _bounds(
+    pieces: OutputPieces, alpha: Interval, imp: str, points: _Breakpoints
+) -> AggregateBounds:
+    """:func:`aggregate_bounds` on the partition of ``points``."""
+    n = alpha.shape[0]
+    zero = np.zeros((n, 1))
+    a_lo_all, a_hi_all = np.hstack([alpha.lo, zero]), np.hstack([alpha.hi, zero])
+    hi_cut_lo, hi_cut_hi = points.cut_lo, points.cut_hi
+    y = points.partition()
     y0, y1 = y[:, :-1], y[:, 1:]
     mid = 0.5 * (y0 + y1)
     cell = np.clip(np.searchsorted(pieces.knots, mid, side="right") - 1, 0, len(pieces.kind) - 1)
@@ -662,7 +809,14 @@ def enclose_fis(fis: FuzzySystem, lo: ArrayLike, hi: ArrayLike, output: int = 0)
     var = fis.outputs[output]
     terms, alpha = unit_levels(fis, firing_range(fis, lo, hi), output)
     pieces = output_pieces(var, terms)
-    centroid, area = centroid_bounds(aggregate_bounds(pieces, alpha, fis.imp_method))
+    points = _breakpoints(pieces, alpha, fis.imp_method)
+    centroid = Interval(np.empty(lo.shape[0]), np.empty(lo.shape[0]))
+    area = np.empty(lo.shape[0])
+    for rows in _row_groups(points.count):
+        part, area[rows] = centroid_bounds(
+            _bounds(pieces, alpha[rows], fis.imp_method, points.take(rows))
+        )
+        centroid.lo[rows], centroid.hi[rows] = part.lo, part.hi
     pad = ENGINE_PAD_RELATIVE * (var.hi - var.lo)
     out = Interval(
         np.clip(down(centroid.lo - pad), var.lo, var.hi),
