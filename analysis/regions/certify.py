@@ -231,6 +231,67 @@ class Certificate:
         return {s: float(area[self.mask(s)].sum() / total) for s in STATUSES}
 
 
+@dataclass(frozen=True)
+class Outputs:
+    """Enclosures of the controller's outputs over a batch of boxes.
+
+    Attributes
+    ----------
+    omega : Interval, shape (N,)
+        Contains ``Omega_F`` [rad/s] wherever the outputs fire in each box.
+    velocity : Interval or None, shape (N,)
+        Contains a fuzzy speed output ``V`` [m/s]; None: the velocity rule.
+    fires : ndarray of bool, shape (N,)
+        Where every output used is proven to fire throughout the box.
+    """
+
+    omega: Interval
+    velocity: Interval | None
+    fires: NDArray[np.bool_]
+
+    def take(self, rows: NDArray) -> Outputs:
+        """The enclosures of some boxes."""
+        v = None if self.velocity is None else self.velocity[rows]
+        return Outputs(self.omega[rows], v, self.fires[rows])
+
+    def halves(self) -> Outputs:
+        """The enclosures inherited by the two halves of each box (:meth:`Boxes.split`)."""
+        return self.take(np.tile(np.arange(len(self.fires)), 2))
+
+    def meet(self, other: Outputs) -> Outputs:
+        """Both enclosures at once: their intersection (each contains the outputs)."""
+        v = None if self.velocity is None else _meet(self.velocity, other.velocity)
+        return Outputs(_meet(self.omega, other.omega), v, self.fires | other.fires)
+
+
+def _meet(a: Interval, b: Interval) -> Interval:
+    return Interval(np.maximum(a.lo, b.lo), np.minimum(a.hi, b.hi))
+
+
+def enclose_outputs(controller: TrackingController, boxes: Boxes) -> Outputs:
+    """Enclose ``Omega_F`` and, with a fuzzy speed output, ``V`` over the boxes.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    boxes : Boxes
+
+    Returns
+    -------
+    Outputs
+    """
+    enc = enclose_omega(controller, boxes.d, boxes.phi)
+    if controller.uses_speed_rule:
+        return Outputs(enc.output, None, enc.always_fires)
+    speed = enclose_velocity(controller, boxes.d, boxes.phi)
+    return Outputs(enc.output, speed.output, enc.always_fires & speed.always_fires)
+
+
+def _vdot_range(candidate: Candidate, boxes: Boxes, outputs: Outputs) -> Interval:
+    """The candidate's worst-case derivative over the boxes, with these output enclosures."""
+    return candidate.vdot_range(boxes.d, boxes.phi, outputs.omega, velocity=outputs.velocity)
+
+
 def vdot_enclosure(
     controller: TrackingController, candidate: Candidate, boxes: Boxes
 ) -> tuple[Interval, NDArray[np.bool_]]:
@@ -250,26 +311,80 @@ def vdot_enclosure(
     fires : ndarray of bool, shape (N,)
         Where every output used is proven to fire throughout the box.
     """
-    enc = enclose_omega(controller, boxes.d, boxes.phi)
-    if controller.uses_speed_rule:
-        return candidate.vdot_range(boxes.d, boxes.phi, enc.output), enc.always_fires
-    speed = enclose_velocity(controller, boxes.d, boxes.phi)
-    vdot = candidate.vdot_range(boxes.d, boxes.phi, enc.output, velocity=speed.output)
-    return vdot, enc.always_fires & speed.always_fires
+    outputs = enclose_outputs(controller, boxes)
+    return _vdot_range(candidate, boxes, outputs), outputs.fires
 
 
-def _enclose_some(
-    controller: TrackingController, candidate: Candidate, boxes: Boxes, which: NDArray[np.bool_]
-) -> tuple[Interval, NDArray[np.bool_]]:
-    """:func:`vdot_enclosure` on the boxes ``which``; ``[-inf, inf]`` and not firing elsewhere."""
-    if which.all():
-        return vdot_enclosure(controller, candidate, boxes)
-    lo, hi = np.full(len(boxes), -np.inf), np.full(len(boxes), np.inf)
-    fires = np.zeros(len(boxes), dtype=bool)
+def _decide(
+    controller: TrackingController,
+    candidate: Candidate,
+    boxes: Boxes,
+    inherited: Outputs | None,
+    which: NDArray[np.bool_],
+) -> tuple[Interval, Outputs, NDArray[np.bool_]]:
+    """The derivative's enclosure on the boxes ``which`` (``[-inf, inf]`` elsewhere).
+
+    A box whose parent's output enclosures (``inherited``: they contain the outputs on
+    the box too) already prove or refute it is not enclosed again; the others are, and
+    keep the intersection with their parent's.
+
+    Returns
+    -------
+    vdot : Interval, shape (N,)
+    outputs : Outputs
+        The enclosures used, for the halves to inherit (not firing outside ``which``).
+    enclosed : ndarray of bool, shape (N,)
+        The boxes whose outputs were enclosed afresh.
+    """
+    n = len(boxes)
+    lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+    fresh = which.copy()
+    if inherited is not None and which.any():
+        old = _vdot_range(candidate, boxes.take(which), inherited.take(which))
+        done = ((old.hi < 0.0) & inherited.fires[which]) | (old.lo >= 0.0)
+        lo[which], hi[which] = old.lo, old.hi
+        fresh[np.flatnonzero(which)[done]] = False
+    outputs = inherited
+    if fresh.any():
+        part = boxes.take(fresh)
+        new = enclose_outputs(controller, part)
+        if inherited is not None:
+            new = new.meet(inherited.take(fresh))
+        vd = _vdot_range(candidate, part, new)
+        lo[fresh], hi[fresh] = vd.lo, vd.hi
+        outputs = _scatter(outputs, new, fresh)
+    if outputs is None:  # nothing enclosed, nothing inherited
+        unknown = Interval(lo, hi)
+        outputs = Outputs(unknown, None, np.zeros(n, dtype=bool))
+    return Interval(lo, hi), outputs, fresh
+
+
+def _scatter(base: Outputs | None, part: Outputs, rows: NDArray[np.bool_]) -> Outputs:
+    """``base`` with the boxes ``rows`` replaced by ``part`` (unknown outputs if no base)."""
+    n = rows.size
+
+    def put(whole: Interval | None, some: Interval) -> Interval:
+        lo = np.full(n, -np.inf) if whole is None else whole.lo.copy()
+        hi = np.full(n, np.inf) if whole is None else whole.hi.copy()
+        lo[rows], hi[rows] = some.lo, some.hi
+        return Interval(lo, hi)
+
+    fires = np.zeros(n, dtype=bool) if base is None else base.fires.copy()
+    fires[rows] = part.fires
+    velocity = None
+    if part.velocity is not None:
+        velocity = put(None if base is None else base.velocity, part.velocity)
+    return Outputs(put(None if base is None else base.omega, part.omega), velocity, fires)
+
+
+def _vdot_at(
+    controller: TrackingController, candidate: Candidate, d: Array, phi: Array, which: NDArray
+) -> Array:
+    """:func:`exact_vdot` at the points ``which`` of ``(d, phi)``, NaN at the others."""
+    out = np.full(d.shape, np.nan)
     if which.any():
-        vd, fires[which] = vdot_enclosure(controller, candidate, boxes.take(which))
-        lo[which], hi[which] = vd.lo, vd.hi
-    return Interval(lo, hi), fires
+        out[which] = exact_vdot(controller, candidate, d[which], phi[which])
+    return out
 
 
 def exact_vdot(controller: TrackingController, candidate: Candidate, d, phi) -> Array:
@@ -332,6 +447,35 @@ class Covered:
         )
 
 
+def open_run_top(
+    covered: Covered, value: Interval, open_: NDArray[np.bool_], floor: float
+) -> float:
+    """The top ``b_A`` of the run of covered levels with every open box counted as covered.
+
+    Parameters
+    ----------
+    covered : Covered
+        The levels covered whatever the open boxes become.
+    value : Interval, shape (N,)
+        The candidate's range on this generation's boxes.
+    open_ : ndarray of bool, shape (N,)
+        The boxes still open.
+    floor : float
+        The exclusion floor.
+
+    Returns
+    -------
+    float
+        An upper bound of the final ``b*`` (:func:`implied_levels`).
+    """
+    top, _ = covered_run(
+        np.concatenate([covered.lo, value.lo[open_]]),
+        np.concatenate([covered.hi, value.hi[open_]]),
+        floor,
+    )
+    return top
+
+
 def implied_levels(
     covered: Covered, value: Interval, open_: NDArray[np.bool_], floor: float, cap: float
 ) -> NDArray[np.bool_]:
@@ -367,11 +511,7 @@ def implied_levels(
     starts, ends = covered_components(covered.lo, covered.hi, floor)
     k = np.searchsorted(starts, value.lo, side="right") - 1
     inside = (k >= 0) & (ends[np.maximum(k, 0)] >= value.hi)
-    top_a, _ = covered_run(
-        np.concatenate([covered.lo, value.lo[open_]]),
-        np.concatenate([covered.hi, value.hi[open_]]),
-        floor,
-    )
+    top_a = open_run_top(covered, value, open_, floor)
     bounds = np.concatenate(
         [[cap], covered.lo[covered.hi > top_a], covered.point_hi[covered.point_lo > top_a]]
     )
@@ -458,8 +598,9 @@ def certify(
     most = max_generations(initial_width, min_width)
     floor = exclusion_floor(candidate, domain)
     done: list[tuple] = []
-    evaluated, skipped, generation, truncated = 0, 0, 0, False
+    evaluated, enclosed, skipped, generation, truncated = 0, 0, 0, 0, False
     covered = Covered.nothing()
+    inherited: Outputs | None = None
     while len(frontier):
         generation += 1
         n = len(frontier)
@@ -469,7 +610,9 @@ def certify(
         skip = implied_levels(covered, val, ~none, floor, cap) if levels_only else none
         evaluated += n - int(skip.sum())
         skipped += int(skip.sum())
-        vd, fires = _enclose_some(controller, candidate, frontier, ~skip)
+        vd, outputs, fresh = _decide(controller, candidate, frontier, inherited, ~skip)
+        enclosed += int(fresh.sum())
+        fires = outputs.fires & ~skip
         proven = (vd.hi < 0.0) & fires
         small = ((frontier.d.hi - frontier.d.lo) <= min_width[0]) & (
             (frontier.phi.hi - frontier.phi.lo) <= min_width[1]
@@ -478,25 +621,28 @@ def certify(
         outside = (val.lo > window[1]) | (val.hi < window[0])
         settled = proven | small | outside | refuted | skip
         dc, pc = frontier.centres()
-        pvdot = np.full(n, np.nan)
-        # With levels_only the centres of the open boxes are checked too: witnesses.
-        checked = ~proven if levels_only else settled & ~proven
-        if checked.any():
-            pvdot[checked] = exact_vdot(controller, candidate, dc[checked], pc[checked])
-        witness = ~settled & (pvdot > WITNESS_MARGIN)
-        points = candidate.value_range(Interval.point(dc[witness]), Interval.point(pc[witness]))
+        checked = settled & ~proven
+        pvdot = _vdot_at(controller, candidate, dc, pc, checked)
+        points = Interval(np.empty(0), np.empty(0))
         implied = none
         if levels_only:
-            now = covered.add(val[settled & ~proven], points)
-            implied = skip | implied_levels(now, val, ~settled, floor, cap)
+            now = covered.add(val[checked], points)
+            # Witnesses among the open boxes whose levels reach above the open run.
+            probe = ~settled & (val.hi > open_run_top(now, val, ~settled, floor))
+            pvdot = np.where(probe, _vdot_at(controller, candidate, dc, pc, probe), pvdot)
+            checked |= probe
+            witness = probe & (pvdot > WITNESS_MARGIN)
+            points = candidate.value_range(
+                Interval.point(dc[witness]), Interval.point(pc[witness])
+            )
+            implied = skip | implied_levels(now.add(val[none], points), val, ~settled, floor, cap)
         irrelevant = outside | implied
         over_budget = evaluated >= max_boxes
         truncated |= over_budget and bool((~(proven | small | irrelevant | refuted)).any())
         stop = proven | small | irrelevant | refuted | over_budget
         check = stop & ~proven
         late = check & ~checked
-        if late.any():
-            pvdot[late] = exact_vdot(controller, candidate, dc[late], pc[late])
+        pvdot = np.where(late, _vdot_at(controller, candidate, dc, pc, late), pvdot)
         point = np.where(check[:, None], np.stack([dc, pc], axis=1), np.nan)
         pvdot = np.where(check, pvdot, np.nan)
         status = np.where(
@@ -514,7 +660,8 @@ def certify(
                 f"generation {generation}/{most}: {len(frontier)} boxes, "
                 f"{int(proven.sum())} proven, {int((~stop).sum())} split",
             )
-        frontier = frontier.take(~stop).split(min_width) if not over_budget else frontier.take([])
+        inherited = outputs.take(~stop).halves()
+        frontier = frontier.take(~stop).split(min_width)
     boxes = Boxes(
         Interval(
             np.concatenate([x[0].d.lo for x in done]), np.concatenate([x[0].d.hi for x in done])
@@ -537,6 +684,7 @@ def certify(
     levels = level_gap(value.lo[bad], value.hi[bad], floor, cap)
     stats = {
         "boxes_evaluated": evaluated,
+        "boxes_enclosed": enclosed,
         "boxes_skipped": skipped,
         "generations": generation,
         "seconds": time.perf_counter() - start,
