@@ -5,7 +5,9 @@ set, and ``d = 0``, which the domain never contains):
 
 1. enclose the *actual* fuzzy turn rate ``Omega_F`` over the box
    (:func:`fuzzytrack.analysis.regions.enclosure.enclose_omega`: interval firing strengths and the
-   Karnik-Mendel extreme centroids, outward rounded);
+   Karnik-Mendel extreme centroids, outward rounded); a half of a box inherits its
+   parent's enclosure (it contains the outputs on the half too): if that already
+   decides step 3 the half is not enclosed again, else it keeps the intersection;
 2. enclose the candidate's worst-case derivative (the controller's actual linear
    velocity: the velocity rule, or the enclosure of a fuzzy speed output by
    :func:`fuzzytrack.analysis.regions.enclosure.enclose_velocity`; the worst
@@ -26,6 +28,14 @@ levels saves work).  The others are **unrefined** unless proven or refuted at
 their size.  The ROA level and ultimate bound follow from the levels covered
 by every box that is not proven (:func:`fuzzytrack.analysis.regions.levels.level_gap`), so a
 window never makes the result unsound, only possibly more conservative.
+
+With ``levels_only`` (the certified tier's setting) a box is not refined, nor even
+enclosed, when its proof or refutation cannot change those levels
+(:func:`implied_levels`): its range lies inside the levels already covered by finished
+boxes that are not proven, or at or above a level that bounds ``c*`` (a finished box
+or a **witness**, a centre where the derivative is positive, above every level the
+open boxes could still add to the run from the floor).  The levels are exactly those
+of the full refinement; such boxes end **unrefined** (or counterexamples).
 
 The certificate is rigorous for the controller's real-arithmetic output (the
 enclosure also covers the engine's floating-point result) and the

@@ -64,7 +64,7 @@ STATUS_LABELS = {
     PROVEN: "proven dW/dt < 0",
     COUNTEREXAMPLE: "counterexample (dW/dt >= 0 at a point)",
     UNDECIDED: "undecided at the minimum box size",
-    UNREFINED: "not refined (levels outside the window)",
+    UNREFINED: "not refined (levels outside the window, or they cannot change b*, c*)",
 }
 #: Runs of the fuzzy controller started inside the region (a dark shade of its colour)
 #: and just outside (its colour).

@@ -429,8 +429,8 @@ def certified_region(
 
     With a hint ``(b, c)`` only boxes with levels in ``[0.8 b, 1.25 c]`` are refined
     (sound either way, see :func:`fuzzytrack.analysis.regions.certify.certify`); if that window
-    yields
-    no annulus, the whole range ``[0, cap]`` is refined.
+    yields no annulus, the whole range ``[0, cap]`` is refined.  Only what the levels
+    need is refined (``levels_only``, unless ``certify_options`` says otherwise).
     """
     start = time.perf_counter()
     options = {"levels_only": True, **certify_options}

@@ -10,7 +10,9 @@
 * the **optimised tier**: surface + surrogate + lambda search + the polished
   levels and the worst-case search at the winning lambda (target: under 10 s);
 * the **certified tier**: the optimised tier (it supplies lambda and the level
-  window) + the interval branch and bound (target: under 60 s).
+  window) + the interval branch and bound (target: under 60 s; the branch and
+  bound alone, ``find_region``'s ``timings["certified"]``: under 1 s on the
+  default).
 
 :func:`format_regions_table` prints the result as a small table.
 """
@@ -28,7 +30,7 @@ from fuzzytrack.analysis.surface.sampling import sample_surface
 from fuzzytrack.controller.tracking import TrackingController
 
 #: The performance targets of the region analysis [s].
-TARGETS = {"optimised": 10.0, "certified": 60.0}
+TARGETS = {"optimised": 10.0, "certified": 60.0, "branch_and_bound": 1.0}
 
 
 def bench_regions(controller: TrackingController, disturbance: str = "box", seed: int = 0) -> dict:
@@ -40,7 +42,9 @@ def bench_regions(controller: TrackingController, disturbance: str = "box", seed
         ``derivation_seconds`` (one-time, proofs), ``steps`` (seconds per step),
         ``optimised_seconds`` and ``certified_seconds`` (sums of their steps),
         ``targets``, ``lambda``, the levels of each tier and the branch-and-bound
-        statistics (``boxes_evaluated``, ``generations``, ``boxes_per_second``).
+        statistics (``boxes_evaluated``, of which ``boxes_enclosed`` afresh, the
+        ``boxes_skipped`` that could not change the levels, ``generations``,
+        ``boxes_per_second``).
     """
     steps: dict[str, float] = {}
 
@@ -87,6 +91,8 @@ def bench_regions(controller: TrackingController, disturbance: str = "box", seed
             "ultimate_bound": cert_result.levels.ultimate_bound,
             "roa_level": cert_result.levels.roa_level,
             "boxes_evaluated": stats["boxes_evaluated"],
+            "boxes_enclosed": stats["boxes_enclosed"],
+            "boxes_skipped": stats["boxes_skipped"],
             "generations": stats["generations"],
             "boxes_per_second": stats["boxes_evaluated"] / max(stats["seconds"], 1e-9),
             "undecided_boxes": int(cert.mask("undecided").sum()),
@@ -106,10 +112,14 @@ def format_regions_table(result: dict) -> str:
         lines.append(f"| {name} | {secs:.2f} | {'-' if target is None else f'< {target:g}'} |")
     for name, secs in result["steps"].items():
         if name != "derivation":
-            lines.append(f"| &nbsp; {name} | {secs:.2f} | |")
+            target = result["targets"].get(name)
+            lines.append(
+                f"| &nbsp; {name} | {secs:.2f} | {'' if target is None else f'< {target:g}'} |"
+            )
     c = result["certified"]
     lines.append(
-        f"\nlambda = {result['lambda']:.4g}; branch and bound: {c['boxes_evaluated']} boxes in "
+        f"\nlambda = {result['lambda']:.4g}; branch and bound: {c['boxes_evaluated']} boxes "
+        f"({c['boxes_enclosed']} enclosed, {c['boxes_skipped']} skipped) in "
         f"{c['generations']} generations ({c['boxes_per_second']:.0f} boxes/s), "
         f"{c['undecided_boxes']} undecided"
     )
