@@ -237,13 +237,15 @@ def memberships_range(terms: tuple[Term, ...], lo: Array, hi: Array) -> Interval
     at_lo, at_hi = _memberships_at(terms, lo), _memberships_at(terms, hi)
     out_lo, out_hi = np.minimum(at_lo.lo, at_hi.lo), np.maximum(at_lo.hi, at_hi.hi)
     xk, yk, side = _knot_table(terms)
-    lo3, hi3 = lo[:, None, None], hi[:, None, None]
-    above = np.where(side < 0, lo3 < xk, lo3 <= xk)
-    below = np.where(side > 0, xk < hi3, xk <= hi3)
-    inside = above & below  # (N, T, K)
-    y_min = np.where(inside, yk, np.inf).min(axis=2)
-    y_max = np.where(inside, yk, -np.inf).max(axis=2)
-    return Interval(np.minimum(out_lo, y_min), np.maximum(out_hi, y_max))
+    lo2, hi2 = lo[:, None], hi[:, None]
+    for k in range(xk.shape[1]):  # a few knots: element-wise, not a reduction over them
+        x = xk[:, k]
+        above = np.where(side[:, k] < 0, lo2 < x, lo2 <= x)
+        below = np.where(side[:, k] > 0, x < hi2, x <= hi2)
+        inside = above & below  # (N, T)
+        out_lo = np.where(inside, np.minimum(out_lo, yk[:, k]), out_lo)
+        out_hi = np.where(inside, np.maximum(out_hi, yk[:, k]), out_hi)
+    return Interval(out_lo, out_hi)
 
 
 def membership_range(term: Term, lo: Array, hi: Array) -> Interval:
@@ -287,34 +289,52 @@ def firing_range(fis: FuzzySystem, lo: Array, hi: Array) -> Interval:
     Interval, shape (N, n_rules)
     """
     antecedent, _, weight, is_or = rule_matrices(fis.rules)
-    n = lo.shape[0]
-    ranges = []
+    n_rules = len(fis.rules)
+    conj = _Combined(n_rules, lo.shape[0], imin if fis.and_method == "min" else _product)
+    disj = _Combined(n_rules, lo.shape[0], imax if fis.or_method == "max" else _probor)
     for i, var in enumerate(fis.inputs):
         a, b = np.clip(lo[:, i], var.lo, var.hi), np.clip(hi[:, i], var.lo, var.hi)
-        both = memberships_range(var.terms, a, b)
-        ranges.append([both[:, j] for j in range(len(var.terms))])
-    strengths = []
-    for r in range(len(fis.rules)):
-        degrees = []
-        for i, code in enumerate(antecedent[r]):
-            if code == 0:
-                continue
-            mu = ranges[i][abs(code) - 1]
-            degrees.append(1.0 - mu if code < 0 else mu)
-        if is_or[r]:
-            s = degrees[0]
-            for g in degrees[1:]:
-                s = imax(s, g) if fis.or_method == "max" else _probor(s, g)
-        else:
-            s = degrees[0]
-            for g in degrees[1:]:
-                s = imin(s, g) if fis.and_method == "min" else s * g
-        if weight[r] != 1.0:
-            s = clip(s * float(weight[r]), 0.0, 1.0)
-        strengths.append(Interval(np.broadcast_to(s.lo, (n,)), np.broadcast_to(s.hi, (n,))))
-    return Interval(
-        np.stack([s.lo for s in strengths], axis=1), np.stack([s.hi for s in strengths], axis=1)
-    )
+        ranges = memberships_range(var.terms, a, b)
+        code = antecedent[:, i]
+        mu = ranges[:, np.maximum(np.abs(code), 1) - 1]  # (N, R)
+        degree = _where(code < 0, 1.0 - mu, mu)
+        conj.add(degree, code != 0)
+        disj.add(degree, code != 0)
+    s = _where(is_or, disj.value, conj.value)
+    weighted = weight != 1.0
+    if weighted.any():
+        s = _where(weighted, clip(s * weight, 0.0, 1.0), s)
+    return s
+
+
+def _product(a: Interval, b: Interval) -> Interval:
+    return a * b
+
+
+def _where(mask: NDArray[np.bool_], a: Interval, b: Interval) -> Interval:
+    return Interval(np.where(mask, a.lo, b.lo), np.where(mask, a.hi, b.hi))
+
+
+class _Combined:
+    """The running combination, per rule, of the degrees of the inputs it names.
+
+    ``add(degree, present)`` combines the next input's degrees ``(N, R)`` into the
+    rules where it is ``present``; the first one a rule names is taken as it is.
+    """
+
+    def __init__(self, n_rules: int, n: int, combine) -> None:
+        self.value = Interval(np.zeros((n, n_rules)), np.zeros((n, n_rules)))
+        self.started = np.zeros(n_rules, dtype=bool)
+        self.combine = combine
+
+    def add(self, degree: Interval, present: NDArray[np.bool_]) -> None:
+        both = present & self.started
+        if both.any():
+            joined = self.combine(self.value, degree)
+            self.value = _where(both, joined, self.value)
+        first = present & ~self.started
+        self.value = _where(first, degree, self.value)
+        self.started = self.started | present
 
 
 def unit_levels(fis: Mamdani, firing: Interval, output: int = 0) -> tuple[list[int], Interval]:
@@ -626,20 +646,35 @@ def _bounds(
     rows = np.arange(n)[:, None, None]
     a_lo, a_hi = a_lo_all[rows, units], a_hi_all[rows, units]
     # Upper: convex maximum of linear pieces on regular cells, a constant on cut cells.
-    upper0 = _imp_upper(mu0.hi, a_hi, imp).max(axis=-1)
-    upper1 = _imp_upper(mu1.hi, a_hi, imp).max(axis=-1)
-    inside = (hi_cut_lo[:, None, :] <= mid[..., None]) & (mid[..., None] <= hi_cut_hi[:, None, :])
-    tiny = inside.any(axis=-1)
+    # (The short last axes of units and cuts are walked element-wise, not reduced.)
+    upper0 = _last_max(_imp_upper(mu0.hi, a_hi, imp))
+    upper1 = _last_max(_imp_upper(mu1.hi, a_hi, imp))
+    tiny = np.zeros(mid.shape, dtype=bool)
+    for c in range(hi_cut_lo.shape[1]):
+        tiny |= (hi_cut_lo[:, c, None] <= mid) & (mid <= hi_cut_hi[:, c, None])
     top = np.broadcast_to(alpha.hi.max(axis=1)[:, None], tiny.shape)
     upper0 = np.where(tiny, top, upper0)
     upper1 = np.where(tiny, top, upper1)
-    # Lower: the chord of the single implied set with the largest lower chord.
+    # Lower: the chord of the single implied set with the largest lower chord (the
+    # first of equals).
     l0 = _imp_lower(mu0.lo, a_lo, imp)
     l1 = _imp_lower(mu1.lo, a_lo, imp)
-    best = np.argmax(l0 + l1, axis=-1)[..., None]
-    lower0 = np.take_along_axis(l0, best, axis=-1)[..., 0]
-    lower1 = np.take_along_axis(l1, best, axis=-1)[..., 0]
+    lower0, lower1, best = l0[..., 0], l1[..., 0], l0[..., 0] + l1[..., 0]
+    for j in range(1, l0.shape[-1]):
+        total = l0[..., j] + l1[..., j]
+        better = total > best
+        best = np.where(better, total, best)
+        lower0 = np.where(better, l0[..., j], lower0)
+        lower1 = np.where(better, l1[..., j], lower1)
     return AggregateBounds(y, upper0, upper1, lower0, lower1)
+
+
+def _last_max(x: Array) -> Array:
+    """``x.max(axis=-1)`` for a short last axis."""
+    out = x[..., 0]
+    for j in range(1, x.shape[-1]):
+        out = np.maximum(out, x[..., j])
+    return out
 
 
 # --- 4. extreme centroids ----------------------------------------------------------------
