@@ -638,9 +638,11 @@ def _bounds(
     mid = 0.5 * (y0 + y1)
     cell = np.clip(np.searchsorted(pieces.knots, mid, side="right") - 1, 0, len(pieces.kind) - 1)
     units = pieces.units[cell]  # (N, K-1, J_max)
-    c3 = cell[..., None]
-    kind, value, anchor = pieces.kind[c3, units], pieces.value[c3, units], pieces.anchor[c3, units]
-    recip = Interval(pieces.recip.lo[c3, units], pieces.recip.hi[c3, units])
+    # Per output cell, the pieces of its units (C, J_max), then per partition cell.
+    per_cell = np.arange(pieces.units.shape[0])[:, None], pieces.units
+    kind, value = pieces.kind[per_cell][cell], pieces.value[per_cell][cell]
+    anchor = pieces.anchor[per_cell][cell]
+    recip = Interval(pieces.recip.lo[per_cell][cell], pieces.recip.hi[per_cell][cell])
     mu0 = _piece_at(kind, value, anchor, recip, y0[..., None])
     mu1 = _piece_at(kind, value, anchor, recip, y1[..., None])
     rows = np.arange(n)[:, None, None]
