@@ -69,6 +69,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cache
 from itertools import combinations
 
 import numpy as np
@@ -174,6 +175,7 @@ def _ramps(x: Array, a: Array, b: Array, rising: bool) -> Interval:
     return Interval(np.where(step, jump, ramp.lo), np.where(step, jump, ramp.hi))
 
 
+@cache
 def _corners(terms: tuple[Term, ...]) -> tuple[Array, Array, Array, Array]:
     """The four corners ``a <= b <= c <= d`` of each term (a ``trimf`` has ``b == c``)."""
     four = [t.params if t.shape == "trapmf" else (*t.params[:2], *t.params[1:]) for t in terms]
@@ -194,6 +196,7 @@ def membership_at(term: Term, x: Array) -> Interval:
     return Interval(out.lo[:, 0].reshape(x.shape), out.hi[:, 0].reshape(x.shape))
 
 
+@cache
 def _knot_table(terms: tuple[Term, ...]) -> tuple[Array, Array, NDArray[np.int_]]:
     """Every term's knots ``(T, K)`` with their values and sides (-1 left, 1 right, 0 both).
 
@@ -357,7 +360,7 @@ def unit_levels(fis: Mamdani, firing: Interval, output: int = 0) -> tuple[list[i
 # --- 3. aggregate bounds -----------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # compared and hashed by identity (they are cached)
 class OutputPieces:
     """The output terms as linear pieces on the cells between all term knots.
 
@@ -390,7 +393,25 @@ class OutputPieces:
 
 
 def output_pieces(var: Variable, terms: list[int]) -> OutputPieces:
-    """Tabulate the units' terms of output ``var`` as :class:`OutputPieces`."""
+    """Tabulate the units' terms of output ``var`` as :class:`OutputPieces` (cached).
+
+    Parameters
+    ----------
+    var : Variable
+        The output variable.
+    terms : list of int
+        The 0-based terms of the units, sorted.
+
+    Returns
+    -------
+    OutputPieces
+        Shared between calls with the same arguments: read only.
+    """
+    return _output_pieces(var, tuple(terms))
+
+
+@cache
+def _output_pieces(var: Variable, terms: tuple[int, ...]) -> OutputPieces:
     knot_set = {var.lo, var.hi}
     for t in terms:
         knot_set.update(x for x in var.terms[t].knots()[0] if var.lo < x < var.hi)
@@ -469,37 +490,52 @@ def _cut_points(pieces: OutputPieces, alpha: Array) -> tuple[Array, Array]:
     )
 
 
+@cache
+def _pairs(pieces: OutputPieces) -> tuple[Array, ...]:
+    """Every pair of units sharing a cell: the cell's ends, the units and their lines.
+
+    Returns ``left, right`` (P,), the units ``i, j`` (P,) and the lines ``y -> s y + t``
+    of their pieces on the cell, ``s_i, t_i, s_j, t_j`` (P,) (slope 0 and the value for a
+    constant piece; the run's midpoint for a ramp).
+    """
+    n_units = pieces.kind.shape[1] - 1
+    run_mid = 0.5 * (pieces.run.lo + pieces.run.hi)
+    rows = []
+    for c, row in enumerate(pieces.units):
+        present = [u for u in row if u < n_units]
+        for i, j in combinations(present, 2):
+            lines = []
+            for u in (i, j):
+                k = pieces.kind[c, u]
+                slope = k / run_mid[c, u] if k else 0.0
+                lines += [slope, -slope * pieces.anchor[c, u] if k else pieces.value[c, u]]
+            rows.append((pieces.knots[c], pieces.knots[c + 1], i, j, *lines))
+    table = np.array(rows, dtype=float).reshape(-1, 8)
+    return tuple(table[:, m] for m in range(8))
+
+
 def _crossings(pieces: OutputPieces, alpha: Array, imp: str, fixed: bool = True) -> Array:
     """Approximate crossings of the implied sets of different units, ``(N, M)``.
 
     For tightness only: NaN where two lines do not cross inside the cell.  Under min
-    implication the crossing of two ramps does not depend on the levels: ``fixed=False``
-    leaves it out (it is already among the crossings at the other levels).
+    implication each implied set is its piece's line and the level line ``alpha``
+    (two levels never cross); the crossing of two ramps does not depend on the levels:
+    ``fixed=False`` leaves it out (it is already among the crossings at the other
+    levels).  Under product implication the lines are the pieces' scaled by ``alpha``.
     """
-    n_units = pieces.kind.shape[1] - 1
-    run_mid = 0.5 * (pieces.run.lo + pieces.run.hi)
-    cols = []
-    for c, row in enumerate(pieces.units):
-        left, right = pieces.knots[c], pieces.knots[c + 1]
-        lines = {}
-        for j in (u for u in row if u < n_units):
-            k = pieces.kind[c, j]
-            slope = k / run_mid[c, j] if k else 0.0
-            icpt = -slope * pieces.anchor[c, j] if k else pieces.value[c, j]
-            a = alpha[:, j]
-            if imp == "prod":
-                lines[j] = [(a * slope, a * icpt)]
-            else:
-                lines[j] = [(np.full_like(a, slope), np.full_like(a, icpt)), (0.0 * a, a)]
-        for i, j in combinations(lines, 2):
-            for m, (s1, t1) in enumerate(lines[i]):
-                for q, (s2, t2) in enumerate(lines[j]):
-                    if imp == "min" and not fixed and m == q == 0:
-                        continue  # two ramps
-                    with np.errstate(divide="ignore", invalid="ignore"):
-                        y = (t2 - t1) / (s1 - s2)
-                    cols.append(np.where((y > left) & (y < right), y, np.nan))
-    return np.stack(cols, axis=1) if cols else np.empty((alpha.shape[0], 0))
+    left, right, i, j, s_i, t_i, s_j, t_j = _pairs(pieces)
+    a_i, a_j = alpha[:, i.astype(int)], alpha[:, j.astype(int)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if imp == "prod":
+            cols = [(a_j * t_j - a_i * t_i) / (a_i * s_i - a_j * s_j)]
+        else:
+            cols = [(a_j - t_i) / (s_i - 0.0), (t_j - a_i) / (0.0 - s_j)]
+            if fixed:
+                cols.append(np.broadcast_to((t_j - t_i) / (s_i - s_j), a_i.shape))
+    y = np.concatenate(cols, axis=1) if cols else np.empty((alpha.shape[0], 0))
+    width = len(cols)
+    lo, hi = np.tile(left, width), np.tile(right, width)
+    return np.where((y > lo) & (y < hi), y, np.nan)
 
 
 @dataclass(frozen=True)
