@@ -5,7 +5,9 @@ set, and ``d = 0``, which the domain never contains):
 
 1. enclose the *actual* fuzzy turn rate ``Omega_F`` over the box
    (:func:`fuzzytrack.analysis.regions.enclosure.enclose_omega`: interval firing strengths and the
-   Karnik-Mendel extreme centroids, outward rounded);
+   Karnik-Mendel extreme centroids, outward rounded); a half of a box inherits its
+   parent's enclosure (it contains the outputs on the half too): if that already
+   decides step 3 the half is not enclosed again, else it keeps the intersection;
 2. enclose the candidate's worst-case derivative (the controller's actual linear
    velocity: the velocity rule, or the enclosure of a fuzzy speed output by
    :func:`fuzzytrack.analysis.regions.enclosure.enclose_velocity`; the worst
@@ -26,6 +28,14 @@ levels saves work).  The others are **unrefined** unless proven or refuted at
 their size.  The ROA level and ultimate bound follow from the levels covered
 by every box that is not proven (:func:`fuzzytrack.analysis.regions.levels.level_gap`), so a
 window never makes the result unsound, only possibly more conservative.
+
+With ``levels_only`` (the certified tier's setting) a box is not refined, nor even
+enclosed, when its proof or refutation cannot change those levels
+(:func:`implied_levels`): its range lies inside the levels already covered by finished
+boxes that are not proven, or at or above a level that bounds ``c*`` (a finished box
+or a **witness**, a centre where the derivative is positive, above every level the
+open boxes could still add to the run from the floor).  The levels are exactly those
+of the full refinement; such boxes end **unrefined** (or counterexamples).
 
 The certificate is rigorous for the controller's real-arithmetic output (the
 enclosure also covers the engine's floating-point result) and the
@@ -48,6 +58,8 @@ from fuzzytrack.analysis.regions.interval import Interval
 from fuzzytrack.analysis.regions.levels import (
     Domain,
     Levels,
+    covered_components,
+    covered_run,
     exclusion_floor,
     level_cap,
     level_gap,
@@ -229,6 +241,67 @@ class Certificate:
         return {s: float(area[self.mask(s)].sum() / total) for s in STATUSES}
 
 
+@dataclass(frozen=True)
+class Outputs:
+    """Enclosures of the controller's outputs over a batch of boxes.
+
+    Attributes
+    ----------
+    omega : Interval, shape (N,)
+        Contains ``Omega_F`` [rad/s] wherever the outputs fire in each box.
+    velocity : Interval or None, shape (N,)
+        Contains a fuzzy speed output ``V`` [m/s]; None: the velocity rule.
+    fires : ndarray of bool, shape (N,)
+        Where every output used is proven to fire throughout the box.
+    """
+
+    omega: Interval
+    velocity: Interval | None
+    fires: NDArray[np.bool_]
+
+    def take(self, rows: NDArray) -> Outputs:
+        """The enclosures of some boxes."""
+        v = None if self.velocity is None else self.velocity[rows]
+        return Outputs(self.omega[rows], v, self.fires[rows])
+
+    def halves(self) -> Outputs:
+        """The enclosures inherited by the two halves of each box (:meth:`Boxes.split`)."""
+        return self.take(np.tile(np.arange(len(self.fires)), 2))
+
+    def meet(self, other: Outputs) -> Outputs:
+        """Both enclosures at once: their intersection (each contains the outputs)."""
+        v = None if self.velocity is None else _meet(self.velocity, other.velocity)
+        return Outputs(_meet(self.omega, other.omega), v, self.fires | other.fires)
+
+
+def _meet(a: Interval, b: Interval) -> Interval:
+    return Interval(np.maximum(a.lo, b.lo), np.minimum(a.hi, b.hi))
+
+
+def enclose_outputs(controller: TrackingController, boxes: Boxes) -> Outputs:
+    """Enclose ``Omega_F`` and, with a fuzzy speed output, ``V`` over the boxes.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    boxes : Boxes
+
+    Returns
+    -------
+    Outputs
+    """
+    enc = enclose_omega(controller, boxes.d, boxes.phi)
+    if controller.uses_speed_rule:
+        return Outputs(enc.output, None, enc.always_fires)
+    speed = enclose_velocity(controller, boxes.d, boxes.phi)
+    return Outputs(enc.output, speed.output, enc.always_fires & speed.always_fires)
+
+
+def _vdot_range(candidate: Candidate, boxes: Boxes, outputs: Outputs) -> Interval:
+    """The candidate's worst-case derivative over the boxes, with these output enclosures."""
+    return candidate.vdot_range(boxes.d, boxes.phi, outputs.omega, velocity=outputs.velocity)
+
+
 def vdot_enclosure(
     controller: TrackingController, candidate: Candidate, boxes: Boxes
 ) -> tuple[Interval, NDArray[np.bool_]]:
@@ -248,12 +321,80 @@ def vdot_enclosure(
     fires : ndarray of bool, shape (N,)
         Where every output used is proven to fire throughout the box.
     """
-    enc = enclose_omega(controller, boxes.d, boxes.phi)
-    if controller.uses_speed_rule:
-        return candidate.vdot_range(boxes.d, boxes.phi, enc.output), enc.always_fires
-    speed = enclose_velocity(controller, boxes.d, boxes.phi)
-    vdot = candidate.vdot_range(boxes.d, boxes.phi, enc.output, velocity=speed.output)
-    return vdot, enc.always_fires & speed.always_fires
+    outputs = enclose_outputs(controller, boxes)
+    return _vdot_range(candidate, boxes, outputs), outputs.fires
+
+
+def _decide(
+    controller: TrackingController,
+    candidate: Candidate,
+    boxes: Boxes,
+    inherited: Outputs | None,
+    which: NDArray[np.bool_],
+) -> tuple[Interval, Outputs, NDArray[np.bool_]]:
+    """The derivative's enclosure on the boxes ``which`` (``[-inf, inf]`` elsewhere).
+
+    A box whose parent's output enclosures (``inherited``: they contain the outputs on
+    the box too) already prove or refute it is not enclosed again; the others are, and
+    keep the intersection with their parent's.
+
+    Returns
+    -------
+    vdot : Interval, shape (N,)
+    outputs : Outputs
+        The enclosures used, for the halves to inherit (not firing outside ``which``).
+    enclosed : ndarray of bool, shape (N,)
+        The boxes whose outputs were enclosed afresh.
+    """
+    n = len(boxes)
+    lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+    fresh = which.copy()
+    if inherited is not None and which.any():
+        old = _vdot_range(candidate, boxes.take(which), inherited.take(which))
+        done = ((old.hi < 0.0) & inherited.fires[which]) | (old.lo >= 0.0)
+        lo[which], hi[which] = old.lo, old.hi
+        fresh[np.flatnonzero(which)[done]] = False
+    outputs = inherited
+    if fresh.any():
+        part = boxes.take(fresh)
+        new = enclose_outputs(controller, part)
+        if inherited is not None:
+            new = new.meet(inherited.take(fresh))
+        vd = _vdot_range(candidate, part, new)
+        lo[fresh], hi[fresh] = vd.lo, vd.hi
+        outputs = _scatter(outputs, new, fresh)
+    if outputs is None:  # nothing enclosed, nothing inherited
+        unknown = Interval(lo, hi)
+        outputs = Outputs(unknown, None, np.zeros(n, dtype=bool))
+    return Interval(lo, hi), outputs, fresh
+
+
+def _scatter(base: Outputs | None, part: Outputs, rows: NDArray[np.bool_]) -> Outputs:
+    """``base`` with the boxes ``rows`` replaced by ``part`` (unknown outputs if no base)."""
+    n = rows.size
+
+    def put(whole: Interval | None, some: Interval) -> Interval:
+        lo = np.full(n, -np.inf) if whole is None else whole.lo.copy()
+        hi = np.full(n, np.inf) if whole is None else whole.hi.copy()
+        lo[rows], hi[rows] = some.lo, some.hi
+        return Interval(lo, hi)
+
+    fires = np.zeros(n, dtype=bool) if base is None else base.fires.copy()
+    fires[rows] = part.fires
+    velocity = None
+    if part.velocity is not None:
+        velocity = put(None if base is None else base.velocity, part.velocity)
+    return Outputs(put(None if base is None else base.omega, part.omega), velocity, fires)
+
+
+def _vdot_at(
+    controller: TrackingController, candidate: Candidate, d: Array, phi: Array, which: NDArray
+) -> Array:
+    """:func:`exact_vdot` at the points ``which`` of ``(d, phi)``, NaN at the others."""
+    out = np.full(d.shape, np.nan)
+    if which.any():
+        out[which] = exact_vdot(controller, candidate, d[which], phi[which])
+    return out
 
 
 def exact_vdot(controller: TrackingController, candidate: Candidate, d, phi) -> Array:
@@ -275,6 +416,116 @@ def exact_vdot(controller: TrackingController, candidate: Candidate, d, phi) -> 
         return candidate.vdot(d, phi, controller.omega(d, phi))
     values = controller.values(d, phi)
     return candidate.vdot(d, phi, values.omega, values.velocity)
+
+
+#: A point is a witness (its level is covered whatever the boxes around it become) only
+#: if its exactly evaluated derivative exceeds this [1/s]: far above the rounding of the
+#: engine and of the derivative's formula, so the real derivative there is positive too.
+WITNESS_MARGIN = 1e-6
+
+
+@dataclass(frozen=True)
+class Covered:
+    """Levels of the candidate that stay covered whatever the open boxes turn out to be.
+
+    Attributes
+    ----------
+    lo, hi : ndarray, shape (M,)
+        The ranges of the finished boxes that are not proven.
+    point_lo, point_hi : ndarray, shape (P,)
+        Enclosures of the candidate at witnesses: points where the derivative is
+        positive (more than :data:`WITNESS_MARGIN`), which no sound enclosure proves.
+    """
+
+    lo: Array
+    hi: Array
+    point_lo: Array
+    point_hi: Array
+
+    @classmethod
+    def nothing(cls) -> Covered:
+        """No level covered yet."""
+        return cls(np.empty(0), np.empty(0), np.empty(0), np.empty(0))
+
+    def add(self, boxes: Interval, points: Interval) -> Covered:
+        """These levels and those of more finished ``boxes`` and witness ``points``."""
+        return Covered(
+            np.concatenate([self.lo, boxes.lo]),
+            np.concatenate([self.hi, boxes.hi]),
+            np.concatenate([self.point_lo, points.lo]),
+            np.concatenate([self.point_hi, points.hi]),
+        )
+
+
+def open_run_top(
+    covered: Covered, value: Interval, open_: NDArray[np.bool_], floor: float
+) -> float:
+    """The top ``b_A`` of the run of covered levels with every open box counted as covered.
+
+    Parameters
+    ----------
+    covered : Covered
+        The levels covered whatever the open boxes become.
+    value : Interval, shape (N,)
+        The candidate's range on this generation's boxes.
+    open_ : ndarray of bool, shape (N,)
+        The boxes still open.
+    floor : float
+        The exclusion floor.
+
+    Returns
+    -------
+    float
+        An upper bound of the final ``b*`` (:func:`implied_levels`).
+    """
+    top, _ = covered_run(
+        np.concatenate([covered.lo, value.lo[open_]]),
+        np.concatenate([covered.hi, value.hi[open_]]),
+        floor,
+    )
+    return top
+
+
+def implied_levels(
+    covered: Covered, value: Interval, open_: NDArray[np.bool_], floor: float, cap: float
+) -> NDArray[np.bool_]:
+    """Open boxes whose proof or refutation cannot change the levels ``b*`` and ``c*``.
+
+    The levels (:func:`fuzzytrack.analysis.regions.levels.level_gap`) are a function of
+    the union of the levels covered by the boxes that end up not proven.  The
+    ``covered`` ones stay covered whatever happens to the open boxes, so an open box
+    whose range lies inside their union (with ``[0, floor]``) changes nothing, proven or
+    not.  And the final run of covered levels from the floor reaches at most the top
+    ``b_A`` of the run with every open box counted as covered: a covered box above
+    ``b_A`` lies above the final run, so the final ``c*`` is at most its ``lo``; a
+    witness above ``b_A`` bounds ``c*`` by its level (the final box holding it is not
+    proven); and ``c*`` is at most the cap.  An open box whose levels start at or above
+    that bound ``U`` adds nothing below ``c*``: it need not be refined either.
+
+    Parameters
+    ----------
+    covered : Covered
+        The levels covered by the finished boxes and the witnesses.
+    value : Interval, shape (N,)
+        The candidate's range on this generation's boxes.
+    open_ : ndarray of bool, shape (N,)
+        The boxes of this generation that would be split (neither proven nor finished).
+    floor, cap : float
+        The exclusion floor and the level cap.
+
+    Returns
+    -------
+    ndarray of bool, shape (N,)
+        True for the open boxes that need not be refined (False elsewhere).
+    """
+    starts, ends = covered_components(covered.lo, covered.hi, floor)
+    k = np.searchsorted(starts, value.lo, side="right") - 1
+    inside = (k >= 0) & (ends[np.maximum(k, 0)] >= value.hi)
+    top_a = open_run_top(covered, value, open_, floor)
+    bounds = np.concatenate(
+        [[cap], covered.lo[covered.hi > top_a], covered.point_hi[covered.point_lo > top_a]]
+    )
+    return open_ & (inside | (value.lo >= bounds.min()))
 
 
 def _check_widths(name: str, width: tuple[float, float]) -> tuple[float, float]:
@@ -311,6 +562,7 @@ def certify(
     initial_width: tuple[float, float] = DEFAULT_INITIAL_WIDTH,
     refine_levels: tuple[float, float] | None = None,
     max_boxes: int = DEFAULT_MAX_BOXES,
+    levels_only: bool = False,
     progress: Callable[[float, str], None] | None = None,
 ) -> Certificate:
     """Branch and bound over the domain: prove, refute or leave undecided every box.
@@ -332,6 +584,11 @@ def certify(
     max_boxes : int
         Budget of box evaluations; boxes left when it runs out are undecided
         (``stats["truncated"]`` says so).
+    levels_only : bool
+        Refine only what the levels need: boxes whose proof or refutation cannot
+        change ``b*`` or ``c*`` (:func:`implied_levels`) are not split (they end
+        **unrefined** unless proven or refuted at their size).  The levels are the
+        same as without it; the statuses of the other boxes are not all decided.
     progress : callable, optional
         ``progress(fraction, message)`` after each generation of boxes: the generations
         done out of :func:`max_generations` (an estimate of the share of the work: a
@@ -349,29 +606,55 @@ def certify(
     window = (0.0, cap) if refine_levels is None else tuple(float(x) for x in refine_levels)
     frontier = initial_boxes(domain, candidate, initial_width)
     most = max_generations(initial_width, min_width)
+    floor = exclusion_floor(candidate, domain)
     done: list[tuple] = []
-    evaluated, generation, truncated = 0, 0, False
+    evaluated, enclosed, skipped, generation, truncated = 0, 0, 0, 0, False
+    covered = Covered.nothing()
+    inherited: Outputs | None = None
     while len(frontier):
         generation += 1
-        evaluated += len(frontier)
-        vd, fires = vdot_enclosure(controller, candidate, frontier)
+        n = len(frontier)
         val = candidate.value_range(frontier.d, frontier.phi)
+        none = np.zeros(n, dtype=bool)
+        # Boxes the levels cannot depend on are not even enclosed.
+        skip = implied_levels(covered, val, ~none, floor, cap) if levels_only else none
+        evaluated += n - int(skip.sum())
+        skipped += int(skip.sum())
+        vd, outputs, fresh = _decide(controller, candidate, frontier, inherited, ~skip)
+        enclosed += int(fresh.sum())
+        fires = outputs.fires & ~skip
         proven = (vd.hi < 0.0) & fires
         small = ((frontier.d.hi - frontier.d.lo) <= min_width[0]) & (
             (frontier.phi.hi - frontier.phi.lo) <= min_width[1]
         )
-        irrelevant = (val.lo > window[1]) | (val.hi < window[0])
         refuted = vd.lo >= 0.0
+        outside = (val.lo > window[1]) | (val.hi < window[0])
+        settled = proven | small | outside | refuted | skip
+        dc, pc = frontier.centres()
+        checked = settled & ~proven
+        pvdot = _vdot_at(controller, candidate, dc, pc, checked)
+        points = Interval(np.empty(0), np.empty(0))
+        implied = none
+        if levels_only:
+            now = covered.add(val[checked], points)
+            # Witnesses among the open boxes whose levels reach above the open run.
+            probe = ~settled & (val.hi > open_run_top(now, val, ~settled, floor))
+            pvdot = np.where(probe, _vdot_at(controller, candidate, dc, pc, probe), pvdot)
+            checked |= probe
+            witness = probe & (pvdot > WITNESS_MARGIN)
+            points = candidate.value_range(
+                Interval.point(dc[witness]), Interval.point(pc[witness])
+            )
+            implied = skip | implied_levels(now.add(val[none], points), val, ~settled, floor, cap)
+        irrelevant = outside | implied
         over_budget = evaluated >= max_boxes
         truncated |= over_budget and bool((~(proven | small | irrelevant | refuted)).any())
         stop = proven | small | irrelevant | refuted | over_budget
         check = stop & ~proven
-        dc, pc = frontier.centres()
-        point = np.full((len(frontier), 2), np.nan)
-        pvdot = np.full(len(frontier), np.nan)
-        if check.any():
-            pvdot[check] = exact_vdot(controller, candidate, dc[check], pc[check])
-            point[check] = np.stack([dc[check], pc[check]], axis=1)
+        late = check & ~checked
+        pvdot = np.where(late, _vdot_at(controller, candidate, dc, pc, late), pvdot)
+        point = np.where(check[:, None], np.stack([dc, pc], axis=1), np.nan)
+        pvdot = np.where(check, pvdot, np.nan)
         status = np.where(
             proven,
             PROVEN,
@@ -380,13 +663,15 @@ def certify(
         done.append(
             (frontier.take(stop), status[stop], vd[stop], val[stop], point[stop], pvdot[stop])
         )
+        covered = covered.add(val[check], points)
         if progress is not None:
             progress(
                 min(generation / most, 1.0),
                 f"generation {generation}/{most}: {len(frontier)} boxes, "
                 f"{int(proven.sum())} proven, {int((~stop).sum())} split",
             )
-        frontier = frontier.take(~stop).split(min_width) if not over_budget else frontier.take([])
+        inherited = outputs.take(~stop).halves()
+        frontier = frontier.take(~stop).split(min_width)
     boxes = Boxes(
         Interval(
             np.concatenate([x[0].d.lo for x in done]), np.concatenate([x[0].d.hi for x in done])
@@ -406,9 +691,11 @@ def certify(
     point = np.concatenate([x[4] for x in done])
     pvdot = np.concatenate([x[5] for x in done])
     bad = status != PROVEN
-    levels = level_gap(value.lo[bad], value.hi[bad], exclusion_floor(candidate, domain), cap)
+    levels = level_gap(value.lo[bad], value.hi[bad], floor, cap)
     stats = {
         "boxes_evaluated": evaluated,
+        "boxes_enclosed": enclosed,
+        "boxes_skipped": skipped,
         "generations": generation,
         "seconds": time.perf_counter() - start,
         "truncated": truncated,

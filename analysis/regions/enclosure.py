@@ -67,7 +67,9 @@ supported.  ``always_fires`` is ``sum wl > 0``: a rule fires everywhere in the b
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cache
 from itertools import combinations
 
 import numpy as np
@@ -151,58 +153,122 @@ def check_enclosable(fis: FuzzySystem, output: int = 0) -> None:
 # --- 1. input memberships --------------------------------------------------------------
 
 
-def _ramp(x: Array, a: float, b: float, rising: bool) -> Interval:
-    """A ramp of ``trimf``/``trapmf`` at points ``x``, as the engine writes it, enclosed.
+def _ramps(x: Array, a: Array, b: Array, rising: bool) -> Interval:
+    """Ramps of ``trimf``/``trapmf`` terms at points ``x``, as the engine writes them, enclosed.
 
-    Rising: ``clip((x - a) / (b - a), 0, 1)``, the step ``x >= a`` when ``a == b``.
-    Falling: ``clip((b - x) / (b - a), 0, 1)``, the step ``x <= b`` when ``a == b``.
+    ``x`` is ``(N, 1)``, ``a`` and ``b`` ``(T,)`` (one ramp per term); the result is
+    ``(N, T)``.  Rising: ``clip((x - a) / (b - a), 0, 1)``, the step ``x >= a`` when
+    ``a == b``.  Falling: ``clip((b - x) / (b - a), 0, 1)``, the step ``x <= b`` when
+    ``a == b``.
     """
-    if b == a:
-        step = (x >= a) if rising else (x <= b)
-        return Interval.point(step.astype(float))
     anchor = a if rising else b
-    num = Interval(down(x - anchor), up(x - anchor))
+    diff = x - anchor
+    num = Interval(down(diff), up(diff))
     if not rising:
         num = -num
-    return clip(num / Interval(down(b - a), up(b - a)), 0.0, 1.0)
+    step = b == a
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):  # steps: see below
+        ramp = clip(num / Interval(down(b - a), up(b - a)), 0.0, 1.0)
+    if not step.any():
+        return ramp
+    jump = ((x >= a) if rising else (x <= b)).astype(float)
+    return Interval(np.where(step, jump, ramp.lo), np.where(step, jump, ramp.hi))
+
+
+@cache
+def _corners(terms: tuple[Term, ...]) -> tuple[Array, Array, Array, Array]:
+    """The four corners ``a <= b <= c <= d`` of each term (a ``trimf`` has ``b == c``)."""
+    four = [t.params if t.shape == "trapmf" else (*t.params[:2], *t.params[1:]) for t in terms]
+    p = np.array(four, dtype=float)
+    return p[:, 0], p[:, 1], p[:, 2], p[:, 3]
+
+
+def _memberships_at(terms: tuple[Term, ...], x: Array) -> Interval:
+    """Enclosures of the memberships of points ``x`` (N,) in trimf/trapmf terms, ``(N, T)``."""
+    a, b, c, d = _corners(terms)
+    return imin(_ramps(x[:, None], a, b, True), _ramps(x[:, None], c, d, False))
 
 
 def membership_at(term: Term, x: Array) -> Interval:
     """Enclosure of the membership of points ``x`` (any shape) in a trimf/trapmf term."""
-    p = term.params
-    if term.shape == "trimf":
-        a, b, c = p
-        return imin(_ramp(x, a, b, True), _ramp(x, b, c, False))
-    a, b, c, d = p
-    return imin(_ramp(x, a, b, True), _ramp(x, c, d, False))
+    x = np.asarray(x, dtype=float)
+    out = _memberships_at((term,), x.ravel())
+    return Interval(out.lo[:, 0].reshape(x.shape), out.hi[:, 0].reshape(x.shape))
+
+
+@cache
+def _knot_table(terms: tuple[Term, ...]) -> tuple[Array, Array, NDArray[np.int_]]:
+    """Every term's knots ``(T, K)`` with their values and sides (-1 left, 1 right, 0 both).
+
+    Missing knots (a term with fewer) are NaN, which no comparison admits.
+    """
+    size = max(len(t.knots()[0]) for t in terms)
+    xk, yk = np.full((len(terms), size), np.nan), np.zeros((len(terms), size))
+    side = np.zeros((len(terms), size), dtype=int)
+    for j, term in enumerate(terms):
+        xs, ys = term.knots()
+        for k, (x, y) in enumerate(zip(xs, ys, strict=True)):
+            xk[j, k], yk[j, k] = x, y
+            if k + 1 < len(xs) and xs[k + 1] == x:
+                side[j, k] = -1
+            elif k > 0 and xs[k - 1] == x:
+                side[j, k] = 1
+    return xk, yk, side
+
+
+def memberships_range(terms: tuple[Term, ...], lo: Array, hi: Array) -> Interval:
+    """Ranges of trimf/trapmf memberships over the intervals ``[lo, hi]`` (``lo <= hi``).
+
+    Each function is linear between its knots, so its range over an interval
+    lies in the hull of its values at the ends and its one-sided limits at the
+    knots inside.  A repeated knot is a step: the first of the pair is the
+    limit from the left (approached only if ``lo < knot``), the second the
+    limit from the right (only if ``knot < hi``).
+
+    Parameters
+    ----------
+    terms : tuple of Term
+        The terms (``trimf``/``trapmf``).
+    lo, hi : ndarray, shape (N,)
+        The intervals, in the unit of the terms.
+
+    Returns
+    -------
+    Interval, shape (N, T)
+        One column per term.
+    """
+    at_lo, at_hi = _memberships_at(terms, lo), _memberships_at(terms, hi)
+    out_lo, out_hi = np.minimum(at_lo.lo, at_hi.lo), np.maximum(at_lo.hi, at_hi.hi)
+    xk, yk, side = _knot_table(terms)
+    lo2, hi2 = lo[:, None], hi[:, None]
+    for k in range(xk.shape[1]):  # a few knots: element-wise, not a reduction over them
+        x = xk[:, k]
+        above = np.where(side[:, k] < 0, lo2 < x, lo2 <= x)
+        below = np.where(side[:, k] > 0, x < hi2, x <= hi2)
+        inside = above & below  # (N, T)
+        out_lo = np.where(inside, np.minimum(out_lo, yk[:, k]), out_lo)
+        out_hi = np.where(inside, np.maximum(out_hi, yk[:, k]), out_hi)
+    return Interval(out_lo, out_hi)
 
 
 def membership_range(term: Term, lo: Array, hi: Array) -> Interval:
     """Range of a trimf/trapmf membership over the intervals ``[lo, hi]`` (arrays, ``lo <= hi``).
 
-    The function is linear between its knots, so its range over an interval
-    lies in the hull of its values at the ends and its one-sided limits at the
-    knots inside.  A repeated knot is a step: the first of the pair is the
-    limit from the left (approached only if ``lo < knot``), the second the
-    limit from the right (only if ``knot < hi``).
+    One term of :func:`memberships_range`.
+
+    Parameters
+    ----------
+    term : Term
+        A ``trimf``/``trapmf`` term.
+    lo, hi : ndarray, shape (N,)
+        The intervals.
+
+    Returns
+    -------
+    Interval, shape (N,)
     """
-    at_lo, at_hi = membership_at(term, lo), membership_at(term, hi)
-    out = Interval(np.minimum(at_lo.lo, at_hi.lo), np.maximum(at_lo.hi, at_hi.hi))
-    xs, ys = term.knots()
-    for k, (xk, yk) in enumerate(zip(xs, ys, strict=True)):
-        from_left = k + 1 < len(xs) and xs[k + 1] == xk
-        from_right = k > 0 and xs[k - 1] == xk
-        if from_left:
-            inside = (lo < xk) & (xk <= hi)
-        elif from_right:
-            inside = (lo <= xk) & (xk < hi)
-        else:
-            inside = (lo <= xk) & (xk <= hi)
-        out = Interval(
-            np.where(inside, np.minimum(out.lo, yk), out.lo),
-            np.where(inside, np.maximum(out.hi, yk), out.hi),
-        )
-    return out
+    out = memberships_range((term,), np.asarray(lo, dtype=float), np.asarray(hi, dtype=float))
+    return Interval(out.lo[:, 0], out.hi[:, 0])
 
 
 # --- 2. firing strengths -----------------------------------------------------------------
@@ -226,33 +292,52 @@ def firing_range(fis: FuzzySystem, lo: Array, hi: Array) -> Interval:
     Interval, shape (N, n_rules)
     """
     antecedent, _, weight, is_or = rule_matrices(fis.rules)
-    n = lo.shape[0]
-    ranges = []
+    n_rules = len(fis.rules)
+    conj = _Combined(n_rules, lo.shape[0], imin if fis.and_method == "min" else _product)
+    disj = _Combined(n_rules, lo.shape[0], imax if fis.or_method == "max" else _probor)
     for i, var in enumerate(fis.inputs):
         a, b = np.clip(lo[:, i], var.lo, var.hi), np.clip(hi[:, i], var.lo, var.hi)
-        ranges.append([membership_range(t, a, b) for t in var.terms])
-    strengths = []
-    for r in range(len(fis.rules)):
-        degrees = []
-        for i, code in enumerate(antecedent[r]):
-            if code == 0:
-                continue
-            mu = ranges[i][abs(code) - 1]
-            degrees.append(1.0 - mu if code < 0 else mu)
-        if is_or[r]:
-            s = degrees[0]
-            for g in degrees[1:]:
-                s = imax(s, g) if fis.or_method == "max" else _probor(s, g)
-        else:
-            s = degrees[0]
-            for g in degrees[1:]:
-                s = imin(s, g) if fis.and_method == "min" else s * g
-        if weight[r] != 1.0:
-            s = clip(s * float(weight[r]), 0.0, 1.0)
-        strengths.append(Interval(np.broadcast_to(s.lo, (n,)), np.broadcast_to(s.hi, (n,))))
-    return Interval(
-        np.stack([s.lo for s in strengths], axis=1), np.stack([s.hi for s in strengths], axis=1)
-    )
+        ranges = memberships_range(var.terms, a, b)
+        code = antecedent[:, i]
+        mu = ranges[:, np.maximum(np.abs(code), 1) - 1]  # (N, R)
+        degree = _where(code < 0, 1.0 - mu, mu)
+        conj.add(degree, code != 0)
+        disj.add(degree, code != 0)
+    s = _where(is_or, disj.value, conj.value)
+    weighted = weight != 1.0
+    if weighted.any():
+        s = _where(weighted, clip(s * weight, 0.0, 1.0), s)
+    return s
+
+
+def _product(a: Interval, b: Interval) -> Interval:
+    return a * b
+
+
+def _where(mask: NDArray[np.bool_], a: Interval, b: Interval) -> Interval:
+    return Interval(np.where(mask, a.lo, b.lo), np.where(mask, a.hi, b.hi))
+
+
+class _Combined:
+    """The running combination, per rule, of the degrees of the inputs it names.
+
+    ``add(degree, present)`` combines the next input's degrees ``(N, R)`` into the
+    rules where it is ``present``; the first one a rule names is taken as it is.
+    """
+
+    def __init__(self, n_rules: int, n: int, combine) -> None:
+        self.value = Interval(np.zeros((n, n_rules)), np.zeros((n, n_rules)))
+        self.started = np.zeros(n_rules, dtype=bool)
+        self.combine = combine
+
+    def add(self, degree: Interval, present: NDArray[np.bool_]) -> None:
+        both = present & self.started
+        if both.any():
+            joined = self.combine(self.value, degree)
+            self.value = _where(both, joined, self.value)
+        first = present & ~self.started
+        self.value = _where(first, degree, self.value)
+        self.started = self.started | present
 
 
 def unit_levels(fis: Mamdani, firing: Interval, output: int = 0) -> tuple[list[int], Interval]:
@@ -275,7 +360,7 @@ def unit_levels(fis: Mamdani, firing: Interval, output: int = 0) -> tuple[list[i
 # --- 3. aggregate bounds -----------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # compared and hashed by identity (they are cached)
 class OutputPieces:
     """The output terms as linear pieces on the cells between all term knots.
 
@@ -308,7 +393,25 @@ class OutputPieces:
 
 
 def output_pieces(var: Variable, terms: list[int]) -> OutputPieces:
-    """Tabulate the units' terms of output ``var`` as :class:`OutputPieces`."""
+    """Tabulate the units' terms of output ``var`` as :class:`OutputPieces` (cached).
+
+    Parameters
+    ----------
+    var : Variable
+        The output variable.
+    terms : list of int
+        The 0-based terms of the units, sorted.
+
+    Returns
+    -------
+    OutputPieces
+        Shared between calls with the same arguments: read only.
+    """
+    return _output_pieces(var, tuple(terms))
+
+
+@cache
+def _output_pieces(var: Variable, terms: tuple[int, ...]) -> OutputPieces:
     knot_set = {var.lo, var.hi}
     for t in terms:
         knot_set.update(x for x in var.terms[t].knots()[0] if var.lo < x < var.hi)
@@ -387,33 +490,52 @@ def _cut_points(pieces: OutputPieces, alpha: Array) -> tuple[Array, Array]:
     )
 
 
-def _crossings(pieces: OutputPieces, alpha: Array, imp: str) -> Array:
-    """Approximate crossings of the implied sets of different units, ``(N, M)``.
+@cache
+def _pairs(pieces: OutputPieces) -> tuple[Array, ...]:
+    """Every pair of units sharing a cell: the cell's ends, the units and their lines.
 
-    For tightness only: NaN where two lines do not cross inside the cell.
+    Returns ``left, right`` (P,), the units ``i, j`` (P,) and the lines ``y -> s y + t``
+    of their pieces on the cell, ``s_i, t_i, s_j, t_j`` (P,) (slope 0 and the value for a
+    constant piece; the run's midpoint for a ramp).
     """
     n_units = pieces.kind.shape[1] - 1
     run_mid = 0.5 * (pieces.run.lo + pieces.run.hi)
-    cols = []
+    rows = []
     for c, row in enumerate(pieces.units):
-        left, right = pieces.knots[c], pieces.knots[c + 1]
-        lines = {}
-        for j in (u for u in row if u < n_units):
-            k = pieces.kind[c, j]
-            slope = k / run_mid[c, j] if k else 0.0
-            icpt = -slope * pieces.anchor[c, j] if k else pieces.value[c, j]
-            a = alpha[:, j]
-            if imp == "prod":
-                lines[j] = [(a * slope, a * icpt)]
-            else:
-                lines[j] = [(np.full_like(a, slope), np.full_like(a, icpt)), (0.0 * a, a)]
-        for i, j in combinations(lines, 2):
-            for s1, t1 in lines[i]:
-                for s2, t2 in lines[j]:
-                    with np.errstate(divide="ignore", invalid="ignore"):
-                        y = (t2 - t1) / (s1 - s2)
-                    cols.append(np.where((y > left) & (y < right), y, np.nan))
-    return np.stack(cols, axis=1) if cols else np.empty((alpha.shape[0], 0))
+        present = [u for u in row if u < n_units]
+        for i, j in combinations(present, 2):
+            lines = []
+            for u in (i, j):
+                k = pieces.kind[c, u]
+                slope = k / run_mid[c, u] if k else 0.0
+                lines += [slope, -slope * pieces.anchor[c, u] if k else pieces.value[c, u]]
+            rows.append((pieces.knots[c], pieces.knots[c + 1], i, j, *lines))
+    table = np.array(rows, dtype=float).reshape(-1, 8)
+    return tuple(table[:, m] for m in range(8))
+
+
+def _crossings(pieces: OutputPieces, alpha: Array, imp: str, fixed: bool = True) -> Array:
+    """Approximate crossings of the implied sets of different units, ``(N, M)``.
+
+    For tightness only: NaN where two lines do not cross inside the cell.  Under min
+    implication each implied set is its piece's line and the level line ``alpha``
+    (two levels never cross); the crossing of two ramps does not depend on the levels:
+    ``fixed=False`` leaves it out (it is already among the crossings at the other
+    levels).  Under product implication the lines are the pieces' scaled by ``alpha``.
+    """
+    left, right, i, j, s_i, t_i, s_j, t_j = _pairs(pieces)
+    a_i, a_j = alpha[:, i.astype(int)], alpha[:, j.astype(int)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if imp == "prod":
+            cols = [(a_j * t_j - a_i * t_i) / (a_i * s_i - a_j * s_j)]
+        else:
+            cols = [(a_j - t_i) / (s_i - 0.0), (t_j - a_i) / (0.0 - s_j)]
+            if fixed:
+                cols.append(np.broadcast_to((t_j - t_i) / (s_i - s_j), a_i.shape))
+    y = np.concatenate(cols, axis=1) if cols else np.empty((alpha.shape[0], 0))
+    width = len(cols)
+    lo, hi = np.tile(left, width), np.tile(right, width)
+    return np.where((y > lo) & (y < hi), y, np.nan)
 
 
 @dataclass(frozen=True)
@@ -438,26 +560,59 @@ class AggregateBounds:
     lower1: Array
 
 
-def _partition(pieces: OutputPieces, extra: list[Array]) -> Array:
-    """Sorted breakpoints: the term knots and the finite entries of ``extra``, ``(N, K)``."""
-    n = extra[0].shape[0]
-    cand = np.sort(
-        np.concatenate([np.broadcast_to(pieces.knots, (n, pieces.knots.size)), *extra], axis=1),
-        axis=1,
-    )
-    k = int(np.isfinite(cand).sum(axis=1).max())
-    ylo, yhi = pieces.knots[0], pieces.knots[-1]
-    return np.clip(np.where(np.isnan(cand[:, :k]), yhi, cand[:, :k]), ylo, yhi)
+def _support(pieces: OutputPieces, alpha_hi: Array) -> tuple[Array, Array]:
+    """Per row, the hull ``[s0, s1]`` of the supports of the units that may fire, ``(N,)``.
 
-
-def aggregate_bounds(pieces: OutputPieces, alpha: Interval, imp: str) -> AggregateBounds:
-    """Piecewise-linear bounds of the aggregate for unit levels ``alpha`` ``(N, J)``.
-
-    See the module docstring, step 3, for why they are sound.
+    Outside it every implied set is zero, so ``A_hi = 0`` and both bounds are zero
+    there: the moments and the centroid are those on the hull.  Rows where no unit
+    may fire keep the whole universe.
     """
+    n_units = pieces.kind.shape[1] - 1
+    nonzero = (pieces.kind[:, :n_units] != 0) | (pieces.value[:, :n_units] != 0)  # (C, J)
+    first = np.argmax(nonzero, axis=0)
+    last = nonzero.shape[0] - np.argmax(nonzero[::-1], axis=0)
+    left, right = pieces.knots[first], pieces.knots[last]
+    active = (alpha_hi > 0.0) & nonzero.any(axis=0)
+    none = ~active.any(axis=1)
+    s0 = np.where(active, left, np.inf).min(axis=1)
+    s1 = np.where(active, right, -np.inf).max(axis=1)
+    return np.where(none, pieces.knots[0], s0), np.where(none, pieces.knots[-1], s1)
+
+
+@dataclass(frozen=True)
+class _Breakpoints:
+    """The candidate breakpoints of each row before they are made a partition.
+
+    ``points`` (N, M) holds the term knots, cut points and crossings inside the
+    support ``[s0, s1]`` (N,), sorted, NaN after the last; ``count`` (N,) how many
+    are finite; ``cut_lo``, ``cut_hi`` (N, n_cuts) the enclosures of the cut points
+    of ``A_hi`` (empty for product implication).
+    """
+
+    points: Array
+    count: NDArray[np.int_]
+    s0: Array
+    s1: Array
+    cut_lo: Array
+    cut_hi: Array
+
+    def take(self, rows: NDArray[np.int_]) -> _Breakpoints:
+        return _Breakpoints(
+            self.points[rows], self.count[rows], self.s0[rows], self.s1[rows],
+            self.cut_lo[rows], self.cut_hi[rows],
+        )  # fmt: skip
+
+    def partition(self) -> Array:
+        """Sorted partitions of the supports, ``(N, K)``: ``K`` the most finite points."""
+        k = int(self.count.max())
+        y = self.points[:, :k]
+        s0, s1 = self.s0[:, None], self.s1[:, None]
+        return np.clip(np.where(np.isnan(y), s1, y), s0, s1)
+
+
+def _breakpoints(pieces: OutputPieces, alpha: Interval, imp: str) -> _Breakpoints:
+    """The knots, the cut points and the crossings of the implied sets, per row."""
     n = alpha.shape[0]
-    zero = np.zeros((n, 1))
-    a_lo_all, a_hi_all = np.hstack([alpha.lo, zero]), np.hstack([alpha.hi, zero])
     if imp == "min":
         hi_cut_lo, hi_cut_hi = _cut_points(pieces, alpha.hi)
         lo_cut_lo, lo_cut_hi = _cut_points(pieces, alpha.lo)
@@ -465,34 +620,99 @@ def aggregate_bounds(pieces: OutputPieces, alpha: Interval, imp: str) -> Aggrega
     else:
         hi_cut_lo = hi_cut_hi = np.empty((n, 0))
         extra = []
-    extra += [_crossings(pieces, alpha.hi, imp), _crossings(pieces, alpha.lo, imp)]
-    y = _partition(pieces, extra)
+    extra += [_crossings(pieces, alpha.hi, imp), _crossings(pieces, alpha.lo, imp, fixed=False)]
+    s0, s1 = _support(pieces, alpha.hi)
+    knots = np.broadcast_to(pieces.knots, (n, pieces.knots.size))
+    points = np.concatenate([knots, *extra], axis=1)
+    inside = (points >= s0[:, None]) & (points <= s1[:, None])  # False for NaN
+    points = np.sort(np.where(inside, points, np.nan), axis=1)
+    return _Breakpoints(points, inside.sum(axis=1), s0, s1, hi_cut_lo, hi_cut_hi)
+
+
+def _row_groups(count: NDArray[np.int_], overhead: int = 1000) -> list[NDArray[np.int_]]:
+    """Rows grouped by their number of breakpoints, so few are padded to a longer partition.
+
+    The work on a group is about its rows times its longest partition, plus a fixed
+    ``overhead`` (in the same units); the groups (runs of counts) minimise the sum.
+    """
+    values, inverse, sizes = np.unique(count, return_inverse=True, return_counts=True)
+    total = np.concatenate([[0], np.cumsum(sizes)])
+    best, cut = [0] + [math.inf] * values.size, [0] * (values.size + 1)
+    for j in range(1, values.size + 1):
+        for i in range(j):
+            cost = best[i] + int(values[j - 1]) * int(total[j] - total[i]) + overhead
+            if cost < best[j]:
+                best[j], cut[j] = cost, i
+    groups, j = [], values.size
+    while j > 0:
+        i = cut[j]
+        groups.append(np.flatnonzero((inverse >= i) & (inverse < j)))
+        j = i
+    return groups
+
+
+def aggregate_bounds(pieces: OutputPieces, alpha: Interval, imp: str) -> AggregateBounds:
+    """Piecewise-linear bounds of the aggregate for unit levels ``alpha`` ``(N, J)``.
+
+    See the module docstring, step 3, for why they are sound.  The partition of
+    each row covers the hull of the supports of its units that may fire
+    (:func:`_support`): the bounds are zero outside it.
+    """
+    return _bounds(pieces, alpha, imp, _breakpoints(pieces, alpha, imp))
+
+
+def _bounds(
+    pieces: OutputPieces, alpha: Interval, imp: str, points: _Breakpoints
+) -> AggregateBounds:
+    """:func:`aggregate_bounds` on the partition of ``points``."""
+    n = alpha.shape[0]
+    zero = np.zeros((n, 1))
+    a_lo_all, a_hi_all = np.hstack([alpha.lo, zero]), np.hstack([alpha.hi, zero])
+    hi_cut_lo, hi_cut_hi = points.cut_lo, points.cut_hi
+    y = points.partition()
     y0, y1 = y[:, :-1], y[:, 1:]
     mid = 0.5 * (y0 + y1)
     cell = np.clip(np.searchsorted(pieces.knots, mid, side="right") - 1, 0, len(pieces.kind) - 1)
     units = pieces.units[cell]  # (N, K-1, J_max)
-    c3 = cell[..., None]
-    kind, value, anchor = pieces.kind[c3, units], pieces.value[c3, units], pieces.anchor[c3, units]
-    recip = Interval(pieces.recip.lo[c3, units], pieces.recip.hi[c3, units])
+    # Per output cell, the pieces of its units (C, J_max), then per partition cell.
+    per_cell = np.arange(pieces.units.shape[0])[:, None], pieces.units
+    kind, value = pieces.kind[per_cell][cell], pieces.value[per_cell][cell]
+    anchor = pieces.anchor[per_cell][cell]
+    recip = Interval(pieces.recip.lo[per_cell][cell], pieces.recip.hi[per_cell][cell])
     mu0 = _piece_at(kind, value, anchor, recip, y0[..., None])
     mu1 = _piece_at(kind, value, anchor, recip, y1[..., None])
     rows = np.arange(n)[:, None, None]
     a_lo, a_hi = a_lo_all[rows, units], a_hi_all[rows, units]
     # Upper: convex maximum of linear pieces on regular cells, a constant on cut cells.
-    upper0 = _imp_upper(mu0.hi, a_hi, imp).max(axis=-1)
-    upper1 = _imp_upper(mu1.hi, a_hi, imp).max(axis=-1)
-    inside = (hi_cut_lo[:, None, :] <= mid[..., None]) & (mid[..., None] <= hi_cut_hi[:, None, :])
-    tiny = inside.any(axis=-1)
+    # (The short last axes of units and cuts are walked element-wise, not reduced.)
+    upper0 = _last_max(_imp_upper(mu0.hi, a_hi, imp))
+    upper1 = _last_max(_imp_upper(mu1.hi, a_hi, imp))
+    tiny = np.zeros(mid.shape, dtype=bool)
+    for c in range(hi_cut_lo.shape[1]):
+        tiny |= (hi_cut_lo[:, c, None] <= mid) & (mid <= hi_cut_hi[:, c, None])
     top = np.broadcast_to(alpha.hi.max(axis=1)[:, None], tiny.shape)
     upper0 = np.where(tiny, top, upper0)
     upper1 = np.where(tiny, top, upper1)
-    # Lower: the chord of the single implied set with the largest lower chord.
+    # Lower: the chord of the single implied set with the largest lower chord (the
+    # first of equals).
     l0 = _imp_lower(mu0.lo, a_lo, imp)
     l1 = _imp_lower(mu1.lo, a_lo, imp)
-    best = np.argmax(l0 + l1, axis=-1)[..., None]
-    lower0 = np.take_along_axis(l0, best, axis=-1)[..., 0]
-    lower1 = np.take_along_axis(l1, best, axis=-1)[..., 0]
+    lower0, lower1, best = l0[..., 0], l1[..., 0], l0[..., 0] + l1[..., 0]
+    for j in range(1, l0.shape[-1]):
+        total = l0[..., j] + l1[..., j]
+        better = total > best
+        best = np.where(better, total, best)
+        lower0 = np.where(better, l0[..., j], lower0)
+        lower1 = np.where(better, l1[..., j], lower1)
     return AggregateBounds(y, upper0, upper1, lower0, lower1)
+
+
+def _last_max(x: Array) -> Array:
+    """``x.max(axis=-1)`` for a short last axis."""
+    out = x[..., 0]
+    for j in range(1, x.shape[-1]):
+        out = np.maximum(out, x[..., j])
+    return out
 
 
 # --- 4. extreme centroids ----------------------------------------------------------------
@@ -662,7 +882,14 @@ def enclose_fis(fis: FuzzySystem, lo: ArrayLike, hi: ArrayLike, output: int = 0)
     var = fis.outputs[output]
     terms, alpha = unit_levels(fis, firing_range(fis, lo, hi), output)
     pieces = output_pieces(var, terms)
-    centroid, area = centroid_bounds(aggregate_bounds(pieces, alpha, fis.imp_method))
+    points = _breakpoints(pieces, alpha, fis.imp_method)
+    centroid = Interval(np.empty(lo.shape[0]), np.empty(lo.shape[0]))
+    area = np.empty(lo.shape[0])
+    for rows in _row_groups(points.count):
+        part, area[rows] = centroid_bounds(
+            _bounds(pieces, alpha[rows], fis.imp_method, points.take(rows))
+        )
+        centroid.lo[rows], centroid.hi[rows] = part.lo, part.hi
     pad = ENGINE_PAD_RELATIVE * (var.hi - var.lo)
     out = Interval(
         np.clip(down(centroid.lo - pad), var.lo, var.hi),

@@ -429,16 +429,17 @@ def certified_region(
 
     With a hint ``(b, c)`` only boxes with levels in ``[0.8 b, 1.25 c]`` are refined
     (sound either way, see :func:`fuzzytrack.analysis.regions.certify.certify`); if that window
-    yields
-    no annulus, the whole range ``[0, cap]`` is refined.
+    yields no annulus, the whole range ``[0, cap]`` is refined.  Only what the levels
+    need is refined (``levels_only``, unless ``certify_options`` says otherwise).
     """
     start = time.perf_counter()
+    options = {"levels_only": True, **certify_options}
     cert = None
     if hint is not None and hint.exists:
         window = (0.8 * hint.ultimate_bound, min(hint.cap, 1.25 * hint.roa_level))
-        cert = certify(controller, candidate, domain, refine_levels=window, **certify_options)
+        cert = certify(controller, candidate, domain, refine_levels=window, **options)
     if cert is None or not cert.levels.exists:
-        cert = certify(controller, candidate, domain, **certify_options)
+        cert = certify(controller, candidate, domain, **options)
     levels = cert.levels
     limiting = []
     if levels.exists:
