@@ -2,7 +2,8 @@
 
 The commands run through ``fuzzytrack.reports.cli.main.main`` (the report with two trivial steps
 in place of the analysis), except the kill tests, which run ``fuzzytrack report
---quick`` as a process and kill it.
+--quick`` as a process and kill it (the complete report after a killed one runs in the
+test's process).
 """
 
 from __future__ import annotations
@@ -551,16 +552,17 @@ def test_a_killed_report_leaves_the_old_report(sig, pattern, count, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
 
 
-def test_the_run_after_a_killed_one_cleans_up_and_replaces_the_report(tmp_path):
+def test_the_run_after_a_killed_one_cleans_up_and_replaces_the_report(tmp_path, capsys):
     out = tmp_path / "r"
     _report_folder(out, "old")
     before = _snapshot(out)
     pid = _kill_at(out, r" \.\.\. done in ", 1, signal.SIGKILL)
     assert _snapshot(out) == before
     assert (tmp_path / f".r.tmp-{pid}").is_dir()
-    proc = _report_process(out)
-    _, err = proc.communicate(timeout=900)
-    assert proc.returncode == 0, err
+    # the next run, in this process (killing is what needs a process of its own)
+    status = cli.main(["report", "--quick", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 0, err
     assert f"removed .r.tmp-{pid}" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
     manifest = json.loads((out / MANIFEST).read_text())

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import math
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +16,7 @@ from fuzzytrack.analysis.limits import MAX_ROBOT_STEPS
 from fuzzytrack.reports import browser
 from fuzzytrack.reports.cli.main import main
 from fuzzytrack.reports.cli.report import PARTIAL
-from fuzzytrack.reports.stability.report import report_steps
+from fuzzytrack.reports.stability.report import build_report, report_steps
 
 #: Appended to a copy of the report: records which images decoded and which verdicts exist.
 CHECK_SCRIPT = """<script>
@@ -34,13 +34,20 @@ window.addEventListener('load', function () {
 </script>"""
 
 
+#: The tests of ``default_report`` (``tests/conftest.py``), shared with the browser tests.
+ON_DEFAULT = pytest.mark.xdist_group("default-report")
+#: The tests of ``gappy_report``.
+ON_GAPPY = pytest.mark.xdist_group("gappy-report")
+
+
 @pytest.fixture(scope="module")
-def report_dir(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("report") / "report"
-    assert main(["report", "--quick", "--out", str(out)]) == 0
-    return out
+def report_dir(default_report) -> Path:
+    """The paper's controller's quick report by ``fuzzytrack report --quick`` (``--pdf``
+    too where Chromium is installed)."""
+    return default_report
 
 
+@ON_DEFAULT
 def test_report_has_every_section_and_file(report_dir):
     doc = json.loads((report_dir / "report.json").read_text())
     keys = [s.key for s in report_steps()]
@@ -54,9 +61,10 @@ def test_report_has_every_section_and_file(report_dir):
         assert (report_dir / "figures" / name).stat().st_size > 1000, name
 
 
+@ON_DEFAULT
 def test_report_json_is_reproducible(report_dir, tmp_path):
-    again = tmp_path / "again"
-    assert main(["report", "--quick", "--out", str(again)]) == 0
+    again = tmp_path / "again"  # by the library function, without a PDF
+    assert build_report(None, again, quick=True).not_computed == []
     a = json.loads((report_dir / "report.json").read_text())
     b = json.loads((again / "report.json").read_text())
     a.pop("run")
@@ -86,6 +94,7 @@ def test_a_sampling_period_over_the_robot_step_limit_is_refused_before_any_step(
     assert not out.exists()
 
 
+@ON_DEFAULT
 def test_html_renders_in_chromium(report_dir, tmp_path):
     if browser.find_chromium() is None:
         pytest.skip("Chromium is not installed (Debian package 'chromium'; .ci/run installs it)")
@@ -108,30 +117,20 @@ def test_html_renders_in_chromium(report_dir, tmp_path):
 @pytest.fixture(scope="module")
 def gappy_report(tmp_path_factory) -> tuple[Path, str]:
     """The quick report of :data:`fis_text.GAPPY` (no rule fires where d > 3.5 m and
-    phi <= -135 deg), and the command's stderr."""
+    phi <= -135 deg), and the command's stderr (run in this process: ``capsys`` is per
+    test, the report per module)."""
     folder = tmp_path_factory.mktemp("gappy")
     fis = folder / "gappy.fis"
     fis.write_text(GAPPY)
     out = folder / "report"
-    result = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "fuzzytrack",
-            "report",
-            "--quick",
-            *("--fis", str(fis)),
-            "--out",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert result.returncode == PARTIAL, result.stderr[-3000:]
-    return out, result.stderr
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        status = main(["report", "--quick", *("--fis", str(fis)), "--out", str(out)])
+    assert status == PARTIAL, err.getvalue()[-3000:]
+    return out, err.getvalue()
 
 
+@ON_GAPPY
 def test_an_uncovered_region_gives_a_complete_report_and_exit_3(gappy_report):
     out, err = gappy_report
     doc = json.loads((out / "report.json").read_text())
@@ -175,6 +174,7 @@ def test_an_uncovered_region_gives_a_complete_report_and_exit_3(gappy_report):
     assert any("'if d is far and phi is rb'" in change for change in summary["changes"])
 
 
+@ON_GAPPY
 def test_the_unfired_region_in_report_json_is_where_the_engine_fires_nothing(gappy_report):
     from fuzzytrack.analysis.surface.sampling import evaluate_omega
     from fuzzytrack.controller.config import load_fis_config
@@ -212,6 +212,7 @@ def test_omega_at_zero_angle_is_named_as_the_cause(tmp_path, capsys):
     assert "report.html" in capsys.readouterr().err.strip().splitlines()[-1]
 
 
+@ON_DEFAULT
 def test_the_default_report_computes_every_section(report_dir):
     doc = json.loads((report_dir / "report.json").read_text())
     assert doc["not_computed"] == []

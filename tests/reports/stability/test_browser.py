@@ -2,7 +2,8 @@
 on the first screen, every formula typeset (no raw LaTeX, no ``**``), every image decoded,
 every internal link resolved.
 
-One quick default report is built per module (with ``--pdf``, so its PDF is checked too); a
+One quick default report (with ``--pdf``, so its PDF is checked too) is read, the one
+``default_report`` (``tests/conftest.py``) builds once per test process; a
 checking script is injected into a copy of its ``report.html``, headless Chromium loads the
 copy (:func:`fuzzytrack.reports.browser.dump_dom`) and the script's findings are read back
 from the DOM as JSON.  Skipped where Chromium is not installed.
@@ -18,13 +19,15 @@ from pathlib import Path
 import pytest
 from fuzzytrack.controller.outfiles import MANIFEST
 from fuzzytrack.reports import browser
-from fuzzytrack.reports.stability.report import build_report
 
-pytestmark = pytest.mark.skipif(
-    browser.find_chromium() is None,
-    reason="Chromium is not installed (chromium, chromium-browser or google-chrome on PATH; "
-    "Debian package 'chromium')",
-)
+pytestmark = [
+    pytest.mark.skipif(
+        browser.find_chromium() is None,
+        reason="Chromium is not installed (chromium, chromium-browser or google-chrome on "
+        "PATH; Debian package 'chromium')",
+    ),
+    pytest.mark.xdist_group("default-report"),  # shares default_report with test_cmd_report
+]
 
 #: The window the reader opens the report in [CSS px]; the first screen is its first HEIGHT px.
 WIDTH, HEIGHT = 1400, 900
@@ -77,11 +80,9 @@ window.addEventListener('load', function () { requestAnimationFrame(function () 
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory) -> Path:
-    """A quick report of the paper's controller, with its PDF."""
-    out = tmp_path_factory.mktemp("browser") / "report"
-    build_report(None, out, quick=True, pdf=True)
-    return out
+def report(default_report) -> Path:
+    """A quick report of the paper's controller, with its PDF (Chromium is installed)."""
+    return default_report
 
 
 @pytest.fixture(scope="module")
