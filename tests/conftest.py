@@ -61,23 +61,39 @@ def _rank(item: pytest.Item) -> int:
     return len(SLOWEST_FIRST)
 
 
+def _unit(item: pytest.Item) -> str:
+    """What pytest-xdist hands to one worker with ``item``: its xdist group, or itself."""
+    marker = item.get_closest_marker("xdist_group")
+    return item.nodeid if marker is None else str(marker.args[0])
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     """Group every module's tests for ``--dist loadgroup`` (but :data:`ONE_BY_ONE`'s) and
     put the slowest work (:data:`SLOWEST_FIRST`) first.
+
+    The tests of one group stay together and in their order (a group shares module
+    fixtures, built once as long as its tests run one after the other); a group is as
+    early as its earliest test in :data:`SLOWEST_FIRST`.
 
     Parameters
     ----------
     config : pytest.Config
         The run's configuration.
     items : list of pytest.Item
-        The collected tests, reordered in place (a stable sort: each module's tests keep
-        their order).
+        The collected tests, reordered in place.
     """
     for item in items:
         module = _module(item)
         if module not in ONE_BY_ONE and item.get_closest_marker("xdist_group") is None:
             item.add_marker(pytest.mark.xdist_group(module))
-    items.sort(key=_rank)
+    rank: dict[str, int] = {}
+    first: dict[str, int] = {}
+    for index, item in enumerate(items):
+        unit = _unit(item)
+        rank[unit] = min(rank.get(unit, len(SLOWEST_FIRST)), _rank(item))
+        first.setdefault(unit, index)
+    order = {id(item): index for index, item in enumerate(items)}
+    items.sort(key=lambda item: (rank[_unit(item)], first[_unit(item)], order[id(item)]))
 
 
 @pytest.fixture(scope="session")
