@@ -38,6 +38,7 @@ SLOWEST_FIRST = (
     "tests/test_output.py::test_a_killed_report_leaves_the_old_report",
     "tests/test_text_escape.py",
     "tests/test_processes.py",
+    "tests/controller/test_engine.py",
     "tests/reports/cli/test_cmd_report.py",
     "tests/analysis/test_speed_policy.py",
     "tests/reports/cli/test_cmd_sweep.py",
