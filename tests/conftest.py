@@ -31,6 +31,7 @@ ONE_BY_ONE = frozenset(
 #: (``--no-loadscope-reorder``), so the long pieces start first and the two workers end
 #: at about the same time; the rest follows in its usual order.
 SLOWEST_FIRST = (
+    "tests/reports/cli/test_cmd_repair.py",  # one repair with its two reports, for the file
     "tests/reports/cli/test_cmd_report.py::test_report_has_every_section_and_file",  # its group
     "tests/test_output.py::test_the_run_after_a_killed_one_cleans_up_and_replaces_the_report",
     "tests/reports/stability/test_corpus_reports.py::test_a_real_tracking_controller_gets_a",
