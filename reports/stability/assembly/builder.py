@@ -33,6 +33,7 @@ from fuzzytrack.controller.background import Background
 from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.errors import FuzzyTrackError, OutputError
 from fuzzytrack.controller.jsonable import to_jsonable
+from fuzzytrack.controller.kernel import use_kernel
 from fuzzytrack.reports import browser, output
 from fuzzytrack.reports.plots.figures import quick_resolution
 from fuzzytrack.reports.progress import ProgressLine, StepProgress
@@ -476,6 +477,12 @@ def write_report(
     ReportError
         Naming the step that failed with an error that is not the system's
         (:func:`failure_status`); ``out`` is left as it was.
+
+    Notes
+    -----
+    The sections are built under ``use_kernel("auto")``
+    (:func:`fuzzytrack.controller.kernel.use_kernel`): the compiled engine kernel where
+    numba is installed (the ``fast`` extra), else numpy.
     """
     out = Path(out)
     target = output.whole_folder_target(out)
@@ -497,7 +504,9 @@ def write_report(
     started = time.perf_counter()
     try:
         output.make_folder(ctx.figures)
-        with quick_resolution(quick):
+        # the sections evaluate the fuzzy system millions of times: the compiled kernel
+        # where numba is installed (the same numbers as numpy, to rounding)
+        with quick_resolution(quick), use_kernel("auto"):
             _build_sections(ctx, steps, sections, timings)
         preamble = (
             f"Configuration {literal(config.source)} (hash `{config.hash()[:16]}`), seed {seed}, "
