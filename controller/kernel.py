@@ -1,15 +1,15 @@
 """A compiled kernel for the exact Mamdani evaluation (numba), behind :meth:`Mamdani.evaluate`.
 
 :meth:`fuzzytrack.controller.engine.Mamdani.evaluate` (and ``infer``) take
-``kernel="auto" | "numpy" | "compiled"``.  Their default (``kernel=None``) is
+``kernel="auto" | "numpy" | "compiled"``. Their default (``kernel=None``) is
 :func:`default_kernel`: the environment variable ``FUZZYTRACK_KERNEL`` when set (one
 path for a whole run), else the innermost :func:`use_kernel` block's choice, else
-``"numpy"``.  The compiled kernel costs a second or two at its first call in a process
+``"numpy"``. The compiled kernel costs a second or two at its first call in a process
 (importing numba and loading its machine code, more when it compiles), which a short
 command would not win back, so the work that evaluates the system millions of times (the
 stability report's sections, the repair's search) asks for ``"auto"`` with
-:func:`use_kernel`, and a user may do the same around any code.  The numpy path is the reference; this module runs the same computation
-row by row in machine code:
+:func:`use_kernel`, and a user may do the same around any code. The numpy path is the
+reference; this module runs the same computation row by row in machine code:
 
 1. fuzzify each input in every term (``trimf``/``trapmf``, the formulas of
    :mod:`fuzzytrack.controller.membership`), fire each rule (AND min/prod, OR
