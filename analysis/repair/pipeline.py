@@ -40,6 +40,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from fuzzytrack.analysis.palette import FAILING, PASSING
 from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError, check_controller
 from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.repair.score import (
@@ -222,21 +223,31 @@ class RepairResult:
                 s=sizes, c=efforts, cmap="viridis", zorder=2,
             )  # fmt: skip
             fig.colorbar(art, ax=ax, label=r"effort: RMS $\Omega_F$ [rad/s]")
-        for name, score, colour in (
-            ("original", self.before, "tab:red"),
-            ("repaired", self.after, "tab:green"),
-        ):
-            if score.band is None:
-                continue
+        marked = [
+            (name, score, colour)
+            for name, score, colour in (
+                ("original", self.before, FAILING),
+                ("repaired", self.after, PASSING),
+            )
+            if score.band is not None
+        ]
+        for _, score, colour in marked:
             ax.scatter([score.roa_area], [score.band], s=220, facecolors="none",
                        edgecolors=colour, linewidths=2, zorder=3)  # fmt: skip
-            ax.annotate(name, (score.roa_area, score.band), textcoords="offset points",
-                        xytext=(8, 8), color=colour)  # fmt: skip
         ax.set_xlabel("certified region of attraction: area [m rad]")
         ax.set_ylabel(r"certified band: max $|d - d_s|$ [m]")
         ax.set_title(f"Repair front (objective: {self.objective}), certified")
         ax.grid(True, alpha=0.3)
-        ax.margins(0.12)
+        ax.margins(0.15)
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        for name, score, colour in marked:  # each name towards the middle of the axes
+            right = score.roa_area < (x0 + x1) / 2
+            low = score.band > (y0 + y1) / 2
+            ax.annotate(
+                name, (score.roa_area, score.band), textcoords="offset points",
+                xytext=(12 if right else -12, -12 if low else 12), color=colour,
+                ha="left" if right else "right", va="top" if low else "bottom",
+            )  # fmt: skip
         return fig
 
 
