@@ -39,6 +39,11 @@ REACH_S = 90.0
 #: Longest wait for the command's processes to be gone after the signal [s]
 #: (they must be gone at once; before the fix they lived on for 12 s or forever).
 GONE_S = 2.0
+#: The same for a sweep killed while its pool workers start: a spawned worker binds
+#: itself to the main process (its pool initializer) only once its interpreter has
+#: started and re-imported the command's script, which on a loaded 2-core machine has
+#: taken more than 2 s; until then it cannot know that the main process has gone [s].
+BOOTSTRAP_S = 8.0
 #: Longest wait for the killed command's main process to exit [s].
 EXIT_S = 30.0
 
@@ -341,7 +346,7 @@ def test_sweep_killed_in_its_main_process_alone_leaves_no_process(run, tmp_path,
     if moment == "row":  # the workers are computing
         command.wait_for(lambda _: _rows(out) > 0, "the first row")
     os.kill(command.proc.pid, sig)
-    assert command.remaining() == {}
+    assert command.remaining(BOOTSTRAP_S if moment == "pool" else GONE_S) == {}
     _assert_ended_by(command, sig, "sweep")
 
 
