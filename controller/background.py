@@ -59,12 +59,14 @@ class _Channel:
     ``fd`` is the non-blocking write end, None when the parent has stopped reading;
     ``child`` says whether this process is a :class:`Background` child at all (its
     progress is the parent's to show); ``inline`` counts work run inline, whose
-    progress is dropped.
+    progress is dropped; ``unsent`` is the latest report when it found the pipe full
+    (sent, waiting for room, before the child's result: the last report arrives).
     """
 
     fd: int | None = None
     child = False
     inline = 0
+    unsent: bytes | None = None
 
 
 def report_progress(fraction: float, message: str) -> bool:
@@ -81,8 +83,9 @@ def report_progress(fraction: float, message: str) -> bool:
     -------
     bool
         True in a :class:`Background` child, or inside work run inline (the report
-        went to the parent, or was dropped: the pipe was full or the parent has stopped
-        reading); False elsewhere, where the caller shows its progress itself.
+        went to the parent, or was dropped: the pipe was full, though the latest report
+        is sent before the child's result, or the parent has stopped reading); False
+        elsewhere, where the caller shows its progress itself.
     """
     if _Channel.inline:
         return True
@@ -90,14 +93,27 @@ def report_progress(fraction: float, message: str) -> bool:
         return False
     if _Channel.fd is not None:
         text = " ".join(str(message).split())[:MAX_MESSAGE]
+        line = f"{float(fraction)!r}\t{text}\n".encode(errors="replace")
         try:
-            os.write(_Channel.fd, f"{float(fraction)!r}\t{text}\n".encode(errors="replace"))
-        except BlockingIOError:  # no room: this report is dropped
-            pass
+            os.write(_Channel.fd, line)
+            _Channel.unsent = None
+        except BlockingIOError:  # no room: dropped, unless it is the last one
+            _Channel.unsent = line
         except OSError:  # the parent has stopped reading: report nothing more
             os.close(_Channel.fd)
             _Channel.fd = None
     return True
+
+
+def _send_unsent() -> None:
+    """Send the latest report if it found the pipe full, waiting for room (a child's
+    last act before its result, so that the parent sees where the work ended)."""
+    if _Channel.fd is None or _Channel.unsent is None:
+        return
+    os.set_blocking(_Channel.fd, True)
+    with contextlib.suppress(OSError):  # the parent has stopped reading
+        os.write(_Channel.fd, _Channel.unsent)
+    _Channel.unsent = None
 
 
 def _parse(lines: bytes) -> list[tuple[float, str]]:
@@ -203,7 +219,9 @@ class Background:
             ready = wait(ends)
             if self._progress in ready:
                 self._read_progress(progress)
-            if self._recv in ready:
+            if self._recv in ready:  # the child reported before it sent: read it all
+                while self._progress is not None and wait([self._progress], timeout=0):
+                    self._read_progress(progress)
                 return
 
     def _read_progress(self, progress: Callable[[float, str], None]) -> None:
@@ -272,7 +290,9 @@ def _child(
         os.close(_Channel.fd)
     _Channel.fd, _Channel.child = progress, True
     try:
-        send.send(_timed(fn, args))
+        outcome = _timed(fn, args)
+        _send_unsent()
+        send.send(outcome)
     except BrokenPipeError:  # the parent has given up on the work
         pass
     finally:
