@@ -13,14 +13,18 @@ functions (:mod:`fuzzytrack.analysis.regions`):
   surrogate, lambda search, optimised levels, interval branch and bound), without the
   paper's claim, the simulations and the gain curves; ``k_min`` and the exact dead-zone
   share of the gain check's grid (:func:`fuzzytrack.analysis.surface.pipeline.gain_surface`,
-  :func:`fuzzytrack.analysis.surface.dead_zone.dead_zone`).
+  :func:`fuzzytrack.analysis.surface.dead_zone.dead_zone`); and ``k >= k_lo`` proven by
+  interval branch and bound outside the strip ``|phi| < phi_0``
+  (:func:`fuzzytrack.analysis.regions.gain_certified.certify_gain`).
 
 The lambda is the one of the objective: the smallest distance band (``"band"``,
 ``"effort"``) or the largest region (``"roa"``) of the tier's lambda search.
 
 Constraints (each failure one sentence in :attr:`DesignScore.violations`):
 
-* ``k(d, phi) = Omega_F / phi >= k_lo`` over the domain (no dead zone, (19) with margin);
+* ``k(d, phi) = Omega_F / phi >= k_lo`` over the domain (no dead zone, (19) with margin):
+  on the grid's nodes at both tiers, and at the certified tier also at every point outside
+  the strip ``|phi| < phi_0`` (a counterexample or an undecided box is a violation);
 * the corrected gain condition ``k > k_req(d, phi)`` holds on an annulus
   ``{b* < W < c*}``: a region exists at the tier;
 * the peak wheel speed ``(|V| + |Omega_F| l / 2) / r_w`` over the domain's grid stays
@@ -40,6 +44,7 @@ from typing import Any
 import numpy as np
 from fuzzytrack.analysis.regions import tiers as R
 from fuzzytrack.analysis.regions.candidates import Candidate
+from fuzzytrack.analysis.regions.gain_certified import GainCertificate, certify_gain
 from fuzzytrack.analysis.regions.levels import Domain, default_domain
 from fuzzytrack.analysis.regions.pipeline import corrected_region, region_surfaces
 from fuzzytrack.analysis.regions.settings import RegionSettings
@@ -63,6 +68,7 @@ __all__ = [
     "sampled_score",
     "score_grid",
     "surface_of",
+    "with_gain_certificate",
 ]
 
 Array = NDArray[np.float64]
@@ -102,6 +108,12 @@ class DesignScore:
         Which constraints fail, one sentence each.
     peak_wheel_speed : float
         Max of the faster wheel's speed over the grid [rad/s].
+    k_certified : bool or None
+        ``k >= k_lo`` is proven by interval branch and bound at every point of the domain
+        outside the strip ``|phi| < k_strip`` (certified tier; None at the sampled tier).
+    k_strip : float or None
+        Half-width ``phi_0`` of the strip the certified gain check leaves out [rad]
+        (None at the sampled tier).
     """
 
     tier: str
@@ -116,6 +128,8 @@ class DesignScore:
     feasible: bool
     violations: tuple[str, ...]
     peak_wheel_speed: float = math.nan
+    k_certified: bool | None = None
+    k_strip: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: every field (non-finite numbers as strings)."""
@@ -131,6 +145,8 @@ class DesignScore:
                 "dead_zone": self.dead_zone,
                 "effort": self.effort,
                 "peak_wheel_speed": self.peak_wheel_speed,
+                "k_certified": self.k_certified,
+                "k_strip": self.k_strip,
                 "feasible": self.feasible,
                 "violations": list(self.violations),
             }
@@ -400,7 +416,9 @@ def certified_score(
     DesignScore
         With ``tier = "certified"``; its band, region and lambda are those
         ``find_region(config, settings, tier="certified")`` reports for the band
-        objective.
+        objective; ``k_certified`` from
+        :func:`~fuzzytrack.analysis.regions.gain_certified.certify_gain` over the same
+        domain (its default strip, widths and budget), whose failure is a violation.
     """
     settings = RegionSettings.full() if settings is None else settings
     ctl = config.controller
@@ -417,4 +435,33 @@ def certified_score(
     sector = sector_check(gains.surface, gains.k, gains.slope, 0.0)
     zone = dead_zone(ctl, gains.surface, sector.flagged, sector.violations, 0.0)
     peak, effort = _wheel_and_effort(config, surface)
-    return _score("certified", result, sector.k_min, zone.share, peak, effort, k_lo, limit)
+    score = _score("certified", result, sector.k_min, zone.share, peak, effort, k_lo, limit)
+    return with_gain_certificate(score, certify_gain(ctl, k_lo, domain))
+
+
+def with_gain_certificate(score: DesignScore, gain: GainCertificate) -> DesignScore:
+    """``score`` with the certified gain check: its outcome, its strip, its violation.
+
+    Parameters
+    ----------
+    score : DesignScore
+    gain : GainCertificate
+        From :func:`~fuzzytrack.analysis.regions.gain_certified.certify_gain` with the
+        score's ``k_lo``.
+
+    Returns
+    -------
+    DesignScore
+        ``k_certified`` and ``k_strip`` set; where the check is not proven (a
+        counterexample, or undecided boxes) its sentence is added to the violations
+        and the design is infeasible.
+    """
+    failure = gain.failure()
+    violations = score.violations + (() if failure is None else (failure,))
+    return replace(
+        score,
+        feasible=not violations,
+        violations=violations,
+        k_certified=gain.proven,
+        k_strip=gain.phi_0,
+    )
