@@ -351,6 +351,10 @@ def _pick_outputs(
     outputs: tuple[Variable, ...], given: dict[str, Any]
 ) -> tuple[int, int | None, str]:
     """Indices of the steering and speed outputs (None: velocity rule), and why."""
+    if "speed" in given and given["speed"] is None and given.get("steer") is None:
+        # the speed declared absent: only the steering output is left to infer
+        steer, _, why = _pick_outputs(outputs, {})
+        return steer, None, f"the speed declared 'none' (the velocity rule), the steering by {why}"
     steer = given.get("steer")
     speed = given.get("speed", -1)  # -1: not declared; None: declared absent
     if steer is not None and speed != -1:

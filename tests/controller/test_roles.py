@@ -138,6 +138,17 @@ def test_two_outputs_a_fuzzy_speed() -> None:
     assert ctl.speed_limit == PAPER.params.nu_R and not ctl.uses_speed_rule
 
 
+@pytest.mark.parametrize("declared", ["none", "rule"])
+def test_a_speed_declared_absent_leaves_the_velocity_rule(declared: str) -> None:
+    fis = rewritten(speed=SPEED)
+    wiring = infer_wiring(fis, {"speed": declared})
+    assert (wiring.steer.index, wiring.speed) == (0, None)
+    assert any("velocity rule" in note for note in wiring.notes)
+    ctl = TrackingController(fis, PAPER.params, wiring)
+    assert ctl.uses_speed_rule
+    assert np.array_equal(ctl.omega(D, PHI), PAPER.controller.omega(D, PHI))
+
+
 def test_bicycle_turns_at_v_tan_gamma_over_l() -> None:
     fis = PAPER.fis
     wheel = replace(fis, outputs=(replace(fis.outputs[0], name="gamma"),))
