@@ -25,6 +25,10 @@ Constraints (each failure one sentence in :attr:`DesignScore.violations`):
 * ``k(d, phi) = Omega_F / phi >= k_lo`` over the domain (no dead zone, (19) with margin):
   on the grid's nodes at both tiers, and at the certified tier also at every point outside
   the strip ``|phi| < phi_0`` (a counterexample or an undecided box is a violation);
+* ``Omega_F(d, 0) = 0`` at every distance of the grid (to :data:`OMEGA0_TOLERANCE`
+  of the output's range): otherwise the law is not of the form ``k phi`` (19) and the
+  region analysis does not apply (at the certified tier its surrogate refuses it, a
+  :class:`~fuzzytrack.analysis.findings.ControllerFinding` that becomes the violation);
 * the corrected gain condition ``k > k_req(d, phi)`` holds on an annulus
   ``{b* < W < c*}``: a region exists at the tier;
 * the peak wheel speed ``(|V| + |Omega_F| l / 2) / r_w`` over the domain's grid stays
@@ -42,6 +46,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from fuzzytrack.analysis.findings import ControllerFinding
 from fuzzytrack.analysis.regions import tiers as R
 from fuzzytrack.analysis.regions.candidates import Candidate
 from fuzzytrack.analysis.regions.gain_certified import GainCertificate, certify_gain
@@ -51,8 +56,9 @@ from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.regions.surrogate import region_grid
 from fuzzytrack.analysis.repair.space import rule_twins
 from fuzzytrack.analysis.surface.dead_zone import dead_zone
+from fuzzytrack.analysis.surface.gain import OMEGA0_TOLERANCE
 from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, gain_surface
-from fuzzytrack.analysis.surface.sampling import Surface, sample_surface
+from fuzzytrack.analysis.surface.sampling import Surface, evaluate_omega, sample_surface
 from fuzzytrack.analysis.surface.sector import fraction, node_cells, sector_check
 from fuzzytrack.controller.config import Config
 from fuzzytrack.controller.jsonable import to_jsonable
@@ -69,6 +75,7 @@ __all__ = [
     "score_grid",
     "surface_of",
     "with_gain_certificate",
+    "zero_offset",
 ]
 
 Array = NDArray[np.float64]
@@ -280,6 +287,27 @@ def _gain_numbers(surface: Surface) -> tuple[float, float]:
     return float(np.min(k)), fraction(flagged, surface.d, surface.phi)
 
 
+def zero_offset(controller: TrackingController, d: Array) -> float:
+    """The largest ``|Omega_F(d, 0)|`` over ``d`` above the tolerance [rad/s], else 0.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    d : ndarray, shape (nd,)
+        Distances [m].
+
+    Returns
+    -------
+    float
+        0 where ``Omega_F(d, 0) = 0`` at every distance to ``OMEGA0_TOLERANCE`` of the
+        output's range, the largest offset otherwise.
+    """
+    omega, fired, _ = evaluate_omega(controller, d, np.zeros_like(d))
+    offset = np.abs(np.where(fired, omega, 0.0))
+    worst = float(np.max(offset, initial=0.0))
+    return worst if worst > OMEGA0_TOLERANCE * controller.omega_span else 0.0
+
+
 def _wheel_and_effort(config: Config, surface: Surface) -> tuple[float, float]:
     """Peak wheel speed [rad/s] and RMS ``Omega_F`` [rad/s] over the surface's grid."""
     ctl, p = config.controller, config.params
@@ -295,9 +323,20 @@ def _wheel_and_effort(config: Config, surface: Surface) -> tuple[float, float]:
 
 
 def _violations(
-    k_min: float, k_lo: float, share: float, region: bool, peak: float, limit: float
+    k_min: float,
+    k_lo: float,
+    share: float,
+    region: bool,
+    peak: float,
+    limit: float,
+    offset: float = 0.0,
 ) -> tuple[str, ...]:
     out = []
+    if offset > 0.0:
+        out.append(
+            f"Omega_F(d, 0) != 0 (up to {offset:.3g} rad/s): the law is not of the form "
+            "k phi and the region analysis does not apply"
+        )
     if not k_min >= k_lo:
         out.append(
             f"k_min = {k_min:.3g} 1/s is below k_lo = {k_lo:g} 1/s"
@@ -319,7 +358,7 @@ def _violations(
 
 def _score(
     tier: str,
-    result: R.RegionResult,
+    result: R.RegionResult | None,
     k_min: float,
     share: float,
     peak: float,
@@ -327,12 +366,14 @@ def _score(
     k_lo: float,
     limit: float,
     roa_area: float | None = None,
+    offset: float = 0.0,
 ) -> DesignScore:
-    claimed = result.claimed
-    bands = result.bands()
+    """The score of a region result (None: the analysis refused the controller)."""
+    claimed = result is not None and result.claimed
+    bands = result.bands() if claimed else {}
     if claimed and roa_area is None:
         roa_area = result.as_dict()["roa_area"]
-    violations = _violations(k_min, k_lo, share, claimed, peak, limit)
+    violations = _violations(k_min, k_lo, share, claimed, peak, limit, offset)
     return DesignScore(
         tier,
         bands["ultimate"]["distance_error"] if claimed else None,
@@ -386,7 +427,8 @@ def sampled_score(
     k_min, share = _gain_numbers(surface)
     peak, effort = _wheel_and_effort(config, surface)
     area = row.roa_area if row is not None else None
-    return _score("sampled", result, k_min, share, peak, effort, k_lo, limit, area)
+    offset = zero_offset(config.controller, grid.d)
+    return _score("sampled", result, k_min, share, peak, effort, k_lo, limit, area, offset)
 
 
 def certified_score(
@@ -424,18 +466,25 @@ def certified_score(
     ctl = config.controller
     domain = default_domain(ctl)
     base = Candidate("corrected", 1.0, config.params, settings.disturbance)
-    surface, surrogate = region_surfaces(ctl, domain, settings.spacing, "certified")
-    search = R.search("certified", base, domain, surface, surrogate, settings.lambda_values())
-    lam = objective_lambda(search, objective)
-    result, _ = corrected_region(
-        ctl, base.with_lam(lam), domain, surface, surrogate, "certified",
-        seed=settings.seed, min_width=settings.min_width,
-    )  # fmt: skip
+    refused = None
+    try:
+        surface, surrogate = region_surfaces(ctl, domain, settings.spacing, "certified")
+        search = R.search("certified", base, domain, surface, surrogate, settings.lambda_values())
+        lam = objective_lambda(search, objective)
+        result, _ = corrected_region(
+            ctl, base.with_lam(lam), domain, surface, surrogate, "certified",
+            seed=settings.seed, min_width=settings.min_width,
+        )  # fmt: skip
+    except ControllerFinding as finding:  # no law k phi: no region, and the reason why
+        surface = sample_surface(ctl, *region_grid(ctl, domain, settings.spacing))
+        result, refused = None, f"the region analysis refuses the controller: {finding}"
     gains = gain_surface(ctl, DEFAULT_GRID)
     sector = sector_check(gains.surface, gains.k, gains.slope, 0.0)
     zone = dead_zone(ctl, gains.surface, sector.flagged, sector.violations, 0.0)
     peak, effort = _wheel_and_effort(config, surface)
     score = _score("certified", result, sector.k_min, zone.share, peak, effort, k_lo, limit)
+    if refused is not None:
+        score = replace(score, feasible=False, violations=(refused, *score.violations))
     return with_gain_certificate(score, certify_gain(ctl, k_lo, domain))
 
 

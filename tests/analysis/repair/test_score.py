@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
+import numpy as np
 import pytest
 from fuzzytrack.analysis.regions.gain_certified import DEFAULT_PHI_0, certify_gain
 from fuzzytrack.analysis.regions.settings import RegionSettings
@@ -13,8 +15,9 @@ from fuzzytrack.analysis.repair.score import (
     sampled_score,
     score_grid,
     with_gain_certificate,
+    zero_offset,
 )
-from fuzzytrack.controller.config import default_config
+from fuzzytrack.controller.config import Config, default_config
 from gain_systems import far_front_repair
 
 K_LO, LIMIT = 0.05, 20.0
@@ -75,3 +78,32 @@ def test_the_sampled_score_makes_no_interval_claim():
     score = sampled_score(config, score_grid(config), "band", K_LO, LIMIT)
     assert score.k_certified is None and score.k_strip is None
     assert score.to_dict()["k_certified"] is None
+
+
+def offset_straight(config=None, peak: float = 3.0):
+    """The paper's controller with the output set ``z`` peaking at ``peak`` deg, not 0:
+    ``Omega_F(d, 0) != 0`` wherever ``z`` is the only consequent fired at ``phi = 0``."""
+    config = default_config() if config is None else config
+    out = config.fis.outputs[0]
+    terms = list(out.terms)
+    i = out.term_index("z")
+    a, _, c = terms[i].params
+    terms[i] = dataclasses.replace(terms[i], params=(a, peak, c))
+    outputs = (dataclasses.replace(out, terms=tuple(terms)),)
+    fis = dataclasses.replace(config.fis, outputs=outputs)
+    return Config(dataclasses.replace(config.controller, fis=fis), f"z peak {peak} deg")
+
+
+def test_an_offset_at_zero_angle_is_a_violation_at_both_tiers():
+    config = offset_straight()
+    assert zero_offset(config.controller, np.linspace(0.5, 19.0, 20)) > 0.0
+    assert zero_offset(default_config().controller, np.linspace(0.5, 19.0, 20)) == 0.0
+    grid = score_grid(default_config())
+    sampled = sampled_score(config, grid, "band", K_LO, LIMIT)
+    assert not sampled.feasible
+    assert any("Omega_F(d, 0) != 0" in v for v in sampled.violations)
+    # the certified tier refuses it with the reason instead of raising
+    certified = certified_score(config, "band", K_LO, LIMIT, RegionSettings.quick())
+    assert not certified.feasible and certified.band is None
+    assert "refuses the controller" in certified.violations[0]
+    assert "Omega_F(d, 0) != 0" in certified.violations[0]
