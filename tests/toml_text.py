@@ -1,48 +1,16 @@
 """TOML text of parsed data, for the fuzzing campaign, the readers' property tests and sweeps.
 
 The inverse of :func:`tomllib.loads` for the documents they mutate: top-level
-tables as ``[headers]``, deeper tables inline, every float written so that it
-reads back as the same float (``nan``, ``inf``, ``-inf`` included).
+tables as ``[headers]``, deeper tables inline, every value written by the repair's
+TOML writer (:func:`fuzzytrack.reports.repair.files.toml_value`: floats read back as
+the same float, ``nan``, ``inf``, ``-inf`` included).
 """
 
 from __future__ import annotations
 
-import json
-import math
-import re
 from typing import Any
 
-
-def toml_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else toml_string(key)
-
-
-def toml_string(text: str) -> str:
-    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
-
-
-def toml_value(value: Any) -> str:
-    """TOML text of a value (tables inline)."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        text = repr(value)
-        return text if any(c in text for c in ".en") else text + ".0"
-    if isinstance(value, str):
-        return toml_string(value)
-    if isinstance(value, list):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return (
-            "{ " + ", ".join(f"{toml_key(k)} = {toml_value(v)}" for k, v in value.items()) + " }"
-        )
-    raise TypeError(type(value))
+from fuzzytrack.reports.repair.files import toml_key, toml_value
 
 
 def toml_dump(data: dict[str, Any]) -> str:

@@ -15,8 +15,15 @@ the corrected candidate, the wheel-speed limit):
 3. the certification (interval tier) of the best designs in order of their sampled
    loss (:data:`CERTIFIED_CANDIDATES` of them) and, with ``front=True``, of the
    sampled Pareto front (at most :data:`FRONT_POINTS`); the repaired controller is the
-   certified design best on the objective among the feasible ones.  The designs are
-   certified two at a time (one in a forked child).
+   certified design best on the objective among the feasible ones (step 4).  The designs
+   are certified two at a time (one in a forked child);
+4. the safety check in simulation (:func:`fuzzytrack.analysis.repair.safety.safety_check`:
+   the sudden turns and the noisiest spiral) of the original (in the same child as its
+   certificate) and of each certified design better than it on the objective: the
+   repaired controller is the best on the objective among those whose smallest distance
+   is no smaller than the original's in every scenario ("safety no worse"), or, when
+   none is, the best on the objective, and :attr:`RepairResult.goal` says that safety got
+   worse.
 
 :attr:`RepairResult.improved` compares certified numbers only: the repaired controller
 is feasible (so ``k > 0`` everywhere) and strictly better than the original on the
@@ -43,6 +50,8 @@ from typing import TYPE_CHECKING, Any
 from fuzzytrack.analysis.palette import FAILING, PASSING
 from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError, check_controller
 from fuzzytrack.analysis.regions.settings import RegionSettings
+from fuzzytrack.analysis.repair.goal import PLAIN, Notation, goal_text
+from fuzzytrack.analysis.repair.safety import SafetyCheck, ScenarioSafety, safety_check
 from fuzzytrack.analysis.repair.score import (
     OBJECTIVES,
     DesignScore,
@@ -77,8 +86,10 @@ __all__ = [
     "FrontPoint",
     "RepairResult",
     "RepairSpace",
+    "SafetyCheck",
     "better",
     "certified_front",
+    "choose",
     "repair",
 ]
 
@@ -123,8 +134,6 @@ class RepairResult:
     improved : bool
         ``after`` is feasible and strictly better than ``before`` on the objective
         (:func:`better`), both certified.
-    goal : str
-        One sentence: what was asked and whether it was achieved.
     front : tuple of FrontPoint
         The certified Pareto front (band, region, effort): the original and the
         certified designs no other certified design beats.
@@ -138,6 +147,9 @@ class RepairResult:
         Seconds of each step [s].
     space : RepairSpace
         The search space used.
+    safety_before, safety_after : SafetyCheck or None
+        The safety check in simulation of the original and of the repaired controller
+        (None where it was not run).
     """
 
     original: Config
@@ -146,13 +158,52 @@ class RepairResult:
     before: DesignScore
     after: DesignScore
     improved: bool
-    goal: str
     front: tuple[FrontPoint, ...]
     evaluations: int
     seconds: float
     throughput: float
     timings: dict[str, float] = field(default_factory=dict)
     space: RepairSpace | None = None
+    safety_before: SafetyCheck | None = None
+    safety_after: SafetyCheck | None = None
+
+    @property
+    def safety(self) -> tuple[SafetyCheck, SafetyCheck] | None:
+        """``(safety_before, safety_after)``, or None unless both were run."""
+        if self.safety_before is None or self.safety_after is None:
+            return None
+        return self.safety_before, self.safety_after
+
+    @property
+    def safety_worse(self) -> tuple[ScenarioSafety, ...]:
+        """The scenarios where the repaired controller's smallest distance is smaller than
+        the original's (:meth:`SafetyCheck.worse_than`); empty unless both checks ran."""
+        if self.safety is None:
+            return ()
+        return self.safety_after.worse_than(self.safety_before)
+
+    @property
+    def goal(self) -> str:
+        """What was asked and whether it was achieved: the objective (one sentence),
+        then the safe distance in simulation (:meth:`goal_in` in ASCII)."""
+        return self.goal_in(PLAIN)
+
+    def goal_in(self, notation: Notation) -> str:
+        """:attr:`goal` with its formulas written in ``notation``.
+
+        Parameters
+        ----------
+        notation : Notation
+            :data:`fuzzytrack.analysis.repair.goal.PLAIN`, or a report's.
+
+        Returns
+        -------
+        str
+            :func:`fuzzytrack.analysis.repair.goal.goal_text`.
+        """
+        return goal_text(
+            self.objective, self.before, self.after, self.improved, self.safety, notation
+        )
 
     @property
     def changes(self) -> tuple[str, ...]:
@@ -169,8 +220,11 @@ class RepairResult:
         dict
             ``objective``, ``improved``, ``goal``, ``changes``, ``original`` and
             ``repaired`` (source and hash), ``before`` and ``after``
-            (:meth:`DesignScore.to_dict`), ``front`` (each point's score and hash),
-            ``space``, ``evaluations``, ``seconds``, ``throughput`` and ``timings``.
+            (:meth:`DesignScore.to_dict`), ``safety`` (``original`` and ``repaired``:
+            :meth:`SafetyCheck.to_dict`, None where not run; ``worse``: the scenarios
+            where the repaired controller's smallest distance is smaller, by key), ``front``
+            (each point's score and hash), ``space``, ``evaluations``, ``seconds``,
+            ``throughput`` and ``timings``.
         """
         return to_jsonable(
             {
@@ -182,6 +236,11 @@ class RepairResult:
                 "repaired": {"source": self.repaired.source, "hash": self.repaired.hash()},
                 "before": self.before.to_dict(),
                 "after": self.after.to_dict(),
+                "safety": {
+                    "original": _check_dict(self.safety_before),
+                    "repaired": _check_dict(self.safety_after),
+                    "worse": [s.scenario for s in self.safety_worse],
+                },
                 "front": [
                     {"hash": p.config.hash(), "score": p.score.to_dict()} for p in self.front
                 ],
@@ -282,45 +341,18 @@ def _rank(score: DesignScore, objective: str) -> tuple[float, float, float, floa
     return (others[OBJECTIVES.index(objective)], *others)
 
 
-def _goal(objective: str, before: DesignScore, after: DesignScore, improved: bool) -> str:
-    if objective == "band":
-        asked, old, new = "a narrower certified band", before.band, after.band
-        unit = " m"
-    elif objective == "roa":
-        asked, old, new = (
-            "a larger certified region of attraction",
-            before.roa_area,
-            after.roa_area,
-        )
-        unit = " m rad"
-    else:
-        asked, old, new = (
-            "a certified band no wider with a smaller control effort"
-            + ("" if before.feasible else " (any effort, the original failing a constraint)"),
-            before.effort,
-            after.effort,
-        )
-        unit = " rad/s"
-
-    def shown(x: float | None) -> str:
-        return "none" if x is None else f"{x:.4g}{unit}"
-
-    if improved:
-        return (
-            f"Asked for {asked} with k >= k_lo everywhere: achieved, {shown(old)} -> "
-            f"{shown(new)} (certified)."
-        )
-    return (
-        f"Asked for {asked} with k >= k_lo everywhere: not achieved within the bounds of the "
-        f"search space; the original ({shown(old)}, certified) is kept."
-    )
+def _check_dict(check: SafetyCheck | None) -> dict[str, Any] | None:
+    return None if check is None else check.to_dict()
 
 
-def _timed_certified_score(config: Config, *args: Any) -> tuple[DesignScore, float]:
-    """:func:`certified_score` and the seconds it took (run in a forked child)."""
+def _timed_original(
+    config: Config, seed: int, *args: Any
+) -> tuple[DesignScore, float, SafetyCheck]:
+    """:func:`certified_score`, the seconds it took and :func:`safety_check` (run in a
+    forked child)."""
     start = time.perf_counter()
     score = certified_score(config, *args)
-    return score, time.perf_counter() - start
+    return score, time.perf_counter() - start, safety_check(config, seed)
 
 
 def _check(config: Config, objective: str, budget: float) -> None:
@@ -348,6 +380,37 @@ def _candidates(evaluator: Evaluator, front: bool) -> list[Trial]:
                 chosen.append(t)
     original = evaluator.config.hash()
     return [t for t in chosen if t.config.hash() != original]
+
+
+def choose(
+    winners: list[FrontPoint],
+    checks: list[SafetyCheck],
+    original: SafetyCheck,
+    objective: str,
+) -> tuple[FrontPoint | None, SafetyCheck | None]:
+    """The repaired controller among the designs better than the original: safety first.
+
+    Parameters
+    ----------
+    winners : list of FrontPoint
+        The certified designs better than the original on ``objective`` (:func:`better`).
+    checks : list of SafetyCheck
+        Their safety checks, in the same order.
+    original : SafetyCheck
+        The original's.
+    objective : str
+        One of :data:`OBJECTIVES`.
+
+    Returns
+    -------
+    (FrontPoint, SafetyCheck) or (None, None)
+        The best on the objective among the winners whose safety is no worse than the
+        original's (no smallest distance smaller: :meth:`SafetyCheck.worse_than` empty);
+        when none is, the best on the objective; (None, None) without winners.
+    """
+    pairs = list(zip(winners, checks, strict=True))
+    safe = [(p, c) for p, c in pairs if not c.worse_than(original)]
+    return min(safe or pairs, key=lambda pc: _rank(pc[0].score, objective), default=(None, None))
 
 
 def certified_front(points: list[FrontPoint]) -> tuple[FrontPoint, ...]:
@@ -466,7 +529,7 @@ def _repair(
     mark("space")
     say(0.0, "certifying the original controller (in the background) ...")
     limits = (objective, space.k_lo, space.max_wheel_speed, settings)
-    original_job = Background(_timed_certified_score, config, *limits)
+    original_job = Background(_timed_original, config, seed, *limits)
     try:
         evaluator = Evaluator(
             config, space, grid, objective, math.inf, None,
@@ -485,7 +548,8 @@ def _repair(
         say(0.05 + 0.75 * used, f"searching {int(space.free.sum())} breakpoint(s) and gain(s) ...")
         continuous_search(evaluator, design, seed)
         mark("continuous")
-        before, timings["original_certified"] = original_job.result()
+        before, timings["original_certified"], safety_before = original_job.result()
+        timings["original_safety"] = safety_before.seconds
     except BaseException:
         original_job.cancel()
         raise
@@ -513,7 +577,12 @@ def _repair(
         )
     mark("certify")
     winners = [p for p in points[1:] if better(p.score, before, objective)]
-    best = min(winners, key=lambda p: _rank(p.score, objective), default=points[0])
+    say(0.98, f"simulating {len(winners)} better design(s) for the safe distance ...")
+    checks = [safety_check(p.config, seed) for p in winners]
+    mark("safety")
+    best, safety_after = choose(winners, checks, safety_before, objective)
+    if best is None:
+        best, safety_after = points[0], safety_before
     improved = best is not points[0]
     say(1.0, "done")
     return RepairResult(
@@ -523,11 +592,12 @@ def _repair(
         before=before,
         after=best.score,
         improved=improved,
-        goal=_goal(objective, before, best.score, improved),
         front=certified_front(points),
         evaluations=searched,
         seconds=time.perf_counter() - start,
         throughput=60.0 * searched / search_seconds if search_seconds > 0 else math.nan,
         timings=timings,
         space=space,
+        safety_before=safety_before,
+        safety_after=safety_after,
     )

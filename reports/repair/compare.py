@@ -11,8 +11,9 @@ Reads what the two reports computed, nothing is run again:
   (:func:`~fuzzytrack.analysis.simulation.stats.wilson_interval`) and its settling,
   from each report's ``report.json`` data;
 * :func:`safety_sentence`: where the repaired controller keeps the safe distance the
-  original broke, and where it does not, with the "sudden" scenario's smallest
-  distance and the noisiest spiral's share below ``d_s``.
+  original broke, and where it does not, over every scenario and noise level of the
+  reports (the repair's own safety check, its smallest distances, is the result's:
+  :attr:`~fuzzytrack.analysis.repair.pipeline.RepairResult.safety`).
 """
 
 from __future__ import annotations
@@ -29,7 +30,6 @@ __all__ = [
     "ScenarioRow",
     "SectionVerdict",
     "safety_sentence",
-    "safety_summary",
     "scenario_rows",
     "section_rows",
 ]
@@ -205,87 +205,32 @@ def _paired(rows: Sequence[tuple[str, ScenarioRow | None, ScenarioRow | None]]):
     return [(k, a, b) for k, a, b in rows if a is not None and b is not None]
 
 
-def safety_summary(
-    rows: Sequence[tuple[str, ScenarioRow | None, ScenarioRow | None]], d_s: float
-) -> str:
-    """The safety of the two controllers in one short sentence.
+def safety_sentence(rows: Sequence[tuple[str, ScenarioRow | None, ScenarioRow | None]]) -> str:
+    """Where, in the two reports' simulations, the repaired controller keeps the safe distance.
 
     Parameters
     ----------
     rows : sequence
         :func:`scenario_rows`.
-    d_s : float
-        The safe distance [m].
 
     Returns
     -------
     str
-        Document text, original :data:`ARROW` repaired: the "sudden" scenario's smallest distance,
-        the noisiest spiral's runs below ``d_s``, and how many of the scenarios and noise
-        levels have a run below ``d_s``; empty when no scenario is in both reports.
+        Document text: how many of the scenarios and noise levels in both reports have a
+        run below ``d_s``, original :data:`ARROW` repaired; then the scenarios where the
+        repaired controller keeps the safe distance the original broke, those where it
+        goes below it, and those where it holds for both; empty when no scenario is in
+        both reports.
     """
     both = _paired(rows)
-    parts = []
-    for k, a, b in both:
-        if k == "sudden":
-            parts.append(
-                f"smallest distance after the sudden turns {num3(a.min_distance)} m {ARROW} "
-                f"{num3(b.min_distance)} m ($d_s$ = {num(d_s)} m)"
-            )
-    noisy = [(a, b) for k, a, b in both if k.startswith("spiral, noise")]
-    if noisy:
-        a, b = noisy[-1]
-        parts.append(
-            f"runs below $d_s$ on the {a.title.removesuffix(' (noise study)')} "
-            f"{a.below}/{a.n_runs} {ARROW} {b.below}/{b.n_runs}"
-        )
-    if both:
-        before = sum(a.below > 0 for _, a, _ in both)
-        after = sum(b.below > 0 for _, _, b in both)
-        parts.append(
-            f"scenarios and noise levels with a run below $d_s$ {before} {ARROW} {after} of "
-            f"{len(both)}"
-        )
-    return f"Original {ARROW} repaired: {'; '.join(parts)}." if parts else ""
-
-
-def safety_sentence(
-    rows: Sequence[tuple[str, ScenarioRow | None, ScenarioRow | None]], d_s: float
-) -> str:
-    """Where the repaired controller keeps the safe distance and where it does not.
-
-    Parameters
-    ----------
-    rows : sequence
-        :func:`scenario_rows`.
-    d_s : float
-        The safe distance [m].
-
-    Returns
-    -------
-    str
-        Document text: the "sudden" scenario's smallest distance and the noisiest
-        spiral's share of runs below ``d_s``, both controllers; then the scenarios where
-        the repaired controller keeps the safe distance the original broke, those where
-        it breaks it, and those where it holds for both.
-    """
-    both = _paired(rows)
-    parts = []
-    sudden = next(((a, b) for k, a, b in both if k == "sudden"), None)
-    if sudden is not None:
-        a, b = sudden
-        parts.append(
-            f"After the sudden turns the smallest distance is {num3(a.min_distance)} m with the "
-            f"original and {num3(b.min_distance)} m with the repaired controller "
-            f"($d_s$ = {num(d_s)} m)."
-        )
-    noisy = [(k, a, b) for k, a, b in both if k.startswith("spiral, noise")]
-    if noisy:
-        _, a, b = noisy[-1]
-        parts.append(
-            f"On the {a.title}, runs below $d_s$: {share_text(a.below, a.n_runs, '')} with the "
-            f"original, {share_text(b.below, b.n_runs, '')} with the repaired controller."
-        )
+    if not both:
+        return ""
+    before = sum(a.below > 0 for _, a, _ in both)
+    after = sum(b.below > 0 for _, _, b in both)
+    parts = [
+        f"In the two reports' runs, scenarios and noise levels with a run below $d_s$, "
+        f"original {ARROW} repaired: {before} {ARROW} {after} of {len(both)}."
+    ]
     kept = [b.title for k, a, b in both if a.below > 0 and b.below == 0]
     broken = [
         f"{b.title} ({b.below}/{b.n_runs} runs, original {a.below}/{a.n_runs})"

@@ -37,7 +37,9 @@ __all__ = [
     "TOML_NAME",
     "changes_markdown",
     "config_toml",
+    "safety_rows",
     "score_rows",
+    "toml_key",
     "toml_value",
     "write_repair_files",
 ]
@@ -91,7 +93,7 @@ def toml_value(value: Any) -> str:
     if isinstance(value, Mapping):
         return (
             "{ "
-            + ", ".join(f"{toml_value(str(k))} = {toml_value(v)}" for k, v in value.items())
+            + ", ".join(f"{toml_key(str(k))} = {toml_value(v)}" for k, v in value.items())
             + " }"
         )
     raise TypeError(f"no TOML form for {type(value).__name__}")
@@ -120,13 +122,24 @@ def _roles(config: Config) -> dict[str, Any]:
     return roles
 
 
-def _key(key: str) -> str:
-    """A TOML key: bare where TOML allows it, else quoted."""
+def toml_key(key: str) -> str:
+    """A TOML key: bare where TOML allows it, else quoted.
+
+    Parameters
+    ----------
+    key : str
+        Any key.
+
+    Returns
+    -------
+    str
+        TOML text that reads back as ``key``.
+    """
     return key if _BARE_KEY.fullmatch(key) else toml_value(key)
 
 
 def _table(name: str, values: Mapping[str, Any]) -> list[str]:
-    return [f"[{name}]", *(f"{_key(k)} = {toml_value(v)}" for k, v in values.items()), ""]
+    return [f"[{name}]", *(f"{toml_key(k)} = {toml_value(v)}" for k, v in values.items()), ""]
 
 
 def config_toml(config: Config, fis_name: str = FIS_NAME, repair: Mapping[str, Any] = ()) -> str:
@@ -217,8 +230,56 @@ def score_rows(result: Any) -> list[tuple[str, str, str]]:
     return rows
 
 
+def safety_rows(result: Any) -> list[tuple[str, str, str]]:
+    """The safety check of both controllers: ``(quantity, original, repaired)`` as text.
+
+    Parameters
+    ----------
+    result : RepairResult
+        The repair.
+
+    Returns
+    -------
+    list of tuple of str
+        Each scenario's smallest distance and runs below ``d_s``, the velocity band
+        ``b`` and where a target closing at ``nu_T`` holds the robot
+        (:func:`~fuzzytrack.analysis.repair.safety.closing_distance`), as document text;
+        empty when the check was not run.
+    """
+    if result.safety is None:
+        return []
+    before, after = result.safety
+    rows = []
+    for a, b in zip(before.scenarios, after.scenarios, strict=True):
+        rows += [
+            (f"{a.label}: smallest distance [m]", num3(a.min_distance), num3(b.min_distance)),
+            (f"{a.label}: runs below $d_s$", f"{a.below}/{a.n_runs}", f"{b.below}/{b.n_runs}"),
+        ]
+    rows.append(("velocity band $b$ [m]", num3(before.b), num3(after.b)))
+    if before.closing is not None and after.closing is not None:
+        rows.append(
+            (
+                "held against a target closing at $\\nu_T$: $d_s - b\\,\\nu_T/\\nu_R$ [m]",
+                num3(before.closing),
+                num3(after.closing),
+            )
+        )
+    return rows
+
+
+def _markdown_table(rows: list[tuple[str, str, str]]) -> list[str]:
+    """A Markdown table of ``(quantity, original, repaired)`` rows."""
+    return [
+        "| quantity | original | repaired |",
+        "|---|---|---|",
+        *("| " + " | ".join(c.replace("|", "\\|") for c in row) + " |" for row in rows),
+        "",
+    ]
+
+
 def changes_markdown(result: Any) -> str:
-    """``changes.md``: the goal and its result, the certified numbers, the changes.
+    """``changes.md``: the goal and its result, the changes, the certified numbers, the safety
+    check in simulation.
 
     Parameters
     ----------
@@ -248,18 +309,24 @@ def changes_markdown(result: Any) -> str:
         "",
         "## Certified numbers (interval branch and bound: a proof)",
         "",
-        "| quantity | original | repaired |",
-        "|---|---|---|",
-        *(
-            "| " + " | ".join(c.replace("|", "\\|") for c in row) + " |"
-            for row in score_rows(result)
-        ),
-        "",
+        *_markdown_table(score_rows(result)),
     ]
     for name, score in (("original", result.before), ("repaired", result.after)):
         if score.violations:
             lines += [f"Constraints the {name} controller fails:", ""]
             lines += [f"- {v}" for v in score.violations] + [""]
+    safety = safety_rows(result)
+    if safety:
+        runs = result.safety_before.scenarios[0].n_runs
+        lines += [
+            "## Safety in simulation",
+            "",
+            f"The fuzzy controller alone, {runs} runs a scenario (the full stability report's "
+            "starts), exact engine; smallest distance of the runs that start outside $d_s$ = "
+            f"{num3(result.safety_before.d_s)} m.",
+            "",
+            *_markdown_table(safety),
+        ]
     return "\n".join(lines)
 
 

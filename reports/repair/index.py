@@ -1,14 +1,16 @@
 """The side-by-side page of a repair: ``report/index.html`` and ``report/index.md``.
 
-In reading order: the repair's goal and result (the overall verdict with the certified
-band and region before -> after, ``k_min`` and the dead zone, each with its tier, and
-the simulations' safety), then the sections
+In reading order: the repair's goal and result (the overall verdict, its formulas
+typeset: :data:`TYPESET`, with the certified band and region before -> after,
+``k_min`` and the dead zone, each with its tier, and the repair's safety check in
+simulation, :func:`safety_finding`), then the sections
 
 1. the repair: the certified numbers of both controllers, the constraints, the search;
 2. the changes in words (:func:`fuzzytrack.analysis.repair.changes.describe_changes`);
 3. the front figure (:meth:`RepairResult.plot`);
 4. every section of the two stability reports, badge and verdict side by side;
-5. the simulations: every scenario and noise level, both controllers;
+5. the simulations: the repair's safety check (:attr:`RepairResult.safety`), then every
+   scenario and noise level of the two reports, both controllers;
 6. the two full reports, linked;
 
 and the repaired ``.fis`` as an appendix.  Rendered with
@@ -20,23 +22,22 @@ list after its title (:func:`with_links`), since the document model has no links
 from __future__ import annotations
 
 import html
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from fuzzytrack.analysis.repair.goal import Notation, safety_numbers
 from fuzzytrack.controller.fis import format_fis
 from fuzzytrack.reports.repair.compare import (
     ARROW,
     BADGES,
-    ScenarioRow,
     SectionVerdict,
     safety_sentence,
-    safety_summary,
     scenario_rows,
     section_rows,
 )
-from fuzzytrack.reports.repair.files import NO_REGION, score_rows
+from fuzzytrack.reports.repair.files import NO_REGION, safety_rows, score_rows
 from fuzzytrack.reports.stability.assembly.document import (
     Code,
     Figure,
@@ -53,7 +54,15 @@ from fuzzytrack.reports.stability.assembly.document import (
 from fuzzytrack.reports.stability.assembly.tiers import tier_text
 from fuzzytrack.reports.text import num, num3
 
-__all__ = ["INDEX_TITLE", "ReportPair", "index_sections", "render_index", "with_links"]
+__all__ = [
+    "INDEX_TITLE",
+    "TYPESET",
+    "ReportPair",
+    "index_sections",
+    "render_index",
+    "safety_finding",
+    "with_links",
+]
 
 INDEX_TITLE = "fuzzytrack repair: the original and the repaired controller"
 #: The two controllers, in the order the page shows them.
@@ -62,6 +71,11 @@ CONTROLLERS = ("original", "repaired")
 K_MIN = "$k_{\\mathrm{min}}$"
 #: The front figure's name in the page's ``figures/`` folder.
 FRONT_FIGURE = "front.png"
+#: The repair's goal typeset for the page (:meth:`RepairResult.goal_in`).
+TYPESET = Notation(
+    "$k \\ge k_{\\mathrm{lo}}$", ARROW, "$d \\ge d_s$", "$d_s$", "$d = d_s$", "$V = 0$",
+    "$\\dot d$", "$\\nu_T$", "$b$", "$d_s - b\\,\\nu_T/\\nu_R$",
+)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -96,7 +110,43 @@ def _number_text(x: float | None, unit: str) -> str:
     return NO_REGION if x is None else f"{num3(x)} {unit}"
 
 
-def _front(result: Any, rows: Sequence[tuple[str, ScenarioRow | None, ScenarioRow | None]]):
+def _safety_status(result: Any) -> str:
+    """``pass`` when the repaired controller keeps ``d_s`` in the repair's check, ``fail``
+    when its safety is worse than the original's, else ``mixed``."""
+    if result.safety_worse:
+        return "fail"
+    return "mixed" if result.safety_after.broken else "pass"
+
+
+def safety_finding(result: Any) -> str:
+    """The repair's safety check in one sentence, both controllers (document text).
+
+    Parameters
+    ----------
+    result : RepairResult
+        The repair, its safety check run (:attr:`RepairResult.safety` not None).
+
+    Returns
+    -------
+    str
+        Each scenario's smallest distance and runs below ``d_s``, original
+        :data:`ARROW` repaired, and where a target closing at ``nu_T`` holds each.
+    """
+    before, after = result.safety
+    text = (
+        f"Safe distance $d_s$ = {num(before.d_s)} m in simulation (the repair's check, "
+        f"{before.scenarios[0].n_runs} runs a scenario), original {ARROW} repaired: "
+        f"{safety_numbers(before, after, TYPESET)}"
+    )
+    if before.closing is not None and after.closing is not None:
+        text += (
+            f"; a target closing at $\\nu_T$ holds the robot at $d_s - b\\,\\nu_T/\\nu_R$ = "
+            f"{num3(before.closing)} m {ARROW} {num3(after.closing)} m"
+        )
+    return text + "."
+
+
+def _front(result: Any):
     """The overall verdict and its key findings."""
     before, after = result.before, result.after
     findings = [
@@ -124,21 +174,14 @@ def _front(result: Any, rows: Sequence[tuple[str, ScenarioRow | None, ScenarioRo
             "repair",
         ),
     ]
-    both = [(a, b) for _, a, b in rows if a is not None and b is not None]
-    if both:
-        below = sum(b.below for _, b in both)
+    if result.safety is not None:
         findings.append(
-            KeyFinding(
-                safety_summary(rows, result.repaired.params.d_s),
-                "pass" if below == 0 else "mixed",
-                "simulated",
-                "simulation",
-            )
+            KeyFinding(safety_finding(result), _safety_status(result), "simulated", "simulation")
         )
     status = "pass" if result.improved else "fail"
     verdict = (
         f"**{'Improved' if result.improved else 'Not improved'}** "
-        f"(objective: {result.objective}). {literal(result.goal)}"
+        f"(objective: {result.objective}). {result.goal_in(TYPESET)}"
     )
     return Front(verdict, status, tuple(findings))
 
@@ -180,7 +223,7 @@ def _repair_section(result: Any) -> Section:
             f"repair, search and certification, took {num3(result.seconds)} s."
         )
     )
-    verdict = f"{literal(result.goal)} Tier of the band and region: {tier_text(after.tier)}."
+    verdict = f"{result.goal_in(TYPESET)} Tier of the band and region: {tier_text(after.tier)}."
     return Section("repair", "The repair", verdict, "pass" if result.improved else "fail", blocks)
 
 
@@ -251,38 +294,61 @@ def _sections_section(pair: ReportPair) -> Section:
     )
 
 
-def _simulation_section(pair: ReportPair, d_s: float) -> Section:
+def _check_table(result: Any) -> list[Table]:
+    """The repair's safety check of both controllers, as a table (none if not run)."""
+    rows = safety_rows(result)
+    if not rows:
+        return []
+    caption = (
+        "The repair's safety check: the fuzzy controller alone from the full stability "
+        f"report's starts, exact engine ({tier_text('simulated', meaning=False)}); smallest "
+        "distance of the runs that start outside $d_s$."
+    )
+    return [Table(("quantity", "original", "repaired"), tuple(rows), caption)]
+
+
+def _simulation_section(result: Any, pair: ReportPair) -> Section:
     rows = scenario_rows(pair.documents["original"], pair.documents["repaired"])
     cells = []
     for _, a, b in rows:
         for name, row in (("original", a), ("repaired", b)):
             if row is not None:
                 cells.append((row.title, name, *row.cells()))
-    if not cells:
+    tables = _check_table(result)
+    if not cells and not tables:
         return Section(
             "simulation",
             "Simulations",
             "Not computed: neither report has simulations (see their sections).",
             "undecided",
         )
-    below = sum(b.below for _, _, b in rows if b is not None)
-    verdict = f"Tier {tier_text('simulated')}. {safety_sentence(rows, d_s)}"
-    table = Table(
-        (
-            "scenario",
-            "controller",
-            "min $d$, starts outside $d_s$ [m]",
-            "runs below $d_s$ (95 % CI)",
-            "settled runs, mean time",
-        ),
-        tuple(cells),
-        "The fuzzy controller's runs in each report: every scenario of the simulation section "
-        "and every noise level of the noise study (the spiral), on the same starts "
-        "and noise for both controllers; settled: within the settling band to the end of the run.",
-    )
-    return Section(
-        "simulation", "Simulations", verdict, "pass" if below == 0 else "mixed", [table]
-    )
+    if cells:
+        tables.append(
+            Table(
+                (
+                    "scenario",
+                    "controller",
+                    "min $d$, starts outside $d_s$ [m]",
+                    "runs below $d_s$ (95 % CI)",
+                    "settled runs, mean time",
+                ),
+                tuple(cells),
+                "The fuzzy controller's runs in each report: every scenario of the simulation "
+                "section and every noise level of the noise study (the spiral), on the same "
+                "starts and noise for both controllers; settled: within the settling band to "
+                "the end of the run.",
+            )
+        )
+    parts = [f"Tier {tier_text('simulated')}."]
+    if result.safety is not None:
+        parts.append(safety_finding(result))
+    parts.append(safety_sentence(rows))
+    verdict = " ".join(p for p in parts if p)
+    if result.safety is not None:
+        status = _safety_status(result)
+    else:
+        status = "pass" if all(b.below == 0 for _, _, b in rows if b is not None) else "mixed"
+    return Section("simulation", "Simulations", verdict, status, tables)
 
 
 def _reports_section(pair: ReportPair) -> Section:
@@ -311,13 +377,12 @@ def index_sections(result: Any, pair: ReportPair) -> tuple[list[Section], Front]
         The sections in reading order (the repaired ``.fis`` as an appendix) and the
         overall verdict.
     """
-    rows = scenario_rows(pair.documents["original"], pair.documents["repaired"])
     sections = [
         _repair_section(result),
         _changes_section(result),
         _front_section(result),
         _sections_section(pair),
-        _simulation_section(pair, result.repaired.params.d_s),
+        _simulation_section(result, pair),
         _reports_section(pair),
         Section(
             "fis",
@@ -328,7 +393,7 @@ def index_sections(result: Any, pair: ReportPair) -> tuple[list[Section], Front]
             appendix=True,
         ),
     ]
-    return sections, _front(result, rows)
+    return sections, _front(result)
 
 
 def _preamble(result: Any, pair: ReportPair, options: Mapping[str, Any]) -> str:

@@ -5,6 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from fuzzytrack.analysis.regions.settings import RegionSettings
+from fuzzytrack.analysis.simulation.names import (
+    NOISE_LEVELS,
+    QUICK_NOISE_LEVELS,
+    QUICK_REPORT_STARTS,
+    REPORT_STARTS,
+)
 from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, DEFAULT_LAMBDA
 from fuzzytrack.controller.config import Config
 
@@ -58,9 +64,9 @@ class ReportSettings:
             "full",
             DEFAULT_GRID,
             DEFAULT_LAMBDA,
-            12,
+            REPORT_STARTS,
             None,
-            (0.0, 0.1, 0.2, 0.3, 0.4, 0.5),
+            NOISE_LEVELS,
             RegionSettings.full(seed=seed),
         )
 
@@ -81,9 +87,9 @@ class ReportSettings:
             "quick",
             (101, 181),
             DEFAULT_LAMBDA,
-            4,
+            QUICK_REPORT_STARTS,
             ("circle",),
-            (0.0, 0.25, 0.5),
+            QUICK_NOISE_LEVELS,
             RegionSettings.quick(seed=seed),
         )
 

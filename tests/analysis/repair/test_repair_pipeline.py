@@ -55,7 +55,8 @@ def test_the_paper_controller_is_repaired_with_a_certified_narrower_band(repaire
     assert after is not None and repaired.before.band is not None
     assert after < repaired.before.band
     assert math.isclose(after, repaired.after.band, rel_tol=1e-12)
-    assert "achieved" in repaired.goal and "not achieved" not in repaired.goal
+    objective = repaired.goal.split(" Asked also")[0]  # then the safe distance's sentences
+    assert "everywhere: achieved" in objective and "not achieved" not in objective
 
 
 def test_the_repair_changes_the_dead_zone_rules_and_keeps_the_mirror(repaired):
@@ -80,14 +81,30 @@ def test_the_result_records_the_search(repaired):
         "original_certified",
         "waiting",
         "certify",
+        "original_safety",
+        "safety",
     } <= set(repaired.timings)
-    steps = {k: v for k, v in repaired.timings.items() if k != "original_certified"}
-    assert repaired.seconds >= sum(steps.values()) - 1e-9  # the original's ran alongside
+    beside = ("original_certified", "original_safety")  # the original's ran alongside
+    steps = {k: v for k, v in repaired.timings.items() if k not in beside}
+    assert repaired.seconds >= sum(steps.values()) - 1e-9
     assert repaired.front[0].config is CONFIG
     assert any(p.config is repaired.repaired for p in repaired.front)
     assert repaired.space.to_dict()["rules"][0]["label"] == "(far, rf) + (far, lf)"
     for p in repaired.front[1:]:
         assert p.score.feasible and p.score.tier == "certified"
+
+
+def test_both_controllers_are_checked_for_the_safe_distance_and_the_choice_says_so(repaired):
+    before, after = repaired.safety
+    assert before.b == CONFIG.params.b and after.b == repaired.repaired.params.b
+    assert [s.scenario for s in before.scenarios] == [s.scenario for s in after.scenarios]
+    assert before.broken  # the paper's controller goes below d_s in the sudden turns
+    worse = after.worse_than(before)
+    assert repaired.safety_worse == worse
+    assert ("Safety got worse" in repaired.goal) == bool(worse)
+    assert "Asked also to keep d >= d_s in simulation where the original broke it" in (
+        repaired.goal
+    )
 
 
 def test_the_front_figure(repaired):
@@ -114,6 +131,7 @@ def test_bounds_that_allow_nothing_better_say_so():
     assert not result.improved and result.repaired is config
     assert result.after == result.before
     assert "not achieved within the bounds" in result.goal
+    assert result.safety_after is result.safety_before and not result.safety_worse
     assert result.front == (result.front[0],) and result.front[0].config is config
 
 

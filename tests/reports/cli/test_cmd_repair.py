@@ -115,6 +115,31 @@ def test_the_page_names_both_controllers_and_the_certified_numbers(repaired, doc
         assert f" | {literal(change)} |" in md, change
 
 
+def test_the_safety_check_of_both_controllers_is_in_every_file(repaired, document):
+    out, done = repaired
+    safety = document["safety"]
+    before, after = safety["original"], safety["repaired"]
+    assert [s["scenario"] for s in before["scenarios"]] == ["sudden", "spiral"]
+    assert before["b"] == 1.0 and before["closing_distance"] == pytest.approx(1.5, rel=1e-12)
+    assert after["b"] == load_config(out / "repaired.toml").params.b
+    worse = [
+        a["scenario"]
+        for a, b in zip(before["scenarios"], after["scenarios"], strict=True)
+        if b["min_distance"] < a["min_distance"]
+    ]
+    assert safety["worse"] == worse
+    assert ("Safety got worse" in document["goal"]) == bool(worse)
+    assert "Asked also to keep d >= d_s in simulation" in document["goal"]
+    assert f"fuzzytrack repair: {document['goal']}\n" in done.stderr
+    changes = (out / "changes.md").read_text()
+    assert document["goal"] in changes and "## Safety in simulation" in changes
+    sudden = before["scenarios"][0]["min_distance"], after["scenarios"][0]["min_distance"]
+    md = (out / "report" / "index.md").read_text()
+    finding = f"sudden turns: smallest distance {sudden[0]:.4g} m → {sudden[1]:.4g} m"
+    assert finding in md.split("## ")[1]  # the key findings, with the repair's numbers
+    assert "$d \\ge d_s$" in md and "k >= k_lo" not in md.split("## ")[1]
+
+
 def test_the_folder_is_the_repairs_and_nothing_else_may_be_replaced(repaired):
     out, _ = repaired
     manifest = read_manifest(out)

@@ -3,7 +3,7 @@
 The paper's controller and the hand repair of its dead zone, rules (far, rf) -> r and
 (far, lf) -> l.  The original's numbers and the repair's band, region area and lambda
 are the ones ``find_region(config, RegionSettings.full(), tier="certified")`` measures;
-the repair's other numbers are made up for the tests.
+the repair's other numbers, and its safety check, are made up for the tests.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 
 from fuzzytrack.analysis.repair.pipeline import FrontPoint, RepairResult
+from fuzzytrack.analysis.repair.safety import SafetyCheck, ScenarioSafety
 from fuzzytrack.analysis.repair.score import DesignScore
 from fuzzytrack.controller.config import Config, default_config
 
@@ -39,20 +40,27 @@ def hand_repair(config: Config) -> Config:
     return Config(dataclasses.replace(config.controller, fis=fis), "repaired")
 
 
+def safety(b: float, closing: float, sudden: tuple, spiral: tuple) -> SafetyCheck:
+    """A safety check with ``(below, smallest distance)`` of each scenario (12 runs)."""
+    runs = (
+        ScenarioSafety("sudden", "sudden turns", 0.0, 12, *sudden),
+        ScenarioSafety("spiral", "spiral with 50 % noise", 0.5, 12, *spiral),
+    )
+    return SafetyCheck(2.0, b, closing, runs, 0.5)
+
+
+#: The original's safety check (as measured) and the hand repair's (made up).
+SAFETY_BEFORE = safety(1.0, 1.5, (12, 1.576), (3, 1.823))
+SAFETY_AFTER = safety(1.0, 1.5, (12, 1.61), (2, 1.9))
+
+
 def hand_result(improved: bool = True) -> RepairResult:
     """A :class:`RepairResult` of the hand repair (the original kept if not ``improved``)."""
     original = default_config()
     repaired = hand_repair(original) if improved else original
     after = AFTER if improved else BEFORE
-    goal = (
-        "Asked for a narrower certified band with k >= k_lo everywhere: achieved, "
-        "0.9931 m -> 0.7936 m (certified)."
-        if improved
-        else "Asked for a narrower certified band with k >= k_lo everywhere: not achieved "
-        "within the bounds of the search space; the original (0.9931 m, certified) is kept."
-    )
     front = (FrontPoint(original, BEFORE),) + ((FrontPoint(repaired, AFTER),) if improved else ())
     return RepairResult(
-        original, repaired, "band", BEFORE, after, improved, goal, front, 120, 60.0, 120.0,
-        {"search": 30.0}, None,
+        original, repaired, "band", BEFORE, after, improved, front, 120, 60.0, 120.0,
+        {"search": 30.0}, None, SAFETY_BEFORE, SAFETY_AFTER if improved else SAFETY_BEFORE,
     )  # fmt: skip

@@ -16,6 +16,7 @@ from fuzzytrack.controller.variable import Term, Variable
 from fuzzytrack.reports.repair.files import (
     changes_markdown,
     config_toml,
+    safety_rows,
     score_rows,
     toml_value,
     write_repair_files,
@@ -97,6 +98,20 @@ def test_the_files_and_the_changes_in_words(result, tmp_path):
     assert result.goal in md and "Improved: yes" in md
     assert "| certified band, max $\\|d - d_s\\|$ [m] | 0.993 | 0.794 |" in md
     assert "k_min = 0 1/s is below k_lo" in md  # the original's violated constraint
+    safety = md.split("## Safety in simulation\n\n")[1]
+    assert safety.startswith("The fuzzy controller alone, 12 runs a scenario")
+    assert "| sudden turns: smallest distance [m] | 1.58 | 1.61 |" in safety
+    assert "| spiral with 50 % noise: runs below $d_s$ | 3/12 | 2/12 |" in safety
+    assert (
+        "| held against a target closing at $\\nu_T$: $d_s - b\\,\\nu_T/\\nu_R$ [m] | 1.5 | 1.5 |"
+        in safety
+    )
+
+
+def test_the_safety_table_is_left_out_when_the_check_did_not_run(result):
+    unchecked = dataclasses.replace(result, safety_before=None, safety_after=None)
+    assert safety_rows(unchecked) == []
+    assert "## Safety in simulation" not in changes_markdown(unchecked)
 
 
 def test_no_change_is_said_so():

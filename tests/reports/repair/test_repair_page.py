@@ -10,7 +10,6 @@ import pytest
 from fuzzytrack.reports.repair.compare import (
     SectionVerdict,
     safety_sentence,
-    safety_summary,
     scenario_rows,
     section_rows,
 )
@@ -93,15 +92,10 @@ def test_a_scenario_one_report_lacks_is_none_on_its_side():
 
 
 def test_the_safety_sentence_says_where_the_safe_distance_is_kept_and_where_not():
-    text = safety_sentence(scenario_rows(ORIGINAL, REPAIRED), 2.0)
+    text = safety_sentence(scenario_rows(ORIGINAL, REPAIRED))
     assert text.startswith(
-        "After the sudden turns the smallest distance is 1.44 m with the original and 2 m "
-        "with the repaired controller ($d_s$ = 2 m)."
-    )
-    assert (
-        "On the spiral with 50 % noise (noise study), runs below $d_s$: 9/20 (45 %, 95 % CI "
-        "25.8-65.8 %) with the original, 2/20 (10 %, 95 % CI 2.79-30.1 %) with the repaired "
-        "controller." in text
+        "In the two reports' runs, scenarios and noise levels with a run below $d_s$, "
+        "original → repaired: 4 → 2 of 5."
     )
     assert (
         "keeps the safe distance where the original broke it: Scenario 2: sudden heading "
@@ -112,19 +106,13 @@ def test_the_safety_sentence_says_where_the_safe_distance_is_kept_and_where_not(
         "0/12) and spiral with 50 % noise (noise study) (2/20 runs, original 9/20)." in text
     )
     assert "Both keep it in" not in text
-    summary = safety_summary(scenario_rows(ORIGINAL, REPAIRED), 2.0)
-    assert summary == (
-        "Original → repaired: smallest distance after the sudden turns 1.44 m → 2 m "
-        "($d_s$ = 2 m); runs below $d_s$ on the spiral with 50 % noise 9/20 → 2/20; "
-        "scenarios and noise levels with a run below $d_s$ 4 → 2 of 5."
-    )
 
 
 def test_nothing_kept_is_said_so():
-    text = safety_sentence(scenario_rows(ORIGINAL, ORIGINAL), 2.0)
+    text = safety_sentence(scenario_rows(ORIGINAL, ORIGINAL))
     assert "There is no scenario where the repaired controller keeps the safe distance" in text
     assert "Both keep it in: Scenario 1: circular target path." in text
-    assert safety_summary([], 2.0) == ""
+    assert safety_sentence([]) == ""
 
 
 def test_sections_are_paired_by_key_in_the_original_order():
@@ -173,13 +161,28 @@ def test_the_page_leads_with_the_goal_and_the_certified_numbers(page):
     markdown, _ = page
     assert markdown.startswith(f"# {INDEX_TITLE}\n\n## Verdict\n\n**[PASS] Overall verdict.** ")
     verdict = markdown.split("\n\n")[2]
-    assert "**Improved** (objective: band)" in verdict and "0.9931 m -\\> 0.7936 m" in verdict
+    assert "**Improved** (objective: band)" in verdict and "0.9931 m → 0.7936 m" in verdict
+    # the goal typeset: its formulas in LaTeX, no ASCII operators
+    assert "with $k \\ge k_{\\mathrm{lo}}$ everywhere" in verdict
+    assert "Asked also to keep $d \\ge d_s$ in simulation where the original broke" in verdict
+    assert "holds the robot at $d_s - b\\,\\nu_T/\\nu_R$ = 1.5 m" in verdict
+    assert "->" not in verdict and ">=" not in verdict
+    assert not re.search(r"(?<!\\)nu_T|k_lo|d'", verdict)
     findings = markdown.split("\n\n")[3]
     assert "Certified band max $|d - d_s|$: 0.993 m → 0.794 m." in findings
     assert "Certified region of attraction: area 2.01 m rad → 2.97 m rad." in findings
     assert "dead zone 20.6 % → 0 % of the domain" in findings
     assert findings.count("**certified** (interval branch and bound: a proof)") == 2
     assert "**sampled**" in findings and "**simulated**" in findings
+    # the safety finding: the repair's own check (hand_result's numbers), not the reports'
+    assert (
+        "Safe distance $d_s$ = 2 m in simulation (the repair's check, 12 runs a scenario), "
+        "original → repaired: sudden turns: smallest distance 1.576 m → 1.61 m, runs below "
+        "$d_s$ 12/12 → 12/12; spiral with 50 % noise: smallest distance 1.823 m → 1.9 m, runs "
+        "below $d_s$ 3/12 → 2/12; a target closing at $\\nu_T$ holds the robot at "
+        "$d_s - b\\,\\nu_T/\\nu_R$ = 1.5 m → 1.5 m." in findings
+    )
+    assert "1.44 m" not in findings  # the reports' sudden-turn row is in the table only
     assert "| certified band, max $\\|d - d_s\\|$ [m] | 0.993 | 0.794 |" in markdown
 
 
@@ -198,6 +201,13 @@ def test_the_page_has_the_changes_both_reports_and_the_simulations(page):
     assert (
         "| Scenario 2: sudden heading changes | repaired | 2 | 0/12 (0 %, 95 % CI 0-24.2 %) |"
         in (markdown)
+    )
+    # the repair's own check first, then the reports' table
+    simulation = markdown.split("Simulations")[-1]
+    check = simulation.index("| sudden turns: smallest distance [m] | 1.58 | 1.61 |")
+    assert check < simulation.index("| Scenario 2: sudden heading changes | repaired |")
+    assert "scenarios and noise levels with a run below $d_s$, original → repaired: 4 → 2" in (
+        simulation
     )
     assert "[the original controller's full report](original/report.html)" in markdown
     links = re.findall(r"<a href='([^']+)'>(\w+) controller: full stability report</a>", html)
