@@ -249,12 +249,8 @@ def goal_text(
 
     Parameters
     ----------
-    objective : str
-        ``"band"``, ``"roa"`` or ``"effort"``.
-    before, after : DesignScore
-        Certified.
-    improved : bool
-        Whether ``after`` is better on the objective.
+    objective, before, after, improved
+        The objective and its certified scores, as :func:`objective_goal` takes them.
     safety : (SafetyCheck, SafetyCheck) or None
         The original's and the repaired's checks.
     n : Notation

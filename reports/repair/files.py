@@ -236,11 +236,11 @@ def safety_rows(result: Any) -> list[tuple[str, str, str]]:
     Parameters
     ----------
     result : RepairResult
-        The repair.
+        The repair, with or without its :attr:`~RepairResult.safety` check.
 
     Returns
     -------
-    list of tuple of str
+    list of (str, str, str)
         Each scenario's smallest distance and runs below ``d_s``, the velocity band
         ``b`` and where a target closing at ``nu_T`` holds the robot
         (:func:`~fuzzytrack.analysis.repair.safety.closing_distance`), as document text;
