@@ -38,7 +38,12 @@ with a monotone piecewise-linear map of the universe that fixes its ends, so the
 terms' peaks stay sorted and their union still covers the universe.  A variable whose
 universe is symmetric about 0 and whose terms come in mirror pairs (parameters
 mirrored about 0, :func:`mirror_terms`) keeps that symmetry: a breakpoint at ``-v``
-moves its twin at ``v`` by the opposite amount, and 0 stays put.  When the bearing
+moves its twin at ``v`` by the opposite amount, and 0 stays put.  A breakpoint at 0
+of the bearing input or of the steering output stays put in any case: moving it would
+give ``Omega_F(d, 0) != 0``, and the law would no longer be of the form ``k phi``
+(19).  Only the inputs and outputs the loop reads are searched: the distance and the
+bearing, the steering output and a fuzzy speed output (not one the velocity rule
+replaces, nor a held input).  When the bearing
 input and the steering output are both symmetric and the rules map onto each other
 under the mirror (:func:`rule_twins`), ``Omega_F(d, -phi) = -Omega_F(d, phi)`` holds,
 and a move on a rule moves its twin to the mirrored term; a rule that is its own
@@ -571,9 +576,10 @@ def _rule_groups(
 
 
 def _variable_breakpoints(
-    var: Variable, output: bool, index: int, span: float
+    var: Variable, output: bool, index: int, span: float, pin_zero: bool = False
 ) -> list[Breakpoint]:
-    """The free breakpoints of one variable (module docstring)."""
+    """The free breakpoints of one variable (module docstring); ``pin_zero`` keeps a
+    breakpoint at 0 in place (the bearing input and the steering output)."""
     width = var.hi - var.lo
     scale = max(abs(var.lo), abs(var.hi))
     twins = mirror_terms(var)
@@ -589,6 +595,8 @@ def _variable_breakpoints(
         inside = var.lo + _TOL * width < v < var.hi - _TOL * width
         if not inside or (twins is not None and v >= -_TOL * scale):
             continue  # an end, outside, 0 of a symmetric variable, or a twin (moved by -v)
+        if pin_zero and abs(v) <= _TOL * scale:
+            continue  # 0 of the bearing or the steering: Omega_F(d, 0) = 0 needs it there
         uses = _uses(var, v, scale)
         twin_uses = _uses(var, -v, scale) if twins is not None else ()
         gap_lo, gap_hi = v - knots[k - 1], knots[k + 1] - v
@@ -634,11 +642,13 @@ def _breakpoints(
             f"names, got {excerpt(repr(given), quote=False)}"
         )
     w = controller.wiring
-    held = {w.distance.index, w.bearing.index}
+    inputs = {w.distance.index, w.bearing.index}
+    outputs = {w.steer.index} | (set() if w.speed is None else {w.speed.index})
     out: list[Breakpoint] = []
     for var, output, i in variables:
-        if var.name in chosen and (output or i in held):
-            out += _variable_breakpoints(var, output, i, span)
+        if var.name in chosen and i in (outputs if output else inputs):
+            pin = i == (w.steer.index if output else w.bearing.index)
+            out += _variable_breakpoints(var, output, i, span, pin_zero=pin)
     return tuple(out)
 
 

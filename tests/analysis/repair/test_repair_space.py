@@ -5,10 +5,11 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
-from fuzzytrack.analysis.repair.score import score_grid, surface_of
+from fuzzytrack.analysis.repair.score import score_grid, surface_of, zero_offset
 from fuzzytrack.analysis.repair.space import (
     Design,
     apply_design,
@@ -18,7 +19,12 @@ from fuzzytrack.analysis.repair.space import (
     term_peak,
 )
 from fuzzytrack.analysis.surface.sampling import sample_surface
-from fuzzytrack.controller.config import default_config, load_config, parse_config
+from fuzzytrack.controller.config import (
+    default_config,
+    load_config,
+    load_fis_config,
+    parse_config,
+)
 from fuzzytrack.controller.errors import ConfigError
 from fuzzytrack.controller.fis import format_fis
 from fuzzytrack.controller.tracking import TrackingController
@@ -228,3 +234,31 @@ def test_a_controller_without_the_mirror_samples_the_whole_grid():
 
     grid = score_grid(load_fis_config("tests/corpus/wentaobi_ts.fis"))
     assert not grid.mirrored
+
+
+CORPUS = Path(__file__).parents[2] / "corpus"
+
+
+def corpus_space(name: str, roles: dict):
+    config = load_fis_config(CORPUS / name, roles=roles)
+    return config, repair_space(config, surface_of(config.controller, score_grid(config)))
+
+
+@pytest.mark.parametrize("speed", ["none", None])
+def test_only_the_variables_the_loop_reads_move_and_zero_stays_put(speed):
+    """A real controller without the mirror (bearing 't', steering 'w', speed 'v'): the
+    speed's breakpoints are searched only when the fuzzy speed drives the robot, and no
+    breakpoint at 0 of the bearing or the steering moves, so every design keeps
+    Omega_F(d, 0) = 0."""
+    config, space = corpus_space("wentaobi_ts.fis", {} if speed is None else {"speed": speed})
+    moved = {b.variable for b in space.breakpoints}
+    assert moved == ({"t", "d", "w"} if speed == "none" else {"t", "d", "v", "w"})
+    assert all(abs(b.value) > 1e-9 for b in space.breakpoints if b.variable in ("t", "w"))
+    rng = np.random.default_rng(3)
+    d = np.linspace(0.1, 10.0, 60)
+    for _ in range(20):
+        u = rng.uniform(size=space.lower.size)
+        design = Design(
+            space.original().choices, tuple(space.lower + u * (space.upper - space.lower))
+        )
+        assert zero_offset(apply_design(config, space, design).controller, d) == 0.0
