@@ -9,6 +9,7 @@ and the safe distance in simulation (:func:`safety_goal`, from the two controlle
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from fuzzytrack.analysis.repair.safety import SafetyCheck, ScenarioSafety
@@ -126,9 +127,15 @@ def objective_goal(
         return "none" if x is None else f"{x:.4g}{unit}"
 
     if improved:
+        proven = (
+            f" {n.k_bound} is proven by interval branch and bound at every bearing more than "
+            f"{math.degrees(after.k_strip):.3g} deg from 0."
+            if after.k_certified and after.k_strip is not None
+            else ""
+        )
         return (
             f"Asked for {asked} with {n.k_bound} everywhere: achieved, {shown(old)} {n.arrow} "
-            f"{shown(new)} (certified)."
+            f"{shown(new)} (certified).{proven}"
         )
     return (
         f"Asked for {asked} with {n.k_bound} everywhere: not achieved within the bounds of "

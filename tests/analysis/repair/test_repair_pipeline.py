@@ -57,6 +57,9 @@ def test_the_paper_controller_is_repaired_with_a_certified_narrower_band(repaire
     assert math.isclose(after, repaired.after.band, rel_tol=1e-12)
     objective = repaired.goal.split(" Asked also")[0]  # then the safe distance's sentences
     assert "everywhere: achieved" in objective and "not achieved" not in objective
+    # k >= k_lo interval-certified outside the strip about phi = 0, and the goal says so
+    assert repaired.after.k_certified and not repaired.before.k_certified
+    assert "proven by interval branch and bound at every bearing more than" in objective
 
 
 def test_the_repair_changes_the_dead_zone_rules_and_keeps_the_mirror(repaired):
