@@ -167,6 +167,24 @@ def test_a_real_fis_from_the_corpus_is_searched_and_its_result_is_consistent():
         assert format_fis(result.repaired.fis) == format_fis(config.fis)
 
 
+def test_a_real_tracking_controller_with_the_velocity_rule_gets_a_narrower_certified_band():
+    """A target-seeking controller from outside (bearing 't' in rad, turn rate 'w' in
+    rad/s, no mirror symmetry), its speed output replaced by the velocity rule: a region
+    exists, and the repair narrows its certified band (checked by the region analysis of
+    the repaired controller, not only by the result's own numbers)."""
+    config = load_fis_config("tests/corpus/wentaobi_ts.fis", roles={"speed": "none"})
+    result = repair(config, budget=6.0, settings=QUICK)
+    assert not result.space.mirrored and "v" not in {b.variable for b in result.space.breakpoints}
+    assert result.improved and result.after.k_certified
+    after = certified_band(result.repaired)
+    assert after is not None and result.before.band is not None
+    assert after < result.before.band
+    assert math.isclose(after, result.after.band, rel_tol=1e-12)
+    # the file's own wiring is kept: the repaired controller still steers by 'w' in rad/s
+    wiring = result.repaired.controller.wiring
+    assert (wiring.steer_kind, wiring.speed) == ("turn_rate", None)
+
+
 def _score(band, area, effort, feasible=True, k_min=0.3, dead=0.0):
     return DesignScore(
         "sampled", band, 0.5, area, band, 1.0, k_min, dead, effort, feasible,
