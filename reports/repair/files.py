@@ -37,6 +37,7 @@ __all__ = [
     "TOML_NAME",
     "changes_markdown",
     "config_toml",
+    "gain_proof",
     "safety_rows",
     "score_rows",
     "toml_key",
@@ -183,6 +184,11 @@ def config_toml(config: Config, fis_name: str = FIS_NAME, repair: Mapping[str, A
     return "\n".join(lines)
 
 
+def gain_proof(certified: bool | None) -> str:
+    """The certified gain check's outcome in a word or two (None: not run)."""
+    return "not checked" if certified is None else "proven" if certified else "not proven"
+
+
 def score_rows(result: Any) -> list[tuple[str, str, str]]:
     """The certified numbers of both controllers: ``(quantity, before, after)`` as text.
 
@@ -223,6 +229,11 @@ def score_rows(result: Any) -> list[tuple[str, str, str]]:
         (
             "dead zone ($k \\le 0$), share of the domain",
             *both(lambda s: f"{num3(100 * s.dead_zone)} %"),
+        ),
+        (
+            "$k \\ge k_{\\mathrm{lo}}$ at every bearing more than "
+            f"{num3(math.degrees(after.k_strip or 0.0))} deg from 0 (interval branch and bound)",
+            *both(lambda s: gain_proof(s.k_certified)),
         ),
         ("effort, RMS $\\Omega_F$ [rad/s]", *both(lambda s: num3(s.effort))),
         ("every constraint holds", *both(lambda s: "yes" if s.feasible else "no")),

@@ -22,6 +22,7 @@ list after its title (:func:`with_links`), since the document model has no links
 from __future__ import annotations
 
 import html
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,7 +38,7 @@ from fuzzytrack.reports.repair.compare import (
     scenario_rows,
     section_rows,
 )
-from fuzzytrack.reports.repair.files import NO_REGION, safety_rows, score_rows
+from fuzzytrack.reports.repair.files import NO_REGION, gain_proof, safety_rows, score_rows
 from fuzzytrack.reports.stability.assembly.document import (
     Code,
     Figure,
@@ -174,6 +175,19 @@ def _front(result: Any):
             "repair",
         ),
     ]
+    if after.k_strip is not None:
+        k_lo = "" if result.space is None else f" = {num(result.space.k_lo)} 1/s"
+        findings.append(
+            KeyFinding(
+                f"$k \\ge k_{{\\mathrm{{lo}}}}${k_lo} at every bearing "
+                f"more than {num3(math.degrees(after.k_strip))} deg from 0: "
+                f"{gain_proof(before.k_certified)} for the original, "
+                f"{gain_proof(after.k_certified)} for the repaired controller.",
+                "pass" if after.k_certified else "fail",
+                "certified",
+                "repair",
+            )
+        )
     if result.safety is not None:
         findings.append(
             KeyFinding(safety_finding(result), _safety_status(result), "simulated", "simulation")

@@ -4,6 +4,7 @@ page in a browser, the repaired .fis in FuzzyLite; and the refusals that cost no
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import shutil
@@ -101,6 +102,12 @@ def test_the_page_names_both_controllers_and_the_certified_numbers(repaired, doc
     )
     assert finding in md
     assert f"area {num3(before['roa_area'])} m rad → {num3(after['roa_area'])} m rad" in md
+    proven = "proven" if after["k_certified"] else "not proven"
+    assert (
+        "$k \\ge k_{\\mathrm{lo}}$ = 0.05 1/s at every bearing more than "
+        f"{num3(math.degrees(after['k_strip']))} deg from 0: not proven for the original, "
+        f"{proven} for the repaired controller." in md
+    )
     assert "[the original controller's full report](original/report.html)" in md
     assert "[the repaired controller's full report](repaired/report.html)" in md
     for step in report_steps():

@@ -9,6 +9,7 @@ the repair's other numbers, and its safety check, are made up for the tests.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from fuzzytrack.analysis.repair.pipeline import FrontPoint, RepairResult
 from fuzzytrack.analysis.repair.safety import SafetyCheck, ScenarioSafety
@@ -20,10 +21,11 @@ BEFORE = DesignScore(
     "certified", 0.993139781225975, 0.5922776931315171, 2.0146392615091555,
     1.038374974449604, 0.3556558820077846, 0.0, 0.20625, 0.7522414712341229, False,
     ("k_min = 0 1/s is below k_lo = 0.05 1/s (k <= 0 on 20.6 % of the domain)",),
+    math.nan, False, 1e-3,
 )  # fmt: skip
 AFTER = DesignScore(
     "certified", 0.7935543698551397, 0.52, 2.97, 0.95, 1.4997884186649117, 0.12, 0.0,
-    0.81, True, (),
+    0.81, True, (), math.nan, True, 1e-3,
 )  # fmt: skip
 
 

@@ -172,7 +172,11 @@ def test_the_page_leads_with_the_goal_and_the_certified_numbers(page):
     assert "Certified band max $|d - d_s|$: 0.993 m → 0.794 m." in findings
     assert "Certified region of attraction: area 2.01 m rad → 2.97 m rad." in findings
     assert "dead zone 20.6 % → 0 % of the domain" in findings
-    assert findings.count("**certified** (interval branch and bound: a proof)") == 2
+    assert (
+        "$k \\ge k_{\\mathrm{lo}}$ at every bearing more than 0.0573 deg from 0: "
+        "not proven for the original, proven for the repaired controller." in findings
+    )
+    assert findings.count("**certified** (interval branch and bound: a proof)") == 3
     assert "**sampled**" in findings and "**simulated**" in findings
     # the safety finding: the repair's own check (hand_result's numbers), not the reports'
     assert (
@@ -184,6 +188,10 @@ def test_the_page_leads_with_the_goal_and_the_certified_numbers(page):
     )
     assert "1.44 m" not in findings  # the reports' sudden-turn row is in the table only
     assert "| certified band, max $\\|d - d_s\\|$ [m] | 0.993 | 0.794 |" in markdown
+    assert (
+        "| $k \\ge k_{\\mathrm{lo}}$ at every bearing more than 0.0573 deg from 0 (interval "
+        "branch and bound) | not proven | proven |" in markdown
+    )
 
 
 def test_the_page_has_the_changes_both_reports_and_the_simulations(page):
