@@ -10,9 +10,13 @@
 * the **optimised tier**: surface + surrogate + lambda search + the polished
   levels and the worst-case search at the winning lambda (target: under 10 s);
 * the **certified tier**: the optimised tier (it supplies lambda and the level
-  window) + the interval branch and bound (target: under 60 s; the branch and
-  bound alone, ``find_region``'s ``timings["certified"]``: under 1 s on the
-  default).
+  window) + the interval branch and bound (target: under 1 s on the default, and
+  the branch and bound alone, ``find_region``'s ``timings["certified"]``, too).
+
+Everything runs under ``use_kernel(kernel)`` (default ``"auto"``, as ``fuzzytrack
+region`` and ``report`` run: the compiled engine kernel where numba is installed);
+the result names the engine path taken.  ``FUZZYTRACK_KERNEL=numpy fuzzytrack bench``
+times the numpy path.
 
 :func:`format_regions_table` prints the result as a small table.
 """
@@ -27,25 +31,45 @@ from fuzzytrack.analysis.regions.levels import default_domain
 from fuzzytrack.analysis.regions.surrogate import build_surrogate, region_grid
 from fuzzytrack.analysis.regions.tiers import certified_region, optimised_region, search
 from fuzzytrack.analysis.surface.sampling import sample_surface
+from fuzzytrack.controller.kernel import choose_kernel, use_kernel
 from fuzzytrack.controller.tracking import TrackingController
 
 #: The performance targets of the region analysis [s].
-TARGETS = {"optimised": 10.0, "certified": 60.0, "branch_and_bound": 1.0}
+TARGETS = {"optimised": 10.0, "certified": 1.0, "branch_and_bound": 1.0}
 
 
-def bench_regions(controller: TrackingController, disturbance: str = "box", seed: int = 0) -> dict:
+def bench_regions(
+    controller: TrackingController, disturbance: str = "box", seed: int = 0, kernel: str = "auto"
+) -> dict:
     """Time the optimised and certified tiers on ``controller`` and its default domain.
+
+    Parameters
+    ----------
+    controller : TrackingController
+    disturbance : str
+        The target model of the candidate (``"box"`` or ``"disc"``).
+    seed : int
+        Seed of the optimised tier's multi-start.
+    kernel : {"auto", "numpy", "compiled"}
+        The engine path (:func:`fuzzytrack.controller.kernel.use_kernel`).
 
     Returns
     -------
     dict
         ``derivation_seconds`` (one-time, proofs), ``steps`` (seconds per step),
         ``optimised_seconds`` and ``certified_seconds`` (sums of their steps),
-        ``targets``, ``lambda``, the levels of each tier and the branch-and-bound
+        ``targets``, ``kernel`` (the engine path taken: ``"compiled"`` or ``"numpy"``),
+        ``lambda``, the levels of each tier and the branch-and-bound
         statistics (``boxes_evaluated``, of which ``boxes_enclosed`` afresh, the
         ``boxes_skipped`` that could not change the levels, ``generations``,
         ``boxes_per_second``).
     """
+    with use_kernel(kernel):
+        return _bench_regions(controller, disturbance, seed)
+
+
+def _bench_regions(controller: TrackingController, disturbance: str, seed: int) -> dict:
+    """:func:`bench_regions` inside its kernel block."""
     steps: dict[str, float] = {}
 
     def timed(name: str, fn):
@@ -81,6 +105,7 @@ def bench_regions(controller: TrackingController, disturbance: str = "box", seed
         "optimised_seconds": optimised,
         "certified_seconds": optimised + steps["branch_and_bound"],
         "targets": TARGETS,
+        "kernel": choose_kernel(controller.fis, None, None),
         "disturbance": disturbance,
         "lambda": lam,
         "optimised": {
@@ -118,7 +143,8 @@ def format_regions_table(result: dict) -> str:
             )
     c = result["certified"]
     lines.append(
-        f"\nlambda = {result['lambda']:.4g}; branch and bound: {c['boxes_evaluated']} boxes "
+        f"\nengine: {result['kernel']}; lambda = {result['lambda']:.4g}; "
+        f"branch and bound: {c['boxes_evaluated']} boxes "
         f"({c['boxes_enclosed']} enclosed, {c['boxes_skipped']} skipped) in "
         f"{c['generations']} generations ({c['boxes_per_second']:.0f} boxes/s), "
         f"{c['undecided_boxes']} undecided"

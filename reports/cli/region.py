@@ -115,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
         find_region,
     )
     from fuzzytrack.analysis.regions.settings import RegionSettings
+    from fuzzytrack.controller.kernel import use_kernel
     from fuzzytrack.reports.jsondoc import json_text
     from fuzzytrack.reports.output import claim_folder
     from fuzzytrack.reports.plots.region import write_region_files
@@ -129,10 +130,11 @@ def run(args: argparse.Namespace) -> int:
     if warning:
         progress.note(warning)
     try:
-        analysis = find_region(
-            config, settings, tier=args.tier, lam=args.lam, given="given (--lambda)",
-            progress=progress,
-        )  # fmt: skip
+        with use_kernel("auto"):  # the compiled engine kernel where numba is installed
+            analysis = find_region(
+                config, settings, tier=args.tier, lam=args.lam, given="given (--lambda)",
+                progress=progress,
+            )  # fmt: skip
     finally:
         progress.clear()
     document = write_region_files(analysis, Path(args.out))
