@@ -17,11 +17,16 @@ objective:
 
 :func:`rule_search` is a greedy local search over the free rule groups (each tried with
 every allowed consequent, the others fixed; the best move taken; repeated until no
-move improves).  :func:`continuous_search` runs scipy's bounded Powell method on the
-free continuous coordinates (breakpoints and gains, scaled to ``[0, 1]``), restarting
-from a random step away from the best point until restarts stop improving or time
-runs out.  :func:`pareto` keeps the
-designs no other design beats on band, region and effort together.
+move improves).  :func:`continuous_search` works on the free continuous coordinates
+(breakpoints and gains, scaled to ``[0, 1]``): first IPOPT on a smooth surrogate of the
+fuzzy law and a smooth proxy of the objective and constraints
+(:mod:`fuzzytrack.analysis.repair.smooth`), from the rule search's design and a few
+seeded random points, its designs judged by the sampled score; then scipy's bounded
+Powell method on the sampled score from the best point so far, restarting from a random
+step away from the best point until restarts stop improving or time runs out (Powell
+alone when IPOPT cannot run, fails or does not improve, as :attr:`Evaluator.notes`
+says).  :func:`pareto` keeps the designs no other design beats on band, region and
+effort together.
 """
 
 from __future__ import annotations
@@ -63,6 +68,8 @@ RESTART_STEP = 0.1
 #: The effort objective's sampled band stays this fraction inside the original's, so that
 #: the certified band (a little wider than the sampled one) is no wider either.
 EFFORT_MARGIN = 0.05
+#: Share of the time left that the IPOPT stage of :func:`continuous_search` may take.
+SMOOTH_SHARE = 0.5
 #: How often :class:`Evaluator` reports progress [designs].
 PROGRESS_EVERY = 20
 
@@ -155,6 +162,8 @@ class Evaluator:
         fraction being the share of the time to the deadline used.
     trials : list of Trial
         Every design scored, in order.
+    notes : list of str
+        What the search's stages did, one sentence each (:meth:`note`).
     """
 
     config: Config
@@ -165,6 +174,7 @@ class Evaluator:
     reference: float | None = None
     progress: Callable[[float, str], None] | None = None
     trials: list[Trial] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
     _seen: dict = field(default_factory=dict, init=False, repr=False)
     _started: float = field(default_factory=time.perf_counter, init=False, repr=False)
 
@@ -183,6 +193,23 @@ class Evaluator:
         """
         self._started = time.perf_counter()
         self.deadline = self._started + budget
+
+    def note(self, message: str) -> None:
+        """Record what a stage did (:attr:`notes`) and report it as progress.
+
+        Parameters
+        ----------
+        message : str
+            One sentence.
+        """
+        self.notes.append(message)
+        if self.progress is not None:
+            self.progress(self._share(), message)
+
+    def _share(self) -> float:
+        """The share of the time from :meth:`start` to the deadline used (0..1)."""
+        now, total = time.perf_counter(), self.deadline - self._started
+        return 1.0 if total <= 0 else min(1.0, (now - self._started) / total)
 
     def best(self) -> Trial:
         """The trial of least loss so far (the first of equals)."""
@@ -223,11 +250,8 @@ class Evaluator:
         self.trials.append(trial)
         self._seen[key] = trial
         if self.progress is not None and len(self.trials) % PROGRESS_EVERY == 0:
-            now, total = time.perf_counter(), self.deadline - self._started
-            share = 1.0 if total <= 0 else min(1.0, (now - self._started) / total)
-            self.progress(
-                share, f"{len(self.trials)} designs scored, best loss {self.best().loss:.4g}"
-            )
+            message = f"{len(self.trials)} designs scored, best loss {self.best().loss:.4g}"
+            self.progress(self._share(), message)
         return trial
 
 
@@ -264,13 +288,68 @@ def rule_search(evaluator: Evaluator, start: Design) -> Design:
         return evaluator.best().design
 
 
-def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Design:
-    """Bounded Powell on the free continuous coordinates, restarted from the best point.
+def _smooth_stage(evaluator: Evaluator, start: Design, seed: int) -> None:
+    """IPOPT on the smooth proxy (:func:`fuzzytrack.analysis.repair.smooth.ipopt_designs`),
+    its designs scored by ``evaluator``; what happened goes to :attr:`Evaluator.notes`.
 
-    Each restart begins at the best point so far, moved by a random step (normal,
-    :data:`RESTART_STEP` of each coordinate's range, clipped to the bounds), with the
-    directions in a random order; the search stops after :data:`RESTARTS` restarts in a
-    row that do not improve, or when time runs out.
+    Raises
+    ------
+    OutOfTime
+        The deadline passed (before or while its designs are scored).
+    """
+    from fuzzytrack.analysis.repair.smooth import ipopt_designs, smooth_unavailable
+
+    reason = smooth_unavailable(evaluator.config)
+    if reason is not None:
+        evaluator.note(f"IPOPT stage skipped ({reason}): Powell alone")
+        return
+    left = evaluator.deadline - time.perf_counter()
+    if left <= 0.0:
+        raise OutOfTime
+    first = evaluator.evaluate(start)
+    score = first.score
+    lam, level = 1.0, math.inf
+    if score is not None and score.lam is not None and score.roa_band is not None:
+        # the region {W < c} reaches |d - d_s| = roa_band on phi = 0
+        lam, level = score.lam, 0.5 * score.lam * score.roa_band**2
+    try:
+        runs = ipopt_designs(
+            evaluator.config, evaluator.space, evaluator.grid, evaluator.objective, start,
+            lam, level, SMOOTH_SHARE * left, seed,
+        )  # fmt: skip
+    except (ConfigError, RuntimeError) as exc:
+        evaluator.note(f"IPOPT stage failed ({exc}): Powell alone")
+        return
+    trials = [evaluator.evaluate(run.design) for run in runs]
+    best = min(trials, key=lambda t: t.loss, default=None)
+    statuses = ", ".join(sorted({run.status for run in runs})) or "no run (no time left)"
+    if best is not None and best.loss < first.loss:
+        evaluator.note(
+            f"IPOPT stage: {len(runs)} run(s) ({statuses}), best sampled loss "
+            f"{best.loss:.4g} against the start's {first.loss:.4g}; Powell polishes from it"
+        )
+    else:
+        evaluator.note(
+            f"IPOPT stage: {len(runs)} run(s) ({statuses}) did not improve on the start's "
+            f"sampled loss {first.loss:.4g}: Powell alone from the start"
+        )
+
+
+def continuous_search(
+    evaluator: Evaluator, start: Design, seed: int = 0, smooth: bool = True
+) -> Design:
+    """IPOPT on a smooth proxy, then bounded Powell on the free continuous coordinates.
+
+    With ``smooth``, IPOPT first solves the smooth proxy of
+    :mod:`fuzzytrack.analysis.repair.smooth` from ``start`` and a few seeded random
+    points, within :data:`SMOOTH_SHARE` of the time left; the exact sampled score judges
+    its designs (they are trials of ``evaluator`` like any other).  Then Powell starts at
+    the best point so far; each restart begins at the best point, moved by a random step
+    (normal, :data:`RESTART_STEP` of each coordinate's range, clipped to the bounds),
+    with the directions in a random order; the search stops after :data:`RESTARTS`
+    restarts in a row that do not improve, or when time runs out.  When IPOPT cannot
+    run, fails or does not improve, Powell runs alone, and :attr:`Evaluator.notes` says
+    so.
 
     Parameters
     ----------
@@ -278,7 +357,9 @@ def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Des
     start : Design
         Its rule choices are kept.
     seed : int
-        Seed of the restarts' steps and direction orders.
+        Seed of IPOPT's random starts and of the restarts' steps and direction orders.
+    smooth : bool
+        Run the IPOPT stage first.
 
     Returns
     -------
@@ -312,8 +393,10 @@ def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Des
         return (np.asarray(trial.design.x, dtype=float)[free] - lo) / (hi - lo)
 
     evaluator.evaluate(start)
-    u, stalled = scaled(best()), 0
     try:
+        if smooth:
+            _smooth_stage(evaluator, start, seed)
+        u, stalled = scaled(best()), 0
         while stalled < RESTARTS:
             before = best().loss
             direc = np.eye(free.size)[rng.permutation(free.size)]
