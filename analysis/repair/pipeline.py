@@ -11,8 +11,8 @@ the corrected candidate, the wheel-speed limit):
    search runs) and its sampled score on the coarse grid;
 2. the search on the sampled score within ``budget`` seconds
    (:mod:`fuzzytrack.analysis.repair.search`): the rule consequents by greedy local
-   search, then the breakpoints and gains by IPOPT on a smooth surrogate
-   (:mod:`fuzzytrack.analysis.repair.smooth`) and bounded Powell on the sampled score;
+   search, then the breakpoints and gains by bounded Powell on the sampled score and,
+   in the time left, IPOPT on a smooth surrogate (:mod:`fuzzytrack.analysis.repair.smooth`);
 3. the certification (interval tier) of the best designs in order of their sampled
    loss (:data:`CERTIFIED_CANDIDATES` of them) and, with ``front=True``, of the
    sampled Pareto front (at most :data:`FRONT_POINTS`); the repaired controller is the

@@ -18,15 +18,14 @@ objective:
 :func:`rule_search` is a greedy local search over the free rule groups (each tried with
 every allowed consequent, the others fixed; the best move taken; repeated until no
 move improves).  :func:`continuous_search` works on the free continuous coordinates
-(breakpoints and gains, scaled to ``[0, 1]``): first IPOPT on a smooth surrogate of the
-fuzzy law and a smooth proxy of the objective and constraints
-(:mod:`fuzzytrack.analysis.repair.smooth`), from the rule search's design and a few
-seeded random points, its designs judged by the sampled score; then scipy's bounded
-Powell method on the sampled score from the best point so far, restarting from a random
-step away from the best point until restarts stop improving or time runs out (Powell
-alone when IPOPT cannot run, fails or does not improve, as :attr:`Evaluator.notes`
-says).  :func:`pareto` keeps the designs no other design beats on band, region and
-effort together.
+(breakpoints and gains, scaled to ``[0, 1]``): scipy's bounded Powell method on the
+sampled score, restarting from a random step away from the best point until restarts
+stop improving; then, in the time left, IPOPT on a smooth surrogate of the fuzzy law and
+a smooth proxy of the objective and constraints
+(:mod:`fuzzytrack.analysis.repair.smooth`) from Powell's design and a few seeded random
+points, its designs judged by the sampled score, and Powell again from the best if one
+of them is better (:attr:`Evaluator.notes` says what the stage did).  :func:`pareto`
+keeps the designs no other design beats on band, region and effort together.
 """
 
 from __future__ import annotations
@@ -288,9 +287,10 @@ def rule_search(evaluator: Evaluator, start: Design) -> Design:
         return evaluator.best().design
 
 
-def _smooth_stage(evaluator: Evaluator, start: Design, seed: int) -> None:
-    """IPOPT on the smooth proxy (:func:`fuzzytrack.analysis.repair.smooth.ipopt_designs`),
-    its designs scored by ``evaluator``; what happened goes to :attr:`Evaluator.notes`.
+def _smooth_stage(evaluator: Evaluator, start: Design, seed: int) -> bool:
+    """IPOPT on the smooth proxy (:func:`fuzzytrack.analysis.repair.smooth.ipopt_designs`)
+    from ``start``, its designs scored by ``evaluator``; what happened goes to
+    :attr:`Evaluator.notes`.  True when one of them beats ``start``.
 
     Raises
     ------
@@ -302,7 +302,7 @@ def _smooth_stage(evaluator: Evaluator, start: Design, seed: int) -> None:
     reason = smooth_unavailable(evaluator.config)
     if reason is not None:
         evaluator.note(f"IPOPT stage skipped ({reason}): Powell alone")
-        return
+        return False
     left = evaluator.deadline - time.perf_counter()
     if left <= 0.0:
         raise OutOfTime
@@ -319,37 +319,41 @@ def _smooth_stage(evaluator: Evaluator, start: Design, seed: int) -> None:
         )  # fmt: skip
     except (ConfigError, RuntimeError) as exc:
         evaluator.note(f"IPOPT stage failed ({exc}): Powell alone")
-        return
+        return False
     trials = [evaluator.evaluate(run.design) for run in runs]
     best = min(trials, key=lambda t: t.loss, default=None)
     statuses = ", ".join(sorted({run.status for run in runs})) or "no run (no time left)"
     if best is not None and best.loss < first.loss:
         evaluator.note(
             f"IPOPT stage: {len(runs)} run(s) ({statuses}), best sampled loss "
-            f"{best.loss:.4g} against the start's {first.loss:.4g}; Powell polishes from it"
+            f"{best.loss:.6g} against Powell's {first.loss:.6g}; Powell polishes from it"
         )
-    else:
-        evaluator.note(
-            f"IPOPT stage: {len(runs)} run(s) ({statuses}) did not improve on the start's "
-            f"sampled loss {first.loss:.4g}: Powell alone from the start"
-        )
+        return True
+    evaluator.note(
+        f"IPOPT stage: {len(runs)} run(s) ({statuses}) did not improve on Powell's "
+        f"sampled loss {first.loss:.6g}: Powell's design stands"
+    )
+    return False
 
 
 def continuous_search(
     evaluator: Evaluator, start: Design, seed: int = 0, smooth: bool = True
 ) -> Design:
-    """IPOPT on a smooth proxy, then bounded Powell on the free continuous coordinates.
+    """Bounded Powell on the free continuous coordinates, then IPOPT on a smooth proxy.
 
-    With ``smooth``, IPOPT first solves the smooth proxy of
-    :mod:`fuzzytrack.analysis.repair.smooth` from ``start`` and a few seeded random
-    points, within :data:`SMOOTH_SHARE` of the time left; the exact sampled score judges
-    its designs (they are trials of ``evaluator`` like any other).  Then Powell starts at
-    the best point so far; each restart begins at the best point, moved by a random step
-    (normal, :data:`RESTART_STEP` of each coordinate's range, clipped to the bounds),
-    with the directions in a random order; the search stops after :data:`RESTARTS`
-    restarts in a row that do not improve, or when time runs out.  When IPOPT cannot
-    run, fails or does not improve, Powell runs alone, and :attr:`Evaluator.notes` says
-    so.
+    Powell starts at ``start``; each restart begins at the best point so far, moved by a
+    random step (normal, :data:`RESTART_STEP` of each coordinate's range, clipped to the
+    bounds), with the directions in a random order, until :data:`RESTARTS` restarts in
+    a row do not improve.  With ``smooth`` and time left, IPOPT then solves the smooth
+    proxy of :mod:`fuzzytrack.analysis.repair.smooth` from Powell's best design and a
+    few seeded random points, within :data:`SMOOTH_SHARE` of the time left; the exact
+    sampled score judges its designs (they are trials of ``evaluator`` like any other),
+    and if one beats Powell's, Powell polishes from it the same way.  Powell comes first
+    because its result is then exactly the one without the stage: the stage only adds
+    designs, in time Powell leaves unused (IPOPT first led Powell to worse local optima
+    on the paper's controller).  Everything stops when time runs out;
+    :attr:`Evaluator.notes` says what the stage did (and why it did not run, failed or
+    did not improve).
 
     Parameters
     ----------
@@ -357,9 +361,9 @@ def continuous_search(
     start : Design
         Its rule choices are kept.
     seed : int
-        Seed of IPOPT's random starts and of the restarts' steps and direction orders.
+        Seed of the restarts' steps and direction orders and of IPOPT's random starts.
     smooth : bool
-        Run the IPOPT stage first.
+        Run the IPOPT stage after Powell.
 
     Returns
     -------
@@ -392,10 +396,7 @@ def continuous_search(
     def scaled(trial: Trial) -> np.ndarray:
         return (np.asarray(trial.design.x, dtype=float)[free] - lo) / (hi - lo)
 
-    evaluator.evaluate(start)
-    try:
-        if smooth:
-            _smooth_stage(evaluator, start, seed)
+    def powell() -> None:
         u, stalled = scaled(best()), 0
         while stalled < RESTARTS:
             before = best().loss
@@ -406,8 +407,17 @@ def continuous_search(
             )  # fmt: skip
             stalled = stalled + 1 if not best().loss < before else 0
             u = np.clip(scaled(best()) + rng.normal(0.0, RESTART_STEP, free.size), 0.0, 1.0)
+
+    evaluator.evaluate(start)
+    staged = False
+    try:
+        powell()
+        staged = smooth
+        if smooth and _smooth_stage(evaluator, best().design, seed):
+            powell()
     except OutOfTime:
-        pass
+        if smooth and not staged:
+            evaluator.note("IPOPT stage not run: Powell used all the time")
     return best().design
 
 

@@ -3,7 +3,7 @@
 The sampled score (:func:`fuzzytrack.analysis.repair.score.sampled_score`) is not smooth
 in the breakpoints and gains: the exact engine's min/max, the lambda search and the
 sampled level sets all have kinks and steps.  This module gives the continuous search a
-first stage that is: ``Omega_F`` on the score grid's nodes ``(d_i, phi_j)`` as a CasADi
+stage that is: ``Omega_F`` on the score grid's nodes ``(d_i, phi_j)`` as a CasADi
 function of the design coordinates (:func:`smooth_model`), a smooth proxy of the
 objective and the constraints on it, and IPOPT from several starts
 (:func:`ipopt_designs`).  The exact sampled score then judges what IPOPT returns
@@ -566,6 +566,14 @@ def ipopt_designs(
     list of IpoptRun
         One per run, in the order of the starts; empty when nothing can move or no
         time is left.
+
+    Raises
+    ------
+    ConfigError
+        A controller :func:`smooth_unavailable` refuses, or a ``model`` built for other
+        rule choices.
+    RuntimeError
+        CasADi or IPOPT failed (an evaluation error, a missing plugin).
     """
     import casadi as ca
 
@@ -575,6 +583,8 @@ def ipopt_designs(
         return []
     if model is None:
         model = smooth_model(config, space, grid, start.choices, stride=IPOPT_STRIDE)
+    elif model.choices != start.choices:
+        raise ConfigError("the start's rule choices are not the model's")
     lo, hi = space.lower[free], space.upper[free]
     x0 = np.asarray(start.x, dtype=float)
     u = ca.MX.sym("u", free.size)

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.repair import search as S
 from fuzzytrack.analysis.repair import smooth as M
 from fuzzytrack.analysis.repair.score import sampled_score, score_grid, surface_of
@@ -18,6 +19,8 @@ CONFIG = default_config()
 GRID = score_grid(CONFIG)
 SPACE = repair_space(CONFIG, surface_of(CONFIG.controller, GRID))
 ORIGINAL = SPACE.original()
+#: A coarse score grid (every knot of the paper's sets still a node) for the searches.
+COARSE = score_grid(CONFIG, RegionSettings.quick(grid=(0.25, 9.0), lambdas=(0.05, 5.0, 5)))
 #: The stated largest error of the model on the paper's controller, a share of the
 #: largest |Omega_F| of the design (module docstring of the smooth model: 4 % to 5 %).
 STATED_ERROR = 0.06
@@ -30,7 +33,7 @@ def middle(choices: tuple[int, ...]) -> Design:
 
 def feasible_choices() -> tuple[int, ...]:
     """The rule choices of the rule search (which remove the paper's dead zone)."""
-    evaluator = S.Evaluator(CONFIG, SPACE, GRID, "band", math.inf)
+    evaluator = S.Evaluator(CONFIG, SPACE, COARSE, "band", math.inf)
     return S.rule_search(evaluator, ORIGINAL).choices
 
 
@@ -93,26 +96,46 @@ def test_ipopt_returns_designs_feasible_by_the_exact_engine_on_a_small_problem()
         assert score.peak_wheel_speed <= space.max_wheel_speed
 
 
-def started(budget: float) -> S.Evaluator:
-    evaluator = S.Evaluator(CONFIG, SPACE, GRID, "band", math.inf)
-    evaluator.evaluate(ORIGINAL)
+def gains_only(budget: float) -> tuple[S.Evaluator, Design]:
+    """An evaluator of the space of the gains alone (the rule search's choices), started."""
+    space = dataclasses.replace(SPACE, breakpoints=())
+    evaluator = S.Evaluator(CONFIG, space, COARSE, "band", math.inf)
+    start = Design(feasible_choices(), tuple(g.value for g in space.gains))
+    evaluator.evaluate(start)
     evaluator.start(budget)
-    return evaluator
+    return evaluator, start
 
 
 def test_the_search_with_the_stage_stops_at_the_deadline(monkeypatch):
-    evaluator = started(0.0)
-    assert S.continuous_search(evaluator, ORIGINAL) == ORIGINAL
+    evaluator, start = gains_only(0.0)
+    assert S.continuous_search(evaluator, start) == start
     assert evaluator.evaluations == 1  # nothing scored after the deadline
+    assert evaluator.notes == ["IPOPT stage not run: Powell used all the time"]
+
+    late = Design(start.choices, tuple(0.5 * (SPACE.lower + SPACE.upper)[-2:]))
 
     def spends_the_time(config, space, grid, objective, start, lam, level, seconds, seed):
         evaluator.deadline = -math.inf  # IPOPT used the time left
-        return [M.IpoptRun(middle(start.choices), "Solve_Succeeded", 0.5, 3, seconds)]
+        return [M.IpoptRun(late, "Solve_Succeeded", 0.5, 3, seconds)]
 
-    evaluator = started(600.0)
+    evaluator, start = gains_only(600.0)
     monkeypatch.setattr(M, "ipopt_designs", spends_the_time)
-    assert S.continuous_search(evaluator, ORIGINAL) == ORIGINAL
-    assert evaluator.evaluations == 1  # its design comes too late to be scored
+    best = S.continuous_search(evaluator, start)
+    assert all(t.design != late for t in evaluator.trials)  # it came too late to be scored
+    assert best == evaluator.best().design
+
+
+def test_the_stage_only_adds_designs_after_powell(monkeypatch):
+    monkeypatch.setattr(M, "MAX_ITER", 20)  # the order of the designs is what is tested
+    without, start = gains_only(600.0)
+    S.continuous_search(without, start, smooth=False)
+    with_stage, _ = gains_only(600.0)
+    S.continuous_search(with_stage, start)
+    n = without.evaluations
+    assert [t.design for t in with_stage.trials[:n]] == [t.design for t in without.trials]
+    assert with_stage.evaluations > n  # IPOPT's designs were scored
+    assert with_stage.best().loss <= without.best().loss
+    assert len(with_stage.notes) == 1 and with_stage.notes[0].startswith("IPOPT stage: 3 run(s)")
 
 
 def test_a_failing_stage_leaves_powell_alone_and_says_so(monkeypatch):
@@ -120,13 +143,7 @@ def test_a_failing_stage_leaves_powell_alone_and_says_so(monkeypatch):
         raise RuntimeError("Error in Function::call for 'repair'")
 
     monkeypatch.setattr(M, "ipopt_designs", fails)
-    evaluator = started(600.0)
-    space = dataclasses.replace(
-        SPACE, breakpoints=(), gains=tuple(g for g in SPACE.gains if g.name == "K_omega")
-    )
-    evaluator.space = space
-    start = Design(ORIGINAL.choices, (SPACE.gains[0].value,))
-    evaluator.evaluate(start)
+    evaluator, start = gains_only(600.0)
     best = S.continuous_search(evaluator, start)
     assert any("failed" in n and "Powell alone" in n for n in evaluator.notes)
     assert evaluator.evaluations > 2  # Powell searched
