@@ -17,11 +17,15 @@ objective:
 
 :func:`rule_search` is a greedy local search over the free rule groups (each tried with
 every allowed consequent, the others fixed; the best move taken; repeated until no
-move improves).  :func:`continuous_search` runs scipy's bounded Powell method on the
-free continuous coordinates (breakpoints and gains, scaled to ``[0, 1]``), restarting
-from a random step away from the best point until restarts stop improving or time
-runs out.  :func:`pareto` keeps the
-designs no other design beats on band, region and effort together.
+move improves).  :func:`continuous_search` works on the free continuous coordinates
+(breakpoints and gains, scaled to ``[0, 1]``): scipy's bounded Powell method on the
+sampled score, restarting from a random step away from the best point until restarts
+stop improving; then, in the time left, IPOPT on a smooth surrogate of the fuzzy law and
+a smooth proxy of the objective and constraints
+(:mod:`fuzzytrack.analysis.repair.smooth`) from Powell's design and a few seeded random
+points, its designs judged by the sampled score, and Powell again from the best if one
+of them is better (:attr:`Evaluator.notes` says what the stage did).  :func:`pareto`
+keeps the designs no other design beats on band, region and effort together.
 """
 
 from __future__ import annotations
@@ -63,6 +67,8 @@ RESTART_STEP = 0.1
 #: The effort objective's sampled band stays this fraction inside the original's, so that
 #: the certified band (a little wider than the sampled one) is no wider either.
 EFFORT_MARGIN = 0.05
+#: Share of the time left that the IPOPT stage of :func:`continuous_search` may take.
+SMOOTH_SHARE = 0.5
 #: How often :class:`Evaluator` reports progress [designs].
 PROGRESS_EVERY = 20
 
@@ -155,6 +161,8 @@ class Evaluator:
         fraction being the share of the time to the deadline used.
     trials : list of Trial
         Every design scored, in order.
+    notes : list of str
+        What the search's stages did, one sentence each (:meth:`note`).
     """
 
     config: Config
@@ -165,6 +173,7 @@ class Evaluator:
     reference: float | None = None
     progress: Callable[[float, str], None] | None = None
     trials: list[Trial] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
     _seen: dict = field(default_factory=dict, init=False, repr=False)
     _started: float = field(default_factory=time.perf_counter, init=False, repr=False)
 
@@ -183,6 +192,23 @@ class Evaluator:
         """
         self._started = time.perf_counter()
         self.deadline = self._started + budget
+
+    def note(self, message: str) -> None:
+        """Record what a stage did (:attr:`notes`) and report it as progress.
+
+        Parameters
+        ----------
+        message : str
+            One sentence.
+        """
+        self.notes.append(message)
+        if self.progress is not None:
+            self.progress(self._share(), message)
+
+    def _share(self) -> float:
+        """The share of the time from :meth:`start` to the deadline used (0..1)."""
+        now, total = time.perf_counter(), self.deadline - self._started
+        return 1.0 if total <= 0 else min(1.0, (now - self._started) / total)
 
     def best(self) -> Trial:
         """The trial of least loss so far (the first of equals)."""
@@ -223,11 +249,8 @@ class Evaluator:
         self.trials.append(trial)
         self._seen[key] = trial
         if self.progress is not None and len(self.trials) % PROGRESS_EVERY == 0:
-            now, total = time.perf_counter(), self.deadline - self._started
-            share = 1.0 if total <= 0 else min(1.0, (now - self._started) / total)
-            self.progress(
-                share, f"{len(self.trials)} designs scored, best loss {self.best().loss:.4g}"
-            )
+            message = f"{len(self.trials)} designs scored, best loss {self.best().loss:.4g}"
+            self.progress(self._share(), message)
         return trial
 
 
@@ -264,13 +287,73 @@ def rule_search(evaluator: Evaluator, start: Design) -> Design:
         return evaluator.best().design
 
 
-def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Design:
-    """Bounded Powell on the free continuous coordinates, restarted from the best point.
+def _smooth_stage(evaluator: Evaluator, start: Design, seed: int) -> bool:
+    """IPOPT on the smooth proxy (:func:`fuzzytrack.analysis.repair.smooth.ipopt_designs`)
+    from ``start``, its designs scored by ``evaluator``; what happened goes to
+    :attr:`Evaluator.notes`.  True when one of them beats ``start``.
 
-    Each restart begins at the best point so far, moved by a random step (normal,
-    :data:`RESTART_STEP` of each coordinate's range, clipped to the bounds), with the
-    directions in a random order; the search stops after :data:`RESTARTS` restarts in a
-    row that do not improve, or when time runs out.
+    Raises
+    ------
+    OutOfTime
+        The deadline passed (before or while its designs are scored).
+    """
+    from fuzzytrack.analysis.repair.smooth import ipopt_designs, smooth_unavailable
+
+    reason = smooth_unavailable(evaluator.config)
+    if reason is not None:
+        evaluator.note(f"IPOPT stage skipped ({reason}): Powell alone")
+        return False
+    left = evaluator.deadline - time.perf_counter()
+    if left <= 0.0:
+        raise OutOfTime
+    first = evaluator.evaluate(start)
+    score = first.score
+    lam, level = 1.0, math.inf
+    if score is not None and score.lam is not None and score.roa_band is not None:
+        # the region {W < c} reaches |d - d_s| = roa_band on phi = 0
+        lam, level = score.lam, 0.5 * score.lam * score.roa_band**2
+    try:
+        runs = ipopt_designs(
+            evaluator.config, evaluator.space, evaluator.grid, evaluator.objective, start,
+            lam, level, SMOOTH_SHARE * left, seed,
+        )  # fmt: skip
+    except (ConfigError, RuntimeError) as exc:
+        evaluator.note(f"IPOPT stage failed ({exc}): Powell alone")
+        return False
+    trials = [evaluator.evaluate(run.design) for run in runs]
+    best = min(trials, key=lambda t: t.loss, default=None)
+    statuses = ", ".join(sorted({run.status for run in runs})) or "no run (no time left)"
+    if best is not None and best.loss < first.loss:
+        evaluator.note(
+            f"IPOPT stage: {len(runs)} run(s) ({statuses}), best sampled loss "
+            f"{best.loss:.6g} against Powell's {first.loss:.6g}; Powell polishes from it"
+        )
+        return True
+    evaluator.note(
+        f"IPOPT stage: {len(runs)} run(s) ({statuses}) did not improve on Powell's "
+        f"sampled loss {first.loss:.6g}: Powell's design stands"
+    )
+    return False
+
+
+def continuous_search(
+    evaluator: Evaluator, start: Design, seed: int = 0, smooth: bool = True
+) -> Design:
+    """Bounded Powell on the free continuous coordinates, then IPOPT on a smooth proxy.
+
+    Powell starts at ``start``; each restart begins at the best point so far, moved by a
+    random step (normal, :data:`RESTART_STEP` of each coordinate's range, clipped to the
+    bounds), with the directions in a random order, until :data:`RESTARTS` restarts in
+    a row do not improve.  With ``smooth`` and time left, IPOPT then solves the smooth
+    proxy of :mod:`fuzzytrack.analysis.repair.smooth` from Powell's best design and a
+    few seeded random points, within :data:`SMOOTH_SHARE` of the time left; the exact
+    sampled score judges its designs (they are trials of ``evaluator`` like any other),
+    and if one beats Powell's, Powell polishes from it the same way.  Powell comes first
+    because its result is then exactly the one without the stage: the stage only adds
+    designs, in time Powell leaves unused (IPOPT first led Powell to worse local optima
+    on the paper's controller).  Everything stops when time runs out;
+    :attr:`Evaluator.notes` says what the stage did (and why it did not run, failed or
+    did not improve).
 
     Parameters
     ----------
@@ -278,7 +361,9 @@ def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Des
     start : Design
         Its rule choices are kept.
     seed : int
-        Seed of the restarts' steps and direction orders.
+        Seed of the restarts' steps and direction orders and of IPOPT's random starts.
+    smooth : bool
+        Run the IPOPT stage after Powell.
 
     Returns
     -------
@@ -311,9 +396,8 @@ def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Des
     def scaled(trial: Trial) -> np.ndarray:
         return (np.asarray(trial.design.x, dtype=float)[free] - lo) / (hi - lo)
 
-    evaluator.evaluate(start)
-    u, stalled = scaled(best()), 0
-    try:
+    def powell() -> None:
+        u, stalled = scaled(best()), 0
         while stalled < RESTARTS:
             before = best().loss
             direc = np.eye(free.size)[rng.permutation(free.size)]
@@ -323,8 +407,17 @@ def continuous_search(evaluator: Evaluator, start: Design, seed: int = 0) -> Des
             )  # fmt: skip
             stalled = stalled + 1 if not best().loss < before else 0
             u = np.clip(scaled(best()) + rng.normal(0.0, RESTART_STEP, free.size), 0.0, 1.0)
+
+    evaluator.evaluate(start)
+    staged = False
+    try:
+        powell()
+        staged = smooth
+        if smooth and _smooth_stage(evaluator, best().design, seed):
+            powell()
     except OutOfTime:
-        pass
+        if smooth and not staged:
+            evaluator.note("IPOPT stage not run: Powell used all the time")
     return best().design
 
 
