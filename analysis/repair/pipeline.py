@@ -151,6 +151,9 @@ class RepairResult:
     safety_before, safety_after : SafetyCheck or None
         The safety check in simulation of the original and of the repaired controller
         (None where it was not run).
+    search_notes : tuple of str
+        What the search's stages did, one sentence each (:attr:`Evaluator.notes`: for
+        example whether the IPOPT stage ran and whether it improved on Powell).
     """
 
     original: Config
@@ -167,6 +170,7 @@ class RepairResult:
     space: RepairSpace | None = None
     safety_before: SafetyCheck | None = None
     safety_after: SafetyCheck | None = None
+    search_notes: tuple[str, ...] = ()
 
     @property
     def safety(self) -> tuple[SafetyCheck, SafetyCheck] | None:
@@ -224,8 +228,8 @@ class RepairResult:
             (:meth:`DesignScore.to_dict`), ``safety`` (``original`` and ``repaired``:
             :meth:`SafetyCheck.to_dict`, None where not run; ``worse``: the scenarios
             where the repaired controller's smallest distance is smaller, by key), ``front``
-            (each point's score and hash), ``space``, ``evaluations``, ``seconds``,
-            ``throughput`` and ``timings``.
+            (each point's score and hash), ``space``, ``evaluations``, ``search_notes``,
+            ``seconds``, ``throughput`` and ``timings``.
         """
         return to_jsonable(
             {
@@ -247,6 +251,7 @@ class RepairResult:
                 ],
                 "space": None if self.space is None else self.space.to_dict(),
                 "evaluations": self.evaluations,
+                "search_notes": list(self.search_notes),
                 "seconds": self.seconds,
                 "throughput": self.throughput,
                 "timings": self.timings,
@@ -474,7 +479,8 @@ def repair(
     front : bool
         Also certify the sampled Pareto front (band, region, effort).
     seed : int
-        Seed of the search (the order of Powell's directions).
+        Seed of the search (the order of Powell's directions, its restarts and the
+        IPOPT stage's random starts).
     progress : callable, optional
         ``progress(fraction, message)`` as the steps start and as the search goes on.
     settings : RegionSettings, optional
@@ -599,6 +605,7 @@ def _repair(
         throughput=60.0 * searched / search_seconds if search_seconds > 0 else math.nan,
         timings=timings,
         space=space,
+        search_notes=tuple(evaluator.notes),
         safety_before=safety_before,
         safety_after=safety_after,
     )

@@ -338,6 +338,14 @@ def changes_markdown(result: Any) -> str:
             "",
             *_markdown_table(safety),
         ]
+    lines += [
+        "## The search",
+        "",
+        f"{result.evaluations} candidates scored in the inner loop (sampled tier, "
+        f"{num3(result.throughput)} per minute); the whole repair took {num3(result.seconds)} s.",
+        *(f"- {note}." for note in result.search_notes),
+        "",
+    ]
     return "\n".join(lines)
 
 

@@ -235,6 +235,7 @@ def _repair_section(result: Any) -> Section:
             f"The search scored {result.evaluations} candidates in its inner loop "
             f"({num3(result.throughput)} per minute, tier {tier_text('sampled')}); the whole "
             f"repair, search and certification, took {num3(result.seconds)} s."
+            + "".join(f" {literal(note)}." for note in result.search_notes)
         )
     )
     verdict = f"{result.goal_in(TYPESET)} Tier of the band and region: {tier_text(after.tier)}."

@@ -29,6 +29,10 @@ AFTER = DesignScore(
 )  # fmt: skip
 
 
+#: What the search's stages did, as :attr:`RepairResult.search_notes` says it.
+SEARCH_NOTE = "IPOPT stage: 3 run(s) (Solve_Succeeded) did not improve on Powell's sampled loss"
+
+
 def hand_repair(config: Config) -> Config:
     """``config`` with rules (far, rf) -> r and (far, lf) -> l."""
     d, phi = config.fis.inputs
@@ -65,4 +69,5 @@ def hand_result(improved: bool = True) -> RepairResult:
     return RepairResult(
         original, repaired, "band", BEFORE, after, improved, front, 120, 60.0, 120.0,
         {"search": 30.0}, None, SAFETY_BEFORE, SAFETY_AFTER if improved else SAFETY_BEFORE,
+        (SEARCH_NOTE,),
     )  # fmt: skip

@@ -21,7 +21,7 @@ from fuzzytrack.reports.repair.files import (
     toml_value,
     write_repair_files,
 )
-from hand_repair import hand_result
+from hand_repair import SEARCH_NOTE, hand_result
 
 CORPUS = Path(__file__).parents[2] / "corpus"
 
@@ -98,7 +98,10 @@ def test_the_files_and_the_changes_in_words(result, tmp_path):
     assert result.goal in md and "Improved: yes" in md
     assert "| certified band, max $\\|d - d_s\\|$ [m] | 0.993 | 0.794 |" in md
     assert "k_min = 0 1/s is below k_lo" in md  # the original's violated constraint
-    safety = md.split("## Safety in simulation\n\n")[1]
+    search = md.split("## The search\n\n")[1]
+    assert search.startswith("120 candidates scored in the inner loop (sampled tier, 120 per")
+    assert f"- {SEARCH_NOTE}.\n" in search and md.endswith("\n")
+    safety = md.split("## Safety in simulation\n\n")[1].split("\n## ")[0]
     assert safety.startswith("The fuzzy controller alone, 12 runs a scenario")
     assert "| sudden turns: smallest distance [m] | 1.58 | 1.61 |" in safety
     assert "| spiral with 50 % noise: runs below $d_s$ | 3/12 | 2/12 |" in safety

@@ -17,7 +17,7 @@ from fuzzytrack.reports.repair.index import INDEX_TITLE, ReportPair, render_inde
 from fuzzytrack.reports.repair.output import recording_steps
 from fuzzytrack.reports.stability.assembly.builder import Step
 from fuzzytrack.reports.stability.assembly.document import Section, literal
-from hand_repair import hand_result
+from hand_repair import SEARCH_NOTE, hand_result
 
 TITLES = {
     "circle": "Scenario 1: circular target path",
@@ -192,6 +192,8 @@ def test_the_page_leads_with_the_goal_and_the_certified_numbers(page):
         "| $k \\ge k_{\\mathrm{lo}}$ at every bearing more than 0.0573 deg from 0 (interval "
         "branch and bound) | not proven | proven |" in markdown
     )
+    search = f"the whole repair, search and certification, took 60 s. {literal(SEARCH_NOTE)}."
+    assert search in markdown
 
 
 def test_the_page_has_the_changes_both_reports_and_the_simulations(page):
