@@ -185,7 +185,18 @@ def config_toml(config: Config, fis_name: str = FIS_NAME, repair: Mapping[str, A
 
 
 def gain_proof(certified: bool | None) -> str:
-    """The certified gain check's outcome in a word or two (None: not run)."""
+    """The certified gain check's outcome in a word or two.
+
+    Parameters
+    ----------
+    certified : bool or None
+        :attr:`DesignScore.k_certified` (None: the check was not run).
+
+    Returns
+    -------
+    str
+        ``"proven"``, ``"not proven"`` or ``"not checked"``.
+    """
     return "not checked" if certified is None else "proven" if certified else "not proven"
 
 
