@@ -41,6 +41,11 @@ The certificate is rigorous for the controller's real-arithmetic output (the
 enclosure also covers the engine's floating-point result) and the
 continuous-time error dynamics (12), (16); it says nothing about wheel
 saturation (see :mod:`fuzzytrack.analysis.regions.tiers`) or the sampled-data loop (20).
+
+The decrease to prove is a parameter (:class:`Decrease`): by default
+:data:`CONTINUOUS`, the worst-case ``dW/dt`` above; another loop, such as the one-period
+map of :mod:`fuzzytrack.analysis.regions.sampled_data`, supplies its own enclosure over
+boxes and its own evaluation at points, and the same branch and bound proves it.
 """
 
 from __future__ import annotations
@@ -50,6 +55,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from itertools import pairwise
+from typing import Protocol
 
 import numpy as np
 from fuzzytrack.analysis.regions.candidates import Candidate
@@ -183,13 +189,15 @@ class Certificate:
     status : ndarray of str, shape (N,)
         One of :data:`STATUSES` per box.
     vdot : Interval, shape (N,)
-        Enclosure of the worst-case derivative on each box.
+        Enclosure of the worst-case derivative on each box (of the decrease
+        :func:`certify` was given).
     value : Interval, shape (N,)
         Range of the candidate on each box.
     point : ndarray, shape (N, 2)
         The point where the exact derivative was evaluated (NaN if it was not).
     point_vdot : ndarray, shape (N,)
-        The exactly re-evaluated worst-case derivative there (NaN if not evaluated).
+        The exactly re-evaluated worst-case derivative there (:meth:`Decrease.at`; NaN
+        if not evaluated).
     levels : Levels
         ROA level and ultimate bound certified by the proven boxes.
     stats : dict
@@ -325,14 +333,61 @@ def vdot_enclosure(
     return _vdot_range(candidate, boxes, outputs), outputs.fires
 
 
+class Decrease(Protocol):
+    """What :func:`certify` proves negative: a decrease of the candidate along the loop.
+
+    ``enclose`` bounds it over boxes from the enclosures of the controller's outputs;
+    ``at`` evaluates it at points (with the exact engine), where a value ``>= 0`` is
+    a counterexample, so it must never exceed the decrease's true worst case there.
+    """
+
+    def enclose(
+        self,
+        controller: TrackingController,
+        candidate: Candidate,
+        boxes: Boxes,
+        outputs: Outputs,
+    ) -> Interval:
+        """Enclosure of the worst-case decrease on each box, shape (N,)."""
+        ...
+
+    def at(self, controller: TrackingController, candidate: Candidate, d, phi) -> Array:
+        """The worst-case decrease, or a lower bound of it, at points ``(d, phi)``."""
+        ...
+
+
+@dataclass(frozen=True)
+class ContinuousDecrease:
+    """The worst-case derivative ``dW/dt`` [1/s] along the error dynamics (12), (16)."""
+
+    def enclose(
+        self,
+        controller: TrackingController,
+        candidate: Candidate,
+        boxes: Boxes,
+        outputs: Outputs,
+    ) -> Interval:
+        """:meth:`Candidate.vdot_range` with the output enclosures (``controller`` unused)."""
+        return _vdot_range(candidate, boxes, outputs)
+
+    def at(self, controller: TrackingController, candidate: Candidate, d, phi) -> Array:
+        """:func:`exact_vdot`."""
+        return exact_vdot(controller, candidate, d, phi)
+
+
+#: The default decrease of :func:`certify`: continuous time.
+CONTINUOUS = ContinuousDecrease()
+
+
 def _decide(
     controller: TrackingController,
     candidate: Candidate,
     boxes: Boxes,
     inherited: Outputs | None,
     which: NDArray[np.bool_],
+    decrease: Decrease = CONTINUOUS,
 ) -> tuple[Interval, Outputs, NDArray[np.bool_]]:
-    """The derivative's enclosure on the boxes ``which`` (``[-inf, inf]`` elsewhere).
+    """The enclosure of ``decrease`` on the boxes ``which`` (``[-inf, inf]`` elsewhere).
 
     A box whose parent's output enclosures (``inherited``: they contain the outputs on
     the box too) already prove or refute it is not enclosed again; the others are, and
@@ -350,7 +405,7 @@ def _decide(
     lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
     fresh = which.copy()
     if inherited is not None and which.any():
-        old = _vdot_range(candidate, boxes.take(which), inherited.take(which))
+        old = decrease.enclose(controller, candidate, boxes.take(which), inherited.take(which))
         done = ((old.hi < 0.0) & inherited.fires[which]) | (old.lo >= 0.0)
         lo[which], hi[which] = old.lo, old.hi
         fresh[np.flatnonzero(which)[done]] = False
@@ -360,7 +415,7 @@ def _decide(
         new = enclose_outputs(controller, part)
         if inherited is not None:
             new = new.meet(inherited.take(fresh))
-        vd = _vdot_range(candidate, part, new)
+        vd = decrease.enclose(controller, candidate, part, new)
         lo[fresh], hi[fresh] = vd.lo, vd.hi
         outputs = _scatter(outputs, new, fresh)
     if outputs is None:  # nothing enclosed, nothing inherited
@@ -388,12 +443,17 @@ def _scatter(base: Outputs | None, part: Outputs, rows: NDArray[np.bool_]) -> Ou
 
 
 def _vdot_at(
-    controller: TrackingController, candidate: Candidate, d: Array, phi: Array, which: NDArray
+    controller: TrackingController,
+    candidate: Candidate,
+    d: Array,
+    phi: Array,
+    which: NDArray,
+    decrease: Decrease = CONTINUOUS,
 ) -> Array:
-    """:func:`exact_vdot` at the points ``which`` of ``(d, phi)``, NaN at the others."""
+    """The decrease (:func:`exact_vdot` by default) at the points ``which``, NaN elsewhere."""
     out = np.full(d.shape, np.nan)
     if which.any():
-        out[which] = exact_vdot(controller, candidate, d[which], phi[which])
+        out[which] = decrease.at(controller, candidate, d[which], phi[which])
     return out
 
 
@@ -564,6 +624,7 @@ def certify(
     max_boxes: int = DEFAULT_MAX_BOXES,
     levels_only: bool = False,
     progress: Callable[[float, str], None] | None = None,
+    decrease: Decrease = CONTINUOUS,
 ) -> Certificate:
     """Branch and bound over the domain: prove, refute or leave undecided every box.
 
@@ -594,10 +655,15 @@ def certify(
         done out of :func:`max_generations` (an estimate of the share of the work: a
         later generation may hold more boxes, and the last ones may not be needed), and
         the generation's counts; None: quiet.
+    decrease : Decrease
+        What is proven negative on each box: the continuous-time worst-case derivative
+        (the default), or another loop's (e.g. one period of the sampled-data loop).
 
     Returns
     -------
     Certificate
+        Its ``vdot`` and ``point_vdot`` are the enclosures and point values of
+        ``decrease``.
     """
     min_width = _check_widths("min_width", min_width)
     initial_width = _check_widths("initial_width", initial_width)
@@ -620,7 +686,7 @@ def certify(
         skip = implied_levels(covered, val, ~none, floor, cap) if levels_only else none
         evaluated += n - int(skip.sum())
         skipped += int(skip.sum())
-        vd, outputs, fresh = _decide(controller, candidate, frontier, inherited, ~skip)
+        vd, outputs, fresh = _decide(controller, candidate, frontier, inherited, ~skip, decrease)
         enclosed += int(fresh.sum())
         fires = outputs.fires & ~skip
         proven = (vd.hi < 0.0) & fires
@@ -632,14 +698,16 @@ def certify(
         settled = proven | small | outside | refuted | skip
         dc, pc = frontier.centres()
         checked = settled & ~proven
-        pvdot = _vdot_at(controller, candidate, dc, pc, checked)
+        pvdot = _vdot_at(controller, candidate, dc, pc, checked, decrease)
         points = Interval(np.empty(0), np.empty(0))
         implied = none
         if levels_only:
             now = covered.add(val[checked], points)
             # Witnesses among the open boxes whose levels reach above the open run.
             probe = ~settled & (val.hi > open_run_top(now, val, ~settled, floor))
-            pvdot = np.where(probe, _vdot_at(controller, candidate, dc, pc, probe), pvdot)
+            pvdot = np.where(
+                probe, _vdot_at(controller, candidate, dc, pc, probe, decrease), pvdot
+            )
             checked |= probe
             witness = probe & (pvdot > WITNESS_MARGIN)
             points = candidate.value_range(
@@ -652,7 +720,7 @@ def certify(
         stop = proven | small | irrelevant | refuted | over_budget
         check = stop & ~proven
         late = check & ~checked
-        pvdot = np.where(late, _vdot_at(controller, candidate, dc, pc, late), pvdot)
+        pvdot = np.where(late, _vdot_at(controller, candidate, dc, pc, late, decrease), pvdot)
         point = np.where(check[:, None], np.stack([dc, pc], axis=1), np.nan)
         pvdot = np.where(check, pvdot, np.nan)
         status = np.where(

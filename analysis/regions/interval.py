@@ -14,6 +14,9 @@ choice of the operands in theirs:
   widened by :data:`TRIG_ERROR` (an absolute bound, about 9 ulp of 1, on the
   error of numpy's float64 ``sin``/``cos``, tested against python-flint's
   ``arb`` in ``tests/test_interval.py``), and an interior extremum gives +-1;
+* ``arctan`` is not correctly rounded either: the endpoint values (it is monotone)
+  are widened by :data:`ATAN_RELATIVE_ERROR` of their size, tested against
+  python-flint's ``arb`` as well; :func:`iatan2` is ``arctan(y / x)`` where ``x > 0``;
 * :func:`cumsum` uses the a-priori bound of recursive summation,
   ``|fl(s_n) - s_n| <= gamma_n sum |x_i|`` with ``gamma_n <= n eps``
   (Higham, *Accuracy and Stability of Numerical Algorithms*, 2nd ed., (4.4)).
@@ -36,6 +39,10 @@ Array = NDArray[np.float64]
 
 #: Absolute error bound assumed for numpy's float64 sin and cos on [-4 pi, 4 pi].
 TRIG_ERROR = 2e-15
+#: Relative error bound assumed for numpy's float64 arctan (16 ulp).
+ATAN_RELATIVE_ERROR = 2.0**-48
+#: An upper bound of pi (the float nearest pi is below it).
+PI_UP = float(np.nextafter(np.pi, np.inf))
 #: Slack on the test "an extremum of sin/cos lies inside the interval" [rad].
 TRIG_CRITICAL_SLACK = 1e-12
 _EPS = np.finfo(float).eps
@@ -272,6 +279,31 @@ def isin(x: Interval) -> Interval:
 def icos(x: Interval) -> Interval:
     """``cos(x)``: endpoint values widened by :data:`TRIG_ERROR`, +-1 at interior extrema."""
     return _trig(x, np.cos, 0.0, np.pi)
+
+
+def _atan_widened(y: Array, sign: float) -> Array:
+    """``y`` moved by :data:`ATAN_RELATIVE_ERROR` of its size (and a subnormal) along ``sign``."""
+    return y + sign * (np.abs(y) * ATAN_RELATIVE_ERROR + _TINY)
+
+
+def iatan(x: Interval) -> Interval:
+    """``arctan(x)`` [rad]: monotone, its endpoint values widened by :data:`ATAN_RELATIVE_ERROR`.
+
+    The result lies in ``[-pi/2, pi/2]`` (widened by the same error).
+    """
+    return Interval(_atan_widened(np.arctan(x.lo), -1.0), _atan_widened(np.arctan(x.hi), 1.0))
+
+
+def iatan2(y: Interval, x: Interval) -> Interval:
+    """The angle ``atan2(y, x)`` [rad] of the points of the boxes ``(x, y)``.
+
+    ``arctan(y / x)`` where ``x > 0`` throughout (then it is the angle, in
+    ``(-pi/2, pi/2)``); elsewhere the whole range ``[-pi, pi]`` of the angle.
+    """
+    right = x.lo > 0.0
+    safe = Interval(np.where(right, x.lo, 1.0), np.where(right, x.hi, 1.0))
+    angle = iatan(y / safe)
+    return Interval(np.where(right, angle.lo, -PI_UP), np.where(right, angle.hi, PI_UP))
 
 
 def _sum_error(x: Array, axis: int) -> Array:

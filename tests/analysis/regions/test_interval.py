@@ -7,15 +7,19 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
-from flint import arb, fmpq
+from flint import arb, ctx, fmpq
 from fuzzytrack.analysis.regions.interval import (
+    ATAN_RELATIVE_ERROR,
     LAMBDIFY_MODULE,
+    PI_UP,
     TRIG_ERROR,
     Interval,
     clip,
     cumsum,
     down,
     iabs,
+    iatan,
+    iatan2,
     icos,
     imax,
     imin,
@@ -121,6 +125,36 @@ def test_sin_cos_enclose_arb_values_and_interior_extrema() -> None:
     assert isin(Interval(1.5, 1.7)).hi == 1.0 and icos(Interval(3.0, 3.3)).lo == -1.0
     assert icos(Interval(0.0, 10.0)).lo == -1.0 and icos(Interval(0.0, 10.0)).hi == 1.0
     assert TRIG_ERROR < 1e-14
+
+
+def test_atan_encloses_arb_values_at_every_scale() -> None:
+    x = np.concatenate(
+        [
+            RNG.normal(size=400) * 10.0 ** RNG.integers(-300, 300, size=400),
+            RNG.uniform(-3.0, 3.0, 400),
+            [0.0, 1.0, -1.0, 2.0**-1074, -(2.0**-1074), 1e308, -1e308],
+        ]
+    )
+    out = iatan(Interval.point(x))
+    with ctx.workprec(200):
+        for lo, hi, v in zip(out.lo, out.hi, x, strict=True):
+            exact = arb(_q(v)).atan()
+            assert arb(_q(lo)) <= exact and exact <= arb(_q(hi))
+    assert np.all(out.hi - out.lo <= 4.0 * ATAN_RELATIVE_ERROR * np.abs(np.arctan(x)) + 1e-300)
+
+
+def test_atan2_of_boxes_contains_the_angle_of_their_points() -> None:
+    n = 2000
+    x0, y0 = RNG.uniform(-2.0, 3.0, n), RNG.uniform(-3.0, 3.0, n)
+    wx, wy = RNG.uniform(0.0, 1.0, n), RNG.uniform(0.0, 1.0, n)
+    box = iatan2(Interval(y0, y0 + wy), Interval(x0, x0 + wx))
+    for _ in range(20):
+        x = x0 + RNG.uniform(0.0, 1.0, n) * wx
+        y = y0 + RNG.uniform(0.0, 1.0, n) * wy
+        assert box.contains(np.arctan2(y, x)).all()
+    left = x0 <= 0.0
+    assert np.all(box.lo[left] == -PI_UP) and np.all(box.hi[left] == PI_UP)
+    assert np.all(box.hi[~left] - box.lo[~left] < np.pi)
 
 
 def test_cumsum_encloses_exact_running_sums() -> None:
