@@ -353,7 +353,7 @@ def changes_markdown(result: Any) -> str:
         "## The search",
         "",
         f"{result.evaluations} candidates scored in the inner loop (sampled tier, "
-        f"{num3(result.throughput)} per minute); the whole repair took {num3(result.seconds)} s.",
+        f"{result.throughput:.0f} per minute); the whole repair took {num3(result.seconds)} s.",
         *(f"- {note}." for note in result.search_notes),
         "",
     ]

@@ -233,7 +233,7 @@ def _repair_section(result: Any) -> Section:
     blocks.append(
         Paragraph(
             f"The search scored {result.evaluations} candidates in its inner loop "
-            f"({num3(result.throughput)} per minute, tier {tier_text('sampled')}); the whole "
+            f"({result.throughput:.0f} per minute, tier {tier_text('sampled')}); the whole "
             f"repair, search and certification, took {num3(result.seconds)} s."
             + "".join(f" {literal(note)}." for note in result.search_notes)
         )
