@@ -107,6 +107,7 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = [
     "DEFAULT_BOUNDARY_POINTS",
     "DEFAULT_SECTORS",
+    "ENCLOSE_CHUNK",
     "JumpBound",
     "SampledCertificate",
     "SampledLoop",
@@ -128,6 +129,8 @@ Array = NDArray[np.float64]
 DEFAULT_SECTORS = 64
 #: Displacements on the boundary of the admissible set tried at a point (counterexamples).
 DEFAULT_BOUNDARY_POINTS = 64
+#: Elements (boxes x displacement boxes) enclosed at once by :meth:`SampledLoop.enclose`.
+ENCLOSE_CHUNK = 1 << 18
 
 
 def check_period(T: float) -> float:
@@ -474,17 +477,22 @@ class SampledLoop:
         boxes: Boxes,
         outputs: Outputs,
     ) -> Interval:
-        """Enclosure of ``sup_w Delta W`` on each box (over every admissible ``w``), shape (N,)."""
+        """Enclosure of ``sup_w Delta W`` on each box (over every admissible ``w``), shape (N,).
+
+        The boxes against the displacement boxes as one ``(N, K)`` array, in chunks of
+        at most :data:`ENCLOSE_CHUNK` elements.
+        """
         V, Omega = self.commands(controller, candidate, boxes, outputs)
         w_par, w_perp = displacement_boxes(
             candidate.disturbance, self.radius(candidate), self.sectors
         )
-        lo, hi = np.full(len(boxes), -np.inf), np.full(len(boxes), -np.inf)
-        for k in range(w_par.lo.size):
-            part = delta_w_range(
-                candidate, boxes.d, boxes.phi, V, Omega, w_par[k], w_perp[k], self.T
-            )
-            lo, hi = np.maximum(lo, part.lo), np.maximum(hi, part.hi)
+        lo, hi = np.empty(len(boxes)), np.empty(len(boxes))
+        rows = max(1, ENCLOSE_CHUNK // w_par.lo.size)
+        for start in range(0, len(boxes), rows):
+            cut = slice(start, start + rows)
+            d, phi, v, omega = (x[cut][:, None] for x in (boxes.d, boxes.phi, V, Omega))
+            part = delta_w_range(candidate, d, phi, v, omega, w_par, w_perp, self.T)
+            lo[cut], hi[cut] = part.lo.max(axis=1), part.hi.max(axis=1)
         return Interval(lo, hi)
 
     def at(self, controller: TrackingController, candidate: Candidate, d, phi) -> Array:

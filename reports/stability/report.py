@@ -146,6 +146,7 @@ def report_steps() -> list:
             _lazy(regions, "build"),
             _lazy(regions, "prepare"),
             priority=1,
+            uses=("surface",),
         ),
         Step(
             "local",

@@ -4,7 +4,12 @@ Runs the region analysis (:func:`fuzzytrack.analysis.regions.pipeline.find_regio
 worker process at the tier of its settings (:attr:`RegionSettings.report_tier`): the full
 report at the **certified** tier (interval branch-and-bound, a proof), ``--quick`` at the
 **optimised** tier (CasADi, local), or the **sampled** one for a controller the
-optimised tier cannot take (a fuzzy speed output).
+optimised tier cannot take (a fuzzy speed output).  The same worker certifies the
+sampled-data loop (20) at the configuration's ``T`` with the wheel limit, at the lambda
+the region analysis chose (:func:`fuzzytrack.analysis.regions.sampled_sweep.sampled_point`),
+and in the full report sweeps ``T`` for the band against it and the largest certified
+``T`` (:func:`fuzzytrack.analysis.regions.sampled_sweep.sampled_sweep`); the section
+sets them beside the linearisation's largest stable ``T``.
 """
 
 from __future__ import annotations
@@ -13,9 +18,18 @@ import math
 from pathlib import Path
 from typing import Any
 
-from fuzzytrack.analysis.regions.pipeline import find_region, usable_tier
+from fuzzytrack.analysis.regions.enclosure import UnsupportedSystemError, check_controller
+from fuzzytrack.analysis.regions.pipeline import RegionAnalysis, find_region, usable_tier
+from fuzzytrack.analysis.regions.sampled_sweep import (
+    SampledPoint,
+    SampledSettings,
+    SampledSweep,
+    sampled_point,
+    sampled_sweep,
+    statement_label,
+)
 from fuzzytrack.controller.config import Config
-from fuzzytrack.reports.plots.region import write_region_files
+from fuzzytrack.reports.plots.region import SWEEP_STEM, write_region_files
 from fuzzytrack.reports.progress import progress_printer
 from fuzzytrack.reports.stability.assembly.builder import ReportContext, collect, submit
 from fuzzytrack.reports.stability.assembly.document import (
@@ -56,15 +70,48 @@ def region_analysis(config: Config, quick: bool, seed: int, figures: Path) -> di
     Returns
     -------
     dict
-        The document without its timings, ``files`` as bare file names.
+        The document without its timings, ``files`` as bare file names; ``sampled`` is
+        the sampled-data certificate at the configuration's ``T`` (or ``{"skipped":
+        why}``), ``sampled_sweep`` its sweep against ``T`` (full report only, else None).
     """
     settings = ReportSettings.of(quick, seed).region
     tier = usable_tier(config.controller, settings.report_tier)
-    analysis = find_region(config, settings, tier=tier, progress=progress_printer("region"))
-    written = write_region_files(analysis, figures, all_figures=not quick)
+    progress = progress_printer("region")
+    analysis = find_region(config, settings, tier=tier, progress=progress)
+    progress(1.0, "sampled-data certificate of (20) ...")
+    point, sweep, skipped = _sampled(analysis, quick)
+    written = write_region_files(
+        analysis, figures, all_figures=not quick, sampled=point, sweep=sweep
+    )
     document = _without_timings(analysis.to_dict())
+    document["sampled"] = _without_timings(written.get("sampled", {"skipped": skipped}))
+    document["sampled_sweep"] = _without_timings(written.get("sampled_sweep"))
     document["files"] = [Path(f).name for f in written["files"].values()]
     return document
+
+
+def _sampled(
+    analysis: RegionAnalysis, quick: bool
+) -> tuple[SampledPoint | None, SampledSweep | None, str | None]:
+    """The sampled-data certificate at the configuration's ``T`` and, if not ``quick``, the sweep.
+
+    Returns
+    -------
+    (SampledPoint or None, SampledSweep or None, str or None)
+        The certificate, the sweep and, when the controller cannot be enclosed
+        (neither is computed), why.
+    """
+    controller = analysis.config.controller
+    settings = SampledSettings.of(quick)
+    given = (controller, analysis.candidate, analysis.domain)
+    try:
+        check_controller(controller)
+    except UnsupportedSystemError as exc:
+        return None, None, f"not computed: {exc}"
+    if quick:
+        return sampled_point(*given, analysis.config.params.T, settings), None, None
+    sweep = sampled_sweep(*given, settings)
+    return sweep.at(sweep.config_T), sweep, None
 
 
 #: Keys that hold wall-clock times; the report keeps timings only in its ``run`` field.
@@ -188,9 +235,11 @@ def _scope_text(doc: dict[str, Any]) -> str:
     )
     return (
         f"Scope: {tier_text(doc['tier'])}, the corrected candidate "
-        "$W = \\varphi^2/2 + \\lambda (d - d_s)^2/2$ in the continuous-time loop only (the "
-        f"Euler loop (20) is not covered), $\\nu_R$ = {num3(p['nu_R'])} m/s, target speed bound "
-        f"$\\nu_T$ = {num3(nu_T)} m/s in {model}. "
+        "$W = \\varphi^2/2 + \\lambda (d - d_s)^2/2$ in the continuous-time loop without "
+        f"wheel limits, $\\nu_R$ = {num3(p['nu_R'])} m/s, target speed bound "
+        f"$\\nu_T$ = {num3(nu_T)} m/s in {model}; the sampled-data loop (20) at the "
+        f"configuration's $T$ = {num3(p['T'])} s, with the wheel limit, has its own "
+        "certificate (below). "
     )
 
 
@@ -233,6 +282,126 @@ def _claim_text(doc: dict[str, Any]) -> str:
         f"{'barely ' if b > 0.8 * c else ''}inside it ($b^*/c^*$ = {num3(100 * b / c)} %): far "
         "from Theorem 1's convergence from every start. "
     )
+
+
+def _label(T: float, disturbance: str) -> str:
+    """``certified, sampled T = 0.05 s, with wheel limits, target model box`` as text."""
+    return literal(f"certified, {statement_label(T, disturbance)}")
+
+
+def _sampled_claim(sampled: dict[str, Any], doc: dict[str, Any]) -> str:
+    """What the sampled-data certificate at the configuration's ``T`` says, as a sentence."""
+    T = doc["params"]["T"]
+    if "skipped" in sampled:
+        return (
+            f"The sampled-data loop (20) at $T$ = {num3(T)} s is not certified: "
+            f"{literal(sampled['skipped'])}. "
+        )
+    head = (
+        f"For the sampled-data loop ({_label(sampled['T'], sampled['disturbance'])}; tier "
+        f"{tier_text('certified')}): "
+    )
+    if sampled["outcome"] == "undecided":
+        return (
+            head + "undecided: the branch and bound ran out of its box budget before the "
+            "levels were settled, so nothing is claimed for (20) at this period. "
+        )
+    if not sampled["exists"]:
+        return (
+            head + "no certificate: no annulus where $W$ decreases over every period, with a "
+            f"bounded one-period jump, was found at $\\lambda$ = {num3(sampled['lambda'])} with "
+            f"boxes down to {num3(sampled['min_width'][0])} m by "
+            f"{_deg(sampled['min_width'][1])} deg, so nothing is claimed for (20) at this "
+            "period (which is not a proof that it fails). "
+        )
+    band, roa = sampled["distance_band"], sampled["roa_band"]
+    cont = doc["distance_band"]
+    versus = (
+        ""
+        if cont is None
+        else f" (continuous-time: $|d - d_s| \\le {num3(cont['distance_error'])}\\ \\mathrm{{m}}$)"
+    )
+    return (
+        head + f"with the same $\\lambda$ = {num3(sampled['lambda'])}, every run of (20) starting "
+        f"in $W < c^*$ = {num3(sampled['roa_level'])} ($|d - d_s| < "
+        f"{num3(roa['distance_error'])}\\ \\mathrm{{m}}$ at $\\varphi = 0$) reaches $W \\le m$ = "
+        f"{num3(sampled['ultimate_bound'])} within finitely many periods and stays there: "
+        f"$|d - d_s| \\le {num3(band['distance_error'])}\\ \\mathrm{{m}}$, $|\\varphi| \\le$ "
+        f"{_deg(band['phi'][1])} deg{versus}. "
+    )
+
+
+def _largest_text(sweep: dict[str, Any] | None) -> str:
+    """The largest certified ``T`` of the sweep, as a phrase (empty without a sweep)."""
+    if sweep is None:
+        return ""
+    label = literal(sweep["label"])
+    head = f"Over the periods tried ({label}): "
+    if sweep["largest_T"] is None:
+        return f"{head}none is certified, down to {num3(sweep['above_T'])} s. "
+    if sweep["above_T"] is None:
+        return f"{head}every one is certified, up to {num3(sweep['largest_T'])} s. "
+    return (
+        f"{head}the largest certified period is $T$ = {num4(sweep['largest_T'])} s (none at "
+        f"{num4(sweep['above_T'])} s; bisection to {num3(100 * sweep['tolerance'])} %). "
+    )
+
+
+def _linearised_text(
+    local: dict[str, Any] | None, missing: str | None, sampled: dict[str, Any]
+) -> str:
+    """The linearisation's largest stable ``T`` beside the sampled-data certificate."""
+    if local is None:
+        return f"The linearisation's largest stable $T$ is {literal(missing or 'not computed')}. "
+    t_max = local.get("largest_stable_T")
+    if t_max is None:
+        return ""
+    text = (
+        f"For comparison, the linearisation's largest stable $T$ is {num4(t_max)} s "
+        f"({tier_text('linearised')}, still target): a statement about small errors only"
+    )
+    if sampled.get("exists"):
+        return text + "; the certificate above covers a moving target and its whole region. "
+    return text + ", which the certificate does not confirm at this period. "
+
+
+def _sampled_caption(sweep: dict[str, Any]) -> str:
+    """What the band-against-T figure shows."""
+    cont = sweep["continuous"]
+    line = (
+        "no continuous-time certificate exists at the sweep's box widths"
+        if cont is None
+        else "the continuous-time band at the same box widths (dashed, "
+        f"{num3(cont['distance_band']['distance_error'])} m)"
+    )
+    return (
+        "The certified band of the sampled-data loop (20) with wheel limits against the "
+        f"period $T$ (target model {sweep['disturbance']}, $\\lambda$ = "
+        f"{num3(sweep['lambda'])}; crosses: no certificate); {line}; the configuration's "
+        f"$T$ = {num3(sweep['config_T'])} s (dotted). Tier {tier_text('certified')}."
+    )
+
+
+def _sampled_rows(
+    sampled: dict[str, Any], sweep: dict[str, Any] | None, local: dict[str, Any] | None
+) -> list[tuple[str, str]]:
+    """The table's rows of the sampled-data certificate and the periods compared."""
+    if "skipped" in sampled:
+        return [("sampled-data loop (20)", literal(sampled["skipped"]))]
+    name = _label(sampled["T"], sampled["disturbance"])
+    value = _band_text(sampled["distance_band"]) if sampled["exists"] else sampled["outcome"]
+    rows = [(f"band ({name})", value)]
+    if sweep is not None:
+        top = "none" if sweep["largest_T"] is None else num4(sweep["largest_T"])
+        rows.append(("largest certified $T$ (sampled-data, with wheel limits) [s]", top))
+    if local is not None and local.get("largest_stable_T") is not None:
+        rows.append(
+            (
+                f"largest stable $T$ ({tier_text('linearised', meaning=False)}, still target) [s]",
+                num4(local["largest_stable_T"]),
+            )
+        )
+    return rows
 
 
 def region_predictions(doc: dict[str, Any]) -> list[dict[str, Any]]:
@@ -354,7 +523,7 @@ def _captions(doc: dict[str, Any], limits: dict[str, dict[str, float | None]]) -
 
 
 def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
-    """The regions section: scope, region, bound, limits, counterexamples, plots.
+    """The regions section: scope, region, bound, sampled-data certificate, limits, plots.
 
     Collects the work :func:`prepare` started and keeps its predictions in
     ``ctx.cache["region_predictions"]`` (:func:`region_predictions`).
@@ -368,17 +537,24 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     -------
     (Section, dict)
         The section (status by :func:`region_status`) and its JSON data: the region
-        document with ``undecided_boxes`` replaced by their count ``n_undecided_boxes``
-        and the ``limits`` of :func:`region_limits`.
+        document (with ``sampled`` and ``sampled_sweep``) with ``undecided_boxes``
+        replaced by their count ``n_undecided_boxes`` and the ``limits`` of
+        :func:`region_limits`.  The linearisation's largest stable ``T`` is read from
+        the surface step's ``local`` where it was computed.
     """
     doc = collect(ctx, "regions")
     ctx.cache["region_predictions"] = region_predictions(doc)
     limits = region_limits(doc)
     paper = doc["paper_claim"]
     worst = max(paper["counterexamples"], key=lambda c: c["vdot"], default=None)
+    surface = ctx.results.get("surface")
+    local = None if surface is None else surface.get("local")
     verdict = (
         _scope_text(doc)
         + _claim_text(doc)
+        + _sampled_claim(doc["sampled"], doc)
+        + _largest_text(doc["sampled_sweep"])
+        + _linearised_text(local, ctx.missing("surface"), doc["sampled"])
         + _limits_text(limits)
         + (
             "The paper's $V_L = \\varphi^2/2 + \\lambda d$ does not decrease everywhere: "
@@ -404,6 +580,7 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
                 ("region (at $c^*$)", _band_text(doc.get("roa_band"))),
                 ("undecided boxes", str(n_undecided)),
                 ("disturbance model", doc["disturbance"]),
+                *_sampled_rows(doc["sampled"], doc["sampled_sweep"], local),
                 (
                     "largest / smallest $\\nu_T$ with / without a region [m/s]",
                     f"{num3(speed['largest_with_region'])} / {num3(speed['smallest_without'])}",
@@ -422,12 +599,14 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
     ]
     doc_n = doc | {"n_undecided_boxes": n_undecided}
     captions = _captions(doc_n, limits)
+    if doc["sampled_sweep"] is not None:
+        captions[f"{SWEEP_STEM}.png"] = _sampled_caption(doc["sampled_sweep"])
     blocks += [Figure(name, text) for name, text in captions.items() if name in files]
     wheel = doc.get("wheel_saturation")
     if wheel:
         blocks.append(
             Paragraph(
-                "The analysis ignores wheel saturation; "
+                "The continuous-time analysis ignores wheel saturation; "
                 + (
                     "that is exact here: the wheel speeds are bounded by "
                     f"{num3(wheel['wheel_speed_bound'])} rad/s, below the limit "
@@ -435,8 +614,9 @@ def build(ctx: ReportContext) -> tuple[Section, dict[str, Any]]:
                     if wheel["never_saturates"]
                     else f"the wheel speeds can reach {num3(wheel['wheel_speed_bound'])} rad/s, "
                     f"above the limit {num3(wheel['wheel_speed_max'])} rad/s: where the limit "
-                    "acts the analysis does not apply."
+                    "acts its region does not apply."
                 )
+                + " The sampled-data certificate of (20) applies the limit as the robot does."
             )
         )
     data = {k: v for k, v in doc.items() if k != "undecided_boxes"} | {

@@ -80,3 +80,44 @@ def test_a_configuration_over_the_limits_is_refused_before_the_analysis(
     err = capsys.readouterr().err
     assert named in err and f"more than the limit of {limit}" in err
     assert "Traceback" not in err and not out.exists()
+
+
+def test_the_sampled_certificate_and_its_sweep_name_their_models(tmp_path, capsys) -> None:
+    argv = ["region", "--tier", "sampled", "--quick", "--disturbance", "disc"]
+    argv += ["--sampled", "0.05", "--sampled-sweep", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    doc = json.loads((tmp_path / "region_sampled.json").read_text())
+    sampled = doc["sampled"]
+    label = "certified, sampled T = 0.05 s, with wheel limits, target model disc"
+    assert sampled["label"] == label and sampled["T"] == 0.05
+    assert sampled["wheel_limit"] is True and sampled["disturbance"] == "disc"
+    assert sampled["lambda"] == doc["lambda"]  # the region analysis's lambda
+    assert sampled["outcome"] in ("certified", "no certificate", "undecided")
+    assert (sampled["distance_band"] is not None) == sampled["exists"]
+    assert f"[{label}]\n  {sampled['statement']}" in out
+    assert "; continuous-time, without wheel limits, target model disc]" in out
+    sweep = doc["sampled_sweep"]
+    assert sweep["label"] == "certified, sampled T swept, with wheel limits, target model disc"
+    assert 0.05 in [p["T"] for p in sweep["points"]] and sweep["config_T"] == 0.05
+    assert f"[{sweep['label']}]" in out
+    assert json.loads((tmp_path / "region_sampled_sweep.json").read_text()) == sweep
+    for name in ("region_sampled_sweep", "region_sampled_sweep_svg", "region_sampled_sweep_json"):
+        assert (tmp_path / doc["files"][name].split("/")[-1]).exists()
+    assert doc["timings"]["sampled"] > 0 and doc["timings"]["sampled_sweep"] > 0
+
+
+def test_without_the_sampled_options_the_document_has_no_sampled_part(tmp_path) -> None:
+    argv = ["region", "--tier", "sampled", "--quick", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    doc = json.loads((tmp_path / "region_sampled.json").read_text())
+    assert "sampled" not in doc and "sampled_sweep" not in doc
+    assert not (tmp_path / "region_sampled_sweep.png").exists()
+
+
+@pytest.mark.parametrize("bad", ["0", "-0.05", "nan", "inf"])
+def test_a_bad_sampling_period_is_a_one_line_error_naming_the_option(bad, capsys) -> None:
+    argv = ["region", "--tier", "sampled", "--sampled", bad, "--out", "/nonexistent"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--sampled" in err and "positive" in err

@@ -17,6 +17,7 @@ from fuzzytrack.reports import browser
 from fuzzytrack.reports.cli.main import main
 from fuzzytrack.reports.cli.report import PARTIAL
 from fuzzytrack.reports.stability.report import build_report, report_steps
+from fuzzytrack.reports.text import num3, num4
 
 #: Appended to a copy of the report: records which images decoded and which verdicts exist.
 CHECK_SCRIPT = """<script>
@@ -70,6 +71,32 @@ def test_report_json_is_reproducible(report_dir, tmp_path):
     a.pop("run")
     b.pop("run")
     assert a == b
+
+
+@ON_DEFAULT
+def test_the_regions_section_states_the_sampled_certificate(report_dir):
+    doc = json.loads((report_dir / "report.json").read_text())
+    data = doc["sections"]["regions"]
+    sampled = data["sampled"]
+    T, model = data["params"]["T"], data["disturbance"]
+    label = f"certified, sampled T = {T:g} s, with wheel limits, target model {model}"
+    assert sampled["label"] == label and sampled["T"] == T and sampled["wheel_limit"] is True
+    assert sampled["lambda"] == data["lambda"] and data["sampled_sweep"] is None  # quick
+    md = (report_dir / "report.md").read_text()
+    section = md.split('<a id="regions"></a>')[1].split('<a id="local"></a>')[0]
+    claim = section.split(f"For the sampled-data loop ({label}; tier **certified**")[1]
+    if sampled["exists"]:
+        band = sampled["distance_band"]["distance_error"]
+        assert f"$|d - d_s| \\le {num3(band)}\\ \\mathrm{{m}}$" in claim.split(". ")[0]
+    else:
+        assert claim.split("): ", 1)[1].startswith(f"{sampled['outcome']}: ")
+        assert "nothing is claimed for (20)" in claim
+    assert "continuous-time loop without wheel limits" in section
+    assert "is not covered" not in section and "The analysis ignores wheel" not in section
+    t_max = doc["sections"]["local"]["largest_stable_T"]
+    assert f"the linearisation's largest stable $T$ is {num4(t_max)} s" in section
+    assert f"| largest stable $T$ (**linearised**, still target) [s] | {num4(t_max)} |" in section
+    assert "region_sampled_sweep.png" not in section
 
 
 def test_report_bad_config_is_a_clear_error(tmp_path, capsys):

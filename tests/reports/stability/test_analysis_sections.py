@@ -126,7 +126,7 @@ def region_doc(**changes) -> dict:
         "tier": "certified",
         "tier_label": TIER_LABELS["certified"],
         "is_proof": True,
-        "params": {"nu_R": 1.0, "nu_T": 0.5, "d_s": 2.0, "b": 1.0},
+        "params": {"nu_R": 1.0, "nu_T": 0.5, "d_s": 2.0, "b": 1.0, "T": 0.05},
         "disturbance": "box",
         "lambda": 0.35565588,
         "lambda_choice": "smallest guaranteed distance band of the lambda search",
@@ -156,17 +156,63 @@ def region_doc(**changes) -> dict:
             "region_noise_curve.png",
         ],
         "wheel_saturation": None,
+        "sampled": sampled_doc(),
+        "sampled_sweep": None,
     }
     return doc | changes
+
+
+def sampled_doc(outcome: str = "no certificate") -> dict:
+    """The sampled-data certificate at T = 0.05 s, box model, with ``outcome``."""
+    certified = outcome == "certified"
+    band = {"d": [0.95, 3.05], "distance_error": 1.05, "phi": [-0.6, 0.6]}
+    roa = {"d": [0.9, 3.1], "distance_error": 1.1, "phi": [-0.62, 0.62]}
+    return {
+        "T": 0.05,
+        "label": "certified, sampled T = 0.05 s, with wheel limits, target model box",
+        "outcome": outcome,
+        "exists": certified,
+        "lambda": 0.35565588,
+        "disturbance": "box",
+        "wheel_limit": True,
+        "roa_level": 0.215 if certified else None,
+        "ultimate_bound": 0.196 if certified else None,
+        "distance_band": band if certified else None,
+        "roa_band": roa if certified else None,
+        "statement": "",
+        "boxes_evaluated": 1000,
+        "min_width": [1.0 / 128.0, 1.0 / 128.0],
+    }
+
+
+def sweep_doc() -> dict:
+    """A sweep of the sampled-data certificate against T, certified up to 0.004 s."""
+    points = [sampled_doc("certified") | {"T": 0.004}, sampled_doc() | {"T": 0.005}]
+    return {
+        "label": "certified, sampled T swept, with wheel limits, target model box",
+        "lambda": 0.35565588,
+        "disturbance": "box",
+        "wheel_limit": True,
+        "config_T": 0.05,
+        "largest_T": 0.004,
+        "above_T": 0.0045,
+        "tolerance": 0.25,
+        "continuous": None,
+        "points": points,
+        "settings": {},
+    }
 
 
 def test_the_regions_verdict_states_its_scope_first_and_names_the_tier_once(tmp_path) -> None:
     section, _ = regions.build(context(tmp_path, regions=region_doc()))
     first = section.verdict.split(". ")[0]
     assert first.startswith("Scope: " + tier_text("certified"))
-    assert "continuous-time loop only" in first and "$\\sqrt{2}\\,\\nu_T$ = 0.707 m/s" in first
+    assert "continuous-time loop without wheel limits" in first
+    assert "$\\sqrt{2}\\,\\nu_T$ = 0.707 m/s" in first
+    assert "is not covered" not in section.verdict
     # one tier name, through tier_text: no bracketed label, no second wording of the tier
-    assert section.verdict.count("certified") == 1 and "[" not in section.verdict
+    continuous = section.verdict.split("For the sampled-data loop")[0]
+    assert continuous.count("certified") == 1 and "[" not in section.verdict
     assert TIER_LABELS["certified"] not in section.verdict
     assert "$b^* < W < c^*$ ($b^*$ = 0.175, $c^*$ = 0.192)" in section.verdict
     assert "$|d - d_s| < 1.04\\ \\mathrm{m}$" in section.verdict
@@ -222,3 +268,54 @@ def test_the_prediction_row_names_the_tier_once() -> None:
     (row,) = regions.region_predictions(region_doc())
     assert "[" not in row["statement"] and "$W \\le b^*$ = 0.1754" in row["prediction"]
     assert math.isclose(float(row["prediction"].split("= ")[1].split(" ")[0]), 0.1917)
+
+
+@pytest.mark.parametrize("outcome", ["certified", "no certificate", "undecided"])
+def test_the_sampled_certificate_reads_as_what_it_is(tmp_path, outcome) -> None:
+    doc = region_doc(sampled=sampled_doc(outcome))
+    section, data = regions.build(context(tmp_path, regions=doc))
+    label = "certified, sampled T = 0.05 s, with wheel limits, target model box"
+    sampled = section.verdict.split("For the sampled-data loop")[1]
+    assert sampled.startswith(f" ({label}; tier {tier_text('certified')}): ")
+    table = dict(section.blocks[0].rows)
+    if outcome == "certified":
+        assert "$|d - d_s| \\le 1.05\\ \\mathrm{m}$" in sampled and "nothing" not in sampled
+        assert "(continuous-time: $|d - d_s| \\le 0.993\\ \\mathrm{m}$)" in sampled
+        assert table[f"band ({label})"].startswith("$|d - d_s| \\le 1.05")
+    else:
+        assert sampled.split(f"{tier_text('certified')}): ")[1].startswith(f"{outcome}: ")
+        assert "nothing is claimed for (20) at this period" in sampled
+        assert table[f"band ({label})"] == outcome
+    assert data["sampled"]["outcome"] == outcome
+
+
+def test_a_controller_without_a_sampled_certificate_says_why(tmp_path) -> None:
+    doc = region_doc(sampled={"skipped": "not computed: gaussmf inputs"})
+    section, _ = regions.build(context(tmp_path, regions=doc))
+    assert "(20) at $T$ = 0.05 s is not certified: not computed: gaussmf inputs" in (
+        section.verdict
+    )
+    assert dict(section.blocks[0].rows)["sampled-data loop (20)"] == "not computed: gaussmf inputs"
+
+
+def test_the_sweep_and_the_linearisation_are_compared(tmp_path) -> None:
+    files = [*region_doc()["files"], "region_sampled_sweep.png"]
+    ctx = context(tmp_path, regions=region_doc(sampled_sweep=sweep_doc(), files=files))
+    ctx.results["surface"] = {"local": {"largest_stable_T": 2.0}}
+    section, _ = regions.build(ctx)
+    assert "the largest certified period is $T$ = 0.004 s (none at 0.0045 s" in section.verdict
+    assert "the linearisation's largest stable $T$ is 2 s" in section.verdict
+    assert "which the certificate does not confirm at this period" in section.verdict
+    table = dict(section.blocks[0].rows)
+    assert table["largest certified $T$ (sampled-data, with wheel limits) [s]"] == "0.004"
+    assert (
+        table[f"largest stable $T$ ({tier_text('linearised', meaning=False)}, still target) [s]"]
+        == "2"
+    )
+    captions = {b.filename: b.caption for b in section.blocks if hasattr(b, "filename")}
+    assert "no continuous-time certificate exists" in captions["region_sampled_sweep.png"]
+
+
+def test_without_the_local_analysis_the_comparison_says_so(tmp_path) -> None:
+    section, _ = regions.build(context(tmp_path, regions=region_doc()))
+    assert "The linearisation's largest stable $T$ is not computed" in section.verdict
