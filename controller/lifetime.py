@@ -13,7 +13,9 @@ which binds it between the fork and the exec.
 :func:`signals_as_exceptions` turns SIGTERM and SIGHUP, received by the main
 process, into :class:`Terminated`, raised like :class:`KeyboardInterrupt` for
 SIGINT, so the same clean-up paths (stop the workers, remove temporary output)
-run for all three.
+run for all three; :func:`signal_received` says which of them arrived, even where
+the exception it raised was lost (an extension module whose initialisation is
+interrupted reports ``ImportError: initialization failed`` instead).
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ __all__ = [
     "bind_to_parent",
     "interrupts_held",
     "run_bound",
+    "signal_received",
     "signals_as_exceptions",
 ]
 
@@ -182,7 +185,11 @@ def signals_as_exceptions() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {signum: signal.signal(signum, _raise_terminated) for signum in TERMINATING}
+    _RECEIVED.clear()
+    handlers = {signum: _raise_terminated for signum in TERMINATING}
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        handlers[signal.SIGINT] = _raise_interrupt
+    previous = {signum: signal.signal(signum, h) for signum, h in handlers.items()}
     try:
         yield
     finally:
@@ -190,5 +197,27 @@ def signals_as_exceptions() -> Iterator[None]:
             signal.signal(signum, handler)
 
 
+def signal_received() -> int | None:
+    """The first SIGINT, SIGTERM or SIGHUP the main process received in the latest
+    :func:`signals_as_exceptions` block (None: none).
+
+    Returns
+    -------
+    int or None
+        The signal's number.
+    """
+    return _RECEIVED[0] if _RECEIVED else None
+
+
+#: The signals received inside the current :func:`signals_as_exceptions` block.
+_RECEIVED: list[int] = []
+
+
+def _raise_interrupt(signum: int, frame: object) -> None:
+    _RECEIVED.append(signum)
+    signal.default_int_handler(signum, frame)
+
+
 def _raise_terminated(signum: int, frame: object) -> None:
+    _RECEIVED.append(signum)
     raise Terminated(signum)

@@ -25,7 +25,11 @@ import signal
 import sys
 
 from fuzzytrack.controller.errors import FuzzyTrackError
-from fuzzytrack.controller.lifetime import Terminated, signals_as_exceptions
+from fuzzytrack.controller.lifetime import (
+    Terminated,
+    signal_received,
+    signals_as_exceptions,
+)
 from fuzzytrack.controller.outfiles import version
 
 #: Subcommand modules, in the order ``--help`` lists them.
@@ -66,18 +70,35 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with signals_as_exceptions():
             return int(args.func(args) or 0)
-    except FuzzyTrackError as exc:
-        print(f"fuzzytrack {args.command}: error: {exc}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
-        print(f"fuzzytrack {args.command}: interrupted", file=sys.stderr)
-        return 128 + signal.SIGINT
+        return _signalled(args.command, signal.SIGINT)
     except Terminated as exc:
-        print(f"fuzzytrack {args.command}: terminated by {exc}", file=sys.stderr)
-        return 128 + exc.signum
+        return _signalled(args.command, exc.signum)
     except BrokenPipeError:  # the reader went away (``fuzzytrack ... --json | head``)
         _quiet_stdout()
         return 128 + signal.SIGPIPE
+    except Exception as exc:
+        # a signal whose exception was lost on the way (an extension module interrupted
+        # in its initialisation says "ImportError: initialization failed") still ends the
+        # command as interrupted, not as an error of its own
+        signum = signal_received()
+        if signum is not None:
+            return _signalled(args.command, signum)
+        if not isinstance(exc, FuzzyTrackError):
+            raise
+        print(f"fuzzytrack {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+def _signalled(command: str, signum: int) -> int:
+    """Say that ``command`` ended on signal ``signum``; its exit status ``128 + signum``."""
+    if signum == signal.SIGINT:
+        print(f"fuzzytrack {command}: interrupted", file=sys.stderr)
+    else:
+        print(
+            f"fuzzytrack {command}: terminated by {signal.Signals(signum).name}", file=sys.stderr
+        )
+    return 128 + signum
 
 
 def _quiet_stdout() -> None:

@@ -78,3 +78,37 @@ def test_report_json_prints_the_frame_and_the_summary(monkeypatch, capsys, tmp_p
     assert doc["summary"] == {"claims": [["c", "holds", "why"]]}
     assert doc["files"]["report_json"] == str(out / "report.json")
     assert json.loads((out / "report.json").read_text())["sections"]["summary"] == doc["summary"]
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_whose_exception_was_lost_still_ends_the_command_as_signalled(
+    monkeypatch, capsys, tmp_path, signum
+):
+    """An extension module interrupted in its initialisation turns the signal's exception
+    into ``ImportError: initialization failed``: the command still ends as signalled."""
+    from fuzzytrack.reports.cli import surface
+
+    def interrupted_import(args):
+        try:
+            os.kill(os.getpid(), signum)
+        except BaseException:  # what an extension's initialisation does with it
+            raise ImportError("initialization failed") from None
+        raise AssertionError("the signal was not delivered")
+
+    monkeypatch.setattr(surface, "run", interrupted_import)
+    status = main(["surface", "--out", str(tmp_path / "s")])
+    err = capsys.readouterr().err
+    assert status == 128 + signum
+    expected = "interrupted" if signum == signal.SIGINT else "terminated by SIGTERM"
+    assert err == f"fuzzytrack surface: {expected}\n"
+
+
+def test_an_error_without_a_signal_is_still_an_error(monkeypatch, capsys, tmp_path):
+    from fuzzytrack.reports.cli import surface
+
+    def broken(args):
+        raise ImportError("initialization failed")
+
+    monkeypatch.setattr(surface, "run", broken)
+    with pytest.raises(ImportError, match="initialization failed"):
+        main(["surface", "--out", str(tmp_path / "s")])
