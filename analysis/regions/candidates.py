@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 
 import numpy as np
 import sympy as sp
@@ -213,25 +213,14 @@ class Candidate:
     # --- CasADi -------------------------------------------------------------------------
 
     def casadi_vdot(self):
-        """``casadi.Function`` ``(d, phi, Omega) -> worst-case derivative`` (SX, scalars)."""
-        import casadi as ca
-
-        syms = [ca.SX.sym(n) for n in ("d", "phi", "Omega")]
-        values = dict(zip(_ARGS[3:], self._param_values(), strict=True))
-        variables = dict(zip(_ARGS[:3], syms, strict=True))
-        expr = vdot_expression(self.name, self.disturbance).subs(values)
-        out = PC.to_casadi(expr, variables)
-        return ca.Function("vdot", syms, [out], ["d", "phi", "Omega"], ["vdot"])
+        """``casadi.Function`` ``(d, phi, Omega) -> worst-case derivative`` (SX, scalars);
+        built once per candidate (a sympy substitution, then the conversion) and kept."""
+        return _casadi_vdot(self)
 
     def casadi_value(self):
-        """``casadi.Function`` ``(d, phi) -> candidate`` (SX, scalars)."""
-        import casadi as ca
-
-        syms = [ca.SX.sym(n) for n in ("d", "phi")]
-        values = {lam: self.lam, d_s: self.params.d_s}
-        expr = value_expression(self.name).subs(values)
-        out = PC.to_casadi(expr, {d: syms[0], phi: syms[1]})
-        return ca.Function("value", syms, [out], ["d", "phi"], ["value"])
+        """``casadi.Function`` ``(d, phi) -> candidate`` (SX, scalars); built once per
+        candidate and kept."""
+        return _casadi_value(self)
 
     # --- boxes (intervals) --------------------------------------------------------------
 
@@ -285,6 +274,42 @@ class Candidate:
         f = _interval_function(self.name, self.disturbance)
         out = f(d_, e, s, phi_, omega, *self._param_values())
         return out if isinstance(out, Interval) else Interval.point(np.broadcast_to(out, d_.shape))
+
+
+@cache
+def _casadi_vdot_all(name: str, model: str):
+    """``casadi.Function`` ``(d, phi, Omega, lam, d_s, nu_R, nu_T, b) -> derivative``: the
+    sympy expression translated once per process, its parameters as inputs."""
+    import casadi as ca
+
+    syms = [ca.SX.sym(str(a)) for a in _ARGS]
+    out = PC.to_casadi(vdot_expression(name, model), dict(zip(_ARGS, syms, strict=True)))
+    return ca.Function("vdot_all", syms, [out])
+
+
+@lru_cache(maxsize=64)
+def _casadi_vdot(candidate: Candidate):
+    """:meth:`Candidate.casadi_vdot`: :func:`_casadi_vdot_all` at the candidate's
+    parameters (one function per candidate)."""
+    import casadi as ca
+
+    syms = [ca.SX.sym(n) for n in ("d", "phi", "Omega")]
+    out = _casadi_vdot_all(candidate.name, candidate.disturbance)(
+        *syms, *candidate._param_values()
+    )
+    return ca.Function("vdot", syms, [out], ["d", "phi", "Omega"], ["vdot"])
+
+
+@lru_cache(maxsize=64)
+def _casadi_value(candidate: Candidate):
+    """:meth:`Candidate.casadi_value`, built (one function per candidate)."""
+    import casadi as ca
+
+    syms = [ca.SX.sym(n) for n in ("d", "phi")]
+    values = {lam: candidate.lam, d_s: candidate.params.d_s}
+    expr = value_expression(candidate.name).subs(values)
+    out = PC.to_casadi(expr, {d: syms[0], phi: syms[1]})
+    return ca.Function("value", syms, [out], ["d", "phi"], ["value"])
 
 
 def _abs_range(x: Interval) -> Interval:

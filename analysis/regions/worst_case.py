@@ -217,6 +217,38 @@ def level_curve(candidate: Candidate, domain: Domain, level: float, n: int) -> t
     return d[keep], phi[keep]
 
 
+def level_curves(
+    candidate: Candidate, domain: Domain, levels: Array, n: int
+) -> tuple[Array, Array, list[int]]:
+    """:func:`level_curve` of every level at once: the points in level order, and how many
+    of each (the same points, element for element, as one call per level).
+
+    Parameters
+    ----------
+    candidate : Candidate
+        The corrected candidate.
+    domain : Domain
+    levels : ndarray, shape (m,)
+        Levels of ``W``.
+    n : int
+        Points per curve before those outside the domain are dropped.
+
+    Returns
+    -------
+    d, phi : ndarray
+        The kept points [m], [rad], curve after curve.
+    sizes : list of int
+        The number of points of each curve, shape (m,).
+    """
+    t = np.linspace(-math.pi, math.pi, n, endpoint=False)
+    d = candidate.params.d_s + np.sqrt(2.0 * levels / candidate.lam)[:, None] * np.cos(t)
+    phi = np.sqrt(2.0 * levels)[:, None] * np.sin(t)
+    keep = (
+        (d >= domain.d[0]) & (d <= domain.d[1]) & (phi >= domain.phi[0]) & (phi <= domain.phi[1])
+    )
+    return d[keep], phi[keep], [int(k) for k in keep.sum(axis=1)]
+
+
 def level_profile(
     surrogate: Surrogate,
     candidate: Candidate,
@@ -227,10 +259,7 @@ def level_profile(
     """``f(c)`` for each level by dense sampling of the level curve (corrected candidate)."""
     if candidate.name != "corrected":
         raise ValueError("level profiles are defined for the corrected candidate only")
-    curves = [level_curve(candidate, domain, float(c), n_curve) for c in levels]
-    sizes = [c[0].size for c in curves]
-    d = np.concatenate([c[0] for c in curves])
-    phi = np.concatenate([c[1] for c in curves])
+    d, phi, sizes = level_curves(candidate, domain, np.asarray(levels, dtype=float), n_curve)
     g = conservative_vdot(surrogate, candidate, d, phi)
     worst = np.full(len(levels), -math.inf)
     at = np.full((len(levels), 2), np.nan)

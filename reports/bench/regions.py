@@ -6,6 +6,8 @@
 
 * the one-time sympy derivation of the Lyapunov derivatives (:mod:`proofs`,
   cached for the rest of the process; reported separately);
+* the engine's first call (the compiled kernel loads its machine code once per
+  process; reported separately, as ``fuzzytrack bench --only engine`` does);
 * the exact-engine surface on the region grid and the surrogate;
 * the **optimised tier**: surface + surrogate + lambda search + the polished
   levels and the worst-case search at the winning lambda (target: under 10 s);
@@ -56,7 +58,8 @@ def bench_regions(
     Returns
     -------
     dict
-        ``derivation_seconds`` (one-time, proofs), ``steps`` (seconds per step),
+        ``derivation_seconds`` (one-time, proofs), ``first_call_seconds`` (one-time, the
+        engine's first evaluation), ``steps`` (seconds per step),
         ``optimised_seconds`` and ``certified_seconds`` (sums of their steps),
         ``targets``, ``kernel`` (the engine path taken: ``"compiled"`` or ``"numpy"``),
         ``lambda``, the levels of each tier and the branch-and-bound
@@ -80,6 +83,8 @@ def _bench_regions(controller: TrackingController, disturbance: str, seed: int) 
 
     base = Candidate("corrected", 1.0, controller.params, disturbance)
     timed("derivation", lambda: base.vdot(np.array([controller.params.d_s]), 0.1, 0.0))
+    d_s = np.array([controller.params.d_s])
+    timed("first_call", lambda: controller.values(d_s, np.array([0.1])))
     domain = default_domain(controller)
     surface = timed(
         "surface", lambda: sample_surface(controller, *region_grid(controller, domain))
@@ -101,6 +106,7 @@ def _bench_regions(controller: TrackingController, disturbance: str, seed: int) 
     stats = cert.stats
     return {
         "derivation_seconds": steps["derivation"],
+        "first_call_seconds": steps["first_call"],
         "steps": steps,
         "optimised_seconds": optimised,
         "certified_seconds": optimised + steps["branch_and_bound"],
@@ -129,6 +135,7 @@ def format_regions_table(result: dict) -> str:
     """The timings of :func:`bench_regions` as a Markdown table."""
     rows = [
         ("derivation (proofs, once per process)", result["derivation_seconds"], None),
+        ("the engine's first call (once per process)", result["first_call_seconds"], None),
         ("optimised tier", result["optimised_seconds"], result["targets"]["optimised"]),
         ("certified tier", result["certified_seconds"], result["targets"]["certified"]),
     ]
@@ -136,7 +143,7 @@ def format_regions_table(result: dict) -> str:
     for name, secs, target in rows:
         lines.append(f"| {name} | {secs:.2f} | {'-' if target is None else f'< {target:g}'} |")
     for name, secs in result["steps"].items():
-        if name != "derivation":
+        if name not in ("derivation", "first_call"):
             target = result["targets"].get(name)
             lines.append(
                 f"| &nbsp; {name} | {secs:.2f} | {'' if target is None else f'< {target:g}'} |"

@@ -7,11 +7,13 @@ import math
 import numpy as np
 import pytest
 from fuzzytrack.analysis.regions.candidates import Candidate
-from fuzzytrack.analysis.regions.levels import Domain
+from fuzzytrack.analysis.regions.levels import Domain, default_domain
 from fuzzytrack.analysis.regions.surrogate import build_surrogate, region_grid
 from fuzzytrack.analysis.regions.worst_case import (
     Profile,
     candidate_profile,
+    level_curve,
+    level_curves,
     max_vdot,
     polish_levels,
     profile_levels,
@@ -87,3 +89,16 @@ def test_lambda_search_names_its_winners(setting) -> None:
     assert found.best_bound == min(ok, key=lambda r: r.distance_band).lam
     assert found.best_region == max(ok, key=lambda r: r.roa_area).lam
     assert set(found.as_dict()) == {"best_bound", "best_region", "grid"}
+
+
+@pytest.mark.parametrize("lam", [0.05, 0.356, 5.0])
+def test_all_level_curves_at_once_are_the_curves_one_by_one(lam) -> None:
+    """Bit for bit: the lambda search's profiles do not change with the batching."""
+    domain = default_domain(CONFIG.controller)
+    cand = Candidate("corrected", lam, CONFIG.params, "box")
+    levels = np.sort(np.random.default_rng(1).uniform(1e-3, 8.0, 64))
+    d, phi, sizes = level_curves(cand, domain, levels, 720)
+    one_by_one = [level_curve(cand, domain, float(c), 720) for c in levels]
+    assert sizes == [c[0].size for c in one_by_one] and 0 < sum(sizes) < 64 * 720
+    assert np.array_equal(d, np.concatenate([c[0] for c in one_by_one]))
+    assert np.array_equal(phi, np.concatenate([c[1] for c in one_by_one]))
