@@ -159,20 +159,34 @@ def _watch_parent(parent: int) -> None:
 
 @contextmanager
 def interrupts_held() -> Iterator[None]:
-    """Inside the block, SIGINT is held back in this thread (delivered after it, not lost).
+    """Inside the block, SIGINT is held back (delivered after it, once, not lost).
 
     A process started inside the block starts with SIGINT blocked, so Ctrl-C in a
     terminal cannot interrupt it before :func:`bind_to_parent` makes it ignore
-    SIGINT (a spawned interpreter takes a while to get there).
+    SIGINT (a spawned interpreter takes a while to get there).  In the main thread
+    the Python handler is held too: a SIGINT the kernel hands to another thread
+    (blocking it in this one does not stop that) is recorded and raised again after
+    the block, so that starting a process is never cut between the spawn and the
+    data its interpreter waits for.
     """
-    if not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    pending: list[int] = []
+    main = threading.current_thread() is threading.main_thread()
+    handler = (
+        signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
+        if main
+        else None
+    )
+    masked = hasattr(signal, "pthread_sigmask")
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if masked else None
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        if masked:
+            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        if main:
+            signal.signal(signal.SIGINT, signal.SIG_DFL if handler is None else handler)
+            if pending:
+                signal.raise_signal(signal.SIGINT)
 
 
 @contextmanager

@@ -17,6 +17,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 import uuid
 from collections.abc import Callable
@@ -26,7 +27,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fuzzytrack.controller.background import Background, report_progress
-from fuzzytrack.controller.lifetime import Terminated, signals_as_exceptions
+from fuzzytrack.controller.lifetime import (
+    Terminated,
+    interrupts_held,
+    signals_as_exceptions,
+)
 from toml_text import sweep_spec
 
 pytestmark = pytest.mark.skipif(
@@ -426,6 +431,33 @@ def test_termination_signals_raise_terminated_inside_the_block_only():
         time.sleep(5)  # the handler raises before this ends
     assert caught.value.signum == signal.SIGHUP
     assert signal.getsignal(signal.SIGHUP) is before
+
+
+def test_a_sigint_another_thread_receives_is_held_until_the_block_ends():
+    """The kernel may hand a process-directed SIGINT to any thread that does not block it;
+    Python then raises KeyboardInterrupt in the main thread, inside the block unless the
+    handler is held too.  It must arrive once, after the block."""
+    before = signal.getsignal(signal.SIGINT)
+    ready, sent = threading.Event(), threading.Event()
+
+    def other_thread() -> None:  # SIGINT not blocked here: the kernel may deliver it here
+        ready.wait(5)
+        os.kill(os.getpid(), signal.SIGINT)
+        sent.set()
+
+    worker = threading.Thread(target=other_thread)
+    worker.start()
+    reached_the_end = False
+    with pytest.raises(KeyboardInterrupt):
+        with interrupts_held():
+            ready.set()
+            assert sent.wait(5)
+            time.sleep(0.2)  # ample time for the handler to run, were it not held
+            reached_the_end = True
+        time.sleep(5)  # raised at the block's end, before this ends
+    worker.join()
+    assert reached_the_end
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def _pipe_read_ends() -> set[str]:
