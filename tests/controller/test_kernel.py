@@ -146,14 +146,33 @@ def test_real_fis_files(path):
     assert_same(fis, x, out_of_range="extrapolate")
 
 
+def _supported(cases) -> tuple[list, list]:
+    """The cases the kernel runs, and those of them whose inputs numpy fuzzifies."""
+    supported = [p for p in cases if kernel.unsupported_reason(read_fis(p.values[0])) is None]
+    by_numpy = [p for p in supported if not read_fis(p.values[0])._kernel_plan.fuzzify]
+    return supported, by_numpy
+
+
 @needs_numba
 def test_most_real_files_are_supported():
-    supported = [
-        p for p in fis_cases() if kernel.unsupported_reason(read_fis(p.values[0])) is None
-    ]
+    """Of the corpus's 13 Mamdani files the kernel runs 11 (not the bisector one, nor the
+    one whose output has terms it cannot integrate exactly); one has inputs of other
+    shapes (gaussmf, psigmf) that numpy fuzzifies before the kernel fires the rules."""
+    corpus = [p for p in fis_cases() if p.values[0].parent == CORPUS]
+    supported, by_numpy = _supported(corpus)
+    assert len(corpus) == 13 and len(supported) >= 11
+    assert len(by_numpy) >= 1
+
+
+@needs_numba
+def test_most_shared_conformance_files_are_supported():
+    if SHARED is None:
+        pytest.skip(
+            "shared conformance data not found (set FUZZYTRACK_SHARED or clone beside ../shared)"
+        )
+    supported, by_numpy = _supported(fis_cases())
     assert len(supported) >= 14
-    fuzzified_by_numpy = [p for p in supported if not read_fis(p.values[0])._kernel_plan.fuzzify]
-    assert len(fuzzified_by_numpy) >= 3  # gaussmf, psigmf... inputs: numpy fires the rules
+    assert len(by_numpy) >= 3  # gaussmf, psigmf... inputs: numpy fires the rules
 
 
 @needs_numba
