@@ -208,20 +208,15 @@ class Profile:
 
 def level_curve(candidate: Candidate, domain: Domain, level: float, n: int) -> tuple[Array, Array]:
     """Points of the corrected candidate's level curve ``{W = level}`` inside the domain."""
-    t = np.linspace(-math.pi, math.pi, n, endpoint=False)
-    d = candidate.params.d_s + math.sqrt(2.0 * level / candidate.lam) * np.cos(t)
-    phi = math.sqrt(2.0 * level) * np.sin(t)
-    keep = (
-        (d >= domain.d[0]) & (d <= domain.d[1]) & (phi >= domain.phi[0]) & (phi <= domain.phi[1])
-    )
-    return d[keep], phi[keep]
+    d, phi, _ = level_curves(candidate, domain, np.array([float(level)]), n)
+    return d, phi
 
 
 def level_curves(
     candidate: Candidate, domain: Domain, levels: Array, n: int
 ) -> tuple[Array, Array, list[int]]:
-    """:func:`level_curve` of every level at once: the points in level order, and how many
-    of each (the same points, element for element, as one call per level).
+    """The level curves ``{W = level}`` of the corrected candidate inside the domain, every
+    level at once: the points in level order, and how many of each.
 
     Parameters
     ----------

@@ -25,10 +25,12 @@ Constraints (each failure one sentence in :attr:`DesignScore.violations`):
 * ``k(d, phi) = Omega_F / phi >= k_lo`` over the domain (no dead zone, (19) with margin):
   on the grid's nodes at both tiers, and at the certified tier also at every point outside
   the strip ``|phi| < phi_0`` (a counterexample or an undecided box is a violation);
-* ``Omega_F(d, 0) = 0`` at every distance of the grid (to :data:`OMEGA0_TOLERANCE`
-  of the output's range): otherwise the law is not of the form ``k phi`` (19) and the
-  region analysis does not apply (at the certified tier its surrogate refuses it, a
-  :class:`~fuzzytrack.analysis.findings.ControllerFinding` that becomes the violation);
+* ``Omega_F(d, 0) = 0`` at every distance of the grid (to
+  :data:`~fuzzytrack.analysis.surface.gain.OMEGA0_TOLERANCE` of the output's range,
+  :func:`~fuzzytrack.analysis.surface.gain.offset_at_zero`): otherwise the law is not of
+  the form ``k phi`` (19) and the region analysis does not apply (at the certified tier
+  its surrogate refuses it, a :class:`~fuzzytrack.analysis.findings.ControllerFinding`
+  that becomes the violation);
 * the corrected gain condition ``k > k_req(d, phi)`` holds on an annulus
   ``{b* < W < c*}``: a region exists at the tier;
 * the peak wheel speed ``(|V| + |Omega_F| l / 2) / r_w`` over the domain's grid stays
@@ -56,7 +58,7 @@ from fuzzytrack.analysis.regions.settings import RegionSettings
 from fuzzytrack.analysis.regions.surrogate import region_grid
 from fuzzytrack.analysis.repair.space import rule_twins
 from fuzzytrack.analysis.surface.dead_zone import dead_zone
-from fuzzytrack.analysis.surface.gain import OMEGA0_TOLERANCE
+from fuzzytrack.analysis.surface.gain import offset_at_zero
 from fuzzytrack.analysis.surface.pipeline import DEFAULT_GRID, gain_surface
 from fuzzytrack.analysis.surface.sampling import Surface, evaluate_omega, sample_surface
 from fuzzytrack.analysis.surface.sector import fraction, node_cells, sector_check
@@ -303,9 +305,8 @@ def zero_offset(controller: TrackingController, d: Array) -> float:
         output's range, the largest offset otherwise.
     """
     omega, fired, _ = evaluate_omega(controller, d, np.zeros_like(d))
-    offset = np.abs(np.where(fired, omega, 0.0))
-    worst = float(np.max(offset, initial=0.0))
-    return worst if worst > OMEGA0_TOLERANCE * controller.omega_span else 0.0
+    offset = np.where(fired & offset_at_zero(controller, omega), np.abs(omega), 0.0)
+    return float(np.max(offset, initial=0.0))
 
 
 def _wheel_and_effort(config: Config, surface: Surface) -> tuple[float, float]:

@@ -138,6 +138,24 @@ def _richardson(q: Array) -> tuple[Array, Array]:
     return R[rows, best + 1], worst[rows, best]
 
 
+def offset_at_zero(controller: TrackingController, omega0: Array) -> NDArray[np.bool_]:
+    """Where ``Omega_F(d, 0)`` is not zero: ``|omega0|`` above :data:`OMEGA0_TOLERANCE` of
+    the output's range (the law is not of the form ``k phi`` there).
+
+    Parameters
+    ----------
+    controller : TrackingController
+    omega0 : ndarray
+        ``Omega_F`` at ``phi = 0`` [rad/s].
+
+    Returns
+    -------
+    ndarray of bool
+        Of the shape of ``omega0``.
+    """
+    return np.abs(omega0) > OMEGA0_TOLERANCE * controller.omega_span
+
+
 def zero_slope(controller: TrackingController, d: Array) -> ZeroSlope:
     """One-sided slopes ``dOmega_F/dphi`` at ``phi = 0`` from the engine, and ``k(d, 0)``.
 
@@ -163,8 +181,7 @@ def zero_slope(controller: TrackingController, d: Array) -> ZeroSlope:
     minus = omega[n + n * m :].reshape(n, m)
     right, err_r = _richardson((plus - omega0[:, None]) / h)
     left, err_l = _richardson((minus - omega0[:, None]) / -h)
-    nonzero = np.abs(omega0) > OMEGA0_TOLERANCE * controller.omega_span
-    k0 = np.where(nonzero, -np.inf, np.minimum(right, left))
+    k0 = np.where(offset_at_zero(controller, omega0), -np.inf, np.minimum(right, left))
     k0 = np.where(fired[:n], k0, np.nan)
     return ZeroSlope(
         d=d, right=right, left=left, error=np.maximum(err_r, err_l), omega0=omega0, k0=k0
